@@ -1,0 +1,136 @@
+//! `socnav eval`: run a suite with a policy, print the table, write the result files.
+
+use crate::cli::{EvalArgs, PolicyName};
+use crate::env_args;
+use crate::progress::bar;
+use anyhow::{Context, Result, bail};
+use serde::Serialize;
+use socnav_eval::report::{table, write_episodes_csv, write_episodes_jsonl, write_json};
+use socnav_eval::{EpisodeStats, Suite, aggregate, run_suite};
+use socnav_policy::{LinearRobot, OrcaRobot, RobotPolicy};
+use socnav_sim::EnvConfig;
+use std::time::Instant;
+
+/// The record of how a result directory was made.
+#[derive(Serialize)]
+struct RunInfo<'a> {
+    socnav_version: &'a str,
+    command: Vec<String>,
+    policy: &'a str,
+    phase: &'a str,
+    episodes: usize,
+    threads: usize,
+    wall_seconds: f64,
+}
+
+fn policy_factory(
+    args: &EvalArgs,
+    config: &EnvConfig,
+) -> Result<Box<dyn Fn() -> Box<dyn RobotPolicy> + Sync>> {
+    if !(args.safety_space.is_finite() && args.safety_space >= 0.0) {
+        bail!(
+            "--safety-space must be a finite number >= 0 metres, got {}",
+            args.safety_space
+        );
+    }
+    Ok(match args.policy {
+        PolicyName::Orca => {
+            let (ss, orca, dt) = (args.safety_space, config.orca.clone(), config.env.time_step);
+            Box::new(move || Box::new(OrcaRobot::new(ss, orca.clone(), dt)) as Box<dyn RobotPolicy>)
+        }
+        PolicyName::Linear => Box::new(|| Box::new(LinearRobot) as Box<dyn RobotPolicy>),
+    })
+}
+
+/// Runs `socnav eval`.
+pub fn run(args: EvalArgs) -> Result<()> {
+    if !(args.gamma > 0.0 && args.gamma <= 1.0) {
+        bail!("--gamma must be in (0, 1], got {}", args.gamma);
+    }
+    if args.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    let phase = env_args::phase(args.phase);
+    let config = env_args::resolve(&args.env, phase)?;
+    let make = policy_factory(&args, &config)?;
+    if phase != socnav_sim::Phase::Test && !make().multiagent() {
+        eprintln!(
+            "note: as in CrowdNav, the single-agent policy `{}` gets 1 human and circle crossing in {} episodes",
+            make().name(),
+            phase.name()
+        );
+    }
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads == 0 {
+        bail!("--threads must be at least 1");
+    }
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("creating output directory {}", args.output.display()))?;
+
+    let suite = Suite {
+        config: config.clone(),
+        phase,
+        episodes: args.episodes,
+    };
+    let pb = bar(args.episodes as u64, "episodes");
+    let start = Instant::now();
+    let logs = run_suite(&suite, &*make, threads, &|done| {
+        pb.set_position(done as u64)
+    })?;
+    pb.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+
+    let stats: Vec<EpisodeStats> = logs
+        .iter()
+        .map(|l| EpisodeStats::of(l, args.gamma))
+        .collect();
+    let metrics = aggregate(&stats, config.env.time_limit, config.env.time_step);
+    let name = make().name().to_string();
+    let title = format!(
+        "{} | {} | {} humans | {} | robot {}",
+        name,
+        phase.name().to_uppercase(),
+        config.sim.human_num,
+        match phase {
+            socnav_sim::Phase::Test => config.sim.test_sim.name(),
+            _ => config.sim.train_val_sim.name(),
+        },
+        if config.robot.visible {
+            "visible"
+        } else {
+            "invisible"
+        }
+    );
+    print!("{}", table(&title, &metrics));
+
+    let out = &args.output;
+    let io = |what: &str| format!("writing {}", out.join(what).display());
+    write_json(&out.join("metrics.json"), &metrics).with_context(|| io("metrics.json"))?;
+    write_episodes_csv(&out.join("episodes.csv"), &stats).with_context(|| io("episodes.csv"))?;
+    write_episodes_jsonl(&out.join("episodes.jsonl"), &logs)
+        .with_context(|| io("episodes.jsonl"))?;
+    socnav_eval::report::write_atomic(&out.join("config.toml"), |w| {
+        w.write_all(config.to_toml_string().as_bytes())
+    })
+    .with_context(|| io("config.toml"))?;
+    let info = RunInfo {
+        socnav_version: env!("CARGO_PKG_VERSION"),
+        command: std::env::args().collect(),
+        policy: &name,
+        phase: phase.name(),
+        episodes: args.episodes,
+        threads,
+        wall_seconds: wall,
+    };
+    write_json(&out.join("run.json"), &info).with_context(|| io("run.json"))?;
+    eprintln!(
+        "wrote {} ({} episodes in {:.2} s on {} threads)",
+        out.display(),
+        args.episodes,
+        wall,
+        threads
+    );
+    Ok(())
+}

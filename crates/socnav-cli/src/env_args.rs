@@ -1,0 +1,50 @@
+//! Turning `EnvArgs` (file + flag overrides) into one validated environment configuration.
+
+use crate::cli::{EnvArgs, PhaseName, ScenarioName};
+use anyhow::{Context, Result};
+use socnav_sim::{EnvConfig, Phase, ScenarioKind};
+
+/// Maps the CLI phase name.
+pub fn phase(p: PhaseName) -> Phase {
+    match p {
+        PhaseName::Train => Phase::Train,
+        PhaseName::Val => Phase::Val,
+        PhaseName::Test => Phase::Test,
+    }
+}
+
+fn scenario(s: ScenarioName) -> ScenarioKind {
+    match s {
+        ScenarioName::CircleCrossing => ScenarioKind::CircleCrossing,
+        ScenarioName::SquareCrossing => ScenarioKind::SquareCrossing,
+        ScenarioName::Mixed => ScenarioKind::Mixed,
+    }
+}
+
+/// Loads the config file (or CrowdNav's defaults), applies the flags, validates once.
+pub fn resolve(args: &EnvArgs, phase: Phase) -> Result<EnvConfig> {
+    let mut config = match &args.config {
+        Some(path) => EnvConfig::load(path)
+            .with_context(|| format!("loading environment config {}", path.display()))?,
+        None => EnvConfig::default(),
+    };
+    if let Some(n) = args.humans {
+        config.sim.human_num = n;
+    }
+    if let Some(s) = args.scenario {
+        match phase {
+            Phase::Test => config.sim.test_sim = scenario(s),
+            Phase::Train | Phase::Val => config.sim.train_val_sim = scenario(s),
+        }
+    }
+    if args.visible_robot {
+        config.robot.visible = true;
+    }
+    if args.randomize_attributes {
+        config.env.randomize_attributes = true;
+    }
+    config
+        .validate()
+        .context("invalid environment configuration (after command-line overrides)")?;
+    Ok(config)
+}

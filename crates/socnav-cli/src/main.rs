@@ -1,0 +1,46 @@
+//! The `socnav` binary: parses the command line, runs the subcommand, maps errors to a
+//! non-zero exit code with the full error chain.
+#![allow(clippy::print_stdout)]
+
+mod cli;
+mod cmd_bench;
+mod cmd_check;
+mod cmd_config;
+mod cmd_eval;
+mod env_args;
+mod progress;
+
+use clap::Parser;
+use cli::{BenchCommand, CheckCommand, Cli, Command, ConfigCommand};
+use std::process::ExitCode;
+
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Eval(args) => cmd_eval::run(args)?,
+        Command::Check(CheckCommand::Orca {
+            fixture,
+            tolerance,
+            json,
+        }) => {
+            return cmd_check::orca(&fixture, tolerance, json);
+        }
+        Command::Bench(BenchCommand::Sim {
+            humans,
+            seconds,
+            json,
+        }) => cmd_bench::run(&humans, seconds, json)?,
+        Command::Config(ConfigCommand::Show { env }) => cmd_config::show(&env)?,
+        Command::Config(ConfigCommand::Check { files }) => cmd_config::check(&files)?,
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,16 @@
+//! socnav-eval: evaluation of robot policies on named suites.
+//!
+//! [`suite::run_suite`] runs a phase's cases in parallel (deterministically),
+//! [`episode_stats`] turns each episode log into figures, [`metrics::aggregate`] combines
+//! them into the metric set of `spec/metrics.md` with 95 % intervals, and [`report`] writes
+//! `metrics.json`, `episodes.csv`, `episodes.jsonl` and a readable table.
+
+pub mod episode_stats;
+pub mod metrics;
+pub mod report;
+pub mod stats;
+pub mod suite;
+
+pub use episode_stats::EpisodeStats;
+pub use metrics::{Metrics, aggregate};
+pub use suite::{Suite, SuiteError, run_suite};

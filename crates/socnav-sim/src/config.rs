@@ -1,0 +1,484 @@
+//! The environment configuration: every CrowdNav default (`env.config`), typed, read from
+//! TOML and validated once at load.
+//!
+//! Unknown keys are rejected (`deny_unknown_fields`) so a typo never silently falls back to a
+//! default; every out-of-range value is reported with its dotted field name and the allowed
+//! range. A validated [`EnvConfig`] is what the hot loop trusts: nothing is re-checked there.
+
+use crate::error::ConfigError;
+use crate::geometry::{Vec2, polygon_self_intersects, signed_area2};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The whole environment configuration. `EnvConfig::default()` is CrowdNav's `env.config`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// Episode timing, case counts and attribute randomisation.
+    pub env: EnvSection,
+    /// Scalar reward constants (CrowdNav's `[reward]`).
+    pub reward: RewardSection,
+    /// Scenario selection and geometry (CrowdNav's `[sim]`).
+    pub sim: SimSection,
+    /// Human agents (CrowdNav's `[humans]`).
+    pub humans: HumansSection,
+    /// The robot body (CrowdNav's `[robot]`).
+    pub robot: RobotSection,
+    /// ORCA parameters shared by the ORCA humans and the ORCA robot baseline.
+    pub orca: OrcaSection,
+    /// Static polygon obstacles (none in CrowdNav's scenarios).
+    pub obstacles: Vec<ObstacleConfig>,
+}
+
+/// `[env]`: episode timing and case bookkeeping.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvSection {
+    /// Seconds per step. CrowdNav: 0.25.
+    pub time_step: f64,
+    /// Episode time limit in seconds; the episode times out once `time >= time_limit - 1`
+    /// (CrowdNav's check, hence at most 97 steps with the defaults). CrowdNav: 25.
+    pub time_limit: f64,
+    /// Number of validation cases (seeds 0..val_size). CrowdNav: 100.
+    pub val_size: u32,
+    /// Number of test cases (seeds 1000..1000+test_size). CrowdNav: 500.
+    pub test_size: u32,
+    /// Draw each human's v_pref ~ U(0.5, 1.5) and radius ~ U(0.3, 0.5). CrowdNav: false.
+    pub randomize_attributes: bool,
+    /// Rejection-sampling budget per human before a scene is declared infeasible
+    /// (socnav's guard; CrowdNav loops forever). Default 1,000,000 (a few tens of ms;
+    /// some of CrowdNav's 20-human test cases need more than 10,000).
+    pub max_sampling_attempts: u32,
+}
+
+impl Default for EnvSection {
+    fn default() -> Self {
+        Self {
+            time_step: 0.25,
+            time_limit: 25.0,
+            val_size: 100,
+            test_size: 500,
+            randomize_attributes: false,
+            max_sampling_attempts: 1_000_000,
+        }
+    }
+}
+
+/// `[reward]`: CrowdNav's scalar reward constants.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardSection {
+    /// Reward on reaching the goal. CrowdNav: 1.
+    pub success_reward: f64,
+    /// Reward on collision (negative). CrowdNav: -0.25.
+    pub collision_penalty: f64,
+    /// Gap below which the robot is "in danger" (discomfort). CrowdNav: 0.2 m.
+    pub discomfort_dist: f64,
+    /// Danger reward = (d_min - discomfort_dist) * factor * time_step. CrowdNav: 0.5.
+    pub discomfort_penalty_factor: f64,
+}
+
+impl Default for RewardSection {
+    fn default() -> Self {
+        Self {
+            success_reward: 1.0,
+            collision_penalty: -0.25,
+            discomfort_dist: 0.2,
+            discomfort_penalty_factor: 0.5,
+        }
+    }
+}
+
+/// Where humans start and go.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScenarioKind {
+    /// Humans on a circle of `circle_radius`, goal opposite (with noise).
+    CircleCrossing,
+    /// Humans start on one side of a square and cross to the other.
+    SquareCrossing,
+    /// CrowdNav's mixture: 20 % static crowds, else 1–5 humans, 2 circle + rest square.
+    Mixed,
+}
+
+impl ScenarioKind {
+    /// The snake_case name used in configs and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenarioKind::CircleCrossing => "circle_crossing",
+            ScenarioKind::SquareCrossing => "square_crossing",
+            ScenarioKind::Mixed => "mixed",
+        }
+    }
+}
+
+/// `[sim]`: scenario rules.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSection {
+    /// Scenario of training and validation episodes. CrowdNav: circle_crossing.
+    pub train_val_sim: ScenarioKind,
+    /// Scenario of test episodes. CrowdNav: circle_crossing.
+    pub test_sim: ScenarioKind,
+    /// Side of the square_crossing square, metres. CrowdNav: 10.
+    pub square_width: f64,
+    /// Radius of the circle_crossing circle, metres; the robot starts at (0, -r). CrowdNav: 4.
+    pub circle_radius: f64,
+    /// Number of humans. CrowdNav: 5.
+    pub human_num: u32,
+}
+
+impl Default for SimSection {
+    fn default() -> Self {
+        Self {
+            train_val_sim: ScenarioKind::CircleCrossing,
+            test_sim: ScenarioKind::CircleCrossing,
+            square_width: 10.0,
+            circle_radius: 4.0,
+            human_num: 5,
+        }
+    }
+}
+
+/// How a human picks its velocity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HumanPolicyKind {
+    /// ORCA (RVO2 semantics) towards the goal, avoiding the other humans (and a visible robot).
+    Orca,
+    /// Straight at the goal at v_pref, avoiding nobody (CrowdNav's `linear`).
+    Linear,
+    /// Never moves.
+    Static,
+}
+
+/// `[humans]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HumansSection {
+    /// Whether the robot observes humans (always true in CrowdNav).
+    pub visible: bool,
+    /// Human motion model. CrowdNav: orca.
+    pub policy: HumanPolicyKind,
+    /// Body radius, metres. CrowdNav: 0.3.
+    pub radius: f64,
+    /// Preferred speed, m/s. CrowdNav: 1.
+    pub v_pref: f64,
+}
+
+impl Default for HumansSection {
+    fn default() -> Self {
+        Self {
+            visible: true,
+            policy: HumanPolicyKind::Orca,
+            radius: 0.3,
+            v_pref: 1.0,
+        }
+    }
+}
+
+/// Robot motion model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kinematics {
+    /// Any velocity up to v_pref, instantly (CrowdNav's default).
+    Holonomic,
+    /// Turn by `r` then drive at speed `v` along the new heading.
+    Unicycle,
+}
+
+/// `[robot]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotSection {
+    /// Whether humans see (and avoid) the robot. CrowdNav: false (invisible robot).
+    pub visible: bool,
+    /// Body radius, metres. CrowdNav: 0.3.
+    pub radius: f64,
+    /// Preferred (maximum) speed, m/s. CrowdNav: 1.
+    pub v_pref: f64,
+    /// Motion model. CrowdNav: holonomic.
+    pub kinematics: Kinematics,
+    /// Largest heading change per step of a unicycle robot, radians. CrowdNav's unicycle
+    /// action space spans [-pi/4, pi/4].
+    pub max_rotation: f64,
+}
+
+impl Default for RobotSection {
+    fn default() -> Self {
+        Self {
+            visible: false,
+            radius: 0.3,
+            v_pref: 1.0,
+            kinematics: Kinematics::Holonomic,
+            max_rotation: std::f64::consts::FRAC_PI_4,
+        }
+    }
+}
+
+/// `[orca]`: the ORCA parameters CrowdNav hard-codes in its ORCA policy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OrcaSection {
+    /// Neighbour search radius, metres. CrowdNav: 10.
+    pub neighbor_dist: f64,
+    /// At most this many agent neighbours. CrowdNav: 10.
+    pub max_neighbors: u32,
+    /// Agent–agent horizon, seconds. CrowdNav: 5.
+    pub time_horizon: f64,
+    /// Agent–obstacle horizon, seconds. CrowdNav: 5.
+    pub time_horizon_obst: f64,
+    /// Added to every radius inside the solver, metres. CrowdNav: 0.01.
+    pub radius_margin: f64,
+    /// Speed assumed for the other agents in each solve, m/s. CrowdNav: 1.
+    pub others_max_speed: f64,
+}
+
+impl Default for OrcaSection {
+    fn default() -> Self {
+        Self {
+            neighbor_dist: 10.0,
+            max_neighbors: 10,
+            time_horizon: 5.0,
+            time_horizon_obst: 5.0,
+            radius_margin: 0.01,
+            others_max_speed: 1.0,
+        }
+    }
+}
+
+/// One static polygon obstacle, vertices counter-clockwise.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleConfig {
+    /// Vertices `[x, y]` in metres, counter-clockwise, implicitly closed.
+    pub vertices: Vec<[f64; 2]>,
+}
+
+impl ObstacleConfig {
+    /// The vertices as vectors.
+    pub fn points(&self) -> Vec<Vec2> {
+        self.vertices
+            .iter()
+            .map(|v| Vec2::new(v[0], v[1]))
+            .collect()
+    }
+}
+
+fn check(
+    ok: bool,
+    field: &str,
+    value: impl std::fmt::Display,
+    allowed: &str,
+) -> Result<(), ConfigError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError::OutOfRange {
+            field: field.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        })
+    }
+}
+
+fn positive(v: f64, field: &str) -> Result<(), ConfigError> {
+    check(v.is_finite() && v > 0.0, field, v, "a finite number > 0")
+}
+
+fn non_negative(v: f64, field: &str) -> Result<(), ConfigError> {
+    check(v.is_finite() && v >= 0.0, field, v, "a finite number >= 0")
+}
+
+impl EnvConfig {
+    /// Parses TOML text and validates it.
+    pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
+        let config: EnvConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            message: e.to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Reads, parses and validates a TOML file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml_str(&text).map_err(|e| e.in_file(path))
+    }
+
+    /// The TOML text of this configuration (every field, defaults included).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# unserialisable config: {e}\n"))
+    }
+
+    /// Checks every value against its allowed range; the error names the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let e = &self.env;
+        positive(e.time_step, "env.time_step")?;
+        check(
+            e.time_limit.is_finite() && e.time_limit > 1.0 + e.time_step,
+            "env.time_limit",
+            e.time_limit,
+            "a finite number > 1 + env.time_step (the episode ends at time_limit - 1)",
+        )?;
+        check(
+            e.time_limit / e.time_step <= 1e6,
+            "env.time_limit",
+            e.time_limit,
+            "at most 1e6 steps of env.time_step",
+        )?;
+        check(
+            e.val_size >= 1 && e.val_size <= 1000,
+            "env.val_size",
+            e.val_size,
+            "1..=1000 (validation seeds 0..val_size must stay below the test offset 1000)",
+        )?;
+        check(
+            e.test_size >= 1 && e.test_size <= 1000,
+            "env.test_size",
+            e.test_size,
+            "1..=1000 (test seeds 1000..1000+test_size must stay below the train offset 2000)",
+        )?;
+        check(
+            e.max_sampling_attempts >= 1,
+            "env.max_sampling_attempts",
+            e.max_sampling_attempts,
+            ">= 1",
+        )?;
+
+        let r = &self.reward;
+        check(
+            r.success_reward.is_finite(),
+            "reward.success_reward",
+            r.success_reward,
+            "a finite number",
+        )?;
+        check(
+            r.collision_penalty.is_finite(),
+            "reward.collision_penalty",
+            r.collision_penalty,
+            "a finite number",
+        )?;
+        non_negative(r.discomfort_dist, "reward.discomfort_dist")?;
+        non_negative(
+            r.discomfort_penalty_factor,
+            "reward.discomfort_penalty_factor",
+        )?;
+
+        let s = &self.sim;
+        positive(s.square_width, "sim.square_width")?;
+        positive(s.circle_radius, "sim.circle_radius")?;
+        check(
+            s.human_num <= 1000,
+            "sim.human_num",
+            s.human_num,
+            "0..=1000",
+        )?;
+
+        let h = &self.humans;
+        positive(h.radius, "humans.radius")?;
+        non_negative(h.v_pref, "humans.v_pref")?;
+
+        let rb = &self.robot;
+        positive(rb.radius, "robot.radius")?;
+        positive(rb.v_pref, "robot.v_pref")?;
+        check(
+            rb.max_rotation.is_finite()
+                && rb.max_rotation > 0.0
+                && rb.max_rotation <= std::f64::consts::PI,
+            "robot.max_rotation",
+            rb.max_rotation,
+            "a number in (0, pi]",
+        )?;
+
+        let o = &self.orca;
+        non_negative(o.neighbor_dist, "orca.neighbor_dist")?;
+        check(
+            o.max_neighbors <= 1000,
+            "orca.max_neighbors",
+            o.max_neighbors,
+            "0..=1000",
+        )?;
+        positive(o.time_horizon, "orca.time_horizon")?;
+        positive(o.time_horizon_obst, "orca.time_horizon_obst")?;
+        non_negative(o.radius_margin, "orca.radius_margin")?;
+        non_negative(o.others_max_speed, "orca.others_max_speed")?;
+
+        for (i, ob) in self.obstacles.iter().enumerate() {
+            let field = format!("obstacles[{i}].vertices");
+            check(
+                ob.vertices.len() >= 3,
+                &field,
+                ob.vertices.len(),
+                "at least 3 vertices",
+            )?;
+            check(
+                ob.vertices
+                    .iter()
+                    .all(|v| v[0].is_finite() && v[1].is_finite()),
+                &field,
+                "a non-finite coordinate",
+                "finite coordinates",
+            )?;
+            let pts = ob.points();
+            check(
+                signed_area2(&pts) > 0.0,
+                &field,
+                "clockwise or zero-area outline",
+                "counter-clockwise vertex order with positive area",
+            )?;
+            check(
+                !polygon_self_intersects(&pts),
+                &field,
+                "self-intersecting outline",
+                "a simple polygon",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_crowdnav_and_valid() {
+        let c = EnvConfig::default();
+        c.validate().unwrap();
+        assert_eq!(c.env.time_step, 0.25);
+        assert_eq!(c.env.time_limit, 25.0);
+        assert_eq!(c.reward.collision_penalty, -0.25);
+        assert_eq!(c.sim.human_num, 5);
+        assert!(!c.robot.visible);
+    }
+
+    #[test]
+    fn toml_round_trip_keeps_every_field() {
+        let c = EnvConfig::default();
+        let back = EnvConfig::from_toml_str(&c.to_toml_string()).unwrap();
+        assert_eq!(c, back);
+    }
+
+    #[test]
+    fn unknown_key_is_rejected_with_its_name() {
+        let err = EnvConfig::from_toml_str("[env]\ntime_stepp = 0.1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("time_stepp"), "{err}");
+    }
+
+    #[test]
+    fn out_of_range_value_names_field_and_range() {
+        let err = EnvConfig::from_toml_str("[env]\ntime_step = -1.0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("env.time_step") && err.contains("> 0"),
+            "{err}"
+        );
+    }
+}

@@ -1,0 +1,43 @@
+//! socnav-sim: a deterministic, CrowdNav-compatible crowd simulator.
+//!
+//! The world holds a robot, humans (ORCA, linear or static) and optional static polygon
+//! obstacles. A step follows CrowdNav exactly: humans plan from the current state, the
+//! robot's command is checked for collision (swept segment distance), goal and discomfort
+//! in CrowdNav's order, then everyone moves. Each step yields CrowdNav's scalar reward, the
+//! named reward vector of the multi-objective framework and an [`Outcome`]. Scenes are
+//! sampled from a NumPy-compatible stream so case *k* is CrowdNav's case *k*.
+//!
+//! The crate depends on no learning code. Typical use:
+//!
+//! ```
+//! use socnav_sim::{CrowdEnv, EnvConfig, Phase, ResetOptions, Action};
+//! let mut env = CrowdEnv::new(EnvConfig::default());
+//! env.reset(ResetOptions { phase: Phase::Test, case: Some(0), multiagent: true }).unwrap();
+//! let t = env.world_mut().step(Action::Holonomic { vx: 0.0, vy: 1.0 });
+//! assert!(!t.outcome.is_terminal());
+//! ```
+
+pub mod agent;
+pub mod config;
+pub mod crowd;
+pub mod env;
+pub mod episode;
+pub mod error;
+pub mod geometry;
+pub mod outcome;
+pub mod reward;
+pub mod rng;
+pub mod scenario;
+pub mod world;
+
+pub use agent::{Action, FullState, ObservableState};
+pub use config::{EnvConfig, HumanPolicyKind, Kinematics, ScenarioKind};
+pub use crowd::Human;
+pub use env::{CaseId, CrowdEnv, Phase, ResetOptions};
+pub use episode::{EpisodeLog, PolicyInfo};
+pub use error::{ConfigError, ScenarioError};
+pub use geometry::Vec2;
+pub use outcome::{Collider, Outcome};
+pub use reward::{Objective, RewardVector};
+pub use rng::NumpyRandom;
+pub use world::{HumanPlan, Transition, World, WorldParams};
