@@ -47,6 +47,7 @@ pub enum PolicyName {
 
 /// Scenario names (as in CrowdNav's config).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+#[value(rename_all = "snake_case")]
 pub enum ScenarioName {
     /// Humans on a circle, crossing to the opposite side.
     CircleCrossing,

@@ -11,13 +11,17 @@ pub fn wilson(k: usize, n: usize) -> [f64; 2] {
     if n == 0 {
         return [0.0, 1.0];
     }
+    let (all, none) = (k == n, k == 0);
     let (k, n) = (k as f64, n as f64);
     let p = k / n;
     let z2 = Z95 * Z95;
     let denom = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / denom;
     let half = Z95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
+    // The bounds at k = 0 and k = n are exactly 0 and 1 (rounding would leave ~1e-19).
+    let lo = if none { 0.0 } else { (centre - half).max(0.0) };
+    let hi = if all { 1.0 } else { (centre + half).min(1.0) };
+    [lo, hi]
 }
 
 /// Mean and 95 % normal-approximation interval (`None` for an empty sample; a single value

@@ -32,6 +32,9 @@ fn legs(rel: Vector2, leg: f32, radius: f32, dist_sq: f32) -> (Vector2, Vector2)
 }
 
 /// Appends the ORCA lines of every obstacle neighbour of `agent` to `lines`.
+// The comparisons stay in RVO2's literal form: `!(0.0..=1.0).contains(&t)` would turn a
+// NaN `t` into `true` where `t < 0.0 || t > 1.0` gives `false`.
+#[allow(clippy::manual_range_contains)]
 pub(crate) fn add_obstacle_lines(
     agent: &AgentState,
     vertices: &[ObstacleVertex],

@@ -44,6 +44,7 @@ pub struct Simulator {
     obstacles: ObstacleSet,
     tree: AgentTree,
     scratch: Scratch,
+    speed_clamp: bool,
 }
 
 impl Simulator {
@@ -59,6 +60,7 @@ impl Simulator {
             obstacles: ObstacleSet::default(),
             tree: AgentTree::default(),
             scratch: Scratch::default(),
+            speed_clamp: false,
         }
     }
 
@@ -76,6 +78,25 @@ impl Simulator {
     /// Simulated time: the sum of `time_step` over every `do_step` (float32, as RVO2).
     pub fn global_time(&self) -> f32 {
         self.global_time
+    }
+
+    /// Turns the speed clamp on or off (off by default).
+    ///
+    /// RVO2 does not guarantee `|new velocity| <= max_speed`: its float32 3-D fallback
+    /// (linear program 3) intersects nearly parallel lines far from the origin, and the
+    /// 1-D program's discriminant `dot² + r² − |p|²` then cancels catastrophically. The
+    /// golden data holds RVO2 outputs 0.1 % above `max_speed`; near-degenerate random
+    /// worlds give several times `max_speed`, and `max_speed = 0` gives ~1e-4 m/s. With the
+    /// clamp on, any result longer than `max_speed` is rescaled onto the speed disc
+    /// (`normalize(v) * max_speed`, or zero when `max_speed` is 0). That departs from RVO2
+    /// in exactly those solves, so keep it off when comparing with RVO2 or CrowdNav.
+    pub fn set_speed_clamp(&mut self, on: bool) {
+        self.speed_clamp = on;
+    }
+
+    /// Whether the speed clamp is on (see [`set_speed_clamp`](Self::set_speed_clamp)).
+    pub fn speed_clamp(&self) -> bool {
+        self.speed_clamp
     }
 
     /// Adds a polygon obstacle: vertices in counter-clockwise order, the last one joined to
@@ -267,6 +288,13 @@ impl Simulator {
                 &mut s.proj_lines,
             );
         }
+        if self.speed_clamp && result.abs_sq() > sqr(p.max_speed) {
+            result = if p.max_speed > 0.0 {
+                result.normalize() * p.max_speed
+            } else {
+                Vector2::ZERO
+            };
+        }
         result
     }
 }
@@ -335,6 +363,87 @@ mod tests {
         sim.clear_agents();
         assert!(sim.kdtree_order().is_empty());
         assert_eq!(before.len(), 12);
+    }
+
+    /// Layout 1 permutes the kd-tree array (12 agents, so the root splits). Layout 2 puts
+    /// agents 5, 7, 6, 10 at exactly distance 1 from agent 8, which keeps one neighbour
+    /// only, and the other agents far away; which tied agent agent 8 keeps depends on the
+    /// order of its leaf. (Found by search: many layouts happen to give the same order.)
+    fn tie_layouts() -> (Vec<AgentState>, Vec<AgentState>) {
+        let mut params = AgentParams::CROWDNAV;
+        params.max_neighbors = 1;
+        let first = [
+            (3.0, 4.0),
+            (9.0, 6.0),
+            (0.0, 8.0),
+            (3.0, 9.0),
+            (7.0, 2.0),
+            (0.0, 6.0),
+            (0.0, 6.0),
+            (8.0, 6.0),
+            (7.0, 9.0),
+            (4.0, 2.0),
+            (1.0, 4.0),
+            (2.0, 5.0),
+        ];
+        let second = [
+            (56.0, 0.0),
+            (60.0, 0.0),
+            (58.0, 0.0),
+            (55.0, 0.0),
+            (61.0, 0.0),
+            (1.0, 0.0),
+            (-1.0, 0.0),
+            (0.0, 1.0),
+            (0.0, 0.0),
+            (59.0, 0.0),
+            (0.0, -1.0),
+            (57.0, 0.0),
+        ];
+        let make = |layout: &[(f32, f32)]| -> Vec<AgentState> {
+            layout
+                .iter()
+                .enumerate()
+                .map(|(k, &(x, y))| {
+                    let mut a = AgentState::new(Vector2::new(x, y), params);
+                    // Distinct velocities, so the chosen neighbour shows in the result.
+                    a.velocity = Vector2::new(0.1 * k as f32, -0.05 * k as f32);
+                    a.pref_velocity = Vector2::new(1.0, 0.3);
+                    a
+                })
+                .collect()
+        };
+        (make(&first), make(&second))
+    }
+
+    #[test]
+    fn kdtree_permutation_carries_over_between_steps() {
+        let (first, second) = tie_layouts();
+        let mut carried = Simulator::new(0.25);
+        for a in &first {
+            carried.add_agent(*a);
+        }
+        carried.compute_new_velocities();
+        for (k, a) in second.iter().enumerate() {
+            *carried.agent_mut(k) = *a;
+        }
+        let mut fresh = Simulator::new(0.25);
+        for a in &second {
+            fresh.add_agent(*a);
+        }
+        let v_carried = carried.compute_new_velocity(8);
+        let v_fresh = fresh.compute_new_velocity(8);
+        assert_ne!(carried.kdtree_order(), fresh.kdtree_order());
+        assert!(
+            !v_carried.bits_eq(v_fresh),
+            "the carried-over permutation should pick another tied neighbour"
+        );
+        // After clear_agents the simulator behaves like a fresh one again.
+        carried.clear_agents();
+        for a in &second {
+            carried.add_agent(*a);
+        }
+        assert!(carried.compute_new_velocity(8).bits_eq(v_fresh));
     }
 
     #[test]

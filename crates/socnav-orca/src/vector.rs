@@ -7,7 +7,7 @@
 //! - `v / s` is computed as one rounded reciprocal `1/s` followed by two multiplications,
 //!   so it is **not** the same as dividing each component by `s`;
 //! - [`Vector2::normalize`] is `v / |v|` in that reciprocal form;
-//! - [`std_max`] / [`std_min`] mirror C++'s `std::max` / `std::min` (which keep the first
+//! - `std_max` / `std_min` mirror C++'s `std::max` / `std::min` (which keep the first
 //!   argument on ties and on NaN), not Rust's `f32::max` / `f32::min`.
 //!
 //! No operation uses fused multiply-add; Rust never contracts `a * b + c` on its own.

@@ -222,3 +222,31 @@ fn one_agent_solve_equals_the_full_step() {
         }
     }
 }
+
+#[test]
+fn rvo2_overspeed_from_float32_cancellation_is_reproduced() {
+    // RVO2 does not keep every new velocity inside the max-speed disc: linear program 3
+    // can intersect nearly parallel lines far away, where the float32 discriminant of
+    // linear program 1 cancels. Frame 20 of dense_square_20_overlaps, agent 4, is 0.105 %
+    // faster than max_speed in RVO2's own output, and this crate reproduces it exactly.
+    let case = golden()
+        .cases
+        .iter()
+        .find(|c| c.name == "dense_square_20_overlaps")
+        .expect("case dense_square_20_overlaps");
+    let frame = &case.frames[20];
+    let max_speed = frame.agents[4].max_speed;
+    let rvo2 = frame.new_velocities[4];
+    assert!(rvo2.abs() > max_speed * 1.001, "{rvo2:?}");
+    let sim = fixture::step_frame(case, frame);
+    assert_eq!(bits(sim.agent(4).velocity), bits(rvo2));
+
+    // The opt-in clamp rescales it onto the disc (and so departs from RVO2 there).
+    let mut clamped = case.simulator().unwrap();
+    clamped.set_speed_clamp(true);
+    for a in &frame.agents {
+        clamped.add_agent(a.state());
+    }
+    let v = clamped.compute_new_velocity(4);
+    assert!(v.abs() <= max_speed * (1.0 + 1e-6), "{v:?}");
+}

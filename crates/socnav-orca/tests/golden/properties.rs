@@ -1,5 +1,11 @@
-//! Property tests: random valid worlds never panic, never produce NaN or infinite
-//! velocities/positions, and never exceed `max_speed` by more than rounding.
+//! Property tests: random valid worlds never panic and never produce NaN or infinite
+//! velocities/positions; with the speed clamp on, no speed exceeds `max_speed` by more than
+//! rounding.
+//!
+//! Without the clamp (exact RVO2 semantics) the speed bound does **not** hold: RVO2's
+//! float32 linear program 3 can exceed `max_speed` (0.1 % in the golden data, several times
+//! in near-degenerate worlds), so that mode is checked for finiteness only; the golden test
+//! `rvo2_overspeed_from_float32_cancellation_is_reproduced` pins the RVO2 behaviour.
 //!
 //! The worlds deliberately include the degenerate inputs RVO2 users hit: coincident agents
 //! (identical positions, often with identical velocities), zero velocity and zero preferred
@@ -48,8 +54,8 @@ prop_compose! {
     fn params()(
         neighbor_dist in prop_oneof![Just(0.0f32), 0.0f32..12.0],
         max_neighbors in prop_oneof![Just(0usize), 0usize..12],
-        time_horizon in 0.5f32..10.0,
-        time_horizon_obst in 0.5f32..10.0,
+        time_horizon in 0.05f32..10.0,
+        time_horizon_obst in 0.05f32..10.0,
         radius in prop_oneof![Just(0.0f32), 0.0f32..0.6],
         max_speed in prop_oneof![Just(0.0f32), 0.0f32..2.0],
     ) -> AgentParams {
@@ -76,7 +82,7 @@ fn world() -> impl Strategy<Value = World> {
     let count = prop_oneof![Just(0usize), Just(1usize), 2usize..50];
     (
         count,
-        0.2f32..0.5,
+        0.05f32..0.5,
         0usize..5,
         proptest::collection::vec(
             (
@@ -118,8 +124,9 @@ fn world() -> impl Strategy<Value = World> {
         })
 }
 
-fn build(world: &World) -> Simulator {
+fn build(world: &World, speed_clamp: bool) -> Simulator {
     let mut sim = Simulator::new(world.time_step);
+    sim.set_speed_clamp(speed_clamp);
     for polygon in layout(world.obstacles) {
         sim.add_obstacle(&polygon).expect("valid layout");
     }
@@ -131,7 +138,9 @@ fn build(world: &World) -> Simulator {
     sim
 }
 
-fn check_speed(sim: &Simulator) -> Result<(), TestCaseError> {
+/// Every new velocity and position is finite; with `speed_bound`, no speed exceeds
+/// `max_speed` by more than a relative 1e-6 (the rounding of the rescaling).
+fn check(sim: &Simulator, speed_bound: bool) -> Result<(), TestCaseError> {
     for (i, a) in sim.agents().iter().enumerate() {
         let v = sim.new_velocity(i);
         prop_assert!(v.is_finite(), "agent {i}: new velocity {v:?}");
@@ -140,32 +149,43 @@ fn check_speed(sim: &Simulator) -> Result<(), TestCaseError> {
             "agent {i}: position {:?}",
             a.position
         );
-        let limit = a.params.max_speed * (1.0 + 1e-5) + 1e-5;
-        prop_assert!(
-            v.abs() <= limit,
-            "agent {i}: speed {} > max {}",
-            v.abs(),
-            a.params.max_speed
-        );
+        if speed_bound {
+            let limit = a.params.max_speed * (1.0 + 1e-6);
+            prop_assert!(
+                v.abs() <= limit,
+                "agent {i}: speed {} > max {}",
+                v.abs(),
+                a.params.max_speed
+            );
+        }
     }
     Ok(())
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
     #[test]
-    fn random_worlds_never_produce_nan_or_overspeed(world in world()) {
-        let mut sim = build(&world);
+    fn random_worlds_never_panic_or_produce_nan(world in world()) {
+        let mut sim = build(&world, false);
         for _ in 0..5 {
             sim.do_step();
-            check_speed(&sim)?;
+            check(&sim, false)?;
+        }
+    }
+
+    #[test]
+    fn with_speed_clamp_no_speed_exceeds_max_speed(world in world()) {
+        let mut sim = build(&world, true);
+        for _ in 0..5 {
+            sim.do_step();
+            check(&sim, true)?;
         }
     }
 
     #[test]
     fn single_agent_solve_matches_full_solve(world in world()) {
-        let mut sim = build(&world);
+        let mut sim = build(&world, false);
         sim.do_step();
         let mut full = sim.clone();
         full.compute_new_velocities();
@@ -189,7 +209,7 @@ fn coincident_agents_with_equal_velocities_stay_finite() {
     }
     for _ in 0..10 {
         sim.do_step();
-        check_speed(&sim).unwrap();
+        check(&sim, false).unwrap();
     }
 }
 
@@ -206,44 +226,6 @@ fn fifty_agents_in_a_crowd_stay_finite() {
     }
     for _ in 0..40 {
         sim.do_step();
-        check_speed(&sim).unwrap();
+        check(&sim, false).unwrap();
     }
-}
-
-#[test]
-fn zz_measure_excess() {
-    use proptest::strategy::ValueTree;
-    use proptest::test_runner::TestRunner;
-    let mut runner = TestRunner::deterministic();
-    let (mut worst_rel, mut worst_abs0, mut worst_rel_by) = (0.0f64, 0.0f64, [0.0f64; 4]);
-    for _ in 0..40000 {
-        let w = world().new_tree(&mut runner).unwrap().current();
-        let mut sim = build(&w);
-        for _ in 0..5 {
-            sim.do_step();
-            for (i, a) in sim.agents().iter().enumerate() {
-                let v = f64::from(sim.new_velocity(i).abs());
-                let m = f64::from(a.params.max_speed);
-                if m == 0.0 {
-                    worst_abs0 = worst_abs0.max(v);
-                    continue;
-                }
-                let rel = v / m - 1.0;
-                worst_rel = worst_rel.max(rel);
-                let b = if m < 0.01 {
-                    0
-                } else if m < 0.1 {
-                    1
-                } else if m < 0.5 {
-                    2
-                } else {
-                    3
-                };
-                worst_rel_by[b] = worst_rel_by[b].max(rel);
-            }
-        }
-    }
-    eprintln!(
-        "worst rel {worst_rel:e}, by bucket (<0.01,<0.1,<0.5,>=0.5) {worst_rel_by:?}, worst abs at max_speed 0: {worst_abs0:e}"
-    );
 }

@@ -1,0 +1,165 @@
+//! End-to-end tests of the `socnav` binary: each runs the real command in a temporary
+//! directory and checks its files, output and exit code.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn socnav(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_socnav")).args(args).output().expect("socnav runs")
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        let p = std::env::temp_dir().join(format!("socnav-cli-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        TempDir(p)
+    }
+    fn path(&self, f: &str) -> PathBuf {
+        self.0.join(f)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn fixture() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../socnav-orca/tests/data/rvo2-reference.json")
+}
+
+#[test]
+fn eval_writes_metrics_csv_and_trajectories() {
+    let dir = TempDir::new("eval");
+    let out = dir.path("orca");
+    let o = socnav(&["eval", "--policy", "orca", "--humans", "5", "--scenario", "circle_crossing", "--phase", "test", "--episodes", "40", "--output", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let t = text(&o);
+    assert!(t.contains("success rate") && t.contains("95 % interval") && t.contains("CrowdNav:"), "{t}");
+
+    let metrics: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    for key in ["success_rate", "collision_rate", "timeout_rate", "nav_time", "discounted_reward", "discomfort_frequency", "min_separation_in_danger", "path_length", "spl", "min_distance", "jerk"] {
+        assert!(metrics.get(key).is_some() && metrics.get(format!("{key}_ci")).is_some(), "{key}");
+    }
+    assert_eq!(metrics["episodes"], 40);
+
+    let csv = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 41);
+    assert!(lines[0].starts_with("case,seed,outcome,time"));
+    assert!(lines[1].starts_with("0,1000,"));
+
+    let logs = socnav_sim::episode::read_jsonl(&out.join("episodes.jsonl")).unwrap();
+    assert_eq!(logs.len(), 40);
+    assert!(logs.iter().all(|l| l.frames.len() == l.steps.len() + 1 && l.humans.len() == 5));
+    assert!(out.join("config.toml").exists() && out.join("run.json").exists());
+    socnav_sim::EnvConfig::load(&out.join("config.toml")).unwrap();
+}
+
+#[test]
+fn eval_with_two_threads_writes_the_same_files_as_one() {
+    let dir = TempDir::new("threads");
+    for t in ["1", "2"] {
+        let out = dir.path(t);
+        let o = socnav(&["eval", "--policy", "orca", "--humans", "10", "--episodes", "60", "--threads", t, "--output", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", text(&o));
+    }
+    for f in ["metrics.json", "episodes.csv", "episodes.jsonl"] {
+        assert_eq!(std::fs::read(dir.path("1").join(f)).unwrap(), std::fs::read(dir.path("2").join(f)).unwrap(), "{f}");
+    }
+}
+
+#[test]
+fn check_orca_passes_on_the_rvo2_golden_file() {
+    let o = socnav(&["check", "orca", "--fixture", fixture().to_str().unwrap()]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("frames: 198") && t.contains("PASS"), "{t}");
+}
+
+#[test]
+fn check_orca_fails_with_exit_1_when_reference_values_disagree() {
+    let dir = TempDir::new("tampered");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(fixture()).unwrap()).unwrap();
+    let x = v["cases"][0]["frames"][0]["new_velocities"][1][0].as_f64().unwrap();
+    v["cases"][0]["frames"][0]["new_velocities"][1][0] = serde_json::json!(x + 0.01);
+    let path = dir.path("tampered.json");
+    std::fs::write(&path, serde_json::to_string(&v).unwrap()).unwrap();
+    let o = socnav(&["check", "orca", "--fixture", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("FAIL"));
+}
+
+#[test]
+fn check_orca_reports_a_broken_file_clearly() {
+    let dir = TempDir::new("broken");
+    let path = dir.path("broken.json");
+    std::fs::write(&path, "{\"format_version\": 1, \"cases\": [").unwrap();
+    let o = socnav(&["check", "orca", "--fixture", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("broken.json"), "{}", text(&o));
+    let o = socnav(&["check", "orca", "--fixture", "/nonexistent/file.json"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn bench_sim_json_lists_rows_per_crowd_size() {
+    let o = socnav(&["bench", "sim", "--humans", "5,10", "--seconds", "0.05", "--json"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["humans"], 5);
+    assert!(rows[1]["steps_per_second"].as_f64().unwrap() > 0.0);
+    assert!(rows[1]["episodes_per_second"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bad_config_and_arguments_name_the_problem() {
+    let dir = TempDir::new("badcfg");
+    let cfg = dir.path("bad.toml");
+    std::fs::write(&cfg, "[reward]\ndiscomfort_dist = -1.0\n").unwrap();
+    let out = dir.path("out");
+    let o = socnav(&["eval", "--config", cfg.to_str().unwrap(), "--episodes", "2", "--output", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("reward.discomfort_dist") && text(&o).contains("allowed"), "{}", text(&o));
+
+    let o = socnav(&["eval", "--episodes", "501", "--output", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("test_size"), "{}", text(&o));
+
+    let o = socnav(&["eval", "--policy", "teleport", "--output", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(text(&o).contains("orca"), "{}", text(&o));
+}
+
+#[test]
+fn config_show_prints_a_loadable_complete_config() {
+    let dir = TempDir::new("show");
+    let o = socnav(&["config", "show", "--humans", "12", "--visible-robot"]);
+    assert!(o.status.success());
+    let path = dir.path("shown.toml");
+    std::fs::write(&path, &o.stdout).unwrap();
+    let c = socnav_sim::EnvConfig::load(&path).unwrap();
+    assert_eq!(c.sim.human_num, 12);
+    assert!(c.robot.visible);
+    let presets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/crowdnav.toml");
+    let o = socnav(&["config", "check", presets.to_str().unwrap(), path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
+#[test]
+fn help_teaches_the_main_commands() {
+    let t = text(&socnav(&["--help"]));
+    assert!(t.contains("socnav eval --policy orca") && t.contains("bench sim"), "{t}");
+    let t = text(&socnav(&["eval", "--help"]));
+    assert!(t.contains("--safety-space") && t.contains("--episodes"), "{t}");
+}
