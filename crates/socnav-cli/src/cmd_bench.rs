@@ -37,7 +37,7 @@ pub fn measure(humans: u32, seconds: f64) -> Result<SimRow> {
     };
     config.validate()?;
     let test_size = config.env.test_size as u64;
-    let mut env = CrowdEnv::new(config.clone());
+    let mut env = CrowdEnv::new(config.clone())?;
     let mut robot = OrcaRobot::new(0.0, config.orca.clone(), config.env.time_step);
     // Warm-up: one pass over a few cases.
     for case in 0..5.min(test_size) {

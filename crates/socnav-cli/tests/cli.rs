@@ -5,11 +5,18 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn socnav(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_socnav")).args(args).output().expect("socnav runs")
+    Command::new(env!("CARGO_BIN_EXE_socnav"))
+        .args(args)
+        .output()
+        .expect("socnav runs")
 }
 
 fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
 }
 
 struct TempDir(PathBuf);
@@ -40,14 +47,47 @@ fn fixture() -> PathBuf {
 fn eval_writes_metrics_csv_and_trajectories() {
     let dir = TempDir::new("eval");
     let out = dir.path("orca");
-    let o = socnav(&["eval", "--policy", "orca", "--humans", "5", "--scenario", "circle_crossing", "--phase", "test", "--episodes", "40", "--output", out.to_str().unwrap()]);
+    let o = socnav(&[
+        "eval",
+        "--policy",
+        "orca",
+        "--humans",
+        "5",
+        "--scenario",
+        "circle_crossing",
+        "--phase",
+        "test",
+        "--episodes",
+        "40",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     let t = text(&o);
-    assert!(t.contains("success rate") && t.contains("95 % interval") && t.contains("CrowdNav:"), "{t}");
+    assert!(
+        t.contains("success rate") && t.contains("95 % interval") && t.contains("CrowdNav:"),
+        "{t}"
+    );
 
-    let metrics: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
-    for key in ["success_rate", "collision_rate", "timeout_rate", "nav_time", "discounted_reward", "discomfort_frequency", "min_separation_in_danger", "path_length", "spl", "min_distance", "jerk"] {
-        assert!(metrics.get(key).is_some() && metrics.get(format!("{key}_ci")).is_some(), "{key}");
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    for key in [
+        "success_rate",
+        "collision_rate",
+        "timeout_rate",
+        "nav_time",
+        "discounted_reward",
+        "discomfort_frequency",
+        "min_separation_in_danger",
+        "path_length",
+        "spl",
+        "min_distance",
+        "jerk",
+    ] {
+        assert!(
+            metrics.get(key).is_some() && metrics.get(format!("{key}_ci")).is_some(),
+            "{key}"
+        );
     }
     assert_eq!(metrics["episodes"], 40);
 
@@ -59,7 +99,10 @@ fn eval_writes_metrics_csv_and_trajectories() {
 
     let logs = socnav_sim::episode::read_jsonl(&out.join("episodes.jsonl")).unwrap();
     assert_eq!(logs.len(), 40);
-    assert!(logs.iter().all(|l| l.frames.len() == l.steps.len() + 1 && l.humans.len() == 5));
+    assert!(
+        logs.iter()
+            .all(|l| l.frames.len() == l.steps.len() + 1 && l.humans.len() == 5)
+    );
     assert!(out.join("config.toml").exists() && out.join("run.json").exists());
     socnav_sim::EnvConfig::load(&out.join("config.toml")).unwrap();
 }
@@ -69,11 +112,27 @@ fn eval_with_two_threads_writes_the_same_files_as_one() {
     let dir = TempDir::new("threads");
     for t in ["1", "2"] {
         let out = dir.path(t);
-        let o = socnav(&["eval", "--policy", "orca", "--humans", "10", "--episodes", "60", "--threads", t, "--output", out.to_str().unwrap()]);
+        let o = socnav(&[
+            "eval",
+            "--policy",
+            "orca",
+            "--humans",
+            "10",
+            "--episodes",
+            "60",
+            "--threads",
+            t,
+            "--output",
+            out.to_str().unwrap(),
+        ]);
         assert!(o.status.success(), "{}", text(&o));
     }
     for f in ["metrics.json", "episodes.csv", "episodes.jsonl"] {
-        assert_eq!(std::fs::read(dir.path("1").join(f)).unwrap(), std::fs::read(dir.path("2").join(f)).unwrap(), "{f}");
+        assert_eq!(
+            std::fs::read(dir.path("1").join(f)).unwrap(),
+            std::fs::read(dir.path("2").join(f)).unwrap(),
+            "{f}"
+        );
     }
 }
 
@@ -88,8 +147,11 @@ fn check_orca_passes_on_the_rvo2_golden_file() {
 #[test]
 fn check_orca_fails_with_exit_1_when_reference_values_disagree() {
     let dir = TempDir::new("tampered");
-    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(fixture()).unwrap()).unwrap();
-    let x = v["cases"][0]["frames"][0]["new_velocities"][1][0].as_f64().unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture()).unwrap()).unwrap();
+    let x = v["cases"][0]["frames"][0]["new_velocities"][1][0]
+        .as_f64()
+        .unwrap();
     v["cases"][0]["frames"][0]["new_velocities"][1][0] = serde_json::json!(x + 0.01);
     let path = dir.path("tampered.json");
     std::fs::write(&path, serde_json::to_string(&v).unwrap()).unwrap();
@@ -112,7 +174,15 @@ fn check_orca_reports_a_broken_file_clearly() {
 
 #[test]
 fn bench_sim_json_lists_rows_per_crowd_size() {
-    let o = socnav(&["bench", "sim", "--humans", "5,10", "--seconds", "0.05", "--json"]);
+    let o = socnav(&[
+        "bench",
+        "sim",
+        "--humans",
+        "5,10",
+        "--seconds",
+        "0.05",
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let rows = rows.as_array().unwrap();
@@ -128,15 +198,39 @@ fn bad_config_and_arguments_name_the_problem() {
     let cfg = dir.path("bad.toml");
     std::fs::write(&cfg, "[reward]\ndiscomfort_dist = -1.0\n").unwrap();
     let out = dir.path("out");
-    let o = socnav(&["eval", "--config", cfg.to_str().unwrap(), "--episodes", "2", "--output", out.to_str().unwrap()]);
+    let o = socnav(&[
+        "eval",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--episodes",
+        "2",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o).contains("reward.discomfort_dist") && text(&o).contains("allowed"), "{}", text(&o));
+    assert!(
+        text(&o).contains("reward.discomfort_dist") && text(&o).contains("allowed"),
+        "{}",
+        text(&o)
+    );
 
-    let o = socnav(&["eval", "--episodes", "501", "--output", out.to_str().unwrap()]);
+    let o = socnav(&[
+        "eval",
+        "--episodes",
+        "501",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("test_size"), "{}", text(&o));
 
-    let o = socnav(&["eval", "--policy", "teleport", "--output", out.to_str().unwrap()]);
+    let o = socnav(&[
+        "eval",
+        "--policy",
+        "teleport",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
     assert!(text(&o).contains("orca"), "{}", text(&o));
 }
@@ -152,14 +246,25 @@ fn config_show_prints_a_loadable_complete_config() {
     assert_eq!(c.sim.human_num, 12);
     assert!(c.robot.visible);
     let presets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/crowdnav.toml");
-    let o = socnav(&["config", "check", presets.to_str().unwrap(), path.to_str().unwrap()]);
+    let o = socnav(&[
+        "config",
+        "check",
+        presets.to_str().unwrap(),
+        path.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", text(&o));
 }
 
 #[test]
 fn help_teaches_the_main_commands() {
     let t = text(&socnav(&["--help"]));
-    assert!(t.contains("socnav eval --policy orca") && t.contains("bench sim"), "{t}");
+    assert!(
+        t.contains("socnav eval --policy orca") && t.contains("bench sim"),
+        "{t}"
+    );
     let t = text(&socnav(&["eval", "--help"]));
-    assert!(t.contains("--safety-space") && t.contains("--episodes"), "{t}");
+    assert!(
+        t.contains("--safety-space") && t.contains("--episodes"),
+        "{t}"
+    );
 }

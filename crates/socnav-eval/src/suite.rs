@@ -3,7 +3,9 @@
 //! every episode; results are ordered by case).
 
 use socnav_policy::{RobotPolicy, run_episode};
-use socnav_sim::{CrowdEnv, EnvConfig, EpisodeLog, Phase, ResetOptions, ScenarioError};
+use socnav_sim::{
+    ConfigError, CrowdEnv, EnvConfig, EpisodeLog, Phase, ResetOptions, ScenarioError,
+};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -37,6 +39,9 @@ pub enum SuiteError {
     /// A scene could not be sampled.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// The configuration is invalid.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
 }
 
 /// Evaluates `make_policy()` (called once per worker thread) on the suite. `progress` is
@@ -47,7 +52,7 @@ pub fn run_suite(
     threads: usize,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<EpisodeLog>, SuiteError> {
-    let env = CrowdEnv::new(suite.config.clone());
+    let env = CrowdEnv::new(suite.config.clone())?;
     let available = env.case_count(suite.phase);
     if suite.episodes as u64 > available {
         return Err(SuiteError::TooManyEpisodes {

@@ -11,7 +11,11 @@ fn orca_factory(config: &EnvConfig) -> impl Fn() -> Box<dyn RobotPolicy> + Sync 
 }
 
 fn run(config: &EnvConfig, episodes: usize, threads: usize) -> Vec<EpisodeLog> {
-    let suite = Suite { config: config.clone(), phase: Phase::Test, episodes };
+    let suite = Suite {
+        config: config.clone(),
+        phase: Phase::Test,
+        episodes,
+    };
     run_suite(&suite, &orca_factory(config), threads, &|_| {}).unwrap()
 }
 
@@ -23,12 +27,27 @@ fn orca_robot_reproduces_crowdnavs_published_orca_row_on_the_500_test_cases() {
     let logs = run(&config, 500, 2);
     let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, 0.9)).collect();
     let m = aggregate(&stats, config.env.time_limit, config.env.time_step);
-    assert!((m.success_rate - 0.43).abs() <= 0.01, "success {}", m.success_rate);
-    assert!((m.collision_rate - 0.57).abs() <= 0.01, "collision {}", m.collision_rate);
-    assert!((m.nav_time - 10.86).abs() <= 0.01, "nav time {}", m.nav_time);
+    assert!(
+        (m.success_rate - 0.43).abs() <= 0.01,
+        "success {}",
+        m.success_rate
+    );
+    assert!(
+        (m.collision_rate - 0.57).abs() <= 0.01,
+        "collision {}",
+        m.collision_rate
+    );
+    assert!(
+        (m.nav_time - 10.86).abs() <= 0.01,
+        "nav time {}",
+        m.nav_time
+    );
     // Pinned regression figures of this implementation (bit-faithful ORCA + CrowdNav seeds).
     let count = |o: &str| stats.iter().filter(|s| s.outcome == o).count();
-    assert_eq!((count("reach_goal"), count("collision"), count("timeout")), (213, 284, 3));
+    assert_eq!(
+        (count("reach_goal"), count("collision"), count("timeout")),
+        (213, 284, 3)
+    );
     // The published reward 0.054 is the discounted success + collision part; the danger
     // penalties of CrowdNav's current code bring the total to -0.022.
     let terminal: f64 = logs
@@ -43,8 +62,15 @@ fn orca_robot_reproduces_crowdnavs_published_orca_row_on_the_500_test_cases() {
         })
         .sum::<f64>()
         / 500.0;
-    assert!((terminal - 0.054).abs() < 0.001, "terminal part of the return {terminal}");
-    assert!((m.discounted_reward - -0.022).abs() < 0.001, "{}", m.discounted_reward);
+    assert!(
+        (terminal - 0.054).abs() < 0.001,
+        "terminal part of the return {terminal}"
+    );
+    assert!(
+        (m.discounted_reward - -0.022).abs() < 0.001,
+        "{}",
+        m.discounted_reward
+    );
 }
 
 #[test]
@@ -57,7 +83,14 @@ fn same_seed_same_result_bit_for_bit_across_runs_and_thread_counts() {
     assert_eq!(a.len(), 300);
     let bits = |logs: &[EpisodeLog]| -> Vec<u64> {
         logs.iter()
-            .flat_map(|l| l.frames.iter().flat_map(|f| f.robot.iter().chain(f.humans.iter().flatten()).map(|v| v.to_bits())))
+            .flat_map(|l| {
+                l.frames.iter().flat_map(|f| {
+                    f.robot
+                        .iter()
+                        .chain(f.humans.iter().flatten())
+                        .map(|v| v.to_bits())
+                })
+            })
             .collect()
     };
     assert_eq!(bits(&a), bits(&b));
@@ -68,8 +101,18 @@ fn same_seed_same_result_bit_for_bit_across_runs_and_thread_counts() {
 #[test]
 fn linear_robot_walks_straight_and_mostly_collides_with_the_invisible_crowd() {
     let config = EnvConfig::default();
-    let suite = Suite { config: config.clone(), phase: Phase::Test, episodes: 100 };
-    let logs = run_suite(&suite, &|| Box::new(LinearRobot) as Box<dyn RobotPolicy>, 2, &|_| {}).unwrap();
+    let suite = Suite {
+        config: config.clone(),
+        phase: Phase::Test,
+        episodes: 100,
+    };
+    let logs = run_suite(
+        &suite,
+        &|| Box::new(LinearRobot) as Box<dyn RobotPolicy>,
+        2,
+        &|_| {},
+    )
+    .unwrap();
     let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, 0.9)).collect();
     let m = aggregate(&stats, 25.0, 0.25);
     assert!(m.collision_rate > 0.9, "{}", m.collision_rate);
@@ -100,19 +143,35 @@ fn metrics_json_has_every_documented_key_with_intervals() {
         "jerk",
     ] {
         assert!(json.get(key).is_some(), "missing {key}");
-        let ci = json.get(format!("{key}_ci")).unwrap_or_else(|| panic!("missing {key}_ci"));
-        let pair = ci.as_array().unwrap_or_else(|| panic!("{key}_ci is not a pair: {ci}"));
+        let ci = json
+            .get(format!("{key}_ci"))
+            .unwrap_or_else(|| panic!("missing {key}_ci"));
+        let pair = ci
+            .as_array()
+            .unwrap_or_else(|| panic!("{key}_ci is not a pair: {ci}"));
         assert_eq!(pair.len(), 2);
         let v = json[key].as_f64().unwrap();
         let (lo, hi) = (pair[0].as_f64().unwrap(), pair[1].as_f64().unwrap());
-        assert!(lo <= v + 1e-12 && v <= hi + 1e-12, "{key}: {v} outside [{lo}, {hi}]");
+        assert!(
+            lo <= v + 1e-12 && v <= hi + 1e-12,
+            "{key}: {v} outside [{lo}, {hi}]"
+        );
     }
 }
 
 #[test]
 fn too_many_episodes_is_a_clear_error() {
     let config = EnvConfig::default();
-    let suite = Suite { config: config.clone(), phase: Phase::Test, episodes: 501 };
-    let err = run_suite(&suite, &orca_factory(&config), 1, &|_| {}).unwrap_err().to_string();
-    assert!(err.contains("501") && err.contains("500") && err.contains("test_size"), "{err}");
+    let suite = Suite {
+        config: config.clone(),
+        phase: Phase::Test,
+        episodes: 501,
+    };
+    let err = run_suite(&suite, &orca_factory(&config), 1, &|_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("501") && err.contains("500") && err.contains("test_size"),
+        "{err}"
+    );
 }

@@ -42,12 +42,7 @@ impl OrcaRobot {
 
     fn build(&self, world: &World) -> Simulator {
         let mut sim = Simulator::new(self.time_step as f32);
-        for poly in world.obstacles() {
-            let verts: Vec<Vector2> = poly.iter().map(|v| v.to_orca()).collect();
-            // World obstacles are validated polygons (>= 3 vertices).
-            let _ = sim.add_obstacle(&verts);
-        }
-        sim.process_obstacles();
+        world.obstacles().add_to(&mut sim);
         sim
     }
 }

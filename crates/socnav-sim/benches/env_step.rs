@@ -8,8 +8,13 @@ use std::hint::black_box;
 fn env_with(humans: u32) -> CrowdEnv {
     let mut config = EnvConfig::default();
     config.sim.human_num = humans;
-    let mut env = CrowdEnv::new(config);
-    env.reset(ResetOptions { phase: Phase::Test, case: Some(0), multiagent: true }).expect("test case 0 samples");
+    let mut env = CrowdEnv::new(config).unwrap();
+    env.reset(ResetOptions {
+        phase: Phase::Test,
+        case: Some(0),
+        multiagent: true,
+    })
+    .expect("test case 0 samples");
     // Walk a few steps so humans have velocities and neighbours.
     for _ in 0..8 {
         env.world_mut().step(Action::STOP);
@@ -22,7 +27,10 @@ fn actions() -> Vec<Action> {
     for k in 0..16 {
         let th = k as f64 * std::f64::consts::PI / 8.0;
         for s in [0.13, 0.29, 0.48, 0.71, 1.0] {
-            a.push(Action::Holonomic { vx: s * th.cos(), vy: s * th.sin() });
+            a.push(Action::Holonomic {
+                vx: s * th.cos(),
+                vy: s * th.sin(),
+            });
         }
     }
     a

@@ -6,7 +6,8 @@
 //! range. A validated [`EnvConfig`] is what the hot loop trusts: nothing is re-checked there.
 
 use crate::error::ConfigError;
-use crate::geometry::{Vec2, polygon_self_intersects, signed_area2};
+use crate::geometry::Vec2;
+use crate::obstacles::Obstacles;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -255,6 +256,13 @@ pub struct ObstacleConfig {
     pub vertices: Vec<[f64; 2]>,
 }
 
+impl EnvConfig {
+    /// The obstacles as a validated set (the error names `obstacles[i].vertices`).
+    pub fn obstacle_set(&self) -> Result<Obstacles, ConfigError> {
+        Obstacles::new(self.obstacles.iter().map(|o| o.points()).collect())
+    }
+}
+
 impl ObstacleConfig {
     /// The vertices as vectors.
     pub fn points(&self) -> Vec<Vec2> {
@@ -407,36 +415,7 @@ impl EnvConfig {
         non_negative(o.radius_margin, "orca.radius_margin")?;
         non_negative(o.others_max_speed, "orca.others_max_speed")?;
 
-        for (i, ob) in self.obstacles.iter().enumerate() {
-            let field = format!("obstacles[{i}].vertices");
-            check(
-                ob.vertices.len() >= 3,
-                &field,
-                ob.vertices.len(),
-                "at least 3 vertices",
-            )?;
-            check(
-                ob.vertices
-                    .iter()
-                    .all(|v| v[0].is_finite() && v[1].is_finite()),
-                &field,
-                "a non-finite coordinate",
-                "finite coordinates",
-            )?;
-            let pts = ob.points();
-            check(
-                signed_area2(&pts) > 0.0,
-                &field,
-                "clockwise or zero-area outline",
-                "counter-clockwise vertex order with positive area",
-            )?;
-            check(
-                !polygon_self_intersects(&pts),
-                &field,
-                "self-intersecting outline",
-                "a simple polygon",
-            )?;
-        }
+        self.obstacle_set()?;
         Ok(())
     }
 }

@@ -11,6 +11,7 @@
 use crate::agent::FullState;
 use crate::config::{HumanPolicyKind, OrcaSection};
 use crate::geometry::Vec2;
+use crate::obstacles::Obstacles;
 use socnav_orca::{AgentParams, AgentState, Simulator, Vector2};
 
 /// A human: its state and motion model.
@@ -30,15 +31,10 @@ pub struct CrowdSolver {
 }
 
 impl CrowdSolver {
-    /// A solver with the given static obstacles (counter-clockwise polygons, already validated).
-    pub fn new(time_step: f64, orca: &OrcaSection, obstacles: &[Vec<Vec2>]) -> Self {
+    /// A solver with the given static obstacles.
+    pub fn new(time_step: f64, orca: &OrcaSection, obstacles: &Obstacles) -> Self {
         let mut sim = Simulator::new(time_step as f32);
-        for polygon in obstacles {
-            let verts: Vec<Vector2> = polygon.iter().map(|v| v.to_orca()).collect();
-            // Validated polygons have >= 3 vertices, so this cannot fail.
-            let _ = sim.add_obstacle(&verts);
-        }
-        sim.process_obstacles();
+        obstacles.add_to(&mut sim);
         Self {
             sim,
             orca: orca.clone(),

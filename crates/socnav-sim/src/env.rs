@@ -7,8 +7,8 @@
 //! CrowdNav's exploring policy keeps drawing from it during the episode.
 
 use crate::config::{EnvConfig, ScenarioKind};
-use crate::error::ScenarioError;
-use crate::geometry::Vec2;
+use crate::error::{ConfigError, ScenarioError};
+use crate::obstacles::Obstacles;
 use crate::rng::NumpyRandom;
 use crate::scenario::{robot_start, sample_humans};
 use crate::world::{World, WorldParams};
@@ -85,7 +85,7 @@ pub struct CaseId {
 pub struct CrowdEnv {
     config: Arc<EnvConfig>,
     params: Arc<WorldParams>,
-    obstacles: Arc<Vec<Vec<Vec2>>>,
+    obstacles: Arc<Obstacles>,
     rng: NumpyRandom,
     counters: [u64; 3],
     world: World,
@@ -93,24 +93,19 @@ pub struct CrowdEnv {
 }
 
 impl CrowdEnv {
-    /// An environment for a validated configuration (the world is empty until `reset`).
-    pub fn new(config: EnvConfig) -> Self {
+    /// An environment for `config`, validated here once (the world is empty until `reset`).
+    pub fn new(config: EnvConfig) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let obstacles = Arc::new(config.obstacle_set()?);
         let config = Arc::new(config);
         let params = Arc::new(WorldParams::from_config(&config));
-        let obstacles = Arc::new(
-            config
-                .obstacles
-                .iter()
-                .map(|o| o.points())
-                .collect::<Vec<_>>(),
-        );
         let world = World::new(
             params.clone(),
             obstacles.clone(),
             robot_start(&config),
             Vec::new(),
         );
-        Self {
+        Ok(Self {
             config,
             params,
             obstacles,
@@ -118,7 +113,7 @@ impl CrowdEnv {
             counters: [0; 3],
             world,
             case: None,
-        }
+        })
     }
 
     /// The configuration.

@@ -130,6 +130,7 @@ impl EpisodeLog {
             humans: world.humans().iter().map(|h| spec(&h.state)).collect(),
             obstacles: world
                 .obstacles()
+                .polygons()
                 .iter()
                 .map(|p| p.iter().map(|v| [v.x, v.y]).collect())
                 .collect(),

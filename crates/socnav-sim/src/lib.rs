@@ -11,7 +11,7 @@
 //!
 //! ```
 //! use socnav_sim::{CrowdEnv, EnvConfig, Phase, ResetOptions, Action};
-//! let mut env = CrowdEnv::new(EnvConfig::default());
+//! let mut env = CrowdEnv::new(EnvConfig::default()).unwrap();
 //! env.reset(ResetOptions { phase: Phase::Test, case: Some(0), multiagent: true }).unwrap();
 //! let t = env.world_mut().step(Action::Holonomic { vx: 0.0, vy: 1.0 });
 //! assert!(!t.outcome.is_terminal());
@@ -24,6 +24,7 @@ pub mod env;
 pub mod episode;
 pub mod error;
 pub mod geometry;
+pub mod obstacles;
 pub mod outcome;
 pub mod reward;
 pub mod rng;
@@ -37,6 +38,7 @@ pub use env::{CaseId, CrowdEnv, Phase, ResetOptions};
 pub use episode::{EpisodeLog, PolicyInfo};
 pub use error::{ConfigError, ScenarioError};
 pub use geometry::Vec2;
+pub use obstacles::Obstacles;
 pub use outcome::{Collider, Outcome};
 pub use reward::{Objective, RewardVector};
 pub use rng::NumpyRandom;

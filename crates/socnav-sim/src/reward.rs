@@ -114,7 +114,7 @@ impl RewardVector {
     /// The vector of one step. Terminal components follow CrowdNav's check order (timeout
     /// first, then collision, then goal): a step that times out earns neither -1 collision
     /// nor +1 goal. Discomfort is charged whenever the robot did not collide and the gap is
-    /// below `discomfort_dist`, also on a terminal step. **[choice]**, spec section 1.
+    /// below `discomfort_dist`, also on a terminal step (a documented choice, `spec/sarl-f.md` section 1).
     pub fn from_step(facts: &StepFacts, discomfort_dist: f64, time_step: f64) -> RewardVector {
         let collision_outcome = !facts.timed_out && facts.collided;
         let goal_outcome = !facts.timed_out && !facts.collided && facts.reached_goal;

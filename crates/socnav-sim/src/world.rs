@@ -12,6 +12,7 @@ use crate::agent::{Action, FullState, ObservableState};
 use crate::config::{EnvConfig, Kinematics, OrcaSection, RewardSection};
 use crate::crowd::{CrowdSolver, Human};
 use crate::geometry::{Vec2, point_to_segment_dist, segment_polygon_dist};
+use crate::obstacles::Obstacles;
 use crate::outcome::{Collider, Outcome};
 use crate::reward::{RewardVector, StepFacts};
 use std::f64::consts::{PI, TAU};
@@ -105,7 +106,7 @@ struct Motion {
 #[derive(Clone, Debug)]
 pub struct World {
     params: Arc<WorldParams>,
-    obstacles: Arc<Vec<Vec<Vec2>>>,
+    obstacles: Arc<Obstacles>,
     robot: FullState,
     humans: Vec<Human>,
     time: f64,
@@ -115,10 +116,10 @@ pub struct World {
 }
 
 impl World {
-    /// A world at time 0. `obstacles` must be validated counter-clockwise polygons.
+    /// A world at time 0.
     pub fn new(
         params: Arc<WorldParams>,
-        obstacles: Arc<Vec<Vec<Vec2>>>,
+        obstacles: Arc<Obstacles>,
         robot: FullState,
         humans: Vec<Human>,
     ) -> Self {
@@ -153,11 +154,7 @@ impl World {
         self.humans.iter().map(|h| h.state.observable())
     }
     /// Static obstacles (counter-clockwise polygons).
-    pub fn obstacles(&self) -> &[Vec<Vec2>] {
-        &self.obstacles
-    }
-    /// Shared handle to the obstacles (for policies that build their own solver).
-    pub fn obstacles_arc(&self) -> &Arc<Vec<Vec<Vec2>>> {
+    pub fn obstacles(&self) -> &Obstacles {
         &self.obstacles
     }
     /// Simulated time, seconds.
@@ -255,6 +252,7 @@ impl World {
             let start = robot.position();
             collider = self
                 .obstacles
+                .polygons()
                 .iter()
                 .position(|poly| segment_polygon_dist(start, m.end, poly) < robot.radius)
                 .map(Collider::Obstacle);

@@ -4,13 +4,13 @@
 use proptest::prelude::*;
 use socnav_sim::config::{HumanPolicyKind, ObstacleConfig};
 use socnav_sim::{
-    Action, Collider, CrowdEnv, EnvConfig, FullState, Human, Kinematics, Outcome, Phase,
+    Action, Collider, CrowdEnv, EnvConfig, FullState, Human, Kinematics, Obstacles, Outcome, Phase,
     ResetOptions, ScenarioKind, World, WorldParams,
 };
 use std::sync::Arc;
 
 fn test_case(config: EnvConfig, case: u64) -> CrowdEnv {
-    let mut env = CrowdEnv::new(config);
+    let mut env = CrowdEnv::new(config).unwrap();
     env.reset(ResetOptions {
         phase: Phase::Test,
         case: Some(case),
@@ -84,7 +84,7 @@ fn human(px: f64, py: f64, vx: f64, vy: f64, gx: f64, gy: f64, policy: HumanPoli
 
 fn world(robot: FullState, humans: Vec<Human>) -> World {
     let c = EnvConfig::default();
-    World::new(params(&c), Arc::new(Vec::new()), robot, humans)
+    World::new(params(&c), Arc::new(Obstacles::none()), robot, humans)
 }
 
 #[test]
@@ -188,7 +188,7 @@ fn visible_robot_is_avoided_by_humans() {
         let h = human(0.0, 3.0, 0.0, 0.0, 0.0, -3.0, HumanPolicyKind::Orca);
         let mut w = World::new(
             params(&c),
-            Arc::new(Vec::new()),
+            Arc::new(Obstacles::none()),
             robot_at(0.0, 0.0, 5.0, 5.0),
             vec![h],
         );
@@ -202,12 +202,14 @@ fn visible_robot_is_avoided_by_humans() {
 
 #[test]
 fn robot_collides_with_static_obstacles() {
-    let mut c = EnvConfig::default();
-    c.obstacles = vec![ObstacleConfig {
-        vertices: vec![[-1.0, 0.5], [1.0, 0.5], [1.0, 1.0], [-1.0, 1.0]],
-    }];
+    let c = EnvConfig {
+        obstacles: vec![ObstacleConfig {
+            vertices: vec![[-1.0, 0.5], [1.0, 0.5], [1.0, 1.0], [-1.0, 1.0]],
+        }],
+        ..Default::default()
+    };
     c.validate().unwrap();
-    let obstacles = Arc::new(c.obstacles.iter().map(|o| o.points()).collect::<Vec<_>>());
+    let obstacles = Arc::new(c.obstacle_set().unwrap());
     // Start 0.8 m below the obstacle edge: the first step ends 0.5 m from it (free), the
     // second 0.25 m (< the robot radius 0.3: collision).
     let mut w = World::new(
@@ -234,7 +236,7 @@ fn unicycle_robot_turns_then_drives_along_its_heading() {
     c.robot.kinematics = Kinematics::Unicycle;
     let mut w = World::new(
         params(&c),
-        Arc::new(Vec::new()),
+        Arc::new(Obstacles::none()),
         robot_at(0.0, 0.0, 0.0, 4.0),
         vec![],
     );
@@ -257,7 +259,7 @@ fn unicycle_robot_turns_then_drives_along_its_heading() {
 #[test]
 fn same_seed_gives_bit_identical_trajectories() {
     let run = || {
-        let mut env = CrowdEnv::new(EnvConfig::default());
+        let mut env = CrowdEnv::new(EnvConfig::default()).unwrap();
         let mut trace = Vec::new();
         for case in 0..50 {
             env.reset(ResetOptions {
@@ -293,7 +295,7 @@ fn same_seed_gives_bit_identical_trajectories() {
 fn case_counter_advances_and_wraps_at_the_phase_size() {
     let mut c = EnvConfig::default();
     c.env.val_size = 3;
-    let mut env = CrowdEnv::new(c);
+    let mut env = CrowdEnv::new(c).unwrap();
     let cases: Vec<u64> = (0..7)
         .map(|_| {
             env.reset(ResetOptions {
@@ -320,7 +322,7 @@ fn case_counter_advances_and_wraps_at_the_phase_size() {
 fn single_agent_policies_get_one_circle_crossing_human_in_training() {
     let mut c = EnvConfig::default();
     c.sim.train_val_sim = ScenarioKind::SquareCrossing;
-    let mut env = CrowdEnv::new(c);
+    let mut env = CrowdEnv::new(c).unwrap();
     let id = env
         .reset(ResetOptions {
             phase: Phase::Train,
@@ -352,7 +354,7 @@ fn every_scenario_samples_valid_scenes_for_many_seeds() {
         c.sim.human_num = 10;
         c.env.test_size = 1000;
         c.env.randomize_attributes = kind == ScenarioKind::SquareCrossing;
-        let mut env = CrowdEnv::new(c);
+        let mut env = CrowdEnv::new(c).unwrap();
         for case in 0..200 {
             env.reset(ResetOptions {
                 phase: Phase::Test,
@@ -376,7 +378,7 @@ fn impossible_scene_fails_with_a_clear_error_instead_of_hanging() {
     c.sim.human_num = 200;
     c.sim.circle_radius = 1.0;
     c.env.max_sampling_attempts = 500;
-    let mut env = CrowdEnv::new(c);
+    let mut env = CrowdEnv::new(c).unwrap();
     let err = env
         .reset(ResetOptions {
             phase: Phase::Test,
@@ -534,7 +536,7 @@ proptest! {
         let mut c = EnvConfig::default();
         c.robot.visible = robot_visible;
         if unicycle { c.robot.kinematics = Kinematics::Unicycle; }
-        let mut w = World::new(params(&c), Arc::new(Vec::new()), robot_at(0.0, 0.0, 0.0, 0.0), humans);
+        let mut w = World::new(params(&c), Arc::new(Obstacles::none()), robot_at(0.0, 0.0, 0.0, 0.0), humans);
         for _ in 0..10 {
             let t = w.step(Action::Holonomic { vx, vy });
             prop_assert!(t.reward.is_finite());
