@@ -1,0 +1,21 @@
+//! socnav-nn: the small dense networks of socially aware navigation, without a framework.
+//!
+//! Value networks here are a few fixed MLPs, an attention pooling and an LSTM, evaluated
+//! on a few hundred rows at a time. [`Matrix`] + [`gemm`] (SIMD sgemm) carry the FLOPs;
+//! [`Tape`] records a forward pass and back-propagates through it; [`layers`] has Linear /
+//! MLP / LSTM with PyTorch names and initialisation; [`Sgd`] is PyTorch's momentum SGD;
+//! [`TensorFile`] reads and writes safetensors atomically.
+
+pub mod layers;
+pub mod matrix;
+pub mod optim;
+pub mod params;
+pub mod tape;
+pub mod tensor_file;
+
+pub use layers::{Linear, Lstm, Mlp};
+pub use matrix::{Matrix, gemm};
+pub use optim::Sgd;
+pub use params::{Grads, ParamId, ParamSet, SplitMix64};
+pub use tape::{Groups, Tape, Var};
+pub use tensor_file::{TensorFile, TensorFileError};

@@ -1,0 +1,114 @@
+//! Row-major f32 matrices and the one heavy kernel, `C = alpha * A * op(B) + beta * C`,
+//! delegated to `matrixmultiply`'s SIMD sgemm through ndarray's safe views.
+
+use ndarray::linalg::general_mat_mul;
+use ndarray::{ArrayView2, ArrayViewMut2, ShapeBuilder};
+
+/// A dense row-major matrix.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Matrix {
+    /// Number of rows.
+    pub rows: usize,
+    /// Number of columns.
+    pub cols: usize,
+    /// `rows * cols` values, row-major.
+    pub data: Vec<f32>,
+}
+
+impl Matrix {
+    /// A zero matrix.
+    pub fn zeros(rows: usize, cols: usize) -> Self {
+        Self {
+            rows,
+            cols,
+            data: vec![0.0; rows * cols],
+        }
+    }
+
+    /// Wraps data; `data.len()` must equal `rows * cols`.
+    pub fn from_vec(rows: usize, cols: usize, data: Vec<f32>) -> Self {
+        assert_eq!(data.len(), rows * cols, "matrix data length");
+        Self { rows, cols, data }
+    }
+
+    /// A 1 x 1 matrix.
+    pub fn scalar(v: f32) -> Self {
+        Self::from_vec(1, 1, vec![v])
+    }
+
+    /// Row `r` as a slice.
+    pub fn row(&self, r: usize) -> &[f32] {
+        &self.data[r * self.cols..(r + 1) * self.cols]
+    }
+
+    /// Row `r` as a mutable slice.
+    pub fn row_mut(&mut self, r: usize) -> &mut [f32] {
+        &mut self.data[r * self.cols..(r + 1) * self.cols]
+    }
+
+    /// Element (r, c).
+    pub fn at(&self, r: usize, c: usize) -> f32 {
+        self.data[r * self.cols + c]
+    }
+
+    /// Number of elements.
+    pub fn len(&self) -> usize {
+        self.data.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+
+    /// Adds `other` element-wise (same shape).
+    pub fn add_assign(&mut self, other: &Matrix) {
+        debug_assert_eq!((self.rows, self.cols), (other.rows, other.cols));
+        for (a, b) in self.data.iter_mut().zip(&other.data) {
+            *a += b;
+        }
+    }
+
+    fn view(&self) -> ArrayView2<'_, f32> {
+        ArrayView2::from_shape((self.rows, self.cols), &self.data).expect("shape matches data")
+    }
+
+    fn view_t(&self) -> ArrayView2<'_, f32> {
+        ArrayView2::from_shape((self.cols, self.rows).f(), &self.data).expect("shape matches data")
+    }
+
+    fn view_mut(&mut self) -> ArrayViewMut2<'_, f32> {
+        ArrayViewMut2::from_shape((self.rows, self.cols), &mut self.data)
+            .expect("shape matches data")
+    }
+}
+
+/// `c = alpha * op(a) * op(b) + beta * c`, where `op(x)` is `x` or its transpose.
+pub fn gemm(alpha: f32, a: &Matrix, a_t: bool, b: &Matrix, b_t: bool, beta: f32, c: &mut Matrix) {
+    let av = if a_t { a.view_t() } else { a.view() };
+    let bv = if b_t { b.view_t() } else { b.view() };
+    debug_assert_eq!(av.ncols(), bv.nrows(), "gemm inner dimensions");
+    debug_assert_eq!(
+        (av.nrows(), bv.ncols()),
+        (c.rows, c.cols),
+        "gemm output shape"
+    );
+    general_mat_mul(alpha, &av, &bv, beta, &mut c.view_mut());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gemm_with_transposes_matches_hand_computation() {
+        let a = Matrix::from_vec(2, 3, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        let b = Matrix::from_vec(2, 3, vec![1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+        let mut c = Matrix::zeros(2, 2);
+        gemm(1.0, &a, false, &b, true, 0.0, &mut c);
+        assert_eq!(c.data, vec![4.0, 2.0, 10.0, 5.0]);
+        let mut d = Matrix::zeros(3, 3);
+        gemm(1.0, &a, true, &b, false, 0.0, &mut d);
+        assert_eq!(d.data, vec![1.0, 4.0, 1.0, 2.0, 5.0, 2.0, 3.0, 6.0, 3.0]);
+    }
+}
