@@ -1,0 +1,17 @@
+//! socnav-learn: learned crowd navigation on the socnav simulator.
+//!
+//! [`network`] holds CrowdNav's value networks, [`state`] the robot-centred state
+//! transform, [`value_policy`] the one-step look-ahead policy, [`reward_source`] the
+//! pluggable training reward, [`memory`] the replay ring, [`trainer`] imitation learning
+//! and TD reinforcement learning with CrowdNav's schedule, [`checkpoint`] atomic,
+//! resumable run state in safetensors.
+
+pub mod network;
+pub mod reward_source;
+pub mod state;
+pub mod value_policy;
+
+pub use network::{NetKind, ValueNetwork};
+pub use reward_source::{CrowdNavReward, RewardSource, WeightedSum};
+pub use state::{StateBatch, StateEncoding};
+pub use value_policy::{Mode, ValuePolicy};

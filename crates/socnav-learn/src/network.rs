@@ -1,0 +1,223 @@
+//! CrowdNav's value networks on the robot-centred joint state, with PyTorch's parameter
+//! names: CADRL (one MLP per human, minimum over humans), LSTM-RL (an LSTM over humans
+//! sorted by decreasing distance), SARL (pairwise embedding, attention pooling with the
+//! crowd's mean embedding, value head) and LM-SARL (SARL with a local map per human).
+
+use crate::state::{JOINT_DIM, LocalMap, SELF_DIM, StateBatch, StateEncoding};
+use serde::{Deserialize, Serialize};
+use socnav_nn::{Lstm, Matrix, Mlp, ParamSet, SplitMix64, Tape, Var};
+use socnav_sim::Kinematics;
+
+/// The value-network families.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NetKind {
+    /// Chen et al. 2017: `13 -> 150 -> 100 -> 100 -> 1` per human, min over humans.
+    Cadrl,
+    /// Everett et al. 2018: LSTM(13 -> 50) over humans + self state -> MLP.
+    LstmRl,
+    /// Chen et al. 2019: self-attention pooling over humans.
+    Sarl,
+    /// SARL with a 4 x 4 x 3 local map per human.
+    LmSarl,
+}
+
+impl NetKind {
+    /// The CLI / file name (`cadrl`, `lstm_rl`, `sarl`, `lm_sarl`).
+    pub fn name(self) -> &'static str {
+        match self {
+            NetKind::Cadrl => "cadrl",
+            NetKind::LstmRl => "lstm_rl",
+            NetKind::Sarl => "sarl",
+            NetKind::LmSarl => "lm_sarl",
+        }
+    }
+
+    /// Whether CrowdNav trains it against a whole crowd (CADRL trains with one human).
+    pub fn multiagent(self) -> bool {
+        !matches!(self, NetKind::Cadrl)
+    }
+
+    /// How this network wants its states encoded.
+    pub fn encoding(self, kinematics: Kinematics) -> StateEncoding {
+        StateEncoding {
+            kinematics,
+            sort_by_distance: self == NetKind::LstmRl,
+            local_map: (self == NetKind::LmSarl).then_some(LocalMap::CROWDNAV),
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+enum Arch {
+    Cadrl { value: Mlp },
+    LstmRl { lstm: Lstm, mlp: Mlp },
+    Sarl { mlp1: Mlp, mlp2: Mlp, attention: Mlp, mlp3: Mlp },
+}
+
+/// A value network and its parameters.
+#[derive(Clone, Debug)]
+pub struct ValueNetwork {
+    kind: NetKind,
+    encoding: StateEncoding,
+    arch: Arch,
+    /// The weights (PyTorch `state_dict` names).
+    pub params: ParamSet,
+}
+
+/// The result of a forward pass.
+#[derive(Clone, Copy, Debug)]
+pub struct Forward {
+    /// `[batch, 1]` values (CADRL: `[rows, 1]`, one per human; see [`ValueNetwork::values`]).
+    pub value: Var,
+    /// SARL's `[rows, 1]` attention weights.
+    pub attention: Option<Var>,
+}
+
+impl ValueNetwork {
+    /// A freshly initialised network (PyTorch's default init, from `seed`).
+    pub fn new(kind: NetKind, kinematics: Kinematics, seed: u64) -> Self {
+        let mut rng = SplitMix64::new(seed);
+        let mut p = ParamSet::new();
+        let encoding = kind.encoding(kinematics);
+        let width = encoding.row_width();
+        let arch = match kind {
+            NetKind::Cadrl => Arch::Cadrl { value: Mlp::new(&mut p, "value_network", JOINT_DIM, &[150, 100, 100, 1], false, &mut rng) },
+            NetKind::LstmRl => {
+                let mlp = Mlp::new(&mut p, "mlp", SELF_DIM + 50, &[150, 100, 100, 1], false, &mut rng);
+                let lstm = Lstm::new(&mut p, "lstm", JOINT_DIM, 50, &mut rng);
+                Arch::LstmRl { lstm, mlp }
+            }
+            NetKind::Sarl | NetKind::LmSarl => Arch::Sarl {
+                mlp1: Mlp::new(&mut p, "mlp1", width, &[150, 100], true, &mut rng),
+                mlp2: Mlp::new(&mut p, "mlp2", 100, &[100, 50], false, &mut rng),
+                attention: Mlp::new(&mut p, "attention", 200, &[100, 100, 1], false, &mut rng),
+                mlp3: Mlp::new(&mut p, "mlp3", 50 + SELF_DIM, &[150, 100, 100, 1], false, &mut rng),
+            },
+        };
+        Self { kind, encoding, arch, params: p }
+    }
+
+    /// The family.
+    pub fn kind(&self) -> NetKind {
+        self.kind
+    }
+
+    /// The state encoding the network expects.
+    pub fn encoding(&self) -> &StateEncoding {
+        &self.encoding
+    }
+
+    /// Multiply-adds of one forward pass over `batch` samples of `humans` humans each.
+    pub fn macs(&self, batch: usize, humans: usize) -> usize {
+        let rows = batch * humans;
+        match &self.arch {
+            Arch::Cadrl { value } => rows * value.macs_per_row(),
+            Arch::LstmRl { lstm, mlp } => rows * 4 * lstm.hidden * (lstm.input + lstm.hidden) + batch * mlp.macs_per_row(),
+            Arch::Sarl { mlp1, mlp2, attention, mlp3 } => {
+                rows * (mlp1.macs_per_row() + mlp2.macs_per_row() + attention.macs_per_row()) + batch * mlp3.macs_per_row()
+            }
+        }
+    }
+
+    /// Records a forward pass of `batch` on `tape` (which must read `self.params`).
+    pub fn forward(&self, tape: &mut Tape<'_>, batch: &StateBatch) -> Forward {
+        let groups = &batch.groups;
+        let x = tape.input(batch.rows.clone());
+        let firsts: Vec<Option<usize>> = (0..groups.batch()).map(|b| Some(groups.range(b).start)).collect();
+        match &self.arch {
+            Arch::Cadrl { value } => {
+                let x = if batch.rows.cols == JOINT_DIM { x } else { tape.slice(x, 0, JOINT_DIM) };
+                Forward { value: value.forward(tape, x), attention: None }
+            }
+            Arch::LstmRl { lstm, mlp } => {
+                let max_len = (0..groups.batch()).map(|b| groups.range(b).len()).max().unwrap_or(0);
+                let uneven = (0..groups.batch()).any(|b| groups.range(b).len() != max_len);
+                let mut steps = Vec::with_capacity(max_len);
+                let mut masks = Vec::with_capacity(max_len);
+                for t in 0..max_len {
+                    // Front padding: a sample with L humans starts at step max_len - L.
+                    let rows: Vec<Option<usize>> = (0..groups.batch())
+                        .map(|b| {
+                            let r = groups.range(b);
+                            let pad = max_len - r.len();
+                            (t >= pad).then(|| r.start + t - pad)
+                        })
+                        .collect();
+                    if uneven {
+                        let mut m = Matrix::zeros(rows.len(), lstm.hidden);
+                        for (i, r) in rows.iter().enumerate() {
+                            if r.is_some() {
+                                m.row_mut(i).iter_mut().for_each(|v| *v = 1.0);
+                            }
+                        }
+                        masks.push(tape.input(m));
+                    }
+                    let xt = tape.gather(x, rows);
+                    steps.push(if batch.rows.cols == JOINT_DIM { xt } else { tape.slice(xt, 0, JOINT_DIM) });
+                }
+                let h = lstm.forward(tape, &steps, uneven.then_some(&masks[..]));
+                let first = tape.gather(x, firsts);
+                let self_state = tape.slice(first, 0, SELF_DIM);
+                let joint = tape.concat(&[self_state, h]);
+                Forward { value: mlp.forward(tape, joint), attention: None }
+            }
+            Arch::Sarl { mlp1, mlp2, attention, mlp3 } => {
+                let e1 = mlp1.forward(tape, x);
+                let e2 = mlp2.forward(tape, e1);
+                let mean = tape.group_mean(e1, groups);
+                let global = tape.broadcast(mean, groups);
+                let att_in = tape.concat(&[e1, global]);
+                let scores = attention.forward(tape, att_in);
+                let weights = tape.group_softmax(scores, groups);
+                let pooled = tape.group_weighted_sum(e2, weights, groups);
+                let first = tape.gather(x, firsts);
+                let self_state = tape.slice(first, 0, SELF_DIM);
+                let joint = tape.concat(&[self_state, pooled]);
+                Forward { value: mlp3.forward(tape, joint), attention: Some(weights) }
+            }
+        }
+    }
+
+    /// The value of every sample (CADRL: the minimum over the sample's humans), and SARL's
+    /// attention weights per row.
+    pub fn values(&self, batch: &StateBatch) -> (Vec<f32>, Option<Vec<f32>>) {
+        let mut tape = Tape::new(&self.params);
+        let out = self.forward(&mut tape, batch);
+        let v = tape.value(out.value);
+        let values = if self.kind == NetKind::Cadrl {
+            (0..batch.groups.batch())
+                .map(|b| batch.groups.range(b).map(|r| v.data[r]).fold(f32::INFINITY, f32::min))
+                .collect()
+        } else {
+            v.data.clone()
+        };
+        (values, out.attention.map(|a| tape.value(a).data.clone()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameter_counts_match_crowdnav() {
+        let count = |k| ValueNetwork::new(k, Kinematics::Holonomic, 0).params.num_scalars();
+        assert_eq!(count(NetKind::Sarl), 96_502);
+        // CADRL: 13*150+150 + 150*100+100 + 100*100+100 + 100+1
+        assert_eq!(count(NetKind::Cadrl), 2100 + 15_100 + 10_100 + 101);
+        // LSTM-RL: 4*50*(13+50) + 2*200 + MLP 56 -> 150 -> 100 -> 100 -> 1
+        assert_eq!(count(NetKind::LstmRl), 4 * 50 * 63 + 400 + 8550 + 15_100 + 10_100 + 101);
+        assert_eq!(count(NetKind::LmSarl), 96_502 + 48 * 150);
+    }
+
+    #[test]
+    fn pytorch_names_are_used() {
+        let n = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 0);
+        for name in ["mlp1.0.weight", "mlp1.2.bias", "mlp2.2.weight", "attention.4.weight", "mlp3.6.bias"] {
+            assert!(n.params.find(name).is_some(), "{name}");
+        }
+        let l = ValueNetwork::new(NetKind::LstmRl, Kinematics::Holonomic, 0);
+        assert!(l.params.find("lstm.weight_hh_l0").is_some() && l.params.find("mlp.6.weight").is_some());
+    }
+}

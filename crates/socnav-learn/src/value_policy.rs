@@ -1,0 +1,159 @@
+//! The value-network robot policy: CrowdNav's one-step look-ahead. For every candidate
+//! action, value = reward(s, a) + gamma^(dt * v_pref) * V(s'), with the humans' next
+//! states from the simulator's plan (`query_env`); all candidates are evaluated as one
+//! batch. In training, epsilon-greedy exploration draws from the scenario stream exactly
+//! as CrowdNav does (one `random()` per step after the at-goal check, `choice(81)` when
+//! exploring).
+
+use crate::network::ValueNetwork;
+use crate::reward_source::RewardSource;
+use crate::state::StateBatch;
+use socnav_policy::action_space;
+use socnav_policy::{ActContext, Decision, RobotPolicy};
+use socnav_sim::{Action, Kinematics, ObservableState, PolicyInfo, World};
+use std::sync::Arc;
+
+/// Whether the policy explores.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Epsilon-greedy (training episodes).
+    Explore,
+    /// Greedy (validation, test, deployment).
+    Greedy,
+}
+
+/// A robot policy driven by a value network.
+#[derive(Debug, Clone)]
+pub struct ValuePolicy {
+    net: Arc<ValueNetwork>,
+    reward: Arc<dyn RewardSource>,
+    gamma: f64,
+    kinematics: Kinematics,
+    max_rotation: f64,
+    actions: Vec<Action>,
+    /// Exploration rate in [`Mode::Explore`].
+    pub epsilon: f64,
+    /// Explore or act greedily.
+    pub mode: Mode,
+    rows: Vec<f32>,
+    maps: Vec<f32>,
+    rewards: Vec<f64>,
+}
+
+/// A stand-in for an empty crowd: one motionless human far away (the networks need at
+/// least one human; CrowdNav's mixed scenes do the same).
+pub fn phantom_human(world: &World) -> ObservableState {
+    let r = world.robot();
+    ObservableState { px: r.px + 1e3, py: r.py + 1e3, vx: 0.0, vy: 0.0, radius: 0.3 }
+}
+
+impl ValuePolicy {
+    /// A greedy policy with discount `gamma` (CrowdNav: 0.9).
+    pub fn new(net: Arc<ValueNetwork>, reward: Arc<dyn RewardSource>, gamma: f64, kinematics: Kinematics, max_rotation: f64) -> Self {
+        Self {
+            net,
+            reward,
+            gamma,
+            kinematics,
+            max_rotation,
+            actions: Vec::new(),
+            epsilon: 0.0,
+            mode: Mode::Greedy,
+            rows: Vec::new(),
+            maps: Vec::new(),
+            rewards: Vec::new(),
+        }
+    }
+
+    /// The network.
+    pub fn network(&self) -> &Arc<ValueNetwork> {
+        &self.net
+    }
+
+    /// Replaces the network (after training steps).
+    pub fn set_network(&mut self, net: Arc<ValueNetwork>) {
+        self.net = net;
+    }
+
+    fn ensure_actions(&mut self, v_pref: f64) {
+        if self.actions.is_empty() {
+            self.actions = match self.kinematics {
+                Kinematics::Holonomic => action_space::holonomic(v_pref),
+                Kinematics::Unicycle => action_space::unicycle(v_pref, self.max_rotation),
+            };
+        }
+    }
+
+    /// Scores every action by one-step look-ahead; returns (index, value, attention of the
+    /// chosen action's humans).
+    pub fn greedy(&mut self, world: &World, next_humans: &[ObservableState]) -> (usize, f64, Option<Vec<f64>>) {
+        let robot = *world.robot();
+        self.ensure_actions(robot.v_pref);
+        let enc = *self.net.encoding();
+        let phantom;
+        let humans: &[ObservableState] = if next_humans.is_empty() {
+            phantom = [phantom_human(world)];
+            &phantom
+        } else {
+            next_humans
+        };
+        let maps = enc.local_map.map(|m| {
+            self.maps.clear();
+            crate::state::local_maps(humans, &m, &mut self.maps);
+            &self.maps[..]
+        });
+        self.rows.clear();
+        self.rewards.clear();
+        for a in &self.actions {
+            let t = world.lookahead(*a);
+            self.rewards.push(self.reward.reward(&t));
+            enc.push_rows(&t.robot_state(&robot), humans, maps, &mut self.rows);
+        }
+        let sizes = vec![humans.len(); self.actions.len()];
+        let batch = StateBatch::new(std::mem::take(&mut self.rows), enc.row_width(), &sizes);
+        let (values, attention) = self.net.values(&batch);
+        self.rows = batch.rows.data;
+        let gamma_bar = self.gamma.powf(world.params().time_step * robot.v_pref);
+        let mut best = (0, f64::NEG_INFINITY);
+        for (i, (r, v)) in self.rewards.iter().zip(&values).enumerate() {
+            let q = r + gamma_bar * *v as f64;
+            if q > best.1 {
+                best = (i, q);
+            }
+        }
+        let att = attention.map(|a| {
+            let n = humans.len();
+            a[best.0 * n..(best.0 + 1) * n].iter().map(|&w| w as f64).collect()
+        });
+        (best.0, best.1, if next_humans.is_empty() { None } else { att })
+    }
+}
+
+impl RobotPolicy for ValuePolicy {
+    fn name(&self) -> &str {
+        self.net.kind().name()
+    }
+
+    fn multiagent(&self) -> bool {
+        self.net.kind().multiagent()
+    }
+
+    fn act(&mut self, ctx: &mut ActContext<'_>) -> Decision {
+        let robot = *ctx.world.robot();
+        if robot.reached_goal() {
+            return match self.kinematics {
+                Kinematics::Holonomic => Action::Holonomic { vx: 0.0, vy: 0.0 },
+                Kinematics::Unicycle => Action::Unicycle { v: 0.0, r: 0.0 },
+            }
+            .into();
+        }
+        self.ensure_actions(robot.v_pref);
+        let p = ctx.rng.random();
+        if self.mode == Mode::Explore && p < self.epsilon {
+            let i = ctx.rng.below(self.actions.len() as u64) as usize;
+            return self.actions[i].into();
+        }
+        let (i, value, attention) = self.greedy(ctx.world, &ctx.plan.next_states);
+        Decision { action: self.actions[i], info: Some(PolicyInfo { attention, value: Some(value) }) }
+    }
+}
