@@ -34,15 +34,71 @@ pub enum Command {
     /// Show or validate environment configurations.
     #[command(subcommand)]
     Config(ConfigCommand),
+    /// Train a value-network policy: imitation learning from ORCA, then TD reinforcement
+    /// learning, with CrowdNav's schedule by default.
+    Train(TrainArgs),
+}
+
+/// `socnav train`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// Value network to train (overrides `policy` in the train config).
+    #[arg(long, value_enum)]
+    pub policy: Option<LearnedPolicy>,
+    /// Output directory (refused if it exists and is not empty, unless --resume or --force).
+    #[arg(long, value_name = "DIR")]
+    pub output: PathBuf,
+    /// Training schedule (TOML; see configs/train-crowdnav.toml). Default: CrowdNav's.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Use the few-minute schedule (configs/train-quick.toml) instead of CrowdNav's.
+    #[arg(long, conflicts_with = "config")]
+    pub quick: bool,
+    /// Seed of initialisation and batch sampling (overrides the train config).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Environment.
+    #[command(flatten)]
+    pub env: EnvArgs,
+    /// Continue the run in DIR from its last checkpoint (same final weights as an
+    /// uninterrupted run).
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
+    /// Delete DIR's contents first.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Robot policies available to `eval`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+#[value(rename_all = "snake_case")]
 pub enum PolicyName {
     /// CrowdNav's ORCA robot (RVO2 semantics; see --safety-space).
     Orca,
     /// Straight to the goal at v_pref, ignoring humans.
     Linear,
+    /// CADRL value network (needs --model).
+    Cadrl,
+    /// LSTM-RL value network (needs --model).
+    LstmRl,
+    /// SARL value network (needs --model).
+    Sarl,
+    /// LM-SARL value network (needs --model).
+    LmSarl,
+}
+
+/// Learnable policies (`socnav train`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+#[value(rename_all = "snake_case")]
+pub enum LearnedPolicy {
+    /// CADRL (trains against one human, as in CrowdNav).
+    Cadrl,
+    /// LSTM-RL.
+    LstmRl,
+    /// SARL (attention over humans).
+    Sarl,
+    /// SARL with local maps.
+    LmSarl,
 }
 
 /// Scenario names (as in CrowdNav's config).
@@ -73,7 +129,7 @@ pub enum PhaseName {
 pub struct EnvArgs {
     /// Environment config (TOML). Without it, CrowdNav's defaults are used
     /// (see `socnav config show`). The flags below override the file.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long = "env-config", value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Number of humans (overrides sim.human_num).
     #[arg(long)]
@@ -108,6 +164,10 @@ pub struct EvalArgs {
     /// Output directory for metrics.json, episodes.csv, episodes.jsonl and config.toml.
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,
+    /// Weights of a learned policy (`model.safetensors` from `socnav train`, or a file in
+    /// `models/`).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
     /// ORCA robot: extra radius in its solver, metres (CrowdNav tests with 0; its
     /// imitation demonstrator uses 0.15).
     #[arg(long, default_value_t = 0.0)]
@@ -151,6 +211,22 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 2.0)]
         seconds: f64,
         /// Print the rows as JSON (`[{"humans", "steps_per_second", "episodes_per_second"}]`).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Value-network speed: action selection (81 look-aheads as one batch) at 5, 10, 20
+    /// humans and one training batch (B = 100, 5 humans), one thread, medians.
+    Policy {
+        /// Networks to measure, comma-separated.
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "sarl,cadrl,lstm_rl,lm_sarl")]
+        policies: Vec<LearnedPolicy>,
+        /// Crowd sizes for action selection.
+        #[arg(long, value_delimiter = ',', default_value = "5,10,20")]
+        humans: Vec<u32>,
+        /// Repetitions per measurement (the median is reported).
+        #[arg(long, default_value_t = 50)]
+        repeats: usize,
+        /// Print JSON: `{"act_ms": [{"policy","humans","ms"}], "train_batch_ms": [{"policy","humans","batch","ms"}]}`.
         #[arg(long)]
         json: bool,
     },

@@ -2,6 +2,7 @@
 
 use crate::cli::{EvalArgs, PolicyName};
 use crate::env_args;
+use crate::learned;
 use crate::progress::bar;
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
@@ -33,12 +34,23 @@ fn policy_factory(
             args.safety_space
         );
     }
+    if let Some(kind) = learned::eval_kind(args.policy) {
+        let Some(path) = &args.model else {
+            bail!("--policy {} needs --model FILE (weights from `socnav train`, e.g. models/{}.safetensors)", kind.name(), kind.name());
+        };
+        let policy = learned::load_policy(path, kind, config, args.gamma)?;
+        return Ok(Box::new(move || Box::new(policy.clone()) as Box<dyn RobotPolicy>));
+    }
+    if args.model.is_some() {
+        bail!("--model is only used by learned policies (cadrl, lstm_rl, sarl, lm_sarl)");
+    }
     Ok(match args.policy {
         PolicyName::Orca => {
             let (ss, orca, dt) = (args.safety_space, config.orca.clone(), config.env.time_step);
             Box::new(move || Box::new(OrcaRobot::new(ss, orca.clone(), dt)) as Box<dyn RobotPolicy>)
         }
         PolicyName::Linear => Box::new(|| Box::new(LinearRobot) as Box<dyn RobotPolicy>),
+        _ => unreachable!("learned policies handled above"),
     })
 }
 

@@ -7,7 +7,9 @@ mod cmd_bench;
 mod cmd_check;
 mod cmd_config;
 mod cmd_eval;
+mod cmd_train;
 mod env_args;
+mod learned;
 mod progress;
 
 use clap::Parser;
@@ -29,6 +31,13 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             seconds,
             json,
         }) => cmd_bench::run(&humans, seconds, json)?,
+        Command::Bench(BenchCommand::Policy {
+            policies,
+            humans,
+            repeats,
+            json,
+        }) => cmd_bench::policy(&policies, &humans, repeats, json)?,
+        Command::Train(args) => cmd_train::run(args)?,
         Command::Config(ConfigCommand::Show { env }) => cmd_config::show(&env)?,
         Command::Config(ConfigCommand::Check { files }) => cmd_config::check(&files)?,
     }

@@ -6,12 +6,19 @@
 //! and TD reinforcement learning with CrowdNav's schedule, [`checkpoint`] atomic,
 //! resumable run state in safetensors.
 
+pub mod checkpoint;
+pub mod learner;
+pub mod memory;
 pub mod network;
 pub mod reward_source;
 pub mod state;
+pub mod train_config;
+pub mod trainer;
 pub mod value_policy;
 
 pub use network::{NetKind, ValueNetwork};
 pub use reward_source::{CrowdNavReward, RewardSource, WeightedSum};
 pub use state::{StateBatch, StateEncoding};
 pub use value_policy::{Mode, ValuePolicy};
+pub use train_config::TrainConfig;
+pub use trainer::{TrainError, TrainObserver, TrainRow, TrainRun, TrainSummary};

@@ -68,7 +68,7 @@ pub struct ValueNetwork {
 /// The result of a forward pass.
 #[derive(Clone, Copy, Debug)]
 pub struct Forward {
-    /// `[batch, 1]` values (CADRL: `[rows, 1]`, one per human; see [`ValueNetwork::values`]).
+    /// `[batch, 1]` values (CADRL: the minimum over the sample's humans).
     pub value: Var,
     /// SARL's `[rows, 1]` attention weights.
     pub attention: Option<Var>,
@@ -128,7 +128,8 @@ impl ValueNetwork {
         match &self.arch {
             Arch::Cadrl { value } => {
                 let x = if batch.rows.cols == JOINT_DIM { x } else { tape.slice(x, 0, JOINT_DIM) };
-                Forward { value: value.forward(tape, x), attention: None }
+                let per_human = value.forward(tape, x);
+                Forward { value: tape.group_min(per_human, groups), attention: None }
             }
             Arch::LstmRl { lstm, mlp } => {
                 let max_len = (0..groups.batch()).map(|b| groups.range(b).len()).max().unwrap_or(0);
@@ -179,20 +180,13 @@ impl ValueNetwork {
         }
     }
 
-    /// The value of every sample (CADRL: the minimum over the sample's humans), and SARL's
+    /// The value of every sample, and SARL's
     /// attention weights per row.
     pub fn values(&self, batch: &StateBatch) -> (Vec<f32>, Option<Vec<f32>>) {
         let mut tape = Tape::new(&self.params);
         let out = self.forward(&mut tape, batch);
         let v = tape.value(out.value);
-        let values = if self.kind == NetKind::Cadrl {
-            (0..batch.groups.batch())
-                .map(|b| batch.groups.range(b).map(|r| v.data[r]).fold(f32::INFINITY, f32::min))
-                .collect()
-        } else {
-            v.data.clone()
-        };
-        (values, out.attention.map(|a| tape.value(a).data.clone()))
+        (v.data.clone(), out.attention.map(|a| tape.value(a).data.clone()))
     }
 }
 

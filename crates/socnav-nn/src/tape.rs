@@ -72,8 +72,9 @@ enum Op {
     GroupMean { x: Var, groups: Arc<Groups> },
     Broadcast { x: Var, groups: Arc<Groups> },
     GroupSoftmax { x: Var, groups: Arc<Groups> },
+    GroupMin { x: Var, argmin: Vec<usize> },
     GroupWeightedSum { x: Var, w: Var, groups: Arc<Groups> },
-    Mse { pred: Var, target: Vec<f32> },
+    Mse { pred: Var, target: Vec<f32>, denom: f32 },
 }
 
 #[derive(Debug)]
@@ -298,6 +299,26 @@ impl<'p> Tape<'p> {
         )
     }
 
+    /// Per group, the smallest entry of a one-column `x`: `[rows, 1] -> [batch, 1]` (the
+    /// gradient flows to the first minimal row).
+    pub fn group_min(&mut self, x: Var, groups: &Arc<Groups>) -> Var {
+        let m = &self.nodes[x.0].value;
+        assert_eq!((m.rows, m.cols), (groups.rows(), 1), "group_min takes one column");
+        let mut argmin = Vec::with_capacity(groups.batch());
+        let mut y = Matrix::zeros(groups.batch(), 1);
+        for b in 0..groups.batch() {
+            let mut best = groups.range(b).start;
+            for r in groups.range(b) {
+                if m.data[r] < m.data[best] {
+                    best = r;
+                }
+            }
+            y.data[b] = m.data[best];
+            argmin.push(best);
+        }
+        self.push(y, Op::GroupMin { x, argmin })
+    }
+
     /// Per group, the sum of rows of `x` weighted by the column `w`: `-> [batch, D]`.
     pub fn group_weighted_sum(&mut self, x: Var, w: Var, groups: &Arc<Groups>) -> Var {
         let (xm, wm) = (&self.nodes[x.0].value, &self.nodes[w.0].value);
@@ -327,17 +348,17 @@ impl<'p> Tape<'p> {
 
     /// Mean squared error against `target` (one value per element), as `torch.nn.MSELoss`.
     pub fn mse(&mut self, pred: Var, target: Vec<f32>) -> Var {
+        let n = target.len().max(1) as f32;
+        self.sse_over(pred, target, n)
+    }
+
+    /// Sum of squared errors divided by `denom`: the share of one part of a batch in the
+    /// batch's MSE, so parts computed apart add up to the whole batch's loss and gradient.
+    pub fn sse_over(&mut self, pred: Var, target: Vec<f32>, denom: f32) -> Var {
         let p = &self.nodes[pred.0].value;
         assert_eq!(p.len(), target.len(), "mse target length");
-        let n = p.len().max(1) as f32;
-        let loss = p
-            .data
-            .iter()
-            .zip(&target)
-            .map(|(a, t)| (a - t) * (a - t))
-            .sum::<f32>()
-            / n;
-        self.push(Matrix::scalar(loss), Op::Mse { pred, target })
+        let loss = p.data.iter().zip(&target).map(|(a, t)| (a - t) * (a - t)).sum::<f32>() / denom;
+        self.push(Matrix::scalar(loss), Op::Mse { pred, target, denom })
     }
 
     /// Back-propagates from the 1 x 1 variable `loss` and *adds* parameter gradients to `grads`.
@@ -456,6 +477,14 @@ impl<'p> Tape<'p> {
                     }
                     acc(&mut g, *x, dx);
                 }
+                Op::GroupMin { x, argmin } => {
+                    let xm = &self.nodes[x.0].value;
+                    let mut dx = Matrix::zeros(xm.rows, 1);
+                    for (b, &r) in argmin.iter().enumerate() {
+                        dx.data[r] += dy.data[b];
+                    }
+                    acc(&mut g, *x, dx);
+                }
                 Op::GroupWeightedSum { x, w, groups } => {
                     let (xm, wm) = (&self.nodes[x.0].value, &self.nodes[w.0].value);
                     let mut dx = Matrix::zeros(xm.rows, xm.cols);
@@ -475,9 +504,9 @@ impl<'p> Tape<'p> {
                     acc(&mut g, *x, dx);
                     acc(&mut g, *w, dw);
                 }
-                Op::Mse { pred, target } => {
+                Op::Mse { pred, target, denom } => {
                     let p = &self.nodes[pred.0].value;
-                    let scale = 2.0 * dy.data[0] / p.len().max(1) as f32;
+                    let scale = 2.0 * dy.data[0] / denom;
                     let d = Matrix::from_vec(
                         p.rows,
                         p.cols,

@@ -13,6 +13,7 @@ use socnav_sim::{Action, Vec2, World};
 #[derive(Clone, Debug)]
 pub struct OrcaRobot {
     safety_space: f64,
+    multiagent: bool,
     orca: OrcaSection,
     time_step: f64,
     sim: Option<Simulator>,
@@ -23,10 +24,19 @@ impl OrcaRobot {
     pub fn new(safety_space: f64, orca: OrcaSection, time_step: f64) -> Self {
         Self {
             safety_space,
+            multiagent: false,
             orca,
             time_step,
             sim: None,
         }
+    }
+
+    /// Whether it counts as a multi-agent policy. CrowdNav's ORCA is not (it gets one human
+    /// in train/val episodes), but as an imitation-learning demonstrator it takes the
+    /// learner's setting.
+    pub fn with_multiagent(mut self, multiagent: bool) -> Self {
+        self.multiagent = multiagent;
+        self
     }
 
     fn params(&self, radius: f64, max_speed: f64) -> AgentParams {
@@ -53,7 +63,7 @@ impl RobotPolicy for OrcaRobot {
     }
 
     fn multiagent(&self) -> bool {
-        false
+        self.multiagent
     }
 
     /// A fresh solver per episode: the kd-tree's agent permutation (which decides exact

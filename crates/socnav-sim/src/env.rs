@@ -197,6 +197,16 @@ impl CrowdEnv {
         (&mut self.world, &mut self.rng)
     }
 
+    /// The case counters (train, val, test) that `reset` without a case index advances.
+    pub fn counters(&self) -> [u64; 3] {
+        self.counters
+    }
+
+    /// Restores counters saved by [`CrowdEnv::counters`] (resuming a run).
+    pub fn set_counters(&mut self, counters: [u64; 3]) {
+        self.counters = counters;
+    }
+
     /// The case of the last reset.
     pub fn case(&self) -> Option<CaseId> {
         self.case

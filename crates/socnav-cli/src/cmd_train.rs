@@ -1,0 +1,122 @@
+//! `socnav train`: resolve the configs, guard the output directory, run the trainer with a
+//! progress bar.
+
+use crate::cli::TrainArgs;
+use crate::env_args;
+use crate::learned;
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use socnav_learn::{CrowdNavReward, TrainConfig, TrainObserver, TrainRow, TrainRun};
+use socnav_sim::Phase;
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+struct Bar {
+    pb: ProgressBar,
+    recent: VecDeque<&'static str>,
+}
+
+impl TrainObserver for Bar {
+    fn stage(&mut self, name: &str, total: usize, done: usize) {
+        self.pb.set_length(total as u64);
+        self.pb.set_position(done as u64);
+        self.pb.set_prefix(name.to_string());
+        self.recent.clear();
+    }
+
+    fn row(&mut self, row: &TrainRow) {
+        match row.stage {
+            "il" | "rl" => {
+                if let Some(o) = row.outcome {
+                    self.recent.push_back(o);
+                    if self.recent.len() > 100 {
+                        self.recent.pop_front();
+                    }
+                }
+                let n = self.recent.len().max(1) as f64;
+                let rate = |o: &str| self.recent.iter().filter(|x| **x == o).count() as f64 / n;
+                let eps = row.epsilon.map(|e| format!("eps {e:.3} ")).unwrap_or_default();
+                self.pb.set_message(format!(
+                    "{eps}success {:.2} collision {:.2} (last {}) | {:.0} steps/s",
+                    rate("reach_goal"),
+                    rate("collision"),
+                    self.recent.len(),
+                    row.steps_per_second.unwrap_or(0.0)
+                ));
+                self.pb.set_position(row.episode as u64 + 1);
+            }
+            "il_epoch" => {
+                self.pb.set_message(format!("loss {:.5}", row.loss.unwrap_or(0.0)));
+                self.pb.set_position(row.episode as u64 + 1);
+            }
+            _ => {}
+        }
+    }
+
+    fn log(&mut self, line: &str) {
+        self.pb.println(line);
+    }
+}
+
+/// Runs `socnav train`.
+pub fn run(args: TrainArgs) -> Result<()> {
+    let mut config = match (&args.config, args.quick) {
+        (Some(path), _) => TrainConfig::load(path).with_context(|| format!("loading train config {}", path.display()))?,
+        (None, true) => TrainConfig::quick(),
+        (None, false) => TrainConfig::default(),
+    };
+    if let Some(p) = args.policy {
+        config.policy = learned::kind(p);
+    }
+    if let Some(s) = args.seed {
+        config.seed = s;
+    }
+    config.validate()?;
+    let env = env_args::resolve(&args.env, Phase::Train)?;
+    let dir = &args.output;
+    let non_empty = dir.is_dir() && std::fs::read_dir(dir).map(|mut d| d.next().is_some()).unwrap_or(false);
+    if args.resume {
+        if !dir.join("checkpoint.safetensors").exists() {
+            bail!("--resume: {} has no checkpoint.safetensors to continue from", dir.display());
+        }
+        // The run's own configs are authoritative when resuming.
+        config = TrainConfig::load(&dir.join("config.toml")).context("reading the run's config.toml")?;
+        let env = socnav_sim::EnvConfig::load(&dir.join("env.toml")).context("reading the run's env.toml")?;
+        return train(TrainRun { dir: dir.clone(), config, env, reward: Arc::new(CrowdNavReward) }, true);
+    }
+    if non_empty {
+        if !args.force {
+            bail!("{} exists and is not empty: use --resume to continue its run or --force to start over", dir.display());
+        }
+        std::fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
+    }
+    train(TrainRun { dir: dir.clone(), config, env, reward: Arc::new(CrowdNavReward) }, false)
+}
+
+fn train(run: TrainRun, resume: bool) -> Result<()> {
+    let pb = ProgressBar::new(1);
+    if let Ok(style) = ProgressStyle::with_template("{prefix:>18} [{bar:30}] {pos}/{len} {elapsed_precise} eta {eta} {msg}") {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    let mut bar = Bar { pb, recent: VecDeque::new() };
+    eprintln!(
+        "training {} into {} ({} IL episodes, {} RL episodes, seed {})",
+        run.config.policy.name(),
+        run.dir.display(),
+        run.config.imitation.episodes,
+        run.config.rl.episodes,
+        run.config.seed
+    );
+    let summary = run.run(resume, &mut bar)?;
+    bar.pb.finish_and_clear();
+    if let Some(m) = &summary.test {
+        println!("{}", socnav_eval::report::table(&format!("{} | TEST", run.config.policy.name()), m));
+    }
+    println!(
+        "wrote {}/model.safetensors ({:.1} min, {} env steps)",
+        run.dir.display(),
+        summary.wall_seconds / 60.0,
+        summary.env_steps
+    );
+    Ok(())
+}

@@ -1,0 +1,44 @@
+//! Mapping CLI policy names to socnav-learn's networks, and loading trained models.
+
+use crate::cli::{LearnedPolicy, PolicyName};
+use anyhow::{Context, Result, bail};
+use socnav_learn::checkpoint::load_model;
+use socnav_learn::{CrowdNavReward, NetKind, ValuePolicy};
+use socnav_sim::EnvConfig;
+use std::path::Path;
+use std::sync::Arc;
+
+/// The network family of a learnable policy.
+pub fn kind(p: LearnedPolicy) -> NetKind {
+    match p {
+        LearnedPolicy::Cadrl => NetKind::Cadrl,
+        LearnedPolicy::LstmRl => NetKind::LstmRl,
+        LearnedPolicy::Sarl => NetKind::Sarl,
+        LearnedPolicy::LmSarl => NetKind::LmSarl,
+    }
+}
+
+/// The family of an `eval` policy name, if it is a learned one.
+pub fn eval_kind(p: PolicyName) -> Option<NetKind> {
+    match p {
+        PolicyName::Orca | PolicyName::Linear => None,
+        PolicyName::Cadrl => Some(NetKind::Cadrl),
+        PolicyName::LstmRl => Some(NetKind::LstmRl),
+        PolicyName::Sarl => Some(NetKind::Sarl),
+        PolicyName::LmSarl => Some(NetKind::LmSarl),
+    }
+}
+
+/// A greedy policy from a model file, checked against the expected family and kinematics.
+pub fn load_policy(path: &Path, kind: NetKind, env: &EnvConfig, gamma: f64) -> Result<ValuePolicy> {
+    let net = load_model(path, Some(kind)).with_context(|| format!("loading model {}", path.display()))?;
+    if net.encoding().kinematics != env.robot.kinematics {
+        bail!(
+            "{} was trained for a {:?} robot but the environment has robot.kinematics = {:?}",
+            path.display(),
+            net.encoding().kinematics,
+            env.robot.kinematics
+        );
+    }
+    Ok(ValuePolicy::new(Arc::new(net), Arc::new(CrowdNavReward), gamma, env.robot.kinematics, env.robot.max_rotation))
+}

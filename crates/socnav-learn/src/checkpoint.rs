@@ -1,0 +1,181 @@
+//! Run state on disk: `checkpoint.safetensors` holds everything a killed run needs to
+//! continue bit for bit (weights, target weights, momentum buffers, the replay memory and
+//! its sampling permutation, generator states, case counters, progress), and
+//! `model.safetensors` the weights alone (what `socnav eval --model` loads). Both are
+//! written atomically; nothing in them executes code on load.
+
+use crate::learner::Learner;
+use crate::memory::{ReplayMemory, Sample};
+use crate::network::{NetKind, ValueNetwork};
+use serde::{Deserialize, Serialize};
+use socnav_nn::{Matrix, SplitMix64, TensorFile, TensorFileError};
+use socnav_sim::Kinematics;
+use std::path::Path;
+
+/// Where training stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stage {
+    /// Imitation learning not finished (a resume restarts it).
+    Imitation,
+    /// RL episodes.
+    Rl,
+    /// RL done; final test pending or done.
+    Done,
+}
+
+/// Progress and generator states, stored as JSON metadata.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Progress {
+    /// Format version.
+    pub version: u32,
+    /// Network family.
+    pub policy: NetKind,
+    /// Robot kinematics the network was built for.
+    pub kinematics: Kinematics,
+    /// Stage.
+    pub stage: Stage,
+    /// RL episodes completed.
+    pub episode: usize,
+    /// Batch-sampling generator state (decimal string: JSON numbers lose u64 precision).
+    pub rng_state: String,
+    /// Environment case counters (train, val, test).
+    pub env_counters: [u64; 3],
+    /// Replay ring write position.
+    pub memory_position: usize,
+    /// Whether the optimiser has taken a step (momentum initialised).
+    pub optim_started: bool,
+    /// Current learning rate.
+    pub learning_rate: f32,
+    /// Bytes of `train.csv` written when the checkpoint was taken.
+    pub csv_bytes: u64,
+    /// Bytes of `train.log` written when the checkpoint was taken.
+    pub log_bytes: u64,
+}
+
+/// A checkpoint that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// The tensor file is unreadable or mismatched.
+    #[error(transparent)]
+    File(#[from] TensorFileError),
+    /// The metadata is missing or malformed.
+    #[error("{path}: bad checkpoint metadata: {message}")]
+    Metadata {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+const META_KEY: &str = "socnav_checkpoint";
+
+/// Writes the checkpoint atomically.
+pub fn save(path: &Path, learner: &Learner, progress: &Progress) -> Result<(), TensorFileError> {
+    let mut f = TensorFile::default();
+    f.insert_params("model.", &learner.net.params);
+    f.insert_params("target.", &learner.target.params);
+    let (velocity, _) = learner.sgd.state();
+    for (id, v) in learner.net.params.ids().zip(velocity) {
+        f.insert(&format!("optim.{}", learner.net.params.name(id)), learner.net.params.shape(id), v.data.clone());
+    }
+    let m = &learner.memory;
+    let rows: Vec<f32> = m.items().iter().flat_map(|s| s.rows.iter().copied()).collect();
+    let n = m.len();
+    f.insert("memory.rows", vec![rows.len()], rows);
+    f.insert("memory.humans", vec![n], m.items().iter().map(|s| s.humans as f32).collect());
+    f.insert("memory.values", vec![n], m.items().iter().map(|s| s.value).collect());
+    f.insert("memory.permutation", vec![n], m.permutation().iter().map(|&i| i as f32).collect());
+    f.metadata.insert(META_KEY.into(), serde_json::to_string(progress).expect("progress serialises"));
+    f.save(path)
+}
+
+/// Reads a checkpoint into a learner built for the same network and memory layout.
+pub fn load(path: &Path, learner: &mut Learner) -> Result<Progress, CheckpointError> {
+    let p = path.display().to_string();
+    let f = TensorFile::load(path)?;
+    let meta = |message: String| CheckpointError::Metadata { path: p.clone(), message };
+    let text = f.metadata.get(META_KEY).ok_or_else(|| meta(format!("no `{META_KEY}` entry (not a socnav checkpoint)")))?;
+    let progress: Progress = serde_json::from_str(text).map_err(|e| meta(e.to_string()))?;
+    if progress.policy != learner.net.kind() {
+        return Err(meta(format!(
+            "written for policy {}, this run trains {}",
+            progress.policy.name(),
+            learner.net.kind().name()
+        )));
+    }
+    f.read_params("model.", &mut learner.net.params, &p)?;
+    f.read_params("target.", &mut learner.target.params, &p)?;
+    let mut velocity = Vec::new();
+    for id in learner.net.params.ids() {
+        let m = learner.net.params.get(id);
+        let name = format!("optim.{}", learner.net.params.name(id));
+        velocity.push(Matrix::from_vec(m.rows, m.cols, f.get(&name, m.len(), &p)?.to_vec()));
+    }
+    learner.sgd.restore(velocity, progress.optim_started).map_err(meta)?;
+    learner.sgd.lr = progress.learning_rate;
+
+    let humans = &f.tensors.get("memory.humans").ok_or_else(|| meta("memory.humans missing".into()))?.1;
+    let n = humans.len();
+    let width = learner.memory.width();
+    let total: usize = humans.iter().map(|&h| h as usize).sum();
+    let rows = f.get("memory.rows", total * width, &p)?;
+    let values = f.get("memory.values", n, &p)?;
+    let perm = f.get("memory.permutation", n, &p)?;
+    let mut items = Vec::with_capacity(n);
+    let mut at = 0;
+    for (h, v) in humans.iter().zip(values) {
+        let len = *h as usize * width;
+        items.push(Sample { rows: rows[at..at + len].to_vec(), humans: *h as usize, value: *v });
+        at += len;
+    }
+    if progress.memory_position >= learner.memory.capacity().max(1) || n > learner.memory.capacity() {
+        return Err(meta("memory does not fit this run's capacity".into()));
+    }
+    learner.memory = ReplayMemory::restore(
+        learner.memory.capacity(),
+        width,
+        items,
+        progress.memory_position,
+        perm.iter().map(|&i| i as u32).collect(),
+    );
+    let state: u64 = progress.rng_state.parse().map_err(|_| meta("rng_state is not an integer".into()))?;
+    learner.rng = SplitMix64::new(state);
+    Ok(progress)
+}
+
+/// Writes network weights alone (PyTorch names), with the family in the metadata.
+pub fn save_model(path: &Path, net: &ValueNetwork, kinematics: Kinematics) -> Result<(), TensorFileError> {
+    let mut f = TensorFile::default();
+    f.insert_params("", &net.params);
+    f.metadata.insert("policy".into(), net.kind().name().into());
+    f.metadata.insert("kinematics".into(), serde_json::to_string(&kinematics).expect("serialises"));
+    f.save(path)
+}
+
+/// Loads weights saved by [`save_model`]; `expected` (if given) must match the file's family.
+pub fn load_model(path: &Path, expected: Option<NetKind>) -> Result<ValueNetwork, CheckpointError> {
+    let p = path.display().to_string();
+    let f = TensorFile::load(path)?;
+    let meta = |message: String| CheckpointError::Metadata { path: p.clone(), message };
+    let kind: NetKind = f
+        .metadata
+        .get("policy")
+        .map(|s| serde_json::from_value(serde_json::Value::String(s.clone())))
+        .ok_or_else(|| meta("no `policy` entry: not a socnav model file".into()))?
+        .map_err(|e| meta(format!("unknown policy: {e}")))?;
+    if let Some(e) = expected.filter(|e| *e != kind) {
+        return Err(meta(format!("the file holds a {} network, but --policy {} was asked for", kind.name(), e.name())));
+    }
+    let kinematics: Kinematics = f
+        .metadata
+        .get("kinematics")
+        .map(|s| serde_json::from_str(s))
+        .transpose()
+        .map_err(|e| meta(format!("bad kinematics: {e}")))?
+        .unwrap_or(Kinematics::Holonomic);
+    let mut net = ValueNetwork::new(kind, kinematics, 0);
+    f.read_params("", &mut net.params, &p)?;
+    Ok(net)
+}

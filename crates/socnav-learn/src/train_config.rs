@@ -1,0 +1,256 @@
+//! The training configuration: CrowdNav's `train.config` schedule, typed, read from TOML and
+//! validated once. `TrainConfig::default()` is CrowdNav's schedule; the `quick` preset is a
+//! few-minute run for smoke tests.
+
+use crate::network::NetKind;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A configuration that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainConfigError {
+    /// The file could not be read.
+    #[error("cannot read train config {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// Not valid TOML for the schema (unknown key, wrong type).
+    #[error("invalid train config: {0}")]
+    Parse(String),
+    /// A value out of range.
+    #[error("invalid train config value for `{field}`: {value} (allowed: {allowed})")]
+    OutOfRange {
+        /// Dotted field name.
+        field: String,
+        /// The value.
+        value: String,
+        /// The allowed range.
+        allowed: String,
+    },
+}
+
+/// The whole training configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Value network. Default: sarl.
+    pub policy: NetKind,
+    /// Seed of weight initialisation and batch sampling. Default 0.
+    pub seed: u64,
+    /// Discount factor per second of travel at v_pref (CrowdNav: 0.9).
+    pub gamma: f64,
+    /// Samples per batch (CrowdNav: 100).
+    pub batch_size: usize,
+    /// SGD momentum (CrowdNav: 0.9).
+    pub momentum: f64,
+    /// Replay memory capacity (CrowdNav: 100,000).
+    pub capacity: usize,
+    /// Each batch's gradient is computed in this many equal parts on their own threads
+    /// and summed in a fixed order: the result depends on this number, not on the cores.
+    /// Default 2 (the machine's two cores).
+    pub batch_parts: usize,
+    /// Imitation learning from the ORCA demonstrator.
+    pub imitation: ImitationConfig,
+    /// TD reinforcement learning.
+    pub rl: RlConfig,
+    /// Test cases evaluated after training (CrowdNav: all 500; 0 skips the test).
+    pub test_episodes: usize,
+}
+
+/// `[imitation]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImitationConfig {
+    /// Demonstration episodes (CrowdNav: 3000); only successes and collisions are stored.
+    pub episodes: usize,
+    /// Epochs over the memory (CrowdNav: 50).
+    pub epochs: usize,
+    /// Learning rate (CrowdNav: 0.01).
+    pub learning_rate: f64,
+    /// Demonstrator safety space when the robot is invisible (CrowdNav: 0.15; 0 when visible).
+    pub safety_space: f64,
+}
+
+/// `[rl]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RlConfig {
+    /// Training episodes (CrowdNav: 10,000).
+    pub episodes: usize,
+    /// Learning rate (CrowdNav: 0.001).
+    pub learning_rate: f64,
+    /// Batches after each exploration round (CrowdNav: 100).
+    pub batches_per_episode: usize,
+    /// Exploration episodes per round (CrowdNav: 1).
+    pub sample_episodes: usize,
+    /// Epsilon at episode 0 (CrowdNav: 0.5).
+    pub epsilon_start: f64,
+    /// Epsilon after the decay (CrowdNav: 0.1).
+    pub epsilon_end: f64,
+    /// Episodes of linear decay (CrowdNav: 4000).
+    pub epsilon_decay: usize,
+    /// Target network copied every this many episodes (CrowdNav: 50).
+    pub target_update_interval: usize,
+    /// Validation on the val cases every this many episodes, from episode 0 (CrowdNav: 1000).
+    pub evaluation_interval: usize,
+    /// Checkpoint every this many episodes (CrowdNav: 1000).
+    pub checkpoint_interval: usize,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            policy: NetKind::Sarl,
+            seed: 0,
+            gamma: 0.9,
+            batch_size: 100,
+            momentum: 0.9,
+            capacity: 100_000,
+            batch_parts: 2,
+            imitation: ImitationConfig::default(),
+            rl: RlConfig::default(),
+            test_episodes: 500,
+        }
+    }
+}
+
+impl Default for ImitationConfig {
+    fn default() -> Self {
+        Self { episodes: 3000, epochs: 50, learning_rate: 0.01, safety_space: 0.15 }
+    }
+}
+
+impl Default for RlConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 10_000,
+            learning_rate: 0.001,
+            batches_per_episode: 100,
+            sample_episodes: 1,
+            epsilon_start: 0.5,
+            epsilon_end: 0.1,
+            epsilon_decay: 4000,
+            target_update_interval: 50,
+            evaluation_interval: 1000,
+            checkpoint_interval: 1000,
+        }
+    }
+}
+
+fn check(ok: bool, field: &str, value: impl std::fmt::Display, allowed: &str) -> Result<(), TrainConfigError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(TrainConfigError::OutOfRange { field: field.into(), value: value.to_string(), allowed: allowed.into() })
+    }
+}
+
+impl TrainConfig {
+    /// A run of a few minutes on two cores: 200 demonstrations, 10 epochs, 300 RL episodes
+    /// with 20 batches each, validation every 100 episodes, 100 test cases.
+    pub fn quick() -> Self {
+        Self {
+            imitation: ImitationConfig { episodes: 200, epochs: 10, ..Default::default() },
+            rl: RlConfig {
+                episodes: 300,
+                batches_per_episode: 20,
+                epsilon_decay: 150,
+                target_update_interval: 25,
+                evaluation_interval: 100,
+                checkpoint_interval: 100,
+                ..Default::default()
+            },
+            test_episodes: 100,
+            ..Default::default()
+        }
+    }
+
+    /// Parses and validates TOML.
+    pub fn from_toml_str(text: &str) -> Result<Self, TrainConfigError> {
+        let c: TrainConfig = toml::from_str(text).map_err(|e| TrainConfigError::Parse(e.to_string()))?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Reads, parses and validates a file.
+    pub fn load(path: &Path) -> Result<Self, TrainConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| TrainConfigError::Io { path: path.display().to_string(), source })?;
+        Self::from_toml_str(&text)
+    }
+
+    /// The TOML text of this configuration.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# unserialisable: {e}\n"))
+    }
+
+    /// The exploration rate of RL episode `episode`.
+    pub fn epsilon(&self, episode: usize) -> f64 {
+        let r = &self.rl;
+        if episode < r.epsilon_decay {
+            r.epsilon_start + (r.epsilon_end - r.epsilon_start) / r.epsilon_decay as f64 * episode as f64
+        } else {
+            r.epsilon_end
+        }
+    }
+
+    /// Checks every value; the error names the field and the allowed range.
+    pub fn validate(&self) -> Result<(), TrainConfigError> {
+        check(self.gamma > 0.0 && self.gamma <= 1.0, "gamma", self.gamma, "(0, 1]")?;
+        check(self.batch_size >= 1, "batch_size", self.batch_size, ">= 1")?;
+        check((0.0..1.0).contains(&self.momentum), "momentum", self.momentum, "[0, 1)")?;
+        check(self.capacity >= 1 && self.capacity <= 10_000_000, "capacity", self.capacity, "1..=10000000")?;
+        check((1..=16).contains(&self.batch_parts), "batch_parts", self.batch_parts, "1..=16")?;
+        check(self.batch_parts <= self.batch_size, "batch_parts", self.batch_parts, "at most batch_size")?;
+        let i = &self.imitation;
+        check(i.learning_rate.is_finite() && i.learning_rate > 0.0, "imitation.learning_rate", i.learning_rate, "a finite number > 0")?;
+        check(i.safety_space.is_finite() && i.safety_space >= 0.0, "imitation.safety_space", i.safety_space, "a finite number >= 0")?;
+        check(i.episodes == 0 || i.epochs >= 1, "imitation.epochs", i.epochs, ">= 1 when imitation.episodes > 0")?;
+        let r = &self.rl;
+        check(r.learning_rate.is_finite() && r.learning_rate > 0.0, "rl.learning_rate", r.learning_rate, "a finite number > 0")?;
+        check((0.0..=1.0).contains(&r.epsilon_start), "rl.epsilon_start", r.epsilon_start, "[0, 1]")?;
+        check((0.0..=1.0).contains(&r.epsilon_end), "rl.epsilon_end", r.epsilon_end, "[0, 1]")?;
+        check(r.epsilon_decay >= 1, "rl.epsilon_decay", r.epsilon_decay, ">= 1")?;
+        check(r.sample_episodes >= 1, "rl.sample_episodes", r.sample_episodes, ">= 1")?;
+        check(r.target_update_interval >= 1, "rl.target_update_interval", r.target_update_interval, ">= 1")?;
+        check(r.evaluation_interval >= 1, "rl.evaluation_interval", r.evaluation_interval, ">= 1")?;
+        check(r.checkpoint_interval >= 1, "rl.checkpoint_interval", r.checkpoint_interval, ">= 1")?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_crowdnavs_schedule() {
+        let c = TrainConfig::default();
+        c.validate().unwrap();
+        assert_eq!((c.imitation.episodes, c.rl.episodes, c.rl.batches_per_episode), (3000, 10_000, 100));
+        assert_eq!(c.epsilon(0), 0.5);
+        assert!((c.epsilon(2000) - 0.3).abs() < 1e-12);
+        assert_eq!(c.epsilon(5000), 0.1);
+        assert_eq!(TrainConfig::from_toml_str(&c.to_toml_string()).unwrap(), c);
+        TrainConfig::quick().validate().unwrap();
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        for (text, field) in [
+            ("gamma = 1.5", "gamma"),
+            ("[rl]\nlearning_rate = -1.0", "rl.learning_rate"),
+            ("[imitation]\nsafety_space = -0.1", "imitation.safety_space"),
+            ("batch_parts = 0", "batch_parts"),
+            ("[rl]\nepsilon_end = 2.0", "rl.epsilon_end"),
+            ("polcy = \"sarl\"", "polcy"),
+            ("policy = \"dqn\"", "policy"),
+        ] {
+            let err = TrainConfig::from_toml_str(text).unwrap_err().to_string();
+            assert!(err.contains(field), "{text}: {err}");
+        }
+    }
+}

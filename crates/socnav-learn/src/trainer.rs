@@ -1,0 +1,442 @@
+//! The training run, top to bottom as CrowdNav's `train.py`: imitation learning from the
+//! ORCA demonstrator, then RL episodes (explore, store, optimise, update target, validate,
+//! checkpoint), then the final test. Everything a run writes lands in its directory:
+//! `config.toml`, `env.toml`, `train.csv` (one row per episode, plus validation rows),
+//! `train.log`, `checkpoint.safetensors`, `model.safetensors` and `test/` metrics.
+
+use crate::checkpoint::{self, CheckpointError, Progress, Stage};
+use crate::learner::{Learner, StepRecord};
+use crate::memory::ReplayMemory;
+use crate::network::ValueNetwork;
+use crate::reward_source::RewardSource;
+use crate::train_config::TrainConfig;
+use crate::value_policy::{Mode, ValuePolicy, phantom_human};
+use socnav_eval::report::{write_episodes_csv, write_json};
+use socnav_eval::{EpisodeStats, Metrics, Suite, SuiteError, aggregate, run_suite};
+use socnav_nn::TensorFileError;
+use socnav_policy::{ActContext, OrcaRobot, RobotPolicy};
+use socnav_sim::world::HumanPlan;
+use socnav_sim::{ConfigError, CrowdEnv, EnvConfig, Outcome, Phase, ResetOptions, ScenarioError};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// A training run that cannot go on.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// Invalid environment configuration.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A scene could not be sampled.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// Validation or test failed.
+    #[error(transparent)]
+    Suite(#[from] SuiteError),
+    /// A checkpoint or model file problem.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// Writing a tensor file failed.
+    #[error(transparent)]
+    Tensor(#[from] TensorFileError),
+    /// Other I/O.
+    #[error("{what}: {source}")]
+    Io {
+        /// What was being done.
+        what: String,
+        /// The error.
+        source: std::io::Error,
+    },
+}
+
+fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> TrainError {
+    let what = what.into();
+    move |source| TrainError::Io { what, source }
+}
+
+/// One line of `train.csv`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrainRow {
+    /// `il`, `il_epoch`, `rl`, `val` or `test`.
+    pub stage: &'static str,
+    /// Episode (or epoch) index within the stage.
+    pub episode: usize,
+    /// Outcome name (episode rows).
+    pub outcome: Option<&'static str>,
+    /// Episode time, seconds.
+    pub time: Option<f64>,
+    /// Discounted return.
+    pub discounted_return: Option<f64>,
+    /// Exploration rate.
+    pub epsilon: Option<f64>,
+    /// Mean batch loss after the episode.
+    pub loss: Option<f32>,
+    /// Validation / test metrics.
+    pub metrics: Option<Metrics>,
+    /// Seconds since the run (or resume) started.
+    pub wall_seconds: f64,
+    /// Environment steps per second over the last episode (episode rows).
+    pub steps_per_second: Option<f64>,
+}
+
+const CSV_HEADER: &str = "stage,episode,outcome,time,discounted_return,epsilon,loss,success_rate,collision_rate,timeout_rate,nav_time,total_reward,wall_seconds,steps_per_second\n";
+
+impl TrainRow {
+    fn csv(&self) -> String {
+        let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+        let m = self.metrics.as_ref();
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{}\n",
+            self.stage,
+            self.episode,
+            self.outcome.unwrap_or(""),
+            o(self.time),
+            o(self.discounted_return),
+            o(self.epsilon),
+            self.loss.map(|l| l.to_string()).unwrap_or_default(),
+            o(m.map(|m| m.success_rate)),
+            o(m.map(|m| m.collision_rate)),
+            o(m.map(|m| m.timeout_rate)),
+            o(m.map(|m| m.nav_time)),
+            o(m.map(|m| m.discounted_reward)),
+            self.wall_seconds,
+            o(self.steps_per_second),
+        )
+    }
+}
+
+/// Receives progress (the CLI draws bars from it).
+pub trait TrainObserver {
+    /// A stage starts with `total` units (episodes or epochs).
+    fn stage(&mut self, _name: &str, _total: usize, _done: usize) {}
+    /// A row was written.
+    fn row(&mut self, _row: &TrainRow) {}
+    /// A line for the log.
+    fn log(&mut self, _line: &str) {}
+}
+
+/// An observer that ignores everything.
+pub struct Silent;
+impl TrainObserver for Silent {}
+
+/// What a finished run reports.
+#[derive(Clone, Debug)]
+pub struct TrainSummary {
+    /// The trained network.
+    pub net: ValueNetwork,
+    /// Final test metrics (if `test_episodes > 0`).
+    pub test: Option<Metrics>,
+    /// Wall time of this invocation, seconds.
+    pub wall_seconds: f64,
+    /// Environment steps simulated in this invocation.
+    pub env_steps: u64,
+}
+
+/// A finished episode of a training rollout.
+struct Rollout {
+    steps: Vec<StepRecord>,
+    outcome: Outcome,
+    time: f64,
+    discounted_return: f64,
+}
+
+/// Runs one episode, recording the transformed state before every action (CrowdNav's
+/// `last_state`) and the training reward of every step.
+fn rollout(
+    env: &mut CrowdEnv,
+    policy: &mut dyn RobotPolicy,
+    net: &ValueNetwork,
+    reward: &dyn RewardSource,
+    gamma: f64,
+    opts: ResetOptions,
+) -> Result<Rollout, ScenarioError> {
+    let mut opts = opts;
+    opts.multiagent = opts.multiagent && policy.multiagent();
+    env.reset(opts)?;
+    policy.reset(env.world());
+    let enc = *net.encoding();
+    let mut plan = HumanPlan::default();
+    let mut steps = Vec::new();
+    let mut maps = Vec::new();
+    let mut ret = 0.0;
+    let per_step = env.world().params().time_step * env.world().robot().v_pref;
+    let outcome = loop {
+        let (world, rng) = env.parts_mut();
+        world.plan_into(&mut plan);
+        let mut humans: Vec<_> = world.human_observations().collect();
+        if humans.is_empty() {
+            humans.push(phantom_human(world));
+        }
+        let map = enc.local_map.map(|m| {
+            maps.clear();
+            crate::state::local_maps(&humans, &m, &mut maps);
+            &maps[..]
+        });
+        let mut rows = Vec::with_capacity(humans.len() * enc.row_width());
+        enc.push_rows(world.robot(), &humans, map, &mut rows);
+        let decision = policy.act(&mut ActContext { world, plan: &plan, rng });
+        let t = world.apply(&plan, decision.action);
+        let r = reward.reward(&t);
+        ret += gamma.powf(steps.len() as f64 * per_step) * r;
+        steps.push(StepRecord { rows, humans: humans.len(), reward: r });
+        if t.outcome.is_terminal() {
+            break t.outcome;
+        }
+    };
+    Ok(Rollout { steps, outcome, time: env.world().time(), discounted_return: ret })
+}
+
+struct Files {
+    csv: std::fs::File,
+    log: std::fs::File,
+    csv_bytes: u64,
+    log_bytes: u64,
+}
+
+impl Files {
+    fn write_row(&mut self, row: &TrainRow) -> Result<(), TrainError> {
+        let line = row.csv();
+        self.csv.write_all(line.as_bytes()).map_err(io("writing train.csv"))?;
+        self.csv_bytes += line.len() as u64;
+        Ok(())
+    }
+
+    fn log(&mut self, line: &str, observer: &mut dyn TrainObserver) -> Result<(), TrainError> {
+        let text = format!("{line}\n");
+        self.log.write_all(text.as_bytes()).map_err(io("writing train.log"))?;
+        self.log_bytes += text.len() as u64;
+        observer.log(line);
+        Ok(())
+    }
+}
+
+fn open_truncated(path: &Path, keep: Option<u64>, header: &str) -> Result<(std::fs::File, u64), TrainError> {
+    let what = format!("opening {}", path.display());
+    let mut f = std::fs::OpenOptions::new().create(true).read(true).write(true).truncate(false).open(path).map_err(io(what.clone()))?;
+    let len = match keep {
+        Some(n) => {
+            f.set_len(n).map_err(io(what.clone()))?;
+            n
+        }
+        None => {
+            f.set_len(0).map_err(io(what.clone()))?;
+            f.write_all(header.as_bytes()).map_err(io(what.clone()))?;
+            header.len() as u64
+        }
+    };
+    use std::io::Seek;
+    f.seek(std::io::SeekFrom::End(0)).map_err(io(what))?;
+    Ok((f, len))
+}
+
+/// A training run in a directory.
+pub struct TrainRun {
+    /// Output directory.
+    pub dir: PathBuf,
+    /// Training configuration.
+    pub config: TrainConfig,
+    /// Environment configuration.
+    pub env: EnvConfig,
+    /// The training reward.
+    pub reward: Arc<dyn RewardSource>,
+}
+
+impl TrainRun {
+    fn evaluate(&self, net: &ValueNetwork, phase: Phase, episodes: usize) -> Result<(Metrics, Vec<socnav_sim::EpisodeLog>), TrainError> {
+        let policy = ValuePolicy::new(
+            Arc::new(net.clone()),
+            self.reward.clone(),
+            self.config.gamma,
+            self.env.robot.kinematics,
+            self.env.robot.max_rotation,
+        );
+        let suite = Suite { config: self.env.clone(), phase, episodes };
+        let logs = run_suite(&suite, &|| Box::new(policy.clone()) as Box<dyn RobotPolicy>, self.config.batch_parts.max(1), &|_| {})?;
+        let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, self.config.gamma)).collect();
+        Ok((aggregate(&stats, self.env.env.time_limit, self.env.env.time_step), logs))
+    }
+
+    /// Trains from scratch (`resume = false`; the directory is created) or continues from
+    /// `checkpoint.safetensors` (`resume = true`).
+    pub fn run(&self, resume: bool, observer: &mut dyn TrainObserver) -> Result<TrainSummary, TrainError> {
+        let start = Instant::now();
+        let cfg = &self.config;
+        std::fs::create_dir_all(&self.dir).map_err(io(format!("creating {}", self.dir.display())))?;
+        let ckpt_path = self.dir.join("checkpoint.safetensors");
+        let kin = self.env.robot.kinematics;
+        let net = ValueNetwork::new(cfg.policy, kin, cfg.seed);
+        let memory = ReplayMemory::new(cfg.capacity, net.encoding().row_width());
+        let mut learner = Learner::new(net, memory, cfg.imitation.learning_rate, cfg.momentum, cfg.batch_parts, cfg.seed ^ 0x5eed_ba7c);
+        let mut env = CrowdEnv::new(self.env.clone())?;
+        let mut progress = Progress {
+            version: 1,
+            policy: cfg.policy,
+            kinematics: kin,
+            stage: Stage::Imitation,
+            episode: 0,
+            rng_state: String::new(),
+            env_counters: [0; 3],
+            memory_position: 0,
+            optim_started: false,
+            learning_rate: cfg.imitation.learning_rate as f32,
+            csv_bytes: 0,
+            log_bytes: 0,
+        };
+        let mut keep = None;
+        if resume {
+            progress = checkpoint::load(&ckpt_path, &mut learner)?;
+            env.set_counters(progress.env_counters);
+            keep = Some((progress.csv_bytes, progress.log_bytes));
+        } else {
+            let write = |name: &str, text: String| std::fs::write(self.dir.join(name), text).map_err(io(format!("writing {name}")));
+            write("config.toml", cfg.to_toml_string())?;
+            write("env.toml", self.env.to_toml_string())?;
+        }
+        let (csv, csv_bytes) = open_truncated(&self.dir.join("train.csv"), keep.map(|k| k.0), CSV_HEADER)?;
+        let (log, log_bytes) = open_truncated(&self.dir.join("train.log"), keep.map(|k| k.1), "")?;
+        let mut files = Files { csv, log, csv_bytes, log_bytes };
+        let gamma_bar = cfg.gamma.powf(self.env.env.time_step * self.env.robot.v_pref);
+        let mut env_steps = 0u64;
+        let wall = |s: &Instant| s.elapsed().as_secs_f64();
+
+        if progress.stage == Stage::Imitation {
+            files.log(&format!("imitation learning: {} ORCA demonstrations, {} epochs", cfg.imitation.episodes, cfg.imitation.epochs), observer)?;
+            let safety = if self.env.robot.visible { 0.0 } else { cfg.imitation.safety_space };
+            let mut demo = OrcaRobot::new(safety, self.env.orca.clone(), self.env.env.time_step).with_multiagent(cfg.policy.multiagent());
+            observer.stage("imitation episodes", cfg.imitation.episodes, 0);
+            for i in 0..cfg.imitation.episodes {
+                let t0 = Instant::now();
+                let opts = ResetOptions { phase: Phase::Train, case: None, multiagent: true };
+                let r = rollout(&mut env, &mut demo, &learner.net, &*self.reward, cfg.gamma, opts)?;
+                env_steps += r.steps.len() as u64;
+                if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
+                    learner.store_imitation(&r.steps, gamma_bar);
+                }
+                let row = TrainRow {
+                    stage: "il",
+                    episode: i,
+                    outcome: Some(r.outcome.name()),
+                    time: Some(r.time),
+                    discounted_return: Some(r.discounted_return),
+                    wall_seconds: wall(&start),
+                    steps_per_second: Some(r.steps.len() as f64 / t0.elapsed().as_secs_f64().max(1e-9)),
+                    ..Default::default()
+                };
+                files.write_row(&row)?;
+                observer.row(&row);
+            }
+            learner.reset_optimizer(cfg.imitation.learning_rate);
+            observer.stage("imitation epochs", cfg.imitation.epochs, 0);
+            for epoch in 0..cfg.imitation.epochs {
+                let loss = learner.optimize_epoch(cfg.batch_size);
+                let row = TrainRow { stage: "il_epoch", episode: epoch, loss: Some(loss), wall_seconds: wall(&start), ..Default::default() };
+                files.write_row(&row)?;
+                observer.row(&row);
+            }
+            files.log(&format!("imitation done: {} samples in memory, {:.1} s", learner.memory.len(), wall(&start)), observer)?;
+            learner.reset_optimizer(cfg.rl.learning_rate);
+            learner.update_target();
+            progress.stage = Stage::Rl;
+            progress.episode = 0;
+            self.checkpoint(&learner, &mut progress, &env, &files)?;
+        }
+
+        if progress.stage == Stage::Rl {
+            let mut policy = ValuePolicy::new(Arc::new(learner.net.clone()), self.reward.clone(), cfg.gamma, kin, self.env.robot.max_rotation);
+            policy.mode = Mode::Explore;
+            observer.stage("rl episodes", cfg.rl.episodes, progress.episode);
+            while progress.episode < cfg.rl.episodes {
+                let episode = progress.episode;
+                let epsilon = cfg.epsilon(episode);
+                if episode % cfg.rl.evaluation_interval == 0 {
+                    let (m, _) = self.evaluate(&learner.net, Phase::Val, self.env.env.val_size as usize)?;
+                    files.log(
+                        &format!("episode {episode}: validation success {:.3}, collision {:.3}, nav time {:.2}, reward {:.4}", m.success_rate, m.collision_rate, m.nav_time, m.discounted_reward),
+                        observer,
+                    )?;
+                    let row = TrainRow { stage: "val", episode, metrics: Some(m), wall_seconds: wall(&start), ..Default::default() };
+                    files.write_row(&row)?;
+                    observer.row(&row);
+                }
+                policy.set_network(Arc::new(learner.net.clone()));
+                policy.epsilon = epsilon;
+                let t0 = Instant::now();
+                let mut last = None;
+                let mut steps = 0;
+                for _ in 0..cfg.rl.sample_episodes {
+                    let opts = ResetOptions { phase: Phase::Train, case: None, multiagent: true };
+                    let r = rollout(&mut env, &mut policy, &learner.net, &*self.reward, cfg.gamma, opts)?;
+                    steps += r.steps.len();
+                    if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
+                        learner.store_td(&r.steps, gamma_bar);
+                    }
+                    last = Some(r);
+                }
+                let sps = steps as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+                env_steps += steps as u64;
+                let loss = learner.optimize_batches(cfg.rl.batches_per_episode, cfg.batch_size);
+                progress.episode += 1;
+                if progress.episode % cfg.rl.target_update_interval == 0 {
+                    learner.update_target();
+                }
+                let r = last.expect("at least one sample episode");
+                let row = TrainRow {
+                    stage: "rl",
+                    episode,
+                    outcome: Some(r.outcome.name()),
+                    time: Some(r.time),
+                    discounted_return: Some(r.discounted_return),
+                    epsilon: Some(epsilon),
+                    loss: Some(loss),
+                    wall_seconds: wall(&start),
+                    steps_per_second: Some(sps),
+                    ..Default::default()
+                };
+                files.write_row(&row)?;
+                observer.row(&row);
+                if progress.episode % cfg.rl.checkpoint_interval == 0 || progress.episode == cfg.rl.episodes {
+                    if progress.episode == cfg.rl.episodes {
+                        progress.stage = Stage::Done;
+                    }
+                    self.checkpoint(&learner, &mut progress, &env, &files)?;
+                }
+            }
+            progress.stage = Stage::Done;
+        }
+
+        checkpoint::save_model(&self.dir.join("model.safetensors"), &learner.net, kin)?;
+        let mut test = None;
+        if cfg.test_episodes > 0 {
+            let (m, logs) = self.evaluate(&learner.net, Phase::Test, cfg.test_episodes)?;
+            let dir = self.dir.join("test");
+            std::fs::create_dir_all(&dir).map_err(io("creating test/"))?;
+            write_json(&dir.join("metrics.json"), &m).map_err(io("writing test/metrics.json"))?;
+            let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, cfg.gamma)).collect();
+            write_episodes_csv(&dir.join("episodes.csv"), &stats).map_err(io("writing test/episodes.csv"))?;
+            files.log(
+                &format!("test ({} cases): success {:.3}, collision {:.3}, nav time {:.2}, reward {:.4}", cfg.test_episodes, m.success_rate, m.collision_rate, m.nav_time, m.discounted_reward),
+                observer,
+            )?;
+            let row = TrainRow { stage: "test", episode: progress.episode, metrics: Some(m.clone()), wall_seconds: wall(&start), ..Default::default() };
+            files.write_row(&row)?;
+            observer.row(&row);
+            test = Some(m);
+        }
+        Ok(TrainSummary { net: learner.net, test, wall_seconds: wall(&start), env_steps })
+    }
+
+    fn checkpoint(&self, learner: &Learner, progress: &mut Progress, env: &CrowdEnv, files: &Files) -> Result<(), TrainError> {
+        progress.rng_state = learner.rng.state().to_string();
+        progress.env_counters = env.counters();
+        progress.memory_position = learner.memory.position();
+        progress.optim_started = learner.sgd.state().1;
+        progress.learning_rate = learner.sgd.lr;
+        progress.csv_bytes = files.csv_bytes;
+        progress.log_bytes = files.log_bytes;
+        files.csv.sync_data().map_err(io("syncing train.csv"))?;
+        checkpoint::save(&self.dir.join("checkpoint.safetensors"), learner, progress)?;
+        checkpoint::save_model(&self.dir.join("model.safetensors"), &learner.net, self.env.robot.kinematics)?;
+        Ok(())
+    }
+}
