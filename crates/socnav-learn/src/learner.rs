@@ -9,7 +9,7 @@
 use crate::memory::{ReplayMemory, Sample};
 use crate::network::ValueNetwork;
 use crate::state::StateBatch;
-use socnav_nn::{Grads, Sgd, SplitMix64, Tape};
+use socnav_nn::{Grads, Sgd, SplitMix64, Tape, TapePool};
 
 /// The trainable state of a run.
 #[derive(Clone, Debug)]
@@ -25,7 +25,7 @@ pub struct Learner {
     /// Batch sampling.
     pub rng: SplitMix64,
     batch_parts: usize,
-    grads: Vec<Grads>,
+    parts: Vec<PartScratch>,
 }
 
 /// One stored step of an episode: the transformed state and the reward that followed.
@@ -39,13 +39,22 @@ pub struct StepRecord {
     pub reward: f64,
 }
 
-fn part_grads(net: &ValueNetwork, batch: &StateBatch, targets: &[f32], total: usize, grads: &mut Grads) -> f32 {
-    grads.zero();
-    let mut tape = Tape::new(&net.params);
+/// Scratch of one batch part: its gradient and its tape buffers.
+#[derive(Clone, Debug)]
+struct PartScratch {
+    grads: Grads,
+    pool: TapePool,
+}
+
+fn part_grads(net: &ValueNetwork, batch: &StateBatch, targets: &[f32], total: usize, s: &mut PartScratch) -> f32 {
+    s.grads.zero();
+    let mut tape = Tape::with_pool(&net.params, std::mem::take(&mut s.pool));
     let out = net.forward(&mut tape, batch);
     let loss = tape.sse_over(out.value, targets.to_vec(), total as f32);
-    tape.backward(loss, grads);
-    tape.value(loss).data[0]
+    tape.backward(loss, &mut s.grads);
+    let value = tape.value(loss).data[0];
+    s.pool = tape.into_pool();
+    value
 }
 
 impl Learner {
@@ -53,8 +62,8 @@ impl Learner {
     pub fn new(net: ValueNetwork, memory: ReplayMemory, lr: f64, momentum: f64, batch_parts: usize, seed: u64) -> Self {
         let target = net.clone();
         let sgd = Sgd::new(&net.params, lr as f32, momentum as f32);
-        let grads = (0..batch_parts).map(|_| net.params.zeros_like()).collect();
-        Self { net, target, sgd, memory, rng: SplitMix64::new(seed), batch_parts, grads }
+        let parts = (0..batch_parts).map(|_| PartScratch { grads: net.params.zeros_like(), pool: TapePool::default() }).collect();
+        Self { net, target, sgd, memory, rng: SplitMix64::new(seed), batch_parts, parts }
     }
 
     /// Replaces the optimiser with a fresh one at `lr` (CrowdNav's `set_learning_rate`).
@@ -77,7 +86,7 @@ impl Learner {
         let chunk = n.div_ceil(parts);
         let batches: Vec<(StateBatch, Vec<f32>)> = indices.chunks(chunk).map(|c| self.memory.batch(c)).collect();
         let net = &self.net;
-        let (first, rest) = self.grads.split_at_mut(1);
+        let (first, rest) = self.parts.split_at_mut(1);
         let losses: Vec<f32> = std::thread::scope(|scope| {
             let handles: Vec<_> = batches[1..]
                 .iter()
@@ -88,13 +97,13 @@ impl Learner {
             losses.extend(handles.into_iter().map(|h| h.join().expect("gradient worker panicked")));
             losses
         });
-        let (head, tail) = self.grads.split_at_mut(1);
-        for g in tail.iter().take(batches.len() - 1) {
-            for (a, b) in head[0].values.iter_mut().zip(&g.values) {
+        let (head, tail) = self.parts.split_at_mut(1);
+        for p in tail.iter().take(batches.len() - 1) {
+            for (a, b) in head[0].grads.values.iter_mut().zip(&p.grads.values) {
                 a.add_assign(b);
             }
         }
-        self.sgd.step(&mut self.net.params, &head[0]);
+        self.sgd.step(&mut self.net.params, &head[0].grads);
         losses.iter().sum()
     }
 

@@ -5,7 +5,7 @@
 
 use crate::state::{JOINT_DIM, LocalMap, SELF_DIM, StateBatch, StateEncoding};
 use serde::{Deserialize, Serialize};
-use socnav_nn::{Lstm, Matrix, Mlp, ParamSet, SplitMix64, Tape, Var};
+use socnav_nn::{Lstm, Matrix, Mlp, ParamSet, SplitMix64, Tape, TapePool, Var};
 use socnav_sim::Kinematics;
 
 /// The value-network families.
@@ -166,10 +166,15 @@ impl ValueNetwork {
             Arch::Sarl { mlp1, mlp2, attention, mlp3 } => {
                 let e1 = mlp1.forward(tape, x);
                 let e2 = mlp2.forward(tape, e1);
+                // attention([e1, mean(e1)]): the first layer's product is split by input
+                // columns, so the crowd's part is computed once per sample, not per human.
                 let mean = tape.group_mean(e1, groups);
-                let global = tape.broadcast(mean, groups);
-                let att_in = tape.concat(&[e1, global]);
-                let scores = attention.forward(tape, att_in);
+                let first = attention.layers()[0];
+                let own = tape.linear_cols(e1, first.w, Some(first.b), 0);
+                let crowd = tape.linear_cols(mean, first.w, None, e1_width(mlp1));
+                let crowd = tape.broadcast(crowd, groups);
+                let pre = tape.add(own, crowd);
+                let scores = attention.forward_after_first(tape, pre);
                 let weights = tape.group_softmax(scores, groups);
                 let pooled = tape.group_weighted_sum(e2, weights, groups);
                 let first = tape.gather(x, firsts);
@@ -183,11 +188,22 @@ impl ValueNetwork {
     /// The value of every sample, and SARL's
     /// attention weights per row.
     pub fn values(&self, batch: &StateBatch) -> (Vec<f32>, Option<Vec<f32>>) {
-        let mut tape = Tape::new(&self.params);
-        let out = self.forward(&mut tape, batch);
-        let v = tape.value(out.value);
-        (v.data.clone(), out.attention.map(|a| tape.value(a).data.clone()))
+        self.values_pooled(batch, &mut TapePool::default())
     }
+
+    /// As [`ValueNetwork::values`], allocating from (and returning buffers to) `pool`.
+    pub fn values_pooled(&self, batch: &StateBatch, pool: &mut TapePool) -> (Vec<f32>, Option<Vec<f32>>) {
+        let mut tape = Tape::with_pool(&self.params, std::mem::take(pool));
+        let out = self.forward(&mut tape, batch);
+        let values = tape.value(out.value).data.clone();
+        let attention = out.attention.map(|a| tape.value(a).data.clone());
+        *pool = tape.into_pool();
+        (values, attention)
+    }
+}
+
+fn e1_width(mlp1: &Mlp) -> usize {
+    mlp1.output()
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@
 use crate::network::ValueNetwork;
 use crate::reward_source::RewardSource;
 use crate::state::StateBatch;
+use socnav_nn::TapePool;
 use socnav_policy::action_space;
 use socnav_policy::{ActContext, Decision, RobotPolicy};
 use socnav_sim::{Action, Kinematics, ObservableState, PolicyInfo, World};
@@ -38,6 +39,7 @@ pub struct ValuePolicy {
     rows: Vec<f32>,
     maps: Vec<f32>,
     rewards: Vec<f64>,
+    pool: TapePool,
 }
 
 /// A stand-in for an empty crowd: one motionless human far away (the networks need at
@@ -62,6 +64,7 @@ impl ValuePolicy {
             rows: Vec::new(),
             maps: Vec::new(),
             rewards: Vec::new(),
+            pool: TapePool::default(),
         }
     }
 
@@ -111,7 +114,7 @@ impl ValuePolicy {
         }
         let sizes = vec![humans.len(); self.actions.len()];
         let batch = StateBatch::new(std::mem::take(&mut self.rows), enc.row_width(), &sizes);
-        let (values, attention) = self.net.values(&batch);
+        let (values, attention) = self.net.values_pooled(&batch, &mut self.pool);
         self.rows = batch.rows.data;
         let gamma_bar = self.gamma.powf(world.params().time_step * robot.v_pref);
         let mut best = (0, f64::NEG_INFINITY);

@@ -96,12 +96,35 @@ impl Mlp {
     pub fn forward(&self, tape: &mut Tape<'_>, mut x: Var) -> Var {
         let n = self.layers.len();
         for (i, layer) in self.layers.iter().enumerate() {
-            x = layer.forward(tape, x);
-            if i + 1 < n || self.last_relu {
-                x = tape.relu(x);
-            }
+            x = if i + 1 < n || self.last_relu {
+                tape.linear_relu(x, layer.w, layer.b)
+            } else {
+                layer.forward(tape, x)
+            };
         }
         x
+    }
+
+    /// The layers.
+    pub fn layers(&self) -> &[Linear] {
+        &self.layers
+    }
+
+    /// Applies the layers after the first to `h`, the first layer's output before its
+    /// activation (for a first layer computed in parts with [`Tape::linear_cols`]).
+    pub fn forward_after_first(&self, tape: &mut Tape<'_>, mut h: Var) -> Var {
+        let n = self.layers.len();
+        if n > 1 || self.last_relu {
+            h = tape.relu(h);
+        }
+        for (i, layer) in self.layers.iter().enumerate().skip(1) {
+            h = if i + 1 < n || self.last_relu {
+                tape.linear_relu(h, layer.w, layer.b)
+            } else {
+                layer.forward(tape, h)
+            };
+        }
+        h
     }
 
     /// Multiply-adds per input row (for FLOP accounting).

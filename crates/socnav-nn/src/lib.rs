@@ -17,5 +17,5 @@ pub use layers::{Linear, Lstm, Mlp};
 pub use matrix::{Matrix, gemm};
 pub use optim::Sgd;
 pub use params::{Grads, ParamId, ParamSet, SplitMix64};
-pub use tape::{Groups, Tape, Var};
+pub use tape::{Groups, Tape, TapePool, Var};
 pub use tensor_file::{TensorFile, TensorFileError};

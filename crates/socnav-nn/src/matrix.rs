@@ -2,7 +2,7 @@
 //! delegated to `matrixmultiply`'s SIMD sgemm through ndarray's safe views.
 
 use ndarray::linalg::general_mat_mul;
-use ndarray::{ArrayView2, ArrayViewMut2, ShapeBuilder};
+use ndarray::{ArrayView2, ArrayViewMut2, ShapeBuilder, s};
 
 /// A dense row-major matrix.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -96,6 +96,33 @@ pub fn gemm(alpha: f32, a: &Matrix, a_t: bool, b: &Matrix, b_t: bool, beta: f32,
     general_mat_mul(alpha, &av, &bv, beta, &mut c.view_mut());
 }
 
+/// `c = x * w[:, cols]^T + beta * c`: a linear layer applied with a window of the weight's
+/// input columns (e.g. one half of a layer whose input is a concatenation).
+pub fn gemm_xwt_cols(x: &Matrix, w: &Matrix, cols: std::ops::Range<usize>, beta: f32, c: &mut Matrix) {
+    let wv = w.view();
+    let wt = wv.slice(s![.., cols]).reversed_axes();
+    general_mat_mul(1.0, &x.view(), &wt, beta, &mut c.view_mut());
+}
+
+/// `dw[:, cols] += dy^T * x` (the weight gradient of [`gemm_xwt_cols`]).
+pub fn gemm_grad_w_cols(dy: &Matrix, x: &Matrix, dw: &mut Matrix, cols: std::ops::Range<usize>) {
+    let mut dwv = dw.view_mut();
+    let mut window = dwv.slice_mut(s![.., cols]);
+    general_mat_mul(1.0, &dy.view_t_of(), &x.view(), 1.0, &mut window);
+}
+
+/// `dx = dy * w[:, cols]` (the input gradient of [`gemm_xwt_cols`]).
+pub fn gemm_grad_x_cols(dy: &Matrix, w: &Matrix, cols: std::ops::Range<usize>, dx: &mut Matrix) {
+    let wv = w.view();
+    general_mat_mul(1.0, &dy.view(), &wv.slice(s![.., cols]), 0.0, &mut dx.view_mut());
+}
+
+impl Matrix {
+    fn view_t_of(&self) -> ArrayView2<'_, f32> {
+        self.view_t()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -110,5 +137,22 @@ mod tests {
         let mut d = Matrix::zeros(3, 3);
         gemm(1.0, &a, true, &b, false, 0.0, &mut d);
         assert_eq!(d.data, vec![1.0, 4.0, 1.0, 2.0, 5.0, 2.0, 3.0, 6.0, 3.0]);
+    }
+
+    #[test]
+    fn column_window_products_match_the_full_product_on_zero_padded_weights() {
+        // w = [[1, 2, 3], [4, 5, 6]]; window cols 1..3 -> [[2, 3], [5, 6]].
+        let w = Matrix::from_vec(2, 3, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        let x = Matrix::from_vec(1, 2, vec![1.0, 10.0]);
+        let mut y = Matrix::zeros(1, 2);
+        gemm_xwt_cols(&x, &w, 1..3, 0.0, &mut y);
+        assert_eq!(y.data, vec![32.0, 65.0]);
+        let dy = Matrix::from_vec(1, 2, vec![1.0, 2.0]);
+        let mut dw = Matrix::zeros(2, 3);
+        gemm_grad_w_cols(&dy, &x, &mut dw, 1..3);
+        assert_eq!(dw.data, vec![0.0, 1.0, 10.0, 0.0, 2.0, 20.0]);
+        let mut dx = Matrix::zeros(1, 2);
+        gemm_grad_x_cols(&dy, &w, 1..3, &mut dx);
+        assert_eq!(dx.data, vec![12.0, 15.0]);
     }
 }

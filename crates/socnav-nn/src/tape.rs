@@ -7,7 +7,7 @@
 //! group of rows per sample, e.g. one row per human), so crowds of any size batch without
 //! padding.
 
-use crate::matrix::{Matrix, gemm};
+use crate::matrix::{Matrix, gemm, gemm_grad_w_cols, gemm_grad_x_cols, gemm_xwt_cols};
 use crate::params::{Grads, ParamId, ParamSet};
 use std::sync::Arc;
 
@@ -59,7 +59,8 @@ impl Groups {
 #[derive(Debug)]
 enum Op {
     Leaf,
-    Linear { x: Var, w: ParamId, b: ParamId },
+    Linear { x: Var, w: ParamId, b: ParamId, relu: bool },
+    LinearCols { x: Var, w: ParamId, b: Option<ParamId>, start: usize },
     Relu(Var),
     Sigmoid(Var),
     Tanh(Var),
@@ -81,6 +82,8 @@ enum Op {
 struct Node {
     value: Matrix,
     op: Op,
+    /// Whether the value depends on a parameter (gradients flow only through such nodes).
+    grad: bool,
 }
 
 /// One forward pass over the parameters `params`.
@@ -88,36 +91,88 @@ struct Node {
 pub struct Tape<'p> {
     params: &'p ParamSet,
     nodes: Vec<Node>,
+    pool: Vec<Vec<f32>>,
 }
 
-fn map(x: &Matrix, f: impl Fn(f32) -> f32) -> Matrix {
-    Matrix::from_vec(x.rows, x.cols, x.data.iter().map(|&v| f(v)).collect())
+/// Recycled matrix buffers, carried from one tape to the next so repeated passes of the
+/// same network allocate nothing (large buffers would otherwise go back to the OS on
+/// every pass and fault in again).
+#[derive(Debug, Default)]
+pub struct TapePool(Vec<Vec<f32>>);
+
+impl Clone for TapePool {
+    /// A clone starts empty: buffers are scratch space, not state.
+    fn clone(&self) -> Self {
+        TapePool::default()
+    }
 }
 
-fn zip(a: &Matrix, b: &Matrix, f: impl Fn(f32, f32) -> f32) -> Matrix {
-    assert_eq!(
-        (a.rows, a.cols),
-        (b.rows, b.cols),
-        "element-wise operands differ in shape"
-    );
-    Matrix::from_vec(
-        a.rows,
-        a.cols,
-        a.data.iter().zip(&b.data).map(|(&x, &y)| f(x, y)).collect(),
-    )
+/// A zero matrix from the pool (reusing a recycled buffer when there is one).
+fn alloc(pool: &mut Vec<Vec<f32>>, rows: usize, cols: usize) -> Matrix {
+    let mut data = pool.pop().unwrap_or_default();
+    data.clear();
+    data.resize(rows * cols, 0.0);
+    Matrix { rows, cols, data }
+}
+
+fn map(pool: &mut Vec<Vec<f32>>, x: &Matrix, f: impl Fn(f32) -> f32) -> Matrix {
+    let mut y = alloc(pool, x.rows, x.cols);
+    for (o, &v) in y.data.iter_mut().zip(&x.data) {
+        *o = f(v);
+    }
+    y
+}
+
+fn zip(pool: &mut Vec<Vec<f32>>, a: &Matrix, b: &Matrix, f: impl Fn(f32, f32) -> f32) -> Matrix {
+    assert_eq!((a.rows, a.cols), (b.rows, b.cols), "element-wise operands differ in shape");
+    let mut y = alloc(pool, a.rows, a.cols);
+    for ((o, &x), &v) in y.data.iter_mut().zip(&a.data).zip(&b.data) {
+        *o = f(x, v);
+    }
+    y
 }
 
 impl<'p> Tape<'p> {
     /// A tape reading parameters from `params`.
     pub fn new(params: &'p ParamSet) -> Self {
+        Self::with_pool(params, TapePool::default())
+    }
+
+    /// A tape that allocates from buffers recycled by an earlier tape.
+    pub fn with_pool(params: &'p ParamSet, pool: TapePool) -> Self {
         Self {
             params,
             nodes: Vec::with_capacity(64),
+            pool: pool.0,
         }
     }
 
+    /// Ends the tape and keeps its buffers for the next one (in allocation order, so the
+    /// next pass of the same network gets each buffer back at the same place).
+    pub fn into_pool(mut self) -> TapePool {
+        // Buffers this pass did not use stay at the bottom (a few, not an ever-growing
+        // pile: every pass brings one extra buffer, its input); this pass's buffers go on
+        // top, so the next pass pops them first.
+        let mut pool = std::mem::take(&mut self.pool);
+        pool.truncate(16);
+        pool.extend(self.nodes.drain(..).rev().map(|n| n.value.data));
+        TapePool(pool)
+    }
+
     fn push(&mut self, value: Matrix, op: Op) -> Var {
-        self.nodes.push(Node { value, op });
+        let g = |v: &Var| self.nodes[v.0].grad;
+        let grad = match &op {
+            Op::Leaf => false,
+            Op::Linear { .. } | Op::LinearCols { .. } => true,
+            Op::Relu(x) | Op::Sigmoid(x) | Op::Tanh(x) => g(x),
+            Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) => g(a) || g(b),
+            Op::Concat(parts) => parts.iter().any(g),
+            Op::Slice { x, .. } | Op::Gather { x, .. } | Op::GroupMin { x, .. } => g(x),
+            Op::GroupMean { x, .. } | Op::Broadcast { x, .. } | Op::GroupSoftmax { x, .. } => g(x),
+            Op::GroupWeightedSum { x, w, .. } => g(x) || g(w),
+            Op::Mse { pred, .. } => g(pred),
+        };
+        self.nodes.push(Node { value, op, grad });
         Var(self.nodes.len() - 1)
     }
 
@@ -133,50 +188,83 @@ impl<'p> Tape<'p> {
 
     /// `x W^T + b` with `W: [out, in]`, `b: [out]`.
     pub fn linear(&mut self, x: Var, w: ParamId, b: ParamId) -> Var {
+        self.linear_impl(x, w, b, false)
+    }
+
+    /// `max(x W^T + b, 0)` in one operation (one pass over the output, one buffer).
+    pub fn linear_relu(&mut self, x: Var, w: ParamId, b: ParamId) -> Var {
+        self.linear_impl(x, w, b, true)
+    }
+
+    fn linear_impl(&mut self, x: Var, w: ParamId, b: ParamId, relu: bool) -> Var {
         let (wm, bm) = (self.params.get(w), self.params.get(b));
         let xm = &self.nodes[x.0].value;
         assert_eq!(xm.cols, wm.cols, "linear input width");
-        let mut y = Matrix::zeros(xm.rows, wm.rows);
-        for r in 0..y.rows {
-            y.row_mut(r).copy_from_slice(&bm.data);
+        // Start from the bias rows (no zeroing pass), then accumulate the product.
+        let mut data = self.pool.pop().unwrap_or_default();
+        data.clear();
+        for _ in 0..xm.rows {
+            data.extend_from_slice(&bm.data);
         }
+        let mut y = Matrix { rows: xm.rows, cols: wm.rows, data };
         gemm(1.0, xm, false, wm, true, 1.0, &mut y);
-        self.push(y, Op::Linear { x, w, b })
+        if relu {
+            y.data.iter_mut().for_each(|v| *v = v.max(0.0));
+        }
+        self.push(y, Op::Linear { x, w, b, relu })
+    }
+
+    /// `x W[:, start..start + width(x)]^T (+ b)`: a linear layer through a window of its
+    /// weight's input columns, for layers whose input is a concatenation whose parts are
+    /// cheaper to multiply apart (SARL's attention: per-human part and per-crowd part).
+    pub fn linear_cols(&mut self, x: Var, w: ParamId, b: Option<ParamId>, start: usize) -> Var {
+        let wm = self.params.get(w);
+        let xm = &self.nodes[x.0].value;
+        assert!(start + xm.cols <= wm.cols, "linear_cols window out of range");
+        let mut y = alloc(&mut self.pool, xm.rows, wm.rows);
+        if let Some(b) = b {
+            let bm = self.params.get(b);
+            for r in 0..y.rows {
+                y.row_mut(r).copy_from_slice(&bm.data);
+            }
+        }
+        gemm_xwt_cols(xm, wm, start..start + xm.cols, 1.0, &mut y);
+        self.push(y, Op::LinearCols { x, w, b, start })
     }
 
     /// max(x, 0).
     pub fn relu(&mut self, x: Var) -> Var {
-        let y = map(&self.nodes[x.0].value, |v| v.max(0.0));
+        let y = map(&mut self.pool, &self.nodes[x.0].value, |v| v.max(0.0));
         self.push(y, Op::Relu(x))
     }
 
     /// Logistic sigmoid.
     pub fn sigmoid(&mut self, x: Var) -> Var {
-        let y = map(&self.nodes[x.0].value, |v| 1.0 / (1.0 + (-v).exp()));
+        let y = map(&mut self.pool, &self.nodes[x.0].value, |v| 1.0 / (1.0 + (-v).exp()));
         self.push(y, Op::Sigmoid(x))
     }
 
     /// Hyperbolic tangent.
     pub fn tanh(&mut self, x: Var) -> Var {
-        let y = map(&self.nodes[x.0].value, f32::tanh);
+        let y = map(&mut self.pool, &self.nodes[x.0].value, f32::tanh);
         self.push(y, Op::Tanh(x))
     }
 
     /// a + b (same shape).
     pub fn add(&mut self, a: Var, b: Var) -> Var {
-        let y = zip(&self.nodes[a.0].value, &self.nodes[b.0].value, |x, y| x + y);
+        let y = zip(&mut self.pool, &self.nodes[a.0].value, &self.nodes[b.0].value, |x, y| x + y);
         self.push(y, Op::Add(a, b))
     }
 
     /// a - b (same shape).
     pub fn sub(&mut self, a: Var, b: Var) -> Var {
-        let y = zip(&self.nodes[a.0].value, &self.nodes[b.0].value, |x, y| x - y);
+        let y = zip(&mut self.pool, &self.nodes[a.0].value, &self.nodes[b.0].value, |x, y| x - y);
         self.push(y, Op::Sub(a, b))
     }
 
     /// a * b element-wise (same shape).
     pub fn mul(&mut self, a: Var, b: Var) -> Var {
-        let y = zip(&self.nodes[a.0].value, &self.nodes[b.0].value, |x, y| x * y);
+        let y = zip(&mut self.pool, &self.nodes[a.0].value, &self.nodes[b.0].value, |x, y| x * y);
         self.push(y, Op::Mul(a, b))
     }
 
@@ -184,7 +272,7 @@ impl<'p> Tape<'p> {
     pub fn concat(&mut self, parts: &[Var]) -> Var {
         let rows = self.nodes[parts[0].0].value.rows;
         let cols: usize = parts.iter().map(|p| self.nodes[p.0].value.cols).sum();
-        let mut y = Matrix::zeros(rows, cols);
+        let mut y = alloc(&mut self.pool, rows, cols);
         for r in 0..rows {
             let mut c0 = 0;
             for p in parts {
@@ -201,7 +289,7 @@ impl<'p> Tape<'p> {
     pub fn slice(&mut self, x: Var, start: usize, width: usize) -> Var {
         let m = &self.nodes[x.0].value;
         assert!(start + width <= m.cols, "slice out of range");
-        let mut y = Matrix::zeros(m.rows, width);
+        let mut y = alloc(&mut self.pool, m.rows, width);
         for r in 0..m.rows {
             y.row_mut(r)
                 .copy_from_slice(&m.row(r)[start..start + width]);
@@ -212,7 +300,7 @@ impl<'p> Tape<'p> {
     /// Row `rows[i]` of `x` as row `i` (a zero row for `None`).
     pub fn gather(&mut self, x: Var, rows: Vec<Option<usize>>) -> Var {
         let m = &self.nodes[x.0].value;
-        let mut y = Matrix::zeros(rows.len(), m.cols);
+        let mut y = alloc(&mut self.pool, rows.len(), m.cols);
         for (i, r) in rows.iter().enumerate() {
             if let Some(r) = r {
                 y.row_mut(i).copy_from_slice(m.row(*r));
@@ -225,7 +313,7 @@ impl<'p> Tape<'p> {
     pub fn group_mean(&mut self, x: Var, groups: &Arc<Groups>) -> Var {
         let m = &self.nodes[x.0].value;
         assert_eq!(m.rows, groups.rows(), "group_mean rows");
-        let mut y = Matrix::zeros(groups.batch(), m.cols);
+        let mut y = alloc(&mut self.pool, groups.batch(), m.cols);
         for b in 0..groups.batch() {
             let range = groups.range(b);
             let inv = 1.0 / range.len() as f32;
@@ -250,7 +338,7 @@ impl<'p> Tape<'p> {
     pub fn broadcast(&mut self, x: Var, groups: &Arc<Groups>) -> Var {
         let m = &self.nodes[x.0].value;
         assert_eq!(m.rows, groups.batch(), "broadcast batch");
-        let mut y = Matrix::zeros(groups.rows(), m.cols);
+        let mut y = alloc(&mut self.pool, groups.rows(), m.cols);
         for b in 0..groups.batch() {
             for r in groups.range(b) {
                 y.row_mut(r).copy_from_slice(m.row(b));
@@ -273,7 +361,7 @@ impl<'p> Tape<'p> {
             (groups.rows(), 1),
             "group_softmax takes one score column"
         );
-        let mut y = Matrix::zeros(m.rows, 1);
+        let mut y = alloc(&mut self.pool, m.rows, 1);
         for b in 0..groups.batch() {
             let range = groups.range(b);
             let max = range
@@ -305,7 +393,7 @@ impl<'p> Tape<'p> {
         let m = &self.nodes[x.0].value;
         assert_eq!((m.rows, m.cols), (groups.rows(), 1), "group_min takes one column");
         let mut argmin = Vec::with_capacity(groups.batch());
-        let mut y = Matrix::zeros(groups.batch(), 1);
+        let mut y = alloc(&mut self.pool, groups.batch(), 1);
         for b in 0..groups.batch() {
             let mut best = groups.range(b).start;
             for r in groups.range(b) {
@@ -327,7 +415,7 @@ impl<'p> Tape<'p> {
             (groups.rows(), groups.rows(), 1),
             "weighted sum shapes"
         );
-        let mut y = Matrix::zeros(groups.batch(), xm.cols);
+        let mut y = alloc(&mut self.pool, groups.batch(), xm.cols);
         for b in 0..groups.batch() {
             for r in groups.range(b) {
                 let wr = wm.data[r];
@@ -362,23 +450,35 @@ impl<'p> Tape<'p> {
     }
 
     /// Back-propagates from the 1 x 1 variable `loss` and *adds* parameter gradients to `grads`.
-    pub fn backward(&self, loss: Var, grads: &mut Grads) {
+    pub fn backward(&mut self, loss: Var, grads: &mut Grads) {
+        let Self { params, nodes, pool } = self;
         assert_eq!(
-            self.nodes[loss.0].value.len(),
+            nodes[loss.0].value.len(),
             1,
             "backward needs a scalar loss"
         );
-        let mut g: Vec<Option<Matrix>> = (0..self.nodes.len()).map(|_| None).collect();
+        let mut g: Vec<Option<Matrix>> = (0..nodes.len()).map(|_| None).collect();
         g[loss.0] = Some(Matrix::scalar(1.0));
         for i in (0..=loss.0).rev() {
-            let Some(dy) = g[i].take() else { continue };
-            let node = &self.nodes[i];
+            let Some(mut dy) = g[i].take() else { continue };
+            if !nodes[i].grad {
+                pool.push(dy.data);
+                continue;
+            }
+            let node = &nodes[i];
             let y = &node.value;
             match &node.op {
                 Op::Leaf => {}
-                Op::Linear { x, w, b } => {
-                    let xm = &self.nodes[x.0].value;
-                    let wm = self.params.get(*w);
+                Op::Linear { x, w, b, relu } => {
+                    if *relu {
+                        for (d, v) in dy.data.iter_mut().zip(&y.data) {
+                            if *v <= 0.0 {
+                                *d = 0.0;
+                            }
+                        }
+                    }
+                    let xm = &nodes[x.0].value;
+                    let wm = params.get(*w);
                     gemm(1.0, &dy, true, xm, false, 1.0, grads.get_mut(*w));
                     let gb = grads.get_mut(*b);
                     for r in 0..dy.rows {
@@ -386,53 +486,83 @@ impl<'p> Tape<'p> {
                             *o += v;
                         }
                     }
-                    let mut dx = Matrix::zeros(xm.rows, xm.cols);
-                    gemm(1.0, &dy, false, wm, false, 0.0, &mut dx);
-                    acc(&mut g, *x, dx);
+                    if nodes[x.0].grad {
+                        let mut dx = alloc(pool, xm.rows, xm.cols);
+                        gemm(1.0, &dy, false, wm, false, 0.0, &mut dx);
+                        acc(&mut g, *x, dx, pool);
+                    }
                 }
-                Op::Relu(x) => acc(
-                    &mut g,
-                    *x,
-                    zip(&dy, y, |d, v| if v > 0.0 { d } else { 0.0 }),
-                ),
-                Op::Sigmoid(x) => acc(&mut g, *x, zip(&dy, y, |d, v| d * v * (1.0 - v))),
-                Op::Tanh(x) => acc(&mut g, *x, zip(&dy, y, |d, v| d * (1.0 - v * v))),
+                Op::LinearCols { x, w, b, start } => {
+                    let xm = &nodes[x.0].value;
+                    let wm = params.get(*w);
+                    let cols = *start..*start + xm.cols;
+                    gemm_grad_w_cols(&dy, xm, grads.get_mut(*w), cols.clone());
+                    if let Some(b) = b {
+                        let gb = grads.get_mut(*b);
+                        for r in 0..dy.rows {
+                            for (o, v) in gb.data.iter_mut().zip(dy.row(r)) {
+                                *o += v;
+                            }
+                        }
+                    }
+                    if nodes[x.0].grad {
+                        let mut dx = alloc(pool, xm.rows, xm.cols);
+                        gemm_grad_x_cols(&dy, wm, cols, &mut dx);
+                        acc(&mut g, *x, dx, pool);
+                    }
+                }
+                Op::Relu(x) => {
+                    let d = zip(pool, &dy, y, |d, v| if v > 0.0 { d } else { 0.0 });
+                    acc(&mut g, *x, d, pool);
+                }
+                Op::Sigmoid(x) => {
+                    let d = zip(pool, &dy, y, |d, v| d * v * (1.0 - v));
+                    acc(&mut g, *x, d, pool);
+                }
+                Op::Tanh(x) => {
+                    let d = zip(pool, &dy, y, |d, v| d * (1.0 - v * v));
+                    acc(&mut g, *x, d, pool);
+                }
                 Op::Add(a, b) => {
-                    acc(&mut g, *a, dy.clone());
-                    acc(&mut g, *b, dy);
+                    let da = map(pool, &dy, |d| d);
+                    acc(&mut g, *a, da, pool);
+                    let db = map(pool, &dy, |d| d);
+                    acc(&mut g, *b, db, pool);
                 }
                 Op::Sub(a, b) => {
-                    acc(&mut g, *b, map(&dy, |d| -d));
-                    acc(&mut g, *a, dy);
+                    let db = map(pool, &dy, |d| -d);
+                    acc(&mut g, *b, db, pool);
+                    let da = map(pool, &dy, |d| d);
+                    acc(&mut g, *a, da, pool);
                 }
                 Op::Mul(a, b) => {
-                    let (am, bm) = (&self.nodes[a.0].value, &self.nodes[b.0].value);
-                    acc(&mut g, *a, zip(&dy, bm, |d, v| d * v));
-                    acc(&mut g, *b, zip(&dy, am, |d, v| d * v));
+                    let (am, bm) = (&nodes[a.0].value, &nodes[b.0].value);
+                    acc(&mut g, *a, zip(pool, &dy, bm, |d, v| d * v), pool);
+                    acc(&mut g, *b, zip(pool, &dy, am, |d, v| d * v), pool);
                 }
                 Op::Concat(parts) => {
                     let mut c0 = 0;
                     for p in parts {
-                        let cols = self.nodes[p.0].value.cols;
-                        let mut dp = Matrix::zeros(dy.rows, cols);
+                        let cols = nodes[p.0].value.cols;
+                        let mut dp = alloc(pool, dy.rows, cols);
                         for r in 0..dy.rows {
                             dp.row_mut(r).copy_from_slice(&dy.row(r)[c0..c0 + cols]);
                         }
                         c0 += cols;
-                        acc(&mut g, *p, dp);
+                        acc(&mut g, *p, dp, pool);
                     }
                 }
                 Op::Slice { x, start } => {
-                    let xm = &self.nodes[x.0].value;
-                    let mut dx = Matrix::zeros(xm.rows, xm.cols);
+                    let xm = &nodes[x.0].value;
+                    let mut dx = alloc(pool, xm.rows, xm.cols);
                     for r in 0..dy.rows {
                         dx.row_mut(r)[*start..*start + dy.cols].copy_from_slice(dy.row(r));
                     }
-                    acc(&mut g, *x, dx);
+                    acc(&mut g, *x, dx, pool);
                 }
                 Op::Gather { x, rows } => {
-                    let xm = &self.nodes[x.0].value;
-                    let mut dx = Matrix::zeros(xm.rows, xm.cols);
+                    let xm = &nodes[x.0].value;
+                    let mut dx = alloc(pool, xm.rows, xm.cols);
                     for (i, r) in rows.iter().enumerate() {
                         if let Some(r) = r {
                             for (o, v) in dx.row_mut(*r).iter_mut().zip(dy.row(i)) {
@@ -440,10 +570,10 @@ impl<'p> Tape<'p> {
                             }
                         }
                     }
-                    acc(&mut g, *x, dx);
+                    acc(&mut g, *x, dx, pool);
                 }
                 Op::GroupMean { x, groups } => {
-                    let mut dx = Matrix::zeros(groups.rows(), dy.cols);
+                    let mut dx = alloc(pool, groups.rows(), dy.cols);
                     for b in 0..groups.batch() {
                         let range = groups.range(b);
                         let inv = 1.0 / range.len() as f32;
@@ -453,10 +583,10 @@ impl<'p> Tape<'p> {
                             }
                         }
                     }
-                    acc(&mut g, *x, dx);
+                    acc(&mut g, *x, dx, pool);
                 }
                 Op::Broadcast { x, groups } => {
-                    let mut dx = Matrix::zeros(groups.batch(), dy.cols);
+                    let mut dx = alloc(pool, groups.batch(), dy.cols);
                     for b in 0..groups.batch() {
                         for r in groups.range(b) {
                             for (o, v) in dx.row_mut(b).iter_mut().zip(dy.row(r)) {
@@ -464,10 +594,10 @@ impl<'p> Tape<'p> {
                             }
                         }
                     }
-                    acc(&mut g, *x, dx);
+                    acc(&mut g, *x, dx, pool);
                 }
                 Op::GroupSoftmax { x, groups } => {
-                    let mut dx = Matrix::zeros(y.rows, 1);
+                    let mut dx = alloc(pool, y.rows, 1);
                     for b in 0..groups.batch() {
                         let range = groups.range(b);
                         let dot: f32 = range.clone().map(|r| y.data[r] * dy.data[r]).sum();
@@ -475,20 +605,20 @@ impl<'p> Tape<'p> {
                             dx.data[r] = y.data[r] * (dy.data[r] - dot);
                         }
                     }
-                    acc(&mut g, *x, dx);
+                    acc(&mut g, *x, dx, pool);
                 }
                 Op::GroupMin { x, argmin } => {
-                    let xm = &self.nodes[x.0].value;
-                    let mut dx = Matrix::zeros(xm.rows, 1);
+                    let xm = &nodes[x.0].value;
+                    let mut dx = alloc(pool, xm.rows, 1);
                     for (b, &r) in argmin.iter().enumerate() {
                         dx.data[r] += dy.data[b];
                     }
-                    acc(&mut g, *x, dx);
+                    acc(&mut g, *x, dx, pool);
                 }
                 Op::GroupWeightedSum { x, w, groups } => {
-                    let (xm, wm) = (&self.nodes[x.0].value, &self.nodes[w.0].value);
-                    let mut dx = Matrix::zeros(xm.rows, xm.cols);
-                    let mut dw = Matrix::zeros(wm.rows, 1);
+                    let (xm, wm) = (&nodes[x.0].value, &nodes[w.0].value);
+                    let mut dx = alloc(pool, xm.rows, xm.cols);
+                    let mut dw = alloc(pool, wm.rows, 1);
                     for b in 0..groups.batch() {
                         let db = dy.row(b);
                         for r in groups.range(b) {
@@ -501,11 +631,11 @@ impl<'p> Tape<'p> {
                             dw.data[r] = dot;
                         }
                     }
-                    acc(&mut g, *x, dx);
-                    acc(&mut g, *w, dw);
+                    acc(&mut g, *x, dx, pool);
+                    acc(&mut g, *w, dw, pool);
                 }
                 Op::Mse { pred, target, denom } => {
-                    let p = &self.nodes[pred.0].value;
+                    let p = &nodes[pred.0].value;
                     let scale = 2.0 * dy.data[0] / denom;
                     let d = Matrix::from_vec(
                         p.rows,
@@ -516,16 +646,21 @@ impl<'p> Tape<'p> {
                             .map(|(a, t)| scale * (a - t))
                             .collect(),
                     );
-                    acc(&mut g, *pred, d);
+                    acc(&mut g, *pred, d, pool);
                 }
             }
+            pool.push(dy.data);
         }
     }
 }
 
-fn acc(g: &mut [Option<Matrix>], v: Var, d: Matrix) {
+/// Adds `d` to the gradient of `v` (recycling `d` when it is merged into an existing one).
+fn acc(g: &mut [Option<Matrix>], v: Var, d: Matrix, pool: &mut Vec<Vec<f32>>) {
     match &mut g[v.0] {
-        Some(existing) => existing.add_assign(&d),
+        Some(existing) => {
+            existing.add_assign(&d);
+            pool.push(d.data);
+        }
         slot @ None => *slot = Some(d),
     }
 }

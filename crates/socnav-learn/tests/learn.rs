@@ -1,0 +1,189 @@
+//! Integration tests of learned navigation: network gradients and shapes, model files,
+//! deterministic and resumable training, and a smoke training that learns.
+
+use socnav_learn::checkpoint::{load_model, save_model};
+use socnav_learn::{NetKind, StateBatch, TrainConfig, TrainObserver, TrainRow, TrainRun, ValueNetwork};
+use socnav_nn::{SplitMix64, Tape};
+use socnav_sim::{EnvConfig, Kinematics};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+const KINDS: [NetKind; 4] = [NetKind::Cadrl, NetKind::LstmRl, NetKind::Sarl, NetKind::LmSarl];
+
+fn random_batch(net: &ValueNetwork, sizes: &[usize], seed: u64) -> StateBatch {
+    let mut rng = SplitMix64::new(seed);
+    let width = net.encoding().row_width();
+    let rows: usize = sizes.iter().sum();
+    let data = (0..rows * width).map(|_| rng.next_f64() as f32 * 2.0 - 1.0).collect();
+    StateBatch::new(data, width, sizes)
+}
+
+fn loss_and_grads(net: &ValueNetwork, batch: &StateBatch, target: &[f32]) -> (f32, socnav_nn::Grads) {
+    let mut tape = Tape::new(&net.params);
+    let out = net.forward(&mut tape, batch);
+    let loss = tape.mse(out.value, target.to_vec());
+    let mut g = net.params.zeros_like();
+    tape.backward(loss, &mut g);
+    (tape.value(loss).data[0], g)
+}
+
+#[test]
+fn every_network_backward_matches_finite_differences() {
+    for kind in KINDS {
+        let mut net = ValueNetwork::new(kind, Kinematics::Holonomic, 7);
+        // Uneven crowds exercise the group operations and the LSTM's front padding.
+        let sizes: &[usize] = if kind == NetKind::Cadrl { &[1, 1, 2, 1] } else { &[1, 3, 2, 5] };
+        let batch = random_batch(&net, sizes, 11);
+        let target = vec![0.3, -0.1, 0.6, 0.2];
+        let (_, grads) = loss_and_grads(&net, &batch, &target);
+        let mut rng = SplitMix64::new(5);
+        let mut checked = 0;
+        for id in net.params.ids().collect::<Vec<_>>() {
+            let n = net.params.get(id).len();
+            for _ in 0..6 {
+                let k = rng.below(n as u64) as usize;
+                let analytic = grads.get(id).data[k] as f64;
+                let orig = net.params.get(id).data[k];
+                let mut best = f64::INFINITY;
+                for eps in [1e-2f32, 1e-3, 3e-4] {
+                    net.params.get_mut(id).data[k] = orig + eps;
+                    let lp = loss_and_grads(&net, &batch, &target).0 as f64;
+                    net.params.get_mut(id).data[k] = orig - eps;
+                    let lm = loss_and_grads(&net, &batch, &target).0 as f64;
+                    net.params.get_mut(id).data[k] = orig;
+                    let numeric = (lp - lm) / (2.0 * eps as f64);
+                    best = best.min((numeric - analytic).abs() / (numeric.abs() + analytic.abs()).max(1e-3));
+                }
+                assert!(best < 0.05, "{} {}[{k}]: analytic {analytic}, rel. error {best}", kind.name(), net.params.name(id));
+                checked += 1;
+            }
+        }
+        assert!(checked > 20, "{}", kind.name());
+    }
+}
+
+#[test]
+fn networks_accept_crowds_of_1_to_50_humans() {
+    for kind in KINDS {
+        let net = ValueNetwork::new(kind, Kinematics::Holonomic, 1);
+        for n in [1usize, 2, 5, 13, 50] {
+            let batch = random_batch(&net, &[n, n, n], n as u64);
+            let (values, attention) = net.values(&batch);
+            assert_eq!(values.len(), 3, "{} with {n} humans", kind.name());
+            assert!(values.iter().all(|v| v.is_finite()));
+            if let Some(a) = attention {
+                assert_eq!(a.len(), 3 * n);
+                let sum: f32 = a[..n].iter().sum();
+                assert!((sum - 1.0).abs() < 1e-5, "attention weights of one sample sum to {sum}");
+            }
+        }
+    }
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("socnav-learn-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn model_files_round_trip_bit_exactly_and_reject_mismatches() {
+    let dir = temp_dir("model");
+    std::fs::create_dir_all(&dir).unwrap();
+    for kind in KINDS {
+        let net = ValueNetwork::new(kind, Kinematics::Holonomic, 3);
+        let path = dir.join(format!("{}.safetensors", kind.name()));
+        save_model(&path, &net, Kinematics::Holonomic).unwrap();
+        let back = load_model(&path, Some(kind)).unwrap();
+        assert_eq!(back.params, net.params);
+    }
+    let err = load_model(&dir.join("sarl.safetensors"), Some(NetKind::Cadrl)).unwrap_err().to_string();
+    assert!(err.contains("sarl") && err.contains("cadrl"), "{err}");
+    let bytes = std::fs::read(dir.join("sarl.safetensors")).unwrap();
+    std::fs::write(dir.join("broken.safetensors"), &bytes[..bytes.len() - 100]).unwrap();
+    let err = load_model(&dir.join("broken.safetensors"), None).unwrap_err().to_string();
+    assert!(err.contains("broken.safetensors"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A tiny schedule: a few seconds.
+fn tiny(policy: NetKind) -> TrainConfig {
+    let mut c = TrainConfig::quick();
+    c.policy = policy;
+    c.imitation.episodes = 20;
+    c.imitation.epochs = 2;
+    c.rl.episodes = 12;
+    c.rl.batches_per_episode = 4;
+    c.rl.evaluation_interval = 6;
+    c.rl.checkpoint_interval = 4;
+    c.rl.target_update_interval = 3;
+    c.test_episodes = 0;
+    c
+}
+
+fn small_env() -> EnvConfig {
+    let mut e = EnvConfig::default();
+    e.env.val_size = 10;
+    e
+}
+
+fn run(dir: &PathBuf, config: TrainConfig, resume: bool, observer: &mut dyn TrainObserver) -> ValueNetwork {
+    let run = TrainRun { dir: dir.clone(), config, env: small_env(), reward: Arc::new(socnav_learn::CrowdNavReward) };
+    run.run(resume, observer).unwrap().net
+}
+
+#[test]
+fn two_trainings_with_the_same_seed_give_identical_weights() {
+    for kind in [NetKind::Sarl, NetKind::LstmRl] {
+        let (a, b) = (temp_dir("det-a"), temp_dir("det-b"));
+        let wa = run(&a, tiny(kind), false, &mut socnav_learn::trainer::Silent);
+        let wb = run(&b, tiny(kind), false, &mut socnav_learn::trainer::Silent);
+        assert_eq!(wa.params, wb.params, "{}", kind.name());
+        assert_eq!(std::fs::read(a.join("train.csv")).unwrap().len() > 100, true);
+        let mut other = tiny(kind);
+        other.seed = 1;
+        let wc = run(&temp_dir("det-c"), other, false, &mut socnav_learn::trainer::Silent);
+        assert_ne!(wa.params, wc.params);
+        for d in [a, b] {
+            std::fs::remove_dir_all(d).ok();
+        }
+    }
+}
+
+/// Simulates a crash: panics when RL episode `at` is logged.
+struct Crash {
+    at: usize,
+}
+
+impl TrainObserver for Crash {
+    fn row(&mut self, row: &TrainRow) {
+        if row.stage == "rl" && row.episode == self.at {
+            panic!("simulated kill at episode {}", self.at);
+        }
+    }
+}
+
+#[test]
+fn resuming_a_killed_run_ends_with_the_same_weights_as_an_uninterrupted_one() {
+    let whole = temp_dir("whole");
+    let expected = run(&whole, tiny(NetKind::Sarl), false, &mut socnav_learn::trainer::Silent);
+    let killed = temp_dir("killed");
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run(&killed, tiny(NetKind::Sarl), false, &mut Crash { at: 9 });
+    }));
+    assert!(result.is_err(), "the simulated kill happened");
+    let resumed = run(&killed, tiny(NetKind::Sarl), true, &mut socnav_learn::trainer::Silent);
+    assert_eq!(resumed.params, expected.params);
+    // The log of the resumed run is the uninterrupted one, row for row (minus wall times).
+    let strip = |p: PathBuf| -> Vec<String> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .map(|l| l.split(',').take(12).collect::<Vec<_>>().join(","))
+            .collect()
+    };
+    assert_eq!(strip(killed.join("train.csv")), strip(whole.join("train.csv")));
+    for d in [whole, killed] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
