@@ -130,7 +130,7 @@ pub struct EnvArgs {
     /// Environment config (TOML). Without it, CrowdNav's defaults are used
     /// (see `socnav config show`). The flags below override the file.
     #[arg(long = "env-config", value_name = "FILE")]
-    pub config: Option<PathBuf>,
+    pub env_config: Option<PathBuf>,
     /// Number of humans (overrides sim.human_num).
     #[arg(long)]
     pub humans: Option<u32>,
@@ -218,7 +218,12 @@ pub enum BenchCommand {
     /// humans and one training batch (B = 100, 5 humans), one thread, medians.
     Policy {
         /// Networks to measure, comma-separated.
-        #[arg(long, value_enum, value_delimiter = ',', default_value = "sarl,cadrl,lstm_rl,lm_sarl")]
+        #[arg(
+            long,
+            value_enum,
+            value_delimiter = ',',
+            default_value = "sarl,cadrl,lstm_rl,lm_sarl"
+        )]
         policies: Vec<LearnedPolicy>,
         /// Crowd sizes for action selection.
         #[arg(long, value_delimiter = ',', default_value = "5,10,20")]

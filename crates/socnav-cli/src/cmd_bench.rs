@@ -141,7 +141,12 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// Runs `socnav bench policy`.
-pub fn policy(policies: &[crate::cli::LearnedPolicy], humans: &[u32], repeats: usize, json: bool) -> Result<()> {
+pub fn policy(
+    policies: &[crate::cli::LearnedPolicy],
+    humans: &[u32],
+    repeats: usize,
+    json: bool,
+) -> Result<()> {
     use socnav_learn::learner::Learner;
     use socnav_learn::memory::{ReplayMemory, Sample};
     use socnav_learn::{CrowdNavReward, ValueNetwork, ValuePolicy};
@@ -149,15 +154,38 @@ pub fn policy(policies: &[crate::cli::LearnedPolicy], humans: &[u32], repeats: u
     if repeats == 0 {
         bail!("--repeats must be at least 1");
     }
-    let mut out = PolicyBench { act_ms: Vec::new(), train_batch_ms: Vec::new() };
+    let mut out = PolicyBench {
+        act_ms: Vec::new(),
+        train_batch_ms: Vec::new(),
+    };
     for &p in policies {
         let kind = crate::learned::kind(p);
-        let net = Arc::new(ValueNetwork::new(kind, socnav_sim::Kinematics::Holonomic, 0));
+        let net = Arc::new(ValueNetwork::new(
+            kind,
+            socnav_sim::Kinematics::Holonomic,
+            0,
+        ));
         for &h in humans {
-            let config = EnvConfig { sim: socnav_sim::config::SimSection { human_num: h, ..Default::default() }, ..Default::default() };
+            let config = EnvConfig {
+                sim: socnav_sim::config::SimSection {
+                    human_num: h,
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
             let mut env = CrowdEnv::new(config)?;
-            env.reset(ResetOptions { phase: Phase::Test, case: Some(0), multiagent: true })?;
-            let mut policy = ValuePolicy::new(net.clone(), Arc::new(CrowdNavReward), 0.9, socnav_sim::Kinematics::Holonomic, std::f64::consts::FRAC_PI_4);
+            env.reset(ResetOptions {
+                phase: Phase::Test,
+                case: Some(0),
+                multiagent: true,
+            })?;
+            let mut policy = ValuePolicy::new(
+                net.clone(),
+                Arc::new(CrowdNavReward),
+                0.9,
+                socnav_sim::Kinematics::Holonomic,
+                std::f64::consts::FRAC_PI_4,
+            );
             let world = env.world_mut();
             let plan = world.plan();
             let mut times = Vec::with_capacity(repeats);
@@ -166,7 +194,11 @@ pub fn policy(policies: &[crate::cli::LearnedPolicy], humans: &[u32], repeats: u
                 std::hint::black_box(policy.greedy(world, &plan.next_states));
                 times.push(t.elapsed().as_secs_f64() * 1e3);
             }
-            out.act_ms.push(ActRow { policy: kind.name(), humans: h, ms: median(times[3..].to_vec()) });
+            out.act_ms.push(ActRow {
+                policy: kind.name(),
+                humans: h,
+                ms: median(times[3..].to_vec()),
+            });
         }
         // One training batch: B = 100 states of 5 humans, one thread.
         let width = net.encoding().row_width();
@@ -174,7 +206,11 @@ pub fn policy(policies: &[crate::cli::LearnedPolicy], humans: &[u32], repeats: u
         let mut rng = socnav_nn::SplitMix64::new(1);
         for _ in 0..1000 {
             let rows = (0..5 * width).map(|_| rng.next_f64() as f32).collect();
-            memory.push(Sample { rows, humans: 5, value: rng.next_f64() as f32 });
+            memory.push(Sample {
+                rows,
+                humans: 5,
+                value: rng.next_f64() as f32,
+            });
         }
         let mut learner = Learner::new((*net).clone(), memory, 0.001, 0.9, 1, 0);
         let mut times = Vec::with_capacity(repeats);
@@ -183,13 +219,20 @@ pub fn policy(policies: &[crate::cli::LearnedPolicy], humans: &[u32], repeats: u
             learner.optimize_batches(1, 100);
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
-        out.train_batch_ms.push(BatchRow { policy: kind.name(), humans: 5, batch: 100, ms: median(times[3..].to_vec()) });
+        out.train_batch_ms.push(BatchRow {
+            policy: kind.name(),
+            humans: 5,
+            batch: 100,
+            ms: median(times[3..].to_vec()),
+        });
     }
     if json {
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!("action selection (81 one-step look-aheads in one batch), one thread, median of {repeats}:");
+    println!(
+        "action selection (81 one-step look-aheads in one batch), one thread, median of {repeats}:"
+    );
     for r in &out.act_ms {
         println!("  {:<8} {:>3} humans  {:>8.3} ms", r.policy, r.humans, r.ms);
     }
@@ -197,6 +240,8 @@ pub fn policy(policies: &[crate::cli::LearnedPolicy], humans: &[u32], repeats: u
     for r in &out.train_batch_ms {
         println!("  {:<8} {:>8.3} ms", r.policy, r.ms);
     }
-    println!("CrowdNav on this machine kind: SARL action selection ~79 ms (5 humans), a SARL batch ~5 ms");
+    println!(
+        "CrowdNav on this machine kind: SARL action selection ~79 ms (5 humans), a SARL batch ~5 ms"
+    );
     Ok(())
 }

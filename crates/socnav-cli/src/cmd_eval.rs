@@ -36,10 +36,16 @@ fn policy_factory(
     }
     if let Some(kind) = learned::eval_kind(args.policy) {
         let Some(path) = &args.model else {
-            bail!("--policy {} needs --model FILE (weights from `socnav train`, e.g. models/{}.safetensors)", kind.name(), kind.name());
+            bail!(
+                "--policy {} needs --model FILE (weights from `socnav train`, e.g. models/{}.safetensors)",
+                kind.name(),
+                kind.name()
+            );
         };
         let policy = learned::load_policy(path, kind, config, args.gamma)?;
-        return Ok(Box::new(move || Box::new(policy.clone()) as Box<dyn RobotPolicy>));
+        return Ok(Box::new(move || {
+            Box::new(policy.clone()) as Box<dyn RobotPolicy>
+        }));
     }
     if args.model.is_some() {
         bail!("--model is only used by learned policies (cadrl, lstm_rl, sarl, lm_sarl)");

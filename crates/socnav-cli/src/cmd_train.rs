@@ -35,7 +35,10 @@ impl TrainObserver for Bar {
                 }
                 let n = self.recent.len().max(1) as f64;
                 let rate = |o: &str| self.recent.iter().filter(|x| **x == o).count() as f64 / n;
-                let eps = row.epsilon.map(|e| format!("eps {e:.3} ")).unwrap_or_default();
+                let eps = row
+                    .epsilon
+                    .map(|e| format!("eps {e:.3} "))
+                    .unwrap_or_default();
                 self.pb.set_message(format!(
                     "{eps}success {:.2} collision {:.2} (last {}) | {:.0} steps/s",
                     rate("reach_goal"),
@@ -46,7 +49,8 @@ impl TrainObserver for Bar {
                 self.pb.set_position(row.episode as u64 + 1);
             }
             "il_epoch" => {
-                self.pb.set_message(format!("loss {:.5}", row.loss.unwrap_or(0.0)));
+                self.pb
+                    .set_message(format!("loss {:.5}", row.loss.unwrap_or(0.0)));
                 self.pb.set_position(row.episode as u64 + 1);
             }
             _ => {}
@@ -61,7 +65,8 @@ impl TrainObserver for Bar {
 /// Runs `socnav train`.
 pub fn run(args: TrainArgs) -> Result<()> {
     let mut config = match (&args.config, args.quick) {
-        (Some(path), _) => TrainConfig::load(path).with_context(|| format!("loading train config {}", path.display()))?,
+        (Some(path), _) => TrainConfig::load(path)
+            .with_context(|| format!("loading train config {}", path.display()))?,
         (None, true) => TrainConfig::quick(),
         (None, false) => TrainConfig::default(),
     };
@@ -74,31 +79,63 @@ pub fn run(args: TrainArgs) -> Result<()> {
     config.validate()?;
     let env = env_args::resolve(&args.env, Phase::Train)?;
     let dir = &args.output;
-    let non_empty = dir.is_dir() && std::fs::read_dir(dir).map(|mut d| d.next().is_some()).unwrap_or(false);
+    let non_empty = dir.is_dir()
+        && std::fs::read_dir(dir)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(false);
     if args.resume {
         if !dir.join("checkpoint.safetensors").exists() {
-            bail!("--resume: {} has no checkpoint.safetensors to continue from", dir.display());
+            bail!(
+                "--resume: {} has no checkpoint.safetensors to continue from",
+                dir.display()
+            );
         }
         // The run's own configs are authoritative when resuming.
-        config = TrainConfig::load(&dir.join("config.toml")).context("reading the run's config.toml")?;
-        let env = socnav_sim::EnvConfig::load(&dir.join("env.toml")).context("reading the run's env.toml")?;
-        return train(TrainRun { dir: dir.clone(), config, env, reward: Arc::new(CrowdNavReward) }, true);
+        config =
+            TrainConfig::load(&dir.join("config.toml")).context("reading the run's config.toml")?;
+        let env = socnav_sim::EnvConfig::load(&dir.join("env.toml"))
+            .context("reading the run's env.toml")?;
+        return train(
+            TrainRun {
+                dir: dir.clone(),
+                config,
+                env,
+                reward: Arc::new(CrowdNavReward),
+            },
+            true,
+        );
     }
     if non_empty {
         if !args.force {
-            bail!("{} exists and is not empty: use --resume to continue its run or --force to start over", dir.display());
+            bail!(
+                "{} exists and is not empty: use --resume to continue its run or --force to start over",
+                dir.display()
+            );
         }
         std::fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
     }
-    train(TrainRun { dir: dir.clone(), config, env, reward: Arc::new(CrowdNavReward) }, false)
+    train(
+        TrainRun {
+            dir: dir.clone(),
+            config,
+            env,
+            reward: Arc::new(CrowdNavReward),
+        },
+        false,
+    )
 }
 
 fn train(run: TrainRun, resume: bool) -> Result<()> {
     let pb = ProgressBar::new(1);
-    if let Ok(style) = ProgressStyle::with_template("{prefix:>18} [{bar:30}] {pos}/{len} {elapsed_precise} eta {eta} {msg}") {
+    if let Ok(style) = ProgressStyle::with_template(
+        "{prefix:>18} [{bar:30}] {pos}/{len} {elapsed_precise} eta {eta} {msg}",
+    ) {
         pb.set_style(style.progress_chars("=> "));
     }
-    let mut bar = Bar { pb, recent: VecDeque::new() };
+    let mut bar = Bar {
+        pb,
+        recent: VecDeque::new(),
+    };
     eprintln!(
         "training {} into {} ({} IL episodes, {} RL episodes, seed {})",
         run.config.policy.name(),
@@ -110,7 +147,10 @@ fn train(run: TrainRun, resume: bool) -> Result<()> {
     let summary = run.run(resume, &mut bar)?;
     bar.pb.finish_and_clear();
     if let Some(m) = &summary.test {
-        println!("{}", socnav_eval::report::table(&format!("{} | TEST", run.config.policy.name()), m));
+        println!(
+            "{}",
+            socnav_eval::report::table(&format!("{} | TEST", run.config.policy.name()), m)
+        );
     }
     println!(
         "wrote {}/model.safetensors ({:.1} min, {} env steps)",

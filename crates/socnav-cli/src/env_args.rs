@@ -23,7 +23,7 @@ fn scenario(s: ScenarioName) -> ScenarioKind {
 
 /// Loads the config file (or CrowdNav's defaults), applies the flags, validates once.
 pub fn resolve(args: &EnvArgs, phase: Phase) -> Result<EnvConfig> {
-    let mut config = match &args.config {
+    let mut config = match &args.env_config {
         Some(path) => EnvConfig::load(path)
             .with_context(|| format!("loading environment config {}", path.display()))?,
         None => EnvConfig::default(),

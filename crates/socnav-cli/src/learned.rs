@@ -31,7 +31,8 @@ pub fn eval_kind(p: PolicyName) -> Option<NetKind> {
 
 /// A greedy policy from a model file, checked against the expected family and kinematics.
 pub fn load_policy(path: &Path, kind: NetKind, env: &EnvConfig, gamma: f64) -> Result<ValuePolicy> {
-    let net = load_model(path, Some(kind)).with_context(|| format!("loading model {}", path.display()))?;
+    let net = load_model(path, Some(kind))
+        .with_context(|| format!("loading model {}", path.display()))?;
     if net.encoding().kinematics != env.robot.kinematics {
         bail!(
             "{} was trained for a {:?} robot but the environment has robot.kinematics = {:?}",
@@ -40,5 +41,11 @@ pub fn load_policy(path: &Path, kind: NetKind, env: &EnvConfig, gamma: f64) -> R
             env.robot.kinematics
         );
     }
-    Ok(ValuePolicy::new(Arc::new(net), Arc::new(CrowdNavReward), gamma, env.robot.kinematics, env.robot.max_rotation))
+    Ok(ValuePolicy::new(
+        Arc::new(net),
+        Arc::new(CrowdNavReward),
+        gamma,
+        env.robot.kinematics,
+        env.robot.max_rotation,
+    ))
 }

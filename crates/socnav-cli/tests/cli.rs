@@ -200,7 +200,7 @@ fn bad_config_and_arguments_name_the_problem() {
     let out = dir.path("out");
     let o = socnav(&[
         "eval",
-        "--config",
+        "--env-config",
         cfg.to_str().unwrap(),
         "--episodes",
         "2",
@@ -267,4 +267,123 @@ fn help_teaches_the_main_commands() {
         t.contains("--safety-space") && t.contains("--episodes"),
         "{t}"
     );
+}
+
+const TINY_TRAIN: &str = "test_episodes = 5\n[imitation]\nepisodes = 10\nepochs = 2\n[rl]\nepisodes = 6\nbatches_per_episode = 3\nevaluation_interval = 3\ncheckpoint_interval = 3\n";
+
+#[test]
+fn train_writes_a_run_directory_that_eval_can_load() {
+    let dir = TempDir::new("train");
+    let cfg = dir.path("tiny.toml");
+    std::fs::write(&cfg, TINY_TRAIN).unwrap();
+    let run = dir.path("run");
+    let o = socnav(&[
+        "train",
+        "--policy",
+        "sarl",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--output",
+        run.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    for f in [
+        "model.safetensors",
+        "checkpoint.safetensors",
+        "train.csv",
+        "train.log",
+        "config.toml",
+        "env.toml",
+        "test/metrics.json",
+    ] {
+        assert!(run.join(f).exists(), "missing {f}");
+    }
+    let csv = std::fs::read_to_string(run.join("train.csv")).unwrap();
+    assert!(csv.starts_with("stage,episode,outcome,time,discounted_return,epsilon,loss"));
+    assert_eq!(csv.lines().filter(|l| l.starts_with("rl,")).count(), 6);
+    assert_eq!(csv.lines().filter(|l| l.starts_with("val,")).count(), 2);
+
+    // An existing run directory is refused without --resume / --force.
+    let again = socnav(&[
+        "train",
+        "--policy",
+        "sarl",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--output",
+        run.to_str().unwrap(),
+    ]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(
+        text(&again).contains("--resume") && text(&again).contains("--force"),
+        "{}",
+        text(&again)
+    );
+
+    let model = run.join("model.safetensors");
+    let out = dir.path("eval");
+    let o = socnav(&[
+        "eval",
+        "--policy",
+        "sarl",
+        "--model",
+        model.to_str().unwrap(),
+        "--episodes",
+        "4",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let logs = socnav_sim::episode::read_jsonl(&out.join("episodes.jsonl")).unwrap();
+    let info = logs[0].steps[0]
+        .policy_info
+        .as_ref()
+        .expect("SARL reports its decision");
+    assert_eq!(info.attention.as_ref().map(Vec::len), Some(5));
+
+    // The wrong family or a missing model is a clear error.
+    let o = socnav(&[
+        "eval",
+        "--policy",
+        "cadrl",
+        "--model",
+        model.to_str().unwrap(),
+        "--episodes",
+        "2",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("sarl"), "{}", text(&o));
+    let o = socnav(&[
+        "eval",
+        "--policy",
+        "sarl",
+        "--episodes",
+        "2",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(text(&o).contains("--model"), "{}", text(&o));
+}
+
+#[test]
+fn bench_policy_json_has_act_and_batch_rows() {
+    let o = socnav(&[
+        "bench",
+        "policy",
+        "--policies",
+        "sarl",
+        "--humans",
+        "5",
+        "--repeats",
+        "2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["act_ms"][0]["policy"], "sarl");
+    assert_eq!(v["act_ms"][0]["humans"], 5);
+    assert_eq!(v["train_batch_ms"][0]["batch"], 100);
+    assert!(v["train_batch_ms"][0]["ms"].as_f64().unwrap() > 0.0);
 }

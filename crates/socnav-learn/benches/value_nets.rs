@@ -17,10 +17,21 @@ fn act(c: &mut Criterion) {
         let mut config = EnvConfig::default();
         config.sim.human_num = humans;
         let mut env = CrowdEnv::new(config).expect("valid config");
-        env.reset(ResetOptions { phase: Phase::Test, case: Some(0), multiagent: true }).expect("case 0");
+        env.reset(ResetOptions {
+            phase: Phase::Test,
+            case: Some(0),
+            multiagent: true,
+        })
+        .expect("case 0");
         let world = env.world_mut();
         let plan = world.plan();
-        let mut policy = ValuePolicy::new(net.clone(), Arc::new(CrowdNavReward), 0.9, Kinematics::Holonomic, 0.785);
+        let mut policy = ValuePolicy::new(
+            net.clone(),
+            Arc::new(CrowdNavReward),
+            0.9,
+            Kinematics::Holonomic,
+            0.785,
+        );
         g.bench_with_input(BenchmarkId::new("sarl", humans), &humans, |b, _| {
             b.iter(|| black_box(policy.greedy(world, &plan.next_states)))
         });
@@ -38,10 +49,16 @@ fn train_batch(c: &mut Criterion) {
         let humans = if kind == NetKind::Cadrl { 1 } else { 5 };
         for _ in 0..1000 {
             let rows = (0..humans * width).map(|_| rng.next_f64() as f32).collect();
-            memory.push(Sample { rows, humans, value: rng.next_f64() as f32 });
+            memory.push(Sample {
+                rows,
+                humans,
+                value: rng.next_f64() as f32,
+            });
         }
         let mut learner = Learner::new(net, memory, 0.001, 0.9, 1, 0);
-        g.bench_function(kind.name(), |b| b.iter(|| black_box(learner.optimize_batches(1, 100))));
+        g.bench_function(kind.name(), |b| {
+            b.iter(|| black_box(learner.optimize_batches(1, 100)))
+        });
     }
     g.finish();
 }

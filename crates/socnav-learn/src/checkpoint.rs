@@ -78,16 +78,39 @@ pub fn save(path: &Path, learner: &Learner, progress: &Progress) -> Result<(), T
     f.insert_params("target.", &learner.target.params);
     let (velocity, _) = learner.sgd.state();
     for (id, v) in learner.net.params.ids().zip(velocity) {
-        f.insert(&format!("optim.{}", learner.net.params.name(id)), learner.net.params.shape(id), v.data.clone());
+        f.insert(
+            &format!("optim.{}", learner.net.params.name(id)),
+            learner.net.params.shape(id),
+            v.data.clone(),
+        );
     }
     let m = &learner.memory;
-    let rows: Vec<f32> = m.items().iter().flat_map(|s| s.rows.iter().copied()).collect();
+    let rows: Vec<f32> = m
+        .items()
+        .iter()
+        .flat_map(|s| s.rows.iter().copied())
+        .collect();
     let n = m.len();
     f.insert("memory.rows", vec![rows.len()], rows);
-    f.insert("memory.humans", vec![n], m.items().iter().map(|s| s.humans as f32).collect());
-    f.insert("memory.values", vec![n], m.items().iter().map(|s| s.value).collect());
-    f.insert("memory.permutation", vec![n], m.permutation().iter().map(|&i| i as f32).collect());
-    f.metadata.insert(META_KEY.into(), serde_json::to_string(progress).expect("progress serialises"));
+    f.insert(
+        "memory.humans",
+        vec![n],
+        m.items().iter().map(|s| s.humans as f32).collect(),
+    );
+    f.insert(
+        "memory.values",
+        vec![n],
+        m.items().iter().map(|s| s.value).collect(),
+    );
+    f.insert(
+        "memory.permutation",
+        vec![n],
+        m.permutation().iter().map(|&i| i as f32).collect(),
+    );
+    f.metadata.insert(
+        META_KEY.into(),
+        serde_json::to_string(progress).expect("progress serialises"),
+    );
     f.save(path)
 }
 
@@ -95,8 +118,14 @@ pub fn save(path: &Path, learner: &Learner, progress: &Progress) -> Result<(), T
 pub fn load(path: &Path, learner: &mut Learner) -> Result<Progress, CheckpointError> {
     let p = path.display().to_string();
     let f = TensorFile::load(path)?;
-    let meta = |message: String| CheckpointError::Metadata { path: p.clone(), message };
-    let text = f.metadata.get(META_KEY).ok_or_else(|| meta(format!("no `{META_KEY}` entry (not a socnav checkpoint)")))?;
+    let meta = |message: String| CheckpointError::Metadata {
+        path: p.clone(),
+        message,
+    };
+    let text = f
+        .metadata
+        .get(META_KEY)
+        .ok_or_else(|| meta(format!("no `{META_KEY}` entry (not a socnav checkpoint)")))?;
     let progress: Progress = serde_json::from_str(text).map_err(|e| meta(e.to_string()))?;
     if progress.policy != learner.net.kind() {
         return Err(meta(format!(
@@ -111,12 +140,23 @@ pub fn load(path: &Path, learner: &mut Learner) -> Result<Progress, CheckpointEr
     for id in learner.net.params.ids() {
         let m = learner.net.params.get(id);
         let name = format!("optim.{}", learner.net.params.name(id));
-        velocity.push(Matrix::from_vec(m.rows, m.cols, f.get(&name, m.len(), &p)?.to_vec()));
+        velocity.push(Matrix::from_vec(
+            m.rows,
+            m.cols,
+            f.get(&name, m.len(), &p)?.to_vec(),
+        ));
     }
-    learner.sgd.restore(velocity, progress.optim_started).map_err(meta)?;
+    learner
+        .sgd
+        .restore(velocity, progress.optim_started)
+        .map_err(meta)?;
     learner.sgd.lr = progress.learning_rate;
 
-    let humans = &f.tensors.get("memory.humans").ok_or_else(|| meta("memory.humans missing".into()))?.1;
+    let humans = &f
+        .tensors
+        .get("memory.humans")
+        .ok_or_else(|| meta("memory.humans missing".into()))?
+        .1;
     let n = humans.len();
     let width = learner.memory.width();
     let total: usize = humans.iter().map(|&h| h as usize).sum();
@@ -127,10 +167,15 @@ pub fn load(path: &Path, learner: &mut Learner) -> Result<Progress, CheckpointEr
     let mut at = 0;
     for (h, v) in humans.iter().zip(values) {
         let len = *h as usize * width;
-        items.push(Sample { rows: rows[at..at + len].to_vec(), humans: *h as usize, value: *v });
+        items.push(Sample {
+            rows: rows[at..at + len].to_vec(),
+            humans: *h as usize,
+            value: *v,
+        });
         at += len;
     }
-    if progress.memory_position >= learner.memory.capacity().max(1) || n > learner.memory.capacity() {
+    if progress.memory_position >= learner.memory.capacity().max(1) || n > learner.memory.capacity()
+    {
         return Err(meta("memory does not fit this run's capacity".into()));
     }
     learner.memory = ReplayMemory::restore(
@@ -140,17 +185,27 @@ pub fn load(path: &Path, learner: &mut Learner) -> Result<Progress, CheckpointEr
         progress.memory_position,
         perm.iter().map(|&i| i as u32).collect(),
     );
-    let state: u64 = progress.rng_state.parse().map_err(|_| meta("rng_state is not an integer".into()))?;
+    let state: u64 = progress
+        .rng_state
+        .parse()
+        .map_err(|_| meta("rng_state is not an integer".into()))?;
     learner.rng = SplitMix64::new(state);
     Ok(progress)
 }
 
 /// Writes network weights alone (PyTorch names), with the family in the metadata.
-pub fn save_model(path: &Path, net: &ValueNetwork, kinematics: Kinematics) -> Result<(), TensorFileError> {
+pub fn save_model(
+    path: &Path,
+    net: &ValueNetwork,
+    kinematics: Kinematics,
+) -> Result<(), TensorFileError> {
     let mut f = TensorFile::default();
     f.insert_params("", &net.params);
     f.metadata.insert("policy".into(), net.kind().name().into());
-    f.metadata.insert("kinematics".into(), serde_json::to_string(&kinematics).expect("serialises"));
+    f.metadata.insert(
+        "kinematics".into(),
+        serde_json::to_string(&kinematics).expect("serialises"),
+    );
     f.save(path)
 }
 
@@ -158,7 +213,10 @@ pub fn save_model(path: &Path, net: &ValueNetwork, kinematics: Kinematics) -> Re
 pub fn load_model(path: &Path, expected: Option<NetKind>) -> Result<ValueNetwork, CheckpointError> {
     let p = path.display().to_string();
     let f = TensorFile::load(path)?;
-    let meta = |message: String| CheckpointError::Metadata { path: p.clone(), message };
+    let meta = |message: String| CheckpointError::Metadata {
+        path: p.clone(),
+        message,
+    };
     let kind: NetKind = f
         .metadata
         .get("policy")
@@ -166,7 +224,11 @@ pub fn load_model(path: &Path, expected: Option<NetKind>) -> Result<ValueNetwork
         .ok_or_else(|| meta("no `policy` entry: not a socnav model file".into()))?
         .map_err(|e| meta(format!("unknown policy: {e}")))?;
     if let Some(e) = expected.filter(|e| *e != kind) {
-        return Err(meta(format!("the file holds a {} network, but --policy {} was asked for", kind.name(), e.name())));
+        return Err(meta(format!(
+            "the file holds a {} network, but --policy {} was asked for",
+            kind.name(),
+            e.name()
+        )));
     }
     let kinematics: Kinematics = f
         .metadata

@@ -46,7 +46,13 @@ struct PartScratch {
     pool: TapePool,
 }
 
-fn part_grads(net: &ValueNetwork, batch: &StateBatch, targets: &[f32], total: usize, s: &mut PartScratch) -> f32 {
+fn part_grads(
+    net: &ValueNetwork,
+    batch: &StateBatch,
+    targets: &[f32],
+    total: usize,
+    s: &mut PartScratch,
+) -> f32 {
     s.grads.zero();
     let mut tape = Tape::with_pool(&net.params, std::mem::take(&mut s.pool));
     let out = net.forward(&mut tape, batch);
@@ -59,11 +65,31 @@ fn part_grads(net: &ValueNetwork, batch: &StateBatch, targets: &[f32], total: us
 
 impl Learner {
     /// A learner with a fresh optimiser at `lr`.
-    pub fn new(net: ValueNetwork, memory: ReplayMemory, lr: f64, momentum: f64, batch_parts: usize, seed: u64) -> Self {
+    pub fn new(
+        net: ValueNetwork,
+        memory: ReplayMemory,
+        lr: f64,
+        momentum: f64,
+        batch_parts: usize,
+        seed: u64,
+    ) -> Self {
         let target = net.clone();
         let sgd = Sgd::new(&net.params, lr as f32, momentum as f32);
-        let parts = (0..batch_parts).map(|_| PartScratch { grads: net.params.zeros_like(), pool: TapePool::default() }).collect();
-        Self { net, target, sgd, memory, rng: SplitMix64::new(seed), batch_parts, parts }
+        let parts = (0..batch_parts)
+            .map(|_| PartScratch {
+                grads: net.params.zeros_like(),
+                pool: TapePool::default(),
+            })
+            .collect();
+        Self {
+            net,
+            target,
+            sgd,
+            memory,
+            rng: SplitMix64::new(seed),
+            batch_parts,
+            parts,
+        }
     }
 
     /// Replaces the optimiser with a fresh one at `lr` (CrowdNav's `set_learning_rate`).
@@ -84,7 +110,10 @@ impl Learner {
         }
         let parts = self.batch_parts.min(n);
         let chunk = n.div_ceil(parts);
-        let batches: Vec<(StateBatch, Vec<f32>)> = indices.chunks(chunk).map(|c| self.memory.batch(c)).collect();
+        let batches: Vec<(StateBatch, Vec<f32>)> = indices
+            .chunks(chunk)
+            .map(|c| self.memory.batch(c))
+            .collect();
         let net = &self.net;
         let (first, rest) = self.parts.split_at_mut(1);
         let losses: Vec<f32> = std::thread::scope(|scope| {
@@ -93,8 +122,18 @@ impl Learner {
                 .zip(rest.iter_mut())
                 .map(|((b, t), g)| scope.spawn(move || part_grads(net, b, t, n, g)))
                 .collect();
-            let mut losses = vec![part_grads(net, &batches[0].0, &batches[0].1, n, &mut first[0])];
-            losses.extend(handles.into_iter().map(|h| h.join().expect("gradient worker panicked")));
+            let mut losses = vec![part_grads(
+                net,
+                &batches[0].0,
+                &batches[0].1,
+                n,
+                &mut first[0],
+            )];
+            losses.extend(
+                handles
+                    .into_iter()
+                    .map(|h| h.join().expect("gradient worker panicked")),
+            );
             losses
         });
         let (head, tail) = self.parts.split_at_mut(1);
@@ -145,7 +184,11 @@ impl Learner {
             values[i] = future;
         }
         for (s, v) in steps.iter().zip(values) {
-            self.memory.push(Sample { rows: s.rows.clone(), humans: s.humans, value: v as f32 });
+            self.memory.push(Sample {
+                rows: s.rows.clone(),
+                humans: s.humans,
+                value: v as f32,
+            });
         }
     }
 
@@ -157,15 +200,26 @@ impl Learner {
         }
         let width = self.memory.width();
         let next: Vec<f32> = if steps.len() > 1 {
-            let data: Vec<f32> = steps[1..].iter().flat_map(|s| s.rows.iter().copied()).collect();
+            let data: Vec<f32> = steps[1..]
+                .iter()
+                .flat_map(|s| s.rows.iter().copied())
+                .collect();
             let sizes: Vec<usize> = steps[1..].iter().map(|s| s.humans).collect();
             self.target.values(&StateBatch::new(data, width, &sizes)).0
         } else {
             Vec::new()
         };
         for (i, s) in steps.iter().enumerate() {
-            let value = if i + 1 == steps.len() { s.reward } else { s.reward + gamma_bar * next[i] as f64 };
-            self.memory.push(Sample { rows: s.rows.clone(), humans: s.humans, value: value as f32 });
+            let value = if i + 1 == steps.len() {
+                s.reward
+            } else {
+                s.reward + gamma_bar * next[i] as f64
+            };
+            self.memory.push(Sample {
+                rows: s.rows.clone(),
+                humans: s.humans,
+                value: value as f32,
+            });
         }
     }
 }

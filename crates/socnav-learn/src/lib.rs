@@ -19,6 +19,6 @@ pub mod value_policy;
 pub use network::{NetKind, ValueNetwork};
 pub use reward_source::{CrowdNavReward, RewardSource, WeightedSum};
 pub use state::{StateBatch, StateEncoding};
-pub use value_policy::{Mode, ValuePolicy};
 pub use train_config::TrainConfig;
 pub use trainer::{TrainError, TrainObserver, TrainRow, TrainRun, TrainSummary};
+pub use value_policy::{Mode, ValuePolicy};

@@ -30,7 +30,13 @@ pub struct ReplayMemory {
 impl ReplayMemory {
     /// An empty memory for rows of `width` values.
     pub fn new(capacity: usize, width: usize) -> Self {
-        Self { capacity, width, items: Vec::new(), position: 0, perm: Vec::new() }
+        Self {
+            capacity,
+            width,
+            items: Vec::new(),
+            position: 0,
+            perm: Vec::new(),
+        }
     }
 
     /// Capacity.
@@ -69,8 +75,20 @@ impl ReplayMemory {
     }
 
     /// Rebuilds a memory from checkpointed parts.
-    pub fn restore(capacity: usize, width: usize, items: Vec<Sample>, position: usize, perm: Vec<u32>) -> Self {
-        Self { capacity, width, items, position, perm }
+    pub fn restore(
+        capacity: usize,
+        width: usize,
+        items: Vec<Sample>,
+        position: usize,
+        perm: Vec<u32>,
+    ) -> Self {
+        Self {
+            capacity,
+            width,
+            items,
+            position,
+            perm,
+        }
     }
 
     /// Adds a sample (overwrites the oldest when full).
@@ -125,7 +143,11 @@ mod tests {
     use super::*;
 
     fn sample(v: f32) -> Sample {
-        Sample { rows: vec![v; 2], humans: 1, value: v }
+        Sample {
+            rows: vec![v; 2],
+            humans: 1,
+            value: v,
+        }
     }
 
     #[test]

@@ -50,9 +50,19 @@ impl NetKind {
 
 #[derive(Clone, Debug)]
 enum Arch {
-    Cadrl { value: Mlp },
-    LstmRl { lstm: Lstm, mlp: Mlp },
-    Sarl { mlp1: Mlp, mlp2: Mlp, attention: Mlp, mlp3: Mlp },
+    Cadrl {
+        value: Mlp,
+    },
+    LstmRl {
+        lstm: Lstm,
+        mlp: Mlp,
+    },
+    Sarl {
+        mlp1: Mlp,
+        mlp2: Mlp,
+        attention: Mlp,
+        mlp3: Mlp,
+    },
 }
 
 /// A value network and its parameters.
@@ -82,9 +92,25 @@ impl ValueNetwork {
         let encoding = kind.encoding(kinematics);
         let width = encoding.row_width();
         let arch = match kind {
-            NetKind::Cadrl => Arch::Cadrl { value: Mlp::new(&mut p, "value_network", JOINT_DIM, &[150, 100, 100, 1], false, &mut rng) },
+            NetKind::Cadrl => Arch::Cadrl {
+                value: Mlp::new(
+                    &mut p,
+                    "value_network",
+                    JOINT_DIM,
+                    &[150, 100, 100, 1],
+                    false,
+                    &mut rng,
+                ),
+            },
             NetKind::LstmRl => {
-                let mlp = Mlp::new(&mut p, "mlp", SELF_DIM + 50, &[150, 100, 100, 1], false, &mut rng);
+                let mlp = Mlp::new(
+                    &mut p,
+                    "mlp",
+                    SELF_DIM + 50,
+                    &[150, 100, 100, 1],
+                    false,
+                    &mut rng,
+                );
                 let lstm = Lstm::new(&mut p, "lstm", JOINT_DIM, 50, &mut rng);
                 Arch::LstmRl { lstm, mlp }
             }
@@ -92,10 +118,22 @@ impl ValueNetwork {
                 mlp1: Mlp::new(&mut p, "mlp1", width, &[150, 100], true, &mut rng),
                 mlp2: Mlp::new(&mut p, "mlp2", 100, &[100, 50], false, &mut rng),
                 attention: Mlp::new(&mut p, "attention", 200, &[100, 100, 1], false, &mut rng),
-                mlp3: Mlp::new(&mut p, "mlp3", 50 + SELF_DIM, &[150, 100, 100, 1], false, &mut rng),
+                mlp3: Mlp::new(
+                    &mut p,
+                    "mlp3",
+                    50 + SELF_DIM,
+                    &[150, 100, 100, 1],
+                    false,
+                    &mut rng,
+                ),
             },
         };
-        Self { kind, encoding, arch, params: p }
+        Self {
+            kind,
+            encoding,
+            arch,
+            params: p,
+        }
     }
 
     /// The family.
@@ -113,9 +151,17 @@ impl ValueNetwork {
         let rows = batch * humans;
         match &self.arch {
             Arch::Cadrl { value } => rows * value.macs_per_row(),
-            Arch::LstmRl { lstm, mlp } => rows * 4 * lstm.hidden * (lstm.input + lstm.hidden) + batch * mlp.macs_per_row(),
-            Arch::Sarl { mlp1, mlp2, attention, mlp3 } => {
-                rows * (mlp1.macs_per_row() + mlp2.macs_per_row() + attention.macs_per_row()) + batch * mlp3.macs_per_row()
+            Arch::LstmRl { lstm, mlp } => {
+                rows * 4 * lstm.hidden * (lstm.input + lstm.hidden) + batch * mlp.macs_per_row()
+            }
+            Arch::Sarl {
+                mlp1,
+                mlp2,
+                attention,
+                mlp3,
+            } => {
+                rows * (mlp1.macs_per_row() + mlp2.macs_per_row() + attention.macs_per_row())
+                    + batch * mlp3.macs_per_row()
             }
         }
     }
@@ -124,15 +170,27 @@ impl ValueNetwork {
     pub fn forward(&self, tape: &mut Tape<'_>, batch: &StateBatch) -> Forward {
         let groups = &batch.groups;
         let x = tape.input(batch.rows.clone());
-        let firsts: Vec<Option<usize>> = (0..groups.batch()).map(|b| Some(groups.range(b).start)).collect();
+        let firsts: Vec<Option<usize>> = (0..groups.batch())
+            .map(|b| Some(groups.range(b).start))
+            .collect();
         match &self.arch {
             Arch::Cadrl { value } => {
-                let x = if batch.rows.cols == JOINT_DIM { x } else { tape.slice(x, 0, JOINT_DIM) };
+                let x = if batch.rows.cols == JOINT_DIM {
+                    x
+                } else {
+                    tape.slice(x, 0, JOINT_DIM)
+                };
                 let per_human = value.forward(tape, x);
-                Forward { value: tape.group_min(per_human, groups), attention: None }
+                Forward {
+                    value: tape.group_min(per_human, groups),
+                    attention: None,
+                }
             }
             Arch::LstmRl { lstm, mlp } => {
-                let max_len = (0..groups.batch()).map(|b| groups.range(b).len()).max().unwrap_or(0);
+                let max_len = (0..groups.batch())
+                    .map(|b| groups.range(b).len())
+                    .max()
+                    .unwrap_or(0);
                 let uneven = (0..groups.batch()).any(|b| groups.range(b).len() != max_len);
                 let mut steps = Vec::with_capacity(max_len);
                 let mut masks = Vec::with_capacity(max_len);
@@ -155,15 +213,27 @@ impl ValueNetwork {
                         masks.push(tape.input(m));
                     }
                     let xt = tape.gather(x, rows);
-                    steps.push(if batch.rows.cols == JOINT_DIM { xt } else { tape.slice(xt, 0, JOINT_DIM) });
+                    steps.push(if batch.rows.cols == JOINT_DIM {
+                        xt
+                    } else {
+                        tape.slice(xt, 0, JOINT_DIM)
+                    });
                 }
                 let h = lstm.forward(tape, &steps, uneven.then_some(&masks[..]));
                 let first = tape.gather(x, firsts);
                 let self_state = tape.slice(first, 0, SELF_DIM);
                 let joint = tape.concat(&[self_state, h]);
-                Forward { value: mlp.forward(tape, joint), attention: None }
+                Forward {
+                    value: mlp.forward(tape, joint),
+                    attention: None,
+                }
             }
-            Arch::Sarl { mlp1, mlp2, attention, mlp3 } => {
+            Arch::Sarl {
+                mlp1,
+                mlp2,
+                attention,
+                mlp3,
+            } => {
                 let e1 = mlp1.forward(tape, x);
                 let e2 = mlp2.forward(tape, e1);
                 // attention([e1, mean(e1)]): the first layer's product is split by input
@@ -180,7 +250,10 @@ impl ValueNetwork {
                 let first = tape.gather(x, firsts);
                 let self_state = tape.slice(first, 0, SELF_DIM);
                 let joint = tape.concat(&[self_state, pooled]);
-                Forward { value: mlp3.forward(tape, joint), attention: Some(weights) }
+                Forward {
+                    value: mlp3.forward(tape, joint),
+                    attention: Some(weights),
+                }
             }
         }
     }
@@ -192,7 +265,11 @@ impl ValueNetwork {
     }
 
     /// As [`ValueNetwork::values`], allocating from (and returning buffers to) `pool`.
-    pub fn values_pooled(&self, batch: &StateBatch, pool: &mut TapePool) -> (Vec<f32>, Option<Vec<f32>>) {
+    pub fn values_pooled(
+        &self,
+        batch: &StateBatch,
+        pool: &mut TapePool,
+    ) -> (Vec<f32>, Option<Vec<f32>>) {
         let mut tape = Tape::with_pool(&self.params, std::mem::take(pool));
         let out = self.forward(&mut tape, batch);
         let values = tape.value(out.value).data.clone();
@@ -212,22 +289,37 @@ mod tests {
 
     #[test]
     fn parameter_counts_match_crowdnav() {
-        let count = |k| ValueNetwork::new(k, Kinematics::Holonomic, 0).params.num_scalars();
+        let count = |k| {
+            ValueNetwork::new(k, Kinematics::Holonomic, 0)
+                .params
+                .num_scalars()
+        };
         assert_eq!(count(NetKind::Sarl), 96_502);
         // CADRL: 13*150+150 + 150*100+100 + 100*100+100 + 100+1
         assert_eq!(count(NetKind::Cadrl), 2100 + 15_100 + 10_100 + 101);
         // LSTM-RL: 4*50*(13+50) + 2*200 + MLP 56 -> 150 -> 100 -> 100 -> 1
-        assert_eq!(count(NetKind::LstmRl), 4 * 50 * 63 + 400 + 8550 + 15_100 + 10_100 + 101);
+        assert_eq!(
+            count(NetKind::LstmRl),
+            4 * 50 * 63 + 400 + 8550 + 15_100 + 10_100 + 101
+        );
         assert_eq!(count(NetKind::LmSarl), 96_502 + 48 * 150);
     }
 
     #[test]
     fn pytorch_names_are_used() {
         let n = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 0);
-        for name in ["mlp1.0.weight", "mlp1.2.bias", "mlp2.2.weight", "attention.4.weight", "mlp3.6.bias"] {
+        for name in [
+            "mlp1.0.weight",
+            "mlp1.2.bias",
+            "mlp2.2.weight",
+            "attention.4.weight",
+            "mlp3.6.bias",
+        ] {
             assert!(n.params.find(name).is_some(), "{name}");
         }
         let l = ValueNetwork::new(NetKind::LstmRl, Kinematics::Holonomic, 0);
-        assert!(l.params.find("lstm.weight_hh_l0").is_some() && l.params.find("mlp.6.weight").is_some());
+        assert!(
+            l.params.find("lstm.weight_hh_l0").is_some() && l.params.find("mlp.6.weight").is_some()
+        );
     }
 }

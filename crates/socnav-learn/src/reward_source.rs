@@ -35,10 +35,17 @@ pub struct WeightedSum {
 
 impl RewardSource for WeightedSum {
     fn name(&self) -> String {
-        let parts: Vec<String> = self.weights.iter().map(|(o, w)| format!("{w}*{}", o.name())).collect();
+        let parts: Vec<String> = self
+            .weights
+            .iter()
+            .map(|(o, w)| format!("{w}*{}", o.name()))
+            .collect();
         format!("weighted({})", parts.join("+"))
     }
     fn reward(&self, t: &Transition) -> f64 {
-        self.weights.iter().map(|(o, w)| w * t.reward_vector.get(*o)).sum()
+        self.weights
+            .iter()
+            .map(|(o, w)| w * t.reward_vector.get(*o))
+            .sum()
     }
 }

@@ -29,7 +29,11 @@ pub struct LocalMap {
 
 impl LocalMap {
     /// CrowdNav's LM-SARL map.
-    pub const CROWDNAV: LocalMap = LocalMap { cell_num: 4, cell_size: 1.0, channels: 3 };
+    pub const CROWDNAV: LocalMap = LocalMap {
+        cell_num: 4,
+        cell_size: 1.0,
+        channels: 3,
+    };
 
     /// Values per human.
     pub fn width(&self) -> usize {
@@ -56,7 +60,13 @@ impl StateEncoding {
 
     /// Appends the rows of one joint state (one row per human, at least one human) to `out`.
     /// `maps` are the local maps of `humans` (from [`local_maps`]) when the encoding has them.
-    pub fn push_rows(&self, robot: &FullState, humans: &[ObservableState], maps: Option<&[f32]>, out: &mut Vec<f32>) {
+    pub fn push_rows(
+        &self,
+        robot: &FullState,
+        humans: &[ObservableState],
+        maps: Option<&[f32]>,
+        out: &mut Vec<f32>,
+    ) {
         let width = self.local_map.map_or(0, |m| m.width());
         let mut order: Vec<usize> = (0..humans.len()).collect();
         if self.sort_by_distance {
@@ -141,11 +151,19 @@ pub fn local_maps(humans: &[ObservableState], map: &LocalMap, out: &mut Vec<f32>
             e.2 += vrot.sin() * speed;
         }
         for (count, sx, sy) in sums {
-            let mean = |s: f64| if count > 0 { (s / count as f64) as f32 } else { 0.0 };
+            let mean = |s: f64| {
+                if count > 0 {
+                    (s / count as f64) as f32
+                } else {
+                    0.0
+                }
+            };
             match map.channels {
                 1 => out.push(if count > 0 { 1.0 } else { 0.0 }),
                 2 => out.extend_from_slice(&[mean(sx), mean(sy)]),
-                _ => out.extend_from_slice(&[if count > 0 { 1.0 } else { 0.0 }, mean(sx), mean(sy)]),
+                _ => {
+                    out.extend_from_slice(&[if count > 0 { 1.0 } else { 0.0 }, mean(sx), mean(sy)])
+                }
             }
         }
     }
@@ -165,7 +183,10 @@ impl StateBatch {
     pub fn new(data: Vec<f32>, width: usize, sizes: &[usize]) -> Self {
         let groups = Groups::from_sizes(sizes);
         let rows = Matrix::from_vec(groups.rows(), width, data);
-        Self { rows, groups: Arc::new(groups) }
+        Self {
+            rows,
+            groups: Arc::new(groups),
+        }
     }
 
     /// Number of samples.
@@ -184,15 +205,33 @@ mod tests {
     use super::*;
 
     fn robot() -> FullState {
-        FullState { px: 0.0, py: -4.0, vx: 0.0, vy: 0.5, radius: 0.3, gx: 0.0, gy: 4.0, v_pref: 1.0, theta: 1.0 }
+        FullState {
+            px: 0.0,
+            py: -4.0,
+            vx: 0.0,
+            vy: 0.5,
+            radius: 0.3,
+            gx: 0.0,
+            gy: 4.0,
+            v_pref: 1.0,
+            theta: 1.0,
+        }
     }
 
     #[test]
     fn rotate_puts_the_goal_on_the_x_axis() {
         // Goal straight up: rot = pi/2, so "forward" (+y) becomes +x.
-        let h = ObservableState { px: 1.0, py: -4.0, vx: 0.0, vy: -1.0, radius: 0.3 };
+        let h = ObservableState {
+            px: 1.0,
+            py: -4.0,
+            vx: 0.0,
+            vy: -1.0,
+            radius: 0.3,
+        };
         let s = rotate(&robot(), &h, Kinematics::Holonomic);
-        let expect = [8.0, 1.0, 0.0, 0.3, 0.5, 0.0, 0.0, -1.0, -1.0, 0.0, 0.3, 1.0, 0.6];
+        let expect = [
+            8.0, 1.0, 0.0, 0.3, 0.5, 0.0, 0.0, -1.0, -1.0, 0.0, 0.3, 1.0, 0.6,
+        ];
         for (a, b) in s.iter().zip(expect) {
             assert!((a - b).abs() < 1e-6, "{s:?}");
         }
@@ -202,9 +241,25 @@ mod tests {
 
     #[test]
     fn sorting_feeds_the_closest_human_last() {
-        let enc = StateEncoding { kinematics: Kinematics::Holonomic, sort_by_distance: true, local_map: None };
-        let near = ObservableState { px: 0.5, py: -4.0, vx: 0.0, vy: 0.0, radius: 0.3 };
-        let far = ObservableState { px: 3.0, py: -4.0, vx: 0.0, vy: 0.0, radius: 0.3 };
+        let enc = StateEncoding {
+            kinematics: Kinematics::Holonomic,
+            sort_by_distance: true,
+            local_map: None,
+        };
+        let near = ObservableState {
+            px: 0.5,
+            py: -4.0,
+            vx: 0.0,
+            vy: 0.0,
+            radius: 0.3,
+        };
+        let far = ObservableState {
+            px: 3.0,
+            py: -4.0,
+            vx: 0.0,
+            vy: 0.0,
+            radius: 0.3,
+        };
         let mut rows = Vec::new();
         enc.push_rows(&robot(), &[near, far], None, &mut rows);
         assert!((rows[11] - 3.0).abs() < 1e-6 && (rows[JOINT_DIM + 11] - 0.5).abs() < 1e-6);
@@ -213,8 +268,20 @@ mod tests {
     #[test]
     fn local_map_marks_a_neighbour_ahead_in_the_right_cell() {
         // Human 0 walks +x; human 1 is 0.5 m ahead and 0.5 m to the left, walking +y.
-        let a = ObservableState { px: 0.0, py: 0.0, vx: 1.0, vy: 0.0, radius: 0.3 };
-        let b = ObservableState { px: 0.5, py: 0.5, vx: 0.0, vy: 1.0, radius: 0.3 };
+        let a = ObservableState {
+            px: 0.0,
+            py: 0.0,
+            vx: 1.0,
+            vy: 0.0,
+            radius: 0.3,
+        };
+        let b = ObservableState {
+            px: 0.5,
+            py: 0.5,
+            vx: 0.0,
+            vy: 1.0,
+            radius: 0.3,
+        };
         let mut out = Vec::new();
         local_maps(&[a, b], &LocalMap::CROWDNAV, &mut out);
         assert_eq!(out.len(), 2 * 48);

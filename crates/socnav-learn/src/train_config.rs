@@ -119,7 +119,12 @@ impl Default for TrainConfig {
 
 impl Default for ImitationConfig {
     fn default() -> Self {
-        Self { episodes: 3000, epochs: 50, learning_rate: 0.01, safety_space: 0.15 }
+        Self {
+            episodes: 3000,
+            epochs: 50,
+            learning_rate: 0.01,
+            safety_space: 0.15,
+        }
     }
 }
 
@@ -140,45 +145,62 @@ impl Default for RlConfig {
     }
 }
 
-fn check(ok: bool, field: &str, value: impl std::fmt::Display, allowed: &str) -> Result<(), TrainConfigError> {
+fn check(
+    ok: bool,
+    field: &str,
+    value: impl std::fmt::Display,
+    allowed: &str,
+) -> Result<(), TrainConfigError> {
     if ok {
         Ok(())
     } else {
-        Err(TrainConfigError::OutOfRange { field: field.into(), value: value.to_string(), allowed: allowed.into() })
+        Err(TrainConfigError::OutOfRange {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        })
     }
 }
 
 impl TrainConfig {
-    /// A run of a few minutes on two cores: 200 demonstrations, 10 epochs, 300 RL episodes
-    /// with 20 batches each, validation every 100 episodes, 100 test cases.
+    /// A run of a few minutes on two cores: 300 demonstrations and 100 epochs (imitation
+    /// needs tens of thousands of SGD steps before the value ranks states usefully), 500
+    /// RL episodes with 50 batches each, validation every 100 episodes, 200 test cases.
     pub fn quick() -> Self {
         Self {
-            imitation: ImitationConfig { episodes: 200, epochs: 10, ..Default::default() },
-            rl: RlConfig {
+            imitation: ImitationConfig {
                 episodes: 300,
-                batches_per_episode: 20,
-                epsilon_decay: 150,
+                epochs: 100,
+                ..Default::default()
+            },
+            rl: RlConfig {
+                episodes: 500,
+                batches_per_episode: 50,
+                epsilon_decay: 200,
                 target_update_interval: 25,
                 evaluation_interval: 100,
                 checkpoint_interval: 100,
                 ..Default::default()
             },
-            test_episodes: 100,
+            test_episodes: 200,
             ..Default::default()
         }
     }
 
     /// Parses and validates TOML.
     pub fn from_toml_str(text: &str) -> Result<Self, TrainConfigError> {
-        let c: TrainConfig = toml::from_str(text).map_err(|e| TrainConfigError::Parse(e.to_string()))?;
+        let c: TrainConfig =
+            toml::from_str(text).map_err(|e| TrainConfigError::Parse(e.to_string()))?;
         c.validate()?;
         Ok(c)
     }
 
     /// Reads, parses and validates a file.
     pub fn load(path: &Path) -> Result<Self, TrainConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| TrainConfigError::Io { path: path.display().to_string(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| TrainConfigError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
         Self::from_toml_str(&text)
     }
 
@@ -191,7 +213,8 @@ impl TrainConfig {
     pub fn epsilon(&self, episode: usize) -> f64 {
         let r = &self.rl;
         if episode < r.epsilon_decay {
-            r.epsilon_start + (r.epsilon_end - r.epsilon_start) / r.epsilon_decay as f64 * episode as f64
+            r.epsilon_start
+                + (r.epsilon_end - r.epsilon_start) / r.epsilon_decay as f64 * episode as f64
         } else {
             r.epsilon_end
         }
@@ -199,25 +222,105 @@ impl TrainConfig {
 
     /// Checks every value; the error names the field and the allowed range.
     pub fn validate(&self) -> Result<(), TrainConfigError> {
-        check(self.gamma > 0.0 && self.gamma <= 1.0, "gamma", self.gamma, "(0, 1]")?;
+        check(
+            self.gamma > 0.0 && self.gamma <= 1.0,
+            "gamma",
+            self.gamma,
+            "(0, 1]",
+        )?;
         check(self.batch_size >= 1, "batch_size", self.batch_size, ">= 1")?;
-        check((0.0..1.0).contains(&self.momentum), "momentum", self.momentum, "[0, 1)")?;
-        check(self.capacity >= 1 && self.capacity <= 10_000_000, "capacity", self.capacity, "1..=10000000")?;
-        check((1..=16).contains(&self.batch_parts), "batch_parts", self.batch_parts, "1..=16")?;
-        check(self.batch_parts <= self.batch_size, "batch_parts", self.batch_parts, "at most batch_size")?;
+        check(
+            (0.0..1.0).contains(&self.momentum),
+            "momentum",
+            self.momentum,
+            "[0, 1)",
+        )?;
+        check(
+            self.capacity >= 1 && self.capacity <= 10_000_000,
+            "capacity",
+            self.capacity,
+            "1..=10000000",
+        )?;
+        check(
+            (1..=16).contains(&self.batch_parts),
+            "batch_parts",
+            self.batch_parts,
+            "1..=16",
+        )?;
+        check(
+            self.batch_parts <= self.batch_size,
+            "batch_parts",
+            self.batch_parts,
+            "at most batch_size",
+        )?;
         let i = &self.imitation;
-        check(i.learning_rate.is_finite() && i.learning_rate > 0.0, "imitation.learning_rate", i.learning_rate, "a finite number > 0")?;
-        check(i.safety_space.is_finite() && i.safety_space >= 0.0, "imitation.safety_space", i.safety_space, "a finite number >= 0")?;
-        check(i.episodes == 0 || i.epochs >= 1, "imitation.epochs", i.epochs, ">= 1 when imitation.episodes > 0")?;
+        check(
+            i.learning_rate.is_finite() && i.learning_rate > 0.0,
+            "imitation.learning_rate",
+            i.learning_rate,
+            "a finite number > 0",
+        )?;
+        check(
+            i.safety_space.is_finite() && i.safety_space >= 0.0,
+            "imitation.safety_space",
+            i.safety_space,
+            "a finite number >= 0",
+        )?;
+        check(
+            i.episodes == 0 || i.epochs >= 1,
+            "imitation.epochs",
+            i.epochs,
+            ">= 1 when imitation.episodes > 0",
+        )?;
         let r = &self.rl;
-        check(r.learning_rate.is_finite() && r.learning_rate > 0.0, "rl.learning_rate", r.learning_rate, "a finite number > 0")?;
-        check((0.0..=1.0).contains(&r.epsilon_start), "rl.epsilon_start", r.epsilon_start, "[0, 1]")?;
-        check((0.0..=1.0).contains(&r.epsilon_end), "rl.epsilon_end", r.epsilon_end, "[0, 1]")?;
-        check(r.epsilon_decay >= 1, "rl.epsilon_decay", r.epsilon_decay, ">= 1")?;
-        check(r.sample_episodes >= 1, "rl.sample_episodes", r.sample_episodes, ">= 1")?;
-        check(r.target_update_interval >= 1, "rl.target_update_interval", r.target_update_interval, ">= 1")?;
-        check(r.evaluation_interval >= 1, "rl.evaluation_interval", r.evaluation_interval, ">= 1")?;
-        check(r.checkpoint_interval >= 1, "rl.checkpoint_interval", r.checkpoint_interval, ">= 1")?;
+        check(
+            r.learning_rate.is_finite() && r.learning_rate > 0.0,
+            "rl.learning_rate",
+            r.learning_rate,
+            "a finite number > 0",
+        )?;
+        check(
+            (0.0..=1.0).contains(&r.epsilon_start),
+            "rl.epsilon_start",
+            r.epsilon_start,
+            "[0, 1]",
+        )?;
+        check(
+            (0.0..=1.0).contains(&r.epsilon_end),
+            "rl.epsilon_end",
+            r.epsilon_end,
+            "[0, 1]",
+        )?;
+        check(
+            r.epsilon_decay >= 1,
+            "rl.epsilon_decay",
+            r.epsilon_decay,
+            ">= 1",
+        )?;
+        check(
+            r.sample_episodes >= 1,
+            "rl.sample_episodes",
+            r.sample_episodes,
+            ">= 1",
+        )?;
+        check(
+            r.target_update_interval >= 1,
+            "rl.target_update_interval",
+            r.target_update_interval,
+            ">= 1",
+        )?;
+        check(
+            r.evaluation_interval >= 1,
+            "rl.evaluation_interval",
+            r.evaluation_interval,
+            ">= 1",
+        )?;
+        check(
+            r.checkpoint_interval >= 1,
+            "rl.checkpoint_interval",
+            r.checkpoint_interval,
+            ">= 1",
+        )?;
         Ok(())
     }
 }
@@ -230,7 +333,14 @@ mod tests {
     fn defaults_are_crowdnavs_schedule() {
         let c = TrainConfig::default();
         c.validate().unwrap();
-        assert_eq!((c.imitation.episodes, c.rl.episodes, c.rl.batches_per_episode), (3000, 10_000, 100));
+        assert_eq!(
+            (
+                c.imitation.episodes,
+                c.rl.episodes,
+                c.rl.batches_per_episode
+            ),
+            (3000, 10_000, 100)
+        );
         assert_eq!(c.epsilon(0), 0.5);
         assert!((c.epsilon(2000) - 0.3).abs() < 1e-12);
         assert_eq!(c.epsilon(5000), 0.1);

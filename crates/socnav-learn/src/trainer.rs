@@ -175,16 +175,29 @@ fn rollout(
         });
         let mut rows = Vec::with_capacity(humans.len() * enc.row_width());
         enc.push_rows(world.robot(), &humans, map, &mut rows);
-        let decision = policy.act(&mut ActContext { world, plan: &plan, rng });
+        let decision = policy.act(&mut ActContext {
+            world,
+            plan: &plan,
+            rng,
+        });
         let t = world.apply(&plan, decision.action);
         let r = reward.reward(&t);
         ret += gamma.powf(steps.len() as f64 * per_step) * r;
-        steps.push(StepRecord { rows, humans: humans.len(), reward: r });
+        steps.push(StepRecord {
+            rows,
+            humans: humans.len(),
+            reward: r,
+        });
         if t.outcome.is_terminal() {
             break t.outcome;
         }
     };
-    Ok(Rollout { steps, outcome, time: env.world().time(), discounted_return: ret })
+    Ok(Rollout {
+        steps,
+        outcome,
+        time: env.world().time(),
+        discounted_return: ret,
+    })
 }
 
 struct Files {
@@ -197,23 +210,37 @@ struct Files {
 impl Files {
     fn write_row(&mut self, row: &TrainRow) -> Result<(), TrainError> {
         let line = row.csv();
-        self.csv.write_all(line.as_bytes()).map_err(io("writing train.csv"))?;
+        self.csv
+            .write_all(line.as_bytes())
+            .map_err(io("writing train.csv"))?;
         self.csv_bytes += line.len() as u64;
         Ok(())
     }
 
     fn log(&mut self, line: &str, observer: &mut dyn TrainObserver) -> Result<(), TrainError> {
         let text = format!("{line}\n");
-        self.log.write_all(text.as_bytes()).map_err(io("writing train.log"))?;
+        self.log
+            .write_all(text.as_bytes())
+            .map_err(io("writing train.log"))?;
         self.log_bytes += text.len() as u64;
         observer.log(line);
         Ok(())
     }
 }
 
-fn open_truncated(path: &Path, keep: Option<u64>, header: &str) -> Result<(std::fs::File, u64), TrainError> {
+fn open_truncated(
+    path: &Path,
+    keep: Option<u64>,
+    header: &str,
+) -> Result<(std::fs::File, u64), TrainError> {
     let what = format!("opening {}", path.display());
-    let mut f = std::fs::OpenOptions::new().create(true).read(true).write(true).truncate(false).open(path).map_err(io(what.clone()))?;
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .read(true)
+        .write(true)
+        .truncate(false)
+        .open(path)
+        .map_err(io(what.clone()))?;
     let len = match keep {
         Some(n) => {
             f.set_len(n).map_err(io(what.clone()))?;
@@ -243,7 +270,12 @@ pub struct TrainRun {
 }
 
 impl TrainRun {
-    fn evaluate(&self, net: &ValueNetwork, phase: Phase, episodes: usize) -> Result<(Metrics, Vec<socnav_sim::EpisodeLog>), TrainError> {
+    fn evaluate(
+        &self,
+        net: &ValueNetwork,
+        phase: Phase,
+        episodes: usize,
+    ) -> Result<(Metrics, Vec<socnav_sim::EpisodeLog>), TrainError> {
         let policy = ValuePolicy::new(
             Arc::new(net.clone()),
             self.reward.clone(),
@@ -251,23 +283,50 @@ impl TrainRun {
             self.env.robot.kinematics,
             self.env.robot.max_rotation,
         );
-        let suite = Suite { config: self.env.clone(), phase, episodes };
-        let logs = run_suite(&suite, &|| Box::new(policy.clone()) as Box<dyn RobotPolicy>, self.config.batch_parts.max(1), &|_| {})?;
-        let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, self.config.gamma)).collect();
-        Ok((aggregate(&stats, self.env.env.time_limit, self.env.env.time_step), logs))
+        let suite = Suite {
+            config: self.env.clone(),
+            phase,
+            episodes,
+        };
+        let logs = run_suite(
+            &suite,
+            &|| Box::new(policy.clone()) as Box<dyn RobotPolicy>,
+            self.config.batch_parts.max(1),
+            &|_| {},
+        )?;
+        let stats: Vec<EpisodeStats> = logs
+            .iter()
+            .map(|l| EpisodeStats::of(l, self.config.gamma))
+            .collect();
+        Ok((
+            aggregate(&stats, self.env.env.time_limit, self.env.env.time_step),
+            logs,
+        ))
     }
 
     /// Trains from scratch (`resume = false`; the directory is created) or continues from
     /// `checkpoint.safetensors` (`resume = true`).
-    pub fn run(&self, resume: bool, observer: &mut dyn TrainObserver) -> Result<TrainSummary, TrainError> {
+    pub fn run(
+        &self,
+        resume: bool,
+        observer: &mut dyn TrainObserver,
+    ) -> Result<TrainSummary, TrainError> {
         let start = Instant::now();
         let cfg = &self.config;
-        std::fs::create_dir_all(&self.dir).map_err(io(format!("creating {}", self.dir.display())))?;
+        std::fs::create_dir_all(&self.dir)
+            .map_err(io(format!("creating {}", self.dir.display())))?;
         let ckpt_path = self.dir.join("checkpoint.safetensors");
         let kin = self.env.robot.kinematics;
         let net = ValueNetwork::new(cfg.policy, kin, cfg.seed);
         let memory = ReplayMemory::new(cfg.capacity, net.encoding().row_width());
-        let mut learner = Learner::new(net, memory, cfg.imitation.learning_rate, cfg.momentum, cfg.batch_parts, cfg.seed ^ 0x5eed_ba7c);
+        let mut learner = Learner::new(
+            net,
+            memory,
+            cfg.imitation.learning_rate,
+            cfg.momentum,
+            cfg.batch_parts,
+            cfg.seed ^ 0x5eed_ba7c,
+        );
         let mut env = CrowdEnv::new(self.env.clone())?;
         let mut progress = Progress {
             version: 1,
@@ -289,26 +348,58 @@ impl TrainRun {
             env.set_counters(progress.env_counters);
             keep = Some((progress.csv_bytes, progress.log_bytes));
         } else {
-            let write = |name: &str, text: String| std::fs::write(self.dir.join(name), text).map_err(io(format!("writing {name}")));
+            let write = |name: &str, text: String| {
+                std::fs::write(self.dir.join(name), text).map_err(io(format!("writing {name}")))
+            };
             write("config.toml", cfg.to_toml_string())?;
             write("env.toml", self.env.to_toml_string())?;
         }
-        let (csv, csv_bytes) = open_truncated(&self.dir.join("train.csv"), keep.map(|k| k.0), CSV_HEADER)?;
+        let (csv, csv_bytes) =
+            open_truncated(&self.dir.join("train.csv"), keep.map(|k| k.0), CSV_HEADER)?;
         let (log, log_bytes) = open_truncated(&self.dir.join("train.log"), keep.map(|k| k.1), "")?;
-        let mut files = Files { csv, log, csv_bytes, log_bytes };
-        let gamma_bar = cfg.gamma.powf(self.env.env.time_step * self.env.robot.v_pref);
+        let mut files = Files {
+            csv,
+            log,
+            csv_bytes,
+            log_bytes,
+        };
+        let gamma_bar = cfg
+            .gamma
+            .powf(self.env.env.time_step * self.env.robot.v_pref);
         let mut env_steps = 0u64;
         let wall = |s: &Instant| s.elapsed().as_secs_f64();
 
         if progress.stage == Stage::Imitation {
-            files.log(&format!("imitation learning: {} ORCA demonstrations, {} epochs", cfg.imitation.episodes, cfg.imitation.epochs), observer)?;
-            let safety = if self.env.robot.visible { 0.0 } else { cfg.imitation.safety_space };
-            let mut demo = OrcaRobot::new(safety, self.env.orca.clone(), self.env.env.time_step).with_multiagent(cfg.policy.multiagent());
+            files.log(
+                &format!(
+                    "imitation learning: {} ORCA demonstrations, {} epochs",
+                    cfg.imitation.episodes, cfg.imitation.epochs
+                ),
+                observer,
+            )?;
+            let safety = if self.env.robot.visible {
+                0.0
+            } else {
+                cfg.imitation.safety_space
+            };
+            let mut demo = OrcaRobot::new(safety, self.env.orca.clone(), self.env.env.time_step)
+                .with_multiagent(cfg.policy.multiagent());
             observer.stage("imitation episodes", cfg.imitation.episodes, 0);
             for i in 0..cfg.imitation.episodes {
                 let t0 = Instant::now();
-                let opts = ResetOptions { phase: Phase::Train, case: None, multiagent: true };
-                let r = rollout(&mut env, &mut demo, &learner.net, &*self.reward, cfg.gamma, opts)?;
+                let opts = ResetOptions {
+                    phase: Phase::Train,
+                    case: None,
+                    multiagent: true,
+                };
+                let r = rollout(
+                    &mut env,
+                    &mut demo,
+                    &learner.net,
+                    &*self.reward,
+                    cfg.gamma,
+                    opts,
+                )?;
                 env_steps += r.steps.len() as u64;
                 if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
                     learner.store_imitation(&r.steps, gamma_bar);
@@ -320,7 +411,9 @@ impl TrainRun {
                     time: Some(r.time),
                     discounted_return: Some(r.discounted_return),
                     wall_seconds: wall(&start),
-                    steps_per_second: Some(r.steps.len() as f64 / t0.elapsed().as_secs_f64().max(1e-9)),
+                    steps_per_second: Some(
+                        r.steps.len() as f64 / t0.elapsed().as_secs_f64().max(1e-9),
+                    ),
                     ..Default::default()
                 };
                 files.write_row(&row)?;
@@ -330,11 +423,24 @@ impl TrainRun {
             observer.stage("imitation epochs", cfg.imitation.epochs, 0);
             for epoch in 0..cfg.imitation.epochs {
                 let loss = learner.optimize_epoch(cfg.batch_size);
-                let row = TrainRow { stage: "il_epoch", episode: epoch, loss: Some(loss), wall_seconds: wall(&start), ..Default::default() };
+                let row = TrainRow {
+                    stage: "il_epoch",
+                    episode: epoch,
+                    loss: Some(loss),
+                    wall_seconds: wall(&start),
+                    ..Default::default()
+                };
                 files.write_row(&row)?;
                 observer.row(&row);
             }
-            files.log(&format!("imitation done: {} samples in memory, {:.1} s", learner.memory.len(), wall(&start)), observer)?;
+            files.log(
+                &format!(
+                    "imitation done: {} samples in memory, {:.1} s",
+                    learner.memory.len(),
+                    wall(&start)
+                ),
+                observer,
+            )?;
             learner.reset_optimizer(cfg.rl.learning_rate);
             learner.update_target();
             progress.stage = Stage::Rl;
@@ -343,19 +449,32 @@ impl TrainRun {
         }
 
         if progress.stage == Stage::Rl {
-            let mut policy = ValuePolicy::new(Arc::new(learner.net.clone()), self.reward.clone(), cfg.gamma, kin, self.env.robot.max_rotation);
+            let mut policy = ValuePolicy::new(
+                Arc::new(learner.net.clone()),
+                self.reward.clone(),
+                cfg.gamma,
+                kin,
+                self.env.robot.max_rotation,
+            );
             policy.mode = Mode::Explore;
             observer.stage("rl episodes", cfg.rl.episodes, progress.episode);
             while progress.episode < cfg.rl.episodes {
                 let episode = progress.episode;
                 let epsilon = cfg.epsilon(episode);
                 if episode % cfg.rl.evaluation_interval == 0 {
-                    let (m, _) = self.evaluate(&learner.net, Phase::Val, self.env.env.val_size as usize)?;
+                    let (m, _) =
+                        self.evaluate(&learner.net, Phase::Val, self.env.env.val_size as usize)?;
                     files.log(
                         &format!("episode {episode}: validation success {:.3}, collision {:.3}, nav time {:.2}, reward {:.4}", m.success_rate, m.collision_rate, m.nav_time, m.discounted_reward),
                         observer,
                     )?;
-                    let row = TrainRow { stage: "val", episode, metrics: Some(m), wall_seconds: wall(&start), ..Default::default() };
+                    let row = TrainRow {
+                        stage: "val",
+                        episode,
+                        metrics: Some(m),
+                        wall_seconds: wall(&start),
+                        ..Default::default()
+                    };
                     files.write_row(&row)?;
                     observer.row(&row);
                 }
@@ -365,8 +484,19 @@ impl TrainRun {
                 let mut last = None;
                 let mut steps = 0;
                 for _ in 0..cfg.rl.sample_episodes {
-                    let opts = ResetOptions { phase: Phase::Train, case: None, multiagent: true };
-                    let r = rollout(&mut env, &mut policy, &learner.net, &*self.reward, cfg.gamma, opts)?;
+                    let opts = ResetOptions {
+                        phase: Phase::Train,
+                        case: None,
+                        multiagent: true,
+                    };
+                    let r = rollout(
+                        &mut env,
+                        &mut policy,
+                        &learner.net,
+                        &*self.reward,
+                        cfg.gamma,
+                        opts,
+                    )?;
                     steps += r.steps.len();
                     if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
                         learner.store_td(&r.steps, gamma_bar);
@@ -395,7 +525,9 @@ impl TrainRun {
                 };
                 files.write_row(&row)?;
                 observer.row(&row);
-                if progress.episode % cfg.rl.checkpoint_interval == 0 || progress.episode == cfg.rl.episodes {
+                if progress.episode % cfg.rl.checkpoint_interval == 0
+                    || progress.episode == cfg.rl.episodes
+                {
                     if progress.episode == cfg.rl.episodes {
                         progress.stage = Stage::Done;
                     }
@@ -412,21 +544,49 @@ impl TrainRun {
             let dir = self.dir.join("test");
             std::fs::create_dir_all(&dir).map_err(io("creating test/"))?;
             write_json(&dir.join("metrics.json"), &m).map_err(io("writing test/metrics.json"))?;
-            let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, cfg.gamma)).collect();
-            write_episodes_csv(&dir.join("episodes.csv"), &stats).map_err(io("writing test/episodes.csv"))?;
+            let stats: Vec<EpisodeStats> = logs
+                .iter()
+                .map(|l| EpisodeStats::of(l, cfg.gamma))
+                .collect();
+            write_episodes_csv(&dir.join("episodes.csv"), &stats)
+                .map_err(io("writing test/episodes.csv"))?;
             files.log(
-                &format!("test ({} cases): success {:.3}, collision {:.3}, nav time {:.2}, reward {:.4}", cfg.test_episodes, m.success_rate, m.collision_rate, m.nav_time, m.discounted_reward),
+                &format!(
+                    "test ({} cases): success {:.3}, collision {:.3}, nav time {:.2}, reward {:.4}",
+                    cfg.test_episodes,
+                    m.success_rate,
+                    m.collision_rate,
+                    m.nav_time,
+                    m.discounted_reward
+                ),
                 observer,
             )?;
-            let row = TrainRow { stage: "test", episode: progress.episode, metrics: Some(m.clone()), wall_seconds: wall(&start), ..Default::default() };
+            let row = TrainRow {
+                stage: "test",
+                episode: progress.episode,
+                metrics: Some(m.clone()),
+                wall_seconds: wall(&start),
+                ..Default::default()
+            };
             files.write_row(&row)?;
             observer.row(&row);
             test = Some(m);
         }
-        Ok(TrainSummary { net: learner.net, test, wall_seconds: wall(&start), env_steps })
+        Ok(TrainSummary {
+            net: learner.net,
+            test,
+            wall_seconds: wall(&start),
+            env_steps,
+        })
     }
 
-    fn checkpoint(&self, learner: &Learner, progress: &mut Progress, env: &CrowdEnv, files: &Files) -> Result<(), TrainError> {
+    fn checkpoint(
+        &self,
+        learner: &Learner,
+        progress: &mut Progress,
+        env: &CrowdEnv,
+        files: &Files,
+    ) -> Result<(), TrainError> {
         progress.rng_state = learner.rng.state().to_string();
         progress.env_counters = env.counters();
         progress.memory_position = learner.memory.position();
@@ -436,7 +596,11 @@ impl TrainRun {
         progress.log_bytes = files.log_bytes;
         files.csv.sync_data().map_err(io("syncing train.csv"))?;
         checkpoint::save(&self.dir.join("checkpoint.safetensors"), learner, progress)?;
-        checkpoint::save_model(&self.dir.join("model.safetensors"), &learner.net, self.env.robot.kinematics)?;
+        checkpoint::save_model(
+            &self.dir.join("model.safetensors"),
+            &learner.net,
+            self.env.robot.kinematics,
+        )?;
         Ok(())
     }
 }

@@ -46,12 +46,24 @@ pub struct ValuePolicy {
 /// least one human; CrowdNav's mixed scenes do the same).
 pub fn phantom_human(world: &World) -> ObservableState {
     let r = world.robot();
-    ObservableState { px: r.px + 1e3, py: r.py + 1e3, vx: 0.0, vy: 0.0, radius: 0.3 }
+    ObservableState {
+        px: r.px + 1e3,
+        py: r.py + 1e3,
+        vx: 0.0,
+        vy: 0.0,
+        radius: 0.3,
+    }
 }
 
 impl ValuePolicy {
     /// A greedy policy with discount `gamma` (CrowdNav: 0.9).
-    pub fn new(net: Arc<ValueNetwork>, reward: Arc<dyn RewardSource>, gamma: f64, kinematics: Kinematics, max_rotation: f64) -> Self {
+    pub fn new(
+        net: Arc<ValueNetwork>,
+        reward: Arc<dyn RewardSource>,
+        gamma: f64,
+        kinematics: Kinematics,
+        max_rotation: f64,
+    ) -> Self {
         Self {
             net,
             reward,
@@ -89,7 +101,11 @@ impl ValuePolicy {
 
     /// Scores every action by one-step look-ahead; returns (index, value, attention of the
     /// chosen action's humans).
-    pub fn greedy(&mut self, world: &World, next_humans: &[ObservableState]) -> (usize, f64, Option<Vec<f64>>) {
+    pub fn greedy(
+        &mut self,
+        world: &World,
+        next_humans: &[ObservableState],
+    ) -> (usize, f64, Option<Vec<f64>>) {
         let robot = *world.robot();
         self.ensure_actions(robot.v_pref);
         let enc = *self.net.encoding();
@@ -126,9 +142,16 @@ impl ValuePolicy {
         }
         let att = attention.map(|a| {
             let n = humans.len();
-            a[best.0 * n..(best.0 + 1) * n].iter().map(|&w| w as f64).collect()
+            a[best.0 * n..(best.0 + 1) * n]
+                .iter()
+                .map(|&w| w as f64)
+                .collect()
         });
-        (best.0, best.1, if next_humans.is_empty() { None } else { att })
+        (
+            best.0,
+            best.1,
+            if next_humans.is_empty() { None } else { att },
+        )
     }
 }
 
@@ -157,6 +180,12 @@ impl RobotPolicy for ValuePolicy {
             return self.actions[i].into();
         }
         let (i, value, attention) = self.greedy(ctx.world, &ctx.plan.next_states);
-        Decision { action: self.actions[i], info: Some(PolicyInfo { attention, value: Some(value) }) }
+        Decision {
+            action: self.actions[i],
+            info: Some(PolicyInfo {
+                attention,
+                value: Some(value),
+            }),
+        }
     }
 }

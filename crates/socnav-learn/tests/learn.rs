@@ -2,23 +2,36 @@
 //! deterministic and resumable training, and a smoke training that learns.
 
 use socnav_learn::checkpoint::{load_model, save_model};
-use socnav_learn::{NetKind, StateBatch, TrainConfig, TrainObserver, TrainRow, TrainRun, ValueNetwork};
+use socnav_learn::{
+    NetKind, StateBatch, TrainConfig, TrainObserver, TrainRow, TrainRun, ValueNetwork,
+};
 use socnav_nn::{SplitMix64, Tape};
 use socnav_sim::{EnvConfig, Kinematics};
 use std::path::PathBuf;
 use std::sync::Arc;
 
-const KINDS: [NetKind; 4] = [NetKind::Cadrl, NetKind::LstmRl, NetKind::Sarl, NetKind::LmSarl];
+const KINDS: [NetKind; 4] = [
+    NetKind::Cadrl,
+    NetKind::LstmRl,
+    NetKind::Sarl,
+    NetKind::LmSarl,
+];
 
 fn random_batch(net: &ValueNetwork, sizes: &[usize], seed: u64) -> StateBatch {
     let mut rng = SplitMix64::new(seed);
     let width = net.encoding().row_width();
     let rows: usize = sizes.iter().sum();
-    let data = (0..rows * width).map(|_| rng.next_f64() as f32 * 2.0 - 1.0).collect();
+    let data = (0..rows * width)
+        .map(|_| rng.next_f64() as f32 * 2.0 - 1.0)
+        .collect();
     StateBatch::new(data, width, sizes)
 }
 
-fn loss_and_grads(net: &ValueNetwork, batch: &StateBatch, target: &[f32]) -> (f32, socnav_nn::Grads) {
+fn loss_and_grads(
+    net: &ValueNetwork,
+    batch: &StateBatch,
+    target: &[f32],
+) -> (f32, socnav_nn::Grads) {
     let mut tape = Tape::new(&net.params);
     let out = net.forward(&mut tape, batch);
     let loss = tape.mse(out.value, target.to_vec());
@@ -32,7 +45,11 @@ fn every_network_backward_matches_finite_differences() {
     for kind in KINDS {
         let mut net = ValueNetwork::new(kind, Kinematics::Holonomic, 7);
         // Uneven crowds exercise the group operations and the LSTM's front padding.
-        let sizes: &[usize] = if kind == NetKind::Cadrl { &[1, 1, 2, 1] } else { &[1, 3, 2, 5] };
+        let sizes: &[usize] = if kind == NetKind::Cadrl {
+            &[1, 1, 2, 1]
+        } else {
+            &[1, 3, 2, 5]
+        };
         let batch = random_batch(&net, sizes, 11);
         let target = vec![0.3, -0.1, 0.6, 0.2];
         let (_, grads) = loss_and_grads(&net, &batch, &target);
@@ -45,16 +62,25 @@ fn every_network_backward_matches_finite_differences() {
                 let analytic = grads.get(id).data[k] as f64;
                 let orig = net.params.get(id).data[k];
                 let mut best = f64::INFINITY;
-                for eps in [1e-2f32, 1e-3, 3e-4] {
+                // Several step sizes: a ReLU kink within eps of a pre-activation spoils a
+                // difference, and random batches put some pre-activations near 0.
+                for eps in [1e-2f32, 1e-3, 3e-4, 1e-4] {
                     net.params.get_mut(id).data[k] = orig + eps;
                     let lp = loss_and_grads(&net, &batch, &target).0 as f64;
                     net.params.get_mut(id).data[k] = orig - eps;
                     let lm = loss_and_grads(&net, &batch, &target).0 as f64;
                     net.params.get_mut(id).data[k] = orig;
                     let numeric = (lp - lm) / (2.0 * eps as f64);
-                    best = best.min((numeric - analytic).abs() / (numeric.abs() + analytic.abs()).max(1e-3));
+                    best = best.min(
+                        (numeric - analytic).abs() / (numeric.abs() + analytic.abs()).max(1e-3),
+                    );
                 }
-                assert!(best < 0.05, "{} {}[{k}]: analytic {analytic}, rel. error {best}", kind.name(), net.params.name(id));
+                assert!(
+                    best < 0.05,
+                    "{} {}[{k}]: analytic {analytic}, rel. error {best}",
+                    kind.name(),
+                    net.params.name(id)
+                );
                 checked += 1;
             }
         }
@@ -74,7 +100,10 @@ fn networks_accept_crowds_of_1_to_50_humans() {
             if let Some(a) = attention {
                 assert_eq!(a.len(), 3 * n);
                 let sum: f32 = a[..n].iter().sum();
-                assert!((sum - 1.0).abs() < 1e-5, "attention weights of one sample sum to {sum}");
+                assert!(
+                    (sum - 1.0).abs() < 1e-5,
+                    "attention weights of one sample sum to {sum}"
+                );
             }
         }
     }
@@ -97,11 +126,15 @@ fn model_files_round_trip_bit_exactly_and_reject_mismatches() {
         let back = load_model(&path, Some(kind)).unwrap();
         assert_eq!(back.params, net.params);
     }
-    let err = load_model(&dir.join("sarl.safetensors"), Some(NetKind::Cadrl)).unwrap_err().to_string();
+    let err = load_model(&dir.join("sarl.safetensors"), Some(NetKind::Cadrl))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("sarl") && err.contains("cadrl"), "{err}");
     let bytes = std::fs::read(dir.join("sarl.safetensors")).unwrap();
     std::fs::write(dir.join("broken.safetensors"), &bytes[..bytes.len() - 100]).unwrap();
-    let err = load_model(&dir.join("broken.safetensors"), None).unwrap_err().to_string();
+    let err = load_model(&dir.join("broken.safetensors"), None)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("broken.safetensors"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -127,8 +160,18 @@ fn small_env() -> EnvConfig {
     e
 }
 
-fn run(dir: &PathBuf, config: TrainConfig, resume: bool, observer: &mut dyn TrainObserver) -> ValueNetwork {
-    let run = TrainRun { dir: dir.clone(), config, env: small_env(), reward: Arc::new(socnav_learn::CrowdNavReward) };
+fn run(
+    dir: &PathBuf,
+    config: TrainConfig,
+    resume: bool,
+    observer: &mut dyn TrainObserver,
+) -> ValueNetwork {
+    let run = TrainRun {
+        dir: dir.clone(),
+        config,
+        env: small_env(),
+        reward: Arc::new(socnav_learn::CrowdNavReward),
+    };
     run.run(resume, observer).unwrap().net
 }
 
@@ -139,10 +182,18 @@ fn two_trainings_with_the_same_seed_give_identical_weights() {
         let wa = run(&a, tiny(kind), false, &mut socnav_learn::trainer::Silent);
         let wb = run(&b, tiny(kind), false, &mut socnav_learn::trainer::Silent);
         assert_eq!(wa.params, wb.params, "{}", kind.name());
-        assert_eq!(std::fs::read(a.join("train.csv")).unwrap().len() > 100, true);
+        assert_eq!(
+            std::fs::read(a.join("train.csv")).unwrap().len() > 100,
+            true
+        );
         let mut other = tiny(kind);
         other.seed = 1;
-        let wc = run(&temp_dir("det-c"), other, false, &mut socnav_learn::trainer::Silent);
+        let wc = run(
+            &temp_dir("det-c"),
+            other,
+            false,
+            &mut socnav_learn::trainer::Silent,
+        );
         assert_ne!(wa.params, wc.params);
         for d in [a, b] {
             std::fs::remove_dir_all(d).ok();
@@ -166,13 +217,23 @@ impl TrainObserver for Crash {
 #[test]
 fn resuming_a_killed_run_ends_with_the_same_weights_as_an_uninterrupted_one() {
     let whole = temp_dir("whole");
-    let expected = run(&whole, tiny(NetKind::Sarl), false, &mut socnav_learn::trainer::Silent);
+    let expected = run(
+        &whole,
+        tiny(NetKind::Sarl),
+        false,
+        &mut socnav_learn::trainer::Silent,
+    );
     let killed = temp_dir("killed");
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         run(&killed, tiny(NetKind::Sarl), false, &mut Crash { at: 9 });
     }));
     assert!(result.is_err(), "the simulated kill happened");
-    let resumed = run(&killed, tiny(NetKind::Sarl), true, &mut socnav_learn::trainer::Silent);
+    let resumed = run(
+        &killed,
+        tiny(NetKind::Sarl),
+        true,
+        &mut socnav_learn::trainer::Silent,
+    );
     assert_eq!(resumed.params, expected.params);
     // The log of the resumed run is the uninterrupted one, row for row (minus wall times).
     let strip = |p: PathBuf| -> Vec<String> {
@@ -182,8 +243,67 @@ fn resuming_a_killed_run_ends_with_the_same_weights_as_an_uninterrupted_one() {
             .map(|l| l.split(',').take(12).collect::<Vec<_>>().join(","))
             .collect()
     };
-    assert_eq!(strip(killed.join("train.csv")), strip(whole.join("train.csv")));
+    assert_eq!(
+        strip(killed.join("train.csv")),
+        strip(whole.join("train.csv"))
+    );
     for d in [whole, killed] {
         std::fs::remove_dir_all(d).ok();
     }
+}
+
+fn validation_success(net: &ValueNetwork, episodes: usize) -> f64 {
+    use socnav_eval::{EpisodeStats, Suite, aggregate, run_suite};
+    use socnav_policy::RobotPolicy;
+    let policy = socnav_learn::ValuePolicy::new(
+        Arc::new(net.clone()),
+        Arc::new(socnav_learn::CrowdNavReward),
+        0.9,
+        Kinematics::Holonomic,
+        std::f64::consts::FRAC_PI_4,
+    );
+    let suite = Suite {
+        config: EnvConfig::default(),
+        phase: socnav_sim::Phase::Val,
+        episodes,
+    };
+    let logs = run_suite(
+        &suite,
+        &|| Box::new(policy.clone()) as Box<dyn RobotPolicy>,
+        2,
+        &|_| {},
+    )
+    .unwrap();
+    let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, 0.9)).collect();
+    aggregate(&stats, 25.0, 0.25).success_rate
+}
+
+#[test]
+fn smoke_training_beats_the_untrained_policy_on_validation_cases() {
+    let mut c = TrainConfig::quick();
+    c.imitation.episodes = 200;
+    c.imitation.epochs = 80;
+    c.rl.episodes = 10;
+    c.rl.batches_per_episode = 10;
+    c.rl.evaluation_interval = 1000;
+    c.test_episodes = 0;
+    let untrained = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, c.seed);
+    let before = validation_success(&untrained, 20);
+    let dir = temp_dir("smoke");
+    let trained = run(&dir, c, false, &mut socnav_learn::trainer::Silent);
+    let after = validation_success(&trained, 20);
+    assert!(
+        after >= 0.5 && after > before,
+        "validation success {before} untrained, {after} trained"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn shipped_train_presets_load_and_quick_matches_its_file() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/train");
+    let crowdnav = TrainConfig::load(&dir.join("crowdnav.toml")).unwrap();
+    assert_eq!(crowdnav, TrainConfig::default());
+    let quick = TrainConfig::load(&dir.join("quick.toml")).unwrap();
+    assert_eq!(quick, TrainConfig::quick());
 }

@@ -98,7 +98,13 @@ pub fn gemm(alpha: f32, a: &Matrix, a_t: bool, b: &Matrix, b_t: bool, beta: f32,
 
 /// `c = x * w[:, cols]^T + beta * c`: a linear layer applied with a window of the weight's
 /// input columns (e.g. one half of a layer whose input is a concatenation).
-pub fn gemm_xwt_cols(x: &Matrix, w: &Matrix, cols: std::ops::Range<usize>, beta: f32, c: &mut Matrix) {
+pub fn gemm_xwt_cols(
+    x: &Matrix,
+    w: &Matrix,
+    cols: std::ops::Range<usize>,
+    beta: f32,
+    c: &mut Matrix,
+) {
     let wv = w.view();
     let wt = wv.slice(s![.., cols]).reversed_axes();
     general_mat_mul(1.0, &x.view(), &wt, beta, &mut c.view_mut());
@@ -114,7 +120,13 @@ pub fn gemm_grad_w_cols(dy: &Matrix, x: &Matrix, dw: &mut Matrix, cols: std::ops
 /// `dx = dy * w[:, cols]` (the input gradient of [`gemm_xwt_cols`]).
 pub fn gemm_grad_x_cols(dy: &Matrix, w: &Matrix, cols: std::ops::Range<usize>, dx: &mut Matrix) {
     let wv = w.view();
-    general_mat_mul(1.0, &dy.view(), &wv.slice(s![.., cols]), 0.0, &mut dx.view_mut());
+    general_mat_mul(
+        1.0,
+        &dy.view(),
+        &wv.slice(s![.., cols]),
+        0.0,
+        &mut dx.view_mut(),
+    );
 }
 
 impl Matrix {

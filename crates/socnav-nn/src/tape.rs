@@ -59,8 +59,18 @@ impl Groups {
 #[derive(Debug)]
 enum Op {
     Leaf,
-    Linear { x: Var, w: ParamId, b: ParamId, relu: bool },
-    LinearCols { x: Var, w: ParamId, b: Option<ParamId>, start: usize },
+    Linear {
+        x: Var,
+        w: ParamId,
+        b: ParamId,
+        relu: bool,
+    },
+    LinearCols {
+        x: Var,
+        w: ParamId,
+        b: Option<ParamId>,
+        start: usize,
+    },
     Relu(Var),
     Sigmoid(Var),
     Tanh(Var),
@@ -68,14 +78,40 @@ enum Op {
     Sub(Var, Var),
     Mul(Var, Var),
     Concat(Vec<Var>),
-    Slice { x: Var, start: usize },
-    Gather { x: Var, rows: Vec<Option<usize>> },
-    GroupMean { x: Var, groups: Arc<Groups> },
-    Broadcast { x: Var, groups: Arc<Groups> },
-    GroupSoftmax { x: Var, groups: Arc<Groups> },
-    GroupMin { x: Var, argmin: Vec<usize> },
-    GroupWeightedSum { x: Var, w: Var, groups: Arc<Groups> },
-    Mse { pred: Var, target: Vec<f32>, denom: f32 },
+    Slice {
+        x: Var,
+        start: usize,
+    },
+    Gather {
+        x: Var,
+        rows: Vec<Option<usize>>,
+    },
+    GroupMean {
+        x: Var,
+        groups: Arc<Groups>,
+    },
+    Broadcast {
+        x: Var,
+        groups: Arc<Groups>,
+    },
+    GroupSoftmax {
+        x: Var,
+        groups: Arc<Groups>,
+    },
+    GroupMin {
+        x: Var,
+        argmin: Vec<usize>,
+    },
+    GroupWeightedSum {
+        x: Var,
+        w: Var,
+        groups: Arc<Groups>,
+    },
+    Mse {
+        pred: Var,
+        target: Vec<f32>,
+        denom: f32,
+    },
 }
 
 #[derive(Debug)]
@@ -124,7 +160,11 @@ fn map(pool: &mut Vec<Vec<f32>>, x: &Matrix, f: impl Fn(f32) -> f32) -> Matrix {
 }
 
 fn zip(pool: &mut Vec<Vec<f32>>, a: &Matrix, b: &Matrix, f: impl Fn(f32, f32) -> f32) -> Matrix {
-    assert_eq!((a.rows, a.cols), (b.rows, b.cols), "element-wise operands differ in shape");
+    assert_eq!(
+        (a.rows, a.cols),
+        (b.rows, b.cols),
+        "element-wise operands differ in shape"
+    );
     let mut y = alloc(pool, a.rows, a.cols);
     for ((o, &x), &v) in y.data.iter_mut().zip(&a.data).zip(&b.data) {
         *o = f(x, v);
@@ -206,7 +246,11 @@ impl<'p> Tape<'p> {
         for _ in 0..xm.rows {
             data.extend_from_slice(&bm.data);
         }
-        let mut y = Matrix { rows: xm.rows, cols: wm.rows, data };
+        let mut y = Matrix {
+            rows: xm.rows,
+            cols: wm.rows,
+            data,
+        };
         gemm(1.0, xm, false, wm, true, 1.0, &mut y);
         if relu {
             y.data.iter_mut().for_each(|v| *v = v.max(0.0));
@@ -220,7 +264,10 @@ impl<'p> Tape<'p> {
     pub fn linear_cols(&mut self, x: Var, w: ParamId, b: Option<ParamId>, start: usize) -> Var {
         let wm = self.params.get(w);
         let xm = &self.nodes[x.0].value;
-        assert!(start + xm.cols <= wm.cols, "linear_cols window out of range");
+        assert!(
+            start + xm.cols <= wm.cols,
+            "linear_cols window out of range"
+        );
         let mut y = alloc(&mut self.pool, xm.rows, wm.rows);
         if let Some(b) = b {
             let bm = self.params.get(b);
@@ -240,7 +287,9 @@ impl<'p> Tape<'p> {
 
     /// Logistic sigmoid.
     pub fn sigmoid(&mut self, x: Var) -> Var {
-        let y = map(&mut self.pool, &self.nodes[x.0].value, |v| 1.0 / (1.0 + (-v).exp()));
+        let y = map(&mut self.pool, &self.nodes[x.0].value, |v| {
+            1.0 / (1.0 + (-v).exp())
+        });
         self.push(y, Op::Sigmoid(x))
     }
 
@@ -252,19 +301,34 @@ impl<'p> Tape<'p> {
 
     /// a + b (same shape).
     pub fn add(&mut self, a: Var, b: Var) -> Var {
-        let y = zip(&mut self.pool, &self.nodes[a.0].value, &self.nodes[b.0].value, |x, y| x + y);
+        let y = zip(
+            &mut self.pool,
+            &self.nodes[a.0].value,
+            &self.nodes[b.0].value,
+            |x, y| x + y,
+        );
         self.push(y, Op::Add(a, b))
     }
 
     /// a - b (same shape).
     pub fn sub(&mut self, a: Var, b: Var) -> Var {
-        let y = zip(&mut self.pool, &self.nodes[a.0].value, &self.nodes[b.0].value, |x, y| x - y);
+        let y = zip(
+            &mut self.pool,
+            &self.nodes[a.0].value,
+            &self.nodes[b.0].value,
+            |x, y| x - y,
+        );
         self.push(y, Op::Sub(a, b))
     }
 
     /// a * b element-wise (same shape).
     pub fn mul(&mut self, a: Var, b: Var) -> Var {
-        let y = zip(&mut self.pool, &self.nodes[a.0].value, &self.nodes[b.0].value, |x, y| x * y);
+        let y = zip(
+            &mut self.pool,
+            &self.nodes[a.0].value,
+            &self.nodes[b.0].value,
+            |x, y| x * y,
+        );
         self.push(y, Op::Mul(a, b))
     }
 
@@ -391,7 +455,11 @@ impl<'p> Tape<'p> {
     /// gradient flows to the first minimal row).
     pub fn group_min(&mut self, x: Var, groups: &Arc<Groups>) -> Var {
         let m = &self.nodes[x.0].value;
-        assert_eq!((m.rows, m.cols), (groups.rows(), 1), "group_min takes one column");
+        assert_eq!(
+            (m.rows, m.cols),
+            (groups.rows(), 1),
+            "group_min takes one column"
+        );
         let mut argmin = Vec::with_capacity(groups.batch());
         let mut y = alloc(&mut self.pool, groups.batch(), 1);
         for b in 0..groups.batch() {
@@ -445,18 +513,31 @@ impl<'p> Tape<'p> {
     pub fn sse_over(&mut self, pred: Var, target: Vec<f32>, denom: f32) -> Var {
         let p = &self.nodes[pred.0].value;
         assert_eq!(p.len(), target.len(), "mse target length");
-        let loss = p.data.iter().zip(&target).map(|(a, t)| (a - t) * (a - t)).sum::<f32>() / denom;
-        self.push(Matrix::scalar(loss), Op::Mse { pred, target, denom })
+        let loss = p
+            .data
+            .iter()
+            .zip(&target)
+            .map(|(a, t)| (a - t) * (a - t))
+            .sum::<f32>()
+            / denom;
+        self.push(
+            Matrix::scalar(loss),
+            Op::Mse {
+                pred,
+                target,
+                denom,
+            },
+        )
     }
 
     /// Back-propagates from the 1 x 1 variable `loss` and *adds* parameter gradients to `grads`.
     pub fn backward(&mut self, loss: Var, grads: &mut Grads) {
-        let Self { params, nodes, pool } = self;
-        assert_eq!(
-            nodes[loss.0].value.len(),
-            1,
-            "backward needs a scalar loss"
-        );
+        let Self {
+            params,
+            nodes,
+            pool,
+        } = self;
+        assert_eq!(nodes[loss.0].value.len(), 1, "backward needs a scalar loss");
         let mut g: Vec<Option<Matrix>> = (0..nodes.len()).map(|_| None).collect();
         g[loss.0] = Some(Matrix::scalar(1.0));
         for i in (0..=loss.0).rev() {
@@ -634,7 +715,11 @@ impl<'p> Tape<'p> {
                     acc(&mut g, *x, dx, pool);
                     acc(&mut g, *w, dw, pool);
                 }
-                Op::Mse { pred, target, denom } => {
+                Op::Mse {
+                    pred,
+                    target,
+                    denom,
+                } => {
                     let p = &nodes[pred.0].value;
                     let scale = 2.0 * dy.data[0] / denom;
                     let d = Matrix::from_vec(
