@@ -33,6 +33,8 @@ pub struct Progress {
     pub policy: NetKind,
     /// Robot kinematics the network was built for.
     pub kinematics: Kinematics,
+    /// Name of the training reward source.
+    pub reward: String,
     /// Stage.
     pub stage: Stage,
     /// RL episodes completed.
@@ -115,7 +117,8 @@ pub fn save(path: &Path, learner: &Learner, progress: &Progress) -> Result<(), T
 }
 
 /// Reads a checkpoint into a learner built for the same network and memory layout.
-pub fn load(path: &Path, learner: &mut Learner) -> Result<Progress, CheckpointError> {
+/// `reward` is the name of the run's training reward; it must match the checkpoint's.
+pub fn load(path: &Path, learner: &mut Learner, reward: &str) -> Result<Progress, CheckpointError> {
     let p = path.display().to_string();
     let f = TensorFile::load(path)?;
     let meta = |message: String| CheckpointError::Metadata {
@@ -127,6 +130,16 @@ pub fn load(path: &Path, learner: &mut Learner) -> Result<Progress, CheckpointEr
         .get(META_KEY)
         .ok_or_else(|| meta(format!("no `{META_KEY}` entry (not a socnav checkpoint)")))?;
     let progress: Progress = serde_json::from_str(text).map_err(|e| meta(e.to_string()))?;
+    if progress.kinematics != learner.net.encoding().kinematics {
+        return Err(meta(format!(
+            "written for a {:?} robot, this run's robot is {:?}",
+            progress.kinematics,
+            learner.net.encoding().kinematics
+        )));
+    }
+    if progress.reward != reward {
+        return Err(meta(format!("written with training reward `{}`, this run uses `{reward}`", progress.reward)));
+    }
     if progress.policy != learner.net.kind() {
         return Err(meta(format!(
             "written for policy {}, this run trains {}",
@@ -159,10 +172,32 @@ pub fn load(path: &Path, learner: &mut Learner) -> Result<Progress, CheckpointEr
         .1;
     let n = humans.len();
     let width = learner.memory.width();
-    let total: usize = humans.iter().map(|&h| h as usize).sum();
-    let rows = f.get("memory.rows", total * width, &p)?;
+    // Validate before indexing anything: counts are whole numbers >= 1, the permutation
+    // covers 0..n exactly once, and the ring position agrees with the fill level.
+    if let Some(bad) = humans.iter().find(|h| !(h.is_finite() && **h >= 1.0 && h.fract() == 0.0 && **h <= 1e6)) {
+        return Err(meta(format!("memory.humans holds {bad}, expected whole numbers in 1..=1000000")));
+    }
+    if n > learner.memory.capacity() {
+        return Err(meta(format!("{n} stored samples exceed this run's capacity {}", learner.memory.capacity())));
+    }
+    let total = humans.iter().try_fold(0usize, |acc, &h| acc.checked_add(h as usize));
+    let total = total.and_then(|t| t.checked_mul(width)).ok_or_else(|| meta("memory size overflows".into()))?;
+    let rows = f.get("memory.rows", total, &p)?;
     let values = f.get("memory.values", n, &p)?;
     let perm = f.get("memory.permutation", n, &p)?;
+    let mut seen = vec![false; n];
+    for &i in perm {
+        let ok = i.is_finite() && i >= 0.0 && i.fract() == 0.0 && (i as usize) < n && !seen[i as usize];
+        if !ok {
+            return Err(meta("memory.permutation is not a permutation of the stored samples".into()));
+        }
+        seen[i as usize] = true;
+    }
+    let capacity = learner.memory.capacity();
+    let expected_position = if n < capacity { n } else { progress.memory_position };
+    if progress.memory_position >= capacity.max(1) || progress.memory_position != expected_position % capacity.max(1) {
+        return Err(meta(format!("memory position {} does not fit {n} samples in a ring of {capacity}", progress.memory_position)));
+    }
     let mut items = Vec::with_capacity(n);
     let mut at = 0;
     for (h, v) in humans.iter().zip(values) {
@@ -173,10 +208,6 @@ pub fn load(path: &Path, learner: &mut Learner) -> Result<Progress, CheckpointEr
             value: *v,
         });
         at += len;
-    }
-    if progress.memory_position >= learner.memory.capacity().max(1) || n > learner.memory.capacity()
-    {
-        return Err(meta("memory does not fit this run's capacity".into()));
     }
     learner.memory = ReplayMemory::restore(
         learner.memory.capacity(),

@@ -4,7 +4,9 @@
 //! targets from the target network for RL).
 //!
 //! A batch's gradient is computed in `batch_parts` equal parts on their own threads and
-//! summed in a fixed order, so the weights depend on `batch_parts`, never on the machine.
+//! summed in a fixed order, so the weights depend on `batch_parts`, never on the number of
+//! cores or on thread scheduling. (They can differ between CPU families: the sgemm kernel
+//! is picked at run time, and FMA and non-FMA kernels round differently.)
 
 use crate::memory::{ReplayMemory, Sample};
 use crate::network::ValueNetwork;

@@ -313,6 +313,14 @@ impl TrainRun {
     ) -> Result<TrainSummary, TrainError> {
         let start = Instant::now();
         let cfg = &self.config;
+        // Fail now, not after hours of training.
+        if cfg.test_episodes > self.env.env.test_size as usize {
+            return Err(TrainError::Suite(SuiteError::TooManyEpisodes {
+                episodes: cfg.test_episodes,
+                phase: "test",
+                available: self.env.env.test_size as u64,
+            }));
+        }
         std::fs::create_dir_all(&self.dir)
             .map_err(io(format!("creating {}", self.dir.display())))?;
         let ckpt_path = self.dir.join("checkpoint.safetensors");
@@ -332,6 +340,7 @@ impl TrainRun {
             version: 1,
             policy: cfg.policy,
             kinematics: kin,
+            reward: self.reward.name(),
             stage: Stage::Imitation,
             episode: 0,
             rng_state: String::new(),
@@ -344,7 +353,7 @@ impl TrainRun {
         };
         let mut keep = None;
         if resume {
-            progress = checkpoint::load(&ckpt_path, &mut learner)?;
+            progress = checkpoint::load(&ckpt_path, &mut learner, &self.reward.name())?;
             env.set_counters(progress.env_counters);
             keep = Some((progress.csv_bytes, progress.log_bytes));
         } else {

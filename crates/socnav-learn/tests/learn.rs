@@ -307,3 +307,36 @@ fn shipped_train_presets_load_and_quick_matches_its_file() {
     let quick = TrainConfig::load(&dir.join("quick.toml")).unwrap();
     assert_eq!(quick, TrainConfig::quick());
 }
+
+#[test]
+fn model_files_are_byte_identical_for_identical_weights() {
+    let dir = temp_dir("bytes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let net = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 9);
+    let (a, b) = (dir.join("a.safetensors"), dir.join("b.safetensors"));
+    save_model(&a, &net, Kinematics::Holonomic).unwrap();
+    save_model(&b, &net, Kinematics::Holonomic).unwrap();
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_tampered_checkpoint_is_refused_with_a_clear_error() {
+    use socnav_nn::TensorFile;
+    let dir = temp_dir("tamper");
+    run(&dir, tiny(NetKind::Sarl), false, &mut socnav_learn::trainer::Silent);
+    let path = dir.join("checkpoint.safetensors");
+    let mut file = TensorFile::load(&path).unwrap();
+    let humans = file.tensors.get_mut("memory.humans").unwrap();
+    humans.1[0] = 0.0;
+    file.save(&path).unwrap();
+    let run = TrainRun { dir: dir.clone(), config: tiny(NetKind::Sarl), env: small_env(), reward: Arc::new(socnav_learn::CrowdNavReward) };
+    let err = run.run(true, &mut socnav_learn::trainer::Silent).unwrap_err().to_string();
+    assert!(err.contains("memory.humans") && err.contains("checkpoint.safetensors"), "{err}");
+    let err = TrainRun { config: { let mut c = tiny(NetKind::Sarl); c.test_episodes = 5000; c }, ..run }
+        .run(false, &mut socnav_learn::trainer::Silent)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("5000"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -34,7 +34,7 @@ impl Groups {
         let mut offsets = Vec::with_capacity(sizes.len() + 1);
         offsets.push(0);
         for s in sizes {
-            debug_assert!(*s > 0, "empty group");
+            assert!(*s > 0, "a row group (sample) must have at least one row");
             offsets.push(offsets.last().copied().unwrap_or(0) + s);
         }
         Self { offsets }

@@ -7,6 +7,9 @@ use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
+/// The one safetensors metadata entry socnav writes (JSON of [`TensorFile::metadata`]).
+const META_KEY: &str = "socnav";
+
 /// A file that cannot be read or does not fit.
 #[derive(Debug, thiserror::Error)]
 pub enum TensorFileError {
@@ -132,7 +135,10 @@ impl TensorFile {
                 )
             })
             .collect();
-        let meta: HashMap<String, String> = self.metadata.clone().into_iter().collect();
+        // All metadata goes into one entry holding ordered JSON: safetensors writes its
+        // metadata map in hash order, so several entries would make identical files differ.
+        let packed = serde_json::to_string(&self.metadata).expect("string map serialises");
+        let meta: HashMap<String, String> = [(META_KEY.to_string(), packed)].into_iter().collect();
         safetensors::tensor::serialize(views, Some(meta)).expect("f32 tensors serialise")
     }
 
@@ -146,7 +152,13 @@ impl TensorFile {
         let (_, meta) = SafeTensors::read_metadata(bytes).map_err(|e| corrupt(e.to_string()))?;
         let mut file = TensorFile::default();
         if let Some(m) = meta.metadata() {
-            file.metadata = m.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
+            match m.get(META_KEY) {
+                Some(packed) => {
+                    file.metadata = serde_json::from_str(packed)
+                        .map_err(|e| corrupt(format!("metadata entry `{META_KEY}`: {e}")))?;
+                }
+                None => file.metadata = m.iter().map(|(k, v)| (k.clone(), v.clone())).collect(),
+            }
         }
         for (name, view) in st.tensors() {
             if view.dtype() != Dtype::F32 {
