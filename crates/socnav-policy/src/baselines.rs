@@ -1,7 +1,7 @@
 //! Non-learned robot policies: CrowdNav's ORCA robot and straight-line go-to-goal.
 
 use crate::policy::{ActContext, Decision, RobotPolicy};
-use socnav_orca::{AgentParams, AgentState, Simulator, Vector2};
+use socnav_orca::{AgentState, Simulator, Vector2};
 use socnav_sim::config::OrcaSection;
 use socnav_sim::crowd::linear_velocity;
 use socnav_sim::{Action, Vec2, World};
@@ -39,16 +39,6 @@ impl OrcaRobot {
         self
     }
 
-    fn params(&self, radius: f64, max_speed: f64) -> AgentParams {
-        AgentParams {
-            neighbor_dist: self.orca.neighbor_dist as f32,
-            max_neighbors: self.orca.max_neighbors as usize,
-            time_horizon: self.orca.time_horizon as f32,
-            time_horizon_obst: self.orca.time_horizon_obst as f32,
-            radius: (radius + self.orca.radius_margin + self.safety_space) as f32,
-            max_speed: max_speed as f32,
-        }
-    }
 
     fn build(&self, world: &World) -> Simulator {
         let mut sim = Simulator::new(self.time_step as f32);
@@ -77,7 +67,7 @@ impl RobotPolicy for OrcaRobot {
         let world = ctx.world;
         let mut sim = self.sim.take().unwrap_or_else(|| self.build(world));
         let robot = *world.robot();
-        let robot_params = self.params(robot.radius, robot.v_pref);
+        let robot_params = self.orca.agent_params(robot.radius, self.safety_space, robot.v_pref);
         let n = world.humans().len() + 1;
         if sim.num_agents() != n {
             sim.clear_agents();
@@ -101,7 +91,7 @@ impl RobotPolicy for OrcaRobot {
             a.position = h.position().to_orca();
             a.velocity = h.velocity().to_orca();
             a.pref_velocity = Vector2::default();
-            a.params = self.params(h.radius, self.orca.others_max_speed);
+            a.params = self.orca.agent_params(h.radius, self.safety_space, self.orca.others_max_speed);
         }
         let v = Vec2::from_orca(sim.compute_new_velocity(0));
         self.sim = Some(sim);

@@ -235,6 +235,21 @@ pub struct OrcaSection {
     pub others_max_speed: f64,
 }
 
+impl OrcaSection {
+    /// The solver parameters of one agent: its body `radius` plus `radius_margin` plus
+    /// `extra` (a safety space), as CrowdNav hands them to RVO2 (sum in f64, then float32).
+    pub fn agent_params(&self, radius: f64, extra: f64, max_speed: f64) -> socnav_orca::AgentParams {
+        socnav_orca::AgentParams {
+            neighbor_dist: self.neighbor_dist as f32,
+            max_neighbors: self.max_neighbors as usize,
+            time_horizon: self.time_horizon as f32,
+            time_horizon_obst: self.time_horizon_obst as f32,
+            radius: (radius + self.radius_margin + extra) as f32,
+            max_speed: max_speed as f32,
+        }
+    }
+}
+
 impl Default for OrcaSection {
     fn default() -> Self {
         Self {

@@ -12,7 +12,7 @@ use crate::agent::FullState;
 use crate::config::{HumanPolicyKind, OrcaSection};
 use crate::geometry::Vec2;
 use crate::obstacles::Obstacles;
-use socnav_orca::{AgentParams, AgentState, Simulator, Vector2};
+use socnav_orca::{AgentState, Simulator, Vector2};
 
 /// A human: its state and motion model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,16 +41,6 @@ impl CrowdSolver {
         }
     }
 
-    fn params(&self, radius: f64, max_speed: f64) -> AgentParams {
-        AgentParams {
-            neighbor_dist: self.orca.neighbor_dist as f32,
-            max_neighbors: self.orca.max_neighbors as usize,
-            time_horizon: self.orca.time_horizon as f32,
-            time_horizon_obst: self.orca.time_horizon_obst as f32,
-            radius: (radius + self.orca.radius_margin) as f32,
-            max_speed: max_speed as f32,
-        }
-    }
 
     /// Writes each human's velocity for the coming step into `out` (cleared first).
     /// `robot` is `Some` when humans can see the robot.
@@ -66,12 +56,12 @@ impl CrowdSolver {
                         position: Vector2::default(),
                         velocity: Vector2::default(),
                         pref_velocity: Vector2::default(),
-                        params: self.params(0.0, 0.0),
+                        params: self.orca.agent_params(0.0, 0.0, 0.0),
                     });
                 }
             }
             for (i, h) in humans.iter().enumerate() {
-                let params = self.params(h.state.radius, h.state.v_pref);
+                let params = self.orca.agent_params(h.state.radius, 0.0, h.state.v_pref);
                 let agent = self.sim.agent_mut(i);
                 agent.position = h.state.position().to_orca();
                 agent.velocity = h.state.velocity().to_orca();
@@ -79,7 +69,7 @@ impl CrowdSolver {
                 agent.params = params;
             }
             if let Some(r) = robot {
-                let params = self.params(r.radius, self.orca.others_max_speed);
+                let params = self.orca.agent_params(r.radius, 0.0, self.orca.others_max_speed);
                 let agent = self.sim.agent_mut(humans.len());
                 agent.position = r.position().to_orca();
                 agent.velocity = r.velocity().to_orca();
