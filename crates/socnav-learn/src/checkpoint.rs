@@ -33,7 +33,9 @@ pub struct Progress {
     pub policy: NetKind,
     /// Robot kinematics the network was built for.
     pub kinematics: Kinematics,
-    /// Name of the training reward source.
+    /// Name of the training reward source (checkpoints written before it was recorded
+    /// trained on CrowdNav's reward).
+    #[serde(default = "crowdnav_reward_name")]
     pub reward: String,
     /// Stage.
     pub stage: Stage,
@@ -72,6 +74,10 @@ pub enum CheckpointError {
 }
 
 const META_KEY: &str = "socnav_checkpoint";
+
+fn crowdnav_reward_name() -> String {
+    "crowdnav".into()
+}
 
 /// Writes the checkpoint atomically.
 pub fn save(path: &Path, learner: &Learner, progress: &Progress) -> Result<(), TensorFileError> {
@@ -138,7 +144,10 @@ pub fn load(path: &Path, learner: &mut Learner, reward: &str) -> Result<Progress
         )));
     }
     if progress.reward != reward {
-        return Err(meta(format!("written with training reward `{}`, this run uses `{reward}`", progress.reward)));
+        return Err(meta(format!(
+            "written with training reward `{}`, this run uses `{reward}`",
+            progress.reward
+        )));
     }
     if progress.policy != learner.net.kind() {
         return Err(meta(format!(
@@ -174,29 +183,53 @@ pub fn load(path: &Path, learner: &mut Learner, reward: &str) -> Result<Progress
     let width = learner.memory.width();
     // Validate before indexing anything: counts are whole numbers >= 1, the permutation
     // covers 0..n exactly once, and the ring position agrees with the fill level.
-    if let Some(bad) = humans.iter().find(|h| !(h.is_finite() && **h >= 1.0 && h.fract() == 0.0 && **h <= 1e6)) {
-        return Err(meta(format!("memory.humans holds {bad}, expected whole numbers in 1..=1000000")));
+    if let Some(bad) = humans
+        .iter()
+        .find(|h| !(h.is_finite() && **h >= 1.0 && h.fract() == 0.0 && **h <= 1e6))
+    {
+        return Err(meta(format!(
+            "memory.humans holds {bad}, expected whole numbers in 1..=1000000"
+        )));
     }
     if n > learner.memory.capacity() {
-        return Err(meta(format!("{n} stored samples exceed this run's capacity {}", learner.memory.capacity())));
+        return Err(meta(format!(
+            "{n} stored samples exceed this run's capacity {}",
+            learner.memory.capacity()
+        )));
     }
-    let total = humans.iter().try_fold(0usize, |acc, &h| acc.checked_add(h as usize));
-    let total = total.and_then(|t| t.checked_mul(width)).ok_or_else(|| meta("memory size overflows".into()))?;
+    let total = humans
+        .iter()
+        .try_fold(0usize, |acc, &h| acc.checked_add(h as usize));
+    let total = total
+        .and_then(|t| t.checked_mul(width))
+        .ok_or_else(|| meta("memory size overflows".into()))?;
     let rows = f.get("memory.rows", total, &p)?;
     let values = f.get("memory.values", n, &p)?;
     let perm = f.get("memory.permutation", n, &p)?;
     let mut seen = vec![false; n];
     for &i in perm {
-        let ok = i.is_finite() && i >= 0.0 && i.fract() == 0.0 && (i as usize) < n && !seen[i as usize];
+        let ok =
+            i.is_finite() && i >= 0.0 && i.fract() == 0.0 && (i as usize) < n && !seen[i as usize];
         if !ok {
-            return Err(meta("memory.permutation is not a permutation of the stored samples".into()));
+            return Err(meta(
+                "memory.permutation is not a permutation of the stored samples".into(),
+            ));
         }
         seen[i as usize] = true;
     }
     let capacity = learner.memory.capacity();
-    let expected_position = if n < capacity { n } else { progress.memory_position };
-    if progress.memory_position >= capacity.max(1) || progress.memory_position != expected_position % capacity.max(1) {
-        return Err(meta(format!("memory position {} does not fit {n} samples in a ring of {capacity}", progress.memory_position)));
+    let expected_position = if n < capacity {
+        n
+    } else {
+        progress.memory_position
+    };
+    if progress.memory_position >= capacity.max(1)
+        || progress.memory_position != expected_position % capacity.max(1)
+    {
+        return Err(meta(format!(
+            "memory position {} does not fit {n} samples in a ring of {capacity}",
+            progress.memory_position
+        )));
     }
     let mut items = Vec::with_capacity(n);
     let mut at = 0;

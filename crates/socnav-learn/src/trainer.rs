@@ -470,7 +470,7 @@ impl TrainRun {
             while progress.episode < cfg.rl.episodes {
                 let episode = progress.episode;
                 let epsilon = cfg.epsilon(episode);
-                if episode % cfg.rl.evaluation_interval == 0 {
+                if episode.is_multiple_of(cfg.rl.evaluation_interval) {
                     let (m, _) =
                         self.evaluate(&learner.net, Phase::Val, self.env.env.val_size as usize)?;
                     files.log(
@@ -516,7 +516,10 @@ impl TrainRun {
                 env_steps += steps as u64;
                 let loss = learner.optimize_batches(cfg.rl.batches_per_episode, cfg.batch_size);
                 progress.episode += 1;
-                if progress.episode % cfg.rl.target_update_interval == 0 {
+                if progress
+                    .episode
+                    .is_multiple_of(cfg.rl.target_update_interval)
+                {
                     learner.update_target();
                 }
                 let r = last.expect("at least one sample episode");
@@ -534,7 +537,7 @@ impl TrainRun {
                 };
                 files.write_row(&row)?;
                 observer.row(&row);
-                if progress.episode % cfg.rl.checkpoint_interval == 0
+                if progress.episode.is_multiple_of(cfg.rl.checkpoint_interval)
                     || progress.episode == cfg.rl.episodes
                 {
                     if progress.episode == cfg.rl.episodes {

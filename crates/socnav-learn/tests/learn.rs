@@ -161,13 +161,13 @@ fn small_env() -> EnvConfig {
 }
 
 fn run(
-    dir: &PathBuf,
+    dir: &std::path::Path,
     config: TrainConfig,
     resume: bool,
     observer: &mut dyn TrainObserver,
 ) -> ValueNetwork {
     let run = TrainRun {
-        dir: dir.clone(),
+        dir: dir.to_path_buf(),
         config,
         env: small_env(),
         reward: Arc::new(socnav_learn::CrowdNavReward),
@@ -182,10 +182,7 @@ fn two_trainings_with_the_same_seed_give_identical_weights() {
         let wa = run(&a, tiny(kind), false, &mut socnav_learn::trainer::Silent);
         let wb = run(&b, tiny(kind), false, &mut socnav_learn::trainer::Silent);
         assert_eq!(wa.params, wb.params, "{}", kind.name());
-        assert_eq!(
-            std::fs::read(a.join("train.csv")).unwrap().len() > 100,
-            true
-        );
+        assert!(std::fs::read(a.join("train.csv")).unwrap().len() > 100);
         let mut other = tiny(kind);
         other.seed = 1;
         let wc = run(
@@ -324,19 +321,42 @@ fn model_files_are_byte_identical_for_identical_weights() {
 fn a_tampered_checkpoint_is_refused_with_a_clear_error() {
     use socnav_nn::TensorFile;
     let dir = temp_dir("tamper");
-    run(&dir, tiny(NetKind::Sarl), false, &mut socnav_learn::trainer::Silent);
+    run(
+        &dir,
+        tiny(NetKind::Sarl),
+        false,
+        &mut socnav_learn::trainer::Silent,
+    );
     let path = dir.join("checkpoint.safetensors");
     let mut file = TensorFile::load(&path).unwrap();
     let humans = file.tensors.get_mut("memory.humans").unwrap();
     humans.1[0] = 0.0;
     file.save(&path).unwrap();
-    let run = TrainRun { dir: dir.clone(), config: tiny(NetKind::Sarl), env: small_env(), reward: Arc::new(socnav_learn::CrowdNavReward) };
-    let err = run.run(true, &mut socnav_learn::trainer::Silent).unwrap_err().to_string();
-    assert!(err.contains("memory.humans") && err.contains("checkpoint.safetensors"), "{err}");
-    let err = TrainRun { config: { let mut c = tiny(NetKind::Sarl); c.test_episodes = 5000; c }, ..run }
-        .run(false, &mut socnav_learn::trainer::Silent)
+    let run = TrainRun {
+        dir: dir.clone(),
+        config: tiny(NetKind::Sarl),
+        env: small_env(),
+        reward: Arc::new(socnav_learn::CrowdNavReward),
+    };
+    let err = run
+        .run(true, &mut socnav_learn::trainer::Silent)
         .unwrap_err()
         .to_string();
+    assert!(
+        err.contains("memory.humans") && err.contains("checkpoint.safetensors"),
+        "{err}"
+    );
+    let err = TrainRun {
+        config: {
+            let mut c = tiny(NetKind::Sarl);
+            c.test_episodes = 5000;
+            c
+        },
+        ..run
+    }
+    .run(false, &mut socnav_learn::trainer::Silent)
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("5000"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -39,7 +39,6 @@ impl OrcaRobot {
         self
     }
 
-
     fn build(&self, world: &World) -> Simulator {
         let mut sim = Simulator::new(self.time_step as f32);
         world.obstacles().add_to(&mut sim);
@@ -67,7 +66,9 @@ impl RobotPolicy for OrcaRobot {
         let world = ctx.world;
         let mut sim = self.sim.take().unwrap_or_else(|| self.build(world));
         let robot = *world.robot();
-        let robot_params = self.orca.agent_params(robot.radius, self.safety_space, robot.v_pref);
+        let robot_params = self
+            .orca
+            .agent_params(robot.radius, self.safety_space, robot.v_pref);
         let n = world.humans().len() + 1;
         if sim.num_agents() != n {
             sim.clear_agents();
@@ -91,7 +92,9 @@ impl RobotPolicy for OrcaRobot {
             a.position = h.position().to_orca();
             a.velocity = h.velocity().to_orca();
             a.pref_velocity = Vector2::default();
-            a.params = self.orca.agent_params(h.radius, self.safety_space, self.orca.others_max_speed);
+            a.params =
+                self.orca
+                    .agent_params(h.radius, self.safety_space, self.orca.others_max_speed);
         }
         let v = Vec2::from_orca(sim.compute_new_velocity(0));
         self.sim = Some(sim);

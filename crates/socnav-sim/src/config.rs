@@ -238,7 +238,12 @@ pub struct OrcaSection {
 impl OrcaSection {
     /// The solver parameters of one agent: its body `radius` plus `radius_margin` plus
     /// `extra` (a safety space), as CrowdNav hands them to RVO2 (sum in f64, then float32).
-    pub fn agent_params(&self, radius: f64, extra: f64, max_speed: f64) -> socnav_orca::AgentParams {
+    pub fn agent_params(
+        &self,
+        radius: f64,
+        extra: f64,
+        max_speed: f64,
+    ) -> socnav_orca::AgentParams {
         socnav_orca::AgentParams {
             neighbor_dist: self.neighbor_dist as f32,
             max_neighbors: self.max_neighbors as usize,

@@ -41,7 +41,6 @@ impl CrowdSolver {
         }
     }
 
-
     /// Writes each human's velocity for the coming step into `out` (cleared first).
     /// `robot` is `Some` when humans can see the robot.
     pub fn plan(&mut self, humans: &[Human], robot: Option<&FullState>, out: &mut Vec<Vec2>) {
@@ -69,7 +68,9 @@ impl CrowdSolver {
                 agent.params = params;
             }
             if let Some(r) = robot {
-                let params = self.orca.agent_params(r.radius, 0.0, self.orca.others_max_speed);
+                let params = self
+                    .orca
+                    .agent_params(r.radius, 0.0, self.orca.others_max_speed);
                 let agent = self.sim.agent_mut(humans.len());
                 agent.position = r.position().to_orca();
                 agent.velocity = r.velocity().to_orca();
