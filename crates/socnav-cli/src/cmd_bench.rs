@@ -126,13 +126,24 @@ struct BatchRow {
     policy: &'static str,
     humans: u32,
     batch: usize,
+    /// Threads the batch's gradient was split over (the trainer's default is 2).
+    threads: usize,
     ms: f64,
+}
+
+/// The default schedule's wall time, extrapolated from the medians.
+#[derive(Debug, Serialize)]
+struct ScheduleEstimate {
+    policy: &'static str,
+    minutes: f64,
+    assumption: &'static str,
 }
 
 #[derive(Debug, Serialize)]
 struct PolicyBench {
     act_ms: Vec<ActRow>,
     train_batch_ms: Vec<BatchRow>,
+    full_schedule_estimate: Vec<ScheduleEstimate>,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -157,6 +168,7 @@ pub fn policy(
     let mut out = PolicyBench {
         act_ms: Vec::new(),
         train_batch_ms: Vec::new(),
+        full_schedule_estimate: Vec::new(),
     };
     for &p in policies {
         let kind = crate::learned::kind(p);
@@ -212,18 +224,39 @@ pub fn policy(
                 value: rng.next_f64() as f32,
             });
         }
-        let mut learner = Learner::new((*net).clone(), memory, 0.001, 0.9, 1, 0);
-        let mut times = Vec::with_capacity(repeats);
-        for _ in 0..repeats + 3 {
-            let t = Instant::now();
-            learner.optimize_batches(1, 100);
-            times.push(t.elapsed().as_secs_f64() * 1e3);
+        let mut batch_ms = [0.0; 2];
+        for (k, threads) in [1usize, 2].into_iter().enumerate() {
+            let mut learner = Learner::new((*net).clone(), memory.clone(), 0.001, 0.9, threads, 0);
+            let mut times = Vec::with_capacity(repeats);
+            for _ in 0..repeats + 3 {
+                let t = Instant::now();
+                learner.optimize_batches(1, 100);
+                times.push(t.elapsed().as_secs_f64() * 1e3);
+            }
+            batch_ms[k] = median(times[3..].to_vec());
+            out.train_batch_ms.push(BatchRow {
+                policy: kind.name(),
+                humans: 5,
+                batch: 100,
+                threads,
+                ms: batch_ms[k],
+            });
         }
-        out.train_batch_ms.push(BatchRow {
+        // CrowdNav's schedule: 50 IL epochs of ~1000 batches, 10,000 RL episodes of 100
+        // batches and one exploration episode, 10 validations of 100 episodes.
+        let act = out
+            .act_ms
+            .iter()
+            .find(|r| r.policy == kind.name() && r.humans == 5)
+            .map_or(1.0, |r| r.ms);
+        let steps = 30.0;
+        let ms = (50.0 * 1000.0 + 10_000.0 * 100.0) * batch_ms[1]
+            + 10_000.0 * steps * act
+            + 10.0 * 100.0 * steps * act / 2.0;
+        out.full_schedule_estimate.push(ScheduleEstimate {
             policy: kind.name(),
-            humans: 5,
-            batch: 100,
-            ms: median(times[3..].to_vec()),
+            minutes: ms / 60_000.0,
+            assumption: "extrapolated from these medians: 2-thread batches, ~30 steps per episode, 5 humans",
         });
     }
     if json {
@@ -236,9 +269,15 @@ pub fn policy(
     for r in &out.act_ms {
         println!("  {:<8} {:>3} humans  {:>8.3} ms", r.policy, r.humans, r.ms);
     }
-    println!("one training batch (forward + backward + SGD step), B = 100, 5 humans, one thread:");
+    println!("one training batch (forward + backward + SGD step), B = 100, 5 humans:");
     for r in &out.train_batch_ms {
-        println!("  {:<8} {:>8.3} ms", r.policy, r.ms);
+        println!("  {:<8} {} thread(s) {:>8.3} ms", r.policy, r.threads, r.ms);
+    }
+    println!(
+        "CrowdNav's full default schedule, extrapolated from these medians (~30 steps per episode):"
+    );
+    for e in &out.full_schedule_estimate {
+        println!("  {:<8} {:>6.1} min", e.policy, e.minutes);
     }
     println!(
         "CrowdNav on this machine kind: SARL action selection ~79 ms (5 humans), a SARL batch ~5 ms"

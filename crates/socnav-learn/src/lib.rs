@@ -11,8 +11,10 @@ pub mod learner;
 pub mod memory;
 pub mod network;
 pub mod reward_source;
+pub mod rollout;
 pub mod state;
 pub mod train_config;
+pub mod train_log;
 pub mod trainer;
 pub mod value_policy;
 

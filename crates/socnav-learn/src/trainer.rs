@@ -5,20 +5,22 @@
 //! `train.log`, `checkpoint.safetensors`, `model.safetensors` and `test/` metrics.
 
 use crate::checkpoint::{self, CheckpointError, Progress, Stage};
-use crate::learner::{Learner, StepRecord};
+use crate::learner::Learner;
 use crate::memory::ReplayMemory;
 use crate::network::ValueNetwork;
 use crate::reward_source::RewardSource;
+use crate::rollout::rollout;
 use crate::train_config::TrainConfig;
-use crate::value_policy::{Mode, ValuePolicy, phantom_human};
+use crate::train_log::{CSV_HEADER, Files, io, open_truncated};
+use crate::value_policy::{Mode, ValuePolicy};
+
+pub use crate::train_log::TrainRow;
 use socnav_eval::report::{write_episodes_csv, write_json};
 use socnav_eval::{EpisodeStats, Metrics, Suite, SuiteError, aggregate, run_suite};
 use socnav_nn::TensorFileError;
-use socnav_policy::{ActContext, OrcaRobot, RobotPolicy};
-use socnav_sim::world::HumanPlan;
+use socnav_policy::{OrcaRobot, RobotPolicy};
 use socnav_sim::{ConfigError, CrowdEnv, EnvConfig, Outcome, Phase, ResetOptions, ScenarioError};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -50,62 +52,6 @@ pub enum TrainError {
     },
 }
 
-fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> TrainError {
-    let what = what.into();
-    move |source| TrainError::Io { what, source }
-}
-
-/// One line of `train.csv`.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct TrainRow {
-    /// `il`, `il_epoch`, `rl`, `val` or `test`.
-    pub stage: &'static str,
-    /// Episode (or epoch) index within the stage.
-    pub episode: usize,
-    /// Outcome name (episode rows).
-    pub outcome: Option<&'static str>,
-    /// Episode time, seconds.
-    pub time: Option<f64>,
-    /// Discounted return.
-    pub discounted_return: Option<f64>,
-    /// Exploration rate.
-    pub epsilon: Option<f64>,
-    /// Mean batch loss after the episode.
-    pub loss: Option<f32>,
-    /// Validation / test metrics.
-    pub metrics: Option<Metrics>,
-    /// Seconds since the run (or resume) started.
-    pub wall_seconds: f64,
-    /// Environment steps per second over the last episode (episode rows).
-    pub steps_per_second: Option<f64>,
-}
-
-const CSV_HEADER: &str = "stage,episode,outcome,time,discounted_return,epsilon,loss,success_rate,collision_rate,timeout_rate,nav_time,total_reward,wall_seconds,steps_per_second\n";
-
-impl TrainRow {
-    fn csv(&self) -> String {
-        let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
-        let m = self.metrics.as_ref();
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{}\n",
-            self.stage,
-            self.episode,
-            self.outcome.unwrap_or(""),
-            o(self.time),
-            o(self.discounted_return),
-            o(self.epsilon),
-            self.loss.map(|l| l.to_string()).unwrap_or_default(),
-            o(m.map(|m| m.success_rate)),
-            o(m.map(|m| m.collision_rate)),
-            o(m.map(|m| m.timeout_rate)),
-            o(m.map(|m| m.nav_time)),
-            o(m.map(|m| m.discounted_reward)),
-            self.wall_seconds,
-            o(self.steps_per_second),
-        )
-    }
-}
-
 /// Receives progress (the CLI draws bars from it).
 pub trait TrainObserver {
     /// A stage starts with `total` units (episodes or epochs).
@@ -131,130 +77,6 @@ pub struct TrainSummary {
     pub wall_seconds: f64,
     /// Environment steps simulated in this invocation.
     pub env_steps: u64,
-}
-
-/// A finished episode of a training rollout.
-struct Rollout {
-    steps: Vec<StepRecord>,
-    outcome: Outcome,
-    time: f64,
-    discounted_return: f64,
-}
-
-/// Runs one episode, recording the transformed state before every action (CrowdNav's
-/// `last_state`) and the training reward of every step.
-fn rollout(
-    env: &mut CrowdEnv,
-    policy: &mut dyn RobotPolicy,
-    net: &ValueNetwork,
-    reward: &dyn RewardSource,
-    gamma: f64,
-    opts: ResetOptions,
-) -> Result<Rollout, ScenarioError> {
-    let mut opts = opts;
-    opts.multiagent = opts.multiagent && policy.multiagent();
-    env.reset(opts)?;
-    policy.reset(env.world());
-    let enc = *net.encoding();
-    let mut plan = HumanPlan::default();
-    let mut steps = Vec::new();
-    let mut maps = Vec::new();
-    let mut ret = 0.0;
-    let per_step = env.world().params().time_step * env.world().robot().v_pref;
-    let outcome = loop {
-        let (world, rng) = env.parts_mut();
-        world.plan_into(&mut plan);
-        let mut humans: Vec<_> = world.human_observations().collect();
-        if humans.is_empty() {
-            humans.push(phantom_human(world));
-        }
-        let map = enc.local_map.map(|m| {
-            maps.clear();
-            crate::state::local_maps(&humans, &m, &mut maps);
-            &maps[..]
-        });
-        let mut rows = Vec::with_capacity(humans.len() * enc.row_width());
-        enc.push_rows(world.robot(), &humans, map, &mut rows);
-        let decision = policy.act(&mut ActContext {
-            world,
-            plan: &plan,
-            rng,
-        });
-        let t = world.apply(&plan, decision.action);
-        let r = reward.reward(&t);
-        ret += gamma.powf(steps.len() as f64 * per_step) * r;
-        steps.push(StepRecord {
-            rows,
-            humans: humans.len(),
-            reward: r,
-        });
-        if t.outcome.is_terminal() {
-            break t.outcome;
-        }
-    };
-    Ok(Rollout {
-        steps,
-        outcome,
-        time: env.world().time(),
-        discounted_return: ret,
-    })
-}
-
-struct Files {
-    csv: std::fs::File,
-    log: std::fs::File,
-    csv_bytes: u64,
-    log_bytes: u64,
-}
-
-impl Files {
-    fn write_row(&mut self, row: &TrainRow) -> Result<(), TrainError> {
-        let line = row.csv();
-        self.csv
-            .write_all(line.as_bytes())
-            .map_err(io("writing train.csv"))?;
-        self.csv_bytes += line.len() as u64;
-        Ok(())
-    }
-
-    fn log(&mut self, line: &str, observer: &mut dyn TrainObserver) -> Result<(), TrainError> {
-        let text = format!("{line}\n");
-        self.log
-            .write_all(text.as_bytes())
-            .map_err(io("writing train.log"))?;
-        self.log_bytes += text.len() as u64;
-        observer.log(line);
-        Ok(())
-    }
-}
-
-fn open_truncated(
-    path: &Path,
-    keep: Option<u64>,
-    header: &str,
-) -> Result<(std::fs::File, u64), TrainError> {
-    let what = format!("opening {}", path.display());
-    let mut f = std::fs::OpenOptions::new()
-        .create(true)
-        .read(true)
-        .write(true)
-        .truncate(false)
-        .open(path)
-        .map_err(io(what.clone()))?;
-    let len = match keep {
-        Some(n) => {
-            f.set_len(n).map_err(io(what.clone()))?;
-            n
-        }
-        None => {
-            f.set_len(0).map_err(io(what.clone()))?;
-            f.write_all(header.as_bytes()).map_err(io(what.clone()))?;
-            header.len() as u64
-        }
-    };
-    use std::io::Seek;
-    f.seek(std::io::SeekFrom::End(0)).map_err(io(what))?;
-    Ok((f, len))
 }
 
 /// A training run in a directory.

@@ -1,0 +1,131 @@
+//! The run's text records: one `train.csv` row per episode / epoch / validation / test, and
+//! `train.log`. Both files are cut back to their checkpointed length on resume, so a resumed
+//! run's records equal an uninterrupted run's.
+
+use crate::trainer::{TrainError, TrainObserver};
+use socnav_eval::Metrics;
+use std::io::Write;
+use std::path::Path;
+
+/// Maps an I/O error to a [`TrainError`] that says what was being done.
+pub(crate) fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> TrainError {
+    let what = what.into();
+    move |source| TrainError::Io { what, source }
+}
+
+/// One line of `train.csv`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrainRow {
+    /// `il`, `il_epoch`, `rl`, `val` or `test`.
+    pub stage: &'static str,
+    /// Episode (or epoch) index within the stage.
+    pub episode: usize,
+    /// Outcome name (episode rows).
+    pub outcome: Option<&'static str>,
+    /// Episode time, seconds.
+    pub time: Option<f64>,
+    /// Discounted return.
+    pub discounted_return: Option<f64>,
+    /// Exploration rate.
+    pub epsilon: Option<f64>,
+    /// Mean batch loss after the episode.
+    pub loss: Option<f32>,
+    /// Validation / test metrics.
+    pub metrics: Option<Metrics>,
+    /// Seconds since the run (or resume) started.
+    pub wall_seconds: f64,
+    /// Environment steps per second over the last episode (episode rows).
+    pub steps_per_second: Option<f64>,
+}
+
+/// The header line of `train.csv`.
+pub const CSV_HEADER: &str = "stage,episode,outcome,time,discounted_return,epsilon,loss,success_rate,collision_rate,timeout_rate,nav_time,total_reward,wall_seconds,steps_per_second\n";
+
+impl TrainRow {
+    fn csv(&self) -> String {
+        let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+        let m = self.metrics.as_ref();
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{}\n",
+            self.stage,
+            self.episode,
+            self.outcome.unwrap_or(""),
+            o(self.time),
+            o(self.discounted_return),
+            o(self.epsilon),
+            self.loss.map(|l| l.to_string()).unwrap_or_default(),
+            o(m.map(|m| m.success_rate)),
+            o(m.map(|m| m.collision_rate)),
+            o(m.map(|m| m.timeout_rate)),
+            o(m.map(|m| m.nav_time)),
+            o(m.map(|m| m.discounted_reward)),
+            self.wall_seconds,
+            o(self.steps_per_second),
+        )
+    }
+}
+
+/// The open record files and their lengths.
+pub struct Files {
+    /// `train.csv`.
+    pub csv: std::fs::File,
+    /// `train.log`.
+    pub log: std::fs::File,
+    /// Bytes written to `train.csv`.
+    pub csv_bytes: u64,
+    /// Bytes written to `train.log`.
+    pub log_bytes: u64,
+}
+
+impl Files {
+    /// Appends a row.
+    pub fn write_row(&mut self, row: &TrainRow) -> Result<(), TrainError> {
+        let line = row.csv();
+        self.csv
+            .write_all(line.as_bytes())
+            .map_err(io("writing train.csv"))?;
+        self.csv_bytes += line.len() as u64;
+        Ok(())
+    }
+
+    /// Appends a log line and shows it to the observer.
+    pub fn log(&mut self, line: &str, observer: &mut dyn TrainObserver) -> Result<(), TrainError> {
+        let text = format!("{line}\n");
+        self.log
+            .write_all(text.as_bytes())
+            .map_err(io("writing train.log"))?;
+        self.log_bytes += text.len() as u64;
+        observer.log(line);
+        Ok(())
+    }
+}
+
+/// Opens a record file: cut to `keep` bytes (resume) or started with `header`.
+pub fn open_truncated(
+    path: &Path,
+    keep: Option<u64>,
+    header: &str,
+) -> Result<(std::fs::File, u64), TrainError> {
+    let what = format!("opening {}", path.display());
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .read(true)
+        .write(true)
+        .truncate(false)
+        .open(path)
+        .map_err(io(what.clone()))?;
+    let len = match keep {
+        Some(n) => {
+            f.set_len(n).map_err(io(what.clone()))?;
+            n
+        }
+        None => {
+            f.set_len(0).map_err(io(what.clone()))?;
+            f.write_all(header.as_bytes()).map_err(io(what.clone()))?;
+            header.len() as u64
+        }
+    };
+    use std::io::Seek;
+    f.seek(std::io::SeekFrom::End(0)).map_err(io(what))?;
+    Ok((f, len))
+}
