@@ -360,3 +360,36 @@ fn a_tampered_checkpoint_is_refused_with_a_clear_error() {
     assert!(err.contains("5000"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn committed_sarl_model_navigates_the_first_test_cases_without_collision() {
+    use socnav_eval::{EpisodeStats, Suite, aggregate, run_suite};
+    use socnav_policy::RobotPolicy;
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/sarl.safetensors");
+    let net = load_model(&path, Some(NetKind::Sarl)).unwrap();
+    let policy = socnav_learn::ValuePolicy::new(
+        Arc::new(net),
+        Arc::new(socnav_learn::CrowdNavReward),
+        0.9,
+        Kinematics::Holonomic,
+        std::f64::consts::FRAC_PI_4,
+    );
+    let suite = Suite {
+        config: EnvConfig::default(),
+        phase: socnav_sim::Phase::Test,
+        episodes: 60,
+    };
+    let logs = run_suite(
+        &suite,
+        &|| Box::new(policy.clone()) as Box<dyn RobotPolicy>,
+        2,
+        &|_| {},
+    )
+    .unwrap();
+    let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, 0.9)).collect();
+    let m = aggregate(&stats, 25.0, 0.25);
+    // On all 500 test cases this model scores success 1.000, collision 0.000, 10.72 s.
+    assert!(m.success_rate >= 0.98 && m.collision_rate == 0.0, "{m:?}");
+    assert!(m.nav_time < 11.5, "{}", m.nav_time);
+}
