@@ -249,7 +249,8 @@ fn resuming_a_killed_run_ends_with_the_same_weights_as_an_uninterrupted_one() {
     }
 }
 
-fn validation_success(net: &ValueNetwork, episodes: usize) -> f64 {
+/// Greedy evaluation of `net` on the first `episodes` cases of `phase`.
+fn evaluate(net: &ValueNetwork, phase: socnav_sim::Phase, episodes: usize) -> socnav_eval::Metrics {
     use socnav_eval::{EpisodeStats, Suite, aggregate, run_suite};
     use socnav_policy::RobotPolicy;
     let policy = socnav_learn::ValuePolicy::new(
@@ -261,7 +262,7 @@ fn validation_success(net: &ValueNetwork, episodes: usize) -> f64 {
     );
     let suite = Suite {
         config: EnvConfig::default(),
-        phase: socnav_sim::Phase::Val,
+        phase,
         episodes,
     };
     let logs = run_suite(
@@ -272,7 +273,7 @@ fn validation_success(net: &ValueNetwork, episodes: usize) -> f64 {
     )
     .unwrap();
     let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, 0.9)).collect();
-    aggregate(&stats, 25.0, 0.25).success_rate
+    aggregate(&stats, 25.0, 0.25)
 }
 
 #[test]
@@ -285,10 +286,10 @@ fn smoke_training_beats_the_untrained_policy_on_validation_cases() {
     c.rl.evaluation_interval = 1000;
     c.test_episodes = 0;
     let untrained = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, c.seed);
-    let before = validation_success(&untrained, 20);
+    let before = evaluate(&untrained, socnav_sim::Phase::Val, 20).success_rate;
     let dir = temp_dir("smoke");
     let trained = run(&dir, c, false, &mut socnav_learn::trainer::Silent);
-    let after = validation_success(&trained, 20);
+    let after = evaluate(&trained, socnav_sim::Phase::Val, 20).success_rate;
     assert!(
         after >= 0.5 && after > before,
         "validation success {before} untrained, {after} trained"
@@ -363,32 +364,10 @@ fn a_tampered_checkpoint_is_refused_with_a_clear_error() {
 
 #[test]
 fn committed_sarl_model_navigates_the_first_test_cases_without_collision() {
-    use socnav_eval::{EpisodeStats, Suite, aggregate, run_suite};
-    use socnav_policy::RobotPolicy;
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/sarl.safetensors");
     let net = load_model(&path, Some(NetKind::Sarl)).unwrap();
-    let policy = socnav_learn::ValuePolicy::new(
-        Arc::new(net),
-        Arc::new(socnav_learn::CrowdNavReward),
-        0.9,
-        Kinematics::Holonomic,
-        std::f64::consts::FRAC_PI_4,
-    );
-    let suite = Suite {
-        config: EnvConfig::default(),
-        phase: socnav_sim::Phase::Test,
-        episodes: 60,
-    };
-    let logs = run_suite(
-        &suite,
-        &|| Box::new(policy.clone()) as Box<dyn RobotPolicy>,
-        2,
-        &|_| {},
-    )
-    .unwrap();
-    let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, 0.9)).collect();
-    let m = aggregate(&stats, 25.0, 0.25);
+    let m = evaluate(&net, socnav_sim::Phase::Test, 60);
     // On all 500 test cases this model scores success 1.000, collision 0.000, 10.72 s.
     assert!(m.success_rate >= 0.98 && m.collision_rate == 0.0, "{m:?}");
     assert!(m.nav_time < 11.5, "{}", m.nav_time);
