@@ -118,6 +118,9 @@ struct ActRow {
     policy: &'static str,
     humans: u32,
     ms: f64,
+    /// Achieved rate of the network's multiply-adds (2 FLOP each), for comparison with the
+    /// sgemm peak.
+    gflops: f64,
 }
 
 /// One training-batch measurement.
@@ -206,10 +209,13 @@ pub fn policy(
                 std::hint::black_box(policy.greedy(world, &plan.next_states));
                 times.push(t.elapsed().as_secs_f64() * 1e3);
             }
+            let ms = median(times[3..].to_vec());
+            let flop = 2.0 * net.macs(81, h as usize) as f64;
             out.act_ms.push(ActRow {
                 policy: kind.name(),
                 humans: h,
-                ms: median(times[3..].to_vec()),
+                ms,
+                gflops: flop / (ms * 1e6),
             });
         }
         // One training batch: B = 100 states of 5 humans, one thread.
@@ -267,7 +273,10 @@ pub fn policy(
         "action selection (81 one-step look-aheads in one batch), one thread, median of {repeats}:"
     );
     for r in &out.act_ms {
-        println!("  {:<8} {:>3} humans  {:>8.3} ms", r.policy, r.humans, r.ms);
+        println!(
+            "  {:<8} {:>3} humans  {:>8.3} ms  ({:.0} GFLOP/s)",
+            r.policy, r.humans, r.ms, r.gflops
+        );
     }
     println!("one training batch (forward + backward + SGD step), B = 100, 5 humans:");
     for r in &out.train_batch_ms {

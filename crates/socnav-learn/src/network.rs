@@ -146,7 +146,8 @@ impl ValueNetwork {
         &self.encoding
     }
 
-    /// Multiply-adds of one forward pass over `batch` samples of `humans` humans each.
+    /// Multiply-adds of one forward pass over `batch` samples of `humans` humans each, as
+    /// computed (`socnav bench policy` turns it into GFLOP/s).
     pub fn macs(&self, batch: usize, humans: usize) -> usize {
         let rows = batch * humans;
         match &self.arch {
@@ -160,8 +161,12 @@ impl ValueNetwork {
                 attention,
                 mlp3,
             } => {
-                rows * (mlp1.macs_per_row() + mlp2.macs_per_row() + attention.macs_per_row())
-                    + batch * mlp3.macs_per_row()
+                // The attention's first layer multiplies the crowd half of its input once
+                // per sample (see `forward`).
+                let crowd = mlp1.output() * attention.layers()[0].output;
+                rows * (mlp1.macs_per_row() + mlp2.macs_per_row() + attention.macs_per_row()
+                    - crowd)
+                    + batch * (crowd + mlp3.macs_per_row())
             }
         }
     }
@@ -303,6 +308,16 @@ mod tests {
             4 * 50 * 63 + 400 + 8550 + 15_100 + 10_100 + 101
         );
         assert_eq!(count(NetKind::LmSarl), 96_502 + 48 * 150);
+    }
+
+    #[test]
+    fn sarl_flop_count_matches_the_spec_with_the_split_attention() {
+        let n = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 0);
+        // spec: 55.7 MFLOP for 81 actions x 5 humans with the unsplit attention layer;
+        // splitting saves 100 x 100 multiply-adds for each of 405 rows but 81.
+        let unsplit = 405 * (16_950 + 15_000 + 30_100) + 81 * 33_500;
+        assert_eq!(2 * unsplit, 55_687_500); // 55.7 MFLOP
+        assert_eq!(n.macs(81, 5), unsplit - (405 - 81) * 10_000);
     }
 
     #[test]
