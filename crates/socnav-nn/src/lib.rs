@@ -10,6 +10,7 @@ pub mod layers;
 pub mod matrix;
 pub mod optim;
 pub mod params;
+pub mod sgemm;
 pub mod tape;
 pub mod tensor_file;
 

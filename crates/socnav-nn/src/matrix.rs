@@ -1,8 +1,7 @@
-//! Row-major f32 matrices and the one heavy kernel, `C = alpha * A * op(B) + beta * C`,
-//! delegated to `matrixmultiply`'s SIMD sgemm through ndarray's safe views.
+//! Row-major f32 matrices and the products the layers need, `C = alpha * op(A) * op(B) +
+//! beta * C`, all delegated to the bounds-checked kernel in [`crate::sgemm`].
 
-use ndarray::linalg::general_mat_mul;
-use ndarray::{ArrayView2, ArrayViewMut2, ShapeBuilder, s};
+use crate::sgemm::{View, ViewMut, sgemm};
 
 /// A dense row-major matrix.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -69,31 +68,22 @@ impl Matrix {
         }
     }
 
-    fn view(&self) -> ArrayView2<'_, f32> {
-        ArrayView2::from_shape((self.rows, self.cols), &self.data).expect("shape matches data")
+    /// A row-major view for [`sgemm`].
+    pub fn as_view(&self) -> View<'_> {
+        View::row_major(&self.data, self.rows, self.cols)
     }
 
-    fn view_t(&self) -> ArrayView2<'_, f32> {
-        ArrayView2::from_shape((self.cols, self.rows).f(), &self.data).expect("shape matches data")
-    }
-
-    fn view_mut(&mut self) -> ArrayViewMut2<'_, f32> {
-        ArrayViewMut2::from_shape((self.rows, self.cols), &mut self.data)
-            .expect("shape matches data")
+    /// A mutable row-major view for [`sgemm`].
+    pub fn as_view_mut(&mut self) -> ViewMut<'_> {
+        ViewMut::row_major(&mut self.data, self.rows, self.cols)
     }
 }
 
 /// `c = alpha * op(a) * op(b) + beta * c`, where `op(x)` is `x` or its transpose.
 pub fn gemm(alpha: f32, a: &Matrix, a_t: bool, b: &Matrix, b_t: bool, beta: f32, c: &mut Matrix) {
-    let av = if a_t { a.view_t() } else { a.view() };
-    let bv = if b_t { b.view_t() } else { b.view() };
-    debug_assert_eq!(av.ncols(), bv.nrows(), "gemm inner dimensions");
-    debug_assert_eq!(
-        (av.nrows(), bv.ncols()),
-        (c.rows, c.cols),
-        "gemm output shape"
-    );
-    general_mat_mul(alpha, &av, &bv, beta, &mut c.view_mut());
+    let av = if a_t { a.as_view().t() } else { a.as_view() };
+    let bv = if b_t { b.as_view().t() } else { b.as_view() };
+    sgemm(alpha, av, bv, beta, c.as_view_mut());
 }
 
 /// `c = x * w[:, cols]^T + beta * c`: a linear layer applied with a window of the weight's
@@ -105,34 +95,20 @@ pub fn gemm_xwt_cols(
     beta: f32,
     c: &mut Matrix,
 ) {
-    let wv = w.view();
-    let wt = wv.slice(s![.., cols]).reversed_axes();
-    general_mat_mul(1.0, &x.view(), &wt, beta, &mut c.view_mut());
+    let wt = w.as_view().cols(cols.start, cols.end).t();
+    sgemm(1.0, x.as_view(), wt, beta, c.as_view_mut());
 }
 
 /// `dw[:, cols] += dy^T * x` (the weight gradient of [`gemm_xwt_cols`]).
 pub fn gemm_grad_w_cols(dy: &Matrix, x: &Matrix, dw: &mut Matrix, cols: std::ops::Range<usize>) {
-    let mut dwv = dw.view_mut();
-    let mut window = dwv.slice_mut(s![.., cols]);
-    general_mat_mul(1.0, &dy.view_t_of(), &x.view(), 1.0, &mut window);
+    let window = dw.as_view_mut().cols(cols.start, cols.end);
+    sgemm(1.0, dy.as_view().t(), x.as_view(), 1.0, window);
 }
 
 /// `dx = dy * w[:, cols]` (the input gradient of [`gemm_xwt_cols`]).
 pub fn gemm_grad_x_cols(dy: &Matrix, w: &Matrix, cols: std::ops::Range<usize>, dx: &mut Matrix) {
-    let wv = w.view();
-    general_mat_mul(
-        1.0,
-        &dy.view(),
-        &wv.slice(s![.., cols]),
-        0.0,
-        &mut dx.view_mut(),
-    );
-}
-
-impl Matrix {
-    fn view_t_of(&self) -> ArrayView2<'_, f32> {
-        self.view_t()
-    }
+    let wv = w.as_view().cols(cols.start, cols.end);
+    sgemm(1.0, dy.as_view(), wv, 0.0, dx.as_view_mut());
 }
 
 #[cfg(test)]
