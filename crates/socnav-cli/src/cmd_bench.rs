@@ -234,10 +234,12 @@ pub fn policy(
         for (k, threads) in [1usize, 2].into_iter().enumerate() {
             let mut learner = Learner::new((*net).clone(), memory.clone(), 0.001, 0.9, threads, 0);
             let mut times = Vec::with_capacity(repeats);
+            // Batches run in groups of 10 per call, as training runs them (100 per RL
+            // episode): the gradient workers start once per call.
             for _ in 0..repeats + 3 {
                 let t = Instant::now();
-                learner.optimize_batches(1, 100);
-                times.push(t.elapsed().as_secs_f64() * 1e3);
+                learner.optimize_batches(10, 100);
+                times.push(t.elapsed().as_secs_f64() * 1e3 / 10.0);
             }
             batch_ms[k] = median(times[3..].to_vec());
             out.train_batch_ms.push(BatchRow {

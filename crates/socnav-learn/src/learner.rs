@@ -3,8 +3,8 @@
 //! memory targets of a finished episode (discounted returns for imitation, one-step TD
 //! targets from the target network for RL).
 //!
-//! A batch's gradient is computed in `batch_parts` equal parts on their own threads and
-//! summed in a fixed order, so the weights depend on `batch_parts`, never on the number of
+//! A batch's gradient is computed in `batch_parts` equal parts, parts 1.. on worker threads
+//! that live for a whole `optimize_*` call, and summed in a fixed order, so the weights depend on `batch_parts`, never on the number of
 //! cores or on thread scheduling. (They can differ between CPU families: the sgemm kernel
 //! is picked at run time, and FMA and non-FMA kernels round differently.)
 
@@ -12,6 +12,7 @@ use crate::memory::{ReplayMemory, Sample};
 use crate::network::ValueNetwork;
 use crate::state::StateBatch;
 use socnav_nn::{Grads, Sgd, SplitMix64, Tape, TapePool};
+use std::sync::{RwLock, mpsc};
 
 /// The trainable state of a run.
 #[derive(Clone, Debug)]
@@ -46,6 +47,30 @@ pub struct StepRecord {
 struct PartScratch {
     grads: Grads,
     pool: TapePool,
+}
+
+impl PartScratch {
+    fn empty() -> Self {
+        Self {
+            grads: Grads { values: Vec::new() },
+            pool: TapePool::default(),
+        }
+    }
+}
+
+/// A batch part sent to a gradient worker, with the scratch it computes into.
+struct Job {
+    indices: Vec<usize>,
+    total: usize,
+    scratch: PartScratch,
+}
+
+/// The main thread's handle on one gradient worker.
+struct Worker {
+    jobs: mpsc::Sender<Job>,
+    done: mpsc::Receiver<(f32, PartScratch)>,
+    /// The worker's scratch while no job is out (`None` while it computes).
+    scratch: Option<PartScratch>,
 }
 
 fn part_grads(
@@ -106,46 +131,7 @@ impl Learner {
 
     /// One SGD step on the samples `indices` of the memory; returns the batch MSE.
     pub fn step_on(&mut self, indices: &[usize]) -> f32 {
-        let n = indices.len();
-        if n == 0 {
-            return 0.0;
-        }
-        let parts = self.batch_parts.min(n);
-        let chunk = n.div_ceil(parts);
-        let batches: Vec<(StateBatch, Vec<f32>)> = indices
-            .chunks(chunk)
-            .map(|c| self.memory.batch(c))
-            .collect();
-        let net = &self.net;
-        let (first, rest) = self.parts.split_at_mut(1);
-        let losses: Vec<f32> = std::thread::scope(|scope| {
-            let handles: Vec<_> = batches[1..]
-                .iter()
-                .zip(rest.iter_mut())
-                .map(|((b, t), g)| scope.spawn(move || part_grads(net, b, t, n, g)))
-                .collect();
-            let mut losses = vec![part_grads(
-                net,
-                &batches[0].0,
-                &batches[0].1,
-                n,
-                &mut first[0],
-            )];
-            losses.extend(
-                handles
-                    .into_iter()
-                    .map(|h| h.join().expect("gradient worker panicked")),
-            );
-            losses
-        });
-        let (head, tail) = self.parts.split_at_mut(1);
-        for p in tail.iter().take(batches.len() - 1) {
-            for (a, b) in head[0].grads.values.iter_mut().zip(&p.grads.values) {
-                a.add_assign(b);
-            }
-        }
-        self.sgd.step(&mut self.net.params, &head[0].grads);
-        losses.iter().sum()
+        self.run_steps(&[indices.to_vec()])
     }
 
     /// `count` batches, each a fresh draw without replacement (CrowdNav's
@@ -154,12 +140,12 @@ impl Learner {
         if self.memory.is_empty() || count == 0 {
             return 0.0;
         }
-        let mut total = 0.0;
-        for _ in 0..count {
-            let idx = self.memory.sample_indices(batch_size, &mut self.rng);
-            total += self.step_on(&idx);
-        }
-        total / count as f32
+        // Sampling does not depend on the weights, so drawing every batch first is the same
+        // draw sequence as drawing each before its step.
+        let batches: Vec<Vec<usize>> = (0..count)
+            .map(|_| self.memory.sample_indices(batch_size, &mut self.rng))
+            .collect();
+        self.run_steps(&batches) / count as f32
     }
 
     /// One epoch over the whole memory in shuffled batches (CrowdNav's `optimize_epoch`);
@@ -169,11 +155,113 @@ impl Learner {
         if batches.is_empty() {
             return 0.0;
         }
-        let mut total = 0.0;
-        for b in &batches {
-            total += self.step_on(b);
+        self.run_steps(&batches) / batches.len() as f32
+    }
+
+    /// Runs one SGD step per batch of memory indices, in order; returns the summed loss. Parts 1.. of every batch go to workers that live for the
+    /// whole call (one thread spawn per call, not per batch); the network is behind a
+    /// read-write lock that the workers read while computing and this thread writes for
+    /// the SGD step, after every part has reported.
+    fn run_steps(&mut self, batches: &[Vec<usize>]) -> f32 {
+        let Self {
+            net,
+            sgd,
+            memory,
+            parts,
+            batch_parts,
+            ..
+        } = self;
+        let memory = &*memory;
+        let (head, rest) = parts.split_at_mut(1);
+        let head = &mut head[0];
+        if *batch_parts == 1 {
+            let mut total = 0.0;
+            for idx in batches {
+                if idx.is_empty() {
+                    continue;
+                }
+                let (batch, targets) = memory.batch(idx);
+                total += part_grads(net, &batch, &targets, idx.len(), head);
+                sgd.step(&mut net.params, &head.grads);
+            }
+            return total;
         }
-        total / batches.len() as f32
+        let shared = RwLock::new(&mut *net);
+        std::thread::scope(|scope| {
+            let shared = &shared;
+            let workers: Vec<Worker> = rest
+                .iter_mut()
+                .map(|slot| {
+                    let (job_tx, job_rx) = mpsc::channel::<Job>();
+                    let (done_tx, done_rx) = mpsc::channel::<(f32, PartScratch)>();
+                    scope.spawn(move || {
+                        for mut job in job_rx {
+                            let (batch, targets) = memory.batch(&job.indices);
+                            let net = shared.read().unwrap_or_else(|e| e.into_inner());
+                            let loss =
+                                part_grads(&net, &batch, &targets, job.total, &mut job.scratch);
+                            drop(net);
+                            if done_tx.send((loss, job.scratch)).is_err() {
+                                break;
+                            }
+                        }
+                    });
+                    Worker {
+                        jobs: job_tx,
+                        done: done_rx,
+                        scratch: Some(std::mem::replace(slot, PartScratch::empty())),
+                    }
+                })
+                .collect();
+            let mut workers = workers;
+            let mut total = 0.0;
+            for idx in batches {
+                if idx.is_empty() {
+                    continue;
+                }
+                let n = idx.len();
+                let chunk = n.div_ceil(*batch_parts);
+                let mut chunks = idx.chunks(chunk);
+                let own = chunks.next().unwrap_or_default();
+                let mut busy = Vec::with_capacity(workers.len());
+                for (w, c) in workers.iter_mut().zip(chunks) {
+                    let scratch = w
+                        .scratch
+                        .take()
+                        .expect("worker scratch is home between batches");
+                    w.jobs
+                        .send(Job {
+                            indices: c.to_vec(),
+                            total: n,
+                            scratch,
+                        })
+                        .expect("gradient worker stopped");
+                    busy.push(w);
+                }
+                let (batch, targets) = memory.batch(own);
+                let net_ref = shared.read().unwrap_or_else(|e| e.into_inner());
+                let mut loss = part_grads(&net_ref, &batch, &targets, n, head);
+                drop(net_ref);
+                for w in busy {
+                    let (l, scratch) = w.done.recv().expect("gradient worker panicked");
+                    loss += l;
+                    for (a, b) in head.grads.values.iter_mut().zip(&scratch.grads.values) {
+                        a.add_assign(b);
+                    }
+                    w.scratch = Some(scratch);
+                }
+                let mut net_mut = shared.write().unwrap_or_else(|e| e.into_inner());
+                sgd.step(&mut net_mut.params, &head.grads);
+                drop(net_mut);
+                total += loss;
+            }
+            for (w, slot) in workers.into_iter().zip(rest.iter_mut()) {
+                if let Some(s) = w.scratch {
+                    *slot = s;
+                }
+            }
+            total
+        })
     }
 
     /// Stores an imitation episode: each state with its discounted return,
@@ -222,6 +310,72 @@ impl Learner {
                 humans: s.humans,
                 value: value as f32,
             });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::NetKind;
+    use socnav_sim::Kinematics;
+
+    fn learner(parts: usize) -> Learner {
+        let net = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 3);
+        let width = net.encoding().row_width();
+        let mut memory = ReplayMemory::new(64, width);
+        let mut rng = SplitMix64::new(9);
+        for i in 0..64 {
+            let humans = 1 + i % 4;
+            memory.push(Sample {
+                rows: (0..humans * width).map(|_| rng.next_f64() as f32).collect(),
+                humans,
+                value: rng.next_f64() as f32,
+            });
+        }
+        Learner::new(net, memory, 0.01, 0.9, parts, 5)
+    }
+
+    #[test]
+    fn worker_threads_give_the_weights_of_the_same_parts_computed_in_sequence() {
+        let mut threaded = learner(3);
+        let mut reference = learner(3);
+        let loss = threaded.optimize_batches(4, 20);
+        // The reference: the same draws, each batch's three parts computed here, summed in
+        // part order.
+        let mut ref_loss = 0.0;
+        let mut scratch: Vec<PartScratch> = (0..3)
+            .map(|_| PartScratch {
+                grads: reference.net.params.zeros_like(),
+                pool: TapePool::default(),
+            })
+            .collect();
+        for _ in 0..4 {
+            let idx = reference.memory.sample_indices(20, &mut reference.rng);
+            let chunk = idx.len().div_ceil(3);
+            for (c, s) in idx.chunks(chunk).zip(scratch.iter_mut()) {
+                let (b, t) = reference.memory.batch(c);
+                ref_loss += part_grads(&reference.net, &b, &t, idx.len(), s);
+            }
+            let (head, tail) = scratch.split_at_mut(1);
+            for p in tail.iter() {
+                for (a, b) in head[0].grads.values.iter_mut().zip(&p.grads.values) {
+                    a.add_assign(b);
+                }
+            }
+            reference
+                .sgd
+                .step(&mut reference.net.params, &head[0].grads);
+        }
+        assert_eq!(loss, ref_loss / 4.0);
+        for (a, b) in threaded
+            .net
+            .params
+            .values()
+            .iter()
+            .zip(reference.net.params.values())
+        {
+            assert_eq!(a.data, b.data);
         }
     }
 }
