@@ -3,7 +3,7 @@
 //! reward vector, so the learners read rewards only through [`RewardSource`] — in the
 //! memory targets and in the one-step look-ahead alike.
 
-use socnav_sim::{Objective, Transition};
+use socnav_sim::Transition;
 
 /// A scalar reward for a transition.
 pub trait RewardSource: Send + Sync + std::fmt::Debug {
@@ -26,26 +26,13 @@ impl RewardSource for CrowdNavReward {
     }
 }
 
-/// A weighted sum of reward-vector components.
-#[derive(Clone, Debug, PartialEq)]
-pub struct WeightedSum {
-    /// (objective, weight) pairs.
-    pub weights: Vec<(Objective, f64)>,
-}
+pub use socnav_mo::WeightedSum;
 
 impl RewardSource for WeightedSum {
     fn name(&self) -> String {
-        let parts: Vec<String> = self
-            .weights
-            .iter()
-            .map(|(o, w)| format!("{w}*{}", o.name()))
-            .collect();
-        format!("weighted({})", parts.join("+"))
+        socnav_mo::Preference::name(self)
     }
     fn reward(&self, t: &Transition) -> f64 {
-        self.weights
-            .iter()
-            .map(|(o, w)| w * t.reward_vector.get(*o))
-            .sum()
+        self.scalar(&t.reward_vector)
     }
 }
