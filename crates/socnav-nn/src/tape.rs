@@ -114,6 +114,15 @@ enum Op {
         target: Vec<f32>,
         denom: f32,
     },
+    GroupSum {
+        x: Var,
+        groups: Arc<Groups>,
+    },
+    BceLogits {
+        logits: Var,
+        labels: Vec<f32>,
+        denom: f32,
+    },
 }
 
 #[derive(Debug)]
@@ -213,6 +222,8 @@ impl<'p> Tape<'p> {
             Op::GroupMean { x, .. } | Op::Broadcast { x, .. } | Op::GroupSoftmax { x, .. } => g(x),
             Op::GroupWeightedSum { x, w, .. } => g(x) || g(w),
             Op::Mse { pred, .. } => g(pred),
+            Op::GroupSum { x, .. } => g(x),
+            Op::BceLogits { logits, .. } => g(logits),
         };
         self.nodes.push(Node { value, op, grad });
         Var(self.nodes.len() - 1)
@@ -527,6 +538,53 @@ impl<'p> Tape<'p> {
             Op::Mse {
                 pred,
                 target,
+                denom,
+            },
+        )
+    }
+
+    /// Per-group sum of rows: `[rows, c] -> [batch, c]` (e.g. a trajectory segment's summed
+    /// predicted reward).
+    pub fn group_sum(&mut self, x: Var, groups: &Arc<Groups>) -> Var {
+        let m = &self.nodes[x.0].value;
+        assert_eq!(m.rows, groups.rows(), "group_sum rows");
+        let mut y = alloc(&mut self.pool, groups.batch(), m.cols);
+        for b in 0..groups.batch() {
+            let range = groups.range(b);
+            let out = y.row_mut(b);
+            for r in range {
+                for (o, v) in out.iter_mut().zip(m.row(r)) {
+                    *o += v;
+                }
+            }
+        }
+        self.push(
+            y,
+            Op::GroupSum {
+                x,
+                groups: groups.clone(),
+            },
+        )
+    }
+
+    /// Binary cross-entropy of `sigmoid(logits)` against `labels` in [0, 1], summed and
+    /// divided by `denom` (`torch.nn.BCEWithLogitsLoss` when `denom` is the count), in the
+    /// stable form `max(z, 0) - z y + ln(1 + e^-|z|)`.
+    pub fn bce_with_logits(&mut self, logits: Var, labels: Vec<f32>, denom: f32) -> Var {
+        let z = &self.nodes[logits.0].value;
+        assert_eq!(z.len(), labels.len(), "bce label count");
+        let loss = z
+            .data
+            .iter()
+            .zip(&labels)
+            .map(|(&z, &y)| z.max(0.0) - z * y + (-z.abs()).exp().ln_1p())
+            .sum::<f32>()
+            / denom;
+        self.push(
+            Matrix::scalar(loss),
+            Op::BceLogits {
+                logits,
+                labels,
                 denom,
             },
         )

@@ -112,6 +112,47 @@ fn attention_pooling_gradients_match_finite_differences() {
 }
 
 #[test]
+fn pairwise_preference_losses_match_finite_differences() {
+    // The reward predictor's losses in miniature: scores per row, differences of gathered
+    // pairs (state loss) and of group sums (segment loss), binary cross-entropy on logits.
+    let mut rng = SplitMix64::new(5);
+    let mut params = ParamSet::new();
+    let f = Mlp::new(&mut params, "f", 4, &[6, 1], false, &mut rng);
+    let x = random_matrix(9, 4, &mut rng);
+    let segments = Arc::new(Groups::from_sizes(&[2, 3, 1, 3]));
+    check_gradients(&mut params, &|p| {
+        let mut tape = Tape::new(p);
+        let xi = tape.input(x.clone());
+        let score = f.forward(&mut tape, xi);
+        let a = tape.gather(score, vec![Some(0), Some(3), Some(8)]);
+        let b = tape.gather(score, vec![Some(5), Some(1), Some(2)]);
+        let state_logits = tape.sub(a, b);
+        let state = tape.bce_with_logits(state_logits, vec![1.0, 0.0, 1.0], 3.0);
+        let sums = tape.group_sum(score, &segments);
+        let sa = tape.gather(sums, vec![Some(0), Some(2)]);
+        let sb = tape.gather(sums, vec![Some(1), Some(3)]);
+        let seg_logits = tape.sub(sa, sb);
+        let seg = tape.bce_with_logits(seg_logits, vec![0.0, 1.0], 2.0 / 0.5);
+        let loss = tape.add(state, seg);
+        let mut g = p.zeros_like();
+        tape.backward(loss, &mut g);
+        (tape.value(loss).data[0], g)
+    });
+}
+
+#[test]
+fn bce_with_logits_is_stable_and_matches_the_textbook_formula() {
+    let params = ParamSet::new();
+    let mut tape = Tape::new(&params);
+    let z = tape.input(Matrix::from_vec(4, 1, vec![0.3, -2.0, 80.0, -80.0]));
+    let loss = tape.bce_with_logits(z, vec![1.0, 0.0, 1.0, 0.0], 1.0);
+    let sig = |z: f64| 1.0 / (1.0 + (-z).exp());
+    let expected = -(sig(0.3)).ln() - (1.0 - sig(-2.0)).ln();
+    // Saturated logits on the right side cost ~0, not NaN or infinity.
+    assert!((tape.value(loss).data[0] as f64 - expected).abs() < 1e-5);
+}
+
+#[test]
 fn lstm_gradients_match_finite_differences_with_front_padding() {
     let mut rng = SplitMix64::new(3);
     let mut params = ParamSet::new();

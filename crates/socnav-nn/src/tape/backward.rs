@@ -209,6 +209,28 @@ impl Tape<'_> {
                     );
                     acc(&mut g, *pred, d, pool);
                 }
+                Op::GroupSum { x, groups } => {
+                    let mut dx = alloc(pool, groups.rows(), dy.cols);
+                    for b in 0..groups.batch() {
+                        for r in groups.range(b) {
+                            dx.row_mut(r).copy_from_slice(dy.row(b));
+                        }
+                    }
+                    acc(&mut g, *x, dx, pool);
+                }
+                Op::BceLogits {
+                    logits,
+                    labels,
+                    denom,
+                } => {
+                    let z = &nodes[logits.0].value;
+                    let scale = dy.data[0] / denom;
+                    let mut dz = alloc(pool, z.rows, z.cols);
+                    for ((o, &z), &y) in dz.data.iter_mut().zip(&z.data).zip(labels) {
+                        *o = scale * (1.0 / (1.0 + (-z).exp()) - y);
+                    }
+                    acc(&mut g, *logits, dz, pool);
+                }
             }
             pool.push(dy.data);
         }
