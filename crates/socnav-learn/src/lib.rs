@@ -2,7 +2,8 @@
 //!
 //! [`network`] holds CrowdNav's value networks, [`state`] the robot-centred state
 //! transform, [`value_policy`] the one-step look-ahead policy, [`reward_source`] the
-//! pluggable training reward, [`memory`] the replay ring, [`trainer`] imitation learning
+//! pluggable training reward, [`reward_predictor`] the learned reward of the priority-based
+//! framework (fitted on [`preference_data`]), [`memory`] the replay ring, [`trainer`] imitation learning
 //! and TD reinforcement learning with CrowdNav's schedule, [`checkpoint`] atomic,
 //! resumable run state in safetensors.
 
@@ -10,6 +11,8 @@ pub mod checkpoint;
 pub mod learner;
 pub mod memory;
 pub mod network;
+pub mod preference_data;
+pub mod reward_predictor;
 pub mod reward_source;
 pub mod rollout;
 pub mod state;
@@ -18,7 +21,7 @@ pub mod train_log;
 pub mod trainer;
 pub mod value_policy;
 
-pub use network::{NetKind, ValueNetwork};
+pub use network::{NetKind, SarlSizes, ValueNetwork};
 pub use reward_source::{CrowdNavReward, RewardSource, WeightedSum};
 pub use state::{StateBatch, StateEncoding};
 pub use train_config::TrainConfig;

@@ -114,22 +114,27 @@ impl ValueNetwork {
                 let lstm = Lstm::new(&mut p, "lstm", JOINT_DIM, 50, &mut rng);
                 Arch::LstmRl { lstm, mlp }
             }
-            NetKind::Sarl | NetKind::LmSarl => Arch::Sarl {
-                mlp1: Mlp::new(&mut p, "mlp1", width, &[150, 100], true, &mut rng),
-                mlp2: Mlp::new(&mut p, "mlp2", 100, &[100, 50], false, &mut rng),
-                attention: Mlp::new(&mut p, "attention", 200, &[100, 100, 1], false, &mut rng),
-                mlp3: Mlp::new(
-                    &mut p,
-                    "mlp3",
-                    50 + SELF_DIM,
-                    &[150, 100, 100, 1],
-                    false,
-                    &mut rng,
-                ),
-            },
+            NetKind::Sarl | NetKind::LmSarl => {
+                sarl_arch(&mut p, width, &SarlSizes::default(), &mut rng)
+            }
         };
         Self {
             kind,
+            encoding,
+            arch,
+            params: p,
+        }
+    }
+
+    /// A SARL-shaped network with other layer sizes (the reward predictor's
+    /// embedding / attention / prediction modules are SARL's modules).
+    pub fn sarl_sized(kinematics: Kinematics, sizes: &SarlSizes, seed: u64) -> Self {
+        let mut rng = SplitMix64::new(seed);
+        let mut p = ParamSet::new();
+        let encoding = NetKind::Sarl.encoding(kinematics);
+        let arch = sarl_arch(&mut p, encoding.row_width(), sizes, &mut rng);
+        Self {
+            kind: NetKind::Sarl,
             encoding,
             arch,
             params: p,
@@ -281,6 +286,68 @@ impl ValueNetwork {
         let attention = out.attention.map(|a| tape.value(a).data.clone());
         *pool = tape.into_pool();
         (values, attention)
+    }
+}
+
+/// Layer widths of a SARL-shaped network (CrowdNav's by default). The last widths of
+/// `attention` and `value` must be 1.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SarlSizes {
+    /// Per-human embedding (`mlp1`), ReLU after every layer.
+    pub embedding: Vec<usize>,
+    /// Per-human features that get pooled (`mlp2`).
+    pub features: Vec<usize>,
+    /// Attention scorer on `[embedding, crowd mean embedding]`.
+    pub attention: Vec<usize>,
+    /// Head on `[self state, pooled features]` (`mlp3`).
+    pub value: Vec<usize>,
+}
+
+impl Default for SarlSizes {
+    fn default() -> Self {
+        Self {
+            embedding: vec![150, 100],
+            features: vec![100, 50],
+            attention: vec![100, 100, 1],
+            value: vec![150, 100, 100, 1],
+        }
+    }
+}
+
+impl SarlSizes {
+    /// Checks that every module has layers of positive width and scalar outputs where
+    /// needed; the error names the module.
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, v) in [
+            ("embedding", &self.embedding),
+            ("features", &self.features),
+            ("attention", &self.attention),
+            ("value", &self.value),
+        ] {
+            if v.is_empty() || v.iter().any(|&w| w == 0 || w > 4096) {
+                return Err(format!(
+                    "{name} sizes {v:?}: need at least one layer, each width in 1..=4096"
+                ));
+            }
+        }
+        for (name, v) in [("attention", &self.attention), ("value", &self.value)] {
+            if v.last() != Some(&1) {
+                return Err(format!("{name} sizes {v:?}: the last width must be 1"));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn sarl_arch(p: &mut ParamSet, width: usize, sizes: &SarlSizes, rng: &mut SplitMix64) -> Arch {
+    let e = *sizes.embedding.last().expect("validated sizes");
+    let f = *sizes.features.last().expect("validated sizes");
+    Arch::Sarl {
+        mlp1: Mlp::new(p, "mlp1", width, &sizes.embedding, true, rng),
+        mlp2: Mlp::new(p, "mlp2", e, &sizes.features, false, rng),
+        attention: Mlp::new(p, "attention", 2 * e, &sizes.attention, false, rng),
+        mlp3: Mlp::new(p, "mlp3", f + SELF_DIM, &sizes.value, false, rng),
     }
 }
 

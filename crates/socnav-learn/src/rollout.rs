@@ -5,15 +5,21 @@
 use crate::learner::StepRecord;
 use crate::network::ValueNetwork;
 use crate::reward_source::RewardSource;
+use crate::state::StateBatch;
 use crate::value_policy::phantom_human;
 use socnav_policy::{ActContext, RobotPolicy};
 use socnav_sim::world::HumanPlan;
-use socnav_sim::{CrowdEnv, Outcome, ResetOptions, ScenarioError};
+use socnav_sim::{CrowdEnv, Outcome, ResetOptions, RewardVector, ScenarioError, Transition};
 
 /// A finished episode of a training rollout.
 pub struct Rollout {
     /// Steps in order.
     pub steps: Vec<StepRecord>,
+    /// The reward vector of every step (what preferences over steps are judged on).
+    pub vectors: Vec<RewardVector>,
+    /// The transformed state after the last step (with `steps[1..]`'s states, the next
+    /// state of every step).
+    pub final_rows: Vec<f32>,
     /// Final outcome.
     pub outcome: Outcome,
     /// Episode duration, seconds.
@@ -40,7 +46,7 @@ pub fn rollout(
     let mut plan = HumanPlan::default();
     let mut steps = Vec::new();
     let mut maps = Vec::new();
-    let mut ret = 0.0;
+    let mut transitions: Vec<Transition> = Vec::new();
     let per_step = env.world().params().time_step * env.world().robot().v_pref;
     let outcome = loop {
         let (world, rng) = env.parts_mut();
@@ -62,21 +68,65 @@ pub fn rollout(
             rng,
         });
         let t = world.apply(&plan, decision.action);
-        let r = reward.reward(&t);
-        ret += gamma.powf(steps.len() as f64 * per_step) * r;
         steps.push(StepRecord {
             rows,
             humans: humans.len(),
-            reward: r,
+            reward: 0.0,
         });
-        if t.outcome.is_terminal() {
-            break t.outcome;
+        let outcome = t.outcome;
+        transitions.push(t);
+        if outcome.is_terminal() {
+            break outcome;
         }
     };
+    // The state after the last step, then every step's reward in one call (a learned
+    // reward scores all next states in one batch).
+    let world = env.world();
+    let mut humans: Vec<_> = world.human_observations().collect();
+    if humans.is_empty() {
+        humans.push(phantom_human(world));
+    }
+    let map = enc.local_map.map(|m| {
+        maps.clear();
+        crate::state::local_maps(&humans, &m, &mut maps);
+        &maps[..]
+    });
+    let mut final_rows = Vec::with_capacity(humans.len() * enc.row_width());
+    enc.push_rows(world.robot(), &humans, map, &mut final_rows);
+    let next = reward
+        .needs_next_states()
+        .then(|| next_states(&steps, &final_rows, humans.len(), enc.row_width()));
+    let mut rewards = Vec::with_capacity(steps.len());
+    reward.rewards(&transitions, next.as_ref(), &mut rewards);
+    let mut ret = 0.0;
+    for (i, (s, r)) in steps.iter_mut().zip(rewards).enumerate() {
+        s.reward = r;
+        ret += gamma.powf(i as f64 * per_step) * r;
+    }
     Ok(Rollout {
+        vectors: transitions.iter().map(|t| t.reward_vector).collect(),
         steps,
+        final_rows,
         outcome,
         time: env.world().time(),
         discounted_return: ret,
     })
+}
+
+/// The next state of every step as one batch: the states of steps 1.. and the final state.
+pub fn next_states(
+    steps: &[StepRecord],
+    final_rows: &[f32],
+    final_humans: usize,
+    width: usize,
+) -> StateBatch {
+    let mut data = Vec::with_capacity(steps.iter().map(|s| s.rows.len()).sum());
+    let mut sizes = Vec::with_capacity(steps.len());
+    for s in steps.iter().skip(1) {
+        data.extend_from_slice(&s.rows);
+        sizes.push(s.humans);
+    }
+    data.extend_from_slice(final_rows);
+    sizes.push(final_humans);
+    StateBatch::new(data, width, &sizes)
 }

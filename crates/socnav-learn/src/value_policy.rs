@@ -11,7 +11,7 @@ use crate::state::StateBatch;
 use socnav_nn::TapePool;
 use socnav_policy::action_space;
 use socnav_policy::{ActContext, Decision, RobotPolicy};
-use socnav_sim::{Action, Kinematics, ObservableState, PolicyInfo, World};
+use socnav_sim::{Action, Kinematics, ObservableState, PolicyInfo, Transition, World};
 use std::sync::Arc;
 
 /// Whether the policy explores.
@@ -39,6 +39,7 @@ pub struct ValuePolicy {
     rows: Vec<f32>,
     maps: Vec<f32>,
     rewards: Vec<f64>,
+    transitions: Vec<Transition>,
     pool: TapePool,
 }
 
@@ -76,6 +77,7 @@ impl ValuePolicy {
             rows: Vec::new(),
             maps: Vec::new(),
             rewards: Vec::new(),
+            transitions: Vec::new(),
             pool: TapePool::default(),
         }
     }
@@ -123,13 +125,16 @@ impl ValuePolicy {
         });
         self.rows.clear();
         self.rewards.clear();
+        self.transitions.clear();
         for a in &self.actions {
             let t = world.lookahead(*a);
-            self.rewards.push(self.reward.reward(&t));
             enc.push_rows(&t.robot_state(&robot), humans, maps, &mut self.rows);
+            self.transitions.push(t);
         }
         let sizes = vec![humans.len(); self.actions.len()];
         let batch = StateBatch::new(std::mem::take(&mut self.rows), enc.row_width(), &sizes);
+        self.reward
+            .rewards(&self.transitions, Some(&batch), &mut self.rewards);
         let (values, attention) = self.net.values_pooled(&batch, &mut self.pool);
         self.rows = batch.rows.data;
         let gamma_bar = self.gamma.powf(world.params().time_step * robot.v_pref);

@@ -10,6 +10,9 @@ use socnav_sim::{EnvConfig, Kinematics};
 use std::path::PathBuf;
 use std::sync::Arc;
 
+#[path = "learn/predictor.rs"]
+mod predictor;
+
 const KINDS: [NetKind; 4] = [
     NetKind::Cadrl,
     NetKind::LstmRl,

@@ -1,0 +1,368 @@
+//! The learned reward predictor f of the priority-based framework (`spec/sarl-f.md`
+//! sections 3-5): a SARL-shaped network (embedding, attention and prediction modules) that
+//! maps the state after a step to one scalar, fitted so that its differences rank steps and
+//! trajectory segments as an objective order does, then used as the training reward of any
+//! value learner through [`RewardSource`].
+//!
+//! Losses (slides 11-12): for a state pair, `P = sigmoid(f(s_i) - f(s_j))`; for a segment
+//! pair, `P = sigmoid(sum f(s_i) - sum f(s_j))`; binary cross-entropy against the
+//! lexicographic label; total = state loss + lambda * segment loss.
+//!
+//! Normalisation **[choice]**: f is shift-invariant under these losses, and its scale
+//! drifts, so after every fit the reward handed to the learner is `(f - m_other) / s` with
+//! `m_other` the median f of the fit data's Other steps (zero on every objective of the
+//! order), and `s` chosen so that the median Success step and the median Collision step are
+//! 1.25 apart — the span of CrowdNav's reward (+1 success, -0.25 collision), the scale the
+//! value networks' schedule was tuned for. Without both classes in the data, `s` is the
+//! standard deviation of f over the sample (or 1).
+
+use crate::network::{SarlSizes, ValueNetwork};
+use crate::preference_data::{Pair, PreferenceData, Sampling, SegmentRef, StepClass, StepRef};
+use crate::reward_source::RewardSource;
+use crate::state::{JOINT_DIM, StateBatch};
+use socnav_mo::ObjectiveOrder;
+use socnav_nn::{Groups, Matrix, Sgd, SplitMix64, Tape, TapePool};
+use socnav_sim::{Kinematics, Objective, Transition};
+use std::collections::BTreeMap;
+use std::sync::{Arc, RwLock};
+
+/// How the predictor is fitted (every field documented with its default and why).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitConfig {
+    /// Segment length L of trajectory pairs (spec default 8 steps).
+    pub segment_len: usize,
+    /// Weight lambda of the segment loss (spec default 1).
+    pub lambda: f64,
+    /// State pairs per SGD step.
+    pub state_pairs: usize,
+    /// Segment pairs per SGD step.
+    pub segment_pairs: usize,
+    /// SGD learning rate.
+    pub learning_rate: f64,
+    /// SGD momentum (PyTorch's rule).
+    pub momentum: f64,
+    /// Share of episodes held out for the ranking accuracy.
+    pub held_out: f64,
+}
+
+impl Default for FitConfig {
+    fn default() -> Self {
+        Self {
+            segment_len: 8,
+            lambda: 1.0,
+            state_pairs: 64,
+            segment_pairs: 16,
+            learning_rate: 0.003,
+            momentum: 0.9,
+            held_out: 0.2,
+        }
+    }
+}
+
+/// Held-out pairwise ranking accuracy.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RankingAccuracy {
+    /// Share of held-out state pairs (drawn uniformly among untied pairs, the spec's
+    /// definition) that f orders as the objective order does.
+    pub state: f64,
+    /// The same on class-balanced pairs ([`Sampling::Stratified`]): harder, because rare
+    /// close calls (collision vs discomfort, two discomforts) weigh as much as easy pairs.
+    pub state_balanced: f64,
+    /// Share of held-out segment pairs f orders as the objective order does.
+    pub segment: f64,
+    /// State pairs evaluated.
+    pub state_pairs: usize,
+    /// Segment pairs evaluated.
+    pub segment_pairs: usize,
+}
+
+/// The predictor: network, objective order, normalisation and its optimiser.
+#[derive(Clone, Debug)]
+pub struct RewardPredictor {
+    /// The network f (PyTorch-style names, SARL's modules).
+    pub net: ValueNetwork,
+    /// The order the preferences come from.
+    pub order: ObjectiveOrder,
+    /// Fitting settings.
+    pub fit: FitConfig,
+    /// Normalisation shift (`m_other`).
+    pub shift: f32,
+    /// Normalisation scale (`s`).
+    pub scale: f32,
+    sgd: Sgd,
+    rng: SplitMix64,
+    pool: TapePool,
+}
+
+impl RewardPredictor {
+    /// A fresh predictor with layer `sizes` (SARL's by default).
+    pub fn new(
+        order: ObjectiveOrder,
+        fit: FitConfig,
+        sizes: &SarlSizes,
+        kinematics: Kinematics,
+        seed: u64,
+    ) -> Self {
+        let net = ValueNetwork::sarl_sized(kinematics, sizes, seed);
+        let sgd = Sgd::new(&net.params, fit.learning_rate as f32, fit.momentum as f32);
+        Self {
+            net,
+            order,
+            fit,
+            shift: 0.0,
+            scale: 1.0,
+            sgd,
+            rng: SplitMix64::new(seed ^ 0x5EED_F00D),
+            pool: TapePool::default(),
+        }
+    }
+
+    /// Raw f of every sample of `batch` (only its first 13 columns are read, so the rows of
+    /// any value network's encoding work).
+    pub fn raw(&self, batch: &StateBatch) -> Vec<f32> {
+        let joint;
+        let batch = if batch.rows.cols == JOINT_DIM {
+            batch
+        } else {
+            joint = joint_only(batch);
+            &joint
+        };
+        self.net.values(batch).0
+    }
+
+    /// The normalised reward of every sample of `batch`.
+    pub fn predict(&self, batch: &StateBatch) -> Vec<f64> {
+        let (shift, scale) = (self.shift, self.scale);
+        self.raw(batch)
+            .into_iter()
+            .map(|f| ((f - shift) / scale) as f64)
+            .collect()
+    }
+
+    /// `steps` SGD steps on pairs from the fit episodes of `data`; returns the mean loss.
+    /// Renormalises afterwards.
+    pub fn fit_steps(&mut self, data: &PreferenceData, steps: usize) -> f32 {
+        let (fit, _) = data.split(self.fit.held_out);
+        let classes = data.classes(&self.order, &fit);
+        let mut total = 0.0;
+        let mut done = 0;
+        for _ in 0..steps {
+            let sp = data.state_pairs(
+                &self.order,
+                &classes,
+                self.fit.state_pairs,
+                Sampling::Stratified,
+                &mut self.rng,
+            );
+            let gp = data.segment_pairs(
+                &self.order,
+                &fit,
+                self.fit.segment_len,
+                self.fit.segment_pairs,
+                &mut self.rng,
+            );
+            if sp.is_empty() && gp.is_empty() {
+                break;
+            }
+            total += self.step(data, &sp, &gp);
+            done += 1;
+        }
+        self.normalise(data, &classes);
+        if done == 0 { 0.0 } else { total / done as f32 }
+    }
+
+    fn step(
+        &mut self,
+        data: &PreferenceData,
+        sp: &[Pair<StepRef>],
+        gp: &[Pair<SegmentRef>],
+    ) -> f32 {
+        // One forward pass over every state involved: the state pairs' 2P states, then the
+        // segments' states in order.
+        let mut states = Vec::new();
+        for p in sp {
+            states.push(data.step(p.a));
+            states.push(data.step(p.b));
+        }
+        let mut seg_sizes = Vec::new();
+        for p in gp {
+            for s in [p.a, p.b] {
+                let seg = data.segment(s);
+                seg_sizes.push(seg.len());
+                states.extend(seg.iter());
+            }
+        }
+        let batch = joint_only_owned(data.batch(states));
+        let mut grads = self.net.params.zeros_like();
+        let mut tape = Tape::with_pool(&self.net.params, std::mem::take(&mut self.pool));
+        let f = self.net.forward(&mut tape, &batch).value;
+        let mut loss = None;
+        if !sp.is_empty() {
+            let a = tape.gather(f, (0..sp.len()).map(|i| Some(2 * i)).collect());
+            let b = tape.gather(f, (0..sp.len()).map(|i| Some(2 * i + 1)).collect());
+            let d = tape.sub(a, b);
+            let labels = sp.iter().map(|p| p.label).collect();
+            loss = Some(tape.bce_with_logits(d, labels, sp.len() as f32));
+        }
+        if !gp.is_empty() {
+            let first = 2 * sp.len();
+            let rows = (first..first + seg_sizes.iter().sum::<usize>())
+                .map(Some)
+                .collect();
+            let seg_f = tape.gather(f, rows);
+            let groups = Arc::new(Groups::from_sizes(&seg_sizes));
+            let sums = tape.group_sum(seg_f, &groups);
+            let a = tape.gather(sums, (0..gp.len()).map(|i| Some(2 * i)).collect());
+            let b = tape.gather(sums, (0..gp.len()).map(|i| Some(2 * i + 1)).collect());
+            let d = tape.sub(a, b);
+            let labels = gp.iter().map(|p| p.label).collect();
+            let denom = gp.len() as f32 / self.fit.lambda.max(1e-12) as f32;
+            let l = tape.bce_with_logits(d, labels, denom);
+            loss = Some(match loss {
+                Some(s) => tape.add(s, l),
+                None => l,
+            });
+        }
+        let loss = loss.expect("at least one kind of pair");
+        tape.backward(loss, &mut grads);
+        let value = tape.value(loss).data[0];
+        self.pool = tape.into_pool();
+        self.sgd.step(&mut self.net.params, &grads);
+        value
+    }
+
+    /// Recomputes the normalisation on up to 512 fit steps per class (see module docs).
+    fn normalise(&mut self, data: &PreferenceData, classes: &BTreeMap<StepClass, Vec<StepRef>>) {
+        let mut rng = SplitMix64::new(17);
+        // f of up to 512 steps drawn (with replacement, seeded) from one class.
+        let mut sample = |class: Option<StepClass>| -> Vec<f32> {
+            let Some(refs) = class.and_then(|c| classes.get(&c)) else {
+                return Vec::new();
+            };
+            let pick: Vec<StepRef> = (0..refs.len().min(512))
+                .map(|_| refs[rng.below(refs.len() as u64) as usize])
+                .collect();
+            self.raw(&data.batch(pick.iter().map(|&r| data.step(r))))
+        };
+        let position = |o: Objective| self.order.objectives().iter().position(|&x| x == o);
+        let other = sample(Some(StepClass::Other));
+        let success = sample(position(Objective::Goal).map(|i| StepClass::First(i, true)));
+        let collision = sample(position(Objective::Collision).map(|i| StepClass::First(i, false)));
+        let (shift, scale) = normalisation(&other, &success, &collision);
+        self.shift = shift;
+        self.scale = scale;
+    }
+
+    /// Ranking accuracy on `n` state pairs and `n` segment pairs of the held-out episodes
+    /// (a fixed seed, so successive reports compare like with like).
+    pub fn accuracy(&mut self, data: &PreferenceData, n: usize) -> RankingAccuracy {
+        let (_, held) = data.split(self.fit.held_out);
+        let classes = data.classes(&self.order, &held);
+        let mut rng = SplitMix64::new(4242);
+        let sp = data.state_pairs(&self.order, &classes, n, Sampling::Uniform, &mut rng);
+        let balanced = data.state_pairs(&self.order, &classes, n, Sampling::Stratified, &mut rng);
+        let gp = data.segment_pairs(&self.order, &held, self.fit.segment_len, n, &mut rng);
+        let correct = |d: f32, label: f32| (d > 0.0) == (label == 1.0) && d != 0.0;
+        let state_correct = |pairs: &[Pair<StepRef>]| {
+            let mut ok = 0;
+            for chunk in pairs.chunks(256) {
+                let f = self
+                    .raw(&data.batch(chunk.iter().flat_map(|p| [data.step(p.a), data.step(p.b)])));
+                ok += chunk
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, p)| correct(f[2 * i] - f[2 * i + 1], p.label))
+                    .count();
+            }
+            ok
+        };
+        let state_ok = state_correct(&sp);
+        let balanced_ok = state_correct(&balanced);
+        let mut seg_ok = 0;
+        for chunk in gp.chunks(64) {
+            let states = chunk
+                .iter()
+                .flat_map(|p| data.segment(p.a).iter().chain(data.segment(p.b)));
+            let f = self.raw(&data.batch(states));
+            let mut k = 0;
+            for p in chunk {
+                let mut sum = |len: usize| {
+                    let s: f32 = f[k..k + len].iter().sum();
+                    k += len;
+                    s
+                };
+                let (a, b) = (sum(p.a.2), sum(p.b.2));
+                seg_ok += correct(a - b, p.label) as usize;
+            }
+        }
+        let rate = |ok: usize, n: usize| if n == 0 { 0.0 } else { ok as f64 / n as f64 };
+        RankingAccuracy {
+            state: rate(state_ok, sp.len()),
+            state_balanced: rate(balanced_ok, balanced.len()),
+            segment: rate(seg_ok, gp.len()),
+            state_pairs: sp.len(),
+            segment_pairs: gp.len(),
+        }
+    }
+}
+
+/// `(shift, scale)` from raw f of Other, Success and Collision samples (module docs).
+fn normalisation(other: &[f32], success: &[f32], collision: &[f32]) -> (f32, f32) {
+    let median = |v: &[f32]| {
+        let mut v = v.to_vec();
+        v.sort_by(f32::total_cmp);
+        v.get(v.len() / 2).copied()
+    };
+    let shift = median(other).unwrap_or(0.0);
+    let scale = match (median(success), median(collision)) {
+        (Some(s), Some(c)) if s > c => (s - c) / 1.25,
+        _ if other.len() > 1 => {
+            let mean = other.iter().sum::<f32>() / other.len() as f32;
+            let var = other.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / other.len() as f32;
+            if var.sqrt() > 1e-6 { var.sqrt() } else { 1.0 }
+        }
+        _ => 1.0,
+    };
+    (shift, scale)
+}
+
+fn joint_only(batch: &StateBatch) -> StateBatch {
+    let cols = batch.rows.cols;
+    let mut data = Vec::with_capacity(batch.rows.rows * JOINT_DIM);
+    for r in 0..batch.rows.rows {
+        data.extend_from_slice(&batch.rows.data[r * cols..r * cols + JOINT_DIM]);
+    }
+    StateBatch {
+        rows: Matrix::from_vec(batch.rows.rows, JOINT_DIM, data),
+        groups: batch.groups.clone(),
+    }
+}
+
+fn joint_only_owned(batch: StateBatch) -> StateBatch {
+    if batch.rows.cols == JOINT_DIM {
+        batch
+    } else {
+        joint_only(&batch)
+    }
+}
+
+/// The predictor as a training reward: `f(s_{t+1})`, normalised. Shared behind a lock so
+/// the trainer can refit it while policies hold it.
+#[derive(Clone, Debug)]
+pub struct PredictorReward(pub Arc<RwLock<RewardPredictor>>);
+
+impl RewardSource for PredictorReward {
+    fn name(&self) -> String {
+        let p = self.0.read().unwrap_or_else(|e| e.into_inner());
+        format!("predictor({})", p.order.names())
+    }
+    fn needs_next_states(&self) -> bool {
+        true
+    }
+    fn rewards(&self, transitions: &[Transition], next: Option<&StateBatch>, out: &mut Vec<f64>) {
+        let next = next.expect("a predictor reward is always given the next states");
+        debug_assert_eq!(next.len(), transitions.len());
+        let p = self.0.read().unwrap_or_else(|e| e.into_inner());
+        out.extend(p.predict(next));
+    }
+}
