@@ -57,6 +57,18 @@ pub struct TrainArgs {
     /// Seed of initialisation and batch sampling (overrides the train config).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Training reward (overrides `[reward] source`): CrowdNav's scalar, a weighted sum of
+    /// the reward vector (--weights), or the learned predictor fitted to --order
+    /// (`--policy sarl --reward predictor` trains SARL_f).
+    #[arg(long, value_enum)]
+    pub reward: Option<RewardArg>,
+    /// Objective order for the predictor, highest priority first, e.g.
+    /// `collision,discomfort,goal` (overrides `[reward] order`).
+    #[arg(long, value_name = "LIST")]
+    pub order: Option<String>,
+    /// Weights for `--reward weighted`, e.g. `collision=1,discomfort=2,goal=1`.
+    #[arg(long, value_name = "TERMS")]
+    pub weights: Option<String>,
     /// Environment.
     #[command(flatten)]
     pub env: EnvArgs,
@@ -67,6 +79,17 @@ pub struct TrainArgs {
     /// Delete DIR's contents first.
     #[arg(long)]
     pub force: bool,
+}
+
+/// Training rewards (`socnav train --reward`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RewardArg {
+    /// CrowdNav's hand-crafted scalar reward (success 1, collision -0.25, discomfort penalty).
+    Crowdnav,
+    /// A fixed weighted sum of the reward vector (--weights).
+    Weighted,
+    /// The learned reward predictor of the priority-based framework (--order).
+    Predictor,
 }
 
 /// Robot policies available to `eval`.

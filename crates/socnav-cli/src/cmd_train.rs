@@ -1,15 +1,15 @@
 //! `socnav train`: resolve the configs, guard the output directory, run the trainer with a
 //! progress bar.
 
-use crate::cli::TrainArgs;
+use crate::cli::{RewardArg, TrainArgs};
 use crate::env_args;
 use crate::learned;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use socnav_learn::{CrowdNavReward, TrainConfig, TrainObserver, TrainRow, TrainRun};
+use socnav_learn::reward_config::RewardKind;
+use socnav_learn::{TrainConfig, TrainObserver, TrainRow, TrainRun};
 use socnav_sim::Phase;
 use std::collections::VecDeque;
-use std::sync::Arc;
 
 struct Bar {
     pb: ProgressBar,
@@ -76,6 +76,24 @@ pub fn run(args: TrainArgs) -> Result<()> {
     if let Some(s) = args.seed {
         config.seed = s;
     }
+    if let Some(r) = args.reward {
+        config.reward.source = match r {
+            RewardArg::Crowdnav => RewardKind::Crowdnav,
+            RewardArg::Weighted => RewardKind::Weighted,
+            RewardArg::Predictor => RewardKind::Predictor,
+        };
+    }
+    if let Some(order) = &args.order {
+        config.reward.order = order
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect();
+        config.reward.tolerances.clear();
+    }
+    if let Some(w) = &args.weights {
+        config.reward.weights = w.clone();
+    }
     config.validate()?;
     let env = env_args::resolve(&args.env, Phase::Train)?;
     let dir = &args.output;
@@ -100,7 +118,6 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 dir: dir.clone(),
                 config,
                 env,
-                reward: Arc::new(CrowdNavReward),
             },
             true,
         );
@@ -119,7 +136,6 @@ pub fn run(args: TrainArgs) -> Result<()> {
             dir: dir.clone(),
             config,
             env,
-            reward: Arc::new(CrowdNavReward),
         },
         false,
     )

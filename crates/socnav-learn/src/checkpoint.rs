@@ -55,6 +55,12 @@ pub struct Progress {
     pub csv_bytes: u64,
     /// Bytes of `train.log` written when the checkpoint was taken.
     pub log_bytes: u64,
+    /// The reward predictor's state file of this checkpoint (predictor runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predictor_file: Option<String>,
+    /// Bytes of `predictor.csv` written when the checkpoint was taken.
+    #[serde(default)]
+    pub predictor_csv_bytes: u64,
 }
 
 /// A checkpoint that cannot be used.

@@ -120,6 +120,11 @@ impl PreferenceData {
         self.added
     }
 
+    /// Restores the count of episodes ever added (checkpoints; keeps the held-out split).
+    pub fn set_added(&mut self, added: u64) {
+        self.added = added.max(self.episodes.len() as u64);
+    }
+
     /// The steps of one stored episode.
     pub fn episode(&self, slot: usize) -> &[PreferenceStep] {
         &self.episodes[slot]

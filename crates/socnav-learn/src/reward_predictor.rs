@@ -117,6 +117,26 @@ impl RewardPredictor {
         }
     }
 
+    /// The optimiser's momentum buffers and whether it has stepped (checkpoints).
+    pub fn sgd_state(&self) -> (&[Matrix], bool) {
+        self.sgd.state()
+    }
+
+    /// Restores the optimiser saved by [`RewardPredictor::sgd_state`].
+    pub fn restore_sgd(&mut self, velocity: Vec<Matrix>, started: bool) -> Result<(), String> {
+        self.sgd.restore(velocity, started)
+    }
+
+    /// The pair-sampling generator's state (checkpoints).
+    pub fn rng_state(&self) -> u64 {
+        self.rng.state()
+    }
+
+    /// Restores the pair-sampling generator.
+    pub fn set_rng_state(&mut self, state: u64) {
+        self.rng = SplitMix64::new(state);
+    }
+
     /// Raw f of every sample of `batch` (only its first 13 columns are read, so the rows of
     /// any value network's encoding work).
     pub fn raw(&self, batch: &StateBatch) -> Vec<f32> {

@@ -3,6 +3,7 @@
 //! few-minute run for smoke tests.
 
 use crate::network::NetKind;
+use crate::reward_config::RewardConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -58,6 +59,8 @@ pub struct TrainConfig {
     pub rl: RlConfig,
     /// Test cases evaluated after training (CrowdNav: all 500; 0 skips the test).
     pub test_episodes: usize,
+    /// The training reward (CrowdNav's by default).
+    pub reward: RewardConfig,
 }
 
 /// `[imitation]`.
@@ -113,6 +116,7 @@ impl Default for TrainConfig {
             imitation: ImitationConfig::default(),
             rl: RlConfig::default(),
             test_episodes: 500,
+            reward: RewardConfig::default(),
         }
     }
 }
@@ -321,6 +325,7 @@ impl TrainConfig {
             r.checkpoint_interval,
             ">= 1",
         )?;
+        self.reward.validate()?;
         Ok(())
     }
 }

@@ -3,14 +3,21 @@
 //! checkpoint), then the final test. Everything a run writes lands in its directory:
 //! `config.toml`, `env.toml`, `train.csv` (one row per episode, plus validation rows),
 //! `train.log`, `checkpoint.safetensors`, `model.safetensors` and `test/` metrics.
+//!
+//! With `[reward] source = "predictor"` (SARL_f for SARL), the run also fits the reward
+//! predictor: demonstrations are collected first, the predictor is warmed up on them, their
+//! rewards are recomputed with it, then imitation and RL proceed on the predicted reward
+//! with refits every `refit_interval` episodes (see [`crate::predictor_run`]).
 
 use crate::checkpoint::{self, CheckpointError, Progress, Stage};
 use crate::learner::Learner;
 use crate::memory::ReplayMemory;
 use crate::network::ValueNetwork;
+use crate::predictor_run::PredictorRun;
+use crate::reward_config::RewardKind;
 use crate::reward_source::RewardSource;
 use crate::rollout::rollout;
-use crate::train_config::TrainConfig;
+use crate::train_config::{TrainConfig, TrainConfigError};
 use crate::train_log::{CSV_HEADER, Files, io, open_truncated};
 use crate::value_policy::{Mode, ValuePolicy};
 
@@ -39,9 +46,15 @@ pub enum TrainError {
     /// A checkpoint or model file problem.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
+    /// Invalid train configuration.
+    #[error(transparent)]
+    TrainConfig(#[from] TrainConfigError),
     /// Writing a tensor file failed.
     #[error(transparent)]
     Tensor(#[from] TensorFileError),
+    /// A run's saved state cannot be resumed (mismatched or corrupt).
+    #[error("cannot resume: {0}")]
+    Resume(String),
     /// Other I/O.
     #[error("{what}: {source}")]
     Io {
@@ -87,20 +100,28 @@ pub struct TrainRun {
     pub config: TrainConfig,
     /// Environment configuration.
     pub env: EnvConfig,
-    /// The training reward.
-    pub reward: Arc<dyn RewardSource>,
 }
 
 impl TrainRun {
+    /// The name recorded in checkpoints for the configured reward.
+    pub fn reward_name(&self) -> Result<String, TrainError> {
+        let r = &self.config.reward;
+        Ok(match r.source {
+            RewardKind::Predictor => format!("predictor({})", r.objective_order()?.names()),
+            _ => r.fixed_source()?.map(|s| s.name()).unwrap_or_default(),
+        })
+    }
+
     fn evaluate(
         &self,
         net: &ValueNetwork,
+        reward: &Arc<dyn RewardSource>,
         phase: Phase,
         episodes: usize,
     ) -> Result<(Metrics, Vec<socnav_sim::EpisodeLog>), TrainError> {
         let policy = ValuePolicy::new(
             Arc::new(net.clone()),
-            self.reward.clone(),
+            reward.clone(),
             self.config.gamma,
             self.env.robot.kinematics,
             self.env.robot.max_rotation,
@@ -162,7 +183,7 @@ impl TrainRun {
             version: 1,
             policy: cfg.policy,
             kinematics: kin,
-            reward: self.reward.name(),
+            reward: self.reward_name()?,
             stage: Stage::Imitation,
             episode: 0,
             rng_state: String::new(),
@@ -172,10 +193,12 @@ impl TrainRun {
             learning_rate: cfg.imitation.learning_rate as f32,
             csv_bytes: 0,
             log_bytes: 0,
+            predictor_file: None,
+            predictor_csv_bytes: 0,
         };
         let mut keep = None;
         if resume {
-            progress = checkpoint::load(&ckpt_path, &mut learner, &self.reward.name())?;
+            progress = checkpoint::load(&ckpt_path, &mut learner, &self.reward_name()?)?;
             env.set_counters(progress.env_counters);
             keep = Some((progress.csv_bytes, progress.log_bytes));
         } else {
@@ -199,6 +222,34 @@ impl TrainRun {
             .powf(self.env.env.time_step * self.env.robot.v_pref);
         let mut env_steps = 0u64;
         let wall = |s: &Instant| s.elapsed().as_secs_f64();
+        let per_step = self.env.env.time_step * self.env.robot.v_pref;
+
+        // The training reward: fixed, or the predictor this run fits.
+        let mut predictor = match cfg.reward.source {
+            RewardKind::Predictor => {
+                let mut p = PredictorRun::new(
+                    &self.dir,
+                    &cfg.reward.predictor,
+                    cfg.reward.objective_order()?,
+                    kin,
+                    learner.net.encoding().row_width(),
+                    cfg.seed ^ 0x00f0_f0f0,
+                    keep.map(|_| progress.predictor_csv_bytes),
+                )?;
+                if let Some(file) = progress.predictor_file.as_ref().filter(|_| resume) {
+                    p.load(&self.dir.join(file))?;
+                }
+                Some(p)
+            }
+            _ => None,
+        };
+        let reward: Arc<dyn RewardSource> = match &predictor {
+            Some(p) => p.source(),
+            None => cfg
+                .reward
+                .fixed_source()?
+                .expect("fixed reward kinds have a source"),
+        };
 
         if progress.stage == Stage::Imitation {
             files.log(
@@ -216,6 +267,9 @@ impl TrainRun {
             let mut demo = OrcaRobot::new(safety, self.env.orca.clone(), self.env.env.time_step)
                 .with_multiagent(cfg.policy.multiagent());
             observer.stage("imitation episodes", cfg.imitation.episodes, 0);
+            // With a predictor the demonstrations wait for its warm-up fit (their rewards are
+            // recomputed with it); otherwise each is stored at once.
+            let mut demos = Vec::new();
             for i in 0..cfg.imitation.episodes {
                 let t0 = Instant::now();
                 let opts = ResetOptions {
@@ -223,32 +277,42 @@ impl TrainRun {
                     case: None,
                     multiagent: true,
                 };
-                let r = rollout(
-                    &mut env,
-                    &mut demo,
-                    &learner.net,
-                    &*self.reward,
-                    cfg.gamma,
-                    opts,
-                )?;
+                let r = rollout(&mut env, &mut demo, &learner.net, &*reward, cfg.gamma, opts)?;
                 env_steps += r.steps.len() as u64;
-                if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
-                    learner.store_imitation(&r.steps, gamma_bar);
+                let sps = r.steps.len() as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+                if let Some(p) = predictor.as_mut() {
+                    p.data.push_rollout(&r);
+                    demos.push((r, sps));
+                } else {
+                    let row = store_demo(&mut learner, &r, sps, i, gamma_bar, wall(&start));
+                    files.write_row(&row)?;
+                    observer.row(&row);
                 }
-                let row = TrainRow {
-                    stage: "il",
-                    episode: i,
-                    outcome: Some(r.outcome.name()),
-                    time: Some(r.time),
-                    discounted_return: Some(r.discounted_return),
-                    wall_seconds: wall(&start),
-                    steps_per_second: Some(
-                        r.steps.len() as f64 / t0.elapsed().as_secs_f64().max(1e-9),
+            }
+            if let Some(p) = predictor.as_mut() {
+                let row = p.warm_up(cfg.seed)?;
+                files.log(
+                    &format!(
+                        "reward predictor warm-up: {} steps of {} demonstration steps, loss {:.4}, held-out ranking accuracy state {:.3} (balanced {:.3}), segment {:.3}; probes success {:.3} other {:.3} discomfort {:.3} collision {:.3}",
+                        cfg.reward.predictor.warmup_steps,
+                        p.data.steps(),
+                        row.loss,
+                        row.accuracy.state,
+                        row.accuracy.state_balanced,
+                        row.accuracy.segment,
+                        row.probes[0],
+                        row.probes[1],
+                        row.probes[2],
+                        row.probes[3]
                     ),
-                    ..Default::default()
-                };
-                files.write_row(&row)?;
-                observer.row(&row);
+                    observer,
+                )?;
+                for (i, (mut r, sps)) in demos.drain(..).enumerate() {
+                    p.rescore(&mut r, cfg.gamma, per_step);
+                    let row = store_demo(&mut learner, &r, sps, i, gamma_bar, wall(&start));
+                    files.write_row(&row)?;
+                    observer.row(&row);
+                }
             }
             learner.reset_optimizer(cfg.imitation.learning_rate);
             observer.stage("imitation epochs", cfg.imitation.epochs, 0);
@@ -276,13 +340,13 @@ impl TrainRun {
             learner.update_target();
             progress.stage = Stage::Rl;
             progress.episode = 0;
-            self.checkpoint(&learner, &mut progress, &env, &files)?;
+            self.checkpoint(&learner, &mut progress, &env, &files, predictor.as_ref())?;
         }
 
         if progress.stage == Stage::Rl {
             let mut policy = ValuePolicy::new(
                 Arc::new(learner.net.clone()),
-                self.reward.clone(),
+                reward.clone(),
                 cfg.gamma,
                 kin,
                 self.env.robot.max_rotation,
@@ -293,8 +357,12 @@ impl TrainRun {
                 let episode = progress.episode;
                 let epsilon = cfg.epsilon(episode);
                 if episode.is_multiple_of(cfg.rl.evaluation_interval) {
-                    let (m, _) =
-                        self.evaluate(&learner.net, Phase::Val, self.env.env.val_size as usize)?;
+                    let (m, _) = self.evaluate(
+                        &learner.net,
+                        &reward,
+                        Phase::Val,
+                        self.env.env.val_size as usize,
+                    )?;
                     files.log(
                         &format!("episode {episode}: validation success {:.3}, collision {:.3}, nav time {:.2}, reward {:.4}", m.success_rate, m.collision_rate, m.nav_time, m.discounted_reward),
                         observer,
@@ -324,11 +392,14 @@ impl TrainRun {
                         &mut env,
                         &mut policy,
                         &learner.net,
-                        &*self.reward,
+                        &*reward,
                         cfg.gamma,
                         opts,
                     )?;
                     steps += r.steps.len();
+                    if let Some(p) = predictor.as_mut() {
+                        p.data.push_rollout(&r);
+                    }
                     if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
                         learner.store_td(&r.steps, gamma_bar);
                     }
@@ -343,6 +414,17 @@ impl TrainRun {
                     .is_multiple_of(cfg.rl.target_update_interval)
                 {
                     learner.update_target();
+                }
+                if let Some(p) = predictor.as_mut()
+                    && let Some(row) = p.maybe_refit(progress.episode)?
+                {
+                    files.log(
+                        &format!(
+                            "episode {}: reward predictor refit, loss {:.4}, held-out accuracy state {:.3}, segment {:.3}",
+                            progress.episode, row.loss, row.accuracy.state, row.accuracy.segment
+                        ),
+                        observer,
+                    )?;
                 }
                 let r = last.expect("at least one sample episode");
                 let row = TrainRow {
@@ -365,7 +447,7 @@ impl TrainRun {
                     if progress.episode == cfg.rl.episodes {
                         progress.stage = Stage::Done;
                     }
-                    self.checkpoint(&learner, &mut progress, &env, &files)?;
+                    self.checkpoint(&learner, &mut progress, &env, &files, predictor.as_ref())?;
                 }
             }
             progress.stage = Stage::Done;
@@ -374,7 +456,7 @@ impl TrainRun {
         checkpoint::save_model(&self.dir.join("model.safetensors"), &learner.net, kin)?;
         let mut test = None;
         if cfg.test_episodes > 0 {
-            let (m, logs) = self.evaluate(&learner.net, Phase::Test, cfg.test_episodes)?;
+            let (m, logs) = self.evaluate(&learner.net, &reward, Phase::Test, cfg.test_episodes)?;
             let dir = self.dir.join("test");
             std::fs::create_dir_all(&dir).map_err(io("creating test/"))?;
             write_json(&dir.join("metrics.json"), &m).map_err(io("writing test/metrics.json"))?;
@@ -420,6 +502,7 @@ impl TrainRun {
         progress: &mut Progress,
         env: &CrowdEnv,
         files: &Files,
+        predictor: Option<&PredictorRun>,
     ) -> Result<(), TrainError> {
         progress.rng_state = learner.rng.state().to_string();
         progress.env_counters = env.counters();
@@ -429,12 +512,57 @@ impl TrainRun {
         progress.csv_bytes = files.csv_bytes;
         progress.log_bytes = files.log_bytes;
         files.csv.sync_data().map_err(io("syncing train.csv"))?;
+        // The predictor's state goes to a file named after the episode, which the main
+        // checkpoint then names: a kill between the two writes leaves the previous pair.
+        if let Some(p) = predictor {
+            let name = format!("predictor-{}.safetensors", progress.episode);
+            p.save(&self.dir.join(&name))?;
+            progress.predictor_file = Some(name);
+            progress.predictor_csv_bytes = p.csv_bytes;
+        }
         checkpoint::save(&self.dir.join("checkpoint.safetensors"), learner, progress)?;
+        if let Some(current) = &progress.predictor_file
+            && let Ok(entries) = std::fs::read_dir(&self.dir)
+        {
+            for e in entries.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                if name.starts_with("predictor-")
+                    && name.ends_with(".safetensors")
+                    && &name != current
+                {
+                    let _ = std::fs::remove_file(e.path());
+                }
+            }
+        }
         checkpoint::save_model(
             &self.dir.join("model.safetensors"),
             &learner.net,
             self.env.robot.kinematics,
         )?;
         Ok(())
+    }
+}
+
+/// Stores a demonstration (successes and collisions only, as CrowdNav) and returns its row.
+fn store_demo(
+    learner: &mut Learner,
+    r: &crate::rollout::Rollout,
+    steps_per_second: f64,
+    episode: usize,
+    gamma_bar: f64,
+    wall_seconds: f64,
+) -> TrainRow {
+    if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
+        learner.store_imitation(&r.steps, gamma_bar);
+    }
+    TrainRow {
+        stage: "il",
+        episode,
+        outcome: Some(r.outcome.name()),
+        time: Some(r.time),
+        discounted_return: Some(r.discounted_return),
+        wall_seconds,
+        steps_per_second: Some(steps_per_second),
+        ..Default::default()
     }
 }

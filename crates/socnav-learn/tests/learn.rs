@@ -173,7 +173,6 @@ fn run(
         dir: dir.to_path_buf(),
         config,
         env: small_env(),
-        reward: Arc::new(socnav_learn::CrowdNavReward),
     };
     run.run(resume, observer).unwrap().net
 }
@@ -340,7 +339,6 @@ fn a_tampered_checkpoint_is_refused_with_a_clear_error() {
         dir: dir.clone(),
         config: tiny(NetKind::Sarl),
         env: small_env(),
-        reward: Arc::new(socnav_learn::CrowdNavReward),
     };
     let err = run
         .run(true, &mut socnav_learn::trainer::Silent)

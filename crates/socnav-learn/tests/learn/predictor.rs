@@ -97,3 +97,68 @@ fn predictor_ranks_held_out_pairs_like_the_order_and_orders_the_probe_classes() 
         "success - collision spans 1.25"
     );
 }
+
+/// The tiny schedule of the other training tests, trained on the predictor.
+fn tiny_predictor() -> socnav_learn::TrainConfig {
+    let mut c = super::tiny(NetKind::Sarl);
+    c.reward.source = socnav_learn::reward_config::RewardKind::Predictor;
+    c.reward.predictor.warmup_steps = 30;
+    c.reward.predictor.refit_interval = 3;
+    c.reward.predictor.refit_steps = 10;
+    c.reward.predictor.accuracy_pairs = 50;
+    c
+}
+
+#[test]
+fn predictor_training_resumed_after_a_kill_equals_the_uninterrupted_run() {
+    use socnav_learn::trainer::Silent;
+    let whole = super::temp_dir("pred-whole");
+    let expected = super::run(&whole, tiny_predictor(), false, &mut Silent);
+    let csv = std::fs::read_to_string(whole.join("predictor.csv")).unwrap();
+    // Warm-up plus a refit every 3 of 12 episodes.
+    assert_eq!(csv.lines().count(), 1 + 1 + 4, "{csv}");
+    assert!(csv.lines().nth(1).unwrap().starts_with("warmup,0,30,"));
+    let killed = super::temp_dir("pred-killed");
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        super::run(
+            &killed,
+            tiny_predictor(),
+            false,
+            &mut super::Crash { at: 9 },
+        );
+    }));
+    assert!(result.is_err(), "the simulated kill happened");
+    let resumed = super::run(&killed, tiny_predictor(), true, &mut Silent);
+    assert_eq!(resumed.params, expected.params);
+    assert_eq!(
+        std::fs::read_to_string(killed.join("predictor.csv")).unwrap(),
+        csv
+    );
+    // Only the predictor file the last checkpoint names is kept.
+    let files: Vec<String> = std::fs::read_dir(&killed)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("predictor-"))
+        .collect();
+    assert_eq!(files, vec!["predictor-12.safetensors".to_string()]);
+    // A different order is a different reward: resuming with it is refused.
+    let mut other = tiny_predictor();
+    other.reward.order = vec!["goal".into(), "collision".into()];
+    let err = socnav_learn::TrainRun {
+        dir: killed.clone(),
+        config: other,
+        env: super::small_env(),
+    }
+    .run(true, &mut Silent)
+    .map(|_| ())
+    .expect_err("refused")
+    .to_string();
+    assert!(
+        err.contains("predictor(collision,discomfort,goal)"),
+        "{err}"
+    );
+    for d in [whole, killed] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
