@@ -1,0 +1,29 @@
+//! socnav-render: everything a person looks at, written to files, headless.
+//!
+//! - Episode replays from `episodes.jsonl` ([`episodes`], [`scene`], [`replay`]): animated
+//!   GIF with a fixed palette ([`gif_out`]), MP4 through `ffmpeg` when present, a PNG still
+//!   and the SVG trajectory plot ([`svg`]).
+//! - Learning curves from `train.csv` ([`train_csv`], [`curves`]) and bar charts with 95 %
+//!   intervals from `metrics.json` ([`eval_plot`]), drawn on a small chart kit ([`chart`]).
+//! - Markdown reports over result directories ([`report`]).
+//!
+//! Text uses an embedded font ([`text`]); no system font, display or GPU is needed.
+//! Drawing is `tiny-skia`, GIF encoding `gif`, glyphs `ab_glyph`.
+
+pub mod canvas;
+pub mod chart;
+pub mod curves;
+pub mod episodes;
+pub mod error;
+pub mod eval_plot;
+pub mod gif_out;
+pub mod replay;
+pub mod report;
+pub mod scene;
+pub mod svg;
+pub mod text;
+pub mod train_csv;
+
+pub use error::{RenderError, Result};
+pub use replay::{Format, ReplayOptions, render_episode};
+pub use scene::{FrameStyle, Overlay, Scene};

@@ -1,0 +1,363 @@
+//! One replay frame: the world-to-pixel view and the layers of a frame, drawn in order —
+//! grid and obstacles, goals, trails and the robot's path, the discomfort ring, humans
+//! (numbered, coloured by attention when the policy reports it), the robot with its
+//! heading, then the header (policy, case, time, outcome) and footer (value, step).
+//!
+//! Later worlds (sensor rays, occupancy maps) plug in through [`Overlay`], drawn between
+//! the static layer and the agents, so this file need not change for them.
+
+use crate::canvas::{Canvas, Rgba, theme};
+use crate::text::Align;
+use socnav_sim::{EpisodeLog, Outcome};
+
+/// Height of the header band, pixels.
+pub const HEADER: u32 = 34;
+/// Height of the footer band, pixels.
+pub const FOOTER: u32 = 30;
+
+/// Maps world metres to pixels (y up in the world, down on screen).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    /// World x at the left edge of the arena area.
+    pub x0: f64,
+    /// World y at the top edge of the arena area.
+    pub y1: f64,
+    /// Pixels per metre.
+    pub scale: f64,
+    /// Pixel x of the arena area's left edge.
+    pub left: f64,
+    /// Pixel y of the arena area's top edge.
+    pub top: f64,
+}
+
+impl View {
+    /// The view that fits world `bounds` `[xmin, ymin, xmax, ymax]` centred in the pixel
+    /// square `size` × `size` whose top-left corner is (`left`, `top`).
+    pub fn fit(bounds: [f64; 4], left: f64, top: f64, size: f64) -> Self {
+        let [xa, ya, xb, yb] = bounds;
+        let span = (xb - xa).max(yb - ya).max(1e-6);
+        let (cx, cy) = ((xa + xb) / 2.0, (ya + yb) / 2.0);
+        View {
+            x0: cx - span / 2.0,
+            y1: cy + span / 2.0,
+            scale: size / span,
+            left,
+            top,
+        }
+    }
+
+    /// Pixel position of world point (`x`, `y`).
+    pub fn px(&self, x: f64, y: f64) -> (f32, f32) {
+        (
+            (self.left + (x - self.x0) * self.scale) as f32,
+            (self.top + (self.y1 - y) * self.scale) as f32,
+        )
+    }
+
+    /// A world length in pixels.
+    pub fn len(&self, metres: f64) -> f32 {
+        (metres * self.scale) as f32
+    }
+}
+
+/// Extra drawing between the static layer and the agents (sensor rays, maps).
+pub trait Overlay {
+    /// Draws the overlay for frame `k` of `log`.
+    fn draw(&self, canvas: &mut Canvas, view: &View, log: &EpisodeLog, k: usize);
+}
+
+/// What a replay frame shows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameStyle {
+    /// Canvas width; the arena is a square of this side, plus header and footer bands.
+    pub width: u32,
+    /// Seconds of past positions drawn as a fading trail behind each human (0: none).
+    pub trail_seconds: f64,
+    /// Colour humans by SARL's attention weight and print it, when the log has it.
+    pub attention: bool,
+    /// Number the humans.
+    pub numbers: bool,
+}
+
+impl Default for FrameStyle {
+    fn default() -> Self {
+        FrameStyle {
+            width: 480,
+            trail_seconds: 2.0,
+            attention: true,
+            numbers: true,
+        }
+    }
+}
+
+/// World bounds of everything the episode shows, with a margin.
+pub fn bounds(log: &EpisodeLog) -> [f64; 4] {
+    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut add = |x: f64, y: f64| {
+        b[0] = b[0].min(x);
+        b[1] = b[1].min(y);
+        b[2] = b[2].max(x);
+        b[3] = b[3].max(y);
+    };
+    for a in std::iter::once(&log.robot).chain(&log.humans) {
+        add(a.start[0], a.start[1]);
+        add(a.goal[0], a.goal[1]);
+    }
+    for f in &log.frames {
+        add(f.robot[0], f.robot[1]);
+        for h in &f.humans {
+            add(h[0], h[1]);
+        }
+    }
+    for p in log.obstacles.iter().flatten() {
+        add(p[0], p[1]);
+    }
+    let r = log
+        .humans
+        .iter()
+        .map(|h| h.radius)
+        .fold(log.robot.radius, f64::max);
+    let m = r + 0.4;
+    [b[0] - m, b[1] - m, b[2] + m, b[3] + m]
+}
+
+/// A frame renderer for one episode: the static layer is drawn once, each frame copies it.
+pub struct Scene<'a> {
+    log: &'a EpisodeLog,
+    style: FrameStyle,
+    view: View,
+    base: Canvas,
+    overlays: Vec<Box<dyn Overlay + 'a>>,
+    has_attention: bool,
+}
+
+/// Colour of a human given its attention weight relative to the frame's largest.
+pub fn attention_colour(rel: f64) -> Rgba {
+    theme::ATTN_LOW.mix(theme::ATTN_HIGH, rel)
+}
+
+fn outcome_text(o: &Outcome) -> (&'static str, Rgba) {
+    match o {
+        Outcome::ReachGoal => ("reached goal", theme::SUCCESS),
+        Outcome::Collision { .. } => ("collision", theme::COLLISION),
+        Outcome::Timeout => ("timeout", theme::TIMEOUT),
+        Outcome::Danger { .. } => ("too close", theme::RING),
+        Outcome::Nothing => ("", theme::INK),
+    }
+}
+
+impl<'a> Scene<'a> {
+    /// Prepares the view and static layer of `log` (checked with [`crate::episodes::check`]).
+    pub fn new(log: &'a EpisodeLog, style: FrameStyle) -> Self {
+        let w = style.width.max(64);
+        let style = FrameStyle { width: w, ..style };
+        let view = View::fit(bounds(log), 0.0, HEADER as f64, w as f64);
+        let mut base = Canvas::new(w, w + HEADER + FOOTER);
+        draw_static(&mut base, &view, log);
+        let has_attention = style.attention
+            && log
+                .steps
+                .iter()
+                .any(|s| s.policy_info.as_ref().is_some_and(|p| p.attention.is_some()));
+        Scene {
+            log,
+            style,
+            view,
+            base,
+            overlays: Vec::new(),
+            has_attention,
+        }
+    }
+
+    /// Adds a layer drawn under the agents.
+    pub fn add_overlay(&mut self, o: Box<dyn Overlay + 'a>) {
+        self.overlays.push(o);
+    }
+
+    /// The world-to-pixel view.
+    pub fn view(&self) -> &View {
+        &self.view
+    }
+
+    /// Number of frames (steps + 1).
+    pub fn frames(&self) -> usize {
+        self.log.frames.len()
+    }
+
+    /// Draws frame `k` (clamped to the last frame).
+    pub fn draw(&self, k: usize) -> Canvas {
+        let log = self.log;
+        let k = k.min(log.frames.len() - 1);
+        let v = &self.view;
+        let mut c = Canvas {
+            pixmap: self.base.pixmap.clone(),
+        };
+        for o in &self.overlays {
+            o.draw(&mut c, v, log, k);
+        }
+        let frame = &log.frames[k];
+        // Robot path so far.
+        let path: Vec<(f32, f32)> = log.frames[..=k]
+            .iter()
+            .map(|f| v.px(f.robot[0], f.robot[1]))
+            .collect();
+        c.polyline(&path, 2.0, theme::ROBOT.mix(theme::INK, 0.25));
+        // Human trails, fading with age.
+        let n = (self.style.trail_seconds / log.time_step.max(1e-9)).round() as usize;
+        if n > 0 && k > 0 {
+            let from = k.saturating_sub(n);
+            for h in 0..log.humans.len() {
+                for j in from..k {
+                    let age = (k - j) as f64 / n as f64;
+                    let (a, b) = (&log.frames[j].humans[h], &log.frames[j + 1].humans[h]);
+                    let col = theme::HUMAN.alpha(0.55 * (1.0 - age) + 0.08);
+                    c.polyline(&[v.px(a[0], a[1]), v.px(b[0], b[1])], 2.0, col);
+                }
+            }
+        }
+        // Step k's decision was taken at frame k; the last frame shows the last decision.
+        let info = log
+            .steps
+            .get(k)
+            .or(log.steps.last())
+            .and_then(|s| s.policy_info.as_ref());
+        let attention = info
+            .and_then(|i| i.attention.as_ref())
+            .filter(|a| self.has_attention && a.len() == log.humans.len());
+        let max_att = attention.map_or(1.0, |a| a.iter().copied().fold(1e-12, f64::max));
+        // Discomfort ring.
+        let (rx, ry) = v.px(frame.robot[0], frame.robot[1]);
+        let danger = k > 0 && matches!(log.steps[k - 1].outcome, Outcome::Danger { .. });
+        let ring_r = v.len(log.robot.radius + log.discomfort_dist);
+        if danger {
+            c.disc(rx, ry, ring_r, theme::RING.alpha(0.25));
+        }
+        c.ring(rx, ry, ring_r, if danger { 2.0 } else { 1.2 }, theme::RING, Some([4.0, 3.0]));
+        // Humans.
+        let font = (v.len(0.3) * 0.9).clamp(9.0, 14.0);
+        for (i, (h, spec)) in frame.humans.iter().zip(&log.humans).enumerate() {
+            let (x, y) = v.px(h[0], h[1]);
+            let r = v.len(spec.radius);
+            let fill = match attention {
+                Some(a) => attention_colour(a[i] / max_att),
+                None => theme::HUMAN,
+            };
+            c.disc(x, y, r, fill);
+            c.ring(x, y, r, 1.0, theme::INK, None);
+            if self.style.numbers {
+                let dark = attention.is_none_or(|a| a[i] / max_att > 0.6);
+                let ink = if dark { theme::BACKGROUND } else { theme::INK };
+                c.text(&i.to_string(), x, y, font, ink, Align::Center);
+            }
+            if let Some(a) = attention {
+                c.text(&format!("{:.2}", a[i]), x + r + 2.0, y - r, font * 0.9, theme::INK, Align::Left);
+            }
+        }
+        // Robot with heading (velocity direction when moving, else its orientation).
+        let r = v.len(log.robot.radius);
+        let (vx, vy) = (frame.robot[2], frame.robot[3]);
+        let heading = if vx.hypot(vy) > 1e-6 { vy.atan2(vx) } else { frame.robot[4] };
+        c.disc(rx, ry, r, theme::ROBOT);
+        c.ring(rx, ry, r, 1.2, theme::INK, None);
+        let tip = (rx + r * heading.cos() as f32, ry - r * heading.sin() as f32);
+        c.polyline(&[(rx, ry), tip], 2.0, theme::INK);
+        self.draw_bands(&mut c, k, info.and_then(|i| i.value));
+        c
+    }
+
+    fn draw_bands(&self, c: &mut Canvas, k: usize, value: Option<f64>) {
+        let log = self.log;
+        let w = self.style.width as f32;
+        let t = log.frames[k].t;
+        let title = format!("{} · {} case {} · t = {:.2} s", log.policy, log.case.phase.name(), log.case.case, t);
+        c.text(&title, 8.0, HEADER as f32 / 2.0, 14.0, theme::INK, Align::Left);
+        let last = k + 1 == log.frames.len();
+        let outcome = if k == 0 {
+            &Outcome::Nothing
+        } else if last {
+            &log.outcome
+        } else {
+            &log.steps[k - 1].outcome
+        };
+        let (text, col) = outcome_text(outcome);
+        c.text(text, w - 8.0, HEADER as f32 / 2.0, 14.0, col, Align::Right);
+        let y = (HEADER + self.style.width) as f32 + FOOTER as f32 / 2.0;
+        let mut foot = format!("step {}/{}", k, log.steps.len());
+        if let Some(v) = value {
+            foot.push_str(&format!(" · value {v:.3}"));
+        }
+        c.text(&foot, 8.0, y, 12.0, theme::GREY, Align::Left);
+        if self.has_attention {
+            let x = w - 150.0;
+            c.text("attention", x - 6.0, y, 12.0, theme::GREY, Align::Right);
+            for i in 0..20 {
+                c.rect(x + 7.0 * i as f32, y - 6.0, 7.0, 12.0, attention_colour(i as f64 / 19.0));
+            }
+        }
+        // 1 m scale bar.
+        let (x0, y0) = (w - 12.0 - self.view.len(1.0), HEADER as f32 + self.style.width as f32 - 10.0);
+        c.polyline(&[(x0, y0), (x0 + self.view.len(1.0), y0)], 2.0, theme::GREY);
+        c.text("1 m", x0 + self.view.len(0.5), y0 - 9.0, 11.0, theme::GREY, Align::Center);
+    }
+}
+
+fn draw_static(c: &mut Canvas, v: &View, log: &EpisodeLog) {
+    let w = c.width() as f64;
+    // 1 m grid.
+    let (xa, xb) = (v.x0, v.x0 + w / v.scale);
+    let (ya, yb) = (v.y1 - w / v.scale, v.y1);
+    for gx in (xa.ceil() as i64)..=(xb.floor() as i64) {
+        let col = if gx == 0 { theme::GREY.mix(theme::BACKGROUND, 0.5) } else { theme::LIGHT };
+        c.polyline(&[v.px(gx as f64, ya), v.px(gx as f64, yb)], 1.0, col);
+    }
+    for gy in (ya.ceil() as i64)..=(yb.floor() as i64) {
+        let col = if gy == 0 { theme::GREY.mix(theme::BACKGROUND, 0.5) } else { theme::LIGHT };
+        c.polyline(&[v.px(xa, gy as f64), v.px(xb, gy as f64)], 1.0, col);
+    }
+    c.rect(0.0, 0.0, w as f32, HEADER as f32, theme::BACKGROUND);
+    c.rect(0.0, (HEADER as f64 + w) as f32, w as f32, FOOTER as f32, theme::BACKGROUND);
+    c.polyline(&[(0.0, HEADER as f32), (w as f32, HEADER as f32)], 1.0, theme::GREY);
+    let yf = (HEADER as f64 + w) as f32;
+    c.polyline(&[(0.0, yf), (w as f32, yf)], 1.0, theme::GREY);
+    for poly in &log.obstacles {
+        let pts: Vec<(f32, f32)> = poly.iter().map(|p| v.px(p[0], p[1])).collect();
+        c.polygon(&pts, Some(theme::OBSTACLE), Some((1.0, theme::INK)));
+    }
+    // Human goals: small crosses with the human's number.
+    let s = v.len(0.12);
+    for (i, h) in log.humans.iter().enumerate() {
+        let (x, y) = v.px(h.goal[0], h.goal[1]);
+        let col = theme::HUMAN.alpha(0.6);
+        c.polyline(&[(x - s, y - s), (x + s, y + s)], 1.5, col);
+        c.polyline(&[(x - s, y + s), (x + s, y - s)], 1.5, col);
+        c.text(&i.to_string(), x + s + 2.0, y + s + 2.0, 10.0, theme::HUMAN, Align::Left);
+    }
+    let (gx, gy) = v.px(log.robot.goal[0], log.robot.goal[1]);
+    c.star(gx, gy, v.len(0.3).max(6.0), theme::GOAL);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn view_maps_bounds_corners_to_the_square_and_flips_y() {
+        let v = View::fit([-5.0, -5.0, 5.0, 5.0], 0.0, 10.0, 100.0);
+        assert_eq!(v.px(-5.0, 5.0), (0.0, 10.0));
+        assert_eq!(v.px(5.0, -5.0), (100.0, 110.0));
+        assert_eq!(v.len(1.0), 10.0);
+    }
+
+    #[test]
+    fn non_square_bounds_are_centred() {
+        let v = View::fit([0.0, 0.0, 10.0, 2.0], 0.0, 0.0, 100.0);
+        let (_, y) = v.px(0.0, 1.0);
+        assert!((y - 50.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn attention_colour_runs_from_low_to_high() {
+        assert_eq!(attention_colour(0.0), theme::ATTN_LOW);
+        assert_eq!(attention_colour(1.0), theme::ATTN_HIGH);
+    }
+}
