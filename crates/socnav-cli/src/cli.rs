@@ -11,6 +11,9 @@ use std::path::PathBuf;
 ///   socnav eval --policy orca --episodes 500 --output runs/orca     evaluate ORCA on CrowdNav's 500 test cases
 ///   socnav bench sim                                                 simulator speed at 5 / 10 / 20 humans
 ///   socnav config show > my.toml                                     every default, ready to edit
+///   socnav render runs/orca/episodes.jsonl --case 3 --output case3.gif   watch one episode
+///   socnav plot train runs/sarl                                       learning curves (PNG)
+///   socnav report runs/orca runs/sarl --output report                 Markdown report with plots
 #[derive(Debug, Parser)]
 #[command(name = "socnav", version, about, long_about, verbatim_doc_comment)]
 pub struct Cli {
@@ -37,6 +40,128 @@ pub enum Command {
     /// Train a value-network policy: imitation learning from ORCA, then TD reinforcement
     /// learning, with CrowdNav's schedule by default.
     Train(TrainArgs),
+    /// Render one episode of an `episodes.jsonl` file: animated GIF, MP4 (with ffmpeg),
+    /// PNG still or SVG trajectory plot.
+    Render(RenderArgs),
+    /// Draw charts: learning curves from `train.csv`, bar charts from `metrics.json`.
+    #[command(subcommand)]
+    Plot(PlotCommand),
+    /// Write a Markdown report (tables, plots, configs, commands) over result directories.
+    Report(ReportArgs),
+}
+
+/// `socnav render`.
+///
+/// Examples:
+///   socnav render runs/sarl/episodes.jsonl --case 0 --output sarl-0.gif
+///   socnav render runs/sarl/episodes.jsonl --case 0 --output sarl-0.svg        still trajectory plot
+///   socnav render runs/sarl/episodes.jsonl --case 7 --output end.png           last frame as PNG
+///   socnav render runs/sarl/episodes.jsonl --case 7 --output sarl-7.mp4        needs ffmpeg on PATH
+///   socnav render E.jsonl --case 0 --output small.gif --width 320 --stride 2   smaller file
+///
+/// The GIF shows the arena, obstacles, humans as numbered discs with fading trails and
+/// their goals (crosses), the robot (yellow) with its heading, path and goal (star), the
+/// discomfort ring (dashed, filled while too close), time and outcome, and for SARL the
+/// attention weight per human (colour and label) and the chosen action's value.
+#[derive(Debug, Args)]
+#[command(verbatim_doc_comment)]
+pub struct RenderArgs {
+    /// Episode file written by `socnav eval` (`DIR/episodes.jsonl`).
+    #[arg(value_name = "EPISODES.jsonl")]
+    pub episodes: PathBuf,
+    /// Case index to render (as in `episodes.csv`'s `case` column).
+    #[arg(long, default_value_t = 0)]
+    pub case: u64,
+    /// Output file; the extension picks the format: .gif, .mp4, .png or .svg.
+    #[arg(long, value_name = "FILE")]
+    pub output: PathBuf,
+    /// Image width in pixels (the arena is square; header and footer add 64 px).
+    #[arg(long, default_value_t = 480)]
+    pub width: u32,
+    /// Playback speed relative to simulated time.
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// Draw every N-th step (the last frame is always drawn).
+    #[arg(long, default_value_t = 1)]
+    pub stride: usize,
+    /// Seconds of fading trail behind each human (0: none).
+    #[arg(long, default_value_t = 2.0)]
+    pub trail: f64,
+    /// Do not colour humans by attention weight.
+    #[arg(long)]
+    pub no_attention: bool,
+    /// Frame to draw for PNG output (default: the last).
+    #[arg(long)]
+    pub frame: Option<usize>,
+}
+
+/// `socnav plot ...`.
+#[derive(Debug, Subcommand)]
+pub enum PlotCommand {
+    /// Learning curves from one or more training runs' `train.csv`: success, collision and
+    /// timeout rate (moving window), discounted return, epsilon and loss against RL episode,
+    /// validation points marked.
+    ///
+    /// Examples:
+    ///   socnav plot train runs/sarl                              writes runs/sarl/train.png
+    ///   socnav plot train runs/sarl runs/cadrl --labels SARL,CADRL --output compare.png
+    ///   socnav plot train runs/sarl --window 500                 smoother curves
+    #[command(verbatim_doc_comment)]
+    Train {
+        /// Training run directories (or `train.csv` files).
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// One label per run, comma-separated (default: the directory names).
+        #[arg(long, value_delimiter = ',')]
+        labels: Vec<String>,
+        /// Output PNG (default: DIR/train.png of the first run).
+        #[arg(long, value_name = "FILE.png")]
+        output: Option<PathBuf>,
+        /// Moving-window length in episodes for rates and returns.
+        #[arg(long, default_value_t = 200)]
+        window: usize,
+    },
+    /// Bar charts with 95 % intervals of success rate, collision rate, navigation time and
+    /// discomfort frequency across evaluation runs (`metrics.json`).
+    ///
+    /// Examples:
+    ///   socnav plot eval runs/orca runs/sarl runs/cadrl --output compare.png
+    ///   socnav plot eval runs/sarl-h5 runs/sarl-h10 --labels "5 humans,10 humans" --output humans.png
+    #[command(verbatim_doc_comment)]
+    Eval {
+        /// Evaluation directories (with `metrics.json`, or `test/metrics.json`).
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// One label per run, comma-separated (default: the directory names).
+        #[arg(long, value_delimiter = ',')]
+        labels: Vec<String>,
+        /// Output PNG.
+        #[arg(long, value_name = "FILE.png")]
+        output: PathBuf,
+    },
+}
+
+/// `socnav report`.
+///
+/// Examples:
+///   socnav report runs/orca runs/sarl --output report        writes report/report.md + PNGs
+///   socnav report docs/results/sarl-5 docs/results/cadrl-5 --labels SARL,CADRL --output r
+#[derive(Debug, Args)]
+#[command(verbatim_doc_comment)]
+pub struct ReportArgs {
+    /// Evaluation or training directories (`metrics.json`, `test/metrics.json`,
+    /// `train.csv`, `config.toml`, `env.toml`, `run.json` are used where present).
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// One label per directory, comma-separated (default: the directory names).
+    #[arg(long, value_delimiter = ',')]
+    pub labels: Vec<String>,
+    /// Output directory for report.md and its PNG plots.
+    #[arg(long, value_name = "DIR")]
+    pub output: PathBuf,
+    /// Moving-window length for the learning curves.
+    #[arg(long, default_value_t = 200)]
+    pub window: usize,
 }
 
 /// `socnav train`.
@@ -178,6 +303,12 @@ pub struct EvalArgs {
     /// Discount factor for the discounted-reward metric (CrowdNav: 0.9).
     #[arg(long, default_value_t = 0.9)]
     pub gamma: f64,
+    /// Render the first N episodes as GIFs into DIR/renders/ (case-K.gif).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub render: usize,
+    /// Also render every episode that did not reach the goal.
+    #[arg(long)]
+    pub render_failures: bool,
 }
 
 /// `socnav check ...`.

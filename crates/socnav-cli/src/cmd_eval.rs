@@ -60,6 +60,39 @@ fn policy_factory(
     })
 }
 
+/// `--render N` / `--render-failures`: GIFs of the first N episodes and of every episode
+/// that did not reach the goal, in `DIR/renders/case-K.gif`.
+fn render_episodes(args: &EvalArgs, logs: &[socnav_sim::EpisodeLog]) -> Result<()> {
+    let chosen: Vec<&socnav_sim::EpisodeLog> = logs
+        .iter()
+        .enumerate()
+        .filter(|(i, l)| {
+            *i < args.render
+                || (args.render_failures && !matches!(l.outcome, socnav_sim::Outcome::ReachGoal))
+        })
+        .map(|(_, l)| l)
+        .collect();
+    if chosen.is_empty() {
+        return Ok(());
+    }
+    let dir = args.output.join("renders");
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let opts = socnav_render::ReplayOptions::default();
+    let start = Instant::now();
+    for log in &chosen {
+        let path = dir.join(format!("case-{}.gif", log.case.case));
+        socnav_render::render_episode(log, &path, &opts)
+            .with_context(|| format!("rendering case {}", log.case.case))?;
+    }
+    eprintln!(
+        "rendered {} episode(s) to {} in {:.2} s",
+        chosen.len(),
+        dir.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
 /// Runs `socnav eval`.
 pub fn run(args: EvalArgs) -> Result<()> {
     if !(args.gamma > 0.0 && args.gamma <= 1.0) {
@@ -143,6 +176,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         wall_seconds: wall,
     };
     write_json(&out.join("run.json"), &info).with_context(|| io("run.json"))?;
+    render_episodes(&args, &logs)?;
     eprintln!(
         "wrote {} ({} episodes in {:.2} s on {} threads)",
         out.display(),

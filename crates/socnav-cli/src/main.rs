@@ -7,13 +7,16 @@ mod cmd_bench;
 mod cmd_check;
 mod cmd_config;
 mod cmd_eval;
+mod cmd_plot;
+mod cmd_render;
+mod cmd_report;
 mod cmd_train;
 mod env_args;
 mod learned;
 mod progress;
 
 use clap::Parser;
-use cli::{BenchCommand, CheckCommand, Cli, Command, ConfigCommand};
+use cli::{BenchCommand, CheckCommand, Cli, Command, ConfigCommand, PlotCommand};
 use std::process::ExitCode;
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -40,6 +43,19 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Train(args) => cmd_train::run(args)?,
         Command::Config(ConfigCommand::Show { env }) => cmd_config::show(&env)?,
         Command::Config(ConfigCommand::Check { files }) => cmd_config::check(&files)?,
+        Command::Render(args) => cmd_render::run(args)?,
+        Command::Plot(PlotCommand::Train {
+            dirs,
+            labels,
+            output,
+            window,
+        }) => cmd_plot::train(&dirs, &labels, output, window)?,
+        Command::Plot(PlotCommand::Eval {
+            dirs,
+            labels,
+            output,
+        }) => cmd_plot::eval(&dirs, &labels, &output)?,
+        Command::Report(args) => cmd_report::run(args)?,
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -4,9 +4,7 @@
 //! Everything is in pixel coordinates; `scene::View` maps world metres to pixels.
 
 use crate::text::{Align, draw_text};
-use tiny_skia::{
-    Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform,
-};
+use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
 
 /// An sRGB colour with alpha, 8 bits per channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,7 +18,12 @@ impl Rgba {
 
     /// The same colour with alpha `a` in [0, 1].
     pub fn alpha(self, a: f64) -> Self {
-        Rgba(self.0, self.1, self.2, (a.clamp(0.0, 1.0) * 255.0).round() as u8)
+        Rgba(
+            self.0,
+            self.1,
+            self.2,
+            (a.clamp(0.0, 1.0) * 255.0).round() as u8,
+        )
     }
 
     /// Linear blend towards `other` by `t` in [0, 1].
@@ -135,8 +138,13 @@ impl Canvas {
     /// Filled disc.
     pub fn disc(&mut self, x: f32, y: f32, r: f32, c: Rgba) {
         if let Some(path) = PathBuilder::from_circle(x, y, r.max(0.1)) {
-            self.pixmap
-                .fill_path(&path, &paint(c), FillRule::Winding, Transform::identity(), None);
+            self.pixmap.fill_path(
+                &path,
+                &paint(c),
+                FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
         }
     }
 
@@ -173,17 +181,33 @@ impl Canvas {
     }
 
     /// Closed polygon, filled and/or outlined.
-    pub fn polygon(&mut self, pts: &[(f32, f32)], fill: Option<Rgba>, outline: Option<(f32, Rgba)>) {
+    pub fn polygon(
+        &mut self,
+        pts: &[(f32, f32)],
+        fill: Option<Rgba>,
+        outline: Option<(f32, Rgba)>,
+    ) {
         self.path(pts, true, outline, fill);
     }
 
-    fn path(&mut self, pts: &[(f32, f32)], close: bool, stroke: Option<(f32, Rgba)>, fill: Option<Rgba>) {
+    fn path(
+        &mut self,
+        pts: &[(f32, f32)],
+        close: bool,
+        stroke: Option<(f32, Rgba)>,
+        fill: Option<Rgba>,
+    ) {
         let Some(path) = build(pts, close) else {
             return;
         };
         if let Some(c) = fill {
-            self.pixmap
-                .fill_path(&path, &paint(c), FillRule::Winding, Transform::identity(), None);
+            self.pixmap.fill_path(
+                &path,
+                &paint(c),
+                FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
         }
         if let Some((width, c)) = stroke {
             let stroke = Stroke {
@@ -200,7 +224,8 @@ impl Canvas {
     /// Axis-aligned filled rectangle (pixel edges).
     pub fn rect(&mut self, x: f32, y: f32, w: f32, h: f32, c: Rgba) {
         if let Some(r) = Rect::from_xywh(x, y, w.max(0.0), h.max(0.0)) {
-            self.pixmap.fill_rect(r, &paint(c), Transform::identity(), None);
+            self.pixmap
+                .fill_rect(r, &paint(c), Transform::identity(), None);
         }
     }
 
@@ -223,7 +248,9 @@ impl Canvas {
 
     /// PNG bytes of the canvas.
     pub fn png(&self) -> Vec<u8> {
-        self.pixmap.encode_png().expect("PNG encoding of an in-memory pixmap")
+        self.pixmap
+            .encode_png()
+            .expect("PNG encoding of an in-memory pixmap")
     }
 }
 
@@ -270,7 +297,10 @@ mod tests {
 
     #[test]
     fn mix_and_alpha_interpolate() {
-        assert_eq!(Rgba::rgb(0, 0, 0).mix(Rgba::rgb(200, 100, 50), 0.5), Rgba(100, 50, 25, 255));
+        assert_eq!(
+            Rgba::rgb(0, 0, 0).mix(Rgba::rgb(200, 100, 50), 0.5),
+            Rgba(100, 50, 25, 255)
+        );
         assert_eq!(Rgba::rgb(1, 2, 3).alpha(0.0).3, 0);
         assert_eq!(theme::GOAL.hex(), "#d62728");
     }

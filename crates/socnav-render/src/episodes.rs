@@ -56,7 +56,9 @@ pub fn check(log: &EpisodeLog) -> Result<()> {
         .iter()
         .position(|f| !finite(&f.robot) || f.humans.iter().any(|h| !finite(h)))
     {
-        return Err(bad(format!("frame {k} has a non-finite position or velocity")));
+        return Err(bad(format!(
+            "frame {k} has a non-finite position or velocity"
+        )));
     }
     Ok(())
 }
@@ -87,6 +89,9 @@ mod tests {
         assert_eq!(summarise(&[]), "no episodes");
         assert_eq!(summarise(&[0, 1, 2, 3]), "cases 0..=3");
         assert_eq!(summarise(&[3, 7]), "cases 3, 7");
-        assert_eq!(summarise(&(0..20).step_by(2).collect::<Vec<_>>()), "10 cases between 0 and 18");
+        assert_eq!(
+            summarise(&(0..20).step_by(2).collect::<Vec<_>>()),
+            "10 cases between 0 and 18"
+        );
     }
 }

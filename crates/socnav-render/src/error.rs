@@ -7,14 +7,14 @@ use std::path::Path;
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
     /// A file could not be read or written.
-    #[error("{what} {path}: {source}")]
+    #[error("{what} {path}: {cause}")]
     Io {
         /// What was being done (`reading`, `writing`, ...).
         what: &'static str,
         /// The file.
         path: String,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The underlying error (in the message, not chained, so it prints once).
+        cause: std::io::Error,
     },
     /// An episode file is unreadable or has a garbled / truncated line.
     #[error(transparent)]
@@ -84,19 +84,19 @@ pub enum RenderError {
 impl RenderError {
     /// An I/O error while reading `path`.
     pub fn read(path: &Path) -> impl FnOnce(std::io::Error) -> RenderError + '_ {
-        move |source| RenderError::Io {
+        move |cause| RenderError::Io {
             what: "reading",
             path: path.display().to_string(),
-            source,
+            cause,
         }
     }
 
     /// An I/O error while writing `path`.
     pub fn write(path: &Path) -> impl FnOnce(std::io::Error) -> RenderError + '_ {
-        move |source| RenderError::Io {
+        move |cause| RenderError::Io {
             what: "writing",
             path: path.display().to_string(),
-            source,
+            cause,
         }
     }
 }

@@ -1,1 +1,203 @@
-//! todo
+//! Evaluation results across runs: reading `metrics.json` (as `socnav eval` writes it) and
+//! the bar-chart figure of success rate, collision rate, navigation time and discomfort
+//! frequency with their 95 % intervals as error bars.
+
+use crate::canvas::{Canvas, theme};
+use crate::chart::{nice_ticks, panel};
+use crate::error::{RenderError, Result};
+use crate::text::{Align, text_width};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The fields of `metrics.json` the plots and reports use (others are ignored).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct EvalMetrics {
+    /// Episodes evaluated.
+    pub episodes: usize,
+    /// Success rate and Wilson interval.
+    pub success_rate: f64,
+    /// 95 % interval.
+    pub success_rate_ci: [f64; 2],
+    /// Collision rate.
+    pub collision_rate: f64,
+    /// 95 % interval.
+    pub collision_rate_ci: [f64; 2],
+    /// Timeout rate.
+    pub timeout_rate: f64,
+    /// 95 % interval.
+    pub timeout_rate_ci: [f64; 2],
+    /// Mean navigation time of successes, seconds.
+    pub nav_time: f64,
+    /// 95 % interval.
+    #[serde(default)]
+    pub nav_time_ci: Option<[f64; 2]>,
+    /// Mean discounted return.
+    pub discounted_reward: f64,
+    /// 95 % interval.
+    #[serde(default)]
+    pub discounted_reward_ci: Option<[f64; 2]>,
+    /// Danger steps / all steps.
+    pub discomfort_frequency: f64,
+    /// 95 % interval.
+    #[serde(default)]
+    pub discomfort_frequency_ci: Option<[f64; 2]>,
+    /// Mean closest gap in danger, metres.
+    #[serde(default)]
+    pub min_separation_in_danger: Option<f64>,
+    /// Mean path length of successes, metres.
+    #[serde(default)]
+    pub path_length: Option<f64>,
+    /// Success weighted by path length.
+    #[serde(default)]
+    pub spl: Option<f64>,
+    /// Mean absolute jerk.
+    #[serde(default)]
+    pub jerk: Option<f64>,
+}
+
+/// `DIR/metrics.json`, else `DIR/test/metrics.json` (training runs), else `DIR` itself
+/// when it is a file.
+pub fn metrics_path(dir: &Path) -> Option<PathBuf> {
+    if dir.is_file() {
+        return Some(dir.to_path_buf());
+    }
+    [
+        dir.join("metrics.json"),
+        dir.join("test").join("metrics.json"),
+    ]
+    .into_iter()
+    .find(|p| p.is_file())
+}
+
+/// Reads a `metrics.json`.
+pub fn read_metrics(path: &Path) -> Result<EvalMetrics> {
+    let text = std::fs::read_to_string(path).map_err(RenderError::read(path))?;
+    serde_json::from_str(&text).map_err(|e| RenderError::Json {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Reads the metrics of an evaluation (or training) directory.
+pub fn read_dir_metrics(dir: &Path) -> Result<EvalMetrics> {
+    let Some(p) = metrics_path(dir) else {
+        return Err(RenderError::Io {
+            what: "reading",
+            path: dir.join("metrics.json").display().to_string(),
+            cause: std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                "no metrics.json (nor test/metrics.json) in this directory",
+            ),
+        });
+    };
+    read_metrics(&p)
+}
+
+/// One bar: value and optional interval.
+type Bar = (f64, Option<[f64; 2]>);
+
+/// Draws the 2 × 2 bar-chart figure for `runs` (label, metrics).
+pub fn eval_bars(runs: &[(String, EvalMetrics)]) -> Result<Canvas> {
+    if runs.is_empty() {
+        return Err(RenderError::Invalid("no evaluation runs to plot".into()));
+    }
+    let n = runs.len() as f32;
+    let w = (720.0f32).max(140.0 + 2.0 * n * 60.0) as u32;
+    let h = 560;
+    let mut c = Canvas::new(w, h);
+    let panels: [(&str, fn(&EvalMetrics) -> Bar, bool); 4] = [
+        (
+            "success rate",
+            |m| (m.success_rate, Some(m.success_rate_ci)),
+            true,
+        ),
+        (
+            "collision rate",
+            |m| (m.collision_rate, Some(m.collision_rate_ci)),
+            true,
+        ),
+        (
+            "navigation time (s), successes",
+            |m| (m.nav_time, m.nav_time_ci),
+            false,
+        ),
+        (
+            "discomfort frequency",
+            |m| (m.discomfort_frequency, m.discomfort_frequency_ci),
+            false,
+        ),
+    ];
+    let (pw, ph) = ((w as f32 - 16.0) / 2.0, (h as f32 - 16.0) / 2.0);
+    let label_size = if n > 4.0 { 10.0 } else { 11.5 };
+    for (i, (title, get, unit)) in panels.iter().enumerate() {
+        let bars: Vec<Bar> = runs.iter().map(|(_, m)| get(m)).collect();
+        let top = bars
+            .iter()
+            .map(|(v, ci)| ci.map_or(*v, |c| c[1]).max(*v))
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max);
+        let hi = if *unit { 1.0 } else { (top * 1.15).max(1e-3) };
+        let hi = nice_ticks(0.0, hi, 5)
+            .last()
+            .copied()
+            .filter(|t| *t >= top)
+            .unwrap_or(hi);
+        let bx = (8.0 + (i % 2) as f32 * pw, 8.0 + (i / 2) as f32 * ph, pw, ph);
+        let ax = panel(&mut c, bx, (0.0, n as f64), (0.0, hi), title, "", false);
+        let (l, t, aw, ah) = ax.area;
+        let slot = aw / n;
+        for (k, ((label, _), (v, ci))) in runs.iter().zip(&bars).enumerate() {
+            let col = theme::SERIES[k % theme::SERIES.len()];
+            let x = l + slot * k as f32 + slot * 0.2;
+            let (_, y) = ax.px(0.0, *v);
+            c.rect(x, y, slot * 0.6, t + ah - y, col);
+            if let Some([lo, up]) = ci {
+                let (xc, (_, ylo), (_, yup)) = (x + slot * 0.3, ax.px(0.0, *lo), ax.px(0.0, *up));
+                c.polyline(&[(xc, ylo), (xc, yup)], 1.5, theme::INK);
+                c.polyline(&[(xc - 5.0, ylo), (xc + 5.0, ylo)], 1.5, theme::INK);
+                c.polyline(&[(xc - 5.0, yup), (xc + 5.0, yup)], 1.5, theme::INK);
+            }
+            let value = if *v >= 10.0 {
+                format!("{v:.1}")
+            } else {
+                format!("{v:.3}")
+            };
+            let ylab = (y - 9.0).max(t + 8.0);
+            c.text(
+                &value,
+                x + slot * 0.3 + 8.0,
+                ylab,
+                10.0,
+                theme::INK,
+                Align::Left,
+            );
+            let mut shown = label.clone();
+            while text_width(&shown, label_size) > slot - 4.0 && shown.chars().count() > 3 {
+                shown.pop();
+            }
+            if shown.len() < label.len() {
+                shown.push('…');
+            }
+            c.text(
+                &shown,
+                x + slot * 0.3,
+                t + ah + 11.0,
+                label_size,
+                theme::INK,
+                Align::Center,
+            );
+        }
+    }
+    Ok(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn metrics_with_a_missing_field_name_it() {
+        let e = serde_json::from_str::<EvalMetrics>(r#"{"episodes": 3}"#).unwrap_err();
+        assert!(e.to_string().contains("success_rate"), "{e}");
+    }
+}

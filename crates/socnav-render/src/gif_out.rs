@@ -50,7 +50,7 @@ fn lut() -> &'static [u8] {
     static L: OnceLock<Vec<u8>> = OnceLock::new();
     L.get_or_init(|| {
         let pal = palette();
-        (0..32768u32)
+        let mut lut: Vec<u8> = (0..32768u32)
             .map(|k| {
                 let c = [(k >> 10) & 31, (k >> 5) & 31, k & 31].map(|v| (v * 8 + 4) as i32);
                 let mut best = (i32::MAX, 1u8);
@@ -62,8 +62,21 @@ fn lut() -> &'static [u8] {
                 }
                 best.1
             })
-            .collect()
+            .collect();
+        // Flat theme colours map to themselves exactly, whatever their bin's centre.
+        for c in theme::ALL.iter().chain(theme::SERIES.iter()) {
+            let i = pal[1..]
+                .iter()
+                .position(|p| *p == [c.0, c.1, c.2])
+                .expect("theme in palette");
+            lut[bin(c.0, c.1, c.2)] = (i + 1) as u8;
+        }
+        lut
     })
+}
+
+fn bin(r: u8, g: u8, b: u8) -> usize {
+    ((r as usize >> 3) << 10) | ((g as usize >> 3) << 5) | (b as usize >> 3)
 }
 
 /// Palette indices of an opaque pixmap (premultiplied equals straight when opaque).
@@ -71,10 +84,7 @@ pub fn quantise(pm: &Pixmap) -> Vec<u8> {
     let lut = lut();
     pm.data()
         .chunks_exact(4)
-        .map(|p| {
-            let k = ((p[0] as usize >> 3) << 10) | ((p[1] as usize >> 3) << 5) | (p[2] as usize >> 3);
-            lut[k]
-        })
+        .map(|p| lut[bin(p[0], p[1], p[2])])
         .collect()
 }
 
@@ -199,6 +209,18 @@ mod tests {
             pm.fill(c.color());
             let i = quantise(&pm)[0] as usize;
             assert_eq!(pal[i], [c.0, c.1, c.2], "{c:?}");
+        }
+    }
+
+    #[test]
+    fn distinct_theme_colours_fall_in_distinct_lookup_bins() {
+        let all: Vec<_> = theme::ALL.iter().chain(theme::SERIES.iter()).collect();
+        for a in &all {
+            for b in &all {
+                if a != b {
+                    assert_ne!(bin(a.0, a.1, a.2), bin(b.0, b.1, b.2), "{a:?} {b:?}");
+                }
+            }
         }
     }
 

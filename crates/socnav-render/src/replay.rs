@@ -73,7 +73,10 @@ impl Default for ReplayOptions {
 impl ReplayOptions {
     fn check(&self) -> Result<()> {
         if !(self.speed.is_finite() && self.speed > 0.0) {
-            return Err(RenderError::Invalid(format!("speed must be > 0, got {}", self.speed)));
+            return Err(RenderError::Invalid(format!(
+                "speed must be > 0, got {}",
+                self.speed
+            )));
         }
         if self.stride == 0 {
             return Err(RenderError::Invalid("stride must be at least 1".into()));
@@ -117,7 +120,10 @@ pub fn render_episode(log: &EpisodeLog, out: &Path, opts: &ReplayOptions) -> Res
             }
             write_atomic(out, &scene.draw(k).png())
         }
-        Format::Svg => write_atomic(out, crate::svg::trajectory_svg(log, opts.style.width).as_bytes()),
+        Format::Svg => write_atomic(
+            out,
+            crate::svg::trajectory_svg(log, opts.style.width).as_bytes(),
+        ),
         Format::Mp4 => mp4(log, out, opts),
     }
 }
@@ -130,7 +136,9 @@ pub fn gif_bytes(log: &EpisodeLog, opts: &ReplayOptions) -> Result<Vec<u8>> {
     let idx = frame_indices(scene.frames(), opts.stride);
     let first = scene.draw(0);
     let mut gif = GifWriter::new(Vec::new(), first.width(), first.height(), "GIF")?;
-    let delay = (100.0 * log.time_step * opts.stride as f64 / opts.speed).round().clamp(2.0, 65535.0) as u16;
+    let delay = (100.0 * log.time_step * opts.stride as f64 / opts.speed)
+        .round()
+        .clamp(2.0, 65535.0) as u16;
     for (n, &k) in idx.iter().enumerate() {
         let canvas = if k == 0 { first.clone() } else { scene.draw(k) };
         let hold = if n + 1 == idx.len() {
@@ -150,10 +158,29 @@ fn mp4(log: &EpisodeLog, out: &Path, opts: &ReplayOptions) -> Result<()> {
     // yuv420p needs even sizes.
     let (w, h) = (first.width() & !1, first.height() & !1);
     let fps = opts.speed / (log.time_step * opts.stride as f64);
+    if let Some(dir) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(RenderError::write(dir))?;
+    }
     let tmp = temp_path(out);
     let spawned = Command::new("ffmpeg")
-        .args(["-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgba"])
-        .args(["-s", &format!("{w}x{h}"), "-r", &format!("{fps:.6}"), "-i", "-"])
+        .args([
+            "-hide_banner",
+            "-loglevel",
+            "error",
+            "-y",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgba",
+        ])
+        .args([
+            "-s",
+            &format!("{w}x{h}"),
+            "-r",
+            &format!("{fps:.6}"),
+            "-i",
+            "-",
+        ])
         .args(["-pix_fmt", "yuv420p", "-c:v", "libx264", "-f", "mp4"])
         .arg(&tmp)
         .stdin(Stdio::piped())
@@ -213,9 +240,14 @@ fn temp_path(path: &Path) -> PathBuf {
     dir.join(format!(".{name}.{}.tmp", std::process::id()))
 }
 
-/// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
+/// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename),
+/// creating missing parent folders.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    socnav_eval::report::write_atomic(path, |w| w.write_all(bytes)).map_err(RenderError::write(path))
+    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(RenderError::write(dir))?;
+    }
+    socnav_eval::report::write_atomic(path, |w| w.write_all(bytes))
+        .map_err(RenderError::write(path))
 }
 
 #[cfg(test)]

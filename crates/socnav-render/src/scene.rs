@@ -92,7 +92,12 @@ impl Default for FrameStyle {
 
 /// World bounds of everything the episode shows, with a margin.
 pub fn bounds(log: &EpisodeLog) -> [f64; 4] {
-    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
     let mut add = |x: f64, y: f64| {
         b[0] = b[0].min(x);
         b[1] = b[1].min(y);
@@ -155,10 +160,11 @@ impl<'a> Scene<'a> {
         let mut base = Canvas::new(w, w + HEADER + FOOTER);
         draw_static(&mut base, &view, log);
         let has_attention = style.attention
-            && log
-                .steps
-                .iter()
-                .any(|s| s.policy_info.as_ref().is_some_and(|p| p.attention.is_some()));
+            && log.steps.iter().any(|s| {
+                s.policy_info
+                    .as_ref()
+                    .is_some_and(|p| p.attention.is_some())
+            });
         Scene {
             log,
             style,
@@ -232,7 +238,14 @@ impl<'a> Scene<'a> {
         if danger {
             c.disc(rx, ry, ring_r, theme::RING.alpha(0.25));
         }
-        c.ring(rx, ry, ring_r, if danger { 2.0 } else { 1.2 }, theme::RING, Some([4.0, 3.0]));
+        c.ring(
+            rx,
+            ry,
+            ring_r,
+            if danger { 2.0 } else { 1.2 },
+            theme::RING,
+            Some([4.0, 3.0]),
+        );
         // Humans.
         let font = (v.len(0.3) * 0.9).clamp(9.0, 14.0);
         for (i, (h, spec)) in frame.humans.iter().zip(&log.humans).enumerate() {
@@ -250,13 +263,24 @@ impl<'a> Scene<'a> {
                 c.text(&i.to_string(), x, y, font, ink, Align::Center);
             }
             if let Some(a) = attention {
-                c.text(&format!("{:.2}", a[i]), x + r + 2.0, y - r, font * 0.9, theme::INK, Align::Left);
+                c.text(
+                    &format!("{:.2}", a[i]),
+                    x + 0.75 * r + 1.0,
+                    y - 0.75 * r - 5.0,
+                    font * 0.9,
+                    theme::INK,
+                    Align::Left,
+                );
             }
         }
         // Robot with heading (velocity direction when moving, else its orientation).
         let r = v.len(log.robot.radius);
         let (vx, vy) = (frame.robot[2], frame.robot[3]);
-        let heading = if vx.hypot(vy) > 1e-6 { vy.atan2(vx) } else { frame.robot[4] };
+        let heading = if vx.hypot(vy) > 1e-6 {
+            vy.atan2(vx)
+        } else {
+            frame.robot[4]
+        };
         c.disc(rx, ry, r, theme::ROBOT);
         c.ring(rx, ry, r, 1.2, theme::INK, None);
         let tip = (rx + r * heading.cos() as f32, ry - r * heading.sin() as f32);
@@ -269,8 +293,21 @@ impl<'a> Scene<'a> {
         let log = self.log;
         let w = self.style.width as f32;
         let t = log.frames[k].t;
-        let title = format!("{} · {} case {} · t = {:.2} s", log.policy, log.case.phase.name(), log.case.case, t);
-        c.text(&title, 8.0, HEADER as f32 / 2.0, 14.0, theme::INK, Align::Left);
+        let title = format!(
+            "{} · {} case {} · t = {:.2} s",
+            log.policy,
+            log.case.phase.name(),
+            log.case.case,
+            t
+        );
+        c.text(
+            &title,
+            8.0,
+            HEADER as f32 / 2.0,
+            14.0,
+            theme::INK,
+            Align::Left,
+        );
         let last = k + 1 == log.frames.len();
         let outcome = if k == 0 {
             &Outcome::Nothing
@@ -291,13 +328,29 @@ impl<'a> Scene<'a> {
             let x = w - 150.0;
             c.text("attention", x - 6.0, y, 12.0, theme::GREY, Align::Right);
             for i in 0..20 {
-                c.rect(x + 7.0 * i as f32, y - 6.0, 7.0, 12.0, attention_colour(i as f64 / 19.0));
+                c.rect(
+                    x + 7.0 * i as f32,
+                    y - 6.0,
+                    7.0,
+                    12.0,
+                    attention_colour(i as f64 / 19.0),
+                );
             }
         }
         // 1 m scale bar.
-        let (x0, y0) = (w - 12.0 - self.view.len(1.0), HEADER as f32 + self.style.width as f32 - 10.0);
+        let (x0, y0) = (
+            w - 12.0 - self.view.len(1.0),
+            HEADER as f32 + self.style.width as f32 - 10.0,
+        );
         c.polyline(&[(x0, y0), (x0 + self.view.len(1.0), y0)], 2.0, theme::GREY);
-        c.text("1 m", x0 + self.view.len(0.5), y0 - 9.0, 11.0, theme::GREY, Align::Center);
+        c.text(
+            "1 m",
+            x0 + self.view.len(0.5),
+            y0 - 9.0,
+            11.0,
+            theme::GREY,
+            Align::Center,
+        );
     }
 }
 
@@ -307,16 +360,34 @@ fn draw_static(c: &mut Canvas, v: &View, log: &EpisodeLog) {
     let (xa, xb) = (v.x0, v.x0 + w / v.scale);
     let (ya, yb) = (v.y1 - w / v.scale, v.y1);
     for gx in (xa.ceil() as i64)..=(xb.floor() as i64) {
-        let col = if gx == 0 { theme::GREY.mix(theme::BACKGROUND, 0.5) } else { theme::LIGHT };
+        let col = if gx == 0 {
+            theme::GREY.mix(theme::BACKGROUND, 0.5)
+        } else {
+            theme::LIGHT
+        };
         c.polyline(&[v.px(gx as f64, ya), v.px(gx as f64, yb)], 1.0, col);
     }
     for gy in (ya.ceil() as i64)..=(yb.floor() as i64) {
-        let col = if gy == 0 { theme::GREY.mix(theme::BACKGROUND, 0.5) } else { theme::LIGHT };
+        let col = if gy == 0 {
+            theme::GREY.mix(theme::BACKGROUND, 0.5)
+        } else {
+            theme::LIGHT
+        };
         c.polyline(&[v.px(xa, gy as f64), v.px(xb, gy as f64)], 1.0, col);
     }
     c.rect(0.0, 0.0, w as f32, HEADER as f32, theme::BACKGROUND);
-    c.rect(0.0, (HEADER as f64 + w) as f32, w as f32, FOOTER as f32, theme::BACKGROUND);
-    c.polyline(&[(0.0, HEADER as f32), (w as f32, HEADER as f32)], 1.0, theme::GREY);
+    c.rect(
+        0.0,
+        (HEADER as f64 + w) as f32,
+        w as f32,
+        FOOTER as f32,
+        theme::BACKGROUND,
+    );
+    c.polyline(
+        &[(0.0, HEADER as f32), (w as f32, HEADER as f32)],
+        1.0,
+        theme::GREY,
+    );
     let yf = (HEADER as f64 + w) as f32;
     c.polyline(&[(0.0, yf), (w as f32, yf)], 1.0, theme::GREY);
     for poly in &log.obstacles {
@@ -330,7 +401,14 @@ fn draw_static(c: &mut Canvas, v: &View, log: &EpisodeLog) {
         let col = theme::HUMAN.alpha(0.6);
         c.polyline(&[(x - s, y - s), (x + s, y + s)], 1.5, col);
         c.polyline(&[(x - s, y + s), (x + s, y - s)], 1.5, col);
-        c.text(&i.to_string(), x + s + 2.0, y + s + 2.0, 10.0, theme::HUMAN, Align::Left);
+        c.text(
+            &i.to_string(),
+            x + s + 2.0,
+            y + s + 2.0,
+            10.0,
+            theme::HUMAN,
+            Align::Left,
+        );
     }
     let (gx, gy) = v.px(log.robot.goal[0], log.robot.goal[1]);
     c.star(gx, gy, v.len(0.3).max(6.0), theme::GOAL);

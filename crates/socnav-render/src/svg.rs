@@ -20,7 +20,9 @@ fn pts(v: &View, it: impl Iterator<Item = (f64, f64)>) -> String {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// The SVG document of `log`'s trajectories, `width` pixels wide.
@@ -33,7 +35,11 @@ pub fn trajectory_svg(log: &EpisodeLog, width: u32) -> String {
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="DejaVu Sans, Arial, sans-serif">"#,
         h = w + HEADER
     );
-    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="{}"/>"#, theme::BACKGROUND.hex());
+    let _ = writeln!(
+        s,
+        r#"<rect width="100%" height="100%" fill="{}"/>"#,
+        theme::BACKGROUND.hex()
+    );
     let title = format!(
         "{} · {} case {} · {} after {:.2} s",
         log.policy,
@@ -42,10 +48,20 @@ pub fn trajectory_svg(log: &EpisodeLog, width: u32) -> String {
         log.outcome.name(),
         log.time
     );
-    let _ = writeln!(s, r#"<text x="8" y="22" font-size="14" fill="{}">{}</text>"#, theme::INK.hex(), esc(&title));
+    let _ = writeln!(
+        s,
+        r#"<text x="8" y="22" font-size="14" fill="{}">{}</text>"#,
+        theme::INK.hex(),
+        esc(&title)
+    );
     for poly in &log.obstacles {
         let p = pts(&v, poly.iter().map(|p| (p[0], p[1])));
-        let _ = writeln!(s, r#"<polygon points="{p}" fill="{}" stroke="{}"/>"#, theme::OBSTACLE.hex(), theme::INK.hex());
+        let _ = writeln!(
+            s,
+            r#"<polygon points="{p}" fill="{}" stroke="{}"/>"#,
+            theme::OBSTACLE.hex(),
+            theme::INK.hex()
+        );
     }
     let every = ((1.0 / log.time_step.max(1e-9)).round() as usize).max(1);
     let disc = |s: &mut String, x: f64, y: f64, r: f64, fill: Rgba, op: f64| {
@@ -60,10 +76,24 @@ pub fn trajectory_svg(log: &EpisodeLog, width: u32) -> String {
     };
     for (i, spec) in log.humans.iter().enumerate() {
         let col = theme::SERIES[i % theme::SERIES.len()];
-        let p = pts(&v, log.frames.iter().map(|f| (f.humans[i][0], f.humans[i][1])));
-        let _ = writeln!(s, r#"<polyline points="{p}" fill="none" stroke="{}" stroke-width="1.5"/>"#, col.hex());
+        let p = pts(
+            &v,
+            log.frames.iter().map(|f| (f.humans[i][0], f.humans[i][1])),
+        );
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{p}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
+            col.hex()
+        );
         for f in log.frames.iter().step_by(every) {
-            disc(&mut s, f.humans[i][0], f.humans[i][1], spec.radius, col, 0.25);
+            disc(
+                &mut s,
+                f.humans[i][0],
+                f.humans[i][1],
+                spec.radius,
+                col,
+                0.25,
+            );
         }
         let last = &log.frames[log.frames.len() - 1].humans[i];
         disc(&mut s, last[0], last[1], spec.radius, col, 0.8);
@@ -76,9 +106,20 @@ pub fn trajectory_svg(log: &EpisodeLog, width: u32) -> String {
         );
     }
     let p = pts(&v, log.frames.iter().map(|f| (f.robot[0], f.robot[1])));
-    let _ = writeln!(s, r#"<polyline points="{p}" fill="none" stroke="{}" stroke-width="2"/>"#, theme::ROBOT.hex());
+    let _ = writeln!(
+        s,
+        r#"<polyline points="{p}" fill="none" stroke="{}" stroke-width="2"/>"#,
+        theme::ROBOT.hex()
+    );
     for (k, f) in log.frames.iter().enumerate().step_by(every) {
-        disc(&mut s, f.robot[0], f.robot[1], log.robot.radius, theme::ROBOT, 0.35);
+        disc(
+            &mut s,
+            f.robot[0],
+            f.robot[1],
+            log.robot.radius,
+            theme::ROBOT,
+            0.35,
+        );
         if k % (2 * every) == 0 {
             let (px, py) = v.px(f.robot[0], f.robot[1]);
             let _ = writeln!(
@@ -96,10 +137,19 @@ pub fn trajectory_svg(log: &EpisodeLog, width: u32) -> String {
         .map(|i| {
             let a = std::f64::consts::PI * (i as f64 / 5.0 - 0.5);
             let rr = if i % 2 == 0 { r } else { r * 0.45 };
-            format!("{:.1},{:.1}", gx as f64 + rr * a.cos(), gy as f64 + rr * a.sin())
+            format!(
+                "{:.1},{:.1}",
+                gx as f64 + rr * a.cos(),
+                gy as f64 + rr * a.sin()
+            )
         })
         .collect();
-    let _ = writeln!(s, r#"<polygon points="{}" fill="{}"/>"#, star.join(" "), theme::GOAL.hex());
+    let _ = writeln!(
+        s,
+        r#"<polygon points="{}" fill="{}"/>"#,
+        star.join(" "),
+        theme::GOAL.hex()
+    );
     s.push_str("</svg>\n");
     s
 }

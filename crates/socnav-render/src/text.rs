@@ -44,7 +44,15 @@ pub fn text_width(text: &str, size: f32) -> f32 {
 }
 
 /// Draws `text` with its vertical centre at `y` (cap-height centred), anchored at `x`.
-pub fn draw_text(pm: &mut Pixmap, text: &str, x: f32, y: f32, size: f32, color: Color, align: Align) {
+pub fn draw_text(
+    pm: &mut Pixmap,
+    text: &str,
+    x: f32,
+    y: f32,
+    size: f32,
+    color: Color,
+    align: Align,
+) {
     let f = font().as_scaled(PxScale::from(size));
     let width = text_width(text, size);
     let mut pen = match align {
@@ -56,7 +64,12 @@ pub fn draw_text(pm: &mut Pixmap, text: &str, x: f32, y: f32, size: f32, color: 
     let baseline = y + 0.36 * size;
     let (w, h) = (pm.width() as i32, pm.height() as i32);
     let c = color.premultiply().to_color_u8();
-    let (cr, cg, cb, ca) = (c.red() as f32, c.green() as f32, c.blue() as f32, c.alpha() as f32);
+    let (cr, cg, cb, ca) = (
+        c.red() as f32,
+        c.green() as f32,
+        c.blue() as f32,
+        c.alpha() as f32,
+    );
     let data = pm.data_mut();
     let mut prev = None;
     for ch in text.chars() {
@@ -111,7 +124,15 @@ mod tests {
     fn drawn_text_darkens_pixels_only_near_its_position() {
         let mut pm = Pixmap::new(120, 40).unwrap();
         pm.fill(Color::WHITE);
-        draw_text(&mut pm, "HELLO", 10.0, 20.0, 16.0, Color::BLACK, Align::Left);
+        draw_text(
+            &mut pm,
+            "HELLO",
+            10.0,
+            20.0,
+            16.0,
+            Color::BLACK,
+            Align::Left,
+        );
         let dark = |x: u32, y: u32| pm.pixel(x, y).unwrap().red() < 128;
         let inked = (8..60).flat_map(|x| (10..30).map(move |y| (x, y)));
         assert!(inked.filter(|&(x, y)| dark(x, y)).count() > 30);

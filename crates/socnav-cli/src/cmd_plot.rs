@@ -1,0 +1,107 @@
+//! `socnav plot train` and `socnav plot eval`: learning curves and evaluation bar charts
+//! as PNG files.
+
+use anyhow::{Context, Result, bail};
+use socnav_render::replay::write_atomic;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The label of a run: the given one, else the directory's name.
+pub fn labels(dirs: &[PathBuf], given: &[String]) -> Result<Vec<String>> {
+    if !given.is_empty() && given.len() != dirs.len() {
+        bail!(
+            "--labels has {} entries for {} directories; give one label per directory",
+            given.len(),
+            dirs.len()
+        );
+    }
+    Ok(dirs
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            given.get(i).cloned().unwrap_or_else(|| {
+                let d = if d.ends_with("train.csv") || d.ends_with("metrics.json") {
+                    d.parent().unwrap_or(d)
+                } else {
+                    d.as_path()
+                };
+                d.file_name().map_or_else(
+                    || d.display().to_string(),
+                    |n| n.to_string_lossy().into_owned(),
+                )
+            })
+        })
+        .collect())
+}
+
+fn csv_of(dir: &Path) -> PathBuf {
+    if dir.is_file() {
+        dir.to_path_buf()
+    } else {
+        dir.join("train.csv")
+    }
+}
+
+/// Runs `socnav plot train`.
+pub fn train(
+    dirs: &[PathBuf],
+    given: &[String],
+    output: Option<PathBuf>,
+    window: usize,
+) -> Result<()> {
+    let start = Instant::now();
+    let names = labels(dirs, given)?;
+    let mut runs = Vec::new();
+    for (d, l) in dirs.iter().zip(names) {
+        runs.push((l, socnav_render::train_csv::read(&csv_of(d))?));
+    }
+    let out = output.unwrap_or_else(|| {
+        let d = &dirs[0];
+        if d.is_file() {
+            d.with_file_name("train.png")
+        } else {
+            d.join("train.png")
+        }
+    });
+    let canvas = socnav_render::curves::learning_curves(&runs, window)?;
+    write_atomic(&out, &canvas.png()).with_context(|| format!("writing {}", out.display()))?;
+    eprintln!(
+        "wrote {} ({:.2} s)",
+        out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// Runs `socnav plot eval`.
+pub fn eval(dirs: &[PathBuf], given: &[String], output: &Path) -> Result<()> {
+    let names = labels(dirs, given)?;
+    let mut runs = Vec::new();
+    for (d, l) in dirs.iter().zip(names) {
+        runs.push((l, socnav_render::eval_plot::read_dir_metrics(d)?));
+    }
+    let canvas = socnav_render::eval_plot::eval_bars(&runs)?;
+    write_atomic(output, &canvas.png())?;
+    eprintln!("wrote {}", output.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_default_to_directory_names_and_must_match_in_count() {
+        let dirs = vec![
+            PathBuf::from("runs/sarl"),
+            PathBuf::from("runs/cadrl/train.csv"),
+        ];
+        assert_eq!(labels(&dirs, &[]).unwrap(), vec!["sarl", "cadrl"]);
+        assert_eq!(
+            labels(&dirs, &["A".into(), "B".into()]).unwrap(),
+            vec!["A", "B"]
+        );
+        let e = labels(&dirs, &["A".into()]).unwrap_err().to_string();
+        assert!(e.contains("one label per directory"), "{e}");
+    }
+}

@@ -1,0 +1,40 @@
+//! `socnav render`: one episode of an `episodes.jsonl` file to GIF, MP4, PNG or SVG.
+
+use crate::cli::RenderArgs;
+use anyhow::{Context, Result};
+use socnav_render::{FrameStyle, ReplayOptions, render_episode};
+use std::time::Instant;
+
+/// The replay options of the command's flags.
+pub fn options(args: &RenderArgs) -> ReplayOptions {
+    ReplayOptions {
+        style: FrameStyle {
+            width: args.width,
+            trail_seconds: args.trail,
+            attention: !args.no_attention,
+            numbers: true,
+        },
+        speed: args.speed,
+        stride: args.stride,
+        hold_seconds: 1.5,
+        frame: args.frame,
+    }
+}
+
+/// Runs `socnav render`.
+pub fn run(args: RenderArgs) -> Result<()> {
+    let start = Instant::now();
+    let log = socnav_render::episodes::load_case(&args.episodes, args.case)?;
+    let opts = options(&args);
+    render_episode(&log, &args.output, &opts)
+        .with_context(|| format!("rendering case {} to {}", args.case, args.output.display()))?;
+    eprintln!(
+        "wrote {} (case {}, {}, {} steps, {:.2} s)",
+        args.output.display(),
+        args.case,
+        log.outcome.name(),
+        log.steps.len(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
