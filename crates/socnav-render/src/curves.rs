@@ -6,7 +6,19 @@ use crate::canvas::{Canvas, theme};
 use crate::chart::{legend, panel, range_of};
 use crate::error::{RenderError, Result};
 use crate::text::Align;
-use crate::train_csv::TrainLog;
+use crate::train_csv::{TrainLog, Validation};
+
+/// A per-run curve of a panel.
+type SeriesFn<'a> = dyn Fn(&TrainLog) -> Vec<(f64, f64)> + 'a;
+
+/// One panel: its title, the per-run series, the validation figure marked on it and a
+/// fixed y range.
+struct Spec<'a> {
+    title: &'static str,
+    series: Box<SeriesFn<'a>>,
+    val: Option<fn(&Validation) -> Option<f64>>,
+    fixed: Option<(f64, f64)>,
+}
 
 /// Figure size, pixels.
 pub const SIZE: (u32, u32) = (1080, 620);
@@ -50,60 +62,59 @@ pub fn learning_curves(runs: &[(String, TrainLog)], window: usize) -> Result<Can
         .filter_map(|(_, l)| l.rl.last().map(|e| e.episode as f64))
         .fold(0.0, f64::max)
         .max(1.0);
-    type Series = dyn Fn(&TrainLog) -> Vec<(f64, f64)>;
-    type Vals = dyn Fn(&TrainLog) -> Vec<(f64, f64)>;
-    let val = |f: fn(&crate::train_csv::Validation) -> Option<f64>| {
-        move |l: &TrainLog| -> Vec<(f64, f64)> {
-            l.val
-                .iter()
-                .filter_map(|v| f(v).map(|y| (v.episode as f64, y)))
-                .collect()
-        }
-    };
-    let panels: [(&str, Box<Series>, Option<Box<Vals>>, Option<(f64, f64)>); 6] = [
-        (
-            "success rate",
-            Box::new(move |l| l.rate("reach_goal", window)),
-            Some(Box::new(val(|v| v.success_rate))),
-            Some((0.0, 1.0)),
-        ),
-        (
-            "collision rate",
-            Box::new(move |l| l.rate("collision", window)),
-            Some(Box::new(val(|v| v.collision_rate))),
-            None,
-        ),
-        (
-            "timeout rate",
-            Box::new(move |l| l.rate("timeout", window)),
-            Some(Box::new(val(|v| v.timeout_rate))),
-            None,
-        ),
-        (
-            "discounted return",
-            Box::new(move |l| l.smoothed(|e| e.discounted_return, window)),
-            Some(Box::new(val(|v| v.total_reward))),
-            None,
-        ),
-        (
-            "epsilon",
-            Box::new(|l| l.smoothed(|e| e.epsilon, 1)),
-            None,
-            None,
-        ),
-        (
-            "loss (RL batches)",
-            Box::new(move |l| l.smoothed(|e| e.loss, window)),
-            None,
-            None,
-        ),
+    let validation = |f: fn(&Validation) -> Option<f64>| Some(f);
+    let panels = [
+        Spec {
+            title: "success rate",
+            series: Box::new(move |l| l.rate("reach_goal", window)),
+            val: validation(|v| v.success_rate),
+            fixed: Some((0.0, 1.0)),
+        },
+        Spec {
+            title: "collision rate",
+            series: Box::new(move |l| l.rate("collision", window)),
+            val: validation(|v| v.collision_rate),
+            fixed: None,
+        },
+        Spec {
+            title: "timeout rate",
+            series: Box::new(move |l| l.rate("timeout", window)),
+            val: validation(|v| v.timeout_rate),
+            fixed: None,
+        },
+        Spec {
+            title: "discounted return",
+            series: Box::new(move |l| l.smoothed(|e| e.discounted_return, window)),
+            val: validation(|v| v.total_reward),
+            fixed: None,
+        },
+        Spec {
+            title: "epsilon",
+            series: Box::new(|l| l.smoothed(|e| e.epsilon, 1)),
+            val: None,
+            fixed: None,
+        },
+        Spec {
+            title: "loss (RL batches)",
+            series: Box::new(move |l| l.smoothed(|e| e.loss, window)),
+            val: None,
+            fixed: None,
+        },
     ];
     let (pw, ph) = ((w as f32 - 16.0) / 3.0, (h as f32 - 40.0) / 2.0);
-    for (i, (title, series, vals, fixed)) in panels.iter().enumerate() {
-        let data: Vec<Vec<(f64, f64)>> = runs.iter().map(|(_, l)| thin(series(l))).collect();
+    for (i, spec) in panels.iter().enumerate() {
+        let (title, fixed) = (spec.title, spec.fixed);
+        let data: Vec<Vec<(f64, f64)>> = runs.iter().map(|(_, l)| thin((spec.series)(l))).collect();
         let marks: Vec<Vec<(f64, f64)>> = runs
             .iter()
-            .map(|(_, l)| vals.as_ref().map(|f| f(l)).unwrap_or_default())
+            .map(|(_, l)| match spec.val {
+                Some(f) => l
+                    .val
+                    .iter()
+                    .filter_map(|v| f(v).map(|y| (v.episode as f64, y)))
+                    .collect(),
+                None => Vec::new(),
+            })
             .collect();
         let ys = data.iter().chain(&marks).flatten().map(|p| p.1);
         let mut yr = fixed.unwrap_or_else(|| range_of(ys, (0.0, 1.0)));

@@ -96,6 +96,9 @@ pub fn read_dir_metrics(dir: &Path) -> Result<EvalMetrics> {
 /// One bar: value and optional interval.
 type Bar = (f64, Option<[f64; 2]>);
 
+/// A panel: title, the figure drawn, and whether it is a rate (fixed 0..1 axis).
+type BarPanel = (&'static str, fn(&EvalMetrics) -> Bar, bool);
+
 /// Draws the 2 × 2 bar-chart figure for `runs` (label, metrics).
 pub fn eval_bars(runs: &[(String, EvalMetrics)]) -> Result<Canvas> {
     if runs.is_empty() {
@@ -105,7 +108,7 @@ pub fn eval_bars(runs: &[(String, EvalMetrics)]) -> Result<Canvas> {
     let w = (720.0f32).max(140.0 + 2.0 * n * 60.0) as u32;
     let h = 560;
     let mut c = Canvas::new(w, h);
-    let panels: [(&str, fn(&EvalMetrics) -> Bar, bool); 4] = [
+    let panels: [BarPanel; 4] = [
         (
             "success rate",
             |m| (m.success_rate, Some(m.success_rate_ci)),
