@@ -11,7 +11,7 @@ use std::path::PathBuf;
 ///   socnav eval --policy orca --episodes 500 --output runs/orca     evaluate ORCA on CrowdNav's 500 test cases
 ///   socnav bench sim                                                 simulator speed at 5 / 10 / 20 humans
 ///   socnav config show > my.toml                                     every default, ready to edit
-///   socnav render runs/orca/episodes.jsonl --case 3 --output case3.gif   watch one episode
+///   socnav render runs/orca/episodes.jsonl --case 3 --output c3.gif   watch one episode (GIF)
 ///   socnav plot train runs/sarl                                       learning curves (PNG)
 ///   socnav report runs/orca runs/sarl --output report                 Markdown report with plots
 #[derive(Debug, Parser)]
@@ -40,31 +40,35 @@ pub enum Command {
     /// Train a value-network policy: imitation learning from ORCA, then TD reinforcement
     /// learning, with CrowdNav's schedule by default.
     Train(TrainArgs),
-    /// Render one episode of an `episodes.jsonl` file: animated GIF, MP4 (with ffmpeg),
-    /// PNG still or SVG trajectory plot.
+    /// Render one episode of `episodes.jsonl` as GIF, MP4 (ffmpeg), PNG still or SVG plot
+    ///
+    /// Examples:
+    ///   socnav render runs/sarl/episodes.jsonl --case 0 --output sarl-0.gif
+    ///   socnav render runs/sarl/episodes.jsonl --case 0 --output sarl-0.svg        still trajectory plot
+    ///   socnav render runs/sarl/episodes.jsonl --case 7 --output end.png           last frame as PNG
+    ///   socnav render runs/sarl/episodes.jsonl --case 7 --output sarl-7.mp4        needs ffmpeg on PATH
+    ///   socnav render E.jsonl --case 0 --output small.gif --width 320 --stride 2   smaller file
+    ///
+    /// The GIF shows the arena, obstacles, humans as numbered discs with fading trails and
+    /// their goals (crosses), the robot (yellow) with its heading, path and goal (star), the
+    /// discomfort ring (dashed, filled while too close), time and outcome, and for SARL the
+    /// attention weight per human (colour and label) and the chosen action's value.
+    #[command(verbatim_doc_comment)]
     Render(RenderArgs),
     /// Draw charts: learning curves from `train.csv`, bar charts from `metrics.json`.
     #[command(subcommand)]
     Plot(PlotCommand),
-    /// Write a Markdown report (tables, plots, configs, commands) over result directories.
+    /// Write a Markdown report (tables, plots, configs, commands) over result directories
+    ///
+    /// Examples:
+    ///   socnav report runs/orca runs/sarl --output report        writes report/report.md + PNGs
+    ///   socnav report docs/results/sarl-5 docs/results/cadrl-5 --labels SARL,CADRL --output r
+    #[command(verbatim_doc_comment)]
     Report(ReportArgs),
 }
 
-/// `socnav render`.
-///
-/// Examples:
-///   socnav render runs/sarl/episodes.jsonl --case 0 --output sarl-0.gif
-///   socnav render runs/sarl/episodes.jsonl --case 0 --output sarl-0.svg        still trajectory plot
-///   socnav render runs/sarl/episodes.jsonl --case 7 --output end.png           last frame as PNG
-///   socnav render runs/sarl/episodes.jsonl --case 7 --output sarl-7.mp4        needs ffmpeg on PATH
-///   socnav render E.jsonl --case 0 --output small.gif --width 320 --stride 2   smaller file
-///
-/// The GIF shows the arena, obstacles, humans as numbered discs with fading trails and
-/// their goals (crosses), the robot (yellow) with its heading, path and goal (star), the
-/// discomfort ring (dashed, filled while too close), time and outcome, and for SARL the
-/// attention weight per human (colour and label) and the chosen action's value.
+/// `socnav render` (its help text is on [`Command::Render`]).
 #[derive(Debug, Args)]
-#[command(verbatim_doc_comment)]
 pub struct RenderArgs {
     /// Episode file written by `socnav eval` (`DIR/episodes.jsonl`).
     #[arg(value_name = "EPISODES.jsonl")]
@@ -141,13 +145,8 @@ pub enum PlotCommand {
     },
 }
 
-/// `socnav report`.
-///
-/// Examples:
-///   socnav report runs/orca runs/sarl --output report        writes report/report.md + PNGs
-///   socnav report docs/results/sarl-5 docs/results/cadrl-5 --labels SARL,CADRL --output r
+/// `socnav report` (its help text is on [`Command::Report`]).
 #[derive(Debug, Args)]
-#[command(verbatim_doc_comment)]
 pub struct ReportArgs {
     /// Evaluation or training directories (`metrics.json`, `test/metrics.json`,
     /// `train.csv`, `config.toml`, `env.toml`, `run.json` are used where present).

@@ -387,3 +387,119 @@ fn bench_policy_json_has_act_and_batch_rows() {
     assert_eq!(v["train_batch_ms"][0]["batch"], 100);
     assert!(v["train_batch_ms"][0]["ms"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn eval_render_then_render_plot_and_report_write_their_files() {
+    let dir = TempDir::new("render");
+    let out = dir.path("linear");
+    // The linear robot ignores humans: some of its 6 episodes collide.
+    let o = socnav(
+        &[
+            "eval",
+            "--policy",
+            "linear",
+            "--episodes",
+            "6",
+            "--threads",
+            "1",
+            "--render",
+            "1",
+            "--render-failures",
+            "--output",
+        ]
+        .iter()
+        .copied()
+        .chain([out.to_str().unwrap()])
+        .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
+    let failures = csv
+        .lines()
+        .skip(1)
+        .filter(|l| !l.contains("reach_goal"))
+        .count();
+    let gifs = std::fs::read_dir(out.join("renders")).unwrap().count();
+    let first_failed = csv
+        .lines()
+        .nth(1)
+        .is_some_and(|l| !l.contains("reach_goal"));
+    assert_eq!(gifs, failures + usize::from(!first_failed), "{csv}");
+    assert!(out.join("renders/case-0.gif").is_file());
+
+    let jsonl = out.join("episodes.jsonl");
+    let (j, svg) = (jsonl.to_str().unwrap(), dir.path("c1.svg"));
+    let o = socnav(&[
+        "render",
+        j,
+        "--case",
+        "1",
+        "--output",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success() && svg.is_file(), "{}", text(&o));
+    let o = socnav(&[
+        "render",
+        j,
+        "--case",
+        "99",
+        "--output",
+        dir.path("x.gif").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("no episode with case 99") && text(&o).contains("0..=5"),
+        "{}",
+        text(&o)
+    );
+
+    let png = dir.path("bars.png");
+    let o = socnav(&[
+        "plot",
+        "eval",
+        out.to_str().unwrap(),
+        "--output",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success() && png.is_file(), "{}", text(&o));
+    let report = dir.path("report");
+    let o = socnav(&[
+        "report",
+        out.to_str().unwrap(),
+        "--output",
+        report.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    assert!(
+        md.contains("| linear | 6 |") && md.contains("renders/case-0.gif"),
+        "{md}"
+    );
+}
+
+#[test]
+fn plot_train_reads_the_committed_run_and_rejects_an_empty_csv() {
+    let dir = TempDir::new("plot-train");
+    let results = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results");
+    let png = dir.path("curves.png");
+    let o = socnav(&[
+        "plot",
+        "train",
+        results.join("sarl-5").to_str().unwrap(),
+        results.join("cadrl-5").to_str().unwrap(),
+        "--labels",
+        "SARL,CADRL",
+        "--output",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success() && png.is_file(), "{}", text(&o));
+    std::fs::write(dir.path("train.csv"), "").unwrap();
+    let o = socnav(&["plot", "train", dir.0.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(text(&o).contains("train.csv:1: empty file"), "{}", text(&o));
+    let t = text(&socnav(&["render", "--help"]));
+    assert!(
+        t.contains("Examples:") && t.contains("--case 0 --output sarl-0.gif"),
+        "{t}"
+    );
+}
