@@ -91,6 +91,15 @@ pub mod theme {
         Rgba::rgb(227, 119, 194),
         Rgba::rgb(23, 190, 207),
     ];
+    /// Number of attention shades (flat colours from [`ATTN_LOW`] to [`ATTN_HIGH`]).
+    pub const ATTENTION_LEVELS: usize = 10;
+
+    /// Attention shade `i` of [`ATTENTION_LEVELS`] (0: lowest).
+    pub fn attention_level(i: usize) -> Rgba {
+        let t = i.min(ATTENTION_LEVELS - 1) as f64 / (ATTENTION_LEVELS - 1) as f64;
+        ATTN_LOW.mix(ATTN_HIGH, t)
+    }
+
     /// Every flat colour above, for the GIF palette.
     pub const ALL: [Rgba; 14] = [
         BACKGROUND, INK, GREY, LIGHT, OBSTACLE, ROBOT, GOAL, HUMAN, ATTN_LOW, RING, SUCCESS,

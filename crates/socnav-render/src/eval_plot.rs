@@ -96,7 +96,8 @@ pub fn read_dir_metrics(dir: &Path) -> Result<EvalMetrics> {
 /// One bar: value and optional interval.
 type Bar = (f64, Option<[f64; 2]>);
 
-/// A panel: title, the figure drawn, and whether it is a rate (fixed 0..1 axis).
+/// A panel: title, the figure drawn, and whether its axis is fixed to 0..1 (success;
+/// the others scale to the data so small rates stay visible).
 type BarPanel = (&'static str, fn(&EvalMetrics) -> Bar, bool);
 
 /// Draws the 2 × 2 bar-chart figure for `runs` (label, metrics).
@@ -106,7 +107,7 @@ pub fn eval_bars(runs: &[(String, EvalMetrics)]) -> Result<Canvas> {
     }
     let n = runs.len() as f32;
     let w = (720.0f32).max(140.0 + 2.0 * n * 60.0) as u32;
-    let h = 560;
+    let h = 580;
     let mut c = Canvas::new(w, h);
     let panels: [BarPanel; 4] = [
         (
@@ -117,7 +118,7 @@ pub fn eval_bars(runs: &[(String, EvalMetrics)]) -> Result<Canvas> {
         (
             "collision rate",
             |m| (m.collision_rate, Some(m.collision_rate_ci)),
-            true,
+            false,
         ),
         (
             "navigation time (s), successes",
@@ -130,7 +131,7 @@ pub fn eval_bars(runs: &[(String, EvalMetrics)]) -> Result<Canvas> {
             false,
         ),
     ];
-    let (pw, ph) = ((w as f32 - 16.0) / 2.0, (h as f32 - 16.0) / 2.0);
+    let (pw, ph) = ((w as f32 - 16.0) / 2.0, (h as f32 - 24.0) / 2.0);
     let label_size = if n > 4.0 { 10.0 } else { 11.5 };
     for (i, (title, get, unit)) in panels.iter().enumerate() {
         let bars: Vec<Bar> = runs.iter().map(|(_, m)| get(m)).collect();
@@ -139,13 +140,20 @@ pub fn eval_bars(runs: &[(String, EvalMetrics)]) -> Result<Canvas> {
             .map(|(v, ci)| ci.map_or(*v, |c| c[1]).max(*v))
             .filter(|v| v.is_finite())
             .fold(0.0, f64::max);
-        let hi = if *unit { 1.0 } else { (top * 1.15).max(1e-3) };
-        let hi = nice_ticks(0.0, hi, 5)
-            .last()
-            .copied()
-            .filter(|t| *t >= top)
-            .unwrap_or(hi);
-        let bx = (8.0 + (i % 2) as f32 * pw, 8.0 + (i / 2) as f32 * ph, pw, ph);
+        let hi = if *unit {
+            1.0
+        } else {
+            // Round the top up to a whole tick so the axis ends on a label.
+            let t = nice_ticks(0.0, (top * 1.1).max(0.05), 5);
+            let step = if t.len() > 1 { t[1] - t[0] } else { 0.01 };
+            (top * 1.05 / step).ceil().max(1.0) * step
+        };
+        let bx = (
+            8.0 + (i % 2) as f32 * pw,
+            8.0 + (i / 2) as f32 * (ph + 8.0),
+            pw,
+            ph,
+        );
         let ax = panel(&mut c, bx, (0.0, n as f64), (0.0, hi), title, "", false);
         let (l, t, aw, ah) = ax.area;
         let slot = aw / n;

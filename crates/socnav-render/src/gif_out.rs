@@ -1,5 +1,5 @@
-//! Animated GIF output with a fixed 256-colour palette: the theme's flat colours exactly,
-//! a 6×6×6 colour cube and a grey ramp for anti-aliased edges. A 32 768-entry lookup
+//! Animated GIF output with a fixed 256-colour palette: the theme's flat colours and
+//! attention shades exactly, a 6×6×6 colour cube and a grey ramp for anti-aliased edges. A 32 768-entry lookup
 //! table (5 bits per channel) maps pixels to palette indices, so quantising a frame is one
 //! table read per pixel and the output is deterministic.
 //!
@@ -21,7 +21,7 @@ pub fn palette() -> &'static [[u8; 3]; 256] {
     P.get_or_init(|| {
         let mut p = [[0u8; 3]; 256];
         let mut n = 1;
-        for c in theme::ALL.iter().chain(theme::SERIES.iter()) {
+        for c in flat_colours() {
             let rgb = [c.0, c.1, c.2];
             if !p[1..n].contains(&rgb) {
                 p[n] = rgb;
@@ -64,7 +64,7 @@ fn lut() -> &'static [u8] {
             })
             .collect();
         // Flat theme colours map to themselves exactly, whatever their bin's centre.
-        for c in theme::ALL.iter().chain(theme::SERIES.iter()) {
+        for c in flat_colours() {
             let i = pal[1..]
                 .iter()
                 .position(|p| *p == [c.0, c.1, c.2])
@@ -73,6 +73,17 @@ fn lut() -> &'static [u8] {
         }
         lut
     })
+}
+
+/// The colours drawn flat (fills, lines), kept exact in the palette.
+fn flat_colours() -> Vec<crate::canvas::Rgba> {
+    let mut v: Vec<_> = theme::ALL
+        .iter()
+        .chain(theme::SERIES.iter())
+        .copied()
+        .collect();
+    v.extend((0..theme::ATTENTION_LEVELS).map(theme::attention_level));
+    v
 }
 
 fn bin(r: u8, g: u8, b: u8) -> usize {
@@ -204,7 +215,7 @@ mod tests {
     #[test]
     fn theme_colours_quantise_to_themselves() {
         let pal = palette();
-        for c in theme::ALL {
+        for c in flat_colours() {
             let mut pm = Pixmap::new(1, 1).unwrap();
             pm.fill(c.color());
             let i = quantise(&pm)[0] as usize;
@@ -214,7 +225,7 @@ mod tests {
 
     #[test]
     fn distinct_theme_colours_fall_in_distinct_lookup_bins() {
-        let all: Vec<_> = theme::ALL.iter().chain(theme::SERIES.iter()).collect();
+        let all = flat_colours();
         for a in &all {
             for b in &all {
                 if a != b {

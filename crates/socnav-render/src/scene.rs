@@ -136,9 +136,11 @@ pub struct Scene<'a> {
     has_attention: bool,
 }
 
-/// Colour of a human given its attention weight relative to the frame's largest.
+/// Colour of a human given its attention weight relative to the frame's largest: the
+/// nearest of the theme's flat attention shades (exact in the GIF palette).
 pub fn attention_colour(rel: f64) -> Rgba {
-    theme::ATTN_LOW.mix(theme::ATTN_HIGH, rel)
+    let n = (theme::ATTENTION_LEVELS - 1) as f64;
+    theme::attention_level((rel.clamp(0.0, 1.0) * n).round() as usize)
 }
 
 fn outcome_text(o: &Outcome) -> (&'static str, Rgba) {
