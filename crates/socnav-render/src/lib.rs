@@ -1,6 +1,6 @@
 //! socnav-render: everything a person looks at, written to files, headless.
 //!
-//! - Episode replays from `episodes.jsonl` ([`episodes`], [`scene`], [`replay`]): animated
+//! - Episode replays from `episodes.jsonl` ([`episodes`], [`view`], [`scene`], [`replay`]): animated
 //!   GIF with a fixed palette ([`gif_out`]), MP4 through `ffmpeg` when present, a PNG still
 //!   and the SVG trajectory plot ([`svg`]).
 //! - Learning curves from `train.csv` ([`train_csv`], [`curves`]) and bar charts with 95 %
@@ -23,7 +23,9 @@ pub mod scene;
 pub mod svg;
 pub mod text;
 pub mod train_csv;
+pub mod view;
 
 pub use error::{RenderError, Result};
 pub use replay::{Format, ReplayOptions, render_episode};
 pub use scene::{FrameStyle, Overlay, Scene};
+pub use view::View;

@@ -4,7 +4,7 @@
 //! viewer's sans-serif font shows the labels.
 
 use crate::canvas::{Rgba, theme};
-use crate::scene::{View, bounds};
+use crate::view::{View, bounds};
 use socnav_sim::EpisodeLog;
 use std::fmt::Write as _;
 

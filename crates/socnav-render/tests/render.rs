@@ -433,3 +433,37 @@ fn report_has_a_table_plots_commands_and_configs() {
         "{e}"
     );
 }
+
+/// A stand-in for the sensor-ray layer of the goal-seeking work: one ray from the robot.
+struct Ray;
+
+impl socnav_render::Overlay for Ray {
+    fn draw(
+        &self,
+        c: &mut socnav_render::canvas::Canvas,
+        v: &socnav_render::View,
+        log: &EpisodeLog,
+        k: usize,
+    ) {
+        let r = log.frames[k].robot;
+        c.polyline(
+            &[v.px(r[0], r[1]), v.px(r[0] - 2.0, r[1])],
+            3.0,
+            theme::TIMEOUT,
+        );
+    }
+}
+
+#[test]
+fn overlays_draw_extra_layers_such_as_sensor_rays_under_the_agents() {
+    let log = episode(0);
+    let mut scene = Scene::new(&log, FrameStyle::default());
+    let plain = scene.draw(50);
+    scene.add_overlay(Box::new(Ray));
+    let with_ray = scene.draw(50);
+    let v = *scene.view();
+    assert!(close(theme::TIMEOUT, pixel(&with_ray, v.px(-1.2, 0.0)), 4));
+    assert!(!close(theme::TIMEOUT, pixel(&plain, v.px(-1.2, 0.0)), 30));
+    // The robot is drawn over the ray.
+    assert!(close(theme::ROBOT, pixel(&with_ray, v.px(-0.15, -0.1)), 6));
+}
