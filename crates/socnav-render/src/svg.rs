@@ -8,7 +8,7 @@ use crate::view::{View, bounds};
 use socnav_sim::EpisodeLog;
 use std::fmt::Write as _;
 
-const HEADER: f64 = 34.0;
+const HEADER: f64 = 46.0;
 
 fn pts(v: &View, it: impl Iterator<Item = (f64, f64)>) -> String {
     let mut s = String::new();
@@ -50,9 +50,15 @@ pub fn trajectory_svg(log: &EpisodeLog, width: u32) -> String {
     );
     let _ = writeln!(
         s,
-        r#"<text x="8" y="22" font-size="14" fill="{}">{}</text>"#,
+        r#"<text x="8" y="20" font-size="14" fill="{}">{}</text>"#,
         theme::INK.hex(),
         esc(&title)
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="8" y="{:.0}" font-size="11" fill="{}">discs every 1 s · numbered: final positions · yellow: robot</text>"#,
+        38.0,
+        theme::GREY.hex()
     );
     for poly in &log.obstacles {
         let p = pts(&v, poly.iter().map(|p| (p[0], p[1])));
