@@ -81,9 +81,9 @@ impl ReplayOptions {
         if self.stride == 0 {
             return Err(RenderError::Invalid("stride must be at least 1".into()));
         }
-        if !(16..=4096).contains(&self.style.width) {
+        if !(64..=4096).contains(&self.style.width) {
             return Err(RenderError::Invalid(format!(
-                "width must be 16..=4096 pixels, got {}",
+                "width must be 64..=4096 pixels, got {}",
                 self.style.width
             )));
         }
@@ -110,7 +110,7 @@ pub fn render_episode(log: &EpisodeLog, out: &Path, opts: &ReplayOptions) -> Res
             write_atomic(out, &bytes)
         }
         Format::Png => {
-            let scene = Scene::new(log, opts.style.clone());
+            let scene = Scene::new(log, opts.style.clone())?;
             let k = opts.frame.unwrap_or(scene.frames() - 1);
             if k >= scene.frames() {
                 return Err(RenderError::Invalid(format!(
@@ -122,7 +122,7 @@ pub fn render_episode(log: &EpisodeLog, out: &Path, opts: &ReplayOptions) -> Res
         }
         Format::Svg => write_atomic(
             out,
-            crate::svg::trajectory_svg(log, opts.style.width).as_bytes(),
+            crate::svg::trajectory_svg(log, opts.style.width)?.as_bytes(),
         ),
         Format::Mp4 => mp4(log, out, opts),
     }
@@ -132,7 +132,7 @@ pub fn render_episode(log: &EpisodeLog, out: &Path, opts: &ReplayOptions) -> Res
 pub fn gif_bytes(log: &EpisodeLog, opts: &ReplayOptions) -> Result<Vec<u8>> {
     crate::episodes::check(log)?;
     opts.check()?;
-    let scene = Scene::new(log, opts.style.clone());
+    let scene = Scene::new(log, opts.style.clone())?;
     let idx = frame_indices(scene.frames(), opts.stride);
     let first = scene.draw(0);
     let mut gif = GifWriter::new(Vec::new(), first.width(), first.height(), "GIF")?;
@@ -153,7 +153,7 @@ pub fn gif_bytes(log: &EpisodeLog, opts: &ReplayOptions) -> Result<Vec<u8>> {
 
 fn mp4(log: &EpisodeLog, out: &Path, opts: &ReplayOptions) -> Result<()> {
     let label = out.display().to_string();
-    let scene = Scene::new(log, opts.style.clone());
+    let scene = Scene::new(log, opts.style.clone())?;
     let first = scene.draw(0);
     // yuv420p needs even sizes.
     let (w, h) = (first.width() & !1, first.height() & !1);

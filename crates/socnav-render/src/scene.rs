@@ -74,8 +74,10 @@ fn outcome_text(o: &Outcome) -> (&'static str, Rgba) {
 }
 
 impl<'a> Scene<'a> {
-    /// Prepares the view and static layer of `log` (checked with [`crate::episodes::check`]).
-    pub fn new(log: &'a EpisodeLog, style: FrameStyle) -> Self {
+    /// Prepares the view and static layer of `log`; an error when the log is inconsistent
+    /// (see [`crate::episodes::check`]).
+    pub fn new(log: &'a EpisodeLog, style: FrameStyle) -> crate::Result<Self> {
+        crate::episodes::check(log)?;
         let w = style.width.max(64);
         let style = FrameStyle { width: w, ..style };
         let view = View::fit(bounds(log), 0.0, HEADER as f64, w as f64);
@@ -87,14 +89,14 @@ impl<'a> Scene<'a> {
                     .as_ref()
                     .is_some_and(|p| p.attention.is_some())
             });
-        Scene {
+        Ok(Scene {
             log,
             style,
             view,
             base,
             overlays: Vec::new(),
             has_attention,
-        }
+        })
     }
 
     /// Adds a layer drawn under the agents.

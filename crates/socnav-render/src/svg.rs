@@ -25,8 +25,10 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// The SVG document of `log`'s trajectories, `width` pixels wide.
-pub fn trajectory_svg(log: &EpisodeLog, width: u32) -> String {
+/// The SVG document of `log`'s trajectories, `width` pixels wide; an error when the log
+/// is inconsistent (see [`crate::episodes::check`]).
+pub fn trajectory_svg(log: &EpisodeLog, width: u32) -> crate::Result<String> {
+    crate::episodes::check(log)?;
     let w = width.max(64) as f64;
     let v = View::fit(bounds(log), 0.0, HEADER, w);
     let mut s = String::new();
@@ -157,5 +159,5 @@ pub fn trajectory_svg(log: &EpisodeLog, width: u32) -> String {
         theme::GOAL.hex()
     );
     s.push_str("</svg>\n");
-    s
+    Ok(s)
 }

@@ -103,7 +103,7 @@ fn pixel(c: &socnav_render::canvas::Canvas, (x, y): (f32, f32)) -> (u8, u8, u8) 
 #[test]
 fn frame_shows_robot_humans_by_attention_obstacle_and_goal_where_they_are() {
     let log = episode(0);
-    let scene = Scene::new(&log, FrameStyle::default());
+    let scene = Scene::new(&log, FrameStyle::default()).unwrap();
     let v = *scene.view();
     let c = scene.draw(50);
     assert_eq!((c.width(), c.height()), (480, 480 + HEADER + FOOTER));
@@ -167,7 +167,7 @@ fn delta_encoded_gif_reconstructs_every_frame_exactly() {
         ..ReplayOptions::default()
     };
     let bytes = socnav_render::replay::gif_bytes(&log, &opts).unwrap();
-    let scene = Scene::new(&log, opts.style.clone());
+    let scene = Scene::new(&log, opts.style.clone()).unwrap();
     let mut dopts = gif::DecodeOptions::new();
     dopts.set_color_output(gif::ColorOutput::Indexed);
     let mut d = dopts.read_info(&bytes[..]).unwrap();
@@ -457,7 +457,7 @@ impl socnav_render::Overlay for Ray {
 #[test]
 fn overlays_draw_extra_layers_such_as_sensor_rays_under_the_agents() {
     let log = episode(0);
-    let mut scene = Scene::new(&log, FrameStyle::default());
+    let mut scene = Scene::new(&log, FrameStyle::default()).unwrap();
     let plain = scene.draw(50);
     scene.add_overlay(Box::new(Ray));
     let with_ray = scene.draw(50);
