@@ -143,6 +143,22 @@ pub enum PlotCommand {
         #[arg(long, value_name = "FILE.png")]
         output: PathBuf,
     },
+    /// The reward-predictor monitor of a `--reward predictor` training run: the predicted
+    /// reward of the four probe states (Success, Other, Discomfort, Collision) and the
+    /// held-out ranking accuracy at every fit, from `DIR/predictor.csv`.
+    ///
+    /// Examples:
+    ///   socnav plot probes runs/sarl_f                         writes runs/sarl_f/probes.png
+    ///   socnav plot probes runs/sarl_f --output probes.png
+    #[command(verbatim_doc_comment)]
+    Probes {
+        /// Training run directory (or its `predictor.csv`).
+        #[arg(value_name = "DIR")]
+        dir: PathBuf,
+        /// Output PNG (default: DIR/probes.png).
+        #[arg(long, value_name = "FILE.png")]
+        output: Option<PathBuf>,
+    },
 }
 
 /// `socnav report` (its help text is on [`Command::Report`]).

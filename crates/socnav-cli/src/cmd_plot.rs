@@ -1,5 +1,5 @@
-//! `socnav plot train` and `socnav plot eval`: learning curves and evaluation bar charts
-//! as PNG files.
+//! `socnav plot train`, `socnav plot eval` and `socnav plot probes`: learning curves,
+//! evaluation bar charts and the reward-predictor monitor as PNG files.
 
 use anyhow::{Context, Result, bail};
 use socnav_render::replay::write_atomic;
@@ -104,4 +104,24 @@ mod tests {
         let e = labels(&dirs, &["A".into()]).unwrap_err().to_string();
         assert!(e.contains("one label per directory"), "{e}");
     }
+}
+
+/// Runs `socnav plot probes`.
+pub fn probes(dir: &Path, output: Option<PathBuf>) -> Result<()> {
+    let csv = if dir.is_file() {
+        dir.to_path_buf()
+    } else {
+        dir.join("predictor.csv")
+    };
+    let fits = socnav_render::probes_plot::read(&csv).with_context(|| {
+        format!(
+            "{} is written by `socnav train --reward predictor`",
+            csv.display()
+        )
+    })?;
+    let out = output.unwrap_or_else(|| csv.with_file_name("probes.png"));
+    let canvas = socnav_render::probes_plot::probes_figure(&fits)?;
+    write_atomic(&out, &canvas.png()).with_context(|| format!("writing {}", out.display()))?;
+    eprintln!("wrote {} ({} fits)", out.display(), fits.len());
+    Ok(())
 }

@@ -55,6 +55,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             labels,
             output,
         }) => cmd_plot::eval(&dirs, &labels, &output)?,
+        Command::Plot(PlotCommand::Probes { dir, output }) => cmd_plot::probes(&dir, output)?,
         Command::Report(args) => cmd_report::run(args)?,
     }
     Ok(ExitCode::SUCCESS)

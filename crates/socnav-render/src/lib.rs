@@ -5,6 +5,7 @@
 //!   and the SVG trajectory plot ([`svg`]).
 //! - Learning curves from `train.csv` ([`train_csv`], [`curves`]) and bar charts with 95 %
 //!   intervals from `metrics.json` ([`eval_plot`]), drawn on a small chart kit ([`chart`]).
+//! - The reward-predictor monitor from `predictor.csv` ([`probes_plot`]).
 //! - Markdown reports over result directories ([`report`]).
 //!
 //! Text uses an embedded font ([`text`]); no system font, display or GPU is needed.
@@ -17,6 +18,7 @@ pub mod episodes;
 pub mod error;
 pub mod eval_plot;
 pub mod gif_out;
+pub mod probes_plot;
 pub mod replay;
 pub mod report;
 pub mod scene;
