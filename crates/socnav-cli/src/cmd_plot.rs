@@ -86,26 +86,6 @@ pub fn eval(dirs: &[PathBuf], given: &[String], output: &Path) -> Result<()> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn labels_default_to_directory_names_and_must_match_in_count() {
-        let dirs = vec![
-            PathBuf::from("runs/sarl"),
-            PathBuf::from("runs/cadrl/train.csv"),
-        ];
-        assert_eq!(labels(&dirs, &[]).unwrap(), vec!["sarl", "cadrl"]);
-        assert_eq!(
-            labels(&dirs, &["A".into(), "B".into()]).unwrap(),
-            vec!["A", "B"]
-        );
-        let e = labels(&dirs, &["A".into()]).unwrap_err().to_string();
-        assert!(e.contains("one label per directory"), "{e}");
-    }
-}
-
 /// Runs `socnav plot probes`.
 pub fn probes(dir: &Path, output: Option<PathBuf>) -> Result<()> {
     let csv = if dir.is_file() {
@@ -124,4 +104,24 @@ pub fn probes(dir: &Path, output: Option<PathBuf>) -> Result<()> {
     write_atomic(&out, &canvas.png()).with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {} ({} fits)", out.display(), fits.len());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_default_to_directory_names_and_must_match_in_count() {
+        let dirs = vec![
+            PathBuf::from("runs/sarl"),
+            PathBuf::from("runs/cadrl/train.csv"),
+        ];
+        assert_eq!(labels(&dirs, &[]).unwrap(), vec!["sarl", "cadrl"]);
+        assert_eq!(
+            labels(&dirs, &["A".into(), "B".into()]).unwrap(),
+            vec!["A", "B"]
+        );
+        let e = labels(&dirs, &["A".into()]).unwrap_err().to_string();
+        assert!(e.contains("one label per directory"), "{e}");
+    }
 }
