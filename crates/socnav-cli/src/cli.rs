@@ -331,6 +331,11 @@ pub struct EvalArgs {
     /// `models/`).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
+    /// Reward model of a policy trained with `--reward predictor` (SARL_f):
+    /// `reward_model.safetensors` from its run. Its predicted reward replaces CrowdNav's in
+    /// the one-step look-ahead, as in training.
+    #[arg(long, value_name = "FILE", requires = "model")]
+    pub reward_model: Option<PathBuf>,
     /// ORCA robot: extra radius in its solver, metres (CrowdNav tests with 0; its
     /// imitation demonstrator uses 0.15).
     #[arg(long, default_value_t = 0.0)]

@@ -42,7 +42,8 @@ fn policy_factory(
                 kind.name()
             );
         };
-        let policy = learned::load_policy(path, kind, config, args.gamma)?;
+        let policy =
+            learned::load_policy(path, args.reward_model.as_deref(), kind, config, args.gamma)?;
         return Ok(Box::new(move || {
             Box::new(policy.clone()) as Box<dyn RobotPolicy>
         }));

@@ -3,10 +3,11 @@
 use crate::cli::{LearnedPolicy, PolicyName};
 use anyhow::{Context, Result, bail};
 use socnav_learn::checkpoint::load_model;
-use socnav_learn::{CrowdNavReward, NetKind, ValuePolicy};
+use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
+use socnav_learn::{CrowdNavReward, NetKind, RewardSource, ValuePolicy};
 use socnav_sim::EnvConfig;
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, RwLock};
 
 /// The network family of a learnable policy.
 pub fn kind(p: LearnedPolicy) -> NetKind {
@@ -29,8 +30,28 @@ pub fn eval_kind(p: PolicyName) -> Option<NetKind> {
     }
 }
 
-/// A greedy policy from a model file, checked against the expected family and kinematics.
-pub fn load_policy(path: &Path, kind: NetKind, env: &EnvConfig, gamma: f64) -> Result<ValuePolicy> {
+/// The look-ahead reward of a learned policy: its reward model (SARL_f), else CrowdNav's.
+pub fn look_ahead_reward(reward_model: Option<&Path>) -> Result<Arc<dyn RewardSource>> {
+    Ok(match reward_model {
+        Some(p) => {
+            let predictor = RewardPredictor::load_model(p)
+                .map_err(anyhow::Error::msg)
+                .with_context(|| format!("loading reward model {}", p.display()))?;
+            Arc::new(PredictorReward(Arc::new(RwLock::new(predictor))))
+        }
+        None => Arc::new(CrowdNavReward),
+    })
+}
+
+/// A greedy policy from a model file (and, for SARL_f, its reward model), checked against
+/// the expected family and kinematics.
+pub fn load_policy(
+    path: &Path,
+    reward_model: Option<&Path>,
+    kind: NetKind,
+    env: &EnvConfig,
+    gamma: f64,
+) -> Result<ValuePolicy> {
     let net = load_model(path, Some(kind))
         .with_context(|| format!("loading model {}", path.display()))?;
     if net.encoding().kinematics != env.robot.kinematics {
@@ -43,7 +64,7 @@ pub fn load_policy(path: &Path, kind: NetKind, env: &EnvConfig, gamma: f64) -> R
     }
     Ok(ValuePolicy::new(
         Arc::new(net),
-        Arc::new(CrowdNavReward),
+        look_ahead_reward(reward_model)?,
         gamma,
         env.robot.kinematics,
         env.robot.max_rotation,

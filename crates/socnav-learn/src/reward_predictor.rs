@@ -89,6 +89,7 @@ pub struct RewardPredictor {
     pub shift: f32,
     /// Normalisation scale (`s`).
     pub scale: f32,
+    net_sizes: SarlSizes,
     sgd: Sgd,
     rng: SplitMix64,
     pool: TapePool,
@@ -111,6 +112,7 @@ impl RewardPredictor {
             fit,
             shift: 0.0,
             scale: 1.0,
+            net_sizes: sizes.clone(),
             sgd,
             rng: SplitMix64::new(seed ^ 0x5EED_F00D),
             pool: TapePool::default(),
@@ -344,6 +346,75 @@ fn normalisation(other: &[f32], success: &[f32], collision: &[f32]) -> (f32, f32
         _ => 1.0,
     };
     (shift, scale)
+}
+
+/// Metadata key of a reward-model file.
+const REWARD_MODEL_KEY: &str = "socnav_reward_model";
+
+impl RewardPredictor {
+    /// Writes the fitted predictor for inference (`DIR/reward_model.safetensors`): weights
+    /// with PyTorch-style names, and as metadata the order, tolerances, layer sizes and
+    /// normalisation. Atomic.
+    pub fn save_model(&self, path: &std::path::Path) -> Result<(), socnav_nn::TensorFileError> {
+        let mut f = socnav_nn::TensorFile::default();
+        f.insert_params("", &self.net.params);
+        let meta = serde_json::json!({
+            "order": self.order.names(),
+            "tolerances": self.order.tolerances(),
+            "sizes": self.net_sizes,
+            "kinematics": self.net.encoding().kinematics,
+            "shift": self.shift,
+            "scale": self.scale,
+        });
+        f.metadata.insert(REWARD_MODEL_KEY.into(), meta.to_string());
+        f.save(path)
+    }
+
+    /// Reads a file written by [`RewardPredictor::save_model`]; a missing field, an unknown
+    /// objective or mismatched weights is an error naming the file.
+    pub fn load_model(path: &std::path::Path) -> Result<Self, String> {
+        let name = path.display().to_string();
+        let f = socnav_nn::TensorFile::load(path).map_err(|e| e.to_string())?;
+        let meta: serde_json::Value = f
+            .metadata
+            .get(REWARD_MODEL_KEY)
+            .ok_or_else(|| {
+                format!("{name}: not a socnav reward model (no `{REWARD_MODEL_KEY}` metadata)")
+            })
+            .and_then(|t| serde_json::from_str(t).map_err(|e| format!("{name}: {e}")))?;
+        let field = |k: &str| {
+            meta.get(k)
+                .ok_or_else(|| format!("{name}: metadata lacks `{k}`"))
+        };
+        let order = ObjectiveOrder::parse(field("order")?.as_str().unwrap_or_default())
+            .map_err(|e| format!("{name}: {e}"))?;
+        let tolerances: Vec<f64> = serde_json::from_value(field("tolerances")?.clone())
+            .map_err(|e| format!("{name}: tolerances: {e}"))?;
+        let order = order
+            .with_tolerances(tolerances)
+            .map_err(|e| format!("{name}: {e}"))?;
+        let sizes: SarlSizes = serde_json::from_value(field("sizes")?.clone())
+            .map_err(|e| format!("{name}: sizes: {e}"))?;
+        sizes.validate().map_err(|e| format!("{name}: {e}"))?;
+        let kinematics: Kinematics = serde_json::from_value(field("kinematics")?.clone())
+            .map_err(|e| format!("{name}: kinematics: {e}"))?;
+        let num = |k: &str| {
+            field(k)?
+                .as_f64()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("{name}: `{k}` is not a finite number"))
+        };
+        let (shift, scale) = (num("shift")? as f32, num("scale")? as f32);
+        if scale <= 0.0 {
+            return Err(format!("{name}: scale {scale} must be > 0"));
+        }
+        let mut p = Self::new(order, FitConfig::default(), &sizes, kinematics, 0);
+        f.read_params("", &mut p.net.params, &name)
+            .map_err(|e| e.to_string())?;
+        p.shift = shift;
+        p.scale = scale;
+        Ok(p)
+    }
 }
 
 fn joint_only(batch: &StateBatch) -> StateBatch {

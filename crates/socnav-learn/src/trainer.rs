@@ -454,6 +454,12 @@ impl TrainRun {
         }
 
         checkpoint::save_model(&self.dir.join("model.safetensors"), &learner.net, kin)?;
+        if let Some(p) = &predictor {
+            p.predictor
+                .read()
+                .unwrap_or_else(|e| e.into_inner())
+                .save_model(&self.dir.join("reward_model.safetensors"))?;
+        }
         let mut test = None;
         if cfg.test_episodes > 0 {
             let (m, logs) = self.evaluate(&learner.net, &reward, Phase::Test, cfg.test_episodes)?;

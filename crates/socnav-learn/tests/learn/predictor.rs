@@ -134,6 +134,21 @@ fn predictor_training_resumed_after_a_kill_equals_the_uninterrupted_run() {
         std::fs::read_to_string(killed.join("predictor.csv")).unwrap(),
         csv
     );
+    // The reward model for evaluation: identical files, loadable, and bad files refused.
+    let model = std::fs::read(whole.join("reward_model.safetensors")).unwrap();
+    assert_eq!(
+        model,
+        std::fs::read(killed.join("reward_model.safetensors")).unwrap()
+    );
+    let loaded = RewardPredictor::load_model(&whole.join("reward_model.safetensors")).unwrap();
+    assert_eq!(loaded.order.names(), "collision,discomfort,goal");
+    assert!(loaded.scale > 0.0);
+    let not_a_reward_model = RewardPredictor::load_model(&whole.join("model.safetensors"));
+    assert!(
+        not_a_reward_model
+            .unwrap_err()
+            .contains("not a socnav reward model")
+    );
     // Only the predictor file the last checkpoint names is kept.
     let files: Vec<String> = std::fs::read_dir(&killed)
         .unwrap()
