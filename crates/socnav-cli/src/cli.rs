@@ -65,6 +65,48 @@ pub enum Command {
     ///   socnav report docs/results/sarl-5 docs/results/cadrl-5 --labels SARL,CADRL --output r
     #[command(verbatim_doc_comment)]
     Report(ReportArgs),
+    /// Run a whole experiment (train, evaluate, tabulate, plot, render, report); re-running
+    /// it resumes where it stopped.
+    #[command(subcommand)]
+    Experiment(ExperimentCommand),
+}
+
+/// `socnav experiment ...`.
+#[derive(Debug, Subcommand)]
+pub enum ExperimentCommand {
+    /// SARL vs SARL_f (the priority-based multi-objective framework) per human count, with
+    /// the generalisation matrix (each model tested at every density), 95 % intervals,
+    /// learning curves, predictor probes, renders of a case where they differ, a report.
+    ///
+    /// Examples:
+    ///   socnav experiment sarl-f --output runs/sarl-f                      the slides' 20,000 episodes at 5,10,15,20
+    ///   socnav experiment sarl-f --humans 5 --episodes 2000 --output runs/sarl-f-5
+    ///   socnav experiment sarl-f --quick --humans 5,10 --test-episodes 100 --output /tmp/sarl-f
+    #[command(verbatim_doc_comment)]
+    SarlF {
+        /// Human counts to train and test at, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "5,10,15,20")]
+        humans: Vec<u32>,
+        /// RL episodes per training (default: the slides' 20,000; with --quick, 500).
+        #[arg(long)]
+        episodes: Option<usize>,
+        /// Start from the few-minute schedule (CI, smoke runs).
+        #[arg(long)]
+        quick: bool,
+        /// CrowdNav test cases per evaluation (>= 500 separates the methods; 100 gives
+        /// +/- 0.06 on a success rate near 0.9).
+        #[arg(long, default_value_t = 500)]
+        test_episodes: usize,
+        /// SARL_f's objective order, highest priority first.
+        #[arg(long, value_name = "LIST")]
+        order: Option<String>,
+        /// Seed of every training.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output directory (train/, eval/, plots/, renders/, results.json, report.md).
+        #[arg(long, value_name = "DIR")]
+        output: PathBuf,
+    },
 }
 
 /// `socnav render` (its help text is on [`Command::Render`]).

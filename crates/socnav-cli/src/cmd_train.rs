@@ -141,7 +141,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
     )
 }
 
-fn train(run: TrainRun, resume: bool) -> Result<()> {
+/// Trains `run` with a progress bar and prints the summary.
+pub fn train(run: TrainRun, resume: bool) -> Result<()> {
     let pb = ProgressBar::new(1);
     if let Ok(style) = ProgressStyle::with_template(
         "{prefix:>18} [{bar:30}] {pos}/{len} {elapsed_precise} eta {eta} {msg}",

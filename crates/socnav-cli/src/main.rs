@@ -7,6 +7,7 @@ mod cmd_bench;
 mod cmd_check;
 mod cmd_config;
 mod cmd_eval;
+mod cmd_experiment;
 mod cmd_plot;
 mod cmd_render;
 mod cmd_report;
@@ -16,7 +17,9 @@ mod learned;
 mod progress;
 
 use clap::Parser;
-use cli::{BenchCommand, CheckCommand, Cli, Command, ConfigCommand, PlotCommand};
+use cli::{
+    BenchCommand, CheckCommand, Cli, Command, ConfigCommand, ExperimentCommand, PlotCommand,
+};
 use std::process::ExitCode;
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -56,6 +59,27 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             output,
         }) => cmd_plot::eval(&dirs, &labels, &output)?,
         Command::Plot(PlotCommand::Probes { dir, output }) => cmd_plot::probes(&dir, output)?,
+        Command::Experiment(ExperimentCommand::SarlF {
+            humans,
+            episodes,
+            quick,
+            test_episodes,
+            order,
+            seed,
+            output,
+        }) => {
+            let plan = cmd_experiment::SarlFPlan {
+                humans,
+                episodes: episodes.unwrap_or(if quick { 500 } else { 20_000 }),
+                quick,
+                test_episodes,
+                order,
+                output,
+                seed,
+            };
+            let command: Vec<String> = std::env::args().collect();
+            cmd_experiment::sarl_f(&plan, &command.join(" "))?
+        }
         Command::Report(args) => cmd_report::run(args)?,
     }
     Ok(ExitCode::SUCCESS)

@@ -3,12 +3,12 @@
 
 use crate::episode_stats::EpisodeStats;
 use crate::stats::{mean_ci, ratio_bootstrap, wilson};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The metrics of one evaluated suite. Every `*_ci` is a 95 % interval `[low, high]`;
 /// figures without data (e.g. nav time with no success) are `null` in JSON, except
 /// `nav_time`, which is CrowdNav's time limit then (as CrowdNav prints it).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Episodes evaluated.
     pub episodes: usize,

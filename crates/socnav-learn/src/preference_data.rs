@@ -239,6 +239,40 @@ impl PreferenceData {
         out
     }
 
+    /// `n` *tied* state pairs (label 0.5): two steps of one class that the order cannot
+    /// tell apart, mostly two uneventful steps. Ties are what keeps the predictor flat where
+    /// the order is indifferent: without them f is unconstrained among Other steps, and
+    /// its spread there becomes a per-step reward the learner can farm (see
+    /// `reward_predictor`).
+    pub fn tied_state_pairs(
+        &self,
+        order: &ObjectiveOrder,
+        classes: &BTreeMap<StepClass, Vec<StepRef>>,
+        n: usize,
+        rng: &mut SplitMix64,
+    ) -> Vec<Pair<StepRef>> {
+        let keys: Vec<&Vec<StepRef>> = classes.values().collect();
+        let mut out = Vec::with_capacity(n);
+        if keys.is_empty() {
+            return out;
+        }
+        let mut attempts = 0;
+        while out.len() < n && attempts < 20 * n.max(1) {
+            attempts += 1;
+            let c = keys[rng.below(keys.len() as u64) as usize];
+            let (a, b) = (
+                c[rng.below(c.len() as u64) as usize],
+                c[rng.below(c.len() as u64) as usize],
+            );
+            if a != b
+                && order.compare(&self.step(a).vector, &self.step(b).vector) == Ordering::Equal
+            {
+                out.push(Pair { a, b, label: 0.5 });
+            }
+        }
+        out
+    }
+
     /// `n` labelled, untied pairs of segments of up to `len` steps from `slots`.
     pub fn segment_pairs(
         &self,

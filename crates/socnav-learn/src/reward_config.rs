@@ -62,6 +62,9 @@ pub struct PredictorConfig {
     pub lambda: f64,
     /// State pairs per SGD step (default 64).
     pub state_pairs: usize,
+    /// Tied state pairs (Bradley-Terry label 1/2) per SGD step (default 32; 0: the slides'
+    /// untied-only loss). See `reward_predictor`'s docs for why.
+    pub tie_pairs: usize,
     /// Segment pairs per SGD step (default 16).
     pub segment_pairs: usize,
     /// SGD learning rate (default 0.003: 0.01 oscillated between 0.87 and 0.97 held-out
@@ -103,6 +106,7 @@ impl Default for PredictorConfig {
             segment_len: fit.segment_len,
             lambda: fit.lambda,
             state_pairs: fit.state_pairs,
+            tie_pairs: fit.tie_pairs,
             segment_pairs: fit.segment_pairs,
             learning_rate: fit.learning_rate,
             momentum: fit.momentum,
@@ -127,6 +131,7 @@ impl PredictorConfig {
             segment_len: self.segment_len,
             lambda: self.lambda,
             state_pairs: self.state_pairs,
+            tie_pairs: self.tie_pairs,
             segment_pairs: self.segment_pairs,
             learning_rate: self.learning_rate,
             momentum: self.momentum,

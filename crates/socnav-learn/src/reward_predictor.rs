@@ -8,6 +8,16 @@
 //! pair, `P = sigmoid(sum f(s_i) - sum f(s_j))`; binary cross-entropy against the
 //! lexicographic label; total = state loss + lambda * segment loss.
 //!
+//! Ties **[choice]**: the slides fit on untied pairs only, which leaves f free among steps
+//! the order cannot tell apart (two uneventful steps), and any spread of f there is a
+//! per-step reward the learner can collect for as long as it lingers (at gamma 0.974 per
+//! step, +0.1 per step is worth more than +0.6 once). Measured on the quick schedule at 5
+//! humans: 0 % validation success after imitation (81 % timeouts) without ties, 9 % with
+//! them (SARL on CrowdNav's reward: 90 %; the rest of the gap is the order itself, which
+//! ranks any discomfort below missing the goal). So each SGD step also fits `tie_pairs`
+//! tied pairs with the Bradley-Terry label 1/2, which pulls f flat where the order is
+//! indifferent (configurable; 0 restores the slides' loss).
+//!
 //! Normalisation **[choice]**: f is shift-invariant under these losses, and its scale
 //! drifts, so after every fit the reward handed to the learner is `(f - m_other) / s` with
 //! `m_other` the median f of the fit data's Other steps (zero on every objective of the
@@ -35,6 +45,8 @@ pub struct FitConfig {
     pub lambda: f64,
     /// State pairs per SGD step.
     pub state_pairs: usize,
+    /// Tied state pairs (label 0.5) per SGD step.
+    pub tie_pairs: usize,
     /// Segment pairs per SGD step.
     pub segment_pairs: usize,
     /// SGD learning rate.
@@ -51,6 +63,7 @@ impl Default for FitConfig {
             segment_len: 8,
             lambda: 1.0,
             state_pairs: 64,
+            tie_pairs: 32,
             segment_pairs: 16,
             learning_rate: 0.003,
             momentum: 0.9,
@@ -169,13 +182,19 @@ impl RewardPredictor {
         let mut total = 0.0;
         let mut done = 0;
         for _ in 0..steps {
-            let sp = data.state_pairs(
+            let mut sp = data.state_pairs(
                 &self.order,
                 &classes,
                 self.fit.state_pairs,
                 Sampling::Stratified,
                 &mut self.rng,
             );
+            sp.extend(data.tied_state_pairs(
+                &self.order,
+                &classes,
+                self.fit.tie_pairs,
+                &mut self.rng,
+            ));
             let gp = data.segment_pairs(
                 &self.order,
                 &fit,
