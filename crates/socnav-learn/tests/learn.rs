@@ -306,6 +306,12 @@ fn shipped_train_presets_load_and_quick_matches_its_file() {
     assert_eq!(crowdnav, TrainConfig::default());
     let quick = TrainConfig::load(&dir.join("quick.toml")).unwrap();
     assert_eq!(quick, TrainConfig::quick());
+    // SARL_f: CrowdNav's schedule with 20,000 RL episodes on the predictor's defaults.
+    let sarl_f = TrainConfig::load(&dir.join("sarl-f.toml")).unwrap();
+    let mut expected = TrainConfig::default();
+    expected.rl.episodes = 20_000;
+    expected.reward.source = socnav_learn::reward_config::RewardKind::Predictor;
+    assert_eq!(sarl_f, expected);
 }
 
 #[test]
