@@ -107,6 +107,40 @@ pub enum ExperimentCommand {
         #[arg(long, value_name = "DIR")]
         output: PathBuf,
     },
+    /// The effect of the objective order (the slides' future work): SARL_f trained with
+    /// every permutation of --objectives at one density, tabulated.
+    ///
+    /// Examples:
+    ///   socnav experiment orders --objectives collision,discomfort,goal --humans 5 --episodes 5000 --output runs/orders
+    ///   socnav experiment orders --objectives collision,goal --quick --test-episodes 100 --output /tmp/orders
+    #[command(verbatim_doc_comment)]
+    Orders {
+        /// Objectives to permute (2 to 4), comma-separated.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "collision,discomfort,goal"
+        )]
+        objectives: Vec<String>,
+        /// Human count.
+        #[arg(long, default_value_t = 5)]
+        humans: u32,
+        /// RL episodes per training (default 10,000; with --quick, 500).
+        #[arg(long)]
+        episodes: Option<usize>,
+        /// Start from the few-minute schedule.
+        #[arg(long)]
+        quick: bool,
+        /// CrowdNav test cases per evaluation.
+        #[arg(long, default_value_t = 500)]
+        test_episodes: usize,
+        /// Seed of every training.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output directory (one sub-directory per order, results.json, report.md).
+        #[arg(long, value_name = "DIR")]
+        output: PathBuf,
+    },
 }
 
 /// `socnav render` (its help text is on [`Command::Render`]).

@@ -1,8 +1,13 @@
-//! `socnav experiment sarl-f`: the slides' experiment end to end (`spec/sarl-f.md` 6). For
+//! `socnav experiment sarl-f` and `socnav experiment orders`.
+//!
+//! `sarl-f`: the slides' experiment end to end (`spec/sarl-f.md` 6). For
 //! every human count, train SARL (CrowdNav's reward) and SARL_f (the reward predictor),
 //! evaluate each at its own density and at every other one (the generalisation matrix) on
 //! CrowdNav's test cases, and write the tables (with 95 % intervals), plots, renders of a
 //! case where the two differ, and a Markdown report.
+//!
+//! `orders`: the slides' future work — SARL_f trained with every permutation of a set of
+//! objectives at one density, tabulated (success, discomfort, navigation time).
 //!
 //! Every stage is resumable: a finished training (its `model.safetensors` and, for SARL_f,
 //! `reward_model.safetensors`) or evaluation (`metrics.json`) is reused, an interrupted
@@ -410,4 +415,163 @@ fn differing_case(plan: &SarlFPlan, h: u32) -> Result<Option<(u64, String)>> {
         }
     }
     Ok(best.map(|(_, c, w)| (c, w)))
+}
+
+/// What `socnav experiment orders` was asked to do.
+pub struct OrdersPlan {
+    /// The objectives whose permutations are trained.
+    pub objectives: Vec<String>,
+    /// Human count.
+    pub humans: u32,
+    /// RL episodes per training.
+    pub episodes: usize,
+    /// Start from the quick schedule.
+    pub quick: bool,
+    /// Test cases per evaluation.
+    pub test_episodes: usize,
+    /// Output directory.
+    pub output: PathBuf,
+    /// Seed of every training.
+    pub seed: u64,
+}
+
+fn permutations(items: &[String]) -> Vec<Vec<String>> {
+    if items.len() <= 1 {
+        return vec![items.to_vec()];
+    }
+    let mut out = Vec::new();
+    for i in 0..items.len() {
+        let mut rest = items.to_vec();
+        let first = rest.remove(i);
+        for mut p in permutations(&rest) {
+            p.insert(0, first.clone());
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// Runs the objective-order study (resuming whatever a previous call finished).
+pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
+    if plan.objectives.is_empty() || plan.objectives.len() > 4 {
+        bail!(
+            "--objectives needs 1 to 4 objectives (4 gives 24 trainings), got {}",
+            plan.objectives.len()
+        );
+    }
+    socnav_mo::ObjectiveOrder::from_names(&plan.objectives)?;
+    let mut rows = Vec::new();
+    for order in permutations(&plan.objectives) {
+        let name = order.join(">");
+        let sub = SarlFPlan {
+            humans: vec![plan.humans],
+            episodes: plan.episodes,
+            quick: plan.quick,
+            test_episodes: plan.test_episodes,
+            order: Some(order.join(",")),
+            output: plan.output.join(order.join("-")),
+            seed: plan.seed,
+        };
+        let dir = train_dir(&sub, plan.humans, "sarl_f");
+        if !trained(&dir, RewardKind::Predictor) {
+            let mut config = if plan.quick {
+                TrainConfig::quick()
+            } else {
+                TrainConfig::default()
+            };
+            config.seed = plan.seed;
+            config.rl.episodes = plan.episodes;
+            config.test_episodes = 0;
+            config.reward.source = RewardKind::Predictor;
+            config.reward.order = order.clone();
+            config.validate()?;
+            let resume = dir.join("checkpoint.safetensors").exists();
+            if !resume && dir.exists() {
+                std::fs::remove_dir_all(&dir)
+                    .with_context(|| format!("clearing the unfinished {}", dir.display()))?;
+            }
+            cmd_train::train(
+                TrainRun {
+                    dir: dir.clone(),
+                    config,
+                    env: env_for(plan.humans)?,
+                },
+                resume,
+            )?;
+            std::fs::write(dir.join("done"), b"")
+                .with_context(|| format!("marking {} done", dir.display()))?;
+        }
+        let e = eval_dir(&sub, plan.humans, "sarl_f", plan.humans);
+        let m = evaluate(
+            &sub,
+            plan.humans,
+            "sarl_f",
+            RewardKind::Predictor,
+            plan.humans,
+            &e,
+        )?;
+        rows.push((name, m));
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Objective orders: SARL_f at {} humans
+
+Command: `{command}`
+
+{} RL episodes per training ({}), seed {}, {} test cases each.
+",
+        plan.humans,
+        plan.episodes,
+        if plan.quick {
+            "quick preset"
+        } else {
+            "CrowdNav's schedule"
+        },
+        plan.seed,
+        plan.test_episodes
+    );
+    let _ = writeln!(
+        s,
+        "| order (highest first) | success | collision | timeout | nav time (s) | discomfort freq. |\n|---|---|---|---|---|---|"
+    );
+    for (name, m) in &rows {
+        let _ = writeln!(
+            s,
+            "| {name} | {} | {} | {:.3} | {} | {} |",
+            ci(m.success_rate, m.success_rate_ci),
+            ci(m.collision_rate, m.collision_rate_ci),
+            m.timeout_rate,
+            opt_ci(Some(m.nav_time), m.nav_time_ci),
+            opt_ci(Some(m.discomfort_frequency), m.discomfort_frequency_ci),
+        );
+    }
+    let json = serde_json::Value::Array(
+        rows.iter()
+            .map(|(n, m)| serde_json::json!({"order": n, "metrics": m}))
+            .collect(),
+    );
+    write_json(&plan.output.join("results.json"), &json).context("writing results.json")?;
+    let path = plan.output.join("report.md");
+    socnav_eval::report::write_atomic(&path, |out| std::io::Write::write_all(out, s.as_bytes()))
+        .with_context(|| format!("writing {}", path.display()))?;
+    println!("{s}");
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permutations_cover_every_order_once() {
+        let items: Vec<String> = ["a", "b", "c"].iter().map(|s| s.to_string()).collect();
+        let p = permutations(&items);
+        assert_eq!(p.len(), 6);
+        let mut names: Vec<String> = p.iter().map(|v| v.join("")).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), 6);
+    }
 }

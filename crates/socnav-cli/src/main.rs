@@ -80,6 +80,27 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             let command: Vec<String> = std::env::args().collect();
             cmd_experiment::sarl_f(&plan, &command.join(" "))?
         }
+        Command::Experiment(ExperimentCommand::Orders {
+            objectives,
+            humans,
+            episodes,
+            quick,
+            test_episodes,
+            seed,
+            output,
+        }) => {
+            let plan = cmd_experiment::OrdersPlan {
+                objectives,
+                humans,
+                episodes: episodes.unwrap_or(if quick { 500 } else { 10_000 }),
+                quick,
+                test_episodes,
+                output,
+                seed,
+            };
+            let command: Vec<String> = std::env::args().collect();
+            cmd_experiment::orders(&plan, &command.join(" "))?
+        }
         Command::Report(args) => cmd_report::run(args)?,
     }
     Ok(ExitCode::SUCCESS)
