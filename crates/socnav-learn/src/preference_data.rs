@@ -273,12 +273,14 @@ impl PreferenceData {
         out
     }
 
-    /// `n` labelled, untied pairs of segments of up to `len` steps from `slots`.
+    /// `n` labelled, untied pairs of segments of up to `len` steps from `slots`; each side
+    /// is a whole episode with probability `whole` (the spec's "also whole episodes").
     pub fn segment_pairs(
         &self,
         order: &ObjectiveOrder,
         slots: &[usize],
         len: usize,
+        whole: f64,
         n: usize,
         rng: &mut SplitMix64,
     ) -> Vec<Pair<SegmentRef>> {
@@ -289,6 +291,9 @@ impl PreferenceData {
         let segment = |rng: &mut SplitMix64| {
             let e = slots[rng.below(slots.len() as u64) as usize];
             let total = self.episodes[e].len();
+            if rng.next_f64() < whole {
+                return (e, 0, total);
+            }
             let l = len.clamp(1, total);
             let start = if rng.next_f64() < 0.5 {
                 total - l
@@ -384,9 +389,11 @@ mod tests {
             assert_ne!(ord, Ordering::Equal);
             assert_eq!(p.label == 1.0, ord == Ordering::Greater);
         }
-        let segs = d.segment_pairs(&order, &fit, 3, 100, &mut rng);
+        let segs = d.segment_pairs(&order, &fit, 3, 0.0, 100, &mut rng);
         assert_eq!(segs.len(), 100);
         assert!(segs.iter().all(|p| p.a.2 == 3 && p.b.2 == 3));
+        let whole = d.segment_pairs(&order, &fit, 3, 1.0, 20, &mut rng);
+        assert!(whole.iter().all(|p| p.a.1 == 0 && p.a.2 == 6 && p.b.2 == 6));
     }
 
     #[test]
@@ -424,6 +431,9 @@ mod tests {
             d.state_pairs(&order, &classes, 10, Sampling::Stratified, &mut rng)
                 .is_empty()
         );
-        assert!(d.segment_pairs(&order, &[0], 2, 10, &mut rng).is_empty());
+        assert!(
+            d.segment_pairs(&order, &[0], 2, 0.5, 10, &mut rng)
+                .is_empty()
+        );
     }
 }

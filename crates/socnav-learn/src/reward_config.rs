@@ -58,6 +58,9 @@ pub struct PredictorConfig {
     pub accuracy_pairs: usize,
     /// Segment length L of trajectory pairs (default 8, spec).
     pub segment_len: usize,
+    /// Share of segment-pair sides that are whole episodes (the spec's "also whole
+    /// episodes"; default 0, see `FitConfig::whole_episodes` for the measurement).
+    pub whole_episodes: f64,
     /// Weight of the segment loss (default 1, spec).
     pub lambda: f64,
     /// State pairs per SGD step (default 64).
@@ -104,6 +107,7 @@ impl Default for PredictorConfig {
             max_steps: 200_000,
             accuracy_pairs: 1000,
             segment_len: fit.segment_len,
+            whole_episodes: fit.whole_episodes,
             lambda: fit.lambda,
             state_pairs: fit.state_pairs,
             tie_pairs: fit.tie_pairs,
@@ -129,6 +133,7 @@ impl PredictorConfig {
     pub fn fit(&self) -> FitConfig {
         FitConfig {
             segment_len: self.segment_len,
+            whole_episodes: self.whole_episodes,
             lambda: self.lambda,
             state_pairs: self.state_pairs,
             tie_pairs: self.tie_pairs,
@@ -198,6 +203,13 @@ impl RewardConfig {
             p.state_pairs + p.segment_pairs,
             "reward.predictor.state_pairs",
         )?;
+        if !(0.0..=1.0).contains(&p.whole_episodes) {
+            return Err(bad(
+                "reward.predictor.whole_episodes",
+                p.whole_episodes,
+                "[0, 1]",
+            ));
+        }
         if !(p.lambda.is_finite() && p.lambda >= 0.0) {
             return Err(bad(
                 "reward.predictor.lambda",

@@ -19,12 +19,16 @@
 //! indifferent (configurable; 0 restores the slides' loss).
 //!
 //! Normalisation **[choice]**: f is shift-invariant under these losses, and its scale
-//! drifts, so after every fit the reward handed to the learner is `(f - m_other) / s` with
-//! `m_other` the median f of the fit data's Other steps (zero on every objective of the
-//! order), and `s` chosen so that the median Success step and the median Collision step are
-//! 1.25 apart — the span of CrowdNav's reward (+1 success, -0.25 collision), the scale the
-//! value networks' schedule was tuned for. Without both classes in the data, `s` is the
-//! standard deviation of f over the sample (or 1).
+//! drifts, so after every fit the reward handed to the learner is `(f - q_other) / s` with
+//! `q_other` the 90th percentile of f over the fit data's Other steps (zero on every
+//! objective of the order), and `s` chosen so that the median Success step and the median
+//! Collision step are 1.25 apart — the span of CrowdNav's reward (+1 success, -0.25
+//! collision), the scale the value networks' schedule was tuned for. Without both classes
+//! in the data, `s` is the standard deviation of f over the sample (or 1). The anchor is a
+//! high quantile, not the median, so that uneventful steps earn (almost) nothing or a
+//! little less: with the median, half of them earned a positive reward, and a quick-schedule
+//! SARL_f collected it by lingering (timeout episodes with discounted returns of +1.3 to
+//! +1.6, above a success's).
 
 use crate::network::{SarlSizes, ValueNetwork};
 use crate::preference_data::{Pair, PreferenceData, Sampling, SegmentRef, StepClass, StepRef};
@@ -41,6 +45,11 @@ use std::sync::{Arc, RwLock};
 pub struct FitConfig {
     /// Segment length L of trajectory pairs (spec default 8 steps).
     pub segment_len: usize,
+    /// Share of segment sides that are whole episodes instead (spec: "also whole
+    /// episodes"). Default 0: at 0.25 the warm-up fit's held-out state accuracy fell from
+    /// 0.991 to 0.757 and the collision probe rose to the level of uneventful steps
+    /// (quick schedule, 5 humans) — sums over 40-97 steps swamp the per-state signal.
+    pub whole_episodes: f64,
     /// Weight lambda of the segment loss (spec default 1).
     pub lambda: f64,
     /// State pairs per SGD step.
@@ -61,6 +70,7 @@ impl Default for FitConfig {
     fn default() -> Self {
         Self {
             segment_len: 8,
+            whole_episodes: 0.0,
             lambda: 1.0,
             state_pairs: 64,
             tie_pairs: 32,
@@ -199,6 +209,7 @@ impl RewardPredictor {
                 &self.order,
                 &fit,
                 self.fit.segment_len,
+                self.fit.whole_episodes,
                 self.fit.segment_pairs,
                 &mut self.rng,
             );
@@ -302,7 +313,14 @@ impl RewardPredictor {
         let mut rng = SplitMix64::new(4242);
         let sp = data.state_pairs(&self.order, &classes, n, Sampling::Uniform, &mut rng);
         let balanced = data.state_pairs(&self.order, &classes, n, Sampling::Stratified, &mut rng);
-        let gp = data.segment_pairs(&self.order, &held, self.fit.segment_len, n, &mut rng);
+        let gp = data.segment_pairs(
+            &self.order,
+            &held,
+            self.fit.segment_len,
+            self.fit.whole_episodes,
+            n,
+            &mut rng,
+        );
         let correct = |d: f32, label: f32| (d > 0.0) == (label == 1.0) && d != 0.0;
         let state_correct = |pairs: &[Pair<StepRef>]| {
             let mut ok = 0;
@@ -354,7 +372,11 @@ fn normalisation(other: &[f32], success: &[f32], collision: &[f32]) -> (f32, f32
         v.sort_by(f32::total_cmp);
         v.get(v.len() / 2).copied()
     };
-    let shift = median(other).unwrap_or(0.0);
+    let shift = {
+        let mut v = other.to_vec();
+        v.sort_by(f32::total_cmp);
+        v.get(v.len() * 9 / 10).copied().unwrap_or(0.0)
+    };
     let scale = match (median(success), median(collision)) {
         (Some(s), Some(c)) if s > c => (s - c) / 1.25,
         _ if other.len() > 1 => {

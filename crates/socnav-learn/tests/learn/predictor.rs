@@ -89,9 +89,13 @@ fn predictor_ranks_held_out_pairs_like_the_order_and_orders_the_probe_classes() 
         "success {success:.3} other {other:.3} discomfort {discomfort:.3} collision {collision:.3}"
     );
     assert!(success > other && other > discomfort && discomfort > collision);
-    // The normalisation: Other near 0, Success - Collision near 1.25 (medians of another
-    // sample than the one the scale was set on).
-    assert!(other.abs() < 0.1, "Other's median is the zero of the scale");
+    // The normalisation: uneventful steps earn at most ~0 (their 90th percentile is the
+    // zero), Success - Collision near 1.25 (medians of another sample than the one the
+    // scale was set on).
+    assert!(
+        other <= 0.02 && other > -0.3,
+        "Other's median {other} is just below 0"
+    );
     assert!(
         (success - collision - 1.25).abs() < 0.1,
         "success - collision spans 1.25"
