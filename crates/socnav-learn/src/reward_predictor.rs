@@ -23,8 +23,9 @@
 //! `q_other` the 90th percentile of f over the fit data's Other steps (zero on every
 //! objective of the order), and `s` chosen so that the median Success step and the median
 //! Collision step are 1.25 apart — the span of CrowdNav's reward (+1 success, -0.25
-//! collision), the scale the value networks' schedule was tuned for. Without both classes
-//! in the data, `s` is the standard deviation of f over the sample (or 1). The anchor is a
+//! collision), the scale the value networks' schedule was tuned for — or larger, so that the
+//! central 80 % of uneventful steps spans at most 0.1. Without both classes in the data,
+//! `s` is the standard deviation of f over the sample (or 1). The anchor is a
 //! high quantile, not the median, so that uneventful steps earn (almost) nothing or a
 //! little less: with the median, half of them earned a positive reward, and a quick-schedule
 //! SARL_f collected it by lingering (timeout episodes with discounted returns of +1.3 to
@@ -175,12 +176,13 @@ impl RewardPredictor {
         self.net.values(batch).0
     }
 
-    /// The normalised reward of every sample of `batch`.
+    /// The normalised reward of every sample of `batch`, clipped to
+    /// [-[`REWARD_CLIP`], [`REWARD_CLIP`]].
     pub fn predict(&self, batch: &StateBatch) -> Vec<f64> {
         let (shift, scale) = (self.shift, self.scale);
         self.raw(batch)
             .into_iter()
-            .map(|f| ((f - shift) / scale) as f64)
+            .map(|f| (((f - shift) / scale) as f64).clamp(-REWARD_CLIP, REWARD_CLIP))
             .collect()
     }
 
@@ -372,13 +374,21 @@ fn normalisation(other: &[f32], success: &[f32], collision: &[f32]) -> (f32, f32
         v.sort_by(f32::total_cmp);
         v.get(v.len() / 2).copied()
     };
-    let shift = {
+    let quantile = |q: usize| {
         let mut v = other.to_vec();
         v.sort_by(f32::total_cmp);
-        v.get(v.len() * 9 / 10).copied().unwrap_or(0.0)
+        v.get(v.len() * q / 10).copied()
+    };
+    let shift = quantile(9).unwrap_or(0.0);
+    // Uneventful steps' central 80 % may span at most 0.1 reward units: a barely fitted f
+    // is wide there, and per-step rewards of -1 (seen after a 30-step warm-up) make TD
+    // targets of -40 that blow the value network up.
+    let other_spread = match (quantile(1), quantile(9)) {
+        (Some(lo), Some(hi)) => (hi - lo) / 0.1,
+        _ => 0.0,
     };
     let scale = match (median(success), median(collision)) {
-        (Some(s), Some(c)) if s > c => (s - c) / 1.25,
+        (Some(s), Some(c)) if s - c > 1e-6 => ((s - c) / 1.25).max(other_spread),
         _ if other.len() > 1 => {
             let mean = other.iter().sum::<f32>() / other.len() as f32;
             let var = other.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / other.len() as f32;
@@ -388,6 +398,12 @@ fn normalisation(other: &[f32], success: &[f32], collision: &[f32]) -> (f32, f32
     };
     (shift, scale)
 }
+
+/// Bound on the normalised reward. A guard for a barely fitted predictor: when the success
+/// and collision medians are almost equal the scale is tiny and the rewards explode (a
+/// 30-step warm-up drove a test run's TD targets, then its weights, to infinity). CrowdNav's
+/// rewards lie in [-0.25, 1]; a fitted predictor's in about [-1, 1].
+pub const REWARD_CLIP: f64 = 2.0;
 
 /// Metadata key of a reward-model file.
 const REWARD_MODEL_KEY: &str = "socnav_reward_model";

@@ -5,11 +5,11 @@
 use crate::learner::StepRecord;
 use crate::network::ValueNetwork;
 use crate::reward_source::RewardSource;
-use crate::state::StateBatch;
+use crate::state::{StateBatch, StateEncoding};
 use crate::value_policy::phantom_human;
 use socnav_policy::{ActContext, RobotPolicy};
 use socnav_sim::world::HumanPlan;
-use socnav_sim::{CrowdEnv, Outcome, ResetOptions, RewardVector, ScenarioError, Transition};
+use socnav_sim::{CrowdEnv, Outcome, ResetOptions, RewardVector, ScenarioError, Transition, World};
 
 /// A finished episode of a training rollout.
 pub struct Rollout {
@@ -51,17 +51,7 @@ pub fn rollout(
     let outcome = loop {
         let (world, rng) = env.parts_mut();
         world.plan_into(&mut plan);
-        let mut humans: Vec<_> = world.human_observations().collect();
-        if humans.is_empty() {
-            humans.push(phantom_human(world));
-        }
-        let map = enc.local_map.map(|m| {
-            maps.clear();
-            crate::state::local_maps(&humans, &m, &mut maps);
-            &maps[..]
-        });
-        let mut rows = Vec::with_capacity(humans.len() * enc.row_width());
-        enc.push_rows(world.robot(), &humans, map, &mut rows);
+        let (rows, humans) = encode(world, &enc, &mut maps);
         let decision = policy.act(&mut ActContext {
             world,
             plan: &plan,
@@ -70,7 +60,7 @@ pub fn rollout(
         let t = world.apply(&plan, decision.action);
         steps.push(StepRecord {
             rows,
-            humans: humans.len(),
+            humans,
             reward: 0.0,
         });
         let outcome = t.outcome;
@@ -81,21 +71,10 @@ pub fn rollout(
     };
     // The state after the last step, then every step's reward in one call (a learned
     // reward scores all next states in one batch).
-    let world = env.world();
-    let mut humans: Vec<_> = world.human_observations().collect();
-    if humans.is_empty() {
-        humans.push(phantom_human(world));
-    }
-    let map = enc.local_map.map(|m| {
-        maps.clear();
-        crate::state::local_maps(&humans, &m, &mut maps);
-        &maps[..]
-    });
-    let mut final_rows = Vec::with_capacity(humans.len() * enc.row_width());
-    enc.push_rows(world.robot(), &humans, map, &mut final_rows);
+    let (final_rows, final_humans) = encode(env.world(), &enc, &mut maps);
     let next = reward
         .needs_next_states()
-        .then(|| next_states(&steps, &final_rows, humans.len(), enc.row_width()));
+        .then(|| next_states(&steps, &final_rows, final_humans, enc.row_width()));
     let mut rewards = Vec::with_capacity(steps.len());
     reward.rewards(&transitions, next.as_ref(), &mut rewards);
     let mut ret = 0.0;
@@ -111,6 +90,23 @@ pub fn rollout(
         time: env.world().time(),
         discounted_return: ret,
     })
+}
+
+/// The world's current joint state in the network's encoding (a phantom human stands in
+/// for an empty crowd); returns the rows and the human count. `maps` is scratch.
+fn encode(world: &World, enc: &StateEncoding, maps: &mut Vec<f32>) -> (Vec<f32>, usize) {
+    let mut humans: Vec<_> = world.human_observations().collect();
+    if humans.is_empty() {
+        humans.push(phantom_human(world));
+    }
+    let map = enc.local_map.map(|m| {
+        maps.clear();
+        crate::state::local_maps(&humans, &m, maps);
+        &maps[..]
+    });
+    let mut rows = Vec::with_capacity(humans.len() * enc.row_width());
+    enc.push_rows(world.robot(), &humans, map, &mut rows);
+    (rows, humans.len())
 }
 
 /// The next state of every step as one batch: the states of steps 1.. and the final state.

@@ -90,15 +90,16 @@ fn predictor_ranks_held_out_pairs_like_the_order_and_orders_the_probe_classes() 
     );
     assert!(success > other && other > discomfort && discomfort > collision);
     // The normalisation: uneventful steps earn at most ~0 (their 90th percentile is the
-    // zero), Success - Collision near 1.25 (medians of another sample than the one the
-    // scale was set on).
+    // zero); Success - Collision spans at most 1.25 (less while uneventful steps are still
+    // spread: their central 80 % may span at most 0.1). Medians of another sample than the
+    // one the scale was set on, hence the slack.
     assert!(
         other <= 0.02 && other > -0.3,
         "Other's median {other} is just below 0"
     );
     assert!(
-        (success - collision - 1.25).abs() < 0.1,
-        "success - collision spans 1.25"
+        success - collision > 0.1 && success - collision < 1.35,
+        "success - collision spans at most 1.25"
     );
 }
 
