@@ -1,0 +1,135 @@
+//! Proximity sensors: rays fanned from the robot at fixed angles to its heading, each
+//! reading the distance to the first static or dynamic obstacle, clipped at the range.
+//!
+//! The paper's exception is built in: a ray that points at the goal (within
+//! [`SensorLayout::goal_cone`]) and hits something *beyond* the goal reads its full range,
+//! so a wall behind the goal never repels the robot from it.
+//!
+//! [`SensorProfile`] maps raw hardware readings (the paper's AmigoBot sonar: up to 4820)
+//! to the simulated scale (the paper's game: [1, 20]) and combines a left and a right sweep
+//! into one reading.
+
+use serde::{Deserialize, Serialize};
+
+/// Where the rays point and how far they see.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorLayout {
+    /// Ray angles relative to the heading, radians (positive: left).
+    pub angles: Vec<f64>,
+    /// Maximum range, metres; readings are clipped here.
+    pub range: f64,
+    /// Half-angle of the cone around the goal direction inside which an obstacle beyond
+    /// the goal is ignored, radians.
+    pub goal_cone: f64,
+}
+
+impl SensorLayout {
+    /// Three rays fanned ahead (-45, 0, +45 degrees), 3 m: the paper's RL robot.
+    pub fn front3() -> Self {
+        let q = std::f64::consts::FRAC_PI_4;
+        Self { angles: vec![q, 0.0, -q], range: 3.0, goal_cone: 0.35 }
+    }
+
+    /// Six rays in six directions (every 60 degrees from straight ahead), 3 m: the
+    /// paper's supervised robot.
+    pub fn around6() -> Self {
+        let s = std::f64::consts::PI / 3.0;
+        Self { angles: (0..6).map(|i| i as f64 * s).map(crate::diff_drive::wrap_angle).collect(), range: 3.0, goal_cone: 0.35 }
+    }
+
+    /// A named preset: `front3` or `around6`.
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "front3" => Some(Self::front3()),
+            "around6" => Some(Self::around6()),
+            _ => None,
+        }
+    }
+
+    /// Checks the layout: 1..=64 finite angles, range in (0, 100], goal_cone in [0, pi].
+    pub fn validate(&self) -> Result<(), String> {
+        if self.angles.is_empty() || self.angles.len() > 64 || self.angles.iter().any(|a| !a.is_finite()) {
+            return Err(format!("sensor angles: {} values, allowed 1..=64 finite radians", self.angles.len()));
+        }
+        if !(self.range.is_finite() && self.range > 0.0 && self.range <= 100.0) {
+            return Err(format!("sensor range {}: allowed (0, 100] metres", self.range));
+        }
+        if !(0.0..=std::f64::consts::PI).contains(&self.goal_cone) {
+            return Err(format!("sensor goal_cone {}: allowed [0, pi] radians", self.goal_cone));
+        }
+        Ok(())
+    }
+
+    /// Applies range clipping and the beyond-the-goal exception to a raw hit distance.
+    /// `ray_to_goal` is the angle between the ray and the goal direction.
+    pub fn reading(&self, hit: f64, goal_distance: f64, ray_to_goal: f64) -> f64 {
+        let d = hit.clamp(0.0, self.range);
+        if ray_to_goal.abs() <= self.goal_cone && d > goal_distance { self.range } else { d }
+    }
+}
+
+/// A linear map from raw hardware readings to the simulated scale.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorProfile {
+    /// Raw reading that means "nothing within range" (the AmigoBot's 4820).
+    pub raw_max: f64,
+    /// Simulated reading at raw 0.
+    pub sim_min: f64,
+    /// Simulated reading at `raw_max`.
+    pub sim_max: f64,
+}
+
+impl SensorProfile {
+    /// The paper's robot: raw 0..4820 to the game's 1..20.
+    pub const AMIGOBOT: SensorProfile = SensorProfile { raw_max: 4820.0, sim_min: 1.0, sim_max: 20.0 };
+
+    /// The simulated reading of a raw value (clipped to `[0, raw_max]` first).
+    pub fn to_sim(&self, raw: f64) -> f64 {
+        let f = if raw.is_nan() { 1.0 } else { (raw / self.raw_max).clamp(0.0, 1.0) };
+        self.sim_min + f * (self.sim_max - self.sim_min)
+    }
+
+    /// The normalised reading in [0, 1] the networks see.
+    pub fn to_normalised(&self, raw: f64) -> f64 {
+        (self.to_sim(raw) - self.sim_min) / (self.sim_max - self.sim_min)
+    }
+
+    /// One reading from a left and a right sweep (their mean, as on the paper's robot).
+    pub fn combine_sweeps(&self, left_raw: f64, right_raw: f64) -> f64 {
+        self.to_sim(0.5 * (left_raw + right_raw))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn amigobot_profile_maps_raw_range_onto_game_scale() {
+        let p = SensorProfile::AMIGOBOT;
+        assert_eq!(p.to_sim(0.0), 1.0);
+        assert_eq!(p.to_sim(4820.0), 20.0);
+        assert_eq!(p.to_sim(99999.0), 20.0);
+        assert!((p.to_sim(2410.0) - 10.5).abs() < 1e-12);
+        assert!((p.combine_sweeps(0.0, 4820.0) - 10.5).abs() < 1e-12);
+        assert!((p.to_normalised(2410.0) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn obstacle_beyond_goal_in_goal_direction_reads_full_range() {
+        let l = SensorLayout::front3();
+        assert_eq!(l.reading(2.0, 1.0, 0.1), 3.0);
+        // In front of the goal it still counts; off the goal direction too.
+        assert_eq!(l.reading(0.5, 1.0, 0.1), 0.5);
+        assert_eq!(l.reading(2.0, 1.0, 1.0), 2.0);
+    }
+
+    #[test]
+    fn presets_have_paper_sensor_counts() {
+        assert_eq!(SensorLayout::front3().angles.len(), 3);
+        assert_eq!(SensorLayout::around6().angles.len(), 6);
+        assert!(SensorLayout::preset("nope").is_none());
+    }
+}

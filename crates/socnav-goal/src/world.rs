@@ -1,0 +1,252 @@
+//! The goal-seeking world: one robot (differential drive disc), static polygons, walls and
+//! dynamic obstacles, stepped at the map's time step. An episode is drawn from a map and a
+//! seed: start pose, goal and dynamic obstacles; the same seed gives the same episode.
+//!
+//! A step clamps the command, drives the arc, moves the dynamic obstacles, then decides the
+//! outcome in this order: collision (the swept chord of the robot's move within its radius
+//! of a wall or polygon, or its disc overlapping a dynamic obstacle), goal (the chord passes
+//! within the position tolerance, and the heading is within its tolerance when the map
+//! asks for one), timeout.
+
+use crate::diff_drive::{Command, Pose, integrate, wrap_angle};
+use crate::dynamic::DynamicObstacles;
+use crate::map::GoalMap;
+use crate::raycast::{ray_box_inside, ray_circle, ray_polygon};
+use crate::sensors::SensorLayout;
+use serde::{Deserialize, Serialize};
+use socnav_sim::geometry::{point_to_segment_dist, segment_polygon_dist};
+use socnav_sim::{NumpyRandom, Vec2};
+use std::sync::Arc;
+
+/// How an episode stands after a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalOutcome {
+    /// Still going.
+    Running,
+    /// Reached the goal configuration.
+    Reached,
+    /// Hit a wall, a static or a dynamic obstacle.
+    Collision,
+    /// Ran out of time.
+    Timeout,
+}
+
+impl GoalOutcome {
+    /// True for every outcome but `Running`.
+    pub fn is_terminal(self) -> bool {
+        self != GoalOutcome::Running
+    }
+}
+
+/// What the robot senses: goal distance, heading error and ray readings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    /// Distance from the robot's centre to the goal, metres.
+    pub goal_distance: f64,
+    /// Goal direction minus heading, radians in (-pi, pi] (positive: goal on the left).
+    pub heading_error: f64,
+    /// Ray readings, metres, clipped at the range (beyond-goal exception applied).
+    pub readings: Vec<f64>,
+}
+
+impl Observation {
+    /// The network input: goal distance / `distance_scale` (clipped to 1), heading error /
+    /// pi, readings / range.
+    pub fn features(&self, distance_scale: f64, range: f64) -> Vec<f32> {
+        let mut f = Vec::with_capacity(2 + self.readings.len());
+        f.push((self.goal_distance / distance_scale).min(1.0) as f32);
+        f.push((self.heading_error / std::f64::consts::PI) as f32);
+        f.extend(self.readings.iter().map(|r| (r / range) as f32));
+        f
+    }
+
+    /// The smallest reading, metres.
+    pub fn min_reading(&self) -> f64 {
+        self.readings.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// The result of one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    /// The command after clamping.
+    pub command: Command,
+    /// Outcome after the step.
+    pub outcome: GoalOutcome,
+    /// Path length of this step, metres.
+    pub travelled: f64,
+}
+
+/// One episode's world.
+#[derive(Clone, Debug)]
+pub struct GoalWorld {
+    map: Arc<GoalMap>,
+    /// The robot's pose.
+    pub pose: Pose,
+    /// The goal position.
+    pub goal: Vec2,
+    dynamic: DynamicObstacles,
+    rng: NumpyRandom,
+    velocity: Vec2,
+    /// Simulated time, seconds.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Path length so far, metres.
+    pub distance: f64,
+    /// Current outcome.
+    pub outcome: GoalOutcome,
+}
+
+fn rng_from(seed: u64) -> NumpyRandom {
+    NumpyRandom::new((seed ^ (seed >> 32)) as u32)
+}
+
+impl GoalWorld {
+    /// Draws episode `seed` of a map: start pose, goal, dynamic obstacles.
+    pub fn new(map: Arc<GoalMap>, seed: u64) -> Self {
+        let mut rng = rng_from(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(1));
+        let grid = &map.grid;
+        let draw = |rng: &mut NumpyRandom, b: crate::map::Aabb, away: Option<Vec2>| -> Vec2 {
+            for _ in 0..500 {
+                let p = Vec2::new(rng.uniform(b.min.x, b.max.x), rng.uniform(b.min.y, b.max.y));
+                let c = grid.cell_of(p);
+                if !grid.is_blocked(c) && map.reachable[c] && away.is_none_or(|a| a.distance(p) > 1.0) {
+                    return p;
+                }
+            }
+            // The map was validated: the box has free, reachable cells.
+            let cells: Vec<usize> = grid.free_cells_in(b).into_iter().filter(|&c| map.reachable[c]).collect();
+            grid.center(cells[rng.below(cells.len().max(1) as u64) as usize % cells.len().max(1)])
+        };
+        let start = draw(&mut rng, map.start, None);
+        let goal = draw(&mut rng, map.goal, Some(start));
+        let heading = rng.uniform(map.start_heading[0], map.start_heading[1]);
+        let keep = [(start, map.robot.radius + 1.0), (goal, 0.6)];
+        let dynamic = DynamicObstacles::sample(&map, &mut rng, &keep, map.robot.time_step);
+        Self {
+            pose: Pose { position: start, heading: wrap_angle(heading) },
+            goal,
+            dynamic,
+            rng,
+            velocity: Vec2::ZERO,
+            time: 0.0,
+            steps: 0,
+            distance: 0.0,
+            outcome: GoalOutcome::Running,
+            map,
+        }
+    }
+
+    /// The map.
+    pub fn map(&self) -> &GoalMap {
+        &self.map
+    }
+
+    /// The map, shared.
+    pub fn map_arc(&self) -> &Arc<GoalMap> {
+        &self.map
+    }
+
+    /// The dynamic obstacles.
+    pub fn dynamic(&self) -> &DynamicObstacles {
+        &self.dynamic
+    }
+
+    /// Distance to the goal, metres.
+    pub fn goal_distance(&self) -> f64 {
+        self.pose.position.distance(self.goal)
+    }
+
+    /// Goal direction minus heading, radians.
+    pub fn heading_error(&self) -> f64 {
+        let d = self.goal - self.pose.position;
+        wrap_angle(d.y.atan2(d.x) - self.pose.heading)
+    }
+
+    /// Distance along a ray to the first wall, polygon or dynamic disc (unclipped).
+    pub fn cast(&self, origin: Vec2, dir: Vec2) -> f64 {
+        let m = &self.map;
+        let mut best = ray_box_inside(origin, dir, m.bounds.min, m.bounds.max);
+        for p in &m.polygons {
+            if let Some(t) = ray_polygon(origin, dir, p) {
+                best = best.min(t);
+            }
+        }
+        for d in self.dynamic.discs() {
+            if let Some(t) = ray_circle(origin, dir, d.position, d.radius) {
+                best = best.min(t);
+            }
+        }
+        best
+    }
+
+    /// The observation through `layout`. Rays start at the robot's rim, so a reading is
+    /// the free distance in front of the robot's body.
+    pub fn observe(&self, layout: &SensorLayout) -> Observation {
+        let goal_distance = self.goal_distance();
+        let heading_error = self.heading_error();
+        let r = self.map.robot.radius;
+        let readings = layout
+            .angles
+            .iter()
+            .map(|&a| {
+                let th = self.pose.heading + a;
+                let dir = Vec2::new(th.cos(), th.sin());
+                let hit = self.cast(self.pose.position + dir * r, dir);
+                layout.reading(hit, (goal_distance - r).max(0.0), wrap_angle(heading_error - a))
+            })
+            .collect();
+        Observation { goal_distance, heading_error, readings }
+    }
+
+    fn collides(&self, from: Vec2, to: Vec2) -> bool {
+        let m = &self.map;
+        let r = m.robot.radius;
+        let b = m.bounds;
+        if to.x - r < b.min.x || to.y - r < b.min.y || to.x + r > b.max.x || to.y + r > b.max.y {
+            return true;
+        }
+        if m.polygons.iter().any(|p| segment_polygon_dist(from, to, p) < r) {
+            return true;
+        }
+        self.dynamic.discs().iter().any(|d| d.position.distance(to) < r + d.radius)
+    }
+
+    /// One step with `cmd` (clamped to the robot's limits). After a terminal outcome the
+    /// world no longer changes.
+    pub fn step(&mut self, cmd: Command) -> StepInfo {
+        let robot = self.map.robot;
+        let command = robot.limits().clamp(cmd);
+        if self.outcome.is_terminal() {
+            return StepInfo { command, outcome: self.outcome, travelled: 0.0 };
+        }
+        let dt = robot.time_step;
+        let from = self.pose.position;
+        let next = integrate(self.pose, command, dt);
+        self.velocity = (next.position - from) * (1.0 / dt);
+        let map = Arc::clone(&self.map);
+        self.dynamic.step(&map, dt, (from, self.velocity), &mut self.rng);
+        self.pose = next;
+        let travelled = command.v.abs() * dt;
+        self.distance += travelled;
+        self.time += dt;
+        self.steps += 1;
+        let spec = &map.goal_spec;
+        let heading_ok = match spec.heading {
+            Some(h) => wrap_angle(self.pose.heading - h).abs() <= spec.heading_tolerance.unwrap_or(0.3),
+            None => true,
+        };
+        self.outcome = if self.collides(from, next.position) {
+            GoalOutcome::Collision
+        } else if heading_ok && point_to_segment_dist(from, next.position, self.goal) <= spec.tolerance {
+            GoalOutcome::Reached
+        } else if self.time >= robot.time_limit - 1e-9 {
+            GoalOutcome::Timeout
+        } else {
+            GoalOutcome::Running
+        };
+        StepInfo { command, outcome: self.outcome, travelled }
+    }
+}
