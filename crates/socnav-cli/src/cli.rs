@@ -37,6 +37,17 @@ pub enum Command {
     /// Train a value-network policy: imitation learning from ORCA, then TD reinforcement
     /// learning, with CrowdNav's schedule by default.
     Train(TrainArgs),
+    /// Goal seeking among static and dynamic obstacles (Khare et al. 2018): train and
+    /// evaluate the supervised and DQN controllers, check maps.
+    #[command(subcommand)]
+    Goal(crate::cmd_goal_args::GoalCommand),
+    /// Record demonstrations of the scripted goal-seeking expert.
+    Demos(crate::cmd_goal_args::DemosArgs),
+    /// Drive the goal-seeking robot yourself in the terminal and record demonstrations.
+    Play(crate::cmd_goal_args::PlayArgs),
+    /// Run a named experiment (`socnav experiment goal-seeking`).
+    #[command(subcommand)]
+    Experiment(crate::cmd_goal_args::ExperimentCommand),
 }
 
 /// `socnav train`.

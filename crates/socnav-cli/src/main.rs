@@ -7,6 +7,11 @@ mod cmd_bench;
 mod cmd_check;
 mod cmd_config;
 mod cmd_eval;
+mod cmd_goal;
+mod cmd_goal_args;
+mod cmd_goal_experiment;
+mod cmd_goal_play;
+mod cmd_goal_svg;
 mod cmd_train;
 mod env_args;
 mod learned;
@@ -40,6 +45,10 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Train(args) => cmd_train::run(args)?,
         Command::Config(ConfigCommand::Show { env }) => cmd_config::show(&env)?,
         Command::Config(ConfigCommand::Check { files }) => cmd_config::check(&files)?,
+        Command::Goal(cmd) => return cmd_goal::goal(cmd),
+        Command::Demos(args) => cmd_goal::demos(args)?,
+        Command::Play(args) => cmd_goal_play::run(args)?,
+        Command::Experiment(cmd) => cmd_goal_experiment::run(cmd)?,
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,1 +1,19 @@
-//! stub
+//! socnav-goal-learn: the learned goal-seeking controllers of Khare et al. (ACIRS 2018) —
+//! a supervised regressor observation -> (v, omega) trained on demonstrations ([`sl`]),
+//! and a DQN over discrete (v, omega) commands trained on the maps ([`dqn`]) — plus the
+//! shared controller interface and episode runner ([`controller`]).
+//!
+//! Networks are `socnav-nn` MLPs trained with [`adam::Adam`]; models are safetensors with
+//! the sensor layout, scales and action set in the metadata.
+
+pub mod adam;
+pub mod controller;
+pub mod dqn;
+pub mod error;
+pub mod net;
+pub mod sl;
+
+pub use controller::{EpisodeResult, GoalController, Summary, run_episode};
+pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
+pub use error::LearnError;
+pub use sl::{SlConfig, SlController, SlOutcome, train_sl};

@@ -1,0 +1,181 @@
+//! Command-line definitions of the goal-seeking commands (Khare et al. 2018):
+//! `socnav play`, `socnav demos`, `socnav goal train|eval|check-map` and
+//! `socnav experiment goal-seeking`. Raw arguments only; the `cmd_goal*` modules validate.
+
+use clap::{Args, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Sensor layouts by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+#[value(rename_all = "snake_case")]
+pub enum LayoutName {
+    /// Three rays fanned ahead (-45, 0, +45 degrees), 3 m: the paper's RL robot.
+    Front3,
+    /// Six rays every 60 degrees, 3 m: the paper's supervised robot.
+    Around6,
+}
+
+/// `socnav play`: drive the robot yourself and record demonstrations.
+#[derive(Debug, Args)]
+pub struct PlayArgs {
+    /// Map file (TOML; see maps/).
+    #[arg(long, value_name = "FILE")]
+    pub map: PathBuf,
+    /// Demonstration file to write (JSON Lines; one line per frame).
+    #[arg(long, value_name = "FILE", default_value = "demos-human.jsonl")]
+    pub output: PathBuf,
+    /// Episodes to play (a new one starts after each goal, collision or timeout; q quits).
+    #[arg(long, default_value_t = 5)]
+    pub episodes: u32,
+    /// First episode seed (episode k uses seed + k).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Sensors recorded in the file (and drawn).
+    #[arg(long, value_enum, default_value = "around6")]
+    pub layout: LayoutName,
+    /// Milliseconds per frame (the simulation step is the map's time step).
+    #[arg(long, default_value_t = 200)]
+    pub frame_ms: u64,
+}
+
+/// `socnav demos`: demonstrations from the scripted expert.
+#[derive(Debug, Args)]
+pub struct DemosArgs {
+    /// Map file (TOML).
+    #[arg(long, value_name = "FILE")]
+    pub map: PathBuf,
+    /// Episodes to record.
+    #[arg(long, default_value_t = 100)]
+    pub episodes: u32,
+    /// Demonstration file to write.
+    #[arg(long, value_name = "FILE")]
+    pub output: PathBuf,
+    /// First episode seed (episode k uses seed + k).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Sensors recorded in the file.
+    #[arg(long, value_enum, default_value = "around6")]
+    pub layout: LayoutName,
+    /// Keep episodes the expert failed (collision, timeout); by default only successes are written.
+    #[arg(long)]
+    pub keep_failures: bool,
+}
+
+/// Goal-seeking controllers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum GoalPolicy {
+    /// Supervised regressor observation -> (v, omega), trained on demonstrations.
+    Sl,
+    /// DQN over discrete (v, omega), trained on the maps.
+    Dqn,
+    /// The scripted expert (path planner + dynamic window); nothing to train.
+    Expert,
+}
+
+/// `socnav goal ...`.
+#[derive(Debug, Subcommand)]
+pub enum GoalCommand {
+    /// Train a goal-seeking controller: `--policy sl --demos FILE...` or `--policy dqn --map FILE...`.
+    Train(GoalTrainArgs),
+    /// Evaluate a controller on a map: success, collision, timeout, distance.
+    Eval(GoalEvalArgs),
+    /// Validate map files (prints each file's first error).
+    CheckMap {
+        /// Map files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+}
+
+/// `socnav goal train`.
+#[derive(Debug, Args)]
+pub struct GoalTrainArgs {
+    /// Which controller.
+    #[arg(long, value_enum)]
+    pub policy: GoalPolicy,
+    /// Demonstration files (sl).
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    pub demos: Vec<PathBuf>,
+    /// Training maps (dqn); episodes cycle through them.
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    pub map: Vec<PathBuf>,
+    /// Output directory (model.safetensors, metrics.json, curves, figures); refused when not empty unless --force.
+    #[arg(long, value_name = "DIR")]
+    pub output: PathBuf,
+    /// Settings file (JSON or TOML of SlConfig / DqnConfig; every field optional).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Seed (overrides the settings file).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// sl: epochs (overrides the settings file).
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// dqn: environment steps (overrides the settings file).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Also copy the model to this file (e.g. models/goal-dqn.safetensors).
+    #[arg(long, value_name = "FILE")]
+    pub save_model: Option<PathBuf>,
+    /// Delete the output directory's contents first.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `socnav goal eval`.
+#[derive(Debug, Args)]
+pub struct GoalEvalArgs {
+    /// Which controller.
+    #[arg(long, value_enum)]
+    pub policy: GoalPolicy,
+    /// Model file (sl, dqn).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Map file.
+    #[arg(long, value_name = "FILE")]
+    pub map: PathBuf,
+    /// Episodes (seeds seed..seed+episodes).
+    #[arg(long, default_value_t = 100)]
+    pub episodes: u64,
+    /// First seed. The default keeps clear of training seeds.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub seed: u64,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `socnav experiment ...`.
+#[derive(Debug, Subcommand)]
+pub enum ExperimentCommand {
+    /// Supervised vs reinforcement learning (paper III.C): both controllers, the same maps
+    /// and seeds, dynamic obstacles re-sampled per episode; writes results.json,
+    /// episodes.csv, report.md, a bar chart with error bars and trajectory renders.
+    GoalSeeking(GoalExperimentArgs),
+}
+
+/// `socnav experiment goal-seeking`.
+#[derive(Debug, Args)]
+pub struct GoalExperimentArgs {
+    /// Supervised model.
+    #[arg(long, value_name = "FILE", default_value = "models/goal-sl.safetensors")]
+    pub sl: PathBuf,
+    /// DQN model.
+    #[arg(long, value_name = "FILE", default_value = "models/goal-dqn.safetensors")]
+    pub dqn: PathBuf,
+    /// Maps to compare on.
+    #[arg(long, value_name = "FILE", num_args = 1.., default_values = ["maps/open.toml", "maps/cluttered.toml", "maps/corridor.toml", "maps/corner.toml"])]
+    pub map: Vec<PathBuf>,
+    /// Episodes per map and controller.
+    #[arg(long, default_value_t = 1000)]
+    pub episodes: u64,
+    /// First seed (the default keeps clear of training and demonstration seeds).
+    #[arg(long, default_value_t = 1_000_000)]
+    pub seed: u64,
+    /// Also run the scripted expert as a reference.
+    #[arg(long)]
+    pub with_expert: bool,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub output: PathBuf,
+}

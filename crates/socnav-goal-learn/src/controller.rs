@@ -1,0 +1,104 @@
+//! The controller interface shared by the scripted expert, the supervised regressor and
+//! the DQN, and the episode runner that evaluates any of them with the same loop.
+
+use serde::Serialize;
+use socnav_goal::{Command, Expert, GoalMap, GoalOutcome, GoalWorld};
+use std::sync::Arc;
+
+/// Anything that drives the robot from the current world state.
+pub trait GoalController {
+    /// Called once at the start of each episode.
+    fn reset(&mut self, _world: &GoalWorld) {}
+    /// The command for the current state.
+    fn act(&mut self, world: &GoalWorld) -> Command;
+}
+
+impl GoalController for Expert {
+    fn reset(&mut self, world: &GoalWorld) {
+        Expert::reset(self, world);
+    }
+    fn act(&mut self, world: &GoalWorld) -> Command {
+        Expert::act(self, world)
+    }
+}
+
+/// The result of one episode.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EpisodeResult {
+    /// Episode seed.
+    pub seed: u64,
+    /// How it ended.
+    pub outcome: GoalOutcome,
+    /// Path length, metres.
+    pub distance: f64,
+    /// Path length before the first collision (the whole path when there was none).
+    pub collision_free_distance: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Straight-line start-goal distance, metres.
+    pub straight_line: f64,
+}
+
+/// Runs one episode to its end; `trace` receives every pose (for renders).
+pub fn run_episode(map: &Arc<GoalMap>, seed: u64, controller: &mut dyn GoalController, mut trace: Option<&mut Vec<(f64, f64, f64)>>) -> EpisodeResult {
+    let mut world = GoalWorld::new(Arc::clone(map), seed);
+    let straight_line = world.goal_distance();
+    controller.reset(&world);
+    if let Some(t) = trace.as_deref_mut() {
+        t.push((world.pose.position.x, world.pose.position.y, world.pose.heading));
+    }
+    while !world.outcome.is_terminal() {
+        let cmd = controller.act(&world);
+        world.step(cmd);
+        if let Some(t) = trace.as_deref_mut() {
+            t.push((world.pose.position.x, world.pose.position.y, world.pose.heading));
+        }
+    }
+    EpisodeResult {
+        seed,
+        outcome: world.outcome,
+        distance: world.distance,
+        collision_free_distance: world.distance,
+        steps: world.steps,
+        straight_line,
+    }
+}
+
+/// Success, collision and timeout rates and the distance of successful runs.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// Episodes run.
+    pub episodes: usize,
+    /// Share that reached the goal.
+    pub success_rate: f64,
+    /// Share that collided.
+    pub collision_rate: f64,
+    /// Share that timed out.
+    pub timeout_rate: f64,
+    /// Mean path length of successful runs, metres.
+    pub distance_mean: f64,
+    /// Standard deviation of the path length of successful runs, metres.
+    pub distance_std: f64,
+    /// Mean path length before the first collision, all runs, metres.
+    pub collision_free_distance_mean: f64,
+}
+
+impl Summary {
+    /// Summarises a set of episodes.
+    pub fn of(results: &[EpisodeResult]) -> Self {
+        let n = results.len().max(1) as f64;
+        let rate = |o: GoalOutcome| results.iter().filter(|r| r.outcome == o).count() as f64 / n;
+        let d: Vec<f64> = results.iter().filter(|r| r.outcome == GoalOutcome::Reached).map(|r| r.distance).collect();
+        let mean = if d.is_empty() { f64::NAN } else { d.iter().sum::<f64>() / d.len() as f64 };
+        let std = if d.len() < 2 { 0.0 } else { (d.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (d.len() - 1) as f64).sqrt() };
+        Self {
+            episodes: results.len(),
+            success_rate: rate(GoalOutcome::Reached),
+            collision_rate: rate(GoalOutcome::Collision),
+            timeout_rate: rate(GoalOutcome::Timeout),
+            distance_mean: mean,
+            distance_std: std,
+            collision_free_distance_mean: results.iter().map(|r| r.collision_free_distance).sum::<f64>() / n,
+        }
+    }
+}

@@ -1,0 +1,239 @@
+//! Supervised learning from demonstrations (paper II.A): a regressor observation ->
+//! (v, omega), trained with a train/test split *by episode* (frames of one episode never
+//! fall on both sides), reported as the RMSE of v and omega on the test episodes.
+//!
+//! Inputs are the observation's features (goal distance / map diagonal, heading error / pi,
+//! readings / range); targets are v / v_max and omega / omega_max, so both outputs weigh
+//! the same in the loss.
+
+use crate::adam::Adam;
+use crate::controller::GoalController;
+use crate::error::{LearnError, check};
+use crate::net::Net;
+use serde::{Deserialize, Serialize};
+use socnav_goal::{Command, DemoFrame, Demos, GoalWorld, SensorLayout};
+use socnav_nn::SplitMix64;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Supervised training settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SlConfig {
+    /// Hidden layer widths. Default [64, 64].
+    pub hidden: Vec<usize>,
+    /// Passes over the training frames. Default 40.
+    pub epochs: usize,
+    /// Frames per batch. Default 128.
+    pub batch: usize,
+    /// Adam learning rate. Default 1e-3.
+    pub lr: f64,
+    /// Share of episodes held out for testing, in (0, 0.9]. Default 0.2.
+    pub test_fraction: f64,
+    /// Seed of initialisation, split and shuffling.
+    pub seed: u64,
+}
+
+impl Default for SlConfig {
+    fn default() -> Self {
+        Self { hidden: vec![64, 64], epochs: 40, batch: 128, lr: 1e-3, test_fraction: 0.2, seed: 0 }
+    }
+}
+
+impl SlConfig {
+    /// Checks every setting.
+    pub fn validate(&self) -> Result<(), LearnError> {
+        check(!self.hidden.is_empty() && self.hidden.len() <= 8 && self.hidden.iter().all(|&h| (1..=4096).contains(&h)), "hidden", format!("{:?}", self.hidden), "1..=8 layers of 1..=4096")?;
+        check((1..=100_000).contains(&self.epochs), "epochs", self.epochs, "1..=100000")?;
+        check((1..=65_536).contains(&self.batch), "batch", self.batch, "1..=65536")?;
+        check(self.lr.is_finite() && self.lr > 0.0 && self.lr <= 1.0, "lr", self.lr, "(0, 1]")?;
+        check(self.test_fraction > 0.0 && self.test_fraction <= 0.9, "test_fraction", self.test_fraction, "(0, 0.9]")
+    }
+}
+
+/// The trained regressor as a controller.
+#[derive(Clone, Debug)]
+pub struct SlController {
+    /// The network.
+    pub net: Net,
+    /// The sensors it was trained on.
+    pub layout: SensorLayout,
+    /// Goal-distance normalisation, metres.
+    pub distance_scale: f64,
+    /// Output scale of v, m/s.
+    pub v_max: f64,
+    /// Output scale of omega, rad/s.
+    pub omega_max: f64,
+}
+
+impl SlController {
+    /// (v, omega) for a feature vector.
+    pub fn predict(&self, features: &[f32]) -> (f64, f64) {
+        let out = self.net.forward(features, 1);
+        (out[0] as f64 * self.v_max, out[1] as f64 * self.omega_max)
+    }
+
+    /// Saves to safetensors (weights + layout and scales as metadata).
+    pub fn save(&self, path: &Path) -> Result<(), LearnError> {
+        let mut m = BTreeMap::new();
+        m.insert("kind".into(), "sl".into());
+        m.insert("layout".into(), serde_json::to_string(&self.layout).unwrap_or_default());
+        m.insert("distance_scale".into(), self.distance_scale.to_string());
+        m.insert("v_max".into(), self.v_max.to_string());
+        m.insert("omega_max".into(), self.omega_max.to_string());
+        self.net.save(path, m)
+    }
+
+    /// Loads a model saved by [`SlController::save`].
+    pub fn load(path: &Path) -> Result<Self, LearnError> {
+        let (net, m) = Net::load(path)?;
+        let p = path.display().to_string();
+        let get = |k: &'static str| m.get(k).cloned().ok_or_else(|| LearnError::Metadata { path: p.clone(), field: k, problem: "missing".into() });
+        if get("kind")? != "sl" {
+            return Err(LearnError::Metadata { path: p.clone(), field: "kind", problem: format!("`{}`, expected `sl` (a supervised model)", get("kind")?) });
+        }
+        let num = |k: &'static str| -> Result<f64, LearnError> { get(k)?.parse().map_err(|_| LearnError::Metadata { path: p.clone(), field: k, problem: "not a number".into() }) };
+        let layout: SensorLayout = serde_json::from_str(&get("layout")?).map_err(|e| LearnError::Metadata { path: p.clone(), field: "layout", problem: e.to_string() })?;
+        if net.input != 2 + layout.angles.len() || net.output != 2 {
+            return Err(LearnError::Metadata { path: p.clone(), field: "layout", problem: format!("{} rays do not fit a network of {} inputs and {} outputs", layout.angles.len(), net.input, net.output) });
+        }
+        Ok(Self { net, layout, distance_scale: num("distance_scale")?, v_max: num("v_max")?, omega_max: num("omega_max")? })
+    }
+}
+
+impl GoalController for SlController {
+    fn act(&mut self, world: &GoalWorld) -> Command {
+        let f = world.observe(&self.layout).features(self.distance_scale, self.layout.range);
+        let (v, omega) = self.predict(&f);
+        Command { v, omega }
+    }
+}
+
+/// One test frame: demonstrated and predicted commands (paper figs. 3-4).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PredictionRow {
+    /// Episode of the frame.
+    pub episode: u32,
+    /// Step within the episode.
+    pub step: u32,
+    /// Demonstrated v.
+    pub v: f64,
+    /// Predicted v.
+    pub v_pred: f64,
+    /// Demonstrated omega.
+    pub omega: f64,
+    /// Predicted omega.
+    pub omega_pred: f64,
+}
+
+/// What supervised training produced.
+#[derive(Clone, Debug)]
+pub struct SlOutcome {
+    /// The model.
+    pub controller: SlController,
+    /// RMSE of v on the test episodes, m/s.
+    pub rmse_v: f64,
+    /// RMSE of omega on the test episodes, rad/s.
+    pub rmse_omega: f64,
+    /// Training-set RMSE of v and omega.
+    pub train_rmse: (f64, f64),
+    /// Training loss per epoch.
+    pub losses: Vec<f32>,
+    /// Every test frame with its prediction.
+    pub test_predictions: Vec<PredictionRow>,
+    /// Frames used for training and testing.
+    pub frames: (usize, usize),
+}
+
+/// Trains the regressor on one or more demonstration files (same layout required).
+/// `on_epoch(epoch, loss)` reports progress.
+pub fn train_sl(demos: &[Demos], cfg: &SlConfig, mut on_epoch: impl FnMut(usize, f32)) -> Result<SlOutcome, LearnError> {
+    cfg.validate()?;
+    let first = demos.first().ok_or_else(|| LearnError::Demos("no demonstration files".into()))?;
+    let h = &first.header;
+    if let Some(d) = demos.iter().find(|d| d.header.layout != h.layout) {
+        return Err(LearnError::Demos(format!("sensor layouts differ between files (map `{}` vs `{}`); train one layout at a time", h.map, d.header.map)));
+    }
+    let (v_max, omega_max) = (h.v_max, h.omega_max);
+    let distance_scale = demos.iter().map(|d| d.header.distance_scale).fold(0.0, f64::max);
+    // Episodes keyed by (file, episode) and split with the seed.
+    let mut episodes: Vec<Vec<&DemoFrame>> = Vec::new();
+    for d in demos {
+        let mut by: BTreeMap<u32, Vec<&DemoFrame>> = BTreeMap::new();
+        for f in &d.frames {
+            by.entry(f.episode).or_default().push(f);
+        }
+        episodes.extend(by.into_values());
+    }
+    if episodes.len() < 2 {
+        return Err(LearnError::Demos(format!("{} episode(s): at least 2 needed for a train/test split", episodes.len())));
+    }
+    let mut rng = SplitMix64::new(cfg.seed ^ 0x5eed);
+    for i in (1..episodes.len()).rev() {
+        let j = rng.below(i as u64 + 1) as usize;
+        episodes.swap(i, j);
+    }
+    let n_test = ((episodes.len() as f64 * cfg.test_fraction).round() as usize).clamp(1, episodes.len() - 1);
+    let (test, train) = episodes.split_at(n_test);
+    let rows = |eps: &[Vec<&DemoFrame>]| -> (Vec<f32>, Vec<f32>, Vec<DemoFrame>) {
+        let (mut x, mut y, mut fr) = (Vec::new(), Vec::new(), Vec::new());
+        for e in eps {
+            for f in e {
+                x.extend(f.observation.features(distance_scale, h.layout.range));
+                y.push((f.v / v_max) as f32);
+                y.push((f.omega / omega_max) as f32);
+                fr.push((*f).clone());
+            }
+        }
+        (x, y, fr)
+    };
+    let (x_train, y_train, _) = rows(train);
+    let (x_test, y_test, test_frames) = rows(test);
+    let width = 2 + h.layout.angles.len();
+    let n = y_train.len() / 2;
+    let mut net = Net::new(width, &cfg.hidden, 2, cfg.seed);
+    let mut adam = Adam::new(&net.params, cfg.lr as f32);
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut losses = Vec::with_capacity(cfg.epochs);
+    for epoch in 0..cfg.epochs {
+        for i in (1..n).rev() {
+            let j = rng.below(i as u64 + 1) as usize;
+            order.swap(i, j);
+        }
+        let mut total = 0.0;
+        for chunk in order.chunks(cfg.batch) {
+            let mut xb = Vec::with_capacity(chunk.len() * width);
+            let mut yb = Vec::with_capacity(chunk.len() * 2);
+            for &k in chunk {
+                xb.extend_from_slice(&x_train[k * width..(k + 1) * width]);
+                yb.extend_from_slice(&y_train[2 * k..2 * k + 2]);
+            }
+            total += net.fit_step(&xb, chunk.len(), yb, (2 * chunk.len()) as f32, &mut adam) * chunk.len() as f32;
+        }
+        let loss = total / n.max(1) as f32;
+        losses.push(loss);
+        on_epoch(epoch, loss);
+    }
+    let controller = SlController { net, layout: h.layout.clone(), distance_scale, v_max, omega_max };
+    let rmse = |x: &[f32], y: &[f32]| -> (f64, f64, Vec<f32>) {
+        let m = y.len() / 2;
+        if m == 0 {
+            return (f64::NAN, f64::NAN, Vec::new());
+        }
+        let out = controller.net.forward(x, m);
+        let (mut sv, mut sw) = (0.0, 0.0);
+        for k in 0..m {
+            sv += ((out[2 * k] - y[2 * k]) as f64 * v_max).powi(2);
+            sw += ((out[2 * k + 1] - y[2 * k + 1]) as f64 * omega_max).powi(2);
+        }
+        ((sv / m as f64).sqrt(), (sw / m as f64).sqrt(), out)
+    };
+    let train_rmse = rmse(&x_train, &y_train);
+    let (rmse_v, rmse_omega, out) = rmse(&x_test, &y_test);
+    let test_predictions = test_frames
+        .iter()
+        .enumerate()
+        .map(|(k, f)| PredictionRow { episode: f.episode, step: f.step, v: f.v, v_pred: out[2 * k] as f64 * v_max, omega: f.omega, omega_pred: out[2 * k + 1] as f64 * omega_max })
+        .collect();
+    Ok(SlOutcome { controller, rmse_v, rmse_omega, train_rmse: (train_rmse.0, train_rmse.1), losses, test_predictions, frames: (n, y_test.len() / 2) })
+}
