@@ -8,7 +8,7 @@ use crate::progress::bar;
 use anyhow::{Context, bail};
 use socnav_eval::report::{write_atomic, write_json};
 use socnav_goal::{DemoFrame, DemoHeader, DemoWriter, Demos, Expert, ExpertParams, GoalMap, GoalOutcome, GoalWorld, SensorLayout};
-use socnav_goal_learn::{DqnConfig, DqnController, GoalController, SlConfig, SlController, Summary, run_episode, train_dqn, train_sl};
+use socnav_goal_learn::{DqnConfig, DqnController, GoalController, SlConfig, SlController, Summary, dagger, demo_episodes, run_episode, train_dqn, train_sl};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -153,13 +153,31 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
     let demos: Vec<Demos> = a.demos.iter().map(|p| Demos::load(p)).collect::<Result<_, _>>()?;
     prepare_output(&a.output, a.force)?;
     write_json(&a.output.join("config.json"), &cfg)?;
-    let pb = bar(cfg.epochs as u64, "epochs");
     let t0 = std::time::Instant::now();
-    let out = train_sl(&demos, &cfg, |_, loss| {
-        pb.set_message(format!("loss {loss:.4}"));
-        pb.inc(1);
-    })?;
-    pb.finish_and_clear();
+    let mut rounds = Vec::new();
+    let out = if a.dagger_rounds == 0 {
+        let pb = bar(cfg.epochs as u64, "epochs");
+        let out = train_sl(&demos, &cfg, |_, loss| {
+            pb.set_message(format!("loss {loss:.4}"));
+            pb.inc(1);
+        })?;
+        pb.finish_and_clear();
+        out
+    } else {
+        if a.map.is_empty() {
+            bail!("--dagger-rounds needs --map FILE... (the maps the expert labels states on)");
+        }
+        let maps: Vec<Arc<GoalMap>> = a.map.iter().map(|p| load_map(p)).collect::<Result<_, _>>()?;
+        let (episodes, scales) = demo_episodes(&demos)?;
+        let pb = bar(a.dagger_rounds as u64, "DAgger rounds");
+        let (out, log) = dagger(episodes, &scales, &maps, a.dagger_rounds, a.dagger_episodes, &cfg, |r| {
+            pb.set_message(format!("regressor reached the goal in {:.0}% of round {}", 100.0 * r.success_rate, r.round));
+            pb.inc(1);
+        })?;
+        pb.finish_and_clear();
+        rounds = log;
+        out
+    };
     out.controller.save(&a.output.join("model.safetensors"))?;
     if let Some(m) = &a.save_model {
         out.controller.save(m)?;
@@ -170,6 +188,8 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         "train_rmse_v": out.train_rmse.0, "train_rmse_omega": out.train_rmse.1,
         "train_frames": out.frames.0, "test_frames": out.frames.1,
         "demo_files": a.demos.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "dagger_maps": a.map.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "dagger_rounds": rounds,
         "seconds": t0.elapsed().as_secs_f64(),
     });
     write_json(&a.output.join("metrics.json"), &metrics)?;

@@ -96,9 +96,16 @@ pub struct GoalTrainArgs {
     /// Demonstration files (sl).
     #[arg(long, value_name = "FILE", num_args = 1..)]
     pub demos: Vec<PathBuf>,
-    /// Training maps (dqn); episodes cycle through them.
+    /// Training maps (dqn: episodes cycle through them; sl: the maps of the DAgger rounds).
     #[arg(long, value_name = "FILE", num_args = 1..)]
     pub map: Vec<PathBuf>,
+    /// sl: DAgger rounds after the first fit — the regressor drives, the expert labels the
+    /// states it visits, the frames join the training set (0: plain behaviour cloning).
+    #[arg(long, default_value_t = 0)]
+    pub dagger_rounds: usize,
+    /// sl: episodes per map and DAgger round.
+    #[arg(long, default_value_t = 40)]
+    pub dagger_episodes: usize,
     /// Output directory (model.safetensors, metrics.json, curves, figures); refused when not empty unless --force.
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,

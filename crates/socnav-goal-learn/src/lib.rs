@@ -8,6 +8,7 @@
 
 pub mod adam;
 pub mod controller;
+pub mod dagger;
 pub mod dqn;
 pub mod error;
 pub mod net;
@@ -16,4 +17,5 @@ pub mod sl;
 pub use controller::{EpisodeResult, GoalController, Summary, run_episode};
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
-pub use sl::{SlConfig, SlController, SlOutcome, train_sl};
+pub use dagger::{DaggerRound, dagger};
+pub use sl::{SlConfig, SlController, SlOutcome, SlScales, demo_episodes, train_sl, train_sl_episodes};

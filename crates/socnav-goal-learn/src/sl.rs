@@ -145,26 +145,50 @@ pub struct SlOutcome {
     pub frames: (usize, usize),
 }
 
-/// Trains the regressor on one or more demonstration files (same layout required).
-/// `on_epoch(epoch, loss)` reports progress.
-pub fn train_sl(demos: &[Demos], cfg: &SlConfig, mut on_epoch: impl FnMut(usize, f32)) -> Result<SlOutcome, LearnError> {
-    cfg.validate()?;
+/// What the regressor's inputs and outputs are scaled by, from the demonstration headers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SlScales {
+    /// The sensors.
+    pub layout: SensorLayout,
+    /// Goal-distance normalisation, metres.
+    pub distance_scale: f64,
+    /// v scale, m/s.
+    pub v_max: f64,
+    /// omega scale, rad/s.
+    pub omega_max: f64,
+}
+
+/// The demonstrations split into episodes, with their common scales (one layout required).
+pub fn demo_episodes(demos: &[Demos]) -> Result<(Vec<Vec<DemoFrame>>, SlScales), LearnError> {
     let first = demos.first().ok_or_else(|| LearnError::Demos("no demonstration files".into()))?;
     let h = &first.header;
     if let Some(d) = demos.iter().find(|d| d.header.layout != h.layout) {
         return Err(LearnError::Demos(format!("sensor layouts differ between files (map `{}` vs `{}`); train one layout at a time", h.map, d.header.map)));
     }
-    let (v_max, omega_max) = (h.v_max, h.omega_max);
-    let distance_scale = demos.iter().map(|d| d.header.distance_scale).fold(0.0, f64::max);
-    // Episodes keyed by (file, episode) and split with the seed.
-    let mut episodes: Vec<Vec<&DemoFrame>> = Vec::new();
+    let scales = SlScales { layout: h.layout.clone(), distance_scale: demos.iter().map(|d| d.header.distance_scale).fold(0.0, f64::max), v_max: h.v_max, omega_max: h.omega_max };
+    let mut episodes = Vec::new();
     for d in demos {
-        let mut by: BTreeMap<u32, Vec<&DemoFrame>> = BTreeMap::new();
+        let mut by: BTreeMap<u32, Vec<DemoFrame>> = BTreeMap::new();
         for f in &d.frames {
-            by.entry(f.episode).or_default().push(f);
+            by.entry(f.episode).or_default().push(f.clone());
         }
         episodes.extend(by.into_values());
     }
+    Ok((episodes, scales))
+}
+
+/// Trains the regressor on one or more demonstration files (same layout required).
+/// `on_epoch(epoch, loss)` reports progress.
+pub fn train_sl(demos: &[Demos], cfg: &SlConfig, on_epoch: impl FnMut(usize, f32)) -> Result<SlOutcome, LearnError> {
+    let (episodes, scales) = demo_episodes(demos)?;
+    train_sl_episodes(episodes, &[], &scales, cfg, on_epoch)
+}
+
+/// Trains on demonstration `episodes` (split into train and test by episode) plus
+/// `extra_train` episodes that only ever train (e.g. DAgger's expert-labelled visits).
+pub fn train_sl_episodes(mut episodes: Vec<Vec<DemoFrame>>, extra_train: &[Vec<DemoFrame>], scales: &SlScales, cfg: &SlConfig, mut on_epoch: impl FnMut(usize, f32)) -> Result<SlOutcome, LearnError> {
+    cfg.validate()?;
+    let (v_max, omega_max, distance_scale) = (scales.v_max, scales.omega_max, scales.distance_scale);
     if episodes.len() < 2 {
         return Err(LearnError::Demos(format!("{} episode(s): at least 2 needed for a train/test split", episodes.len())));
     }
@@ -175,21 +199,23 @@ pub fn train_sl(demos: &[Demos], cfg: &SlConfig, mut on_epoch: impl FnMut(usize,
     }
     let n_test = ((episodes.len() as f64 * cfg.test_fraction).round() as usize).clamp(1, episodes.len() - 1);
     let (test, train) = episodes.split_at(n_test);
-    let rows = |eps: &[Vec<&DemoFrame>]| -> (Vec<f32>, Vec<f32>, Vec<DemoFrame>) {
+    let train: Vec<Vec<DemoFrame>> = train.iter().chain(extra_train).cloned().collect();
+    let h_range = scales.layout.range;
+    let rows = |eps: &[Vec<DemoFrame>]| -> (Vec<f32>, Vec<f32>, Vec<DemoFrame>) {
         let (mut x, mut y, mut fr) = (Vec::new(), Vec::new(), Vec::new());
         for e in eps {
             for f in e {
-                x.extend(f.observation.features(distance_scale, h.layout.range));
+                x.extend(f.observation.features(distance_scale, h_range));
                 y.push((f.v / v_max) as f32);
                 y.push((f.omega / omega_max) as f32);
-                fr.push((*f).clone());
+                fr.push(f.clone());
             }
         }
         (x, y, fr)
     };
-    let (x_train, y_train, _) = rows(train);
+    let (x_train, y_train, _) = rows(&train);
     let (x_test, y_test, test_frames) = rows(test);
-    let width = 2 + h.layout.angles.len();
+    let width = 2 + scales.layout.angles.len();
     let n = y_train.len() / 2;
     let mut net = Net::new(width, &cfg.hidden, 2, cfg.seed);
     let mut adam = Adam::new(&net.params, cfg.lr as f32);
@@ -214,7 +240,7 @@ pub fn train_sl(demos: &[Demos], cfg: &SlConfig, mut on_epoch: impl FnMut(usize,
         losses.push(loss);
         on_epoch(epoch, loss);
     }
-    let controller = SlController { net, layout: h.layout.clone(), distance_scale, v_max, omega_max };
+    let controller = SlController { net, layout: scales.layout.clone(), distance_scale, v_max, omega_max };
     let rmse = |x: &[f32], y: &[f32]| -> (f64, f64, Vec<f32>) {
         let m = y.len() / 2;
         if m == 0 {

@@ -22,20 +22,41 @@ pub struct SensorLayout {
     /// Half-angle of the cone around the goal direction inside which an obstacle beyond
     /// the goal is ignored, radians.
     pub goal_cone: f64,
+    /// Width of the sector each sensor sweeps, radians (0: a single ray). A sweeping
+    /// sensor reads the nearest hit over its sector, as the paper's sonars do.
+    #[serde(default)]
+    pub sweep: f64,
+    /// Rays cast across each sensor's sector (1 with `sweep = 0`).
+    #[serde(default = "one_ray")]
+    pub sweep_rays: usize,
+}
+
+fn one_ray() -> usize {
+    1
 }
 
 impl SensorLayout {
-    /// Three rays fanned ahead (-45, 0, +45 degrees), 3 m: the paper's RL robot.
+    /// Three sensors fanned ahead (-45, 0, +45 degrees), each sweeping 45 degrees with 5
+    /// rays (together -67.5..67.5 degrees), 3 m: the paper's RL robot.
     pub fn front3() -> Self {
         let q = std::f64::consts::FRAC_PI_4;
-        Self { angles: vec![q, 0.0, -q], range: 3.0, goal_cone: 0.35 }
+        Self { angles: vec![q, 0.0, -q], range: 3.0, goal_cone: 0.35, sweep: q, sweep_rays: 5 }
     }
 
-    /// Six rays in six directions (every 60 degrees from straight ahead), 3 m: the
-    /// paper's supervised robot.
+    /// Six sensors in six directions (every 60 degrees from straight ahead), each sweeping
+    /// its 60 degrees with 5 rays (together all around), 3 m: the paper's supervised robot.
     pub fn around6() -> Self {
         let s = std::f64::consts::PI / 3.0;
-        Self { angles: (0..6).map(|i| i as f64 * s).map(crate::diff_drive::wrap_angle).collect(), range: 3.0, goal_cone: 0.35 }
+        Self { angles: (0..6).map(|i| i as f64 * s).map(crate::diff_drive::wrap_angle).collect(), range: 3.0, goal_cone: 0.35, sweep: s, sweep_rays: 5 }
+    }
+
+    /// Ray offsets of one sensor's sweep relative to its angle.
+    pub fn sweep_offsets(&self) -> Vec<f64> {
+        let n = self.sweep_rays.max(1);
+        if n == 1 || self.sweep == 0.0 {
+            return vec![0.0];
+        }
+        (0..n).map(|k| -self.sweep / 2.0 + self.sweep * k as f64 / (n - 1) as f64).collect()
     }
 
     /// A named preset: `front3` or `around6`.
@@ -54,6 +75,9 @@ impl SensorLayout {
         }
         if !(self.range.is_finite() && self.range > 0.0 && self.range <= 100.0) {
             return Err(format!("sensor range {}: allowed (0, 100] metres", self.range));
+        }
+        if !(0.0..=std::f64::consts::TAU).contains(&self.sweep) || !(1..=64).contains(&self.sweep_rays) {
+            return Err(format!("sensor sweep {} with {} rays: allowed [0, 2 pi] radians and 1..=64 rays", self.sweep, self.sweep_rays));
         }
         if !(0.0..=std::f64::consts::PI).contains(&self.goal_cone) {
             return Err(format!("sensor goal_cone {}: allowed [0, pi] radians", self.goal_cone));

@@ -183,19 +183,26 @@ impl GoalWorld {
     }
 
     /// The observation through `layout`. Rays start at the robot's rim, so a reading is
-    /// the free distance in front of the robot's body.
+    /// the free distance in front of the robot's body; a sweeping sensor reads the
+    /// nearest of its rays.
     pub fn observe(&self, layout: &SensorLayout) -> Observation {
         let goal_distance = self.goal_distance();
         let heading_error = self.heading_error();
         let r = self.map.robot.radius;
+        let offsets = layout.sweep_offsets();
         let readings = layout
             .angles
             .iter()
             .map(|&a| {
-                let th = self.pose.heading + a;
-                let dir = Vec2::new(th.cos(), th.sin());
-                let hit = self.cast(self.pose.position + dir * r, dir);
-                layout.reading(hit, (goal_distance - r).max(0.0), wrap_angle(heading_error - a))
+                offsets
+                    .iter()
+                    .map(|&o| {
+                        let th = self.pose.heading + a + o;
+                        let dir = Vec2::new(th.cos(), th.sin());
+                        let hit = self.cast(self.pose.position + dir * r, dir);
+                        layout.reading(hit, (goal_distance - r).max(0.0), wrap_angle(heading_error - a - o))
+                    })
+                    .fold(f64::INFINITY, f64::min)
             })
             .collect();
         Observation { goal_distance, heading_error, readings }

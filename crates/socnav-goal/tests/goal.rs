@@ -128,12 +128,17 @@ fn sensor_facing_wall_reads_known_distance_and_clips_at_range() {
     let mut w = GoalWorld::new(map, 0);
     w.pose = Pose { position: Vec2::new(2.0, 2.0), heading: std::f64::consts::FRAC_PI_2 };
     w.goal = Vec2::new(13.0, 2.0);
-    let layout = SensorLayout { angles: vec![0.0, -std::f64::consts::FRAC_PI_2], range: 3.0, goal_cone: 0.0 };
+    let layout = SensorLayout { angles: vec![0.0, std::f64::consts::PI], range: 3.0, goal_cone: 0.0, sweep: 0.0, sweep_rays: 1 };
     let o = w.observe(&layout);
-    // Wall at y = 4, robot radius 0.2 -> 1.8 m of free space ahead (no disc there in case 0
-    // at these angles is not guaranteed, so check "at most").
-    assert!(o.readings[0] <= 1.8 + 1e-9);
-    assert!(o.readings[1] <= 3.0);
+    // Walls at y = 4 and y = 0, robot radius 0.2: 1.8 m of free space up and down (the
+    // patrolling disc stays at x >= 3).
+    assert!((o.readings[0] - 1.8).abs() < 1e-9, "{:?}", o.readings);
+    assert!((o.readings[1] - 1.8).abs() < 1e-9, "{:?}", o.readings);
+    // Far from everything the reading clips at the range.
+    w.pose = Pose { position: Vec2::new(1.0, 2.0), heading: 0.0 };
+    w.goal = Vec2::new(1.0, 3.5);
+    let far = SensorLayout { angles: vec![0.0], range: 1.0, goal_cone: 0.0, sweep: 0.0, sweep_rays: 1 };
+    assert_eq!(w.observe(&far).readings, vec![1.0]);
     assert!((o.heading_error + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
 }
 

@@ -1,0 +1,69 @@
+//! DAgger (Ross, Gordon & Bagnell, 2011) for the supervised controller: behaviour cloning
+//! alone drifts into states the expert never visited and collides there. Each round runs
+//! the current regressor on the maps, has the scripted expert label every visited state
+//! with the command it would give, adds those frames to the training set and retrains.
+//! The test split (and so the reported RMSE) stays on the original demonstration episodes.
+
+use crate::controller::GoalController;
+use crate::error::LearnError;
+use crate::sl::{SlConfig, SlOutcome, SlScales, train_sl_episodes};
+use socnav_goal::{DemoFrame, Expert, ExpertParams, GoalMap, GoalWorld};
+use std::sync::Arc;
+
+/// Seeds of DAgger's episodes (disjoint from demonstration and evaluation seeds).
+pub const DAGGER_SEED_BASE: u64 = 500_000;
+
+/// One round's statistics.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct DaggerRound {
+    /// Round number (1-based).
+    pub round: usize,
+    /// Share of this round's episodes the regressor finished at the goal.
+    pub success_rate: f64,
+    /// Frames added this round.
+    pub frames_added: usize,
+}
+
+/// Runs `rounds` DAgger rounds of `episodes` episodes per map after an initial fit.
+pub fn dagger(
+    demos: Vec<Vec<DemoFrame>>,
+    scales: &SlScales,
+    maps: &[Arc<GoalMap>],
+    rounds: usize,
+    episodes: usize,
+    cfg: &SlConfig,
+    mut on_round: impl FnMut(&DaggerRound),
+) -> Result<(SlOutcome, Vec<DaggerRound>), LearnError> {
+    let mut extra: Vec<Vec<DemoFrame>> = Vec::new();
+    let mut out = train_sl_episodes(demos.clone(), &extra, scales, cfg, |_, _| {})?;
+    let mut log = Vec::new();
+    for round in 1..=rounds {
+        let mut reached = 0;
+        let mut added = 0;
+        for (mi, map) in maps.iter().enumerate() {
+            let mut expert = Expert::new(map, ExpertParams::default());
+            let mut learner = out.controller.clone();
+            for k in 0..episodes {
+                let seed = DAGGER_SEED_BASE + (round * 10_000 + mi * 1000 + k) as u64;
+                let mut world = GoalWorld::new(Arc::clone(map), seed);
+                expert.reset(&world);
+                let mut frames = Vec::new();
+                while !world.outcome.is_terminal() {
+                    let observation = world.observe(&scales.layout);
+                    let label = expert.act(&world);
+                    let cmd = learner.act(&world);
+                    let info = world.step(cmd);
+                    frames.push(DemoFrame { episode: u32::MAX, step: frames.len() as u32, observation, v: label.v, omega: label.omega, outcome: info.outcome });
+                }
+                reached += usize::from(world.outcome == socnav_goal::GoalOutcome::Reached);
+                added += frames.len();
+                extra.push(frames);
+            }
+        }
+        let r = DaggerRound { round, success_rate: reached as f64 / (episodes * maps.len()).max(1) as f64, frames_added: added };
+        on_round(&r);
+        log.push(r);
+        out = train_sl_episodes(demos.clone(), &extra, scales, cfg, |_, _| {})?;
+    }
+    Ok((out, log))
+}
