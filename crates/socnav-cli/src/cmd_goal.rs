@@ -2,13 +2,21 @@
 //! the supervised regressor and the DQN, evaluating a controller on a map.
 #![allow(clippy::print_stdout)]
 
-use crate::cmd_goal_args::{DemosArgs, GoalCommand, GoalEvalArgs, GoalPolicy, GoalTrainArgs, LayoutName};
+use crate::cmd_goal_args::{
+    DemosArgs, GoalCommand, GoalEvalArgs, GoalPolicy, GoalTrainArgs, LayoutName,
+};
 use crate::cmd_goal_svg::{Series, line_chart};
 use crate::progress::bar;
 use anyhow::{Context, bail};
 use socnav_eval::report::{write_atomic, write_json};
-use socnav_goal::{DemoFrame, DemoHeader, DemoWriter, Demos, Expert, ExpertParams, GoalMap, GoalOutcome, GoalWorld, SensorLayout};
-use socnav_goal_learn::{DqnConfig, DqnController, GoalController, SlConfig, SlController, Summary, dagger, demo_episodes, run_episode, train_dqn, train_sl};
+use socnav_goal::{
+    DemoFrame, DemoHeader, DemoWriter, Demos, Expert, ExpertParams, GoalMap, GoalOutcome,
+    GoalWorld, SensorLayout,
+};
+use socnav_goal_learn::{
+    DqnConfig, DqnController, GoalController, SlConfig, SlController, Summary, dagger,
+    demo_episodes, run_episode, train_dqn, train_sl,
+};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -17,6 +25,7 @@ pub fn layout(name: LayoutName) -> SensorLayout {
     match name {
         LayoutName::Front3 => SensorLayout::front3(),
         LayoutName::Around6 => SensorLayout::around6(),
+        LayoutName::Fan6 => SensorLayout::fan6(),
     }
 }
 
@@ -40,9 +49,22 @@ pub fn demo_header(map: &GoalMap, layout: &SensorLayout, source: &str) -> DemoHe
 }
 
 /// Records expert episodes; returns (episodes written, episodes reached).
-pub fn record_expert(map: &Arc<GoalMap>, episodes: u32, seed: u64, layout: &SensorLayout, keep_failures: bool, output: &Path) -> anyhow::Result<(u32, u32)> {
-    let mut w = DemoWriter::create(output, &demo_header(map, layout, "expert"))?;
-    let mut expert = Expert::new(map, ExpertParams::default());
+pub fn record_expert(
+    map: &Arc<GoalMap>,
+    episodes: u32,
+    seed: u64,
+    layout: &SensorLayout,
+    keep_failures: bool,
+    params: ExpertParams,
+    output: &Path,
+) -> anyhow::Result<(u32, u32)> {
+    let source = if params.local {
+        "expert-local"
+    } else {
+        "expert"
+    };
+    let mut w = DemoWriter::create(output, &demo_header(map, layout, source))?;
+    let mut expert = Expert::new(map, params);
     let pb = bar(episodes as u64, "episodes");
     let (mut written, mut reached) = (0, 0);
     for k in 0..episodes {
@@ -53,7 +75,14 @@ pub fn record_expert(map: &Arc<GoalMap>, episodes: u32, seed: u64, layout: &Sens
             let observation = world.observe(layout);
             let cmd = expert.act(&world);
             let info = world.step(cmd);
-            frames.push(DemoFrame { episode: written, step: frames.len() as u32, observation, v: info.command.v, omega: info.command.omega, outcome: info.outcome });
+            frames.push(DemoFrame {
+                episode: written,
+                step: frames.len() as u32,
+                observation,
+                v: info.command.v,
+                omega: info.command.omega,
+                outcome: info.outcome,
+            });
         }
         let ok = world.outcome == GoalOutcome::Reached;
         reached += u32::from(ok);
@@ -74,8 +103,25 @@ pub fn record_expert(map: &Arc<GoalMap>, episodes: u32, seed: u64, layout: &Sens
 pub fn demos(args: DemosArgs) -> anyhow::Result<()> {
     let map = load_map(&args.map)?;
     let l = layout(args.layout);
-    let (written, reached) = record_expert(&map, args.episodes, args.seed, &l, args.keep_failures, &args.output)?;
-    println!("expert on `{}`: reached the goal in {reached}/{} episodes; wrote {written} episodes to {}", map.name, args.episodes, args.output.display());
+    let params = ExpertParams {
+        local: args.local_expert,
+        ..ExpertParams::default()
+    };
+    let (written, reached) = record_expert(
+        &map,
+        args.episodes,
+        args.seed,
+        &l,
+        args.keep_failures,
+        params,
+        &args.output,
+    )?;
+    println!(
+        "expert on `{}`: reached the goal in {reached}/{} episodes; wrote {written} episodes to {}",
+        map.name,
+        args.episodes,
+        args.output.display()
+    );
     Ok(())
 }
 
@@ -88,7 +134,13 @@ pub fn goal(cmd: GoalCommand) -> anyhow::Result<std::process::ExitCode> {
             let mut bad = 0;
             for f in &files {
                 match GoalMap::load(f) {
-                    Ok(m) => println!("ok    {} ({}: {} polygons, {} dynamic obstacles)", f.display(), m.name, m.polygons.len(), m.dynamic_count()),
+                    Ok(m) => println!(
+                        "ok    {} ({}: {} polygons, {} dynamic obstacles)",
+                        f.display(),
+                        m.name,
+                        m.polygons.len(),
+                        m.dynamic_count()
+                    ),
                     Err(e) => {
                         bad += 1;
                         println!("error {e}");
@@ -105,9 +157,15 @@ pub fn goal(cmd: GoalCommand) -> anyhow::Result<std::process::ExitCode> {
 
 fn prepare_output(dir: &Path, force: bool) -> anyhow::Result<()> {
     if dir.exists() {
-        let non_empty = std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?.next().is_some();
+        let non_empty = std::fs::read_dir(dir)
+            .with_context(|| format!("reading {}", dir.display()))?
+            .next()
+            .is_some();
         if non_empty && !force {
-            bail!("output directory {} is not empty (use --force to overwrite it)", dir.display());
+            bail!(
+                "output directory {} is not empty (use --force to overwrite it)",
+                dir.display()
+            );
         }
         if non_empty {
             std::fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
@@ -116,8 +174,12 @@ fn prepare_output(dir: &Path, force: bool) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))
 }
 
-fn read_config<T: serde::de::DeserializeOwned + Default>(path: Option<&PathBuf>) -> anyhow::Result<T> {
-    let Some(p) = path else { return Ok(T::default()) };
+fn read_config<T: serde::de::DeserializeOwned + Default>(
+    path: Option<&PathBuf>,
+) -> anyhow::Result<T> {
+    let Some(p) = path else {
+        return Ok(T::default());
+    };
     let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
     if p.extension().is_some_and(|e| e == "json") {
         serde_json::from_str(&text).with_context(|| format!("{}: settings", p.display()))
@@ -127,20 +189,25 @@ fn read_config<T: serde::de::DeserializeOwned + Default>(path: Option<&PathBuf>)
 }
 
 fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
-    write_atomic(path, |o| o.write_all(text.as_bytes())).with_context(|| format!("writing {}", path.display()))
+    write_atomic(path, |o| o.write_all(text.as_bytes()))
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 fn train(a: GoalTrainArgs) -> anyhow::Result<()> {
     match a.policy {
         GoalPolicy::Sl => train_supervised(a),
         GoalPolicy::Dqn => train_q(a),
-        GoalPolicy::Expert => bail!("the expert is scripted: nothing to train (use it with `socnav demos`)"),
+        GoalPolicy::Expert => {
+            bail!("the expert is scripted: nothing to train (use it with `socnav demos`)")
+        }
     }
 }
 
 fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
     if a.demos.is_empty() {
-        bail!("--policy sl needs --demos FILE... (record them with `socnav demos` or `socnav play`)");
+        bail!(
+            "--policy sl needs --demos FILE... (record them with `socnav demos` or `socnav play`)"
+        );
     }
     let mut cfg: SlConfig = read_config(a.config.as_ref())?;
     if let Some(s) = a.seed {
@@ -150,7 +217,11 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         cfg.epochs = e;
     }
     cfg.validate()?;
-    let demos: Vec<Demos> = a.demos.iter().map(|p| Demos::load(p)).collect::<Result<_, _>>()?;
+    let demos: Vec<Demos> = a
+        .demos
+        .iter()
+        .map(|p| Demos::load(p))
+        .collect::<Result<_, _>>()?;
     prepare_output(&a.output, a.force)?;
     write_json(&a.output.join("config.json"), &cfg)?;
     let t0 = std::time::Instant::now();
@@ -167,13 +238,34 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         if a.map.is_empty() {
             bail!("--dagger-rounds needs --map FILE... (the maps the expert labels states on)");
         }
-        let maps: Vec<Arc<GoalMap>> = a.map.iter().map(|p| load_map(p)).collect::<Result<_, _>>()?;
+        let maps: Vec<Arc<GoalMap>> = a
+            .map
+            .iter()
+            .map(|p| load_map(p))
+            .collect::<Result<_, _>>()?;
         let (episodes, scales) = demo_episodes(&demos)?;
         let pb = bar(a.dagger_rounds as u64, "DAgger rounds");
-        let (out, log) = dagger(episodes, &scales, &maps, a.dagger_rounds, a.dagger_episodes, &cfg, |r| {
-            pb.set_message(format!("regressor reached the goal in {:.0}% of round {}", 100.0 * r.success_rate, r.round));
-            pb.inc(1);
-        })?;
+        let params = ExpertParams {
+            local: a.local_expert,
+            ..ExpertParams::default()
+        };
+        let (out, log) = dagger(
+            episodes,
+            &scales,
+            &maps,
+            a.dagger_rounds,
+            a.dagger_episodes,
+            &cfg,
+            params,
+            |r| {
+                pb.set_message(format!(
+                    "regressor reached the goal in {:.0}% of round {}",
+                    100.0 * r.success_rate,
+                    r.round
+                ));
+                pb.inc(1);
+            },
+        )?;
         pb.finish_and_clear();
         rounds = log;
         out
@@ -195,19 +287,83 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
     write_json(&a.output.join("metrics.json"), &metrics)?;
     let mut csv = String::from("episode,step,v,v_pred,omega,omega_pred\n");
     for r in &out.test_predictions {
-        csv.push_str(&format!("{},{},{},{},{},{}\n", r.episode, r.step, r.v, r.v_pred, r.omega, r.omega_pred));
+        csv.push_str(&format!(
+            "{},{},{},{},{},{}\n",
+            r.episode, r.step, r.v, r.v_pred, r.omega, r.omega_pred
+        ));
     }
     write_text(&a.output.join("test_predictions.csv"), &csv)?;
-    let losses: String = std::iter::once("epoch,loss\n".to_string()).chain(out.losses.iter().enumerate().map(|(i, l)| format!("{i},{l}\n"))).collect();
+    let losses: String = std::iter::once("epoch,loss\n".to_string())
+        .chain(
+            out.losses
+                .iter()
+                .enumerate()
+                .map(|(i, l)| format!("{i},{l}\n")),
+        )
+        .collect();
     write_text(&a.output.join("losses.csv"), &losses)?;
     // Paper figs. 3-4: one test episode, demonstrated vs predicted.
     if let Some(first) = out.test_predictions.first() {
-        let ep: Vec<_> = out.test_predictions.iter().filter(|r| r.episode == first.episode).collect();
-        let series = |f: fn(&socnav_goal_learn::sl::PredictionRow) -> f64| ep.iter().map(|r| (r.step as f64, f(r))).collect::<Vec<_>>();
-        write_text(&a.output.join("fig_v.svg"), &line_chart("Linear velocity on a test episode", "time step", "v (m/s)", &[Series { label: "demonstrated", color: "red", points: series(|r| r.v) }, Series { label: "predicted", color: "blue", points: series(|r| r.v_pred) }]))?;
-        write_text(&a.output.join("fig_omega.svg"), &line_chart("Angular velocity on a test episode", "time step", "omega (rad/s)", &[Series { label: "demonstrated", color: "red", points: series(|r| r.omega) }, Series { label: "predicted", color: "blue", points: series(|r| r.omega_pred) }]))?;
+        let ep: Vec<_> = out
+            .test_predictions
+            .iter()
+            .filter(|r| r.episode == first.episode)
+            .collect();
+        let series = |f: fn(&socnav_goal_learn::sl::PredictionRow) -> f64| {
+            ep.iter().map(|r| (r.step as f64, f(r))).collect::<Vec<_>>()
+        };
+        write_text(
+            &a.output.join("fig_v.svg"),
+            &line_chart(
+                "Linear velocity on a test episode",
+                "time step",
+                "v (m/s)",
+                &[
+                    Series {
+                        label: "demonstrated",
+                        color: "red",
+                        points: series(|r| r.v),
+                    },
+                    Series {
+                        label: "predicted",
+                        color: "blue",
+                        points: series(|r| r.v_pred),
+                    },
+                ],
+            ),
+        )?;
+        write_text(
+            &a.output.join("fig_omega.svg"),
+            &line_chart(
+                "Angular velocity on a test episode",
+                "time step",
+                "omega (rad/s)",
+                &[
+                    Series {
+                        label: "demonstrated",
+                        color: "red",
+                        points: series(|r| r.omega),
+                    },
+                    Series {
+                        label: "predicted",
+                        color: "blue",
+                        points: series(|r| r.omega_pred),
+                    },
+                ],
+            ),
+        )?;
     }
-    println!("supervised regressor: {} train / {} test frames, test RMSE v {:.3} m/s, omega {:.3} rad/s (train {:.3} / {:.3}); {:.1} s; wrote {}", out.frames.0, out.frames.1, out.rmse_v, out.rmse_omega, out.train_rmse.0, out.train_rmse.1, t0.elapsed().as_secs_f64(), a.output.display());
+    println!(
+        "supervised regressor: {} train / {} test frames, test RMSE v {:.3} m/s, omega {:.3} rad/s (train {:.3} / {:.3}); {:.1} s; wrote {}",
+        out.frames.0,
+        out.frames.1,
+        out.rmse_v,
+        out.rmse_omega,
+        out.train_rmse.0,
+        out.train_rmse.1,
+        t0.elapsed().as_secs_f64(),
+        a.output.display()
+    );
     Ok(())
 }
 
@@ -223,56 +379,153 @@ fn train_q(a: GoalTrainArgs) -> anyhow::Result<()> {
         cfg.steps = s;
     }
     cfg.validate()?;
-    let maps: Vec<Arc<GoalMap>> = a.map.iter().map(|p| load_map(p)).collect::<Result<_, _>>()?;
+    let maps: Vec<Arc<GoalMap>> = a
+        .map
+        .iter()
+        .map(|p| load_map(p))
+        .collect::<Result<_, _>>()?;
     prepare_output(&a.output, a.force)?;
     write_json(&a.output.join("config.json"), &cfg)?;
     let pb = bar(cfg.steps as u64, "steps");
     let t0 = std::time::Instant::now();
-    let out = train_dqn(&maps, &cfg, |s| pb.set_position(s as u64), |p| {
-        pb.set_message(format!("eval success {:.0}%, distance {:.2} m", 100.0 * p.summary.success_rate, p.summary.distance_mean));
-    })?;
+    let out = train_dqn(
+        &maps,
+        &cfg,
+        |s| pb.set_position(s as u64),
+        |p| {
+            pb.set_message(format!(
+                "eval success {:.0}%, distance {:.2} m",
+                100.0 * p.summary.success_rate,
+                p.summary.distance_mean
+            ));
+        },
+    )?;
     pb.finish_and_clear();
     let secs = t0.elapsed().as_secs_f64();
     out.controller.save(&a.output.join("model.safetensors"))?;
     if let Some(m) = &a.save_model {
         out.controller.save(m)?;
     }
-    let mut csv = String::from("steps,episodes,epsilon,success_rate,collision_rate,timeout_rate,distance_mean,distance_std,collision_free_distance_mean\n");
+    let mut csv = String::from(
+        "steps,episodes,epsilon,success_rate,collision_rate,timeout_rate,distance_mean,distance_std,collision_free_distance_mean\n",
+    );
     for p in &out.curve {
         let s = &p.summary;
-        csv.push_str(&format!("{},{},{},{},{},{},{},{},{}\n", p.steps, p.episodes, p.epsilon, s.success_rate, s.collision_rate, s.timeout_rate, s.distance_mean, s.distance_std, s.collision_free_distance_mean));
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{}\n",
+            p.steps,
+            p.episodes,
+            p.epsilon,
+            s.success_rate,
+            s.collision_rate,
+            s.timeout_rate,
+            s.distance_mean,
+            s.distance_std,
+            s.collision_free_distance_mean
+        ));
     }
     write_text(&a.output.join("curve.csv"), &csv)?;
     let mut eps = String::from("episode,steps,map,outcome,distance,return\n");
     for e in &out.episodes {
-        eps.push_str(&format!("{},{},{},{:?},{},{}\n", e.episode, e.steps, e.map, e.outcome, e.distance, e.return_));
+        eps.push_str(&format!(
+            "{},{},{},{:?},{},{}\n",
+            e.episode, e.steps, e.map, e.outcome, e.distance, e.return_
+        ));
     }
     write_text(&a.output.join("episodes.csv"), &eps)?;
-    let pts = |f: fn(&Summary) -> f64| out.curve.iter().map(|p| (p.steps as f64, f(&p.summary))).collect::<Vec<_>>();
-    write_text(&a.output.join("fig5a_distance_to_goal.svg"), &line_chart("Distance travelled to reach the goal (greedy, mean of 10)", "training steps", "distance (m)", &[Series { label: "DQN", color: "blue", points: pts(|s| s.distance_mean) }]))?;
+    let pts = |f: fn(&Summary) -> f64| {
+        out.curve
+            .iter()
+            .map(|p| (p.steps as f64, f(&p.summary)))
+            .collect::<Vec<_>>()
+    };
+    write_text(
+        &a.output.join("fig5a_distance_to_goal.svg"),
+        &line_chart(
+            "Distance travelled to reach the goal (greedy, mean of 10)",
+            "training steps",
+            "distance (m)",
+            &[Series {
+                label: "DQN",
+                color: "blue",
+                points: pts(|s| s.distance_mean),
+            }],
+        ),
+    )?;
     // Collision-free distance smoothed over the last 5 points (the paper's "smoothened").
     let raw = pts(|s| s.collision_free_distance_mean);
-    let smooth: Vec<(f64, f64)> = raw.iter().enumerate().map(|(i, p)| (p.0, raw[i.saturating_sub(4)..=i].iter().map(|q| q.1).sum::<f64>() / (i - i.saturating_sub(4) + 1) as f64)).collect();
-    write_text(&a.output.join("fig5b_collision_free_distance.svg"), &line_chart("Distance travelled without collision", "training steps", "distance (m)", &[Series { label: "raw", color: "#aac", points: raw }, Series { label: "smoothed (5)", color: "blue", points: smooth }]))?;
+    let smooth: Vec<(f64, f64)> = raw
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            (
+                p.0,
+                raw[i.saturating_sub(4)..=i]
+                    .iter()
+                    .map(|q| q.1)
+                    .sum::<f64>()
+                    / (i - i.saturating_sub(4) + 1) as f64,
+            )
+        })
+        .collect();
+    write_text(
+        &a.output.join("fig5b_collision_free_distance.svg"),
+        &line_chart(
+            "Distance travelled without collision",
+            "training steps",
+            "distance (m)",
+            &[
+                Series {
+                    label: "raw",
+                    color: "#aac",
+                    points: raw,
+                },
+                Series {
+                    label: "smoothed (5)",
+                    color: "blue",
+                    points: smooth,
+                },
+            ],
+        ),
+    )?;
     let last = out.curve.last().map(|p| p.summary.clone());
-    write_json(&a.output.join("metrics.json"), &serde_json::json!({
-        "policy": "dqn", "steps": cfg.steps, "episodes": out.episodes.len(), "seconds": secs,
-        "steps_per_second": cfg.steps as f64 / secs.max(1e-9),
-        "maps": a.map.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-        "final_eval": last,
-    }))?;
+    write_json(
+        &a.output.join("metrics.json"),
+        &serde_json::json!({
+            "policy": "dqn", "steps": cfg.steps, "episodes": out.episodes.len(), "seconds": secs,
+            "steps_per_second": cfg.steps as f64 / secs.max(1e-9),
+            "maps": a.map.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            "final_eval": last,
+        }),
+    )?;
     if let Some(s) = last {
-        println!("DQN: {} steps, {} episodes in {secs:.0} s ({:.0} steps/s); last greedy evaluation: success {:.0}%, distance {:.2} m; wrote {}", cfg.steps, out.episodes.len(), cfg.steps as f64 / secs.max(1e-9), 100.0 * s.success_rate, s.distance_mean, a.output.display());
+        println!(
+            "DQN: {} steps, {} episodes in {secs:.0} s ({:.0} steps/s); last greedy evaluation: success {:.0}%, distance {:.2} m; wrote {}",
+            cfg.steps,
+            out.episodes.len(),
+            cfg.steps as f64 / secs.max(1e-9),
+            100.0 * s.success_rate,
+            s.distance_mean,
+            a.output.display()
+        );
     }
     Ok(())
 }
 
 /// A controller by policy name.
-pub fn controller(policy: GoalPolicy, model: Option<&Path>, map: &GoalMap) -> anyhow::Result<Box<dyn GoalController>> {
+pub fn controller(
+    policy: GoalPolicy,
+    model: Option<&Path>,
+    map: &GoalMap,
+) -> anyhow::Result<Box<dyn GoalController>> {
     Ok(match policy {
         GoalPolicy::Expert => Box::new(Expert::new(map, ExpertParams::default())),
-        GoalPolicy::Sl => Box::new(SlController::load(model.context("--policy sl needs --model FILE")?)?),
-        GoalPolicy::Dqn => Box::new(DqnController::load(model.context("--policy dqn needs --model FILE")?)?),
+        GoalPolicy::Sl => Box::new(SlController::load(
+            model.context("--policy sl needs --model FILE")?,
+        )?),
+        GoalPolicy::Dqn => Box::new(DqnController::load(
+            model.context("--policy dqn needs --model FILE")?,
+        )?),
     })
 }
 
@@ -288,10 +541,30 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
         .collect();
     pb.finish_and_clear();
     let s = Summary::of(&results);
+    for r in results
+        .iter()
+        .filter(|r| r.outcome != GoalOutcome::Reached)
+        .take(a.show_failures)
+    {
+        println!(
+            "seed {}: {:?} {:?} at ({:.2}, {:.2}), goal ({:.2}, {:.2}), {:.1} m travelled",
+            r.seed, r.outcome, r.collider, r.end[0], r.end[1], r.end[2], r.end[3], r.distance
+        );
+    }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&s)?);
     } else {
-        println!("{:?} on `{}`, {} episodes: success {:.1}%, collision {:.1}%, timeout {:.1}%, distance {:.2} +/- {:.2} m", a.policy, map.name, s.episodes, 100.0 * s.success_rate, 100.0 * s.collision_rate, 100.0 * s.timeout_rate, s.distance_mean, s.distance_std);
+        println!(
+            "{:?} on `{}`, {} episodes: success {:.1}%, collision {:.1}%, timeout {:.1}%, distance {:.2} +/- {:.2} m",
+            a.policy,
+            map.name,
+            s.episodes,
+            100.0 * s.success_rate,
+            100.0 * s.collision_rate,
+            100.0 * s.timeout_rate,
+            s.distance_mean,
+            s.distance_std
+        );
     }
     Ok(())
 }

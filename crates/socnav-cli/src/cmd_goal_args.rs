@@ -9,10 +9,13 @@ use std::path::PathBuf;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 #[value(rename_all = "snake_case")]
 pub enum LayoutName {
-    /// Three rays fanned ahead (-45, 0, +45 degrees), 3 m: the paper's RL robot.
+    /// Three sensors fanned ahead (-45, 0, +45 degrees), each sweeping 45 degrees, 3 m: the paper's RL robot.
     Front3,
-    /// Six rays every 60 degrees, 3 m: the paper's supervised robot.
+    /// Six sensors every 60 degrees all around, each sweeping 60 degrees, 3 m.
     Around6,
+    /// Six sensors fanned ahead (+-20, +-60, +-100 degrees), each sweeping 40 degrees, 3 m:
+    /// the supervised robot's default (two sensors straddle the heading).
+    Fan6,
 }
 
 /// `socnav play`: drive the robot yourself and record demonstrations.
@@ -31,11 +34,15 @@ pub struct PlayArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Sensors recorded in the file (and drawn).
-    #[arg(long, value_enum, default_value = "around6")]
+    #[arg(long, value_enum, default_value = "fan6")]
     pub layout: LayoutName,
     /// Milliseconds per frame (the simulation step is the map's time step).
     #[arg(long, default_value_t = 200)]
     pub frame_ms: u64,
+    /// Play these keys without a terminal, one character per frame: u(p) d(own) l(eft)
+    /// r(ight) s(top) q(uit), `.` for a frame without a key.
+    #[arg(long, value_name = "KEYS")]
+    pub script: Option<String>,
 }
 
 /// `socnav demos`: demonstrations from the scripted expert.
@@ -54,11 +61,15 @@ pub struct DemosArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Sensors recorded in the file.
-    #[arg(long, value_enum, default_value = "around6")]
+    #[arg(long, value_enum, default_value = "fan6")]
     pub layout: LayoutName,
     /// Keep episodes the expert failed (collision, timeout); by default only successes are written.
     #[arg(long)]
     pub keep_failures: bool,
+    /// The expert plans only locally (straight-line cost, no path over the map): easier
+    /// to imitate from the sensors, trapped by walls between it and the goal.
+    #[arg(long)]
+    pub local_expert: bool,
 }
 
 /// Goal-seeking controllers.
@@ -106,6 +117,9 @@ pub struct GoalTrainArgs {
     /// sl: episodes per map and DAgger round.
     #[arg(long, default_value_t = 40)]
     pub dagger_episodes: usize,
+    /// sl: DAgger labels come from the local expert (as `socnav demos --local-expert`).
+    #[arg(long)]
+    pub local_expert: bool,
     /// Output directory (model.safetensors, metrics.json, curves, figures); refused when not empty unless --force.
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,
@@ -150,6 +164,9 @@ pub struct GoalEvalArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+    /// List the first N failed episodes (seed, outcome, what was hit, where).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub show_failures: usize,
 }
 
 /// `socnav experiment ...`.
@@ -165,10 +182,18 @@ pub enum ExperimentCommand {
 #[derive(Debug, Args)]
 pub struct GoalExperimentArgs {
     /// Supervised model.
-    #[arg(long, value_name = "FILE", default_value = "models/goal-sl.safetensors")]
+    #[arg(
+        long,
+        value_name = "FILE",
+        default_value = "models/goal-sl.safetensors"
+    )]
     pub sl: PathBuf,
     /// DQN model.
-    #[arg(long, value_name = "FILE", default_value = "models/goal-dqn.safetensors")]
+    #[arg(
+        long,
+        value_name = "FILE",
+        default_value = "models/goal-dqn.safetensors"
+    )]
     pub dqn: PathBuf,
     /// Maps to compare on.
     #[arg(long, value_name = "FILE", num_args = 1.., default_values = ["maps/open.toml", "maps/cluttered.toml", "maps/corridor.toml", "maps/corner.toml"])]

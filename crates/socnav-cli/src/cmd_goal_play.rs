@@ -1,6 +1,100 @@
-//! `socnav play` (placeholder).
+//! `socnav play`: the demonstrations game in the terminal (ratatui + crossterm; works over
+//! SSH and in tmux). Arrow keys drive (up/down change speed, left/right turn while held),
+//! space stops, q quits; every frame is appended to the demonstration file. `--script`
+//! plays a key string without a terminal (for tests and batch recording).
+#![allow(clippy::print_stdout)]
+
+use crate::cmd_goal::{layout, load_map};
 use crate::cmd_goal_args::PlayArgs;
+use crate::cmd_goal_game::{Game, Key};
+use anyhow::Context;
+use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind};
+use ratatui::layout::{Constraint, Layout};
+use ratatui::text::Line;
+use ratatui::widgets::{Block, Borders, Paragraph};
+use std::time::{Duration, Instant};
+
 /// Runs the game.
-pub fn run(_a: PlayArgs) -> anyhow::Result<()> {
-    anyhow::bail!("not built yet")
+pub fn run(a: PlayArgs) -> anyhow::Result<()> {
+    let map = load_map(&a.map)?;
+    let mut game = Game::new(map, layout(a.layout), a.episodes, a.seed, &a.output)?;
+    if let Some(script) = &a.script {
+        for c in script.chars() {
+            if game.finished {
+                break;
+            }
+            if let Some(k) = Key::from_script(c) {
+                game.key(k);
+            }
+            game.tick()?;
+        }
+        game.finish()?;
+        println!("{}; wrote {}", game.status(), a.output.display());
+        return Ok(());
+    }
+    let mut terminal =
+        ratatui::try_init().context("opening the terminal (use --script KEYS without one)")?;
+    let result = play(
+        &mut terminal,
+        &mut game,
+        Duration::from_millis(a.frame_ms.max(10)),
+    );
+    ratatui::restore();
+    result?;
+    game.finish()?;
+    println!("{}; wrote {}", game.status(), a.output.display());
+    Ok(())
+}
+
+fn play(
+    terminal: &mut ratatui::DefaultTerminal,
+    game: &mut Game,
+    frame: Duration,
+) -> anyhow::Result<()> {
+    let mut next = Instant::now() + frame;
+    while !game.finished {
+        terminal.draw(|f| {
+            let [top, status, help] = Layout::vertical([
+                Constraint::Min(5),
+                Constraint::Length(1),
+                Constraint::Length(1),
+            ])
+            .areas(f.area());
+            let inner = Block::default()
+                .borders(Borders::ALL)
+                .title(" socnav play ");
+            let w = top.width.saturating_sub(2) as usize;
+            let h = top.height.saturating_sub(2) as usize;
+            let lines: Vec<Line> = game.render(w, h).into_iter().map(Line::from).collect();
+            f.render_widget(Paragraph::new(lines).block(inner), top);
+            f.render_widget(Paragraph::new(game.status()), status);
+            f.render_widget(
+                Paragraph::new("arrows: up/down speed, left/right turn   space: stop   q: quit"),
+                help,
+            );
+        })?;
+        let now = Instant::now();
+        if event::poll(next.saturating_duration_since(now))? {
+            if let Event::Key(k) = event::read()? {
+                if k.kind != KeyEventKind::Release {
+                    let key = match k.code {
+                        KeyCode::Up => Some(Key::Up),
+                        KeyCode::Down => Some(Key::Down),
+                        KeyCode::Left => Some(Key::Left),
+                        KeyCode::Right => Some(Key::Right),
+                        KeyCode::Char(' ') => Some(Key::Stop),
+                        KeyCode::Char('q') | KeyCode::Esc => Some(Key::Quit),
+                        _ => None,
+                    };
+                    if let Some(key) = key {
+                        game.key(key);
+                    }
+                }
+            }
+        } else {
+            game.tick()?;
+            next = Instant::now() + frame;
+        }
+    }
+    Ok(())
 }

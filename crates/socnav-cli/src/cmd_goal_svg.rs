@@ -21,30 +21,73 @@ const T: f64 = 30.0;
 const B: f64 = 45.0;
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
-fn frame(out: &mut String, title: &str, xlabel: &str, ylabel: &str, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) {
+fn frame(
+    out: &mut String,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) {
     let _ = write!(
         out,
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{W}\" height=\"{H}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
         W / 2.0,
         esc(title)
     );
-    let _ = writeln!(out, "<rect x=\"{L}\" y=\"{T}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>", W - L - R, H - T - B);
+    let _ = writeln!(
+        out,
+        "<rect x=\"{L}\" y=\"{T}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>",
+        W - L - R,
+        H - T - B
+    );
     for k in 0..=4 {
         let f = k as f64 / 4.0;
         let (xv, yv) = (x0 + f * (x1 - x0), y0 + f * (y1 - y0));
         let (px, py) = (L + f * (W - L - R), H - B - f * (H - T - B));
-        let _ = writeln!(out, "<text x=\"{px}\" y=\"{}\" text-anchor=\"middle\">{}</text>", H - B + 15.0, fmt(xv));
-        let _ = writeln!(out, "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>", L - 5.0, py + 4.0, fmt(yv));
+        let _ = writeln!(
+            out,
+            "<text x=\"{px}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
+            H - B + 15.0,
+            fmt(xv)
+        );
+        let _ = writeln!(
+            out,
+            "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>",
+            L - 5.0,
+            py + 4.0,
+            fmt(yv)
+        );
     }
-    let _ = writeln!(out, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>", W / 2.0, H - 8.0, esc(xlabel));
-    let _ = writeln!(out, "<text x=\"14\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 14 {})\">{}</text>", H / 2.0, H / 2.0, esc(ylabel));
+    let _ = writeln!(
+        out,
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
+        W / 2.0,
+        H - 8.0,
+        esc(xlabel)
+    );
+    let _ = writeln!(
+        out,
+        "<text x=\"14\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 14 {})\">{}</text>",
+        H / 2.0,
+        H / 2.0,
+        esc(ylabel)
+    );
 }
 
 fn fmt(v: f64) -> String {
-    if v.abs() >= 1000.0 { format!("{v:.0}") } else if v.abs() >= 10.0 { format!("{v:.1}") } else { format!("{v:.2}") }
+    if v.abs() >= 1000.0 {
+        format!("{v:.0}")
+    } else if v.abs() >= 10.0 {
+        format!("{v:.1}")
+    } else {
+        format!("{v:.2}")
+    }
 }
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -73,10 +116,29 @@ pub fn line_chart(title: &str, xlabel: &str, ylabel: &str, series: &[Series<'_>]
     let sx = |x: f64| L + (x - xr.0) / (xr.1 - xr.0) * (W - L - R);
     let sy = |y: f64| H - B - (y - yr.0) / (yr.1 - yr.0) * (H - T - B);
     for (i, s) in series.iter().enumerate() {
-        let pts: Vec<String> = s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|p| format!("{:.1},{:.1}", sx(p.0), sy(p.1))).collect();
-        let _ = writeln!(out, "<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\" points=\"{}\"/>", s.color, pts.join(" "));
+        let pts: Vec<String> = s
+            .points
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .map(|p| format!("{:.1},{:.1}", sx(p.0), sy(p.1)))
+            .collect();
+        let _ = writeln!(
+            out,
+            "<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\" points=\"{}\"/>",
+            s.color,
+            pts.join(" ")
+        );
         let ly = T + 15.0 + 15.0 * i as f64;
-        let _ = writeln!(out, "<line x1=\"{}\" y1=\"{ly}\" x2=\"{}\" y2=\"{ly}\" stroke=\"{}\" stroke-width=\"2\"/><text x=\"{}\" y=\"{}\">{}</text>", W - R - 150.0, W - R - 130.0, s.color, W - R - 125.0, ly + 4.0, esc(s.label));
+        let _ = writeln!(
+            out,
+            "<line x1=\"{}\" y1=\"{ly}\" x2=\"{}\" y2=\"{ly}\" stroke=\"{}\" stroke-width=\"2\"/><text x=\"{}\" y=\"{}\">{}</text>",
+            W - R - 150.0,
+            W - R - 130.0,
+            s.color,
+            W - R - 125.0,
+            ly + 4.0,
+            esc(s.label)
+        );
     }
     out.push_str("</svg>\n");
     out
@@ -102,56 +164,135 @@ pub fn bar_chart(title: &str, ylabel: &str, legend: &[(&str, &str)], bars: &[Bar
             groups.push(b.group.clone());
         }
     }
-    let ymax = bars.iter().map(|b| b.mean + b.std).filter(|v| v.is_finite()).fold(1e-9, f64::max) * 1.1;
+    let ymax = bars
+        .iter()
+        .map(|b| b.mean + b.std)
+        .filter(|v| v.is_finite())
+        .fold(1e-9, f64::max)
+        * 1.1;
     let mut out = String::new();
     frame(&mut out, title, "", ylabel, (0.0, 1.0), (0.0, ymax));
     // Hide the numeric x ticks under the group labels.
-    out.push_str(&format!("<rect x=\"0\" y=\"{}\" width=\"{W}\" height=\"20\" fill=\"white\"/>\n", H - B + 2.0));
+    out.push_str(&format!(
+        "<rect x=\"0\" y=\"{}\" width=\"{W}\" height=\"20\" fill=\"white\"/>\n",
+        H - B + 2.0
+    ));
     let gw = (W - L - R) / groups.len().max(1) as f64;
     let ns = legend.len().max(1) as f64;
     let bw = gw * 0.7 / ns;
     let sy = |y: f64| H - B - y / ymax * (H - T - B);
     for (gi, g) in groups.iter().enumerate() {
         let gx = L + gi as f64 * gw;
-        let _ = writeln!(out, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>", gx + gw / 2.0, H - B + 15.0, esc(g));
+        let _ = writeln!(
+            out,
+            "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
+            gx + gw / 2.0,
+            H - B + 15.0,
+            esc(g)
+        );
         for b in bars.iter().filter(|b| &b.group == g && b.mean.is_finite()) {
             let x = gx + gw * 0.15 + b.series as f64 * bw;
             let color = legend.get(b.series).map_or("gray", |l| l.1);
-            let _ = writeln!(out, "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"{bw:.1}\" height=\"{:.1}\" fill=\"{color}\"/>", sy(b.mean), sy(0.0) - sy(b.mean));
+            let _ = writeln!(
+                out,
+                "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"{bw:.1}\" height=\"{:.1}\" fill=\"{color}\"/>",
+                sy(b.mean),
+                sy(0.0) - sy(b.mean)
+            );
             let cx = x + bw / 2.0;
             let (top, bot) = (sy(b.mean + b.std), sy((b.mean - b.std).max(0.0)));
-            let _ = writeln!(out, "<line x1=\"{cx:.1}\" y1=\"{top:.1}\" x2=\"{cx:.1}\" y2=\"{bot:.1}\" stroke=\"black\"/><line x1=\"{:.1}\" y1=\"{top:.1}\" x2=\"{:.1}\" y2=\"{top:.1}\" stroke=\"black\"/><line x1=\"{:.1}\" y1=\"{bot:.1}\" x2=\"{:.1}\" y2=\"{bot:.1}\" stroke=\"black\"/>", cx - 4.0, cx + 4.0, cx - 4.0, cx + 4.0);
+            let _ = writeln!(
+                out,
+                "<line x1=\"{cx:.1}\" y1=\"{top:.1}\" x2=\"{cx:.1}\" y2=\"{bot:.1}\" stroke=\"black\"/><line x1=\"{:.1}\" y1=\"{top:.1}\" x2=\"{:.1}\" y2=\"{top:.1}\" stroke=\"black\"/><line x1=\"{:.1}\" y1=\"{bot:.1}\" x2=\"{:.1}\" y2=\"{bot:.1}\" stroke=\"black\"/>",
+                cx - 4.0,
+                cx + 4.0,
+                cx - 4.0,
+                cx + 4.0
+            );
         }
     }
     for (i, (label, color)) in legend.iter().enumerate() {
         let ly = T + 15.0 + 15.0 * i as f64;
-        let _ = writeln!(out, "<rect x=\"{}\" y=\"{}\" width=\"12\" height=\"10\" fill=\"{color}\"/><text x=\"{}\" y=\"{}\">{}</text>", L + 10.0, ly - 8.0, L + 28.0, ly + 1.0, esc(label));
+        let _ = writeln!(
+            out,
+            "<rect x=\"{}\" y=\"{}\" width=\"12\" height=\"10\" fill=\"{color}\"/><text x=\"{}\" y=\"{}\">{}</text>",
+            L + 10.0,
+            ly - 8.0,
+            L + 28.0,
+            ly + 1.0,
+            esc(label)
+        );
     }
     out.push_str("</svg>\n");
     out
 }
 
 /// A top-down render of a map with trajectories: walls, polygons, start/goal boxes, paths.
-pub fn trajectories(title: &str, map: &socnav_goal::GoalMap, goal: (f64, f64), paths: &[(&str, &str, &[(f64, f64, f64)])]) -> String {
+pub fn trajectories(
+    title: &str,
+    map: &socnav_goal::GoalMap,
+    goal: (f64, f64),
+    paths: &[(&str, &str, &[(f64, f64, f64)])],
+) -> String {
     let b = map.bounds;
     let scale = ((W - 40.0) / (b.max.x - b.min.x)).min((H - 60.0) / (b.max.y - b.min.y));
     let px = |x: f64| 20.0 + (x - b.min.x) * scale;
     let py = |y: f64| 40.0 + (b.max.y - y) * scale;
     let mut out = String::new();
-    let _ = writeln!(out, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{W}\" height=\"{H}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/><text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">{}</text>", W / 2.0, esc(title));
-    let _ = writeln!(out, "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\" stroke-width=\"2\"/>", px(b.min.x), py(b.max.y), (b.max.x - b.min.x) * scale, (b.max.y - b.min.y) * scale);
+    let _ = writeln!(
+        out,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{W}\" height=\"{H}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/><text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">{}</text>",
+        W / 2.0,
+        esc(title)
+    );
+    let _ = writeln!(
+        out,
+        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\" stroke-width=\"2\"/>",
+        px(b.min.x),
+        py(b.max.y),
+        (b.max.x - b.min.x) * scale,
+        (b.max.y - b.min.y) * scale
+    );
     for poly in &map.polygons {
-        let pts: Vec<String> = poly.iter().map(|v| format!("{:.1},{:.1}", px(v.x), py(v.y))).collect();
+        let pts: Vec<String> = poly
+            .iter()
+            .map(|v| format!("{:.1},{:.1}", px(v.x), py(v.y)))
+            .collect();
         let _ = writeln!(out, "<polygon points=\"{}\" fill=\"#888\"/>", pts.join(" "));
     }
     for (bx, color) in [(map.start, "#cfe8ff"), (map.goal, "#d8f5d0")] {
-        let _ = writeln!(out, "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"{color}\" opacity=\"0.6\"/>", px(bx.min.x), py(bx.max.y), (bx.max.x - bx.min.x) * scale, (bx.max.y - bx.min.y) * scale);
+        let _ = writeln!(
+            out,
+            "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"{color}\" opacity=\"0.6\"/>",
+            px(bx.min.x),
+            py(bx.max.y),
+            (bx.max.x - bx.min.x) * scale,
+            (bx.max.y - bx.min.y) * scale
+        );
     }
-    let _ = writeln!(out, "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"5\" fill=\"green\"/>", px(goal.0), py(goal.1));
+    let _ = writeln!(
+        out,
+        "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"5\" fill=\"green\"/>",
+        px(goal.0),
+        py(goal.1)
+    );
     for (i, (label, color, path)) in paths.iter().enumerate() {
-        let pts: Vec<String> = path.iter().map(|p| format!("{:.1},{:.1}", px(p.0), py(p.1))).collect();
-        let _ = writeln!(out, "<polyline fill=\"none\" stroke=\"{color}\" stroke-width=\"2\" points=\"{}\"/>", pts.join(" "));
-        let _ = writeln!(out, "<text x=\"{}\" y=\"{}\" fill=\"{color}\">{}</text>", 25.0 + 120.0 * i as f64, H - 5.0, esc(label));
+        let pts: Vec<String> = path
+            .iter()
+            .map(|p| format!("{:.1},{:.1}", px(p.0), py(p.1)))
+            .collect();
+        let _ = writeln!(
+            out,
+            "<polyline fill=\"none\" stroke=\"{color}\" stroke-width=\"2\" points=\"{}\"/>",
+            pts.join(" ")
+        );
+        let _ = writeln!(
+            out,
+            "<text x=\"{}\" y=\"{}\" fill=\"{color}\">{}</text>",
+            25.0 + 120.0 * i as f64,
+            H - 5.0,
+            esc(label)
+        );
     }
     out.push_str("</svg>\n");
     out

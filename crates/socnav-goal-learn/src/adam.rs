@@ -17,8 +17,19 @@ pub struct Adam {
 impl Adam {
     /// Fresh moments for `params`.
     pub fn new(params: &ParamSet, lr: f32) -> Self {
-        let zeros = || params.values().iter().map(|p| Matrix::zeros(p.rows, p.cols)).collect();
-        Self { lr, m: zeros(), v: zeros(), t: 0 }
+        let zeros = || {
+            params
+                .values()
+                .iter()
+                .map(|p| Matrix::zeros(p.rows, p.cols))
+                .collect()
+        };
+        Self {
+            lr,
+            m: zeros(),
+            v: zeros(),
+            t: 0,
+        }
     }
 
     /// One update.
@@ -28,8 +39,20 @@ impl Adam {
         self.t += 1;
         let c1 = 1.0 - B1.powi(self.t);
         let c2 = 1.0 - B2.powi(self.t);
-        for (((p, g), m), v) in params.values_mut().iter_mut().zip(&grads.values).zip(&mut self.m).zip(&mut self.v) {
-            for (((pv, gv), mv), vv) in p.data.iter_mut().zip(&g.data).zip(&mut m.data).zip(&mut v.data) {
+        for (((p, g), m), v) in params
+            .values_mut()
+            .iter_mut()
+            .zip(&grads.values)
+            .zip(&mut self.m)
+            .zip(&mut self.v)
+        {
+            for (((pv, gv), mv), vv) in p
+                .data
+                .iter_mut()
+                .zip(&g.data)
+                .zip(&mut m.data)
+                .zip(&mut v.data)
+            {
                 *mv = B1 * *mv + (1.0 - B1) * gv;
                 *vv = B2 * *vv + (1.0 - B2) * gv * gv;
                 let mhat = *mv / c1;
@@ -53,6 +76,9 @@ mod tests {
         let mut adam = Adam::new(&ps, 0.01);
         adam.step(&mut ps, &g);
         let w = &ps.get(id).data;
-        assert!((w[0] + 0.01).abs() < 1e-6 && (w[1] - 0.01).abs() < 1e-6, "{w:?}");
+        assert!(
+            (w[0] + 0.01).abs() < 1e-6 && (w[1] - 0.01).abs() < 1e-6,
+            "{w:?}"
+        );
     }
 }

@@ -37,21 +37,38 @@ pub struct EpisodeResult {
     pub steps: usize,
     /// Straight-line start-goal distance, metres.
     pub straight_line: f64,
+    /// Final position and the goal.
+    pub end: [f64; 4],
+    /// What was hit, after a collision.
+    pub collider: Option<socnav_goal::Collider>,
 }
 
 /// Runs one episode to its end; `trace` receives every pose (for renders).
-pub fn run_episode(map: &Arc<GoalMap>, seed: u64, controller: &mut dyn GoalController, mut trace: Option<&mut Vec<(f64, f64, f64)>>) -> EpisodeResult {
+pub fn run_episode(
+    map: &Arc<GoalMap>,
+    seed: u64,
+    controller: &mut dyn GoalController,
+    mut trace: Option<&mut Vec<(f64, f64, f64)>>,
+) -> EpisodeResult {
     let mut world = GoalWorld::new(Arc::clone(map), seed);
     let straight_line = world.goal_distance();
     controller.reset(&world);
     if let Some(t) = trace.as_deref_mut() {
-        t.push((world.pose.position.x, world.pose.position.y, world.pose.heading));
+        t.push((
+            world.pose.position.x,
+            world.pose.position.y,
+            world.pose.heading,
+        ));
     }
     while !world.outcome.is_terminal() {
         let cmd = controller.act(&world);
         world.step(cmd);
         if let Some(t) = trace.as_deref_mut() {
-            t.push((world.pose.position.x, world.pose.position.y, world.pose.heading));
+            t.push((
+                world.pose.position.x,
+                world.pose.position.y,
+                world.pose.heading,
+            ));
         }
     }
     EpisodeResult {
@@ -61,6 +78,13 @@ pub fn run_episode(map: &Arc<GoalMap>, seed: u64, controller: &mut dyn GoalContr
         collision_free_distance: world.distance,
         steps: world.steps,
         straight_line,
+        end: [
+            world.pose.position.x,
+            world.pose.position.y,
+            world.goal.x,
+            world.goal.y,
+        ],
+        collider: world.collider,
     }
 }
 
@@ -88,9 +112,21 @@ impl Summary {
     pub fn of(results: &[EpisodeResult]) -> Self {
         let n = results.len().max(1) as f64;
         let rate = |o: GoalOutcome| results.iter().filter(|r| r.outcome == o).count() as f64 / n;
-        let d: Vec<f64> = results.iter().filter(|r| r.outcome == GoalOutcome::Reached).map(|r| r.distance).collect();
-        let mean = if d.is_empty() { f64::NAN } else { d.iter().sum::<f64>() / d.len() as f64 };
-        let std = if d.len() < 2 { 0.0 } else { (d.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (d.len() - 1) as f64).sqrt() };
+        let d: Vec<f64> = results
+            .iter()
+            .filter(|r| r.outcome == GoalOutcome::Reached)
+            .map(|r| r.distance)
+            .collect();
+        let mean = if d.is_empty() {
+            f64::NAN
+        } else {
+            d.iter().sum::<f64>() / d.len() as f64
+        };
+        let std = if d.len() < 2 {
+            0.0
+        } else {
+            (d.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (d.len() - 1) as f64).sqrt()
+        };
         Self {
             episodes: results.len(),
             success_rate: rate(GoalOutcome::Reached),
@@ -98,7 +134,11 @@ impl Summary {
             timeout_rate: rate(GoalOutcome::Timeout),
             distance_mean: mean,
             distance_std: std,
-            collision_free_distance_mean: results.iter().map(|r| r.collision_free_distance).sum::<f64>() / n,
+            collision_free_distance_mean: results
+                .iter()
+                .map(|r| r.collision_free_distance)
+                .sum::<f64>()
+                / n,
         }
     }
 }

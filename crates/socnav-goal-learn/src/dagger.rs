@@ -32,6 +32,7 @@ pub fn dagger(
     rounds: usize,
     episodes: usize,
     cfg: &SlConfig,
+    expert_params: ExpertParams,
     mut on_round: impl FnMut(&DaggerRound),
 ) -> Result<(SlOutcome, Vec<DaggerRound>), LearnError> {
     let mut extra: Vec<Vec<DemoFrame>> = Vec::new();
@@ -41,7 +42,7 @@ pub fn dagger(
         let mut reached = 0;
         let mut added = 0;
         for (mi, map) in maps.iter().enumerate() {
-            let mut expert = Expert::new(map, ExpertParams::default());
+            let mut expert = Expert::new(map, expert_params);
             let mut learner = out.controller.clone();
             for k in 0..episodes {
                 let seed = DAGGER_SEED_BASE + (round * 10_000 + mi * 1000 + k) as u64;
@@ -53,14 +54,25 @@ pub fn dagger(
                     let label = expert.act(&world);
                     let cmd = learner.act(&world);
                     let info = world.step(cmd);
-                    frames.push(DemoFrame { episode: u32::MAX, step: frames.len() as u32, observation, v: label.v, omega: label.omega, outcome: info.outcome });
+                    frames.push(DemoFrame {
+                        episode: u32::MAX,
+                        step: frames.len() as u32,
+                        observation,
+                        v: label.v,
+                        omega: label.omega,
+                        outcome: info.outcome,
+                    });
                 }
                 reached += usize::from(world.outcome == socnav_goal::GoalOutcome::Reached);
                 added += frames.len();
                 extra.push(frames);
             }
         }
-        let r = DaggerRound { round, success_rate: reached as f64 / (episodes * maps.len()).max(1) as f64, frames_added: added };
+        let r = DaggerRound {
+            round,
+            success_rate: reached as f64 / (episodes * maps.len()).max(1) as f64,
+            frames_added: added,
+        };
         on_round(&r);
         log.push(r);
         out = train_sl_episodes(demos.clone(), &extra, scales, cfg, |_, _| {})?;

@@ -89,25 +89,97 @@ impl Default for DqnConfig {
 impl DqnConfig {
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), LearnError> {
-        check(!self.hidden.is_empty() && self.hidden.len() <= 8 && self.hidden.iter().all(|&h| (1..=4096).contains(&h)), "hidden", format!("{:?}", self.hidden), "1..=8 layers of 1..=4096")?;
-        check((1..=100_000_000).contains(&self.steps), "steps", self.steps, "1..=100000000")?;
-        check((1..=4096).contains(&self.batch), "batch", self.batch, "1..=4096")?;
-        check(self.lr.is_finite() && self.lr > 0.0 && self.lr <= 1.0, "lr", self.lr, "(0, 1]")?;
-        check((0.0..1.0).contains(&self.gamma), "gamma", self.gamma, "[0, 1)")?;
+        check(
+            !self.hidden.is_empty()
+                && self.hidden.len() <= 8
+                && self.hidden.iter().all(|&h| (1..=4096).contains(&h)),
+            "hidden",
+            format!("{:?}", self.hidden),
+            "1..=8 layers of 1..=4096",
+        )?;
+        check(
+            (1..=100_000_000).contains(&self.steps),
+            "steps",
+            self.steps,
+            "1..=100000000",
+        )?;
+        check(
+            (1..=4096).contains(&self.batch),
+            "batch",
+            self.batch,
+            "1..=4096",
+        )?;
+        check(
+            self.lr.is_finite() && self.lr > 0.0 && self.lr <= 1.0,
+            "lr",
+            self.lr,
+            "(0, 1]",
+        )?;
+        check(
+            (0.0..1.0).contains(&self.gamma),
+            "gamma",
+            self.gamma,
+            "[0, 1)",
+        )?;
         check(self.replay >= self.batch, "replay", self.replay, ">= batch")?;
-        check(self.target_update >= 1, "target_update", self.target_update, ">= 1")?;
-        check((0.0..=1.0).contains(&self.eps_start) && (0.0..=1.0).contains(&self.eps_end), "eps_start/eps_end", format!("{}/{}", self.eps_start, self.eps_end), "[0, 1]")?;
-        check(self.eps_fraction > 0.0 && self.eps_fraction <= 1.0, "eps_fraction", self.eps_fraction, "(0, 1]")?;
-        check(self.eval_every >= 1 && self.eval_episodes >= 1, "eval_every/eval_episodes", format!("{}/{}", self.eval_every, self.eval_episodes), ">= 1")?;
+        check(
+            self.target_update >= 1,
+            "target_update",
+            self.target_update,
+            ">= 1",
+        )?;
+        check(
+            (0.0..=1.0).contains(&self.eps_start) && (0.0..=1.0).contains(&self.eps_end),
+            "eps_start/eps_end",
+            format!("{}/{}", self.eps_start, self.eps_end),
+            "[0, 1]",
+        )?;
+        check(
+            self.eps_fraction > 0.0 && self.eps_fraction <= 1.0,
+            "eps_fraction",
+            self.eps_fraction,
+            "(0, 1]",
+        )?;
+        check(
+            self.eval_every >= 1 && self.eval_episodes >= 1,
+            "eval_every/eval_episodes",
+            format!("{}/{}", self.eval_every, self.eval_episodes),
+            ">= 1",
+        )?;
         let n = self.v_actions.len() * self.omega_actions.len();
-        check((1..=256).contains(&n) && self.v_actions.iter().chain(&self.omega_actions).all(|v| v.is_finite()), "v_actions x omega_actions", n, "1..=256 finite actions")?;
-        self.layout.validate().map_err(|m| LearnError::Config { field: "layout", value: m, allowed: "a valid sensor layout" })?;
-        self.reward.validate().map_err(|m| LearnError::Config { field: "reward", value: m, allowed: "finite weights, beta > 0" })
+        check(
+            (1..=256).contains(&n)
+                && self
+                    .v_actions
+                    .iter()
+                    .chain(&self.omega_actions)
+                    .all(|v| v.is_finite()),
+            "v_actions x omega_actions",
+            n,
+            "1..=256 finite actions",
+        )?;
+        self.layout.validate().map_err(|m| LearnError::Config {
+            field: "layout",
+            value: m,
+            allowed: "a valid sensor layout",
+        })?;
+        self.reward.validate().map_err(|m| LearnError::Config {
+            field: "reward",
+            value: m,
+            allowed: "finite weights, beta > 0",
+        })
     }
 
     /// The action set, v-major.
     pub fn actions(&self) -> Vec<Command> {
-        self.v_actions.iter().flat_map(|&v| self.omega_actions.iter().map(move |&omega| Command { v, omega })).collect()
+        self.v_actions
+            .iter()
+            .flat_map(|&v| {
+                self.omega_actions
+                    .iter()
+                    .map(move |&omega| Command { v, omega })
+            })
+            .collect()
     }
 }
 
@@ -144,9 +216,15 @@ impl DqnController {
     pub fn save(&self, path: &Path) -> Result<(), LearnError> {
         let mut m = BTreeMap::new();
         m.insert("kind".into(), "dqn".into());
-        m.insert("layout".into(), serde_json::to_string(&self.layout).unwrap_or_default());
+        m.insert(
+            "layout".into(),
+            serde_json::to_string(&self.layout).unwrap_or_default(),
+        );
         m.insert("distance_scale".into(), self.distance_scale.to_string());
-        m.insert("actions".into(), serde_json::to_string(&self.actions).unwrap_or_default());
+        m.insert(
+            "actions".into(),
+            serde_json::to_string(&self.actions).unwrap_or_default(),
+        );
         self.net.save(path, m)
     }
 
@@ -154,24 +232,60 @@ impl DqnController {
     pub fn load(path: &Path) -> Result<Self, LearnError> {
         let (net, m) = Net::load(path)?;
         let p = path.display().to_string();
-        let get = |k: &'static str| m.get(k).cloned().ok_or_else(|| LearnError::Metadata { path: p.clone(), field: k, problem: "missing".into() });
+        let get = |k: &'static str| {
+            m.get(k).cloned().ok_or_else(|| LearnError::Metadata {
+                path: p.clone(),
+                field: k,
+                problem: "missing".into(),
+            })
+        };
         if get("kind")? != "dqn" {
-            return Err(LearnError::Metadata { path: p.clone(), field: "kind", problem: format!("`{}`, expected `dqn` (a DQN model)", get("kind")?) });
+            return Err(LearnError::Metadata {
+                path: p.clone(),
+                field: "kind",
+                problem: format!("`{}`, expected `dqn` (a DQN model)", get("kind")?),
+            });
         }
-        let bad = |k: &'static str, e: String| LearnError::Metadata { path: p.clone(), field: k, problem: e };
-        let layout: SensorLayout = serde_json::from_str(&get("layout")?).map_err(|e| bad("layout", e.to_string()))?;
-        let actions: Vec<Command> = serde_json::from_str(&get("actions")?).map_err(|e| bad("actions", e.to_string()))?;
-        let distance_scale: f64 = get("distance_scale")?.parse().map_err(|_| bad("distance_scale", "not a number".into()))?;
-        if net.input != 2 + layout.angles.len() || net.output != actions.len() {
-            return Err(bad("actions", format!("{} rays and {} actions do not fit a network of {} inputs and {} outputs", layout.angles.len(), actions.len(), net.input, net.output)));
+        let bad = |k: &'static str, e: String| LearnError::Metadata {
+            path: p.clone(),
+            field: k,
+            problem: e,
+        };
+        let layout: SensorLayout =
+            serde_json::from_str(&get("layout")?).map_err(|e| bad("layout", e.to_string()))?;
+        let actions: Vec<Command> =
+            serde_json::from_str(&get("actions")?).map_err(|e| bad("actions", e.to_string()))?;
+        let distance_scale: f64 = get("distance_scale")?
+            .parse()
+            .map_err(|_| bad("distance_scale", "not a number".into()))?;
+        if net.input != socnav_goal::Observation::feature_width(layout.angles.len())
+            || net.output != actions.len()
+        {
+            return Err(bad(
+                "actions",
+                format!(
+                    "{} rays and {} actions do not fit a network of {} inputs and {} outputs",
+                    layout.angles.len(),
+                    actions.len(),
+                    net.input,
+                    net.output
+                ),
+            ));
         }
-        Ok(Self { net, layout, distance_scale, actions })
+        Ok(Self {
+            net,
+            layout,
+            distance_scale,
+            actions,
+        })
     }
 }
 
 impl GoalController for DqnController {
     fn act(&mut self, world: &GoalWorld) -> Command {
-        let f = world.observe(&self.layout).features(self.distance_scale, self.layout.range);
+        let f = world
+            .observe(&self.layout)
+            .features(self.distance_scale, self.layout.range);
         self.actions[self.greedy(&f)]
     }
 }
@@ -231,7 +345,17 @@ struct Replay {
 
 impl Replay {
     fn new(width: usize, cap: usize) -> Self {
-        Self { width, cap, s: vec![0.0; width * cap], s2: vec![0.0; width * cap], a: vec![0; cap], r: vec![0.0; cap], done: vec![false; cap], next: 0, len: 0 }
+        Self {
+            width,
+            cap,
+            s: vec![0.0; width * cap],
+            s2: vec![0.0; width * cap],
+            a: vec![0; cap],
+            r: vec![0.0; cap],
+            done: vec![false; cap],
+            next: 0,
+            len: 0,
+        }
     }
 
     fn push(&mut self, s: &[f32], a: usize, r: f32, s2: &[f32], done: bool) {
@@ -251,15 +375,27 @@ pub const EVAL_SEED_BASE: u64 = 900_000;
 
 /// Trains a Q-network on `maps` (training episodes cycle through them). `on_step(steps)`
 /// is called every 1000 steps and `on_point` at each evaluation.
-pub fn train_dqn(maps: &[Arc<GoalMap>], cfg: &DqnConfig, mut on_step: impl FnMut(usize), mut on_point: impl FnMut(&CurvePoint)) -> Result<DqnOutcome, LearnError> {
+pub fn train_dqn(
+    maps: &[Arc<GoalMap>],
+    cfg: &DqnConfig,
+    mut on_step: impl FnMut(usize),
+    mut on_point: impl FnMut(&CurvePoint),
+) -> Result<DqnOutcome, LearnError> {
     cfg.validate()?;
     if maps.is_empty() {
-        return Err(LearnError::Config { field: "maps", value: "none".into(), allowed: "at least one map" });
+        return Err(LearnError::Config {
+            field: "maps",
+            value: "none".into(),
+            allowed: "at least one map",
+        });
     }
     let actions = cfg.actions();
     let layout = cfg.layout.clone();
-    let width = 2 + layout.angles.len();
-    let distance_scale = maps.iter().map(|m| socnav_goal::distance_scale(m)).fold(0.0, f64::max);
+    let width = socnav_goal::Observation::feature_width(layout.angles.len());
+    let distance_scale = maps
+        .iter()
+        .map(|m| socnav_goal::distance_scale(m))
+        .fold(0.0, f64::max);
     let mut net = Net::new(width, &cfg.hidden, actions.len(), cfg.seed);
     let mut target = net.clone();
     let mut adam = Adam::new(&net.params, cfg.lr as f32);
@@ -269,21 +405,46 @@ pub fn train_dqn(maps: &[Arc<GoalMap>], cfg: &DqnConfig, mut on_step: impl FnMut
     let mut curve = Vec::new();
     let mut episodes = Vec::new();
     let decay_steps = (cfg.steps as f64 * cfg.eps_fraction).max(1.0);
-    let epsilon_at = |s: usize| cfg.eps_start + (cfg.eps_end - cfg.eps_start) * (s as f64 / decay_steps).min(1.0);
+    let epsilon_at = |s: usize| {
+        cfg.eps_start + (cfg.eps_end - cfg.eps_start) * (s as f64 / decay_steps).min(1.0)
+    };
     let evaluate = |net: &Net| -> Summary {
-        let mut c = DqnController { net: net.clone(), layout: layout.clone(), distance_scale, actions: actions.clone() };
-        let results: Vec<_> = (0..cfg.eval_episodes).map(|i| run_episode(&maps[i % maps.len()], EVAL_SEED_BASE + i as u64, &mut c, None)).collect();
+        let mut c = DqnController {
+            net: net.clone(),
+            layout: layout.clone(),
+            distance_scale,
+            actions: actions.clone(),
+        };
+        let results: Vec<_> = (0..cfg.eval_episodes)
+            .map(|i| {
+                run_episode(
+                    &maps[i % maps.len()],
+                    EVAL_SEED_BASE + i as u64,
+                    &mut c,
+                    None,
+                )
+            })
+            .collect();
         Summary::of(&results)
     };
     while steps < cfg.steps {
         let map = &maps[episode % maps.len()];
-        let mut world = GoalWorld::new(Arc::clone(map), cfg.seed.wrapping_mul(1_000_003).wrapping_add(episode as u64));
+        let mut world = GoalWorld::new(
+            Arc::clone(map),
+            cfg.seed
+                .wrapping_mul(1_000_003)
+                .wrapping_add(episode as u64),
+        );
         let mut obs = world.observe(&layout);
         let mut feats = obs.features(distance_scale, layout.range);
         let mut ret = 0.0;
         while !world.outcome.is_terminal() && steps < cfg.steps {
             let eps = epsilon_at(steps);
-            let a = if rng.next_f64() < eps { rng.below(actions.len() as u64) as usize } else { argmax(&net.forward(&feats, 1)) };
+            let a = if rng.next_f64() < eps {
+                rng.below(actions.len() as u64) as usize
+            } else {
+                argmax(&net.forward(&feats, 1))
+            };
             let info = world.step(actions[a]);
             let obs2 = world.observe(&layout);
             let feats2 = obs2.features(distance_scale, layout.range);
@@ -304,21 +465,51 @@ pub fn train_dqn(maps: &[Arc<GoalMap>], cfg: &DqnConfig, mut on_step: impl FnMut
                 on_step(steps);
             }
             if steps % cfg.eval_every == 0 || steps == cfg.steps {
-                let p = CurvePoint { steps, episodes: episode + 1, epsilon: eps, summary: evaluate(&net) };
+                let p = CurvePoint {
+                    steps,
+                    episodes: episode + 1,
+                    epsilon: eps,
+                    summary: evaluate(&net),
+                };
                 on_point(&p);
                 curve.push(p);
             }
         }
-        episodes.push(TrainEpisode { episode, steps, map: map.name.clone(), outcome: world.outcome, distance: world.distance, return_: ret });
+        episodes.push(TrainEpisode {
+            episode,
+            steps,
+            map: map.name.clone(),
+            outcome: world.outcome,
+            distance: world.distance,
+            return_: ret,
+        });
         episode += 1;
     }
-    Ok(DqnOutcome { controller: DqnController { net, layout, distance_scale, actions }, curve, episodes })
+    Ok(DqnOutcome {
+        controller: DqnController {
+            net,
+            layout,
+            distance_scale,
+            actions,
+        },
+        curve,
+        episodes,
+    })
 }
 
-fn learn(net: &mut Net, target: &Net, replay: &Replay, cfg: &DqnConfig, rng: &mut SplitMix64, adam: &mut Adam) {
+fn learn(
+    net: &mut Net,
+    target: &Net,
+    replay: &Replay,
+    cfg: &DqnConfig,
+    rng: &mut SplitMix64,
+    adam: &mut Adam,
+) {
     let (w, b) = (replay.width, cfg.batch);
     let n_act = net.output;
-    let idx: Vec<usize> = (0..b).map(|_| rng.below(replay.len as u64) as usize).collect();
+    let idx: Vec<usize> = (0..b)
+        .map(|_| rng.below(replay.len as u64) as usize)
+        .collect();
     let mut s = Vec::with_capacity(b * w);
     let mut s2 = Vec::with_capacity(b * w);
     for &k in &idx {
@@ -332,7 +523,11 @@ fn learn(net: &mut Net, target: &Net, replay: &Replay, cfg: &DqnConfig, rng: &mu
     for (row, &k) in idx.iter().enumerate() {
         let next = &q_next_online[row * n_act..(row + 1) * n_act];
         let a_star = argmax(next);
-        let boot = if replay.done[k] { 0.0 } else { cfg.gamma as f32 * q_next_target[row * n_act + a_star] };
+        let boot = if replay.done[k] {
+            0.0
+        } else {
+            cfg.gamma as f32 * q_next_target[row * n_act + a_star]
+        };
         tgt[row * n_act + replay.a[k] as usize] = replay.r[k] + boot;
     }
     net.fit_step(&s, b, tgt, b as f32, adam);

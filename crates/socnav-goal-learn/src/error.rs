@@ -35,6 +35,19 @@ pub enum LearnError {
 }
 
 /// Checks a setting and names it when out of range.
-pub fn check(ok: bool, field: &'static str, value: impl std::fmt::Display, allowed: &'static str) -> Result<(), LearnError> {
-    if ok { Ok(()) } else { Err(LearnError::Config { field, value: value.to_string(), allowed }) }
+pub fn check(
+    ok: bool,
+    field: &'static str,
+    value: impl std::fmt::Display,
+    allowed: &'static str,
+) -> Result<(), LearnError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(LearnError::Config {
+            field,
+            value: value.to_string(),
+            allowed,
+        })
+    }
 }

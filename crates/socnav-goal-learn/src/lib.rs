@@ -12,10 +12,13 @@ pub mod dagger;
 pub mod dqn;
 pub mod error;
 pub mod net;
+pub mod omega_head;
 pub mod sl;
 
 pub use controller::{EpisodeResult, GoalController, Summary, run_episode};
+pub use dagger::{DaggerRound, dagger};
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
-pub use dagger::{DaggerRound, dagger};
-pub use sl::{SlConfig, SlController, SlOutcome, SlScales, demo_episodes, train_sl, train_sl_episodes};
+pub use sl::{
+    SlConfig, SlController, SlOutcome, SlScales, demo_episodes, train_sl, train_sl_episodes,
+};

@@ -30,7 +30,13 @@ impl Net {
         dims.push(output);
         let mut rng = SplitMix64::new(seed);
         let mlp = Mlp::new(&mut params, "mlp", input, &dims, false, &mut rng);
-        Self { params, mlp, input, hidden: hidden.to_vec(), output }
+        Self {
+            params,
+            mlp,
+            input,
+            hidden: hidden.to_vec(),
+            output,
+        }
     }
 
     /// Outputs for `rows` inputs laid out row-major in `x`.
@@ -43,7 +49,14 @@ impl Net {
 
     /// One Adam step on the squared error between outputs and `target` (same layout as
     /// the outputs), summed and divided by `denom`; returns that loss.
-    pub fn fit_step(&mut self, x: &[f32], rows: usize, target: Vec<f32>, denom: f32, adam: &mut Adam) -> f32 {
+    pub fn fit_step(
+        &mut self,
+        x: &[f32],
+        rows: usize,
+        target: Vec<f32>,
+        denom: f32,
+        adam: &mut Adam,
+    ) -> f32 {
         let mut grads = self.params.zeros_like();
         let loss = {
             let mut tape = Tape::new(&self.params);
@@ -59,11 +72,18 @@ impl Net {
     }
 
     /// Writes weights and `metadata` (plus the layer sizes) atomically.
-    pub fn save(&self, path: &Path, mut metadata: BTreeMap<String, String>) -> Result<(), LearnError> {
+    pub fn save(
+        &self,
+        path: &Path,
+        mut metadata: BTreeMap<String, String>,
+    ) -> Result<(), LearnError> {
         let mut f = TensorFile::default();
         f.insert_params("", &self.params);
         metadata.insert("input".into(), self.input.to_string());
-        metadata.insert("hidden".into(), serde_json::to_string(&self.hidden).unwrap_or_default());
+        metadata.insert(
+            "hidden".into(),
+            serde_json::to_string(&self.hidden).unwrap_or_default(),
+        );
         metadata.insert("output".into(), self.output.to_string());
         f.metadata = metadata;
         f.save(path)?;
@@ -75,14 +95,38 @@ impl Net {
         let p = path.display().to_string();
         let f = TensorFile::load(path)?;
         let meta = |field: &'static str| -> Result<&String, LearnError> {
-            f.metadata.get(field).ok_or_else(|| LearnError::Metadata { path: p.clone(), field, problem: "missing (not a socnav goal-seeking model?)".into() })
+            f.metadata.get(field).ok_or_else(|| LearnError::Metadata {
+                path: p.clone(),
+                field,
+                problem: "missing (not a socnav goal-seeking model?)".into(),
+            })
         };
-        let bad = |field: &'static str, e: String| LearnError::Metadata { path: p.clone(), field, problem: e };
-        let input: usize = meta("input")?.parse().map_err(|e: std::num::ParseIntError| bad("input", e.to_string()))?;
-        let output: usize = meta("output")?.parse().map_err(|e: std::num::ParseIntError| bad("output", e.to_string()))?;
-        let hidden: Vec<usize> = serde_json::from_str(meta("hidden")?).map_err(|e| bad("hidden", e.to_string()))?;
-        if input == 0 || output == 0 || input > 1024 || output > 1024 || hidden.len() > 8 || hidden.iter().any(|&h| h == 0 || h > 4096) {
-            return Err(bad("hidden", format!("layer sizes {input} -> {hidden:?} -> {output}: allowed 1..=1024 in/out, up to 8 hidden layers of 1..=4096")));
+        let bad = |field: &'static str, e: String| LearnError::Metadata {
+            path: p.clone(),
+            field,
+            problem: e,
+        };
+        let input: usize = meta("input")?
+            .parse()
+            .map_err(|e: std::num::ParseIntError| bad("input", e.to_string()))?;
+        let output: usize = meta("output")?
+            .parse()
+            .map_err(|e: std::num::ParseIntError| bad("output", e.to_string()))?;
+        let hidden: Vec<usize> =
+            serde_json::from_str(meta("hidden")?).map_err(|e| bad("hidden", e.to_string()))?;
+        if input == 0
+            || output == 0
+            || input > 1024
+            || output > 1024
+            || hidden.len() > 8
+            || hidden.iter().any(|&h| h == 0 || h > 4096)
+        {
+            return Err(bad(
+                "hidden",
+                format!(
+                    "layer sizes {input} -> {hidden:?} -> {output}: allowed 1..=1024 in/out, up to 8 hidden layers of 1..=4096"
+                ),
+            ));
         }
         let mut net = Net::new(input, &hidden, output, 0);
         f.read_params("", &mut net.params, &p)?;

@@ -4,12 +4,14 @@
 //!
 //! Inputs are the observation's features (goal distance / map diagonal, heading error / pi,
 //! readings / range); targets are v / v_max and omega / omega_max, so both outputs weigh
-//! the same in the loss.
+//! the same in the loss. By default omega is classified over bins ([`OmegaHead`]): the
+//! reported RMSE is of the decoded omega either way.
 
 use crate::adam::Adam;
 use crate::controller::GoalController;
 use crate::error::{LearnError, check};
 use crate::net::Net;
+use crate::omega_head::OmegaHead;
 use serde::{Deserialize, Serialize};
 use socnav_goal::{Command, DemoFrame, Demos, GoalWorld, SensorLayout};
 use socnav_nn::SplitMix64;
@@ -30,24 +32,67 @@ pub struct SlConfig {
     pub lr: f64,
     /// Share of episodes held out for testing, in (0, 0.9]. Default 0.2.
     pub test_fraction: f64,
+    /// Omega classes (0: plain regression of omega); see [`OmegaHead`]. Default 21.
+    pub omega_bins: usize,
     /// Seed of initialisation, split and shuffling.
     pub seed: u64,
 }
 
 impl Default for SlConfig {
     fn default() -> Self {
-        Self { hidden: vec![64, 64], epochs: 40, batch: 128, lr: 1e-3, test_fraction: 0.2, seed: 0 }
+        Self {
+            hidden: vec![64, 64],
+            epochs: 40,
+            batch: 128,
+            lr: 1e-3,
+            test_fraction: 0.2,
+            omega_bins: 21,
+            seed: 0,
+        }
     }
 }
 
 impl SlConfig {
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), LearnError> {
-        check(!self.hidden.is_empty() && self.hidden.len() <= 8 && self.hidden.iter().all(|&h| (1..=4096).contains(&h)), "hidden", format!("{:?}", self.hidden), "1..=8 layers of 1..=4096")?;
-        check((1..=100_000).contains(&self.epochs), "epochs", self.epochs, "1..=100000")?;
-        check((1..=65_536).contains(&self.batch), "batch", self.batch, "1..=65536")?;
-        check(self.lr.is_finite() && self.lr > 0.0 && self.lr <= 1.0, "lr", self.lr, "(0, 1]")?;
-        check(self.test_fraction > 0.0 && self.test_fraction <= 0.9, "test_fraction", self.test_fraction, "(0, 0.9]")
+        check(
+            !self.hidden.is_empty()
+                && self.hidden.len() <= 8
+                && self.hidden.iter().all(|&h| (1..=4096).contains(&h)),
+            "hidden",
+            format!("{:?}", self.hidden),
+            "1..=8 layers of 1..=4096",
+        )?;
+        check(
+            (1..=100_000).contains(&self.epochs),
+            "epochs",
+            self.epochs,
+            "1..=100000",
+        )?;
+        check(
+            (1..=65_536).contains(&self.batch),
+            "batch",
+            self.batch,
+            "1..=65536",
+        )?;
+        check(
+            self.lr.is_finite() && self.lr > 0.0 && self.lr <= 1.0,
+            "lr",
+            self.lr,
+            "(0, 1]",
+        )?;
+        check(
+            self.omega_bins == 0 || (3..=255).contains(&self.omega_bins),
+            "omega_bins",
+            self.omega_bins,
+            "0 (regression) or 3..=255",
+        )?;
+        check(
+            self.test_fraction > 0.0 && self.test_fraction <= 0.9,
+            "test_fraction",
+            self.test_fraction,
+            "(0, 0.9]",
+        )
     }
 }
 
@@ -64,23 +109,30 @@ pub struct SlController {
     pub v_max: f64,
     /// Output scale of omega, rad/s.
     pub omega_max: f64,
+    /// How omega is output.
+    pub head: OmegaHead,
 }
 
 impl SlController {
     /// (v, omega) for a feature vector.
     pub fn predict(&self, features: &[f32]) -> (f64, f64) {
         let out = self.net.forward(features, 1);
-        (out[0] as f64 * self.v_max, out[1] as f64 * self.omega_max)
+        let (v, w) = self.head.decode(&out);
+        (v as f64 * self.v_max, w as f64 * self.omega_max)
     }
 
     /// Saves to safetensors (weights + layout and scales as metadata).
     pub fn save(&self, path: &Path) -> Result<(), LearnError> {
         let mut m = BTreeMap::new();
         m.insert("kind".into(), "sl".into());
-        m.insert("layout".into(), serde_json::to_string(&self.layout).unwrap_or_default());
+        m.insert(
+            "layout".into(),
+            serde_json::to_string(&self.layout).unwrap_or_default(),
+        );
         m.insert("distance_scale".into(), self.distance_scale.to_string());
         m.insert("v_max".into(), self.v_max.to_string());
         m.insert("omega_max".into(), self.omega_max.to_string());
+        m.insert("omega_bins".into(), self.head.bins.to_string());
         self.net.save(path, m)
     }
 
@@ -88,22 +140,71 @@ impl SlController {
     pub fn load(path: &Path) -> Result<Self, LearnError> {
         let (net, m) = Net::load(path)?;
         let p = path.display().to_string();
-        let get = |k: &'static str| m.get(k).cloned().ok_or_else(|| LearnError::Metadata { path: p.clone(), field: k, problem: "missing".into() });
+        let get = |k: &'static str| {
+            m.get(k).cloned().ok_or_else(|| LearnError::Metadata {
+                path: p.clone(),
+                field: k,
+                problem: "missing".into(),
+            })
+        };
         if get("kind")? != "sl" {
-            return Err(LearnError::Metadata { path: p.clone(), field: "kind", problem: format!("`{}`, expected `sl` (a supervised model)", get("kind")?) });
+            return Err(LearnError::Metadata {
+                path: p.clone(),
+                field: "kind",
+                problem: format!("`{}`, expected `sl` (a supervised model)", get("kind")?),
+            });
         }
-        let num = |k: &'static str| -> Result<f64, LearnError> { get(k)?.parse().map_err(|_| LearnError::Metadata { path: p.clone(), field: k, problem: "not a number".into() }) };
-        let layout: SensorLayout = serde_json::from_str(&get("layout")?).map_err(|e| LearnError::Metadata { path: p.clone(), field: "layout", problem: e.to_string() })?;
-        if net.input != 2 + layout.angles.len() || net.output != 2 {
-            return Err(LearnError::Metadata { path: p.clone(), field: "layout", problem: format!("{} rays do not fit a network of {} inputs and {} outputs", layout.angles.len(), net.input, net.output) });
+        let num = |k: &'static str| -> Result<f64, LearnError> {
+            get(k)?.parse().map_err(|_| LearnError::Metadata {
+                path: p.clone(),
+                field: k,
+                problem: "not a number".into(),
+            })
+        };
+        let layout: SensorLayout =
+            serde_json::from_str(&get("layout")?).map_err(|e| LearnError::Metadata {
+                path: p.clone(),
+                field: "layout",
+                problem: e.to_string(),
+            })?;
+        let bins: usize = get("omega_bins")?
+            .parse()
+            .map_err(|_| LearnError::Metadata {
+                path: p.clone(),
+                field: "omega_bins",
+                problem: "not an integer".into(),
+            })?;
+        let head = OmegaHead { bins };
+        if net.input != socnav_goal::Observation::feature_width(layout.angles.len())
+            || net.output != head.outputs()
+        {
+            return Err(LearnError::Metadata {
+                path: p.clone(),
+                field: "layout",
+                problem: format!(
+                    "{} rays do not fit a network of {} inputs and {} outputs",
+                    layout.angles.len(),
+                    net.input,
+                    net.output
+                ),
+            });
         }
-        Ok(Self { net, layout, distance_scale: num("distance_scale")?, v_max: num("v_max")?, omega_max: num("omega_max")? })
+        Ok(Self {
+            net,
+            layout,
+            distance_scale: num("distance_scale")?,
+            v_max: num("v_max")?,
+            omega_max: num("omega_max")?,
+            head,
+        })
     }
 }
 
 impl GoalController for SlController {
     fn act(&mut self, world: &GoalWorld) -> Command {
-        let f = world.observe(&self.layout).features(self.distance_scale, self.layout.range);
+        let f = world
+            .observe(&self.layout)
+            .features(self.distance_scale, self.layout.range);
         let (v, omega) = self.predict(&f);
         Command { v, omega }
     }
@@ -160,12 +261,25 @@ pub struct SlScales {
 
 /// The demonstrations split into episodes, with their common scales (one layout required).
 pub fn demo_episodes(demos: &[Demos]) -> Result<(Vec<Vec<DemoFrame>>, SlScales), LearnError> {
-    let first = demos.first().ok_or_else(|| LearnError::Demos("no demonstration files".into()))?;
+    let first = demos
+        .first()
+        .ok_or_else(|| LearnError::Demos("no demonstration files".into()))?;
     let h = &first.header;
     if let Some(d) = demos.iter().find(|d| d.header.layout != h.layout) {
-        return Err(LearnError::Demos(format!("sensor layouts differ between files (map `{}` vs `{}`); train one layout at a time", h.map, d.header.map)));
+        return Err(LearnError::Demos(format!(
+            "sensor layouts differ between files (map `{}` vs `{}`); train one layout at a time",
+            h.map, d.header.map
+        )));
     }
-    let scales = SlScales { layout: h.layout.clone(), distance_scale: demos.iter().map(|d| d.header.distance_scale).fold(0.0, f64::max), v_max: h.v_max, omega_max: h.omega_max };
+    let scales = SlScales {
+        layout: h.layout.clone(),
+        distance_scale: demos
+            .iter()
+            .map(|d| d.header.distance_scale)
+            .fold(0.0, f64::max),
+        v_max: h.v_max,
+        omega_max: h.omega_max,
+    };
     let mut episodes = Vec::new();
     for d in demos {
         let mut by: BTreeMap<u32, Vec<DemoFrame>> = BTreeMap::new();
@@ -179,25 +293,40 @@ pub fn demo_episodes(demos: &[Demos]) -> Result<(Vec<Vec<DemoFrame>>, SlScales),
 
 /// Trains the regressor on one or more demonstration files (same layout required).
 /// `on_epoch(epoch, loss)` reports progress.
-pub fn train_sl(demos: &[Demos], cfg: &SlConfig, on_epoch: impl FnMut(usize, f32)) -> Result<SlOutcome, LearnError> {
+pub fn train_sl(
+    demos: &[Demos],
+    cfg: &SlConfig,
+    on_epoch: impl FnMut(usize, f32),
+) -> Result<SlOutcome, LearnError> {
     let (episodes, scales) = demo_episodes(demos)?;
     train_sl_episodes(episodes, &[], &scales, cfg, on_epoch)
 }
 
 /// Trains on demonstration `episodes` (split into train and test by episode) plus
 /// `extra_train` episodes that only ever train (e.g. DAgger's expert-labelled visits).
-pub fn train_sl_episodes(mut episodes: Vec<Vec<DemoFrame>>, extra_train: &[Vec<DemoFrame>], scales: &SlScales, cfg: &SlConfig, mut on_epoch: impl FnMut(usize, f32)) -> Result<SlOutcome, LearnError> {
+pub fn train_sl_episodes(
+    mut episodes: Vec<Vec<DemoFrame>>,
+    extra_train: &[Vec<DemoFrame>],
+    scales: &SlScales,
+    cfg: &SlConfig,
+    mut on_epoch: impl FnMut(usize, f32),
+) -> Result<SlOutcome, LearnError> {
     cfg.validate()?;
-    let (v_max, omega_max, distance_scale) = (scales.v_max, scales.omega_max, scales.distance_scale);
+    let (v_max, omega_max, distance_scale) =
+        (scales.v_max, scales.omega_max, scales.distance_scale);
     if episodes.len() < 2 {
-        return Err(LearnError::Demos(format!("{} episode(s): at least 2 needed for a train/test split", episodes.len())));
+        return Err(LearnError::Demos(format!(
+            "{} episode(s): at least 2 needed for a train/test split",
+            episodes.len()
+        )));
     }
     let mut rng = SplitMix64::new(cfg.seed ^ 0x5eed);
     for i in (1..episodes.len()).rev() {
         let j = rng.below(i as u64 + 1) as usize;
         episodes.swap(i, j);
     }
-    let n_test = ((episodes.len() as f64 * cfg.test_fraction).round() as usize).clamp(1, episodes.len() - 1);
+    let n_test =
+        ((episodes.len() as f64 * cfg.test_fraction).round() as usize).clamp(1, episodes.len() - 1);
     let (test, train) = episodes.split_at(n_test);
     let train: Vec<Vec<DemoFrame>> = train.iter().chain(extra_train).cloned().collect();
     let h_range = scales.layout.range;
@@ -215,9 +344,13 @@ pub fn train_sl_episodes(mut episodes: Vec<Vec<DemoFrame>>, extra_train: &[Vec<D
     };
     let (x_train, y_train, _) = rows(&train);
     let (x_test, y_test, test_frames) = rows(test);
-    let width = 2 + scales.layout.angles.len();
+    let width = socnav_goal::Observation::feature_width(scales.layout.angles.len());
     let n = y_train.len() / 2;
-    let mut net = Net::new(width, &cfg.hidden, 2, cfg.seed);
+    let head = OmegaHead {
+        bins: cfg.omega_bins,
+    };
+    let outs = head.outputs();
+    let mut net = Net::new(width, &cfg.hidden, outs, cfg.seed);
     let mut adam = Adam::new(&net.params, cfg.lr as f32);
     let mut order: Vec<usize> = (0..n).collect();
     let mut losses = Vec::with_capacity(cfg.epochs);
@@ -229,24 +362,47 @@ pub fn train_sl_episodes(mut episodes: Vec<Vec<DemoFrame>>, extra_train: &[Vec<D
         let mut total = 0.0;
         for chunk in order.chunks(cfg.batch) {
             let mut xb = Vec::with_capacity(chunk.len() * width);
-            let mut yb = Vec::with_capacity(chunk.len() * 2);
             for &k in chunk {
                 xb.extend_from_slice(&x_train[k * width..(k + 1) * width]);
-                yb.extend_from_slice(&y_train[2 * k..2 * k + 2]);
             }
-            total += net.fit_step(&xb, chunk.len(), yb, (2 * chunk.len()) as f32, &mut adam) * chunk.len() as f32;
+            let pred = net.forward(&xb, chunk.len());
+            let mut yb = Vec::with_capacity(chunk.len() * outs);
+            for (row, &k) in chunk.iter().enumerate() {
+                head.targets(
+                    &pred[row * outs..(row + 1) * outs],
+                    y_train[2 * k],
+                    y_train[2 * k + 1],
+                    &mut yb,
+                );
+            }
+            total += net.fit_step(&xb, chunk.len(), yb, chunk.len() as f32, &mut adam)
+                * chunk.len() as f32;
         }
         let loss = total / n.max(1) as f32;
         losses.push(loss);
         on_epoch(epoch, loss);
     }
-    let controller = SlController { net, layout: scales.layout.clone(), distance_scale, v_max, omega_max };
+    let controller = SlController {
+        net,
+        layout: scales.layout.clone(),
+        distance_scale,
+        v_max,
+        omega_max,
+        head,
+    };
     let rmse = |x: &[f32], y: &[f32]| -> (f64, f64, Vec<f32>) {
         let m = y.len() / 2;
         if m == 0 {
             return (f64::NAN, f64::NAN, Vec::new());
         }
-        let out = controller.net.forward(x, m);
+        let raw = controller.net.forward(x, m);
+        let out: Vec<f32> = raw
+            .chunks(outs)
+            .flat_map(|r| {
+                let (v, w) = head.decode(r);
+                [v, w]
+            })
+            .collect();
         let (mut sv, mut sw) = (0.0, 0.0);
         for k in 0..m {
             sv += ((out[2 * k] - y[2 * k]) as f64 * v_max).powi(2);
@@ -259,7 +415,22 @@ pub fn train_sl_episodes(mut episodes: Vec<Vec<DemoFrame>>, extra_train: &[Vec<D
     let test_predictions = test_frames
         .iter()
         .enumerate()
-        .map(|(k, f)| PredictionRow { episode: f.episode, step: f.step, v: f.v, v_pred: out[2 * k] as f64 * v_max, omega: f.omega, omega_pred: out[2 * k + 1] as f64 * omega_max })
+        .map(|(k, f)| PredictionRow {
+            episode: f.episode,
+            step: f.step,
+            v: f.v,
+            v_pred: out[2 * k] as f64 * v_max,
+            omega: f.omega,
+            omega_pred: out[2 * k + 1] as f64 * omega_max,
+        })
         .collect();
-    Ok(SlOutcome { controller, rmse_v, rmse_omega, train_rmse: (train_rmse.0, train_rmse.1), losses, test_predictions, frames: (n, y_test.len() / 2) })
+    Ok(SlOutcome {
+        controller,
+        rmse_v,
+        rmse_omega,
+        train_rmse: (train_rmse.0, train_rmse.1),
+        losses,
+        test_predictions,
+        frames: (n, y_test.len() / 2),
+    })
 }

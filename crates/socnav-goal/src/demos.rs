@@ -76,13 +76,19 @@ impl DemoWriter {
     /// Creates (truncates) the file and writes the header.
     pub fn create(path: &Path, header: &DemoHeader) -> Result<Self, GoalError> {
         let file = std::fs::File::create(path).map_err(|e| GoalError::io(path, e))?;
-        let mut w = Self { out: std::io::BufWriter::new(file), path: path.to_path_buf() };
+        let mut w = Self {
+            out: std::io::BufWriter::new(file),
+            path: path.to_path_buf(),
+        };
         w.line(header)?;
         Ok(w)
     }
 
     fn line(&mut self, v: &impl Serialize) -> Result<(), GoalError> {
-        let s = serde_json::to_string(v).map_err(|e| GoalError::Parse { path: self.path.display().to_string(), message: e.to_string() })?;
+        let s = serde_json::to_string(v).map_err(|e| GoalError::Parse {
+            path: self.path.display().to_string(),
+            message: e.to_string(),
+        })?;
         writeln!(self.out, "{s}").map_err(|e| GoalError::io(&self.path, e))
     }
 
@@ -106,13 +112,27 @@ impl Demos {
         let mut lines = std::io::BufReader::new(file).lines();
         let first = lines
             .next()
-            .ok_or_else(|| GoalError::Parse { path: p.clone(), message: "empty file: expected a header line".into() })?
+            .ok_or_else(|| GoalError::Parse {
+                path: p.clone(),
+                message: "empty file: expected a header line".into(),
+            })?
             .map_err(|e| GoalError::io(path, e))?;
-        let header: DemoHeader = serde_json::from_str(&first).map_err(|e| GoalError::Parse { path: p.clone(), message: format!("line 1 (header): {e}") })?;
+        let header: DemoHeader = serde_json::from_str(&first).map_err(|e| GoalError::Parse {
+            path: p.clone(),
+            message: format!("line 1 (header): {e}"),
+        })?;
         if header.format != DEMO_FORMAT || header.version != 1 {
-            return Err(GoalError::field(&p, "format/version", format!("{} v{}", header.format, header.version), format!("{DEMO_FORMAT} v1")));
+            return Err(GoalError::field(
+                &p,
+                "format/version",
+                format!("{} v{}", header.format, header.version),
+                format!("{DEMO_FORMAT} v1"),
+            ));
         }
-        header.layout.validate().map_err(|m| GoalError::field(&p, "layout", "invalid", m))?;
+        header
+            .layout
+            .validate()
+            .map_err(|m| GoalError::field(&p, "layout", "invalid", m))?;
         let rays = header.layout.angles.len();
         let mut frames = Vec::new();
         for (i, line) in lines.enumerate() {
@@ -121,13 +141,30 @@ impl Demos {
                 continue;
             }
             let n = i + 2;
-            let f: DemoFrame = serde_json::from_str(&line).map_err(|e| GoalError::Parse { path: p.clone(), message: format!("line {n}: {e}") })?;
+            let f: DemoFrame = serde_json::from_str(&line).map_err(|e| GoalError::Parse {
+                path: p.clone(),
+                message: format!("line {n}: {e}"),
+            })?;
             if f.observation.readings.len() != rays {
-                return Err(GoalError::field(&p, format!("line {n}: readings"), f.observation.readings.len(), format!("{rays} values (the header's layout)")));
+                return Err(GoalError::field(
+                    &p,
+                    format!("line {n}: readings"),
+                    f.observation.readings.len(),
+                    format!("{rays} values (the header's layout)"),
+                ));
             }
             let o = &f.observation;
-            if ![o.goal_distance, o.heading_error, f.v, f.omega].iter().chain(&o.readings).all(|v| v.is_finite()) {
-                return Err(GoalError::field(&p, format!("line {n}"), "non-finite number", "finite values"));
+            if ![o.goal_distance, o.heading_error, f.v, f.omega]
+                .iter()
+                .chain(&o.readings)
+                .all(|v| v.is_finite())
+            {
+                return Err(GoalError::field(
+                    &p,
+                    format!("line {n}"),
+                    "non-finite number",
+                    "finite values",
+                ));
             }
             frames.push(f);
         }

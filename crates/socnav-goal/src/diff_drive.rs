@@ -122,7 +122,14 @@ mod tests {
             omega: f64::NAN,
         });
         assert_eq!(c, Command { v: 1.0, omega: 0.0 });
-        assert_eq!(l.clamp(Command { v: -1.0, omega: -9.0 }).omega, -2.0);
+        assert_eq!(
+            l.clamp(Command {
+                v: -1.0,
+                omega: -9.0
+            })
+            .omega,
+            -2.0
+        );
     }
 
     #[test]

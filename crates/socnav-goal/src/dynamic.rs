@@ -12,8 +12,17 @@ use socnav_sim::{NumpyRandom, Vec2};
 #[derive(Clone, Debug, PartialEq)]
 enum Motion {
     Linear,
-    Waypoints { points: Vec<Vec2>, next: usize, speed: f64 },
-    Orca { agent: usize, region: Aabb, goal: Vec2, speed: f64 },
+    Waypoints {
+        points: Vec<Vec2>,
+        next: usize,
+        speed: f64,
+    },
+    Orca {
+        agent: usize,
+        region: Aabb,
+        goal: Vec2,
+        speed: f64,
+    },
 }
 
 /// One moving disc.
@@ -39,13 +48,22 @@ fn uniform_in(rng: &mut NumpyRandom, b: Aabb) -> Vec2 {
     Vec2::new(rng.uniform(b.min.x, b.max.x), rng.uniform(b.min.y, b.max.y))
 }
 
-fn free_spot(map: &GoalMap, p: Vec2, r: f64, keep_clear: &[(Vec2, f64)], placed: &[MovingDisc]) -> bool {
+fn free_spot(
+    map: &GoalMap,
+    p: Vec2,
+    r: f64,
+    keep_clear: &[(Vec2, f64)],
+    placed: &[MovingDisc],
+) -> bool {
     let b = map.bounds;
     p.x - r >= b.min.x
         && p.y - r >= b.min.y
         && p.x + r <= b.max.x
         && p.y + r <= b.max.y
-        && !map.polygons.iter().any(|poly| disc_overlaps_polygon(p, r, poly))
+        && !map
+            .polygons
+            .iter()
+            .any(|poly| disc_overlaps_polygon(p, r, poly))
         && keep_clear.iter().all(|(c, d)| p.distance(*c) > r + d)
         && placed.iter().all(|o| p.distance(o.position) > r + o.radius)
 }
@@ -53,12 +71,23 @@ fn free_spot(map: &GoalMap, p: Vec2, r: f64, keep_clear: &[(Vec2, f64)], placed:
 impl DynamicObstacles {
     /// Samples the map's dynamic obstacles, keeping each at least `clear` (centre, extra
     /// distance) away from the given points (the robot's start and the goal).
-    pub fn sample(map: &GoalMap, rng: &mut NumpyRandom, keep_clear: &[(Vec2, f64)], time_step: f64) -> Self {
+    pub fn sample(
+        map: &GoalMap,
+        rng: &mut NumpyRandom,
+        keep_clear: &[(Vec2, f64)],
+        time_step: f64,
+    ) -> Self {
         let mut discs: Vec<MovingDisc> = Vec::new();
         let mut orca_agents = Vec::new();
         for spec in &map.dynamic {
             match spec {
-                DynamicSpec::Linear { count, radius, speed, min, max } => {
+                DynamicSpec::Linear {
+                    count,
+                    radius,
+                    speed,
+                    min,
+                    max,
+                } => {
                     let region = Aabb::from_spec(*min, *max);
                     for _ in 0..*count {
                         let mut p = region.center();
@@ -70,18 +99,43 @@ impl DynamicObstacles {
                         }
                         let heading = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
                         let s = rng.uniform(speed[0], speed[1]);
-                        discs.push(MovingDisc { position: p, velocity: Vec2::new(heading.cos(), heading.sin()) * s, radius: *radius, motion: Motion::Linear });
+                        discs.push(MovingDisc {
+                            position: p,
+                            velocity: Vec2::new(heading.cos(), heading.sin()) * s,
+                            radius: *radius,
+                            motion: Motion::Linear,
+                        });
                     }
                 }
-                DynamicSpec::Waypoints { radius, speed, waypoints } => {
-                    let points: Vec<Vec2> = waypoints.iter().map(|w| Vec2::new(w[0], w[1])).collect();
+                DynamicSpec::Waypoints {
+                    radius,
+                    speed,
+                    waypoints,
+                } => {
+                    let points: Vec<Vec2> =
+                        waypoints.iter().map(|w| Vec2::new(w[0], w[1])).collect();
                     let seg = rng.below(points.len() as u64) as usize;
                     let f = rng.uniform(0.0, 1.0);
                     let next = (seg + 1) % points.len();
                     let p = points[seg] + (points[next] - points[seg]) * f;
-                    discs.push(MovingDisc { position: p, velocity: Vec2::ZERO, radius: *radius, motion: Motion::Waypoints { points, next, speed: *speed } });
+                    discs.push(MovingDisc {
+                        position: p,
+                        velocity: Vec2::ZERO,
+                        radius: *radius,
+                        motion: Motion::Waypoints {
+                            points,
+                            next,
+                            speed: *speed,
+                        },
+                    });
                 }
-                DynamicSpec::Orca { count, radius, speed, min, max } => {
+                DynamicSpec::Orca {
+                    count,
+                    radius,
+                    speed,
+                    min,
+                    max,
+                } => {
                     let region = Aabb::from_spec(*min, *max);
                     for _ in 0..*count {
                         let mut p = region.center();
@@ -93,7 +147,17 @@ impl DynamicObstacles {
                         }
                         let goal = uniform_in(rng, region);
                         orca_agents.push(discs.len());
-                        discs.push(MovingDisc { position: p, velocity: Vec2::ZERO, radius: *radius, motion: Motion::Orca { agent: 0, region, goal, speed: *speed } });
+                        discs.push(MovingDisc {
+                            position: p,
+                            velocity: Vec2::ZERO,
+                            radius: *radius,
+                            motion: Motion::Orca {
+                                agent: 0,
+                                region,
+                                goal,
+                                speed: *speed,
+                            },
+                        });
                     }
                 }
             }
@@ -107,12 +171,19 @@ impl DynamicObstacles {
             }
             sim.process_obstacles();
             // Agent 0 stands for the robot: placed each step, its own solution unused.
-            let robot = AgentParams { radius: map.robot.radius as f32, max_speed: map.robot.v_max as f32, ..orca_params(0.0, 0.0) };
+            let robot = AgentParams {
+                radius: map.robot.radius as f32,
+                max_speed: map.robot.v_max as f32,
+                ..orca_params(0.0, 0.0)
+            };
             sim.add_agent(AgentState::new(Vector2::new(0.0, 0.0), robot));
             for &k in &orca_agents {
                 let d = &mut discs[k];
                 if let Motion::Orca { agent, speed, .. } = &mut d.motion {
-                    *agent = sim.add_agent(AgentState::new(d.position.to_orca(), orca_params(d.radius, *speed)));
+                    *agent = sim.add_agent(AgentState::new(
+                        d.position.to_orca(),
+                        orca_params(d.radius, *speed),
+                    ));
                 }
             }
             sim
@@ -133,13 +204,23 @@ impl DynamicObstacles {
             r.velocity = robot.1.to_orca();
             r.pref_velocity = robot.1.to_orca();
             for d in &mut self.discs {
-                if let Motion::Orca { agent, region, goal, speed } = &mut d.motion {
+                if let Motion::Orca {
+                    agent,
+                    region,
+                    goal,
+                    speed,
+                } = &mut d.motion
+                {
                     if d.position.distance(*goal) < 0.3 {
                         *goal = uniform_in(rng, *region);
                     }
                     let to = *goal - d.position;
                     let n = to.norm();
-                    let pref = if n > 1e-9 { to * (speed.min(n / dt) / n) } else { Vec2::ZERO };
+                    let pref = if n > 1e-9 {
+                        to * (speed.min(n / dt) / n)
+                    } else {
+                        Vec2::ZERO
+                    };
                     sim.agent_mut(*agent).pref_velocity = pref.to_orca();
                 }
             }
@@ -157,16 +238,28 @@ impl DynamicObstacles {
                         d.velocity.y = -d.velocity.y;
                     }
                     let next = d.position + d.velocity * dt;
-                    if map.polygons.iter().any(|p| disc_overlaps_polygon(next, d.radius, p)) {
+                    if map
+                        .polygons
+                        .iter()
+                        .any(|p| disc_overlaps_polygon(next, d.radius, p))
+                    {
                         d.velocity = -d.velocity;
                     }
                     let next = d.position + d.velocity * dt;
                     // Stay put when boxed in (both directions blocked) rather than tunnel.
-                    if !map.polygons.iter().any(|p| disc_overlaps_polygon(next, d.radius, p)) {
+                    if !map
+                        .polygons
+                        .iter()
+                        .any(|p| disc_overlaps_polygon(next, d.radius, p))
+                    {
                         d.position = next;
                     }
                 }
-                Motion::Waypoints { points, next, speed } => {
+                Motion::Waypoints {
+                    points,
+                    next,
+                    speed,
+                } => {
                     let mut left = *speed * dt;
                     let start = d.position;
                     while left > 0.0 {

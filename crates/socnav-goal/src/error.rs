@@ -33,7 +33,9 @@ pub enum GoalError {
         allowed: String,
     },
     /// A polygon whose outline crosses itself.
-    #[error("{path}: obstacles[{index}] is self-intersecting (two non-adjacent edges cross); list the vertices in order around the outline")]
+    #[error(
+        "{path}: obstacles[{index}] is self-intersecting (two non-adjacent edges cross); list the vertices in order around the outline"
+    )]
     SelfIntersecting {
         /// The file.
         path: String,
@@ -41,7 +43,9 @@ pub enum GoalError {
         index: usize,
     },
     /// The start region has no free place for the robot.
-    #[error("{path}: the start region lies inside obstacles: no free cell for a robot of radius {radius} m")]
+    #[error(
+        "{path}: the start region lies inside obstacles: no free cell for a robot of radius {radius} m"
+    )]
     StartBlocked {
         /// The file.
         path: String,
@@ -49,7 +53,9 @@ pub enum GoalError {
         radius: f64,
     },
     /// The goal region cannot be reached from the start region around the static obstacles.
-    #[error("{path}: the goal region is unreachable from the start region for a robot of radius {radius} m (obstacles wall it off, or it lies inside one)")]
+    #[error(
+        "{path}: the goal region is unreachable from the start region for a robot of radius {radius} m (obstacles wall it off, or it lies inside one)"
+    )]
     GoalUnreachable {
         /// The file.
         path: String,

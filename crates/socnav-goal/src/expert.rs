@@ -8,6 +8,9 @@
 use crate::diff_drive::{Command, integrate};
 use crate::grid::OccupancyGrid;
 use crate::map::{GRID_CELL, GoalMap};
+
+/// Distance of the pure-pursuit look-ahead point along the path, metres.
+pub const LOOKAHEAD: f64 = 1.0;
 use crate::world::GoalWorld;
 use socnav_sim::Vec2;
 use socnav_sim::geometry::segment_polygon_dist;
@@ -23,11 +26,22 @@ pub struct ExpertParams {
     pub v_samples: usize,
     /// Angular velocity samples over [-omega_max, omega_max]. Default 11.
     pub omega_samples: usize,
+    /// Plan only locally: head for the goal itself and score rollouts by straight-line
+    /// distance (no path over the static map). Its choices depend only on what is near
+    /// the robot, which the sensors see, so a regressor imitates it far better; it can
+    /// be trapped behind walls (the corner map). Default false.
+    pub local: bool,
 }
 
 impl Default for ExpertParams {
     fn default() -> Self {
-        Self { margin: 0.15, horizon: 1.6, v_samples: 6, omega_samples: 11 }
+        Self {
+            margin: 0.15,
+            horizon: 1.6,
+            v_samples: 6,
+            omega_samples: 11,
+            local: false,
+        }
     }
 }
 
@@ -43,8 +57,18 @@ pub struct Expert {
 impl Expert {
     /// Builds the inflated planning grid of `map`.
     pub fn new(map: &GoalMap, params: ExpertParams) -> Self {
-        let inflated = OccupancyGrid::build(map.bounds, &map.polygons, map.robot.radius + params.margin, GRID_CELL);
-        Self { params, inflated, field: Vec::new(), goal: Vec2::ZERO }
+        let inflated = OccupancyGrid::build(
+            map.bounds,
+            &map.polygons,
+            map.robot.radius + params.margin,
+            GRID_CELL,
+        );
+        Self {
+            params,
+            inflated,
+            field: Vec::new(),
+            goal: Vec2::ZERO,
+        }
     }
 
     /// Plans the cost-to-go field towards the world's goal (falls back to the uninflated
@@ -52,7 +76,10 @@ impl Expert {
     pub fn reset(&mut self, world: &GoalWorld) {
         self.goal = world.goal;
         let field = self.inflated.distance_field(world.goal);
-        let start_ok = !self.inflated.path_from(world.pose.position, &field).is_empty();
+        let start_ok = !self
+            .inflated
+            .path_from(world.pose.position, &field)
+            .is_empty();
         self.field = if start_ok && !self.inflated.is_blocked(self.inflated.cell_of(world.goal)) {
             field
         } else {
@@ -63,78 +90,154 @@ impl Expert {
 
     fn cost_to_go(&self, p: Vec2) -> f64 {
         let d = p.distance(self.goal);
-        if d < 1.0 {
+        if d < 1.0 || self.params.local {
             return d;
         }
         let f = self.field[self.inflated.cell_of(p)];
         if f.is_finite() { f.max(d) } else { d + 20.0 }
     }
 
-    /// The expert's command for the current state of `world`.
+    /// The point [`LOOKAHEAD`] metres ahead along the planned path (the goal when closer).
+    pub fn lookahead(&self, world: &GoalWorld) -> Vec2 {
+        let p = world.pose.position;
+        if self.params.local || p.distance(self.goal) <= LOOKAHEAD {
+            return self.goal;
+        }
+        let path = self.inflated.path_from(p, &self.field);
+        let mut prev = p;
+        let mut left = LOOKAHEAD;
+        for q in path.iter().skip(1) {
+            let d = prev.distance(*q);
+            if d >= left {
+                return prev + (*q - prev) * (left / d);
+            }
+            left -= d;
+            prev = *q;
+        }
+        self.goal
+    }
+
+    /// Pure pursuit of the look-ahead point: turn in proportion to the heading error, slow
+    /// down when the point is off to the side and in the last metre before the goal.
+    pub fn nominal(&self, world: &GoalWorld) -> Command {
+        let limits = world.map().robot.limits();
+        let target = self.lookahead(world);
+        let d = target - world.pose.position;
+        let err = d.y.atan2(d.x) - world.pose.heading;
+        let err = crate::diff_drive::wrap_angle(err);
+        let omega = (2.5 * err).clamp(-limits.omega_max, limits.omega_max);
+        let v_cap = limits.v_max.min(0.15 + 0.8 * world.goal_distance());
+        let v = v_cap * err.cos().max(0.0).powi(2);
+        Command {
+            v: v.max(limits.v_min.max(0.0)),
+            omega,
+        }
+    }
+
+    /// The expert's command for the current state of `world`: pure pursuit along the
+    /// planned path when its rollout keeps a comfortable distance (0.12 m from static
+    /// obstacles, 0.25 m from moving ones); otherwise the best dynamic-window command with
+    /// those distances, then the best one that merely avoids contact.
     pub fn act(&self, world: &GoalWorld) -> Command {
+        let nominal = self.nominal(world);
+        if self.rollout(world, nominal, 0.2, 0.4).is_some() {
+            return nominal;
+        }
+        self.search(world, 0.12, 0.25)
+            .or_else(|| self.search(world, 0.02, 0.05))
+            .unwrap_or_else(|| {
+                // Every move collides soon: turn on the spot towards the goal.
+                let limits = world.map().robot.limits();
+                let omega = if world.heading_error() >= 0.0 {
+                    limits.omega_max
+                } else {
+                    -limits.omega_max
+                };
+                Command {
+                    v: limits.v_min.max(0.0),
+                    omega,
+                }
+            })
+    }
+
+    /// Rolls `cmd` out over the horizon with the dynamic obstacles moving at constant
+    /// velocity; `None` when it comes closer than the gaps, else the cost: the best
+    /// cost-to-go along the rollout plus 0.15 per second to get there, minus a bonus for
+    /// clearance.
+    fn rollout(
+        &self,
+        world: &GoalWorld,
+        cmd: Command,
+        static_gap: f64,
+        dynamic_gap: f64,
+    ) -> Option<f64> {
         let map = world.map();
         let robot = map.robot;
-        let limits = robot.limits();
         let dt = robot.time_step;
         let steps = ((self.params.horizon / dt).ceil() as usize).max(1);
         let discs = world.dynamic().discs();
         let r = robot.radius;
+        let b = map.bounds;
+        let mut pose = world.pose;
+        let mut best_here = f64::INFINITY;
+        let mut clearance = f64::INFINITY;
+        for k in 1..=steps {
+            let next = integrate(pose, cmd, dt);
+            let t = k as f64 * dt;
+            let p = next.position;
+            let wall = (p.x - b.min.x)
+                .min(p.y - b.min.y)
+                .min(b.max.x - p.x)
+                .min(b.max.y - p.y)
+                - r;
+            let stat = map
+                .polygons
+                .iter()
+                .map(|poly| segment_polygon_dist(pose.position, p, poly) - r)
+                .fold(wall, f64::min);
+            let dynamic = discs
+                .iter()
+                .map(|d| (d.position + d.velocity * t).distance(p) - r - d.radius)
+                .fold(f64::INFINITY, f64::min);
+            // Moving obstacles are predicted for the first second only.
+            if stat < static_gap || (dynamic < dynamic_gap && t <= 1.0) {
+                return None;
+            }
+            clearance = clearance.min(stat).min(dynamic + 0.1);
+            best_here = best_here.min(self.cost_to_go(p) + 0.15 * t);
+            if p.distance(self.goal) <= map.goal_spec.tolerance * 0.5 {
+                break;
+            }
+            pose = next;
+        }
+        Some(best_here - 0.5 * clearance.min(0.6))
+    }
+
+    fn search(&self, world: &GoalWorld, static_gap: f64, dynamic_gap: f64) -> Option<Command> {
+        let limits = world.map().robot.limits();
         let goal_d = world.goal_distance();
+        let nominal = self.nominal(world);
         let mut best = (f64::INFINITY, Command { v: 0.0, omega: 0.0 });
         let nv = self.params.v_samples.max(2);
         let nw = self.params.omega_samples.max(3);
+        let v_lo = limits.v_min.max(0.0);
+        // Slow down near the goal so the tolerance is not overshot.
+        let v_cap = limits.v_max.min(0.3 + goal_d);
         for iv in 0..nv {
-            // Slow down near the goal so the tolerance is not overshot.
-            let v_cap = limits.v_max.min(0.3 + goal_d);
-            let v = limits.v_min.max(0.0) + (v_cap - limits.v_min.max(0.0)) * iv as f64 / (nv - 1) as f64;
+            let v = v_lo + (v_cap - v_lo) * iv as f64 / (nv - 1) as f64;
             for iw in 0..nw {
-                let omega = -limits.omega_max + 2.0 * limits.omega_max * iw as f64 / (nw - 1) as f64;
+                let omega =
+                    -limits.omega_max + 2.0 * limits.omega_max * iw as f64 / (nw - 1) as f64;
                 let cmd = Command { v, omega };
-                let mut pose = world.pose;
-                let mut best_here = f64::INFINITY;
-                let mut clearance = f64::INFINITY;
-                let mut crashed = false;
-                for k in 1..=steps {
-                    let next = integrate(pose, cmd, dt);
-                    let t = k as f64 * dt;
-                    let b = map.bounds;
-                    let p = next.position;
-                    let wall = (p.x - b.min.x).min(p.y - b.min.y).min(b.max.x - p.x).min(b.max.y - p.y) - r;
-                    let stat = map.polygons.iter().map(|poly| segment_polygon_dist(pose.position, p, poly) - r).fold(wall, f64::min);
-                    let dynamic = discs
-                        .iter()
-                        .map(|d| (d.position + d.velocity * t).distance(p) - r - d.radius)
-                        .fold(f64::INFINITY, f64::min);
-                    // Collisions late in the horizon are less certain: dynamic ones count
-                    // only within the first second.
-                    if stat < 0.02 || (dynamic < 0.05 && t <= 1.0) {
-                        crashed = true;
-                        break;
+                if let Some(cost) = self.rollout(world, cmd, static_gap, dynamic_gap) {
+                    // Prefer commands close to pure pursuit: smoother, easier to imitate.
+                    let score = cost + 0.05 * (omega - nominal.omega).abs();
+                    if score < best.0 {
+                        best = (score, cmd);
                     }
-                    clearance = clearance.min(stat).min(dynamic + 0.1);
-                    let c = self.cost_to_go(p) + 0.15 * t;
-                    if c < best_here {
-                        best_here = c;
-                    }
-                    if p.distance(self.goal) <= map.goal_spec.tolerance * 0.5 {
-                        break;
-                    }
-                    pose = next;
-                }
-                if crashed {
-                    continue;
-                }
-                let score = best_here - 0.3 * clearance.min(0.4);
-                if score < best.0 {
-                    best = (score, cmd);
                 }
             }
         }
-        if best.0.is_infinite() {
-            // Every move collides soon: turn on the spot, away from the nearest disc.
-            let omega = if world.heading_error() >= 0.0 { limits.omega_max } else { -limits.omega_max };
-            return Command { v: limits.v_min.max(0.0), omega };
-        }
-        best.1
+        best.0.is_finite().then_some(best.1)
     }
 }

@@ -38,15 +38,25 @@ impl OccupancyGrid {
         let boxes: Vec<Aabb> = polygons
             .iter()
             .map(|p| {
-                let lo = p.iter().fold(Vec2::new(f64::MAX, f64::MAX), |a, v| Vec2::new(a.x.min(v.x), a.y.min(v.y)));
-                let hi = p.iter().fold(Vec2::new(f64::MIN, f64::MIN), |a, v| Vec2::new(a.x.max(v.x), a.y.max(v.y)));
-                Aabb { min: lo - Vec2::new(radius, radius), max: hi + Vec2::new(radius, radius) }
+                let lo = p.iter().fold(Vec2::new(f64::MAX, f64::MAX), |a, v| {
+                    Vec2::new(a.x.min(v.x), a.y.min(v.y))
+                });
+                let hi = p.iter().fold(Vec2::new(f64::MIN, f64::MIN), |a, v| {
+                    Vec2::new(a.x.max(v.x), a.y.max(v.y))
+                });
+                Aabb {
+                    min: lo - Vec2::new(radius, radius),
+                    max: hi + Vec2::new(radius, radius),
+                }
             })
             .collect();
         let mut blocked = vec![false; nx * ny];
         for j in 0..ny {
             for i in 0..nx {
-                let c = Vec2::new(bounds.min.x + (i as f64 + 0.5) * cell, bounds.min.y + (j as f64 + 0.5) * cell);
+                let c = Vec2::new(
+                    bounds.min.x + (i as f64 + 0.5) * cell,
+                    bounds.min.y + (j as f64 + 0.5) * cell,
+                );
                 let wall = c.x - radius < bounds.min.x
                     || c.y - radius < bounds.min.y
                     || c.x + radius > bounds.max.x
@@ -58,7 +68,13 @@ impl OccupancyGrid {
                         .any(|(p, b)| b.contains(c) && disc_overlaps_polygon(c, radius, p));
             }
         }
-        Self { origin: bounds.min, cell, nx, ny, blocked }
+        Self {
+            origin: bounds.min,
+            cell,
+            nx,
+            ny,
+            blocked,
+        }
     }
 
     /// Cell size, metres.
@@ -86,7 +102,10 @@ impl OccupancyGrid {
     /// Centre of a cell.
     pub fn center(&self, idx: usize) -> Vec2 {
         let (i, j) = (idx % self.nx, idx / self.nx);
-        Vec2::new(self.origin.x + (i as f64 + 0.5) * self.cell, self.origin.y + (j as f64 + 0.5) * self.cell)
+        Vec2::new(
+            self.origin.x + (i as f64 + 0.5) * self.cell,
+            self.origin.y + (j as f64 + 0.5) * self.cell,
+        )
     }
 
     /// True when a cell is blocked.
@@ -112,7 +131,9 @@ impl OccupancyGrid {
             // Diagonal moves may not cut a blocked corner.
             let corner_a = j as usize * self.nx + a as usize;
             let corner_b = b as usize * self.nx + i as usize;
-            if self.blocked[n] || (di != 0 && dj != 0 && (self.blocked[corner_a] || self.blocked[corner_b])) {
+            if self.blocked[n]
+                || (di != 0 && dj != 0 && (self.blocked[corner_a] || self.blocked[corner_b]))
+            {
                 None
             } else {
                 Some((n, w * self.cell))
@@ -222,16 +243,34 @@ mod tests {
     use super::*;
 
     fn room() -> Aabb {
-        Aabb { min: Vec2::ZERO, max: Vec2::new(4.0, 2.0) }
+        Aabb {
+            min: Vec2::ZERO,
+            max: Vec2::new(4.0, 2.0),
+        }
     }
 
     #[test]
     fn wall_across_room_makes_right_half_unreachable() {
-        let wall = vec![Vec2::new(1.9, 0.0), Vec2::new(2.1, 0.0), Vec2::new(2.1, 2.0), Vec2::new(1.9, 2.0)];
+        let wall = vec![
+            Vec2::new(1.9, 0.0),
+            Vec2::new(2.1, 0.0),
+            Vec2::new(2.1, 2.0),
+            Vec2::new(1.9, 2.0),
+        ];
         let g = OccupancyGrid::build(room(), &[wall], 0.1, 0.1);
-        let left = g.free_cells_in(Aabb { min: Vec2::new(0.2, 0.2), max: Vec2::new(1.0, 1.8) });
+        let left = g.free_cells_in(Aabb {
+            min: Vec2::new(0.2, 0.2),
+            max: Vec2::new(1.0, 1.8),
+        });
         let reach = g.reachable_from(&left);
-        assert!(g.free_cells_in(Aabb { min: Vec2::new(3.0, 0.2), max: Vec2::new(3.8, 1.8) }).iter().all(|&c| !reach[c]));
+        assert!(
+            g.free_cells_in(Aabb {
+                min: Vec2::new(3.0, 0.2),
+                max: Vec2::new(3.8, 1.8)
+            })
+            .iter()
+            .all(|&c| !reach[c])
+        );
     }
 
     #[test]

@@ -38,7 +38,7 @@ pub use map::{GoalMap, MapFile};
 pub use reward::RewardParams;
 pub use ros_map::{Pgm, RosMap};
 pub use sensors::{SensorLayout, SensorProfile};
-pub use world::{GoalOutcome, GoalWorld, Observation, StepInfo};
+pub use world::{Collider, GoalOutcome, GoalWorld, Observation, StepInfo};
 
 /// Goal-distance normalisation of a map: its diagonal, metres.
 pub fn distance_scale(map: &GoalMap) -> f64 {

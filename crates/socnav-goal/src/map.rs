@@ -320,13 +320,25 @@ fn check_box(path: &str, field: &str, b: Aabb, within: Option<Aabb>) -> Result<(
     Ok(())
 }
 
-fn check_range(path: &str, field: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<(), GoalError> {
+fn check_range(
+    path: &str,
+    field: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    open_lo: bool,
+) -> Result<(), GoalError> {
     let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
     if ok {
         Ok(())
     } else {
         let bracket = if open_lo { "(" } else { "[" };
-        Err(GoalError::field(path, field, v, format!("{bracket}{lo}, {hi}]")))
+        Err(GoalError::field(
+            path,
+            field,
+            v,
+            format!("{bracket}{lo}, {hi}]"),
+        ))
     }
 }
 
@@ -356,12 +368,22 @@ impl GoalMap {
             (Some(b), _) => Aabb::from_spec(b.min, b.max),
             (None, Some(b)) => b,
             (None, None) => {
-                return Err(GoalError::field(path, "bounds", "missing", "a [bounds] table (min, max) unless static_map gives the extent"));
+                return Err(GoalError::field(
+                    path,
+                    "bounds",
+                    "missing",
+                    "a [bounds] table (min, max) unless static_map gives the extent",
+                ));
             }
         };
         check_box(path, "bounds", bounds, None)?;
         if bounds.max.x - bounds.min.x <= 0.0 || bounds.max.y - bounds.min.y <= 0.0 {
-            return Err(GoalError::field(path, "bounds", "zero area", "max > min on both axes"));
+            return Err(GoalError::field(
+                path,
+                "bounds",
+                "zero area",
+                "max > min on both axes",
+            ));
         }
         let r = &file.robot;
         check_range(path, "robot.radius", r.radius, 0.0, 2.0, true)?;
@@ -374,8 +396,16 @@ impl GoalMap {
         check_box(path, "start", start, Some(bounds))?;
         let pi = std::f64::consts::PI;
         let start_heading = file.start.heading.unwrap_or([-pi, pi]);
-        if !(start_heading[0].is_finite() && start_heading[1].is_finite() && start_heading[0] <= start_heading[1]) {
-            return Err(GoalError::field(path, "start.heading", format!("{start_heading:?}"), "[low, high] radians with low <= high"));
+        if !(start_heading[0].is_finite()
+            && start_heading[1].is_finite()
+            && start_heading[0] <= start_heading[1])
+        {
+            return Err(GoalError::field(
+                path,
+                "start.heading",
+                format!("{start_heading:?}"),
+                "[low, high] radians with low <= high",
+            ));
         }
         let goal = Aabb::from_spec(file.goal.min, file.goal.max);
         check_box(path, "goal", goal, Some(bounds))?;
@@ -389,17 +419,42 @@ impl GoalMap {
         for (i, poly) in file.obstacles.iter().enumerate() {
             let field = format!("obstacles[{i}].vertices");
             if poly.vertices.len() < 3 {
-                return Err(GoalError::field(path, field, poly.vertices.len(), "at least 3 vertices"));
+                return Err(GoalError::field(
+                    path,
+                    field,
+                    poly.vertices.len(),
+                    "at least 3 vertices",
+                ));
             }
-            let verts: Vec<Vec2> = poly.vertices.iter().map(|v| Vec2::new(v[0], v[1])).collect();
-            if let Some(v) = verts.iter().find(|v| !v.is_finite() || !bounds.contains(**v)) {
-                return Err(GoalError::field(path, field, format!("[{}, {}]", v.x, v.y), "finite vertices inside the bounds"));
+            let verts: Vec<Vec2> = poly
+                .vertices
+                .iter()
+                .map(|v| Vec2::new(v[0], v[1]))
+                .collect();
+            if let Some(v) = verts
+                .iter()
+                .find(|v| !v.is_finite() || !bounds.contains(**v))
+            {
+                return Err(GoalError::field(
+                    path,
+                    field,
+                    format!("[{}, {}]", v.x, v.y),
+                    "finite vertices inside the bounds",
+                ));
             }
             if polygon_self_intersects(&verts) {
-                return Err(GoalError::SelfIntersecting { path: path.to_string(), index: i });
+                return Err(GoalError::SelfIntersecting {
+                    path: path.to_string(),
+                    index: i,
+                });
             }
             if signed_area2(&verts).abs() < 1e-9 {
-                return Err(GoalError::field(path, field, "zero area", "a polygon with area > 0"));
+                return Err(GoalError::field(
+                    path,
+                    field,
+                    "zero area",
+                    "a polygon with area > 0",
+                ));
             }
             polygons_raw.push(verts);
         }
@@ -414,17 +469,25 @@ impl GoalMap {
             .collect();
         for (i, d) in file.dynamic.iter().enumerate() {
             check_dynamic(path, i, d, bounds)?;
-            if let DynamicSpec::Waypoints { radius, waypoints, .. } = d {
+            if let DynamicSpec::Waypoints {
+                radius, waypoints, ..
+            } = d
+            {
                 let n = waypoints.len();
                 for k in 0..n {
                     let (a, b) = (waypoints[k], waypoints[(k + 1) % n]);
                     let (a, b) = (Vec2::new(a[0], a[1]), Vec2::new(b[0], b[1]));
-                    if let Some(j) = polygons.iter().position(|p| segment_polygon_dist(a, b, p) < *radius) {
+                    if let Some(j) = polygons
+                        .iter()
+                        .position(|p| segment_polygon_dist(a, b, p) < *radius)
+                    {
                         return Err(GoalError::field(
                             path,
                             format!("dynamic[{i}].waypoints"),
                             format!("leg {k} -> {}", (k + 1) % n),
-                            format!("a loop (last point back to the first) that keeps {radius} m clear of obstacles (it crosses polygon {j})"),
+                            format!(
+                                "a loop (last point back to the first) that keeps {radius} m clear of obstacles (it crosses polygon {j})"
+                            ),
                         ));
                     }
                 }
@@ -433,11 +496,17 @@ impl GoalMap {
         let grid = OccupancyGrid::build(bounds, &polygons, r.radius, GRID_CELL);
         let start_cells = grid.free_cells_in(start);
         if start_cells.is_empty() {
-            return Err(GoalError::StartBlocked { path: path.to_string(), radius: r.radius });
+            return Err(GoalError::StartBlocked {
+                path: path.to_string(),
+                radius: r.radius,
+            });
         }
         let reach = grid.reachable_from(&start_cells);
         if grid.free_cells_in(goal).iter().all(|&c| !reach[c]) {
-            return Err(GoalError::GoalUnreachable { path: path.to_string(), radius: r.radius });
+            return Err(GoalError::GoalUnreachable {
+                path: path.to_string(),
+                radius: r.radius,
+            });
         }
         Ok(Self {
             name: file.name,
@@ -477,29 +546,68 @@ fn check_dynamic(path: &str, i: usize, d: &DynamicSpec, bounds: Aabb) -> Result<
         }
     };
     match d {
-        DynamicSpec::Linear { count, radius, speed, min, max } => {
+        DynamicSpec::Linear {
+            count,
+            radius,
+            speed,
+            min,
+            max,
+        } => {
             check_count(*count)?;
             check_range(path, &f("radius"), *radius, 0.0, 2.0, true)?;
             check_range(path, &f("speed[0]"), speed[0], 0.0, 5.0, false)?;
             check_range(path, &f("speed[1]"), speed[1], speed[0], 5.0, false)?;
-            check_box(path, &format!("dynamic[{i}] box"), Aabb::from_spec(*min, *max), Some(bounds))
+            check_box(
+                path,
+                &format!("dynamic[{i}] box"),
+                Aabb::from_spec(*min, *max),
+                Some(bounds),
+            )
         }
-        DynamicSpec::Waypoints { radius, speed, waypoints } => {
+        DynamicSpec::Waypoints {
+            radius,
+            speed,
+            waypoints,
+        } => {
             check_range(path, &f("radius"), *radius, 0.0, 2.0, true)?;
             check_range(path, &f("speed"), *speed, 0.0, 5.0, true)?;
             if waypoints.len() < 2 {
-                return Err(GoalError::field(path, f("waypoints"), waypoints.len(), "at least 2 points"));
+                return Err(GoalError::field(
+                    path,
+                    f("waypoints"),
+                    waypoints.len(),
+                    "at least 2 points",
+                ));
             }
-            match waypoints.iter().find(|w| !bounds.contains(Vec2::new(w[0], w[1]))) {
-                Some(w) => Err(GoalError::field(path, f("waypoints"), format!("{w:?}"), "points inside the bounds")),
+            match waypoints
+                .iter()
+                .find(|w| !bounds.contains(Vec2::new(w[0], w[1])))
+            {
+                Some(w) => Err(GoalError::field(
+                    path,
+                    f("waypoints"),
+                    format!("{w:?}"),
+                    "points inside the bounds",
+                )),
                 None => Ok(()),
             }
         }
-        DynamicSpec::Orca { count, radius, speed, min, max } => {
+        DynamicSpec::Orca {
+            count,
+            radius,
+            speed,
+            min,
+            max,
+        } => {
             check_count(*count)?;
             check_range(path, &f("radius"), *radius, 0.0, 2.0, true)?;
             check_range(path, &f("speed"), *speed, 0.0, 5.0, true)?;
-            check_box(path, &format!("dynamic[{i}] box"), Aabb::from_spec(*min, *max), Some(bounds))
+            check_box(
+                path,
+                &format!("dynamic[{i}] box"),
+                Aabb::from_spec(*min, *max),
+                Some(bounds),
+            )
         }
     }
 }

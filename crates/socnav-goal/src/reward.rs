@@ -34,14 +34,32 @@ pub struct RewardParams {
 
 impl Default for RewardParams {
     fn default() -> Self {
-        Self { alpha: 0.05, beta: 20.0, psi: -0.02, angle_weight: 0.05, progress: 1.0, goal: 10.0, collision: -10.0, timeout: -2.0 }
+        Self {
+            alpha: 0.05,
+            beta: 20.0,
+            psi: -0.02,
+            angle_weight: 0.05,
+            progress: 1.0,
+            goal: 10.0,
+            collision: -10.0,
+            timeout: -2.0,
+        }
     }
 }
 
 impl RewardParams {
     /// Checks that every weight is finite and `beta > 0`.
     pub fn validate(&self) -> Result<(), String> {
-        let all = [self.alpha, self.beta, self.psi, self.angle_weight, self.progress, self.goal, self.collision, self.timeout];
+        let all = [
+            self.alpha,
+            self.beta,
+            self.psi,
+            self.angle_weight,
+            self.progress,
+            self.goal,
+            self.collision,
+            self.timeout,
+        ];
         if all.iter().any(|v| !v.is_finite()) {
             return Err("reward weights must be finite".into());
         }
@@ -53,10 +71,17 @@ impl RewardParams {
 
     /// The reward of the frame that led from `before` to `after` with `outcome`; `range`
     /// is the sensors' range.
-    pub fn frame(&self, before: &Observation, after: &Observation, outcome: GoalOutcome, range: f64) -> f64 {
+    pub fn frame(
+        &self,
+        before: &Observation,
+        after: &Observation,
+        outcome: GoalOutcome,
+        range: f64,
+    ) -> f64 {
         let d_obs = (after.min_reading() / range).clamp(0.0, 1.0);
         let a_diff = after.heading_error.abs() / std::f64::consts::PI;
-        let shaped = -self.alpha + d_obs / self.beta + self.psi * after.goal_distance - self.angle_weight * a_diff
+        let shaped = -self.alpha + d_obs / self.beta + self.psi * after.goal_distance
+            - self.angle_weight * a_diff
             + self.progress * (before.goal_distance - after.goal_distance);
         shaped
             + match outcome {
@@ -73,13 +98,25 @@ mod tests {
     use super::*;
 
     fn obs(d: f64, a: f64, r: f64) -> Observation {
-        Observation { goal_distance: d, heading_error: a, readings: vec![r, r, r] }
+        Observation {
+            goal_distance: d,
+            heading_error: a,
+            readings: vec![r, r, r],
+        }
     }
 
     #[test]
     fn paper_terms_without_progress_match_equation_one() {
-        let p = RewardParams { progress: 0.0, ..RewardParams::default() };
-        let r = p.frame(&obs(5.0, 0.0, 3.0), &obs(4.0, std::f64::consts::PI / 2.0, 1.5), GoalOutcome::Running, 3.0);
+        let p = RewardParams {
+            progress: 0.0,
+            ..RewardParams::default()
+        };
+        let r = p.frame(
+            &obs(5.0, 0.0, 3.0),
+            &obs(4.0, std::f64::consts::PI / 2.0, 1.5),
+            GoalOutcome::Running,
+            3.0,
+        );
         let want = -0.05 + 0.5 / 20.0 - 0.02 * 4.0 - 0.05 * 0.5;
         assert!((r - want).abs() < 1e-12);
     }

@@ -27,7 +27,10 @@ pub struct Pgm {
 }
 
 fn pgm_err(path: &str, problem: impl Into<String>) -> GoalError {
-    GoalError::Pgm { path: path.to_string(), problem: problem.into() }
+    GoalError::Pgm {
+        path: path.to_string(),
+        problem: problem.into(),
+    }
 }
 
 impl Pgm {
@@ -55,49 +58,89 @@ impl Pgm {
         };
         let magic = token(&mut pos).ok_or_else(|| pgm_err(path, "empty file"))?;
         if magic != "P5" && magic != "P2" {
-            return Err(pgm_err(path, format!("magic number `{magic}`: allowed P5 (binary) or P2 (ASCII)")));
+            return Err(pgm_err(
+                path,
+                format!("magic number `{magic}`: allowed P5 (binary) or P2 (ASCII)"),
+            ));
         }
         let number = |name: &str, pos: &mut usize| -> Result<usize, GoalError> {
-            let t = token(pos).ok_or_else(|| pgm_err(path, format!("header ends before `{name}`")))?;
-            t.parse::<usize>().map_err(|_| pgm_err(path, format!("`{name}` = `{t}`: allowed a positive integer")))
+            let t =
+                token(pos).ok_or_else(|| pgm_err(path, format!("header ends before `{name}`")))?;
+            t.parse::<usize>().map_err(|_| {
+                pgm_err(
+                    path,
+                    format!("`{name}` = `{t}`: allowed a positive integer"),
+                )
+            })
         };
         let width = number("width", &mut pos)?;
         let height = number("height", &mut pos)?;
         let maxval = number("maxval", &mut pos)?;
         if width == 0 || height == 0 || width > 20_000 || height > 20_000 {
-            return Err(pgm_err(path, format!("size {width} x {height}: allowed 1..=20000 on each side")));
+            return Err(pgm_err(
+                path,
+                format!("size {width} x {height}: allowed 1..=20000 on each side"),
+            ));
         }
         if !(1..=255).contains(&maxval) {
-            return Err(pgm_err(path, format!("maxval {maxval}: allowed 1..=255 (8-bit images)")));
+            return Err(pgm_err(
+                path,
+                format!("maxval {maxval}: allowed 1..=255 (8-bit images)"),
+            ));
         }
         let n = width * height;
         let pixels = if magic == "P5" {
             let data = &bytes[(pos + 1).min(bytes.len())..];
             if data.len() < n {
-                return Err(pgm_err(path, format!("{} pixel bytes, the header promises {width} x {height} = {n}", data.len())));
+                return Err(pgm_err(
+                    path,
+                    format!(
+                        "{} pixel bytes, the header promises {width} x {height} = {n}",
+                        data.len()
+                    ),
+                ));
             }
             data[..n].to_vec()
         } else {
             let mut px = Vec::with_capacity(n);
             for k in 0..n {
-                let t = token(&mut pos).ok_or_else(|| pgm_err(path, format!("{k} pixel values, the header promises {n}")))?;
-                let v: usize = t.parse().map_err(|_| pgm_err(path, format!("pixel {k} = `{t}`: allowed 0..={maxval}")))?;
+                let t = token(&mut pos).ok_or_else(|| {
+                    pgm_err(path, format!("{k} pixel values, the header promises {n}"))
+                })?;
+                let v: usize = t.parse().map_err(|_| {
+                    pgm_err(path, format!("pixel {k} = `{t}`: allowed 0..={maxval}"))
+                })?;
                 if v > maxval {
-                    return Err(pgm_err(path, format!("pixel {k} = {v}: allowed 0..={maxval}")));
+                    return Err(pgm_err(
+                        path,
+                        format!("pixel {k} = {v}: allowed 0..={maxval}"),
+                    ));
                 }
                 px.push(v as u8);
             }
             px
         };
         if let Some(k) = pixels.iter().position(|&v| v as usize > maxval) {
-            return Err(pgm_err(path, format!("pixel {k} = {}: allowed 0..={maxval}", pixels[k])));
+            return Err(pgm_err(
+                path,
+                format!("pixel {k} = {}: allowed 0..={maxval}", pixels[k]),
+            ));
         }
-        Ok(Self { width, height, maxval: maxval as u16, pixels })
+        Ok(Self {
+            width,
+            height,
+            maxval: maxval as u16,
+            pixels,
+        })
     }
 
     /// Binary P5 bytes.
     pub fn to_p5(&self) -> Vec<u8> {
-        let mut out = format!("P5\n# socnav\n{} {}\n{}\n", self.width, self.height, self.maxval).into_bytes();
+        let mut out = format!(
+            "P5\n# socnav\n{} {}\n{}\n",
+            self.width, self.height, self.maxval
+        )
+        .into_bytes();
         out.extend_from_slice(&self.pixels);
         out
     }
@@ -134,11 +177,15 @@ impl RosMap {
                 continue;
             }
             if let Some((k, v)) = line.split_once(':') {
-                kv.insert(k.trim().to_string(), v.trim().trim_matches('"').trim_matches('\'').to_string());
+                kv.insert(
+                    k.trim().to_string(),
+                    v.trim().trim_matches('"').trim_matches('\'').to_string(),
+                );
             }
         }
         let get = |k: &str| kv.get(k).map(String::as_str);
-        let image = get("image").ok_or_else(|| yaml_err(&p, "image", "missing", "the PGM file name"))?;
+        let image =
+            get("image").ok_or_else(|| yaml_err(&p, "image", "missing", "the PGM file name"))?;
         let num = |k: &str, default: Option<f64>| -> Result<f64, GoalError> {
             match get(k) {
                 Some(v) => v.parse::<f64>().map_err(|_| yaml_err(&p, k, v, "a number")),
@@ -147,9 +194,15 @@ impl RosMap {
         };
         let resolution = num("resolution", None)?;
         if !(resolution.is_finite() && resolution > 0.0 && resolution <= 10.0) {
-            return Err(yaml_err(&p, "resolution", &resolution.to_string(), "(0, 10] metres per pixel"));
+            return Err(yaml_err(
+                &p,
+                "resolution",
+                &resolution.to_string(),
+                "(0, 10] metres per pixel",
+            ));
         }
-        let origin_text = get("origin").ok_or_else(|| yaml_err(&p, "origin", "missing", "[x, y, yaw]"))?;
+        let origin_text =
+            get("origin").ok_or_else(|| yaml_err(&p, "origin", "missing", "[x, y, yaw]"))?;
         let parts: Vec<f64> = origin_text
             .trim_matches(|c| c == '[' || c == ']')
             .split(',')
@@ -157,10 +210,20 @@ impl RosMap {
             .collect::<Result<_, _>>()
             .map_err(|_| yaml_err(&p, "origin", origin_text, "[x, y, yaw] numbers"))?;
         if parts.len() != 3 || parts.iter().any(|v| !v.is_finite()) {
-            return Err(yaml_err(&p, "origin", origin_text, "[x, y, yaw] finite numbers"));
+            return Err(yaml_err(
+                &p,
+                "origin",
+                origin_text,
+                "[x, y, yaw] finite numbers",
+            ));
         }
         if parts[2].abs() > 1e-9 {
-            return Err(yaml_err(&p, "origin", origin_text, "yaw 0 (rotated maps are not supported)"));
+            return Err(yaml_err(
+                &p,
+                "origin",
+                origin_text,
+                "yaw 0 (rotated maps are not supported)",
+            ));
         }
         let negate = num("negate", Some(0.0))?;
         if negate != 0.0 && negate != 1.0 {
@@ -168,22 +231,44 @@ impl RosMap {
         }
         let occupied_thresh = num("occupied_thresh", Some(0.65))?;
         if !(0.0..=1.0).contains(&occupied_thresh) {
-            return Err(yaml_err(&p, "occupied_thresh", &occupied_thresh.to_string(), "[0, 1]"));
+            return Err(yaml_err(
+                &p,
+                "occupied_thresh",
+                &occupied_thresh.to_string(),
+                "[0, 1]",
+            ));
         }
         if let Some(mode) = get("mode")
             && mode != "trinary"
             && mode != "scale"
         {
-            return Err(yaml_err(&p, "mode", mode, "trinary or scale (raw is not supported)"));
+            return Err(yaml_err(
+                &p,
+                "mode",
+                mode,
+                "trinary or scale (raw is not supported)",
+            ));
         }
         let image_path = yaml_path.parent().unwrap_or(Path::new(".")).join(image);
         let bytes = std::fs::read(&image_path).map_err(|e| GoalError::io(&image_path, e))?;
         let pgm = Pgm::parse(&bytes, &image_path.display().to_string())?;
-        Ok(Self::from_pgm(&pgm, resolution, Vec2::new(parts[0], parts[1]), negate == 1.0, occupied_thresh))
+        Ok(Self::from_pgm(
+            &pgm,
+            resolution,
+            Vec2::new(parts[0], parts[1]),
+            negate == 1.0,
+            occupied_thresh,
+        ))
     }
 
     /// Occupancy from an image with map_server's rule.
-    pub fn from_pgm(pgm: &Pgm, resolution: f64, origin: Vec2, negate: bool, occupied_thresh: f64) -> Self {
+    pub fn from_pgm(
+        pgm: &Pgm,
+        resolution: f64,
+        origin: Vec2,
+        negate: bool,
+        occupied_thresh: f64,
+    ) -> Self {
         let max = pgm.maxval as f64;
         let occupied = pgm
             .pixels
@@ -194,7 +279,13 @@ impl RosMap {
                 p > occupied_thresh
             })
             .collect();
-        Self { resolution, origin, occupied, width: pgm.width, height: pgm.height }
+        Self {
+            resolution,
+            origin,
+            occupied,
+            width: pgm.width,
+            height: pgm.height,
+        }
     }
 
     /// The image as map_saver writes it: 0 occupied, 254 free.
@@ -203,7 +294,11 @@ impl RosMap {
             width: self.width,
             height: self.height,
             maxval: 255,
-            pixels: self.occupied.iter().map(|&o| if o { 0 } else { 254 }).collect(),
+            pixels: self
+                .occupied
+                .iter()
+                .map(|&o| if o { 0 } else { 254 })
+                .collect(),
         }
     }
 
@@ -245,7 +340,10 @@ impl RosMap {
             }
             let mut next_open = Vec::new();
             for (s, e) in runs {
-                if let Some(k) = open.iter().position(|o| o.0 == s && o.1 == e && o.3 + 1 == row_from_bottom) {
+                if let Some(k) = open
+                    .iter()
+                    .position(|o| o.0 == s && o.1 == e && o.3 + 1 == row_from_bottom)
+                {
                     let mut o = open.swap_remove(k);
                     o.3 = row_from_bottom;
                     next_open.push(o);
@@ -275,27 +373,40 @@ mod tests {
 
     #[test]
     fn ascii_pgm_parses_with_comments() {
-        let pgm = Pgm::parse(b"P2\n# a comment\n3 2\n255\n0 254 254\n254 254 0\n", "t.pgm").unwrap();
+        let pgm = Pgm::parse(
+            b"P2\n# a comment\n3 2\n255\n0 254 254\n254 254 0\n",
+            "t.pgm",
+        )
+        .unwrap();
         assert_eq!((pgm.width, pgm.height), (3, 2));
         assert_eq!(pgm.pixels, vec![0, 254, 254, 254, 254, 0]);
     }
 
     #[test]
     fn truncated_binary_pgm_is_rejected_with_pixel_count() {
-        let err = Pgm::parse(b"P5\n4 4\n255\n\x00\x00", "t.pgm").unwrap_err().to_string();
+        let err = Pgm::parse(b"P5\n4 4\n255\n\x00\x00", "t.pgm")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("2 pixel bytes") && err.contains("16"), "{err}");
     }
 
     #[test]
     fn wrong_magic_is_rejected() {
-        let err = Pgm::parse(b"P6\n1 1\n255\n\x00", "t.pgm").unwrap_err().to_string();
+        let err = Pgm::parse(b"P6\n1 1\n255\n\x00", "t.pgm")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("magic number `P6`"), "{err}");
     }
 
     #[test]
     fn block_of_occupied_cells_becomes_one_rectangle() {
         // 4x3 image, a 2x2 block at the top-left.
-        let pgm = Pgm { width: 4, height: 3, maxval: 255, pixels: vec![0, 0, 254, 254, 0, 0, 254, 254, 254, 254, 254, 254] };
+        let pgm = Pgm {
+            width: 4,
+            height: 3,
+            maxval: 255,
+            pixels: vec![0, 0, 254, 254, 0, 0, 254, 254, 254, 254, 254, 254],
+        };
         let m = RosMap::from_pgm(&pgm, 0.5, Vec2::new(-1.0, 0.0), false, 0.65);
         let polys = m.obstacle_polygons();
         assert_eq!(polys.len(), 1);

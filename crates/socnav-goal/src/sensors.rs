@@ -40,14 +40,52 @@ impl SensorLayout {
     /// rays (together -67.5..67.5 degrees), 3 m: the paper's RL robot.
     pub fn front3() -> Self {
         let q = std::f64::consts::FRAC_PI_4;
-        Self { angles: vec![q, 0.0, -q], range: 3.0, goal_cone: 0.35, sweep: q, sweep_rays: 5 }
+        Self {
+            angles: vec![q, 0.0, -q],
+            range: 3.0,
+            goal_cone: 0.35,
+            sweep: q,
+            sweep_rays: 5,
+        }
     }
 
     /// Six sensors in six directions (every 60 degrees from straight ahead), each sweeping
     /// its 60 degrees with 5 rays (together all around), 3 m: the paper's supervised robot.
     pub fn around6() -> Self {
         let s = std::f64::consts::PI / 3.0;
-        Self { angles: (0..6).map(|i| i as f64 * s).map(crate::diff_drive::wrap_angle).collect(), range: 3.0, goal_cone: 0.35, sweep: s, sweep_rays: 5 }
+        Self {
+            angles: (0..6)
+                .map(|i| i as f64 * s)
+                .map(crate::diff_drive::wrap_angle)
+                .collect(),
+            range: 3.0,
+            goal_cone: 0.35,
+            sweep: s,
+            sweep_rays: 5,
+        }
+    }
+
+    /// Six sensors fanned ahead (+-20, +-60, +-100 degrees), each sweeping 40 degrees with
+    /// 5 rays (together -120..120 degrees), 3 m. The paper's "6 sensors in six
+    /// directions" with two sensors straddling the heading, so the robot can tell on which
+    /// side of its path an obstacle lies (with [`SensorLayout::around6`] one sensor covers
+    /// the whole front).
+    pub fn fan6() -> Self {
+        let d = std::f64::consts::PI / 180.0;
+        Self {
+            angles: vec![
+                100.0 * d,
+                60.0 * d,
+                20.0 * d,
+                -20.0 * d,
+                -60.0 * d,
+                -100.0 * d,
+            ],
+            range: 3.0,
+            goal_cone: 0.35,
+            sweep: 40.0 * d,
+            sweep_rays: 5,
+        }
     }
 
     /// Ray offsets of one sensor's sweep relative to its angle.
@@ -56,31 +94,51 @@ impl SensorLayout {
         if n == 1 || self.sweep == 0.0 {
             return vec![0.0];
         }
-        (0..n).map(|k| -self.sweep / 2.0 + self.sweep * k as f64 / (n - 1) as f64).collect()
+        (0..n)
+            .map(|k| -self.sweep / 2.0 + self.sweep * k as f64 / (n - 1) as f64)
+            .collect()
     }
 
-    /// A named preset: `front3` or `around6`.
+    /// A named preset: `front3`, `around6` or `fan6`.
     pub fn preset(name: &str) -> Option<Self> {
         match name {
             "front3" => Some(Self::front3()),
             "around6" => Some(Self::around6()),
+            "fan6" => Some(Self::fan6()),
             _ => None,
         }
     }
 
     /// Checks the layout: 1..=64 finite angles, range in (0, 100], goal_cone in [0, pi].
     pub fn validate(&self) -> Result<(), String> {
-        if self.angles.is_empty() || self.angles.len() > 64 || self.angles.iter().any(|a| !a.is_finite()) {
-            return Err(format!("sensor angles: {} values, allowed 1..=64 finite radians", self.angles.len()));
+        if self.angles.is_empty()
+            || self.angles.len() > 64
+            || self.angles.iter().any(|a| !a.is_finite())
+        {
+            return Err(format!(
+                "sensor angles: {} values, allowed 1..=64 finite radians",
+                self.angles.len()
+            ));
         }
         if !(self.range.is_finite() && self.range > 0.0 && self.range <= 100.0) {
-            return Err(format!("sensor range {}: allowed (0, 100] metres", self.range));
+            return Err(format!(
+                "sensor range {}: allowed (0, 100] metres",
+                self.range
+            ));
         }
-        if !(0.0..=std::f64::consts::TAU).contains(&self.sweep) || !(1..=64).contains(&self.sweep_rays) {
-            return Err(format!("sensor sweep {} with {} rays: allowed [0, 2 pi] radians and 1..=64 rays", self.sweep, self.sweep_rays));
+        if !(0.0..=std::f64::consts::TAU).contains(&self.sweep)
+            || !(1..=64).contains(&self.sweep_rays)
+        {
+            return Err(format!(
+                "sensor sweep {} with {} rays: allowed [0, 2 pi] radians and 1..=64 rays",
+                self.sweep, self.sweep_rays
+            ));
         }
         if !(0.0..=std::f64::consts::PI).contains(&self.goal_cone) {
-            return Err(format!("sensor goal_cone {}: allowed [0, pi] radians", self.goal_cone));
+            return Err(format!(
+                "sensor goal_cone {}: allowed [0, pi] radians",
+                self.goal_cone
+            ));
         }
         Ok(())
     }
@@ -89,7 +147,11 @@ impl SensorLayout {
     /// `ray_to_goal` is the angle between the ray and the goal direction.
     pub fn reading(&self, hit: f64, goal_distance: f64, ray_to_goal: f64) -> f64 {
         let d = hit.clamp(0.0, self.range);
-        if ray_to_goal.abs() <= self.goal_cone && d > goal_distance { self.range } else { d }
+        if ray_to_goal.abs() <= self.goal_cone && d > goal_distance {
+            self.range
+        } else {
+            d
+        }
     }
 }
 
@@ -107,11 +169,19 @@ pub struct SensorProfile {
 
 impl SensorProfile {
     /// The paper's robot: raw 0..4820 to the game's 1..20.
-    pub const AMIGOBOT: SensorProfile = SensorProfile { raw_max: 4820.0, sim_min: 1.0, sim_max: 20.0 };
+    pub const AMIGOBOT: SensorProfile = SensorProfile {
+        raw_max: 4820.0,
+        sim_min: 1.0,
+        sim_max: 20.0,
+    };
 
     /// The simulated reading of a raw value (clipped to `[0, raw_max]` first).
     pub fn to_sim(&self, raw: f64) -> f64 {
-        let f = if raw.is_nan() { 1.0 } else { (raw / self.raw_max).clamp(0.0, 1.0) };
+        let f = if raw.is_nan() {
+            1.0
+        } else {
+            (raw / self.raw_max).clamp(0.0, 1.0)
+        };
         self.sim_min + f * (self.sim_max - self.sim_min)
     }
 
@@ -154,6 +224,7 @@ mod tests {
     fn presets_have_paper_sensor_counts() {
         assert_eq!(SensorLayout::front3().angles.len(), 3);
         assert_eq!(SensorLayout::around6().angles.len(), 6);
+        assert_eq!(SensorLayout::fan6().angles.len(), 6);
         assert!(SensorLayout::preset("nope").is_none());
     }
 }

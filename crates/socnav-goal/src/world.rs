@@ -51,12 +51,25 @@ pub struct Observation {
 }
 
 impl Observation {
-    /// The network input: goal distance / `distance_scale` (clipped to 1), heading error /
-    /// pi, readings / range.
+    /// Features that encode the goal (before the readings), see [`Observation::features`].
+    pub const GOAL_FEATURES: usize = 4;
+
+    /// Width of the feature vector for `rays` sensors.
+    pub fn feature_width(rays: usize) -> usize {
+        Self::GOAL_FEATURES + rays
+    }
+
+    /// The network input: goal distance twice — over `distance_scale` (clipped to 1) for
+    /// the far field and squashed as `d / (1 + d)` so the last metres stay visible — the
+    /// heading error as its sine and cosine (no jump behind the robot), then readings /
+    /// range.
     pub fn features(&self, distance_scale: f64, range: f64) -> Vec<f32> {
-        let mut f = Vec::with_capacity(2 + self.readings.len());
-        f.push((self.goal_distance / distance_scale).min(1.0) as f32);
-        f.push((self.heading_error / std::f64::consts::PI) as f32);
+        let d = self.goal_distance;
+        let mut f = Vec::with_capacity(Self::feature_width(self.readings.len()));
+        f.push((d / distance_scale).min(1.0) as f32);
+        f.push((d / (1.0 + d)) as f32);
+        f.push(self.heading_error.sin() as f32);
+        f.push(self.heading_error.cos() as f32);
         f.extend(self.readings.iter().map(|r| (r / range) as f32));
         f
     }
@@ -97,6 +110,20 @@ pub struct GoalWorld {
     pub distance: f64,
     /// Current outcome.
     pub outcome: GoalOutcome,
+    /// What the robot hit, after a collision.
+    pub collider: Option<Collider>,
+}
+
+/// What a collision was with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Collider {
+    /// The map's bounds.
+    Wall,
+    /// Static polygon `i`.
+    Obstacle(usize),
+    /// Dynamic obstacle `i`.
+    Dynamic(usize),
 }
 
 fn rng_from(seed: u64) -> NumpyRandom {
@@ -112,12 +139,19 @@ impl GoalWorld {
             for _ in 0..500 {
                 let p = Vec2::new(rng.uniform(b.min.x, b.max.x), rng.uniform(b.min.y, b.max.y));
                 let c = grid.cell_of(p);
-                if !grid.is_blocked(c) && map.reachable[c] && away.is_none_or(|a| a.distance(p) > 1.0) {
+                if !grid.is_blocked(c)
+                    && map.reachable[c]
+                    && away.is_none_or(|a| a.distance(p) > 1.0)
+                {
                     return p;
                 }
             }
             // The map was validated: the box has free, reachable cells.
-            let cells: Vec<usize> = grid.free_cells_in(b).into_iter().filter(|&c| map.reachable[c]).collect();
+            let cells: Vec<usize> = grid
+                .free_cells_in(b)
+                .into_iter()
+                .filter(|&c| map.reachable[c])
+                .collect();
             grid.center(cells[rng.below(cells.len().max(1) as u64) as usize % cells.len().max(1)])
         };
         let start = draw(&mut rng, map.start, None);
@@ -126,7 +160,10 @@ impl GoalWorld {
         let keep = [(start, map.robot.radius + 1.0), (goal, 0.6)];
         let dynamic = DynamicObstacles::sample(&map, &mut rng, &keep, map.robot.time_step);
         Self {
-            pose: Pose { position: start, heading: wrap_angle(heading) },
+            pose: Pose {
+                position: start,
+                heading: wrap_angle(heading),
+            },
             goal,
             dynamic,
             rng,
@@ -135,6 +172,7 @@ impl GoalWorld {
             steps: 0,
             distance: 0.0,
             outcome: GoalOutcome::Running,
+            collider: None,
             map,
         }
     }
@@ -200,25 +238,41 @@ impl GoalWorld {
                         let th = self.pose.heading + a + o;
                         let dir = Vec2::new(th.cos(), th.sin());
                         let hit = self.cast(self.pose.position + dir * r, dir);
-                        layout.reading(hit, (goal_distance - r).max(0.0), wrap_angle(heading_error - a - o))
+                        layout.reading(
+                            hit,
+                            (goal_distance - r).max(0.0),
+                            wrap_angle(heading_error - a - o),
+                        )
                     })
                     .fold(f64::INFINITY, f64::min)
             })
             .collect();
-        Observation { goal_distance, heading_error, readings }
+        Observation {
+            goal_distance,
+            heading_error,
+            readings,
+        }
     }
 
-    fn collides(&self, from: Vec2, to: Vec2) -> bool {
+    fn collider(&self, from: Vec2, to: Vec2) -> Option<Collider> {
         let m = &self.map;
         let r = m.robot.radius;
         let b = m.bounds;
         if to.x - r < b.min.x || to.y - r < b.min.y || to.x + r > b.max.x || to.y + r > b.max.y {
-            return true;
+            return Some(Collider::Wall);
         }
-        if m.polygons.iter().any(|p| segment_polygon_dist(from, to, p) < r) {
-            return true;
+        if let Some(i) = m
+            .polygons
+            .iter()
+            .position(|p| segment_polygon_dist(from, to, p) < r)
+        {
+            return Some(Collider::Obstacle(i));
         }
-        self.dynamic.discs().iter().any(|d| d.position.distance(to) < r + d.radius)
+        self.dynamic
+            .discs()
+            .iter()
+            .position(|d| d.position.distance(to) < r + d.radius)
+            .map(Collider::Dynamic)
     }
 
     /// One step with `cmd` (clamped to the robot's limits). After a terminal outcome the
@@ -227,14 +281,19 @@ impl GoalWorld {
         let robot = self.map.robot;
         let command = robot.limits().clamp(cmd);
         if self.outcome.is_terminal() {
-            return StepInfo { command, outcome: self.outcome, travelled: 0.0 };
+            return StepInfo {
+                command,
+                outcome: self.outcome,
+                travelled: 0.0,
+            };
         }
         let dt = robot.time_step;
         let from = self.pose.position;
         let next = integrate(self.pose, command, dt);
         self.velocity = (next.position - from) * (1.0 / dt);
         let map = Arc::clone(&self.map);
-        self.dynamic.step(&map, dt, (from, self.velocity), &mut self.rng);
+        self.dynamic
+            .step(&map, dt, (from, self.velocity), &mut self.rng);
         self.pose = next;
         let travelled = command.v.abs() * dt;
         self.distance += travelled;
@@ -242,18 +301,27 @@ impl GoalWorld {
         self.steps += 1;
         let spec = &map.goal_spec;
         let heading_ok = match spec.heading {
-            Some(h) => wrap_angle(self.pose.heading - h).abs() <= spec.heading_tolerance.unwrap_or(0.3),
+            Some(h) => {
+                wrap_angle(self.pose.heading - h).abs() <= spec.heading_tolerance.unwrap_or(0.3)
+            }
             None => true,
         };
-        self.outcome = if self.collides(from, next.position) {
+        self.collider = self.collider(from, next.position);
+        self.outcome = if self.collider.is_some() {
             GoalOutcome::Collision
-        } else if heading_ok && point_to_segment_dist(from, next.position, self.goal) <= spec.tolerance {
+        } else if heading_ok
+            && point_to_segment_dist(from, next.position, self.goal) <= spec.tolerance
+        {
             GoalOutcome::Reached
         } else if self.time >= robot.time_limit - 1e-9 {
             GoalOutcome::Timeout
         } else {
             GoalOutcome::Running
         };
-        StepInfo { command, outcome: self.outcome, travelled }
+        StepInfo {
+            command,
+            outcome: self.outcome,
+            travelled,
+        }
     }
 }

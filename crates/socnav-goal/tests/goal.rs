@@ -5,7 +5,10 @@
 use proptest::prelude::*;
 use socnav_goal::map::Aabb;
 use socnav_goal::raycast::{point_polygon_edge_dist, ray_box_inside, ray_circle, ray_polygon};
-use socnav_goal::{Command, Expert, ExpertParams, GoalError, GoalMap, GoalOutcome, GoalWorld, Pgm, Pose, RosMap, SensorLayout};
+use socnav_goal::{
+    Command, Expert, ExpertParams, GoalError, GoalMap, GoalOutcome, GoalWorld, Pgm, Pose, RosMap,
+    SensorLayout,
+};
 use socnav_sim::Vec2;
 use socnav_sim::geometry::point_in_polygon;
 use std::path::{Path, PathBuf};
@@ -42,7 +45,11 @@ fn every_shipped_map_loads_and_samples_free_episodes() {
             let map = Arc::new(GoalMap::load(&p).unwrap_or_else(|e| panic!("{e}")));
             for seed in 0..20 {
                 let w = GoalWorld::new(Arc::clone(&map), seed);
-                assert!(!map.grid.is_blocked(map.grid.cell_of(w.pose.position)), "{}: start blocked", map.name);
+                assert!(
+                    !map.grid.is_blocked(map.grid.cell_of(w.pose.position)),
+                    "{}: start blocked",
+                    map.name
+                );
                 assert!(w.goal_distance() > 1.0);
             }
             names.push(map.name.clone());
@@ -54,41 +61,63 @@ fn every_shipped_map_loads_and_samples_free_episodes() {
 
 #[test]
 fn self_intersecting_polygon_is_rejected_by_index() {
-    let e = map_error(&format!("{HEAD}[[obstacles]]\nvertices = [[4.0, 4.0], [6.0, 6.0], [6.0, 4.0], [4.0, 6.0]]\n"));
+    let e = map_error(&format!(
+        "{HEAD}[[obstacles]]\nvertices = [[4.0, 4.0], [6.0, 6.0], [6.0, 4.0], [4.0, 6.0]]\n"
+    ));
     assert!(e.contains("obstacles[0] is self-intersecting"), "{e}");
 }
 
 #[test]
 fn start_region_inside_obstacle_is_rejected() {
-    let e = map_error(&format!("{HEAD}[[obstacles]]\nvertices = [[0.5, 0.5], [2.5, 0.5], [2.5, 2.5], [0.5, 2.5]]\n"));
+    let e = map_error(&format!(
+        "{HEAD}[[obstacles]]\nvertices = [[0.5, 0.5], [2.5, 0.5], [2.5, 2.5], [0.5, 2.5]]\n"
+    ));
     assert!(e.contains("start region lies inside obstacles"), "{e}");
 }
 
 #[test]
 fn goal_walled_off_is_reported_unreachable() {
-    let e = map_error(&format!("{HEAD}[[obstacles]]\nvertices = [[5.0, 0.0], [5.5, 0.0], [5.5, 10.0], [5.0, 10.0]]\n"));
+    let e = map_error(&format!(
+        "{HEAD}[[obstacles]]\nvertices = [[5.0, 0.0], [5.5, 0.0], [5.5, 10.0], [5.0, 10.0]]\n"
+    ));
     assert!(e.contains("goal region is unreachable"), "{e}");
 }
 
 #[test]
 fn out_of_range_field_names_field_and_range() {
     let e = map_error(&HEAD.replace("max = [9.0, 9.0]\n", "max = [9.0, 9.0]\ntolerance = -1.0\n"));
-    assert!(e.contains("`goal.tolerance` = -1") && e.contains("(0, 5]"), "{e}");
+    assert!(
+        e.contains("`goal.tolerance` = -1") && e.contains("(0, 5]"),
+        "{e}"
+    );
     let e = map_error(&format!("{HEAD}[robot]\nspeed = 3.0\n"));
     assert!(e.contains("unknown field `speed`"), "{e}");
-    let e = map_error(&format!("{HEAD}[[dynamic]]\nmotion = \"linear\"\ncount = 0\nradius = 0.3\nspeed = [0.1, 0.2]\nmin = [3.0, 3.0]\nmax = [4.0, 4.0]\n"));
-    assert!(e.contains("dynamic[0].count") && e.contains("1..=50"), "{e}");
+    let e = map_error(&format!(
+        "{HEAD}[[dynamic]]\nmotion = \"linear\"\ncount = 0\nradius = 0.3\nspeed = [0.1, 0.2]\nmin = [3.0, 3.0]\nmax = [4.0, 4.0]\n"
+    ));
+    assert!(
+        e.contains("dynamic[0].count") && e.contains("1..=50"),
+        "{e}"
+    );
 }
 
 #[test]
 fn broken_pgm_behind_yaml_is_reported() {
     let dir = tmp("broken");
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("m.yaml"), "image: m.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\n").unwrap();
+    std::fs::write(
+        dir.join("m.yaml"),
+        "image: m.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\n",
+    )
+    .unwrap();
     std::fs::write(dir.join("m.pgm"), b"P5\n10 10\n255\n\x00\x00\x00").unwrap();
     let e = RosMap::load(&dir.join("m.yaml")).unwrap_err();
     assert!(matches!(e, GoalError::Pgm { .. }), "{e}");
-    std::fs::write(dir.join("m.yaml"), "image: m.pgm\nresolution: -2\norigin: [0.0, 0.0, 0.0]\n").unwrap();
+    std::fs::write(
+        dir.join("m.yaml"),
+        "image: m.pgm\nresolution: -2\norigin: [0.0, 0.0, 0.0]\n",
+    )
+    .unwrap();
     let e = RosMap::load(&dir.join("m.yaml")).unwrap_err().to_string();
     assert!(e.contains("`resolution`"), "{e}");
 }
@@ -113,12 +142,25 @@ fn ros_lab_golden_geometry_table_and_extent() {
     let e = lab.extent();
     assert_eq!((e.max.x, e.max.y), (10.0, 8.0));
     // The table: image rows 30..=45 (from the top), columns 40..=55 -> x 4.0..5.6, y 3.4..5.0.
-    let table = [Vec2::new(4.0, 3.4), Vec2::new(5.6, 3.4), Vec2::new(5.6, 5.0), Vec2::new(4.0, 5.0)];
+    let table = [
+        Vec2::new(4.0, 3.4),
+        Vec2::new(5.6, 3.4),
+        Vec2::new(5.6, 5.0),
+        Vec2::new(4.0, 5.0),
+    ];
     let polys = lab.obstacle_polygons();
     let close = |a: Vec2, b: Vec2| a.distance(b) < 1e-9;
-    assert!(polys.iter().any(|p| p.iter().zip(&table).all(|(a, b)| close(*a, *b))), "{polys:?}");
+    assert!(
+        polys
+            .iter()
+            .any(|p| p.iter().zip(&table).all(|(a, b)| close(*a, *b))),
+        "{polys:?}"
+    );
     // A ray from (1, 4.2) along +x hits the table face at x = 4.0.
-    let hit = polys.iter().filter_map(|p| ray_polygon(Vec2::new(1.0, 4.2), Vec2::new(1.0, 0.0), p)).fold(f64::INFINITY, f64::min);
+    let hit = polys
+        .iter()
+        .filter_map(|p| ray_polygon(Vec2::new(1.0, 4.2), Vec2::new(1.0, 0.0), p))
+        .fold(f64::INFINITY, f64::min);
     assert!((hit - 3.0).abs() < 1e-9, "{hit}");
 }
 
@@ -126,18 +168,36 @@ fn ros_lab_golden_geometry_table_and_extent() {
 fn sensor_facing_wall_reads_known_distance_and_clips_at_range() {
     let map = load("corridor");
     let mut w = GoalWorld::new(map, 0);
-    w.pose = Pose { position: Vec2::new(2.0, 2.0), heading: std::f64::consts::FRAC_PI_2 };
+    w.pose = Pose {
+        position: Vec2::new(2.0, 2.0),
+        heading: std::f64::consts::FRAC_PI_2,
+    };
     w.goal = Vec2::new(13.0, 2.0);
-    let layout = SensorLayout { angles: vec![0.0, std::f64::consts::PI], range: 3.0, goal_cone: 0.0, sweep: 0.0, sweep_rays: 1 };
+    let layout = SensorLayout {
+        angles: vec![0.0, std::f64::consts::PI],
+        range: 3.0,
+        goal_cone: 0.0,
+        sweep: 0.0,
+        sweep_rays: 1,
+    };
     let o = w.observe(&layout);
     // Walls at y = 4 and y = 0, robot radius 0.2: 1.8 m of free space up and down (the
     // patrolling disc stays at x >= 3).
     assert!((o.readings[0] - 1.8).abs() < 1e-9, "{:?}", o.readings);
     assert!((o.readings[1] - 1.8).abs() < 1e-9, "{:?}", o.readings);
     // Far from everything the reading clips at the range.
-    w.pose = Pose { position: Vec2::new(1.0, 2.0), heading: 0.0 };
+    w.pose = Pose {
+        position: Vec2::new(1.0, 2.0),
+        heading: 0.0,
+    };
     w.goal = Vec2::new(1.0, 3.5);
-    let far = SensorLayout { angles: vec![0.0], range: 1.0, goal_cone: 0.0, sweep: 0.0, sweep_rays: 1 };
+    let far = SensorLayout {
+        angles: vec![0.0],
+        range: 1.0,
+        goal_cone: 0.0,
+        sweep: 0.0,
+        sweep_rays: 1,
+    };
     assert_eq!(w.observe(&far).readings, vec![1.0]);
     assert!((o.heading_error + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
 }
@@ -149,8 +209,19 @@ fn same_seed_gives_same_trajectory_and_different_seeds_differ() {
         let mut w = GoalWorld::new(Arc::clone(&map), seed);
         let mut trace = Vec::new();
         for k in 0..60 {
-            w.step(Command { v: 0.6, omega: (k as f64 * 0.1).sin() });
-            trace.push((w.pose.position.x, w.pose.position.y, w.dynamic().discs().iter().map(|d| d.position.x).sum::<f64>()));
+            w.step(Command {
+                v: 0.6,
+                omega: (k as f64 * 0.1).sin(),
+            });
+            trace.push((
+                w.pose.position.x,
+                w.pose.position.y,
+                w.dynamic()
+                    .discs()
+                    .iter()
+                    .map(|d| d.position.x)
+                    .sum::<f64>(),
+            ));
         }
         trace
     };
@@ -170,9 +241,16 @@ fn dynamic_obstacles_stay_inside_bounds_and_out_of_static_polygons() {
             w.time = 0.0;
             for d in w.dynamic().discs() {
                 let b = map.bounds;
-                assert!(d.position.x >= b.min.x - 0.35 && d.position.x <= b.max.x + 0.35, "{name}: {:?}", d.position);
+                assert!(
+                    d.position.x >= b.min.x - 0.35 && d.position.x <= b.max.x + 0.35,
+                    "{name}: {:?}",
+                    d.position
+                );
                 for p in &map.polygons {
-                    assert!(!point_in_polygon(d.position, p), "{name}: disc centre inside a polygon");
+                    assert!(
+                        !point_in_polygon(d.position, p),
+                        "{name}: disc centre inside a polygon"
+                    );
                 }
             }
         }
