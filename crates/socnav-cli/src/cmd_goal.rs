@@ -402,9 +402,11 @@ fn train_q(a: GoalTrainArgs) -> anyhow::Result<()> {
     )?;
     pb.finish_and_clear();
     let secs = t0.elapsed().as_secs_f64();
-    out.controller.save(&a.output.join("model.safetensors"))?;
+    // model.safetensors: the best evaluation point; final.safetensors: the last weights.
+    out.best.1.save(&a.output.join("model.safetensors"))?;
+    out.controller.save(&a.output.join("final.safetensors"))?;
     if let Some(m) = &a.save_model {
-        out.controller.save(m)?;
+        out.best.1.save(m)?;
     }
     let mut csv = String::from(
         "steps,episodes,epsilon,success_rate,collision_rate,timeout_rate,distance_mean,distance_std,collision_free_distance_mean\n",
@@ -442,7 +444,7 @@ fn train_q(a: GoalTrainArgs) -> anyhow::Result<()> {
     write_text(
         &a.output.join("fig5a_distance_to_goal.svg"),
         &line_chart(
-            "Distance travelled to reach the goal (greedy, mean of 10)",
+            "Distance travelled to reach the goal (greedy evaluation, successful runs)",
             "training steps",
             "distance (m)",
             &[Series {
@@ -493,6 +495,7 @@ fn train_q(a: GoalTrainArgs) -> anyhow::Result<()> {
         &a.output.join("metrics.json"),
         &serde_json::json!({
             "policy": "dqn", "steps": cfg.steps, "episodes": out.episodes.len(), "seconds": secs,
+            "best_steps": out.best.0,
             "steps_per_second": cfg.steps as f64 / secs.max(1e-9),
             "maps": a.map.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
             "final_eval": last,
@@ -567,4 +570,101 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cmd_goal_args::{ExperimentCommand, GoalExperimentArgs};
+
+    fn root() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    }
+
+    #[test]
+    fn demos_train_sl_and_dqn_then_experiment_writes_report() {
+        let dir = std::env::temp_dir().join(format!("socnav-cli-goal-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let map = root().join("maps/open.toml");
+        let demo = dir.join("demos.jsonl");
+        demos(DemosArgs {
+            map: map.clone(),
+            episodes: 4,
+            output: demo.clone(),
+            seed: 0,
+            layout: LayoutName::Fan6,
+            keep_failures: false,
+            local_expert: false,
+        })
+        .unwrap();
+        let train_args = |policy, output: &str| GoalTrainArgs {
+            policy,
+            demos: vec![demo.clone()],
+            map: vec![map.clone()],
+            dagger_rounds: 0,
+            dagger_episodes: 1,
+            local_expert: false,
+            output: dir.join(output),
+            config: None,
+            seed: Some(1),
+            epochs: Some(2),
+            steps: Some(600),
+            save_model: None,
+            force: false,
+        };
+        train(train_args(GoalPolicy::Sl, "sl")).unwrap();
+        train(train_args(GoalPolicy::Dqn, "dqn")).unwrap();
+        for f in [
+            "sl/model.safetensors",
+            "sl/metrics.json",
+            "sl/test_predictions.csv",
+            "sl/fig_v.svg",
+            "dqn/curve.csv",
+            "dqn/fig5a_distance_to_goal.svg",
+            "dqn/metrics.json",
+            "dqn/model.safetensors",
+            "dqn/final.safetensors",
+        ] {
+            assert!(dir.join(f).is_file(), "{f} missing");
+        }
+        // A second run into the same directory is refused without --force.
+        let e = train(train_args(GoalPolicy::Sl, "sl"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not empty"), "{e}");
+        crate::cmd_goal_experiment::run(ExperimentCommand::GoalSeeking(GoalExperimentArgs {
+            sl: dir.join("sl/model.safetensors"),
+            dqn: dir.join("dqn/model.safetensors"),
+            map: vec![map],
+            episodes: 3,
+            seed: 1_000_000,
+            with_expert: true,
+            output: dir.join("exp"),
+        }))
+        .unwrap();
+        let report = std::fs::read_to_string(dir.join("exp/report.md")).unwrap();
+        assert!(
+            report.contains("| open | SL |") && report.contains("The paper's finding"),
+            "{report}"
+        );
+        assert!(
+            dir.join("exp/fig6_distance.svg").is_file()
+                && dir.join("exp/render_open.svg").is_file()
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn check_map_reports_bad_file_with_exit_code_one() {
+        let bad =
+            std::env::temp_dir().join(format!("socnav-cli-badmap-{}.toml", std::process::id()));
+        std::fs::write(&bad, "name = \"x\"\n").unwrap();
+        let code = goal(GoalCommand::CheckMap {
+            files: vec![root().join("maps/open.toml"), bad.clone()],
+        })
+        .unwrap();
+        assert_eq!(code, std::process::ExitCode::from(1));
+        let _ = std::fs::remove_file(&bad);
+    }
 }

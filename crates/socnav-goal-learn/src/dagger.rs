@@ -3,10 +3,11 @@
 //! the current regressor on the maps, has the scripted expert label every visited state
 //! with the command it would give, adds those frames to the training set and retrains.
 //! The test split (and so the reported RMSE) stays on the original demonstration episodes.
+//! Rounds after the first continue from the previous weights with a quarter of the epochs.
 
 use crate::controller::GoalController;
 use crate::error::LearnError;
-use crate::sl::{SlConfig, SlOutcome, SlScales, train_sl_episodes};
+use crate::sl::{SlConfig, SlOutcome, SlScales, train_sl_episodes, train_sl_from};
 use socnav_goal::{DemoFrame, Expert, ExpertParams, GoalMap, GoalWorld};
 use std::sync::Arc;
 
@@ -75,7 +76,19 @@ pub fn dagger(
         };
         on_round(&r);
         log.push(r);
-        out = train_sl_episodes(demos.clone(), &extra, scales, cfg, |_, _| {})?;
+        // Later rounds continue from the last weights with a quarter of the epochs.
+        let round_cfg = SlConfig {
+            epochs: (cfg.epochs / 4).max(1),
+            ..cfg.clone()
+        };
+        out = train_sl_from(
+            demos.clone(),
+            &extra,
+            scales,
+            &round_cfg,
+            Some(&out.controller.net),
+            |_, _| {},
+        )?;
     }
     Ok((out, log))
 }

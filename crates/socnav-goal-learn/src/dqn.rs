@@ -45,9 +45,10 @@ pub struct DqnConfig {
     pub eps_end: f64,
     /// Share of the steps over which epsilon decays. Default 0.4.
     pub eps_fraction: f64,
-    /// Greedy evaluation period, steps. Default 2500.
+    /// Greedy evaluation period, steps. Default 5000.
     pub eval_every: usize,
-    /// Episodes per evaluation point (the paper averages 10). Default 10.
+    /// Episodes per evaluation point, cycling through the maps (the paper averages 10;
+    /// 40 = 10 per shipped map, which also makes the best-model choice less noisy). Default 40.
     pub eval_episodes: usize,
     /// Linear velocities of the action set, m/s. Default [0.2, 0.5, 1.0].
     pub v_actions: Vec<f64>,
@@ -75,8 +76,8 @@ impl Default for DqnConfig {
             eps_start: 1.0,
             eps_end: 0.05,
             eps_fraction: 0.4,
-            eval_every: 2500,
-            eval_episodes: 10,
+            eval_every: 5000,
+            eval_episodes: 40,
             v_actions: vec![0.2, 0.5, 1.0],
             omega_actions: vec![-2.0, -1.0, 0.0, 1.0, 2.0],
             layout: SensorLayout::front3(),
@@ -323,8 +324,12 @@ pub struct TrainEpisode {
 /// What DQN training produced.
 #[derive(Clone, Debug)]
 pub struct DqnOutcome {
-    /// The trained controller.
+    /// The controller at the end of training.
     pub controller: DqnController,
+    /// The controller at the best evaluation point (highest success rate, then shortest
+    /// distance), and the steps it had trained; DQN's greedy policy swings between
+    /// evaluations, so this is the one to keep.
+    pub best: (usize, DqnController),
     /// Greedy evaluation points.
     pub curve: Vec<CurvePoint>,
     /// Every training episode.
@@ -404,6 +409,7 @@ pub fn train_dqn(
     let (mut steps, mut episode) = (0usize, 0usize);
     let mut curve = Vec::new();
     let mut episodes = Vec::new();
+    let mut best: Option<(f64, usize, Net)> = None;
     let decay_steps = (cfg.steps as f64 * cfg.eps_fraction).max(1.0);
     let epsilon_at = |s: usize| {
         cfg.eps_start + (cfg.eps_end - cfg.eps_start) * (s as f64 / decay_steps).min(1.0)
@@ -471,6 +477,15 @@ pub fn train_dqn(
                     epsilon: eps,
                     summary: evaluate(&net),
                 };
+                let d = if p.summary.distance_mean.is_finite() {
+                    p.summary.distance_mean
+                } else {
+                    1e3
+                };
+                let score = p.summary.success_rate - 1e-4 * d;
+                if best.as_ref().is_none_or(|b| score > b.0) {
+                    best = Some((score, steps, net.clone()));
+                }
                 on_point(&p);
                 curve.push(p);
             }
@@ -485,6 +500,16 @@ pub fn train_dqn(
         });
         episode += 1;
     }
+    let (best_steps, best_net) = best.map_or((steps, net.clone()), |b| (b.1, b.2));
+    let best = (
+        best_steps,
+        DqnController {
+            net: best_net,
+            layout: layout.clone(),
+            distance_scale,
+            actions: actions.clone(),
+        },
+    );
     Ok(DqnOutcome {
         controller: DqnController {
             net,
@@ -492,6 +517,7 @@ pub fn train_dqn(
             distance_scale,
             actions,
         },
+        best,
         curve,
         episodes,
     })

@@ -21,4 +21,5 @@ pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, tr
 pub use error::LearnError;
 pub use sl::{
     SlConfig, SlController, SlOutcome, SlScales, demo_episodes, train_sl, train_sl_episodes,
+    train_sl_from,
 };

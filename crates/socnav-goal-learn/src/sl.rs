@@ -305,10 +305,23 @@ pub fn train_sl(
 /// Trains on demonstration `episodes` (split into train and test by episode) plus
 /// `extra_train` episodes that only ever train (e.g. DAgger's expert-labelled visits).
 pub fn train_sl_episodes(
+    episodes: Vec<Vec<DemoFrame>>,
+    extra_train: &[Vec<DemoFrame>],
+    scales: &SlScales,
+    cfg: &SlConfig,
+    on_epoch: impl FnMut(usize, f32),
+) -> Result<SlOutcome, LearnError> {
+    train_sl_from(episodes, extra_train, scales, cfg, None, on_epoch)
+}
+
+/// As [`train_sl_episodes`], continuing from `init`'s weights when given (same layout
+/// and head required; DAgger's later rounds).
+pub fn train_sl_from(
     mut episodes: Vec<Vec<DemoFrame>>,
     extra_train: &[Vec<DemoFrame>],
     scales: &SlScales,
     cfg: &SlConfig,
+    init: Option<&Net>,
     mut on_epoch: impl FnMut(usize, f32),
 ) -> Result<SlOutcome, LearnError> {
     cfg.validate()?;
@@ -350,7 +363,10 @@ pub fn train_sl_episodes(
         bins: cfg.omega_bins,
     };
     let outs = head.outputs();
-    let mut net = Net::new(width, &cfg.hidden, outs, cfg.seed);
+    let mut net = match init {
+        Some(n) if n.input == width && n.output == outs && n.hidden == cfg.hidden => n.clone(),
+        _ => Net::new(width, &cfg.hidden, outs, cfg.seed),
+    };
     let mut adam = Adam::new(&net.params, cfg.lr as f32);
     let mut order: Vec<usize> = (0..n).collect();
     let mut losses = Vec::with_capacity(cfg.epochs);

@@ -56,13 +56,14 @@ impl Observation {
 
     /// Width of the feature vector for `rays` sensors.
     pub fn feature_width(rays: usize) -> usize {
-        Self::GOAL_FEATURES + rays
+        Self::GOAL_FEATURES + 2 * rays
     }
 
     /// The network input: goal distance twice — over `distance_scale` (clipped to 1) for
     /// the far field and squashed as `d / (1 + d)` so the last metres stay visible — the
-    /// heading error as its sine and cosine (no jump behind the robot), then readings /
-    /// range.
+    /// heading error as its sine and cosine (no jump behind the robot), then each reading
+    /// twice: over the range, and as the proximity `exp(-r / 0.3 m)`, which spreads the
+    /// last decimetres before contact that the first encoding squeezes near 0.
     pub fn features(&self, distance_scale: f64, range: f64) -> Vec<f32> {
         let d = self.goal_distance;
         let mut f = Vec::with_capacity(Self::feature_width(self.readings.len()));
@@ -71,6 +72,7 @@ impl Observation {
         f.push(self.heading_error.sin() as f32);
         f.push(self.heading_error.cos() as f32);
         f.extend(self.readings.iter().map(|r| (r / range) as f32));
+        f.extend(self.readings.iter().map(|r| (-r / 0.3).exp() as f32));
         f
     }
 

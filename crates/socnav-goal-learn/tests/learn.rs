@@ -1,0 +1,235 @@
+//! Integration tests of the learned goal-seeking controllers: supervised training on
+//! expert demonstrations, DAgger, DQN smoke training and determinism, model files.
+
+use socnav_goal::{
+    DemoFrame, DemoHeader, DemoWriter, Demos, Expert, ExpertParams, GoalMap, GoalOutcome,
+    GoalWorld, SensorLayout,
+};
+use socnav_goal_learn::{
+    DqnConfig, DqnController, EpisodeResult, LearnError, SlConfig, SlController, Summary, dagger,
+    demo_episodes, run_episode, train_dqn, train_sl,
+};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+fn map(name: &str) -> Arc<GoalMap> {
+    Arc::new(
+        GoalMap::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../maps/{name}.toml")),
+        )
+        .unwrap(),
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("socnav-goal-learn-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn expert_demos(map: &Arc<GoalMap>, episodes: u64, path: &Path) -> Demos {
+    let layout = SensorLayout::fan6();
+    let header = DemoHeader {
+        format: "socnav-demos".into(),
+        version: 1,
+        map: map.name.clone(),
+        layout: layout.clone(),
+        distance_scale: socnav_goal::distance_scale(map),
+        v_max: map.robot.v_max,
+        omega_max: map.robot.omega_max,
+        source: "expert".into(),
+    };
+    let mut w = DemoWriter::create(path, &header).unwrap();
+    let mut expert = Expert::new(map, ExpertParams::default());
+    for e in 0..episodes {
+        let mut world = GoalWorld::new(Arc::clone(map), e);
+        expert.reset(&world);
+        let mut step = 0;
+        while !world.outcome.is_terminal() {
+            let observation = world.observe(&layout);
+            let info = world.step(expert.act(&world));
+            w.frame(&DemoFrame {
+                episode: e as u32,
+                step,
+                observation,
+                v: info.command.v,
+                omega: info.command.omega,
+                outcome: info.outcome,
+            })
+            .unwrap();
+            step += 1;
+        }
+    }
+    w.flush().unwrap();
+    Demos::load(path).unwrap()
+}
+
+#[test]
+fn sl_regressor_beats_predicting_the_mean_on_held_out_episodes() {
+    let m = map("open");
+    let demos = expert_demos(&m, 20, &tmp("sl.jsonl"));
+    let cfg = SlConfig {
+        epochs: 15,
+        ..SlConfig::default()
+    };
+    let out = train_sl(std::slice::from_ref(&demos), &cfg, |_, _| {}).unwrap();
+    let test = &out.test_predictions;
+    assert!(!test.is_empty() && out.frames.0 > 0);
+    let mean_v = test.iter().map(|r| r.v).sum::<f64>() / test.len() as f64;
+    let rmse_mean_v =
+        (test.iter().map(|r| (r.v - mean_v).powi(2)).sum::<f64>() / test.len() as f64).sqrt();
+    assert!(
+        out.rmse_v < rmse_mean_v,
+        "rmse v {} vs mean predictor {}",
+        out.rmse_v,
+        rmse_mean_v
+    );
+    assert!(out.losses.last() < out.losses.first());
+}
+
+#[test]
+fn sl_model_round_trips_and_refuses_a_dqn_file() {
+    let m = map("open");
+    let demos = expert_demos(&m, 6, &tmp("rt.jsonl"));
+    let out = train_sl(
+        &[demos],
+        &SlConfig {
+            epochs: 2,
+            ..SlConfig::default()
+        },
+        |_, _| {},
+    )
+    .unwrap();
+    let path = tmp("sl.safetensors");
+    out.controller.save(&path).unwrap();
+    let back = SlController::load(&path).unwrap();
+    let f = vec![0.5f32; socnav_goal::Observation::feature_width(6)];
+    assert_eq!(back.predict(&f), out.controller.predict(&f));
+    let e = DqnController::load(&path).unwrap_err().to_string();
+    assert!(e.contains("expected `dqn`"), "{e}");
+    std::fs::write(&path, b"not a model").unwrap();
+    assert!(matches!(
+        SlController::load(&path),
+        Err(LearnError::Tensor(_))
+    ));
+}
+
+#[test]
+fn dagger_round_adds_expert_labelled_frames() {
+    let m = map("open");
+    let demos = expert_demos(&m, 6, &tmp("dagger.jsonl"));
+    let (episodes, scales) = demo_episodes(&[demos]).unwrap();
+    let cfg = SlConfig {
+        epochs: 2,
+        ..SlConfig::default()
+    };
+    let (out, rounds) = dagger(
+        episodes,
+        &scales,
+        &[Arc::clone(&m)],
+        1,
+        2,
+        &cfg,
+        ExpertParams::default(),
+        |_| {},
+    )
+    .unwrap();
+    assert_eq!(rounds.len(), 1);
+    assert!(rounds[0].frames_added > 0);
+    assert!(out.frames.0 > rounds[0].frames_added);
+}
+
+fn small_dqn(seed: u64, steps: usize) -> DqnConfig {
+    DqnConfig {
+        steps,
+        warmup: 200,
+        batch: 32,
+        eval_every: steps / 2,
+        eval_episodes: 2,
+        target_update: 200,
+        seed,
+        ..DqnConfig::default()
+    }
+}
+
+#[test]
+fn dqn_smoke_training_is_deterministic_and_writes_learning_curve() {
+    let maps = [map("open")];
+    let a = train_dqn(&maps, &small_dqn(3, 1200), |_| {}, |_| {}).unwrap();
+    let b = train_dqn(&maps, &small_dqn(3, 1200), |_| {}, |_| {}).unwrap();
+    assert_eq!(
+        a.controller.net.params.values(),
+        b.controller.net.params.values()
+    );
+    assert_eq!(a.curve.len(), 2);
+    assert_eq!(a.curve[1].steps, 1200);
+    assert!(!a.episodes.is_empty());
+    let c = train_dqn(&maps, &small_dqn(4, 1200), |_| {}, |_| {}).unwrap();
+    assert_ne!(
+        a.controller.net.params.values(),
+        c.controller.net.params.values()
+    );
+    let path = tmp("dqn.safetensors");
+    a.controller.save(&path).unwrap();
+    let back = DqnController::load(&path).unwrap();
+    assert_eq!(back.actions, a.controller.actions);
+}
+
+#[test]
+fn dqn_config_errors_name_the_field() {
+    let e = train_dqn(
+        &[map("open")],
+        &DqnConfig {
+            gamma: 1.5,
+            ..DqnConfig::default()
+        },
+        |_| {},
+        |_| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("`gamma`") && e.contains("[0, 1)"), "{e}");
+    let e = SlConfig {
+        omega_bins: 2,
+        ..SlConfig::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("omega_bins"), "{e}");
+}
+
+#[test]
+fn expert_controller_runs_through_episode_runner() {
+    let m = map("open");
+    let mut expert = Expert::new(&m, ExpertParams::default());
+    let r = run_episode(&m, 3, &mut expert, None);
+    assert_eq!(r.outcome, GoalOutcome::Reached);
+    assert!(r.distance >= r.straight_line - 0.1);
+}
+
+#[test]
+fn summary_reports_rates_and_distance_of_successes_only() {
+    let ep = |outcome, distance| EpisodeResult {
+        seed: 0,
+        outcome,
+        distance,
+        collision_free_distance: distance,
+        steps: 1,
+        straight_line: 1.0,
+        end: [0.0; 4],
+        collider: None,
+    };
+    let s = Summary::of(&[
+        ep(GoalOutcome::Reached, 2.0),
+        ep(GoalOutcome::Reached, 4.0),
+        ep(GoalOutcome::Collision, 1.0),
+        ep(GoalOutcome::Timeout, 9.0),
+    ]);
+    assert_eq!(
+        (s.success_rate, s.collision_rate, s.timeout_rate),
+        (0.5, 0.25, 0.25)
+    );
+    assert_eq!(s.distance_mean, 3.0);
+    assert!((s.distance_std - 2f64.sqrt()).abs() < 1e-12);
+}
