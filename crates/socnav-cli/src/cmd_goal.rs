@@ -14,8 +14,8 @@ use socnav_goal::{
     GoalWorld, SensorLayout,
 };
 use socnav_goal_learn::{
-    DqnConfig, DqnController, GoalController, SlConfig, SlController, Summary, dagger,
-    demo_episodes, run_episode, train_dqn, train_sl,
+    DaggerConfig, DqnConfig, DqnController, GoalController, SlConfig, SlController, Summary,
+    dagger, demo_episodes, run_episode, train_dqn, train_sl,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -58,7 +58,9 @@ pub fn record_expert(
     params: ExpertParams,
     output: &Path,
 ) -> anyhow::Result<(u32, u32)> {
-    let source = if params.local {
+    let source = if params.sensed {
+        "expert-sensed"
+    } else if params.local {
         "expert-local"
     } else {
         "expert"
@@ -105,6 +107,7 @@ pub fn demos(args: DemosArgs) -> anyhow::Result<()> {
     let l = layout(args.layout);
     let params = ExpertParams {
         local: args.local_expert,
+        sensed: args.sensed_expert,
         ..ExpertParams::default()
     };
     let (written, reached) = record_expert(
@@ -247,16 +250,19 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         let pb = bar(a.dagger_rounds as u64, "DAgger rounds");
         let params = ExpertParams {
             local: a.local_expert,
+            sensed: a.sensed_expert,
             ..ExpertParams::default()
         };
         let (out, log) = dagger(
             episodes,
             &scales,
             &maps,
-            a.dagger_rounds,
-            a.dagger_episodes,
+            DaggerConfig {
+                rounds: a.dagger_rounds,
+                episodes: a.dagger_episodes,
+                expert: params,
+            },
             &cfg,
-            params,
             |r| {
                 pb.set_message(format!(
                     "regressor reached the goal in {:.0}% of round {}",
@@ -596,6 +602,7 @@ mod tests {
             layout: LayoutName::Fan6,
             keep_failures: false,
             local_expert: false,
+            sensed_expert: false,
         })
         .unwrap();
         let train_args = |policy, output: &str| GoalTrainArgs {
@@ -605,6 +612,7 @@ mod tests {
             dagger_rounds: 0,
             dagger_episodes: 1,
             local_expert: false,
+            sensed_expert: false,
             output: dir.join(output),
             config: None,
             seed: Some(1),

@@ -70,6 +70,10 @@ pub struct DemosArgs {
     /// to imitate from the sensors, trapped by walls between it and the goal.
     #[arg(long)]
     pub local_expert: bool,
+    /// The expert perceives like the robot (72 ray hits, taken as static) and plans
+    /// locally: the easiest expert to imitate.
+    #[arg(long)]
+    pub sensed_expert: bool,
 }
 
 /// Goal-seeking controllers.
@@ -120,6 +124,9 @@ pub struct GoalTrainArgs {
     /// sl: DAgger labels come from the local expert (as `socnav demos --local-expert`).
     #[arg(long)]
     pub local_expert: bool,
+    /// sl: DAgger labels come from the sensing expert (as `socnav demos --sensed-expert`).
+    #[arg(long)]
+    pub sensed_expert: bool,
     /// Output directory (model.safetensors, metrics.json, curves, figures); refused when not empty unless --force.
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,

@@ -122,7 +122,7 @@ fn goal_seeking(a: GoalExperimentArgs) -> anyhow::Result<()> {
             ));
         }
         let w = GoalWorld::new(Arc::clone(map), a.seed);
-        let refs: Vec<(&str, &str, &[(f64, f64, f64)])> = paths
+        let refs: Vec<crate::cmd_goal_svg::Path<'_>> = paths
             .iter()
             .map(|(l, c, t)| (l.as_str(), *c, t.as_slice()))
             .collect();

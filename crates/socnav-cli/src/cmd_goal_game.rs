@@ -200,10 +200,10 @@ impl Game {
             let start = pose.position + dir * self.map.robot.radius;
             let n = ((reading / scale).ceil() as usize).max(1);
             for k in 1..=n {
-                if let Some((r, c)) = cell(start + dir * (reading * k as f64 / n as f64)) {
-                    if g[r][c] == ' ' {
-                        g[r][c] = '.';
-                    }
+                if let Some((r, c)) = cell(start + dir * (reading * k as f64 / n as f64))
+                    && g[r][c] == ' '
+                {
+                    g[r][c] = '.';
                 }
             }
         }

@@ -75,20 +75,20 @@ fn play(
         })?;
         let now = Instant::now();
         if event::poll(next.saturating_duration_since(now))? {
-            if let Event::Key(k) = event::read()? {
-                if k.kind != KeyEventKind::Release {
-                    let key = match k.code {
-                        KeyCode::Up => Some(Key::Up),
-                        KeyCode::Down => Some(Key::Down),
-                        KeyCode::Left => Some(Key::Left),
-                        KeyCode::Right => Some(Key::Right),
-                        KeyCode::Char(' ') => Some(Key::Stop),
-                        KeyCode::Char('q') | KeyCode::Esc => Some(Key::Quit),
-                        _ => None,
-                    };
-                    if let Some(key) = key {
-                        game.key(key);
-                    }
+            if let Event::Key(k) = event::read()?
+                && k.kind != KeyEventKind::Release
+            {
+                let key = match k.code {
+                    KeyCode::Up => Some(Key::Up),
+                    KeyCode::Down => Some(Key::Down),
+                    KeyCode::Left => Some(Key::Left),
+                    KeyCode::Right => Some(Key::Right),
+                    KeyCode::Char(' ') => Some(Key::Stop),
+                    KeyCode::Char('q') | KeyCode::Esc => Some(Key::Quit),
+                    _ => None,
+                };
+                if let Some(key) = key {
+                    game.key(key);
                 }
             }
         } else {

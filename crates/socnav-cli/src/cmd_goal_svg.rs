@@ -227,12 +227,15 @@ pub fn bar_chart(title: &str, ylabel: &str, legend: &[(&str, &str)], bars: &[Bar
     out
 }
 
+/// One trajectory to draw: legend label, CSS colour, poses (x, y, heading).
+pub type Path<'a> = (&'a str, &'a str, &'a [(f64, f64, f64)]);
+
 /// A top-down render of a map with trajectories: walls, polygons, start/goal boxes, paths.
 pub fn trajectories(
     title: &str,
     map: &socnav_goal::GoalMap,
     goal: (f64, f64),
-    paths: &[(&str, &str, &[(f64, f64, f64)])],
+    paths: &[Path<'_>],
 ) -> String {
     let b = map.bounds;
     let scale = ((W - 40.0) / (b.max.x - b.min.x)).min((H - 60.0) / (b.max.y - b.min.y));

@@ -25,17 +25,27 @@ pub struct DaggerRound {
     pub frames_added: usize,
 }
 
-/// Runs `rounds` DAgger rounds of `episodes` episodes per map after an initial fit.
+/// How many DAgger rounds, how many episodes per map and round, and which expert labels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DaggerConfig {
+    /// Rounds after the initial fit.
+    pub rounds: usize,
+    /// Episodes per map and round.
+    pub episodes: usize,
+    /// The labelling expert (the one that made the demonstrations).
+    pub expert: ExpertParams,
+}
+
+/// Runs the DAgger rounds of `dc` on `maps` after an initial fit on `demos`.
 pub fn dagger(
     demos: Vec<Vec<DemoFrame>>,
     scales: &SlScales,
     maps: &[Arc<GoalMap>],
-    rounds: usize,
-    episodes: usize,
+    dc: DaggerConfig,
     cfg: &SlConfig,
-    expert_params: ExpertParams,
     mut on_round: impl FnMut(&DaggerRound),
 ) -> Result<(SlOutcome, Vec<DaggerRound>), LearnError> {
+    let (rounds, episodes) = (dc.rounds, dc.episodes);
     let mut extra: Vec<Vec<DemoFrame>> = Vec::new();
     let mut out = train_sl_episodes(demos.clone(), &extra, scales, cfg, |_, _| {})?;
     let mut log = Vec::new();
@@ -43,7 +53,7 @@ pub fn dagger(
         let mut reached = 0;
         let mut added = 0;
         for (mi, map) in maps.iter().enumerate() {
-            let mut expert = Expert::new(map, expert_params);
+            let mut expert = Expert::new(map, dc.expert);
             let mut learner = out.controller.clone();
             for k in 0..episodes {
                 let seed = DAGGER_SEED_BASE + (round * 10_000 + mi * 1000 + k) as u64;

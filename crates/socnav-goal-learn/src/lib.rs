@@ -16,7 +16,7 @@ pub mod omega_head;
 pub mod sl;
 
 pub use controller::{EpisodeResult, GoalController, Summary, run_episode};
-pub use dagger::{DaggerRound, dagger};
+pub use dagger::{DaggerConfig, DaggerRound, dagger};
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
 pub use sl::{

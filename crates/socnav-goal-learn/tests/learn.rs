@@ -6,8 +6,8 @@ use socnav_goal::{
     GoalWorld, SensorLayout,
 };
 use socnav_goal_learn::{
-    DqnConfig, DqnController, EpisodeResult, LearnError, SlConfig, SlController, Summary, dagger,
-    demo_episodes, run_episode, train_dqn, train_sl,
+    DaggerConfig, DqnConfig, DqnController, EpisodeResult, LearnError, SlConfig, SlController,
+    Summary, dagger, demo_episodes, run_episode, train_dqn, train_sl,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -127,10 +127,12 @@ fn dagger_round_adds_expert_labelled_frames() {
         episodes,
         &scales,
         &[Arc::clone(&m)],
-        1,
-        2,
+        DaggerConfig {
+            rounds: 1,
+            episodes: 2,
+            expert: ExpertParams::default(),
+        },
         &cfg,
-        ExpertParams::default(),
         |_| {},
     )
     .unwrap();
@@ -232,4 +234,23 @@ fn summary_reports_rates_and_distance_of_successes_only() {
     );
     assert_eq!(s.distance_mean, 3.0);
     assert!((s.distance_std - 2f64.sqrt()).abs() < 1e-12);
+}
+
+#[test]
+fn shipped_goal_configs_parse_and_validate() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/goal");
+    let sl: SlConfig =
+        toml::from_str(&std::fs::read_to_string(dir.join("sl.toml")).unwrap()).unwrap();
+    sl.validate().unwrap();
+    assert_eq!(sl.hidden, vec![128, 128]);
+    let dqn: DqnConfig =
+        toml::from_str(&std::fs::read_to_string(dir.join("dqn.toml")).unwrap()).unwrap();
+    dqn.validate().unwrap();
+    assert_eq!(
+        dqn,
+        DqnConfig {
+            steps: 400_000,
+            ..DqnConfig::default()
+        }
+    );
 }

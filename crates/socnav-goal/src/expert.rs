@@ -31,6 +31,11 @@ pub struct ExpertParams {
     /// the robot, which the sensors see, so a regressor imitates it far better; it can
     /// be trapped behind walls (the corner map). Default false.
     pub local: bool,
+    /// Perceive like the robot: obstacles are the hit points of 72 rays (3 m) around the
+    /// robot, taken as static, instead of the true geometry and velocities; implies
+    /// `local`. Its choices are then a function of what rays see, which a regressor on
+    /// the robot's sensors can imitate. Default false.
+    pub sensed: bool,
 }
 
 impl Default for ExpertParams {
@@ -41,6 +46,7 @@ impl Default for ExpertParams {
             v_samples: 6,
             omega_samples: 11,
             local: false,
+            sensed: false,
         }
     }
 }
@@ -90,7 +96,7 @@ impl Expert {
 
     fn cost_to_go(&self, p: Vec2) -> f64 {
         let d = p.distance(self.goal);
-        if d < 1.0 || self.params.local {
+        if d < 1.0 || self.params.local || self.params.sensed {
             return d;
         }
         let f = self.field[self.inflated.cell_of(p)];
@@ -100,7 +106,7 @@ impl Expert {
     /// The point [`LOOKAHEAD`] metres ahead along the planned path (the goal when closer).
     pub fn lookahead(&self, world: &GoalWorld) -> Vec2 {
         let p = world.pose.position;
-        if self.params.local || p.distance(self.goal) <= LOOKAHEAD {
+        if self.params.local || self.params.sensed || p.distance(self.goal) <= LOOKAHEAD {
             return self.goal;
         }
         let path = self.inflated.path_from(p, &self.field);
@@ -139,12 +145,14 @@ impl Expert {
     /// obstacles, 0.25 m from moving ones); otherwise the best dynamic-window command with
     /// those distances, then the best one that merely avoids contact.
     pub fn act(&self, world: &GoalWorld) -> Command {
+        let hits = self.params.sensed.then(|| sensed_points(world));
+        let hits = hits.as_deref();
         let nominal = self.nominal(world);
-        if self.rollout(world, nominal, 0.2, 0.4).is_some() {
+        if self.rollout(world, nominal, 0.2, 0.4, hits).is_some() {
             return nominal;
         }
-        self.search(world, 0.12, 0.25)
-            .or_else(|| self.search(world, 0.02, 0.05))
+        self.search(world, 0.12, 0.25, hits)
+            .or_else(|| self.search(world, 0.02, 0.05, hits))
             .unwrap_or_else(|| {
                 // Every move collides soon: turn on the spot towards the goal.
                 let limits = world.map().robot.limits();
@@ -170,6 +178,7 @@ impl Expert {
         cmd: Command,
         static_gap: f64,
         dynamic_gap: f64,
+        sensed: Option<&[Vec2]>,
     ) -> Option<f64> {
         let map = world.map();
         let robot = map.robot;
@@ -190,15 +199,24 @@ impl Expert {
                 .min(b.max.x - p.x)
                 .min(b.max.y - p.y)
                 - r;
-            let stat = map
-                .polygons
-                .iter()
-                .map(|poly| segment_polygon_dist(pose.position, p, poly) - r)
-                .fold(wall, f64::min);
-            let dynamic = discs
-                .iter()
-                .map(|d| (d.position + d.velocity * t).distance(p) - r - d.radius)
-                .fold(f64::INFINITY, f64::min);
+            let (stat, dynamic) = match sensed {
+                Some(hits) => (
+                    hits.iter()
+                        .map(|h| h.distance(p) - r)
+                        .fold(f64::INFINITY, f64::min),
+                    f64::INFINITY,
+                ),
+                None => (
+                    map.polygons
+                        .iter()
+                        .map(|poly| segment_polygon_dist(pose.position, p, poly) - r)
+                        .fold(wall, f64::min),
+                    discs
+                        .iter()
+                        .map(|d| (d.position + d.velocity * t).distance(p) - r - d.radius)
+                        .fold(f64::INFINITY, f64::min),
+                ),
+            };
             // Moving obstacles are predicted for the first second only.
             if stat < static_gap || (dynamic < dynamic_gap && t <= 1.0) {
                 return None;
@@ -213,7 +231,13 @@ impl Expert {
         Some(best_here - 0.5 * clearance.min(0.6))
     }
 
-    fn search(&self, world: &GoalWorld, static_gap: f64, dynamic_gap: f64) -> Option<Command> {
+    fn search(
+        &self,
+        world: &GoalWorld,
+        static_gap: f64,
+        dynamic_gap: f64,
+        hits: Option<&[Vec2]>,
+    ) -> Option<Command> {
         let limits = world.map().robot.limits();
         let goal_d = world.goal_distance();
         let nominal = self.nominal(world);
@@ -229,7 +253,7 @@ impl Expert {
                 let omega =
                     -limits.omega_max + 2.0 * limits.omega_max * iw as f64 / (nw - 1) as f64;
                 let cmd = Command { v, omega };
-                if let Some(cost) = self.rollout(world, cmd, static_gap, dynamic_gap) {
+                if let Some(cost) = self.rollout(world, cmd, static_gap, dynamic_gap, hits) {
                     // Prefer commands close to pure pursuit: smoother, easier to imitate.
                     let score = cost + 0.05 * (omega - nominal.omega).abs();
                     if score < best.0 {
@@ -240,4 +264,19 @@ impl Expert {
         }
         best.0.is_finite().then_some(best.1)
     }
+}
+
+/// Hit points of 72 rays (3 m) cast from the robot's rim: what a ring of range sensors sees.
+fn sensed_points(world: &GoalWorld) -> Vec<Vec2> {
+    let r = world.map().robot.radius;
+    let p = world.pose.position;
+    (0..72)
+        .filter_map(|k| {
+            let th = world.pose.heading + k as f64 * std::f64::consts::TAU / 72.0;
+            let dir = Vec2::new(th.cos(), th.sin());
+            let start = p + dir * r;
+            let t = world.cast(start, dir);
+            (t < 3.0).then(|| start + dir * t)
+        })
+        .collect()
 }
