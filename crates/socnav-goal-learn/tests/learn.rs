@@ -254,3 +254,22 @@ fn shipped_goal_configs_parse_and_validate() {
         }
     );
 }
+
+#[test]
+fn committed_models_keep_their_measured_success_on_first_open_cases() {
+    // Measured on seeds 1000000..1000020 of maps/open.toml: DQN 19/20, SL 16/20 (the
+    // experiment's first cases).
+    let m = map("open");
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let mut dqn = DqnController::load(&models.join("goal-dqn.safetensors")).unwrap();
+    let mut sl = SlController::load(&models.join("goal-sl.safetensors")).unwrap();
+    let reached = |c: &mut dyn socnav_goal_learn::GoalController| {
+        (0..20)
+            .filter(|k| run_episode(&m, 1_000_000 + k, c, None).outcome == GoalOutcome::Reached)
+            .count()
+    };
+    // Margins: float kernels differ between CPU families, which can flip a close call.
+    let (d, s) = (reached(&mut dqn), reached(&mut sl));
+    assert!(d >= 17, "DQN reached {d}/20");
+    assert!(s >= 14, "SL reached {s}/20");
+}
