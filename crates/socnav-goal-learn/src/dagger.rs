@@ -58,6 +58,7 @@ pub fn dagger(
             for k in 0..episodes {
                 let seed = DAGGER_SEED_BASE + (round * 10_000 + mi * 1000 + k) as u64;
                 let mut world = GoalWorld::new(Arc::clone(map), seed);
+                learner.reset(&world);
                 expert.reset(&world);
                 let mut frames = Vec::new();
                 while !world.outcome.is_terminal() {

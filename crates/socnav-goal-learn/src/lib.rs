@@ -20,6 +20,6 @@ pub use dagger::{DaggerConfig, DaggerRound, dagger};
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
 pub use sl::{
-    SlConfig, SlController, SlOutcome, SlScales, demo_episodes, train_sl, train_sl_episodes,
-    train_sl_from,
+    SlConfig, SlController, SlOutcome, SlScales, demo_episodes, sl_features, sl_width, train_sl,
+    train_sl_episodes, train_sl_from,
 };

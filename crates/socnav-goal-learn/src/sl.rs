@@ -13,7 +13,7 @@ use crate::error::{LearnError, check};
 use crate::net::Net;
 use crate::omega_head::OmegaHead;
 use serde::{Deserialize, Serialize};
-use socnav_goal::{Command, DemoFrame, Demos, GoalWorld, SensorLayout};
+use socnav_goal::{Command, DemoFrame, Demos, GoalWorld, Observation, SensorLayout};
 use socnav_nn::SplitMix64;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -34,6 +34,9 @@ pub struct SlConfig {
     pub test_fraction: f64,
     /// Omega classes (0: plain regression of omega); see [`OmegaHead`]. Default 21.
     pub omega_bins: usize,
+    /// Also feed how each reading changed since the previous frame (how fast obstacles
+    /// approach, which a single frame cannot show). Default false (the paper's inputs).
+    pub history: bool,
     /// Seed of initialisation, split and shuffling.
     pub seed: u64,
 }
@@ -47,6 +50,7 @@ impl Default for SlConfig {
             lr: 1e-3,
             test_fraction: 0.2,
             omega_bins: 21,
+            history: false,
             seed: 0,
         }
     }
@@ -96,6 +100,33 @@ impl SlConfig {
     }
 }
 
+/// The regressor's input: the observation's features, then with `history` each reading's
+/// change since `prev` (over the range, times 5: a disc closing at 1.5 m/s over a 0.2 s
+/// step gives 0.5), zeros without a previous frame.
+pub fn sl_features(
+    obs: &Observation,
+    prev: Option<&Observation>,
+    distance_scale: f64,
+    range: f64,
+    history: bool,
+) -> Vec<f32> {
+    let mut f = obs.features(distance_scale, range);
+    if history {
+        f.extend(
+            obs.readings
+                .iter()
+                .enumerate()
+                .map(|(i, r)| prev.map_or(0.0, |p| 5.0 * (r - p.readings[i]) / range) as f32),
+        );
+    }
+    f
+}
+
+/// Input width of the regressor for `rays` sensors.
+pub fn sl_width(rays: usize, history: bool) -> usize {
+    Observation::feature_width(rays) + if history { rays } else { 0 }
+}
+
 /// The trained regressor as a controller.
 #[derive(Clone, Debug)]
 pub struct SlController {
@@ -111,6 +142,10 @@ pub struct SlController {
     pub omega_max: f64,
     /// How omega is output.
     pub head: OmegaHead,
+    /// Whether reading changes are inputs.
+    pub history: bool,
+    /// The previous observation of the episode (with `history`).
+    pub prev: Option<Observation>,
 }
 
 impl SlController {
@@ -133,6 +168,7 @@ impl SlController {
         m.insert("v_max".into(), self.v_max.to_string());
         m.insert("omega_max".into(), self.omega_max.to_string());
         m.insert("omega_bins".into(), self.head.bins.to_string());
+        m.insert("history".into(), self.history.to_string());
         self.net.save(path, m)
     }
 
@@ -175,9 +211,9 @@ impl SlController {
                 problem: "not an integer".into(),
             })?;
         let head = OmegaHead { bins };
-        if net.input != socnav_goal::Observation::feature_width(layout.angles.len())
-            || net.output != head.outputs()
-        {
+        // Models written before `history` existed have none: no history.
+        let history = m.get("history").is_some_and(|h| h == "true");
+        if net.input != sl_width(layout.angles.len(), history) || net.output != head.outputs() {
             return Err(LearnError::Metadata {
                 path: p.clone(),
                 field: "layout",
@@ -196,15 +232,27 @@ impl SlController {
             v_max: num("v_max")?,
             omega_max: num("omega_max")?,
             head,
+            history,
+            prev: None,
         })
     }
 }
 
 impl GoalController for SlController {
+    fn reset(&mut self, _world: &GoalWorld) {
+        self.prev = None;
+    }
+
     fn act(&mut self, world: &GoalWorld) -> Command {
-        let f = world
-            .observe(&self.layout)
-            .features(self.distance_scale, self.layout.range);
+        let o = world.observe(&self.layout);
+        let f = sl_features(
+            &o,
+            self.prev.as_ref(),
+            self.distance_scale,
+            self.layout.range,
+            self.history,
+        );
+        self.prev = Some(o);
         let (v, omega) = self.predict(&f);
         Command { v, omega }
     }
@@ -346,8 +394,15 @@ pub fn train_sl_from(
     let rows = |eps: &[Vec<DemoFrame>]| -> (Vec<f32>, Vec<f32>, Vec<DemoFrame>) {
         let (mut x, mut y, mut fr) = (Vec::new(), Vec::new(), Vec::new());
         for e in eps {
-            for f in e {
-                x.extend(f.observation.features(distance_scale, h_range));
+            for (k, f) in e.iter().enumerate() {
+                let prev = (k > 0 && e[k - 1].step + 1 == f.step).then(|| &e[k - 1].observation);
+                x.extend(sl_features(
+                    &f.observation,
+                    prev,
+                    distance_scale,
+                    h_range,
+                    cfg.history,
+                ));
                 y.push((f.v / v_max) as f32);
                 y.push((f.omega / omega_max) as f32);
                 fr.push(f.clone());
@@ -357,7 +412,7 @@ pub fn train_sl_from(
     };
     let (x_train, y_train, _) = rows(&train);
     let (x_test, y_test, test_frames) = rows(test);
-    let width = socnav_goal::Observation::feature_width(scales.layout.angles.len());
+    let width = sl_width(scales.layout.angles.len(), cfg.history);
     let n = y_train.len() / 2;
     let head = OmegaHead {
         bins: cfg.omega_bins,
@@ -405,6 +460,8 @@ pub fn train_sl_from(
         v_max,
         omega_max,
         head,
+        history: cfg.history,
+        prev: None,
     };
     let rmse = |x: &[f32], y: &[f32]| -> (f64, f64, Vec<f32>) {
         let m = y.len() / 2;
@@ -449,4 +506,31 @@ pub fn train_sl_from(
         test_predictions,
         frames: (n, y_test.len() / 2),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn history_features_are_reading_changes_and_zero_on_first_frame() {
+        let a = Observation {
+            goal_distance: 2.0,
+            heading_error: 0.0,
+            readings: vec![3.0, 1.5],
+        };
+        let b = Observation {
+            goal_distance: 1.8,
+            heading_error: 0.0,
+            readings: vec![3.0, 1.2],
+        };
+        let plain = sl_features(&b, Some(&a), 10.0, 3.0, false);
+        assert_eq!(plain.len(), Observation::feature_width(2));
+        let first = sl_features(&b, None, 10.0, 3.0, true);
+        assert_eq!(first.len(), sl_width(2, true));
+        assert_eq!(&first[plain.len()..], &[0.0, 0.0]);
+        let next = sl_features(&b, Some(&a), 10.0, 3.0, true);
+        assert_eq!(next[plain.len()], 0.0);
+        assert!((next[plain.len() + 1] + 0.5).abs() < 1e-6, "{next:?}");
+    }
 }

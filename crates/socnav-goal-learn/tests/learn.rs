@@ -243,6 +243,7 @@ fn shipped_goal_configs_parse_and_validate() {
         toml::from_str(&std::fs::read_to_string(dir.join("sl.toml")).unwrap()).unwrap();
     sl.validate().unwrap();
     assert_eq!(sl.hidden, vec![128, 128]);
+    assert!(sl.history);
     let dqn: DqnConfig =
         toml::from_str(&std::fs::read_to_string(dir.join("dqn.toml")).unwrap()).unwrap();
     dqn.validate().unwrap();
@@ -257,7 +258,7 @@ fn shipped_goal_configs_parse_and_validate() {
 
 #[test]
 fn committed_models_keep_their_measured_success_on_first_open_cases() {
-    // Measured on seeds 1000000..1000020 of maps/open.toml: DQN 19/20, SL 16/20 (the
+    // Measured on seeds 1000000..1000020 of maps/open.toml: DQN 19/20, SL 18/20 (the
     // experiment's first cases).
     let m = map("open");
     let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
@@ -271,5 +272,5 @@ fn committed_models_keep_their_measured_success_on_first_open_cases() {
     // Margins: float kernels differ between CPU families, which can flip a close call.
     let (d, s) = (reached(&mut dqn), reached(&mut sl));
     assert!(d >= 17, "DQN reached {d}/20");
-    assert!(s >= 14, "SL reached {s}/20");
+    assert!(s >= 15, "SL reached {s}/20");
 }
