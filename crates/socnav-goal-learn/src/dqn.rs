@@ -12,8 +12,11 @@ use crate::adam::Adam;
 use crate::controller::{GoalController, Summary, run_episode};
 use crate::error::{LearnError, check};
 use crate::net::Net;
+use crate::sl::{sl_features, sl_width};
 use serde::{Deserialize, Serialize};
-use socnav_goal::{Command, GoalMap, GoalOutcome, GoalWorld, RewardParams, SensorLayout};
+use socnav_goal::{
+    Command, GoalMap, GoalOutcome, GoalWorld, Observation, RewardParams, SensorLayout,
+};
 use socnav_nn::SplitMix64;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -58,6 +61,9 @@ pub struct DqnConfig {
     pub layout: SensorLayout,
     /// Reward weights.
     pub reward: RewardParams,
+    /// Also feed each reading's change since the previous frame (as the supervised
+    /// model's `history`). Default false (the paper's inputs).
+    pub history: bool,
     /// Seed of initialisation, exploration, replay sampling and training episodes.
     pub seed: u64,
 }
@@ -82,6 +88,7 @@ impl Default for DqnConfig {
             omega_actions: vec![-2.0, -1.0, 0.0, 1.0, 2.0],
             layout: SensorLayout::front3(),
             reward: RewardParams::default(),
+            history: false,
             seed: 0,
         }
     }
@@ -195,6 +202,10 @@ pub struct DqnController {
     pub distance_scale: f64,
     /// The discrete commands, one per network output.
     pub actions: Vec<Command>,
+    /// Whether reading changes are inputs.
+    pub history: bool,
+    /// The previous observation of the episode (with `history`).
+    pub prev: Option<Observation>,
 }
 
 fn argmax(q: &[f32]) -> usize {
@@ -226,6 +237,7 @@ impl DqnController {
             "actions".into(),
             serde_json::to_string(&self.actions).unwrap_or_default(),
         );
+        m.insert("history".into(), self.history.to_string());
         self.net.save(path, m)
     }
 
@@ -259,9 +271,8 @@ impl DqnController {
         let distance_scale: f64 = get("distance_scale")?
             .parse()
             .map_err(|_| bad("distance_scale", "not a number".into()))?;
-        if net.input != socnav_goal::Observation::feature_width(layout.angles.len())
-            || net.output != actions.len()
-        {
+        let history = m.get("history").is_some_and(|h| h == "true");
+        if net.input != sl_width(layout.angles.len(), history) || net.output != actions.len() {
             return Err(bad(
                 "actions",
                 format!(
@@ -278,15 +289,27 @@ impl DqnController {
             layout,
             distance_scale,
             actions,
+            history,
+            prev: None,
         })
     }
 }
 
 impl GoalController for DqnController {
+    fn reset(&mut self, _world: &GoalWorld) {
+        self.prev = None;
+    }
+
     fn act(&mut self, world: &GoalWorld) -> Command {
-        let f = world
-            .observe(&self.layout)
-            .features(self.distance_scale, self.layout.range);
+        let o = world.observe(&self.layout);
+        let f = sl_features(
+            &o,
+            self.prev.as_ref(),
+            self.distance_scale,
+            self.layout.range,
+            self.history,
+        );
+        self.prev = Some(o);
         self.actions[self.greedy(&f)]
     }
 }
@@ -396,7 +419,7 @@ pub fn train_dqn(
     }
     let actions = cfg.actions();
     let layout = cfg.layout.clone();
-    let width = socnav_goal::Observation::feature_width(layout.angles.len());
+    let width = sl_width(layout.angles.len(), cfg.history);
     let distance_scale = maps
         .iter()
         .map(|m| socnav_goal::distance_scale(m))
@@ -420,6 +443,8 @@ pub fn train_dqn(
             layout: layout.clone(),
             distance_scale,
             actions: actions.clone(),
+            history: cfg.history,
+            prev: None,
         };
         let results: Vec<_> = (0..cfg.eval_episodes)
             .map(|i| {
@@ -442,7 +467,7 @@ pub fn train_dqn(
                 .wrapping_add(episode as u64),
         );
         let mut obs = world.observe(&layout);
-        let mut feats = obs.features(distance_scale, layout.range);
+        let mut feats = sl_features(&obs, None, distance_scale, layout.range, cfg.history);
         let mut ret = 0.0;
         while !world.outcome.is_terminal() && steps < cfg.steps {
             let eps = epsilon_at(steps);
@@ -453,7 +478,7 @@ pub fn train_dqn(
             };
             let info = world.step(actions[a]);
             let obs2 = world.observe(&layout);
-            let feats2 = obs2.features(distance_scale, layout.range);
+            let feats2 = sl_features(&obs2, Some(&obs), distance_scale, layout.range, cfg.history);
             let r = cfg.reward.frame(&obs, &obs2, info.outcome, layout.range);
             ret += r;
             let terminated = matches!(info.outcome, GoalOutcome::Reached | GoalOutcome::Collision);
@@ -508,6 +533,8 @@ pub fn train_dqn(
             layout: layout.clone(),
             distance_scale,
             actions: actions.clone(),
+            history: cfg.history,
+            prev: None,
         },
     );
     Ok(DqnOutcome {
@@ -516,6 +543,8 @@ pub fn train_dqn(
             layout,
             distance_scale,
             actions,
+            history: cfg.history,
+            prev: None,
         },
         best,
         curve,

@@ -251,6 +251,7 @@ fn shipped_goal_configs_parse_and_validate() {
         dqn,
         DqnConfig {
             steps: 400_000,
+            history: true,
             ..DqnConfig::default()
         }
     );
