@@ -11,6 +11,9 @@ use std::path::PathBuf;
 ///   socnav eval --policy orca --episodes 500 --output runs/orca     evaluate ORCA on CrowdNav's 500 test cases
 ///   socnav bench sim                                                 simulator speed at 5 / 10 / 20 humans
 ///   socnav config show > my.toml                                     every default, ready to edit
+///   socnav render runs/orca/episodes.jsonl --case 3 --output c3.gif   watch one episode (GIF)
+///   socnav plot train runs/sarl                                       learning curves (PNG)
+///   socnav report runs/orca runs/sarl --output report                 Markdown report with plots
 #[derive(Debug, Parser)]
 #[command(name = "socnav", version, about, long_about, verbatim_doc_comment)]
 pub struct Cli {
@@ -37,6 +40,35 @@ pub enum Command {
     /// Train a value-network policy: imitation learning from ORCA, then TD reinforcement
     /// learning, with CrowdNav's schedule by default.
     Train(TrainArgs),
+    /// Render one episode of `episodes.jsonl` as GIF, MP4 (ffmpeg), PNG still or SVG plot
+    ///
+    /// Examples:
+    ///   socnav render runs/sarl/episodes.jsonl --case 0 --output sarl-0.gif
+    ///   socnav render runs/sarl/episodes.jsonl --case 0 --output sarl-0.svg        still trajectory plot
+    ///   socnav render runs/sarl/episodes.jsonl --case 7 --output end.png           last frame as PNG
+    ///   socnav render runs/sarl/episodes.jsonl --case 7 --output sarl-7.mp4        needs ffmpeg on PATH
+    ///   socnav render E.jsonl --case 0 --output small.gif --width 320 --stride 2   smaller file
+    ///
+    /// The GIF shows the arena, obstacles, humans as numbered discs with fading trails and
+    /// their goals (crosses), the robot (yellow) with its heading, path and goal (star), the
+    /// discomfort ring (dashed, filled while too close), time and outcome, and for SARL the
+    /// attention weight per human (colour and label) and the chosen action's value.
+    #[command(verbatim_doc_comment)]
+    Render(RenderArgs),
+    /// Draw charts: learning curves from `train.csv`, bar charts from `metrics.json`.
+    #[command(subcommand)]
+    Plot(PlotCommand),
+    /// Write a Markdown report (tables, plots, configs, commands) over result directories
+    ///
+    /// Examples:
+    ///   socnav report runs/orca runs/sarl --output report        writes report/report.md + PNGs
+    ///   socnav report docs/results/sarl-5 docs/results/cadrl-5 --labels SARL,CADRL --output r
+    #[command(verbatim_doc_comment)]
+    Report(ReportArgs),
+    /// Run a whole experiment (train, evaluate, tabulate, plot, render, report); re-running
+    /// it resumes where it stopped.
+    #[command(subcommand)]
+    Experiment(ExperimentCommand),
     /// Goal seeking among static and dynamic obstacles (Khare et al. 2018): train and
     /// evaluate the supervised and DQN controllers, check maps.
     #[command(subcommand)]
@@ -45,9 +77,198 @@ pub enum Command {
     Demos(crate::cmd_goal_args::DemosArgs),
     /// Drive the goal-seeking robot yourself in the terminal and record demonstrations.
     Play(crate::cmd_goal_args::PlayArgs),
-    /// Run a named experiment (`socnav experiment goal-seeking`).
-    #[command(subcommand)]
-    Experiment(crate::cmd_goal_args::ExperimentCommand),
+}
+
+/// `socnav experiment ...`.
+#[derive(Debug, Subcommand)]
+pub enum ExperimentCommand {
+    /// SARL vs SARL_f (the priority-based multi-objective framework) per human count, with
+    /// the generalisation matrix (each model tested at every density), 95 % intervals,
+    /// learning curves, predictor probes, renders of a case where they differ, a report.
+    ///
+    /// Examples:
+    ///   socnav experiment sarl-f --output runs/sarl-f                      the slides' 20,000 episodes at 5,10,15,20
+    ///   socnav experiment sarl-f --humans 5 --episodes 2000 --output runs/sarl-f-5
+    ///   socnav experiment sarl-f --quick --humans 5,10 --test-episodes 100 --output /tmp/sarl-f
+    #[command(verbatim_doc_comment)]
+    SarlF {
+        /// Human counts to train and test at, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "5,10,15,20")]
+        humans: Vec<u32>,
+        /// RL episodes per training (default: the slides' 20,000; with --quick, 500).
+        #[arg(long)]
+        episodes: Option<usize>,
+        /// Start from the few-minute schedule (CI, smoke runs).
+        #[arg(long)]
+        quick: bool,
+        /// CrowdNav test cases per evaluation (>= 500 separates the methods; 100 gives
+        /// +/- 0.06 on a success rate near 0.9).
+        #[arg(long, default_value_t = 500)]
+        test_episodes: usize,
+        /// SARL_f's objective order, highest priority first.
+        #[arg(long, value_name = "LIST")]
+        order: Option<String>,
+        /// Seed of every training.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output directory (train/, eval/, plots/, renders/, results.json, report.md).
+        #[arg(long, value_name = "DIR")]
+        output: PathBuf,
+    },
+    /// The effect of the objective order (the slides' future work): SARL_f trained with
+    /// every permutation of --objectives at one density, tabulated.
+    ///
+    /// Examples:
+    ///   socnav experiment orders --objectives collision,discomfort,goal --humans 5 --episodes 5000 --output runs/orders
+    ///   socnav experiment orders --objectives collision,goal --quick --test-episodes 100 --output /tmp/orders
+    #[command(verbatim_doc_comment)]
+    Orders {
+        /// Objectives to permute (2 to 4), comma-separated.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "collision,discomfort,goal"
+        )]
+        objectives: Vec<String>,
+        /// Human count.
+        #[arg(long, default_value_t = 5)]
+        humans: u32,
+        /// RL episodes per training (default 10,000; with --quick, 500).
+        #[arg(long)]
+        episodes: Option<usize>,
+        /// Start from the few-minute schedule.
+        #[arg(long)]
+        quick: bool,
+        /// CrowdNav test cases per evaluation.
+        #[arg(long, default_value_t = 500)]
+        test_episodes: usize,
+        /// Seed of every training.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output directory (one sub-directory per order, results.json, report.md).
+        #[arg(long, value_name = "DIR")]
+        output: PathBuf,
+    },
+    /// Supervised learning vs DQN for goal seeking (Khare et al. 2018, III.C): both
+    /// controllers on the same maps and seeds, dynamic obstacles re-sampled per episode;
+    /// results.json, episodes.csv, report.md, a bar chart with error bars, renders.
+    ///
+    /// Example:
+    ///   socnav experiment goal-seeking --episodes 1000 --with-expert --output runs/goal
+    #[command(verbatim_doc_comment)]
+    GoalSeeking(crate::cmd_goal_args::GoalExperimentArgs),
+}
+
+/// `socnav render` (its help text is on [`Command::Render`]).
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Episode file written by `socnav eval` (`DIR/episodes.jsonl`).
+    #[arg(value_name = "EPISODES.jsonl")]
+    pub episodes: PathBuf,
+    /// Case index to render (as in `episodes.csv`'s `case` column).
+    #[arg(long, default_value_t = 0)]
+    pub case: u64,
+    /// Output file; the extension picks the format: .gif, .mp4, .png or .svg.
+    #[arg(long, value_name = "FILE")]
+    pub output: PathBuf,
+    /// Image width in pixels (the arena is square; header and footer add 64 px).
+    #[arg(long, default_value_t = 480)]
+    pub width: u32,
+    /// Playback speed relative to simulated time.
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// Draw every N-th step (the last frame is always drawn).
+    #[arg(long, default_value_t = 1)]
+    pub stride: usize,
+    /// Seconds of fading trail behind each human (0: none).
+    #[arg(long, default_value_t = 2.0)]
+    pub trail: f64,
+    /// Do not colour humans by attention weight.
+    #[arg(long)]
+    pub no_attention: bool,
+    /// Frame to draw for PNG output (default: the last).
+    #[arg(long)]
+    pub frame: Option<usize>,
+}
+
+/// `socnav plot ...`.
+#[derive(Debug, Subcommand)]
+pub enum PlotCommand {
+    /// Learning curves from one or more training runs' `train.csv`: success, collision and
+    /// timeout rate (moving window), discounted return, epsilon and loss against RL episode,
+    /// validation points marked.
+    ///
+    /// Examples:
+    ///   socnav plot train runs/sarl                              writes runs/sarl/train.png
+    ///   socnav plot train runs/sarl runs/cadrl --labels SARL,CADRL --output compare.png
+    ///   socnav plot train runs/sarl --window 500                 smoother curves
+    #[command(verbatim_doc_comment)]
+    Train {
+        /// Training run directories (or `train.csv` files).
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// One label per run, comma-separated (default: the directory names).
+        #[arg(long, value_delimiter = ',')]
+        labels: Vec<String>,
+        /// Output PNG (default: DIR/train.png of the first run).
+        #[arg(long, value_name = "FILE.png")]
+        output: Option<PathBuf>,
+        /// Moving-window length in episodes for rates and returns.
+        #[arg(long, default_value_t = 200)]
+        window: usize,
+    },
+    /// Bar charts with 95 % intervals of success rate, collision rate, navigation time and
+    /// discomfort frequency across evaluation runs (`metrics.json`).
+    ///
+    /// Examples:
+    ///   socnav plot eval runs/orca runs/sarl runs/cadrl --output compare.png
+    ///   socnav plot eval runs/sarl-h5 runs/sarl-h10 --labels "5 humans,10 humans" --output humans.png
+    #[command(verbatim_doc_comment)]
+    Eval {
+        /// Evaluation directories (with `metrics.json`, or `test/metrics.json`).
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// One label per run, comma-separated (default: the directory names).
+        #[arg(long, value_delimiter = ',')]
+        labels: Vec<String>,
+        /// Output PNG.
+        #[arg(long, value_name = "FILE.png")]
+        output: PathBuf,
+    },
+    /// The reward-predictor monitor of a `--reward predictor` training run: the predicted
+    /// reward of the four probe states (Success, Other, Discomfort, Collision) and the
+    /// held-out ranking accuracy at every fit, from `DIR/predictor.csv`.
+    ///
+    /// Examples:
+    ///   socnav plot probes runs/sarl_f                         writes runs/sarl_f/probes.png
+    ///   socnav plot probes runs/sarl_f --output probes.png
+    #[command(verbatim_doc_comment)]
+    Probes {
+        /// Training run directory (or its `predictor.csv`).
+        #[arg(value_name = "DIR")]
+        dir: PathBuf,
+        /// Output PNG (default: DIR/probes.png).
+        #[arg(long, value_name = "FILE.png")]
+        output: Option<PathBuf>,
+    },
+}
+
+/// `socnav report` (its help text is on [`Command::Report`]).
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// Evaluation or training directories (`metrics.json`, `test/metrics.json`,
+    /// `train.csv`, `config.toml`, `env.toml`, `run.json` are used where present).
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// One label per directory, comma-separated (default: the directory names).
+    #[arg(long, value_delimiter = ',')]
+    pub labels: Vec<String>,
+    /// Output directory for report.md and its PNG plots.
+    #[arg(long, value_name = "DIR")]
+    pub output: PathBuf,
+    /// Moving-window length for the learning curves.
+    #[arg(long, default_value_t = 200)]
+    pub window: usize,
 }
 
 /// `socnav train`.
@@ -68,6 +289,18 @@ pub struct TrainArgs {
     /// Seed of initialisation and batch sampling (overrides the train config).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Training reward (overrides `[reward] source`): CrowdNav's scalar, a weighted sum of
+    /// the reward vector (--weights), or the learned predictor fitted to --order
+    /// (`--policy sarl --reward predictor` trains SARL_f).
+    #[arg(long, value_enum)]
+    pub reward: Option<RewardArg>,
+    /// Objective order for the predictor, highest priority first, e.g.
+    /// `collision,discomfort,goal` (overrides `[reward] order`).
+    #[arg(long, value_name = "LIST")]
+    pub order: Option<String>,
+    /// Weights for `--reward weighted`, e.g. `collision=1,discomfort=2,goal=1`.
+    #[arg(long, value_name = "TERMS")]
+    pub weights: Option<String>,
     /// Environment.
     #[command(flatten)]
     pub env: EnvArgs,
@@ -78,6 +311,17 @@ pub struct TrainArgs {
     /// Delete DIR's contents first.
     #[arg(long)]
     pub force: bool,
+}
+
+/// Training rewards (`socnav train --reward`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RewardArg {
+    /// CrowdNav's hand-crafted scalar reward (success 1, collision -0.25, discomfort penalty).
+    Crowdnav,
+    /// A fixed weighted sum of the reward vector (--weights).
+    Weighted,
+    /// The learned reward predictor of the priority-based framework (--order).
+    Predictor,
 }
 
 /// Robot policies available to `eval`.
@@ -179,6 +423,11 @@ pub struct EvalArgs {
     /// `models/`).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
+    /// Reward model of a policy trained with `--reward predictor` (SARL_f):
+    /// `reward_model.safetensors` from its run. Its predicted reward replaces CrowdNav's in
+    /// the one-step look-ahead, as in training.
+    #[arg(long, value_name = "FILE", requires = "model")]
+    pub reward_model: Option<PathBuf>,
     /// ORCA robot: extra radius in its solver, metres (CrowdNav tests with 0; its
     /// imitation demonstrator uses 0.15).
     #[arg(long, default_value_t = 0.0)]
@@ -189,6 +438,12 @@ pub struct EvalArgs {
     /// Discount factor for the discounted-reward metric (CrowdNav: 0.9).
     #[arg(long, default_value_t = 0.9)]
     pub gamma: f64,
+    /// Render the first N episodes as GIFs into DIR/renders/ (case-K.gif).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub render: usize,
+    /// Also render every episode that did not reach the goal.
+    #[arg(long)]
+    pub render_failures: bool,
 }
 
 /// `socnav check ...`.

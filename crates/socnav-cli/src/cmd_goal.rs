@@ -581,7 +581,7 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cmd_goal_args::{ExperimentCommand, GoalExperimentArgs};
+    use crate::cmd_goal_args::GoalExperimentArgs;
 
     fn root() -> PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -641,7 +641,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("not empty"), "{e}");
-        crate::cmd_goal_experiment::run(ExperimentCommand::GoalSeeking(GoalExperimentArgs {
+        crate::cmd_goal_experiment::goal_seeking(GoalExperimentArgs {
             sl: dir.join("sl/model.safetensors"),
             dqn: dir.join("dqn/model.safetensors"),
             map: vec![map],
@@ -649,7 +649,7 @@ mod tests {
             seed: 1_000_000,
             with_expert: true,
             output: dir.join("exp"),
-        }))
+        })
         .unwrap();
         let report = std::fs::read_to_string(dir.join("exp/report.md")).unwrap();
         assert!(

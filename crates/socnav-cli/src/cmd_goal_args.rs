@@ -176,15 +176,6 @@ pub struct GoalEvalArgs {
     pub show_failures: usize,
 }
 
-/// `socnav experiment ...`.
-#[derive(Debug, Subcommand)]
-pub enum ExperimentCommand {
-    /// Supervised vs reinforcement learning (paper III.C): both controllers, the same maps
-    /// and seeds, dynamic obstacles re-sampled per episode; writes results.json,
-    /// episodes.csv, report.md, a bar chart with error bars and trajectory renders.
-    GoalSeeking(GoalExperimentArgs),
-}
-
 /// `socnav experiment goal-seeking`.
 #[derive(Debug, Args)]
 pub struct GoalExperimentArgs {

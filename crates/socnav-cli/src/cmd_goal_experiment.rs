@@ -7,7 +7,7 @@
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal::{controller, load_map};
-use crate::cmd_goal_args::{ExperimentCommand, GoalExperimentArgs, GoalPolicy};
+use crate::cmd_goal_args::{GoalExperimentArgs, GoalPolicy};
 use crate::cmd_goal_svg::{Bar, bar_chart, trajectories};
 use crate::progress::bar;
 use anyhow::Context;
@@ -17,13 +17,6 @@ use socnav_goal::{GoalOutcome, GoalWorld};
 use socnav_goal_learn::{EpisodeResult, Summary, run_episode};
 use std::fmt::Write as _;
 use std::sync::Arc;
-
-/// Runs an experiment.
-pub fn run(cmd: ExperimentCommand) -> anyhow::Result<()> {
-    match cmd {
-        ExperimentCommand::GoalSeeking(a) => goal_seeking(a),
-    }
-}
 
 #[derive(Serialize)]
 struct Row {
@@ -46,7 +39,8 @@ fn write_text(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", path.display()))
 }
 
-fn goal_seeking(a: GoalExperimentArgs) -> anyhow::Result<()> {
+/// `socnav experiment goal-seeking`.
+pub fn goal_seeking(a: GoalExperimentArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&a.output)
         .with_context(|| format!("creating {}", a.output.display()))?;
     let mut policies = vec![

@@ -7,19 +7,25 @@ mod cmd_bench;
 mod cmd_check;
 mod cmd_config;
 mod cmd_eval;
+mod cmd_experiment;
 mod cmd_goal;
 mod cmd_goal_args;
 mod cmd_goal_experiment;
 mod cmd_goal_game;
 mod cmd_goal_play;
 mod cmd_goal_svg;
+mod cmd_plot;
+mod cmd_render;
+mod cmd_report;
 mod cmd_train;
 mod env_args;
 mod learned;
 mod progress;
 
 use clap::Parser;
-use cli::{BenchCommand, CheckCommand, Cli, Command, ConfigCommand};
+use cli::{
+    BenchCommand, CheckCommand, Cli, Command, ConfigCommand, ExperimentCommand, PlotCommand,
+};
 use std::process::ExitCode;
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -46,10 +52,68 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Train(args) => cmd_train::run(args)?,
         Command::Config(ConfigCommand::Show { env }) => cmd_config::show(&env)?,
         Command::Config(ConfigCommand::Check { files }) => cmd_config::check(&files)?,
+        Command::Render(args) => cmd_render::run(args)?,
+        Command::Plot(PlotCommand::Train {
+            dirs,
+            labels,
+            output,
+            window,
+        }) => cmd_plot::train(&dirs, &labels, output, window)?,
+        Command::Plot(PlotCommand::Eval {
+            dirs,
+            labels,
+            output,
+        }) => cmd_plot::eval(&dirs, &labels, &output)?,
+        Command::Plot(PlotCommand::Probes { dir, output }) => cmd_plot::probes(&dir, output)?,
+        Command::Experiment(ExperimentCommand::SarlF {
+            humans,
+            episodes,
+            quick,
+            test_episodes,
+            order,
+            seed,
+            output,
+        }) => {
+            let plan = cmd_experiment::SarlFPlan {
+                humans,
+                episodes: episodes.unwrap_or(if quick { 500 } else { 20_000 }),
+                quick,
+                test_episodes,
+                order,
+                output,
+                seed,
+            };
+            let command: Vec<String> = std::env::args().collect();
+            cmd_experiment::sarl_f(&plan, &command.join(" "))?
+        }
+        Command::Experiment(ExperimentCommand::Orders {
+            objectives,
+            humans,
+            episodes,
+            quick,
+            test_episodes,
+            seed,
+            output,
+        }) => {
+            let plan = cmd_experiment::OrdersPlan {
+                objectives,
+                humans,
+                episodes: episodes.unwrap_or(if quick { 500 } else { 10_000 }),
+                quick,
+                test_episodes,
+                output,
+                seed,
+            };
+            let command: Vec<String> = std::env::args().collect();
+            cmd_experiment::orders(&plan, &command.join(" "))?
+        }
+        Command::Report(args) => cmd_report::run(args)?,
+        Command::Experiment(ExperimentCommand::GoalSeeking(args)) => {
+            cmd_goal_experiment::goal_seeking(args)?
+        }
         Command::Goal(cmd) => return cmd_goal::goal(cmd),
         Command::Demos(args) => cmd_goal::demos(args)?,
         Command::Play(args) => cmd_goal_play::run(args)?,
-        Command::Experiment(cmd) => cmd_goal_experiment::run(cmd)?,
     }
     Ok(ExitCode::SUCCESS)
 }

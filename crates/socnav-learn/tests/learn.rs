@@ -10,6 +10,9 @@ use socnav_sim::{EnvConfig, Kinematics};
 use std::path::PathBuf;
 use std::sync::Arc;
 
+#[path = "learn/predictor.rs"]
+mod predictor;
+
 const KINDS: [NetKind; 4] = [
     NetKind::Cadrl,
     NetKind::LstmRl,
@@ -170,7 +173,6 @@ fn run(
         dir: dir.to_path_buf(),
         config,
         env: small_env(),
-        reward: Arc::new(socnav_learn::CrowdNavReward),
     };
     run.run(resume, observer).unwrap().net
 }
@@ -304,6 +306,12 @@ fn shipped_train_presets_load_and_quick_matches_its_file() {
     assert_eq!(crowdnav, TrainConfig::default());
     let quick = TrainConfig::load(&dir.join("quick.toml")).unwrap();
     assert_eq!(quick, TrainConfig::quick());
+    // SARL_f: CrowdNav's schedule with 20,000 RL episodes on the predictor's defaults.
+    let sarl_f = TrainConfig::load(&dir.join("sarl-f.toml")).unwrap();
+    let mut expected = TrainConfig::default();
+    expected.rl.episodes = 20_000;
+    expected.reward.source = socnav_learn::reward_config::RewardKind::Predictor;
+    assert_eq!(sarl_f, expected);
 }
 
 #[test]
@@ -337,7 +345,6 @@ fn a_tampered_checkpoint_is_refused_with_a_clear_error() {
         dir: dir.clone(),
         config: tiny(NetKind::Sarl),
         env: small_env(),
-        reward: Arc::new(socnav_learn::CrowdNavReward),
     };
     let err = run
         .run(true, &mut socnav_learn::trainer::Silent)

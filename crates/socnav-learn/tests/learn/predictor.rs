@@ -1,0 +1,183 @@
+//! The reward predictor on real crowd data: fitted on ORCA-robot episodes at 5 humans
+//! (invisible robot, so collisions, discomfort and successes all occur), it ranks held-out
+//! state and segment pairs as the objective order does, and its normalised reward orders
+//! the four probe classes Success > Other > Discomfort > Collision.
+
+use socnav_learn::preference_data::{PreferenceData, StepClass};
+use socnav_learn::reward_predictor::{FitConfig, RewardPredictor};
+use socnav_learn::rollout::rollout;
+use socnav_learn::{CrowdNavReward, NetKind, SarlSizes, ValueNetwork};
+use socnav_mo::ObjectiveOrder;
+use socnav_policy::baselines::OrcaRobot;
+use socnav_sim::{CrowdEnv, EnvConfig, Kinematics, Phase, ResetOptions};
+
+fn crowd_data(episodes: usize) -> PreferenceData {
+    let config = EnvConfig::default();
+    let mut env = CrowdEnv::new(config.clone()).unwrap();
+    let net = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 0);
+    let mut data = PreferenceData::new(net.encoding().row_width(), 1_000_000);
+    for e in 0..episodes {
+        // Alternate a cautious and a bold demonstrator for a mix of outcomes.
+        let safety = if e % 2 == 0 { 0.15 } else { 0.0 };
+        let mut robot =
+            OrcaRobot::new(safety, config.orca.clone(), config.env.time_step).with_multiagent(true);
+        let r = rollout(
+            &mut env,
+            &mut robot,
+            &net,
+            &CrowdNavReward,
+            0.9,
+            ResetOptions {
+                phase: Phase::Train,
+                case: None,
+                multiagent: true,
+            },
+        )
+        .unwrap();
+        data.push_rollout(&r);
+    }
+    data
+}
+
+#[test]
+fn predictor_ranks_held_out_pairs_like_the_order_and_orders_the_probe_classes() {
+    let data = crowd_data(300);
+    let order = ObjectiveOrder::sarl_f_default();
+    let mut p = RewardPredictor::new(
+        order.clone(),
+        FitConfig::default(),
+        &SarlSizes::default(),
+        Kinematics::Holonomic,
+        1,
+    );
+    let before = p.accuracy(&data, 1000);
+    let mut curve = Vec::new();
+    for _ in 0..4 {
+        let loss = p.fit_steps(&data, 250);
+        curve.push((loss, p.accuracy(&data, 1000)));
+    }
+    let after = curve.last().unwrap().1;
+    eprintln!("before {before:?}");
+    for (loss, acc) in &curve {
+        eprintln!(
+            "loss {loss:.4}  state {:.3} (balanced {:.3})  segment {:.3}",
+            acc.state, acc.state_balanced, acc.segment
+        );
+    }
+    assert!(
+        after.state_pairs >= 900 && after.segment_pairs >= 900,
+        "{after:?}"
+    );
+    // A short fit (1000 SGD steps; the reported fits run longer and reach >= 0.95 / 0.9).
+    assert!(after.state >= 0.85, "state ranking accuracy {after:?}");
+    assert!(after.segment >= 0.85, "segment ranking accuracy {after:?}");
+    assert!(after.state > before.state + 0.2 && after.segment > before.segment + 0.4);
+    // Median normalised reward per class on the fit data.
+    let (fit, _) = data.split(0.2);
+    let classes = data.classes(&order, &fit);
+    let median = |c: StepClass| {
+        let refs = &classes[&c];
+        let mut r = p.predict(&data.batch(refs.iter().take(400).map(|&s| data.step(s))));
+        r.sort_by(f64::total_cmp);
+        r[r.len() / 2]
+    };
+    let success = median(StepClass::First(2, true));
+    let other = median(StepClass::Other);
+    let discomfort = median(StepClass::First(1, false));
+    let collision = median(StepClass::First(0, false));
+    eprintln!(
+        "success {success:.3} other {other:.3} discomfort {discomfort:.3} collision {collision:.3}"
+    );
+    assert!(success > other && other > discomfort && discomfort > collision);
+    // The normalisation: uneventful steps earn at most ~0 (their 90th percentile is the
+    // zero), Success - Collision near 1.25 (medians of another sample than the one the
+    // scale was set on).
+    assert!(
+        other <= 0.02 && other > -0.3,
+        "Other's median {other} is just below 0"
+    );
+    assert!(
+        (success - collision - 1.25).abs() < 0.1,
+        "success - collision spans 1.25"
+    );
+}
+
+/// The tiny schedule of the other training tests, trained on the predictor.
+fn tiny_predictor() -> socnav_learn::TrainConfig {
+    let mut c = super::tiny(NetKind::Sarl);
+    c.reward.source = socnav_learn::reward_config::RewardKind::Predictor;
+    c.reward.predictor.warmup_steps = 30;
+    c.reward.predictor.refit_interval = 3;
+    c.reward.predictor.refit_steps = 10;
+    c.reward.predictor.accuracy_pairs = 50;
+    c
+}
+
+#[test]
+fn predictor_training_resumed_after_a_kill_equals_the_uninterrupted_run() {
+    use socnav_learn::trainer::Silent;
+    let whole = super::temp_dir("pred-whole");
+    let expected = super::run(&whole, tiny_predictor(), false, &mut Silent);
+    let csv = std::fs::read_to_string(whole.join("predictor.csv")).unwrap();
+    // Warm-up plus a refit every 3 of 12 episodes.
+    assert_eq!(csv.lines().count(), 1 + 1 + 4, "{csv}");
+    assert!(csv.lines().nth(1).unwrap().starts_with("warmup,0,30,"));
+    let killed = super::temp_dir("pred-killed");
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        super::run(
+            &killed,
+            tiny_predictor(),
+            false,
+            &mut super::Crash { at: 9 },
+        );
+    }));
+    assert!(result.is_err(), "the simulated kill happened");
+    let resumed = super::run(&killed, tiny_predictor(), true, &mut Silent);
+    assert_eq!(resumed.params, expected.params);
+    assert_eq!(
+        std::fs::read_to_string(killed.join("predictor.csv")).unwrap(),
+        csv
+    );
+    // The reward model for evaluation: identical files, loadable, and bad files refused.
+    let model = std::fs::read(whole.join("reward_model.safetensors")).unwrap();
+    assert_eq!(
+        model,
+        std::fs::read(killed.join("reward_model.safetensors")).unwrap()
+    );
+    let loaded = RewardPredictor::load_model(&whole.join("reward_model.safetensors")).unwrap();
+    assert_eq!(loaded.order.names(), "collision,discomfort,goal");
+    assert!(loaded.scale > 0.0);
+    let not_a_reward_model = RewardPredictor::load_model(&whole.join("model.safetensors"));
+    assert!(
+        not_a_reward_model
+            .unwrap_err()
+            .contains("not a socnav reward model")
+    );
+    // Only the predictor file the last checkpoint names is kept.
+    let files: Vec<String> = std::fs::read_dir(&killed)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("predictor-"))
+        .collect();
+    assert_eq!(files, vec!["predictor-12.safetensors".to_string()]);
+    // A different order is a different reward: resuming with it is refused.
+    let mut other = tiny_predictor();
+    other.reward.order = vec!["goal".into(), "collision".into()];
+    let err = socnav_learn::TrainRun {
+        dir: killed.clone(),
+        config: other,
+        env: super::small_env(),
+    }
+    .run(true, &mut Silent)
+    .map(|_| ())
+    .expect_err("refused")
+    .to_string();
+    assert!(
+        err.contains("predictor(collision,discomfort,goal)"),
+        "{err}"
+    );
+    for d in [whole, killed] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
