@@ -69,6 +69,14 @@ pub enum Command {
     /// it resumes where it stopped.
     #[command(subcommand)]
     Experiment(ExperimentCommand),
+    /// Goal seeking among static and dynamic obstacles (Khare et al. 2018): train and
+    /// evaluate the supervised and DQN controllers, check maps.
+    #[command(subcommand)]
+    Goal(crate::cmd_goal_args::GoalCommand),
+    /// Record demonstrations of the scripted goal-seeking expert.
+    Demos(crate::cmd_goal_args::DemosArgs),
+    /// Drive the goal-seeking robot yourself in the terminal and record demonstrations.
+    Play(crate::cmd_goal_args::PlayArgs),
 }
 
 /// `socnav experiment ...`.
@@ -141,6 +149,14 @@ pub enum ExperimentCommand {
         #[arg(long, value_name = "DIR")]
         output: PathBuf,
     },
+    /// Supervised learning vs DQN for goal seeking (Khare et al. 2018, III.C): both
+    /// controllers on the same maps and seeds, dynamic obstacles re-sampled per episode;
+    /// results.json, episodes.csv, report.md, a bar chart with error bars, renders.
+    ///
+    /// Example:
+    ///   socnav experiment goal-seeking --episodes 1000 --with-expert --output runs/goal
+    #[command(verbatim_doc_comment)]
+    GoalSeeking(crate::cmd_goal_args::GoalExperimentArgs),
 }
 
 /// `socnav render` (its help text is on [`Command::Render`]).

@@ -8,6 +8,12 @@ mod cmd_check;
 mod cmd_config;
 mod cmd_eval;
 mod cmd_experiment;
+mod cmd_goal;
+mod cmd_goal_args;
+mod cmd_goal_experiment;
+mod cmd_goal_game;
+mod cmd_goal_play;
+mod cmd_goal_svg;
 mod cmd_plot;
 mod cmd_render;
 mod cmd_report;
@@ -102,6 +108,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             cmd_experiment::orders(&plan, &command.join(" "))?
         }
         Command::Report(args) => cmd_report::run(args)?,
+        Command::Experiment(ExperimentCommand::GoalSeeking(args)) => {
+            cmd_goal_experiment::goal_seeking(args)?
+        }
+        Command::Goal(cmd) => return cmd_goal::goal(cmd),
+        Command::Demos(args) => cmd_goal::demos(args)?,
+        Command::Play(args) => cmd_goal_play::run(args)?,
     }
     Ok(ExitCode::SUCCESS)
 }
