@@ -301,15 +301,13 @@ impl GoalController for DqnController {
     }
 
     fn act(&mut self, world: &GoalWorld) -> Command {
-        let o = world.observe(&self.layout);
-        let f = sl_features(
-            &o,
-            self.prev.as_ref(),
+        let f = crate::sl::observe_features(
+            world,
+            &self.layout,
+            &mut self.prev,
             self.distance_scale,
-            self.layout.range,
             self.history,
         );
-        self.prev = Some(o);
         self.actions[self.greedy(&f)]
     }
 }

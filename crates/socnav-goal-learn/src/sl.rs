@@ -100,6 +100,21 @@ impl SlConfig {
     }
 }
 
+/// Observes `world` and returns its features with the change since `prev`, which becomes
+/// this observation (one controller step; shared by the SL and DQN controllers).
+pub fn observe_features(
+    world: &GoalWorld,
+    layout: &SensorLayout,
+    prev: &mut Option<Observation>,
+    distance_scale: f64,
+    history: bool,
+) -> Vec<f32> {
+    let o = world.observe(layout);
+    let f = sl_features(&o, prev.as_ref(), distance_scale, layout.range, history);
+    *prev = Some(o);
+    f
+}
+
 /// The regressor's input: the observation's features, then with `history` each reading's
 /// change since `prev` (over the range, times 5: a disc closing at 1.5 m/s over a 0.2 s
 /// step gives 0.5), zeros without a previous frame.
@@ -244,15 +259,13 @@ impl GoalController for SlController {
     }
 
     fn act(&mut self, world: &GoalWorld) -> Command {
-        let o = world.observe(&self.layout);
-        let f = sl_features(
-            &o,
-            self.prev.as_ref(),
+        let f = observe_features(
+            world,
+            &self.layout,
+            &mut self.prev,
             self.distance_scale,
-            self.layout.range,
             self.history,
         );
-        self.prev = Some(o);
         let (v, omega) = self.predict(&f);
         Command { v, omega }
     }

@@ -48,6 +48,26 @@ fn uniform_in(rng: &mut NumpyRandom, b: Aabb) -> Vec2 {
     Vec2::new(rng.uniform(b.min.x, b.max.x), rng.uniform(b.min.y, b.max.y))
 }
 
+/// A uniform spot of `region` where a disc of `radius` is free ([`free_spot`]), drawn up
+/// to 200 times; the last draw when none was free.
+fn sample_free_spot(
+    map: &GoalMap,
+    rng: &mut NumpyRandom,
+    region: Aabb,
+    radius: f64,
+    keep_clear: &[(Vec2, f64)],
+    discs: &[MovingDisc],
+) -> Vec2 {
+    let mut p = region.center();
+    for _ in 0..200 {
+        p = uniform_in(rng, region);
+        if free_spot(map, p, radius, keep_clear, discs) {
+            break;
+        }
+    }
+    p
+}
+
 fn free_spot(
     map: &GoalMap,
     p: Vec2,
@@ -90,13 +110,7 @@ impl DynamicObstacles {
                 } => {
                     let region = Aabb::from_spec(*min, *max);
                     for _ in 0..*count {
-                        let mut p = region.center();
-                        for _ in 0..200 {
-                            p = uniform_in(rng, region);
-                            if free_spot(map, p, *radius, keep_clear, &discs) {
-                                break;
-                            }
-                        }
+                        let p = sample_free_spot(map, rng, region, *radius, keep_clear, &discs);
                         let heading = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
                         let s = rng.uniform(speed[0], speed[1]);
                         discs.push(MovingDisc {
@@ -138,13 +152,7 @@ impl DynamicObstacles {
                 } => {
                     let region = Aabb::from_spec(*min, *max);
                     for _ in 0..*count {
-                        let mut p = region.center();
-                        for _ in 0..200 {
-                            p = uniform_in(rng, region);
-                            if free_spot(map, p, *radius, keep_clear, &discs) {
-                                break;
-                            }
-                        }
+                        let p = sample_free_spot(map, rng, region, *radius, keep_clear, &discs);
                         let goal = uniform_in(rng, region);
                         orca_agents.push(discs.len());
                         discs.push(MovingDisc {
