@@ -89,18 +89,24 @@ pub enum ExperimentCommand {
     /// Examples:
     ///   socnav experiment sarl-f --output runs/sarl-f                      the slides' 20,000 episodes at 5,10,15,20
     ///   socnav experiment sarl-f --humans 5 --episodes 2000 --output runs/sarl-f-5
+    ///   socnav experiment sarl-f --config configs/train/sarl-f-short.toml --output runs/sarl-f   a schedule that fits a few hours
     ///   socnav experiment sarl-f --quick --humans 5,10 --test-episodes 100 --output /tmp/sarl-f
     #[command(verbatim_doc_comment)]
     SarlF {
         /// Human counts to train and test at, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "5,10,15,20")]
         humans: Vec<u32>,
-        /// RL episodes per training (default: the slides' 20,000; with --quick, 500).
+        /// RL episodes per training (default: the slides' 20,000; with --quick, 500; with
+        /// --config, the file's).
         #[arg(long)]
         episodes: Option<usize>,
         /// Start from the few-minute schedule (CI, smoke runs).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "config")]
         quick: bool,
+        /// Start from this training config (imitation, RL schedule, [reward.predictor],
+        /// batch_parts); policy, seed and reward source are set per training.
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
         /// CrowdNav test cases per evaluation (>= 500 separates the methods; 100 gives
         /// +/- 0.06 on a success rate near 0.9).
         #[arg(long, default_value_t = 500)]
@@ -108,6 +114,11 @@ pub enum ExperimentCommand {
         /// SARL_f's objective order, highest priority first.
         #[arg(long, value_name = "LIST")]
         order: Option<String>,
+        /// Methods to train in this call (e.g. `--methods sarl` trains the baselines first;
+        /// the evaluations and the report run once both are trained at every density).
+        #[arg(long, value_delimiter = ',', default_value = "sarl,sarl_f",
+              value_parser = ["sarl", "sarl_f"])]
+        methods: Vec<String>,
         /// Seed of every training.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -133,12 +144,16 @@ pub enum ExperimentCommand {
         /// Human count.
         #[arg(long, default_value_t = 5)]
         humans: u32,
-        /// RL episodes per training (default 10,000; with --quick, 500).
+        /// RL episodes per training (default 10,000; with --quick, 500; with --config, the
+        /// file's).
         #[arg(long)]
         episodes: Option<usize>,
         /// Start from the few-minute schedule.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "config")]
         quick: bool,
+        /// Start from this training config (see `experiment sarl-f --config`).
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
         /// CrowdNav test cases per evaluation.
         #[arg(long, default_value_t = 500)]
         test_episodes: usize,
@@ -280,10 +295,10 @@ pub struct TrainArgs {
     /// Output directory (refused if it exists and is not empty, unless --resume or --force).
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,
-    /// Training schedule (TOML; see configs/train-crowdnav.toml). Default: CrowdNav's.
+    /// Training schedule (TOML; see configs/train/crowdnav.toml). Default: CrowdNav's.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Use the few-minute schedule (configs/train-quick.toml) instead of CrowdNav's.
+    /// Use the few-minute schedule (configs/train/quick.toml) instead of CrowdNav's.
     #[arg(long, conflicts_with = "config")]
     pub quick: bool,
     /// Seed of initialisation and batch sampling (overrides the train config).

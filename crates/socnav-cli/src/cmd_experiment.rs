@@ -29,14 +29,18 @@ use std::path::{Path, PathBuf};
 pub struct SarlFPlan {
     /// Human counts, each trained and tested.
     pub humans: Vec<u32>,
-    /// RL episodes per training.
-    pub episodes: usize,
-    /// Start from the quick schedule instead of CrowdNav's.
-    pub quick: bool,
+    /// The training schedule both methods share (RL episodes, imitation, predictor
+    /// settings, `batch_parts`); policy, seed and reward source are set per training.
+    pub base: TrainConfig,
+    /// Where `base` came from, for the report ("CrowdNav's", "quick preset", a file).
+    pub base_name: String,
     /// Test cases per evaluation.
     pub test_episodes: usize,
     /// Objective order of SARL_f.
     pub order: Option<String>,
+    /// Methods to train in this call (`sarl`, `sarl_f`); the evaluations and the report
+    /// run once both are trained at every density.
+    pub methods: Vec<String>,
     /// Output directory.
     pub output: PathBuf,
     /// Seed of both trainings.
@@ -88,14 +92,12 @@ pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
                 eprintln!("{method} at {h} humans: trained ({})", dir.display());
                 continue;
             }
-            let mut config = if plan.quick {
-                TrainConfig::quick()
-            } else {
-                TrainConfig::default()
-            };
+            if !plan.methods.iter().any(|m| m == method) {
+                continue;
+            }
+            let mut config = plan.base.clone();
             config.policy = NetKind::Sarl;
             config.seed = plan.seed;
-            config.rl.episodes = plan.episodes;
             config.test_episodes = 0;
             config.reward.source = kind;
             if let Some(order) = &plan.order {
@@ -116,6 +118,23 @@ pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
             std::fs::write(dir.join("done"), b"")
                 .with_context(|| format!("marking {} done", dir.display()))?;
         }
+    }
+    let missing: Vec<String> = plan
+        .humans
+        .iter()
+        .flat_map(|&h| {
+            METHODS
+                .iter()
+                .filter(move |(m, k)| !trained(&train_dir(plan, h, m), *k))
+                .map(move |(m, _)| format!("{m} at {h} humans"))
+        })
+        .collect();
+    if !missing.is_empty() {
+        eprintln!(
+            "not trained yet: {}; run again with --methods sarl,sarl_f for the evaluations and the report",
+            missing.join(", ")
+        );
+        return Ok(());
     }
     // 2. Evaluations: every trained model at every density.
     let mut results: Vec<(u32, &str, u32, Metrics)> = Vec::new();
@@ -196,6 +215,56 @@ fn evaluate(
     Ok(m)
 }
 
+/// The schedule an experiment starts from: `--config FILE`, the quick preset, or
+/// CrowdNav's with `default_episodes` RL episodes; `--episodes` overrides the RL length.
+pub fn base_schedule(
+    quick: bool,
+    config: Option<&Path>,
+    episodes: Option<usize>,
+    default_episodes: usize,
+) -> Result<(TrainConfig, String)> {
+    let (mut base, name) = match config {
+        Some(path) => (
+            TrainConfig::load(path).with_context(|| {
+                format!("loading the experiment's base config {}", path.display())
+            })?,
+            format!("`{}`", path.display()),
+        ),
+        None if quick => (TrainConfig::quick(), "quick preset".to_string()),
+        None => {
+            let mut c = TrainConfig::default();
+            c.rl.episodes = default_episodes;
+            (c, "CrowdNav's".to_string())
+        }
+    };
+    if let Some(n) = episodes {
+        base.rl.episodes = n;
+    }
+    base.validate().context("the experiment's schedule")?;
+    Ok((base, name))
+}
+
+/// One line naming everything that sets a training's length and exploration.
+pub fn schedule_summary(c: &TrainConfig) -> String {
+    format!(
+        "{} imitation demonstrations x {} epochs, {} RL episodes x {} batches of {}, \
+         epsilon {} -> {} over {} episodes, target update every {} episodes, \
+         gradient in {} part(s); SARL_f: predictor warm-up {} steps, refit every {} episodes",
+        c.imitation.episodes,
+        c.imitation.epochs,
+        c.rl.episodes,
+        c.rl.batches_per_episode,
+        c.batch_size,
+        c.rl.epsilon_start,
+        c.rl.epsilon_end,
+        c.rl.epsilon_decay,
+        c.rl.target_update_interval,
+        c.batch_parts,
+        c.reward.predictor.warmup_steps,
+        c.reward.predictor.refit_interval,
+    )
+}
+
 fn results_json(results: &[(u32, &str, u32, Metrics)]) -> serde_json::Value {
     serde_json::Value::Array(
         results
@@ -236,15 +305,11 @@ fn report(
     let _ = writeln!(s, "# SARL vs SARL_f\n");
     let _ = writeln!(
         s,
-        "Command: `{command}`\n\nSchedule: {} ({} RL episodes per training, seed {}), \
+        "Command: `{command}`\n\nSchedule ({}): {}; seed {}, \
          robot invisible and holonomic, circle crossing; each model evaluated on CrowdNav's \
          first {} test cases. 95 % intervals: Wilson for rates, normal for means.\n",
-        if plan.quick {
-            "quick preset"
-        } else {
-            "CrowdNav's (3000 IL episodes)"
-        },
-        plan.episodes,
+        plan.base_name,
+        schedule_summary(&plan.base),
         plan.seed,
         plan.test_episodes
     );
@@ -319,8 +384,83 @@ fn report(
             );
         }
     }
+    predictor_and_cost(plan, &mut s)?;
     plots_and_renders(plan, &mut s)?;
     Ok(s)
+}
+
+/// The wall time of a finished training: the last `wall_seconds` of its `train.csv`.
+fn train_wall_seconds(csv: &Path) -> Result<f64> {
+    let text =
+        std::fs::read_to_string(csv).with_context(|| format!("reading {}", csv.display()))?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default();
+    let col = header
+        .split(',')
+        .position(|c| c == "wall_seconds")
+        .with_context(|| format!("{} has no wall_seconds column", csv.display()))?;
+    lines
+        .rev()
+        .find_map(|l| l.split(',').nth(col)?.parse::<f64>().ok())
+        .with_context(|| format!("{} has no timed row", csv.display()))
+}
+
+/// The predictor's last fit per density (held-out accuracy, probe order) and what the
+/// predictor cost in wall time against plain SARL on the same schedule.
+fn predictor_and_cost(plan: &SarlFPlan, s: &mut String) -> Result<()> {
+    let _ = writeln!(
+        s,
+        "\n## Reward predictor at the end of training\n\n\
+         Held-out pairwise ranking accuracy of the last refit (state pairs uniform and \
+         class-balanced, 8-step segment pairs) and the probe rewards (acceptance: state >= 0.95, \
+         segment >= 0.9, Success > Other > Discomfort > Collision).\n\n\
+         | humans | fits | state acc. | balanced | segment acc. | Success | Other | Discomfort | Collision | probes ordered |\n\
+         |---|---|---|---|---|---|---|---|---|---|"
+    );
+    for &h in &plan.humans {
+        let csv = train_dir(plan, h, "sarl_f").join("predictor.csv");
+        let Ok(fits) = socnav_render::probes_plot::read(&csv) else {
+            continue;
+        };
+        let Some(last) = fits.last() else { continue };
+        let p = last.probes;
+        let ordered = p[0] > p[1] && p[1] > p[2] && p[2] > p[3];
+        let _ = writeln!(
+            s,
+            "| {h} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} |",
+            fits.len(),
+            last.accuracy[0],
+            last.accuracy[1],
+            last.accuracy[2],
+            p[0],
+            p[1],
+            p[2],
+            p[3],
+            if ordered { "yes" } else { "no" }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n## Training cost\n\n\
+         Wall time of each training as logged in its `train.csv` (demonstrations, predictor \
+         warm-up, imitation, RL; the acceptance bound is SARL_f <= 1.5x SARL). Trainings that \
+         ran while other work shared the cores are not comparable across rows, only within.\n\n\
+         | humans | SARL (min) | SARL_f (min) | ratio |\n|---|---|---|---|"
+    );
+    for &h in &plan.humans {
+        let a = train_wall_seconds(&train_dir(plan, h, "sarl").join("train.csv"));
+        let b = train_wall_seconds(&train_dir(plan, h, "sarl_f").join("train.csv"));
+        if let (Ok(a), Ok(b)) = (a, b) {
+            let _ = writeln!(
+                s,
+                "| {h} | {:.1} | {:.1} | {:.2} |",
+                a / 60.0,
+                b / 60.0,
+                b / a
+            );
+        }
+    }
+    Ok(())
 }
 
 fn plots_and_renders(plan: &SarlFPlan, s: &mut String) -> Result<()> {
@@ -362,7 +502,7 @@ fn plots_and_renders(plan: &SarlFPlan, s: &mut String) -> Result<()> {
             )?;
             let _ = writeln!(s, "![reward predictor probes](plots/h{h}-probes.png)\n");
         }
-        if let Some((case, why)) = differing_case(plan, h)? {
+        for (case, why) in differing_cases(plan, h)? {
             let renders = plan.output.join("renders");
             std::fs::create_dir_all(&renders).context("creating renders/")?;
             let mut cells = Vec::new();
@@ -383,38 +523,40 @@ fn plots_and_renders(plan: &SarlFPlan, s: &mut String) -> Result<()> {
     Ok(())
 }
 
-/// A test case where SARL and SARL_f behave most differently at `h` humans: one reaches the
-/// goal and the other does not, else the largest difference in navigation time.
-fn differing_case(plan: &SarlFPlan, h: u32) -> Result<Option<(u64, String)>> {
+/// Up to two test cases where SARL and SARL_f behave most differently at `h` humans: the
+/// first where one reaches the goal and the other does not, and the one where both reach it
+/// with the largest difference in navigation time (a detour or a wait).
+fn differing_cases(plan: &SarlFPlan, h: u32) -> Result<Vec<(u64, String)>> {
     let read = |method: &str| -> Result<Vec<EpisodeLog>> {
         let path = eval_dir(plan, h, method, h).join("episodes.jsonl");
         socnav_sim::episode::read_jsonl(&path)
             .with_context(|| format!("reading {}", path.display()))
     };
     let (a, b) = (read("sarl")?, read("sarl_f")?);
-    let mut best: Option<(f64, u64, String)> = None;
+    let mut outcome: Option<(u64, String)> = None;
+    let mut timing: Option<(usize, u64, String)> = None;
     for (x, y) in a.iter().zip(&b) {
         let (xs, ys) = (
             matches!(x.outcome, Outcome::ReachGoal),
             matches!(y.outcome, Outcome::ReachGoal),
         );
-        let (score, why) = if xs != ys {
-            (
-                1e6,
-                format!("SARL: {}, SARL_f: {}", x.outcome.name(), y.outcome.name()),
-            )
-        } else {
-            let (tx, ty) = (x.steps.len() as f64, y.steps.len() as f64);
-            (
-                (tx - ty).abs(),
-                format!("both {}, {} vs {} steps", x.outcome.name(), tx, ty),
-            )
-        };
-        if best.as_ref().is_none_or(|b| score > b.0) {
-            best = Some((score, x.case.case, why));
+        if xs != ys {
+            if outcome.is_none() {
+                let why = format!("SARL: {}, SARL_f: {}", x.outcome.name(), y.outcome.name());
+                outcome = Some((x.case.case, why));
+            }
+        } else if xs {
+            let (tx, ty) = (x.steps.len(), y.steps.len());
+            if timing.as_ref().is_none_or(|t| tx.abs_diff(ty) > t.0) {
+                let why = format!("both reach the goal, in {tx} vs {ty} steps");
+                timing = Some((tx.abs_diff(ty), x.case.case, why));
+            }
         }
     }
-    Ok(best.map(|(_, c, w)| (c, w)))
+    Ok(outcome
+        .into_iter()
+        .chain(timing.map(|(_, c, w)| (c, w)))
+        .collect())
 }
 
 /// What `socnav experiment orders` was asked to do.
@@ -423,10 +565,10 @@ pub struct OrdersPlan {
     pub objectives: Vec<String>,
     /// Human count.
     pub humans: u32,
-    /// RL episodes per training.
-    pub episodes: usize,
-    /// Start from the quick schedule.
-    pub quick: bool,
+    /// The shared training schedule (as in [`SarlFPlan::base`]).
+    pub base: TrainConfig,
+    /// Where `base` came from.
+    pub base_name: String,
     /// Test cases per evaluation.
     pub test_episodes: usize,
     /// Output directory.
@@ -465,22 +607,18 @@ pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
         let name = order.join(">");
         let sub = SarlFPlan {
             humans: vec![plan.humans],
-            episodes: plan.episodes,
-            quick: plan.quick,
+            base: plan.base.clone(),
+            base_name: plan.base_name.clone(),
             test_episodes: plan.test_episodes,
             order: Some(order.join(",")),
+            methods: vec!["sarl_f".into()],
             output: plan.output.join(order.join("-")),
             seed: plan.seed,
         };
         let dir = train_dir(&sub, plan.humans, "sarl_f");
         if !trained(&dir, RewardKind::Predictor) {
-            let mut config = if plan.quick {
-                TrainConfig::quick()
-            } else {
-                TrainConfig::default()
-            };
+            let mut config = plan.base.clone();
             config.seed = plan.seed;
-            config.rl.episodes = plan.episodes;
             config.test_episodes = 0;
             config.reward.source = RewardKind::Predictor;
             config.reward.order = order.clone();
@@ -519,15 +657,11 @@ pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
 
 Command: `{command}`
 
-{} RL episodes per training ({}), seed {}, {} test cases each.
+Schedule ({}): {}; seed {}, {} test cases each.
 ",
         plan.humans,
-        plan.episodes,
-        if plan.quick {
-            "quick preset"
-        } else {
-            "CrowdNav's schedule"
-        },
+        plan.base_name,
+        schedule_summary(&plan.base),
         plan.seed,
         plan.test_episodes
     );

@@ -69,17 +69,22 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             humans,
             episodes,
             quick,
+            config,
             test_episodes,
             order,
+            methods,
             seed,
             output,
         }) => {
+            let (base, base_name) =
+                cmd_experiment::base_schedule(quick, config.as_deref(), episodes, 20_000)?;
             let plan = cmd_experiment::SarlFPlan {
                 humans,
-                episodes: episodes.unwrap_or(if quick { 500 } else { 20_000 }),
-                quick,
+                base,
+                base_name,
                 test_episodes,
                 order,
+                methods,
                 output,
                 seed,
             };
@@ -91,15 +96,18 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             humans,
             episodes,
             quick,
+            config,
             test_episodes,
             seed,
             output,
         }) => {
+            let (base, base_name) =
+                cmd_experiment::base_schedule(quick, config.as_deref(), episodes, 10_000)?;
             let plan = cmd_experiment::OrdersPlan {
                 objectives,
                 humans,
-                episodes: episodes.unwrap_or(if quick { 500 } else { 10_000 }),
-                quick,
+                base,
+                base_name,
                 test_episodes,
                 output,
                 seed,

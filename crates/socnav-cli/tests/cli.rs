@@ -503,3 +503,85 @@ fn plot_train_reads_the_committed_run_and_rejects_an_empty_csv() {
         "{t}"
     );
 }
+
+#[test]
+fn experiment_sarl_f_writes_matrix_report_renders_and_reuses_finished_stages() {
+    let dir = TempDir::new("experiment");
+    let cfg = dir.path("tiny.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "{TINY_TRAIN}[reward.predictor]\nwarmup_steps = 20\nrefit_interval = 3\nrefit_steps = 5\naccuracy_pairs = 50\n"
+        ),
+    )
+    .unwrap();
+    let out = dir.path("exp");
+    let args = [
+        "experiment",
+        "sarl-f",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--humans",
+        "2,3",
+        "--test-episodes",
+        "4",
+        "--output",
+        out.to_str().unwrap(),
+    ];
+    let o = socnav(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    // Every model at every density: 2 trained-at x 2 methods x 2 tested-at.
+    let results_text = std::fs::read_to_string(out.join("results.json")).unwrap();
+    let results: serde_json::Value = serde_json::from_str(&results_text).unwrap();
+    let rows = results.as_array().unwrap();
+    assert_eq!(rows.len(), 8);
+    assert!(rows.iter().all(|r| r["metrics"]["episodes"] == 4));
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for section in [
+        "## At the training density",
+        "## Generalisation: success rate",
+        "## Generalisation: discomfort frequency",
+        "## The slides' claims, checked here",
+        "## Reward predictor at the end of training",
+        "## Training cost",
+    ] {
+        assert!(report.contains(section), "no {section:?} in\n{report}");
+    }
+    assert!(report.contains("6 RL episodes x 3 batches"), "{report}");
+    for f in [
+        "plots/h2-eval.png",
+        "plots/h3-train.png",
+        "plots/h3-probes.png",
+        "train/h2-sarl_f/reward_model.safetensors",
+        "train/h3-sarl/model.safetensors",
+    ] {
+        assert!(out.join(f).exists(), "missing {f}");
+    }
+    assert!(
+        std::fs::read_dir(out.join("renders")).unwrap().any(|e| e
+            .unwrap()
+            .path()
+            .extension()
+            .is_some_and(|x| x == "gif")),
+        "no render of a differing case"
+    );
+    // Re-running trains and evaluates nothing again, and writes the same results.
+    let model = out.join("train/h2-sarl/model.safetensors");
+    let before = std::fs::metadata(&model).unwrap().modified().unwrap();
+    let again = socnav(&args);
+    assert!(again.status.success(), "{}", text(&again));
+    assert!(
+        text(&again).contains("sarl_f at 3 humans: trained"),
+        "{}",
+        text(&again)
+    );
+    assert!(!text(&again).contains("evaluating"), "{}", text(&again));
+    assert_eq!(
+        std::fs::metadata(&model).unwrap().modified().unwrap(),
+        before
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("results.json")).unwrap(),
+        results_text
+    );
+}

@@ -13,6 +13,7 @@ pub mod memory;
 pub mod network;
 pub mod predictor_run;
 pub mod preference_data;
+pub mod reward_calibration;
 pub mod reward_config;
 pub mod reward_predictor;
 pub mod reward_source;

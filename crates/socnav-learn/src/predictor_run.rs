@@ -209,8 +209,8 @@ impl PredictorRun {
             f(row.probes[1]),
             f(row.probes[2]),
             f(row.probes[3]),
-            p.shift,
-            p.scale
+            p.calibration.shift,
+            p.calibration.scale
         );
         drop(p);
         self.csv
@@ -253,8 +253,9 @@ impl PredictorRun {
         put_steps(&mut f, "data", &steps);
         f.insert("data.episode_lengths", vec![lengths.len()], lengths);
         let meta = serde_json::json!({
-            "shift": p.shift,
-            "scale": p.scale,
+            "shift": p.calibration.shift,
+            "scale": p.calibration.scale,
+            "anchors": p.calibration.anchors,
             "rng_state": p.rng_state().to_string(),
             "optim_started": started,
             "fit_steps": self.fit_steps,
@@ -301,8 +302,10 @@ impl PredictorRun {
         let started = meta["optim_started"].as_bool().unwrap_or(false);
         p.restore_sgd(velocity, started).map_err(bad)?;
         let num = |k: &str| meta[k].as_f64().ok_or_else(|| bad(format!("{k} missing")));
-        p.shift = num("shift")? as f32;
-        p.scale = num("scale")? as f32;
+        p.calibration.shift = num("shift")? as f32;
+        p.calibration.scale = num("scale")? as f32;
+        p.calibration.anchors = serde_json::from_value(meta["anchors"].clone())
+            .map_err(|e| bad(format!("anchors: {e}")))?;
         let text = |k: &str| {
             meta[k]
                 .as_str()

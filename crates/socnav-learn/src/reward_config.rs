@@ -4,6 +4,7 @@
 //! policy is SARL) — with the objective order and the predictor's fitting schedule.
 
 use crate::network::SarlSizes;
+use crate::reward_calibration::{AnchorLevels, Normalisation};
 use crate::reward_predictor::FitConfig;
 use crate::reward_source::{CrowdNavReward, RewardSource, WeightedSum};
 use crate::train_config::TrainConfigError;
@@ -77,6 +78,14 @@ pub struct PredictorConfig {
     pub momentum: f64,
     /// Share of episodes held out for accuracy (default 0.2).
     pub held_out: f64,
+    /// How raw f becomes the training reward: "anchored" (default) or "affine"; see
+    /// `reward_calibration` for both and the measurement behind the default.
+    pub normalisation: Normalisation,
+    /// `[reward.predictor.levels]`: reward at the median step of each class, by deciding
+    /// objective (anchored normalisation; defaults collision 1, discomfort 0.05, goal 1,
+    /// progress 0.1, time 0.01, and `other` 0.02 for uneventful steps' median; signs from
+    /// the class).
+    pub levels: AnchorLevels,
     /// Layer sizes (SARL's by default).
     pub sizes: SarlSizes,
 }
@@ -115,6 +124,8 @@ impl Default for PredictorConfig {
             learning_rate: fit.learning_rate,
             momentum: fit.momentum,
             held_out: fit.held_out,
+            normalisation: fit.normalisation,
+            levels: fit.levels,
             sizes: SarlSizes::default(),
         }
     }
@@ -141,6 +152,8 @@ impl PredictorConfig {
             learning_rate: self.learning_rate,
             momentum: self.momentum,
             held_out: self.held_out,
+            normalisation: self.normalisation,
+            levels: self.levels.clone(),
         }
     }
 }
@@ -230,6 +243,9 @@ impl RewardConfig {
         if !(p.held_out > 0.0 && p.held_out < 1.0) {
             return Err(bad("reward.predictor.held_out", p.held_out, "(0, 1)"));
         }
+        p.levels
+            .validate()
+            .map_err(|(field, v)| bad(&field, v, "a finite number > 0"))?;
         p.sizes
             .validate()
             .map_err(|e| bad("reward.predictor.sizes", "", &e))?;

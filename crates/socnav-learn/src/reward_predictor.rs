@@ -18,21 +18,13 @@
 //! tied pairs with the Bradley-Terry label 1/2, which pulls f flat where the order is
 //! indifferent (configurable; 0 restores the slides' loss).
 //!
-//! Normalisation **[choice]**: f is shift-invariant under these losses, and its scale
-//! drifts, so after every fit the reward handed to the learner is `(f - q_other) / s` with
-//! `q_other` the 90th percentile of f over the fit data's Other steps (zero on every
-//! objective of the order), and `s` chosen so that the median Success step and the median
-//! Collision step are 1.25 apart — the span of CrowdNav's reward (+1 success, -0.25
-//! collision), the scale the value networks' schedule was tuned for — or larger, so that the
-//! central 80 % of uneventful steps spans at most 0.1. Without both classes in the data,
-//! `s` is the standard deviation of f over the sample (or 1). The anchor is a
-//! high quantile, not the median, so that uneventful steps earn (almost) nothing or a
-//! little less: with the median, half of them earned a positive reward, and a quick-schedule
-//! SARL_f collected it by lingering (timeout episodes with discounted returns of +1.3 to
-//! +1.6, above a success's).
+//! Normalisation **[choice]**: after every fit the raw f is recalibrated into the training
+//! reward, by default through anchors at configured levels per class of step
+//! (`reward_calibration` explains both maps and what the affine one did to SARL_f).
 
 use crate::network::{SarlSizes, ValueNetwork};
 use crate::preference_data::{Pair, PreferenceData, Sampling, SegmentRef, StepClass, StepRef};
+use crate::reward_calibration::{AnchorLevels, Calibration, ClassSample, Normalisation};
 use crate::reward_source::RewardSource;
 use crate::state::{JOINT_DIM, StateBatch};
 use socnav_mo::ObjectiveOrder;
@@ -65,6 +57,10 @@ pub struct FitConfig {
     pub momentum: f64,
     /// Share of episodes held out for the ranking accuracy.
     pub held_out: f64,
+    /// How raw f becomes the training reward.
+    pub normalisation: Normalisation,
+    /// Reward levels of the class anchors (anchored normalisation).
+    pub levels: AnchorLevels,
 }
 
 impl Default for FitConfig {
@@ -79,6 +75,8 @@ impl Default for FitConfig {
             learning_rate: 0.003,
             momentum: 0.9,
             held_out: 0.2,
+            normalisation: Normalisation::default(),
+            levels: AnchorLevels::default(),
         }
     }
 }
@@ -109,10 +107,8 @@ pub struct RewardPredictor {
     pub order: ObjectiveOrder,
     /// Fitting settings.
     pub fit: FitConfig,
-    /// Normalisation shift (`m_other`).
-    pub shift: f32,
-    /// Normalisation scale (`s`).
-    pub scale: f32,
+    /// How raw f maps to the training reward (refitted after every fit).
+    pub calibration: Calibration,
     net_sizes: SarlSizes,
     sgd: Sgd,
     rng: SplitMix64,
@@ -134,8 +130,7 @@ impl RewardPredictor {
             net,
             order,
             fit,
-            shift: 0.0,
-            scale: 1.0,
+            calibration: Calibration::default(),
             net_sizes: sizes.clone(),
             sgd,
             rng: SplitMix64::new(seed ^ 0x5EED_F00D),
@@ -176,13 +171,12 @@ impl RewardPredictor {
         self.net.values(batch).0
     }
 
-    /// The normalised reward of every sample of `batch`, clipped to
-    /// [-[`REWARD_CLIP`], [`REWARD_CLIP`]].
+    /// The calibrated reward of every sample of `batch`, clipped to
+    /// [-[`REWARD_CLIP`](crate::reward_calibration::REWARD_CLIP), +REWARD_CLIP].
     pub fn predict(&self, batch: &StateBatch) -> Vec<f64> {
-        let (shift, scale) = (self.shift, self.scale);
         self.raw(batch)
             .into_iter()
-            .map(|f| (((f - shift) / scale) as f64).clamp(-REWARD_CLIP, REWARD_CLIP))
+            .map(|f| self.calibration.apply(f))
             .collect()
     }
 
@@ -298,13 +292,31 @@ impl RewardPredictor {
                 .collect();
             self.raw(&data.batch(pick.iter().map(|&r| data.step(r))))
         };
-        let position = |o: Objective| self.order.objectives().iter().position(|&x| x == o);
+        let objectives = self.order.objectives().to_vec();
+        let position = |o: Objective| objectives.iter().position(|&x| x == o);
         let other = sample(Some(StepClass::Other));
         let success = sample(position(Objective::Goal).map(|i| StepClass::First(i, true)));
         let collision = sample(position(Objective::Collision).map(|i| StepClass::First(i, false)));
-        let (shift, scale) = normalisation(&other, &success, &collision);
-        self.shift = shift;
-        self.scale = scale;
+        let mut anchored = Vec::new();
+        for &class in classes.keys() {
+            if let StepClass::First(i, positive) = class {
+                let level = self.fit.levels.get(objectives[i]);
+                anchored.push(ClassSample {
+                    level: if positive { level } else { -level },
+                    raw: sample(Some(class)),
+                });
+            }
+        }
+        self.calibration = Calibration::fit(
+            self.fit.normalisation,
+            &other,
+            self.fit.levels.other,
+            &anchored,
+            Some(&success).filter(|v| !v.is_empty()).map(Vec::as_slice),
+            Some(&collision)
+                .filter(|v| !v.is_empty())
+                .map(Vec::as_slice),
+        );
     }
 
     /// Ranking accuracy on `n` state pairs and `n` segment pairs of the held-out episodes
@@ -367,44 +379,6 @@ impl RewardPredictor {
     }
 }
 
-/// `(shift, scale)` from raw f of Other, Success and Collision samples (module docs).
-fn normalisation(other: &[f32], success: &[f32], collision: &[f32]) -> (f32, f32) {
-    let median = |v: &[f32]| {
-        let mut v = v.to_vec();
-        v.sort_by(f32::total_cmp);
-        v.get(v.len() / 2).copied()
-    };
-    let quantile = |q: usize| {
-        let mut v = other.to_vec();
-        v.sort_by(f32::total_cmp);
-        v.get(v.len() * q / 10).copied()
-    };
-    let shift = quantile(9).unwrap_or(0.0);
-    // Uneventful steps' central 80 % may span at most 0.1 reward units: a barely fitted f
-    // is wide there, and per-step rewards of -1 (seen after a 30-step warm-up) make TD
-    // targets of -40 that blow the value network up.
-    let other_spread = match (quantile(1), quantile(9)) {
-        (Some(lo), Some(hi)) => (hi - lo) / 0.1,
-        _ => 0.0,
-    };
-    let scale = match (median(success), median(collision)) {
-        (Some(s), Some(c)) if s - c > 1e-6 => ((s - c) / 1.25).max(other_spread),
-        _ if other.len() > 1 => {
-            let mean = other.iter().sum::<f32>() / other.len() as f32;
-            let var = other.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / other.len() as f32;
-            if var.sqrt() > 1e-6 { var.sqrt() } else { 1.0 }
-        }
-        _ => 1.0,
-    };
-    (shift, scale)
-}
-
-/// Bound on the normalised reward. A guard for a barely fitted predictor: when the success
-/// and collision medians are almost equal the scale is tiny and the rewards explode (a
-/// 30-step warm-up drove a test run's TD targets, then its weights, to infinity). CrowdNav's
-/// rewards lie in [-0.25, 1]; a fitted predictor's in about [-1, 1].
-pub const REWARD_CLIP: f64 = 2.0;
-
 /// Metadata key of a reward-model file.
 const REWARD_MODEL_KEY: &str = "socnav_reward_model";
 
@@ -420,8 +394,9 @@ impl RewardPredictor {
             "tolerances": self.order.tolerances(),
             "sizes": self.net_sizes,
             "kinematics": self.net.encoding().kinematics,
-            "shift": self.shift,
-            "scale": self.scale,
+            "shift": self.calibration.shift,
+            "scale": self.calibration.scale,
+            "anchors": self.calibration.anchors,
         });
         f.metadata.insert(REWARD_MODEL_KEY.into(), meta.to_string());
         f.save(path)
@@ -468,8 +443,24 @@ impl RewardPredictor {
         let mut p = Self::new(order, FitConfig::default(), &sizes, kinematics, 0);
         f.read_params("", &mut p.net.params, &name)
             .map_err(|e| e.to_string())?;
-        p.shift = shift;
-        p.scale = scale;
+        // Files written before anchored calibration have no anchors: the affine map.
+        let anchors: Vec<(f32, f32)> = match meta.get("anchors") {
+            Some(a) => {
+                serde_json::from_value(a.clone()).map_err(|e| format!("{name}: anchors: {e}"))?
+            }
+            None => Vec::new(),
+        };
+        if anchors
+            .windows(2)
+            .any(|w| !(w[0].0 < w[1].0 && w[0].1 < w[1].1))
+        {
+            return Err(format!("{name}: anchors must increase in f and in reward"));
+        }
+        p.calibration = Calibration {
+            shift,
+            scale,
+            anchors,
+        };
         Ok(p)
     }
 }

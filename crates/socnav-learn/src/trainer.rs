@@ -460,6 +460,16 @@ impl TrainRun {
                 .unwrap_or_else(|e| e.into_inner())
                 .save_model(&self.dir.join("reward_model.safetensors"))?;
         }
+        if env.skipped_train_cases() > 0 {
+            files.log(
+                &format!(
+                    "skipped {} training case(s) whose scene could not be sampled \
+                     (env.skip_infeasible_train_cases)",
+                    env.skipped_train_cases()
+                ),
+                observer,
+            )?;
+        }
         let mut test = None;
         if cfg.test_episodes > 0 {
             let (m, logs) = self.evaluate(&learner.net, &reward, Phase::Test, cfg.test_episodes)?;

@@ -312,6 +312,19 @@ fn shipped_train_presets_load_and_quick_matches_its_file() {
     expected.rl.episodes = 20_000;
     expected.reward.source = socnav_learn::reward_config::RewardKind::Predictor;
     assert_eq!(sarl_f, expected);
+    // The session-sized experiment schedule: CrowdNav's, shortened in proportion.
+    let short = TrainConfig::load(&dir.join("sarl-f-short.toml")).unwrap();
+    let mut expected = TrainConfig {
+        batch_parts: 1,
+        ..Default::default()
+    };
+    expected.imitation.episodes = 1000;
+    expected.rl.episodes = 2000;
+    expected.rl.epsilon_decay = 800;
+    expected.rl.evaluation_interval = 250;
+    expected.rl.checkpoint_interval = 250;
+    expected.reward.source = socnav_learn::reward_config::RewardKind::Predictor;
+    assert_eq!(short, expected);
 }
 
 #[test]

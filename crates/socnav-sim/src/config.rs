@@ -50,6 +50,12 @@ pub struct EnvSection {
     /// (socnav's guard; CrowdNav loops forever). Default 1,000,000 (a few tens of ms;
     /// some of CrowdNav's 20-human test cases need more than 10,000).
     pub max_sampling_attempts: u32,
+    /// When a *training* case cannot be sampled within the budget, go on to the next
+    /// training case instead of failing (counted: `CrowdEnv::skipped_train_cases`).
+    /// Validation and test cases are fixed benchmarks and always fail loudly. Default true:
+    /// CrowdNav hangs on such a case, and with circle crossing at 20 humans (radius 4)
+    /// some of the first thousand training seeds have no room for every human.
+    pub skip_infeasible_train_cases: bool,
 }
 
 impl Default for EnvSection {
@@ -61,6 +67,7 @@ impl Default for EnvSection {
             test_size: 500,
             randomize_attributes: false,
             max_sampling_attempts: 1_000_000,
+            skip_infeasible_train_cases: true,
         }
     }
 }

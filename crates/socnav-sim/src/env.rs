@@ -88,6 +88,7 @@ pub struct CrowdEnv {
     obstacles: Arc<Obstacles>,
     rng: NumpyRandom,
     counters: [u64; 3],
+    skipped_train: u64,
     world: World,
     case: Option<CaseId>,
 }
@@ -111,6 +112,7 @@ impl CrowdEnv {
             obstacles,
             rng: NumpyRandom::new(0),
             counters: [0; 3],
+            skipped_train: 0,
             world,
             case: None,
         })
@@ -130,8 +132,33 @@ impl CrowdEnv {
         }
     }
 
-    /// Samples a new scene and makes it the current world.
+    /// Samples a new scene and makes it the current world. A training case that cannot be
+    /// sampled is skipped for the next one when `env.skip_infeasible_train_cases` is set
+    /// and no case index was asked for (at most 1000 in a row).
     pub fn reset(&mut self, opts: ResetOptions) -> Result<CaseId, ScenarioError> {
+        let mut skips = 0;
+        loop {
+            match self.reset_once(opts) {
+                Err(ScenarioError::Crowded { .. })
+                    if opts.phase == Phase::Train
+                        && opts.case.is_none()
+                        && self.config.env.skip_infeasible_train_cases
+                        && skips < 1000 =>
+                {
+                    skips += 1;
+                    self.skipped_train += 1;
+                }
+                other => return other,
+            }
+        }
+    }
+
+    /// Training cases skipped by [`CrowdEnv::reset`] because they could not be sampled.
+    pub fn skipped_train_cases(&self) -> u64 {
+        self.skipped_train
+    }
+
+    fn reset_once(&mut self, opts: ResetOptions) -> Result<CaseId, ScenarioError> {
         let size = self.case_count(opts.phase);
         let case = match opts.case {
             Some(c) if c >= size => {

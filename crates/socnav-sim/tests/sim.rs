@@ -592,3 +592,60 @@ fn episode_log_round_trips_through_jsonl() {
     assert!(err.contains(":2:"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn infeasible_training_cases_are_skipped_and_counted_but_benchmark_cases_fail_loudly() {
+    // 20 humans on CrowdNav's radius-4 circle with a small draw budget: many scenes jam.
+    let mut config = EnvConfig::default();
+    config.sim.human_num = 20;
+    config.env.max_sampling_attempts = 2000;
+    let train = |c: &EnvConfig| -> (Vec<Result<u64, String>>, u64) {
+        let mut env = CrowdEnv::new(c.clone()).unwrap();
+        let cases = (0..30)
+            .map(|_| {
+                env.reset(ResetOptions {
+                    phase: Phase::Train,
+                    case: None,
+                    multiagent: true,
+                })
+                .map(|id| id.case)
+                .map_err(|e| e.to_string())
+            })
+            .collect();
+        (cases, env.skipped_train_cases())
+    };
+    let (cases, skipped) = train(&config);
+    let cases: Vec<u64> = cases.into_iter().map(Result::unwrap).collect();
+    assert!(
+        skipped > 0,
+        "no case jammed; the test needs a tighter budget"
+    );
+    // Cases still come in order, the jammed ones missing: 30 scenes over 30 + skipped cases.
+    assert!(cases.windows(2).all(|w| w[0] < w[1]));
+    assert_eq!(*cases.last().unwrap(), 29 + skipped);
+    // A second environment skips exactly the same cases (the skips depend on seeds only).
+    assert_eq!(
+        train(&config)
+            .0
+            .into_iter()
+            .map(Result::unwrap)
+            .collect::<Vec<_>>(),
+        cases
+    );
+    // Without the option the first jammed training case is an error naming the way out.
+    config.env.skip_infeasible_train_cases = false;
+    let err = train(&config).0.into_iter().find_map(Result::err).unwrap();
+    assert!(err.contains("max_sampling_attempts"), "{err}");
+    // A benchmark case is never skipped, whatever the option.
+    config.env.skip_infeasible_train_cases = true;
+    let mut env = CrowdEnv::new(config.clone()).unwrap();
+    let jammed = (0..config.env.val_size as u64).find(|&c| {
+        env.reset(ResetOptions {
+            phase: Phase::Val,
+            case: Some(c),
+            multiagent: true,
+        })
+        .is_err()
+    });
+    assert!(jammed.is_some(), "some validation case jams at this budget");
+}

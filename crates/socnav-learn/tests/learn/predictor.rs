@@ -89,17 +89,24 @@ fn predictor_ranks_held_out_pairs_like_the_order_and_orders_the_probe_classes() 
         "success {success:.3} other {other:.3} discomfort {discomfort:.3} collision {collision:.3}"
     );
     assert!(success > other && other > discomfort && discomfort > collision);
-    // The normalisation: uneventful steps earn at most ~0 (their 90th percentile is the
-    // zero); Success - Collision spans at most 1.25 (less while uneventful steps are still
-    // spread: their central 80 % may span at most 0.1). Medians of another sample than the
-    // one the scale was set on, hence the slack.
+    // The anchored calibration (defaults): class medians at their levels — Other -0.02,
+    // discomfort -0.05, success +1, collision -1 — measured on another sample than the one
+    // the anchors were set on, hence the slack.
     assert!(
-        other <= 0.02 && other > -0.3,
+        other <= 0.0 && other > -0.06,
         "Other's median {other} is just below 0"
     );
     assert!(
-        success - collision > 0.1 && success - collision < 1.35,
-        "success - collision spans at most 1.25"
+        (success - 1.0).abs() < 0.3,
+        "success median {success} near +1"
+    );
+    assert!(
+        (collision + 1.0).abs() < 0.3,
+        "collision median {collision} near -1"
+    );
+    assert!(
+        discomfort < other && discomfort > -0.3,
+        "discomfort median {discomfort} near -0.05"
     );
 }
 
@@ -147,7 +154,8 @@ fn predictor_training_resumed_after_a_kill_equals_the_uninterrupted_run() {
     );
     let loaded = RewardPredictor::load_model(&whole.join("reward_model.safetensors")).unwrap();
     assert_eq!(loaded.order.names(), "collision,discomfort,goal");
-    assert!(loaded.scale > 0.0);
+    assert!(loaded.calibration.scale > 0.0);
+    assert!(loaded.calibration.anchors.len() >= 2, "anchored by default");
     let not_a_reward_model = RewardPredictor::load_model(&whole.join("model.safetensors"));
     assert!(
         not_a_reward_model
