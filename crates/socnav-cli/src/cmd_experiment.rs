@@ -77,6 +77,24 @@ fn trained(dir: &Path, kind: RewardKind) -> bool {
         && (kind != RewardKind::Predictor || dir.join("reward_model.safetensors").exists())
 }
 
+/// Trains `config` at `humans` into `dir`: continues from its checkpoint if there is one,
+/// else starts afresh (clearing an unfinished directory), and marks it `done`.
+fn train_into(dir: &Path, config: TrainConfig, humans: u32) -> Result<()> {
+    config.validate()?;
+    let resume = dir.join("checkpoint.safetensors").exists();
+    if !resume && dir.exists() {
+        std::fs::remove_dir_all(dir)
+            .with_context(|| format!("clearing the unfinished {}", dir.display()))?;
+    }
+    let run = TrainRun {
+        dir: dir.to_path_buf(),
+        config,
+        env: env_for(humans)?,
+    };
+    cmd_train::train(run, resume)?;
+    std::fs::write(dir.join("done"), b"").with_context(|| format!("marking {} done", dir.display()))
+}
+
 /// Runs the experiment (resuming whatever a previous call finished).
 pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
     if plan.humans.is_empty() {
@@ -103,20 +121,7 @@ pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
             if let Some(order) = &plan.order {
                 config.reward.order = order.split(',').map(|s| s.trim().to_string()).collect();
             }
-            config.validate()?;
-            let resume = dir.join("checkpoint.safetensors").exists();
-            if !resume && dir.exists() {
-                std::fs::remove_dir_all(&dir)
-                    .with_context(|| format!("clearing the unfinished {}", dir.display()))?;
-            }
-            let run = TrainRun {
-                dir: dir.clone(),
-                config,
-                env: env_for(h)?,
-            };
-            cmd_train::train(run, resume)?;
-            std::fs::write(dir.join("done"), b"")
-                .with_context(|| format!("marking {} done", dir.display()))?;
+            train_into(&dir, config, h)?;
         }
     }
     let missing: Vec<String> = plan
@@ -290,6 +295,18 @@ fn opt_ci(v: Option<f64>, c: Option<[f64; 2]>) -> String {
     }
 }
 
+/// The cells both reports share: success, collision, timeout, nav time, discomfort.
+fn outcome_cells(m: &Metrics) -> String {
+    format!(
+        "{} | {} | {:.3} | {} | {}",
+        ci(m.success_rate, m.success_rate_ci),
+        ci(m.collision_rate, m.collision_rate_ci),
+        m.timeout_rate,
+        opt_ci(Some(m.nav_time), m.nav_time_ci),
+        opt_ci(Some(m.discomfort_frequency), m.discomfort_frequency_ci),
+    )
+}
+
 fn report(
     plan: &SarlFPlan,
     results: &[(u32, &str, u32, Metrics)],
@@ -323,12 +340,8 @@ fn report(
             if let Some(m) = get(h, method, h) {
                 let _ = writeln!(
                     s,
-                    "| {h} | {method} | {} | {} | {:.3} | {} | {} | {} | {} |",
-                    ci(m.success_rate, m.success_rate_ci),
-                    ci(m.collision_rate, m.collision_rate_ci),
-                    m.timeout_rate,
-                    opt_ci(Some(m.nav_time), m.nav_time_ci),
-                    opt_ci(Some(m.discomfort_frequency), m.discomfort_frequency_ci),
+                    "| {h} | {method} | {} | {} | {} |",
+                    outcome_cells(m),
                     opt_ci(m.min_distance, m.min_distance_ci),
                     opt_ci(m.path_length, m.path_length_ci),
                 );
@@ -622,22 +635,7 @@ pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
             config.test_episodes = 0;
             config.reward.source = RewardKind::Predictor;
             config.reward.order = order.clone();
-            config.validate()?;
-            let resume = dir.join("checkpoint.safetensors").exists();
-            if !resume && dir.exists() {
-                std::fs::remove_dir_all(&dir)
-                    .with_context(|| format!("clearing the unfinished {}", dir.display()))?;
-            }
-            cmd_train::train(
-                TrainRun {
-                    dir: dir.clone(),
-                    config,
-                    env: env_for(plan.humans)?,
-                },
-                resume,
-            )?;
-            std::fs::write(dir.join("done"), b"")
-                .with_context(|| format!("marking {} done", dir.display()))?;
+            train_into(&dir, config, plan.humans)?;
         }
         let e = eval_dir(&sub, plan.humans, "sarl_f", plan.humans);
         let m = evaluate(
@@ -670,15 +668,7 @@ Schedule ({}): {}; seed {}, {} test cases each.
         "| order (highest first) | success | collision | timeout | nav time (s) | discomfort freq. |\n|---|---|---|---|---|---|"
     );
     for (name, m) in &rows {
-        let _ = writeln!(
-            s,
-            "| {name} | {} | {} | {:.3} | {} | {} |",
-            ci(m.success_rate, m.success_rate_ci),
-            ci(m.collision_rate, m.collision_rate_ci),
-            m.timeout_rate,
-            opt_ci(Some(m.nav_time), m.nav_time_ci),
-            opt_ci(Some(m.discomfort_frequency), m.discomfort_frequency_ci),
-        );
+        let _ = writeln!(s, "| {name} | {} |", outcome_cells(m));
     }
     let json = serde_json::Value::Array(
         rows.iter()
