@@ -304,20 +304,8 @@ impl PredictorRun {
         let num = |k: &str| meta[k].as_f64().ok_or_else(|| bad(format!("{k} missing")));
         p.calibration.shift = num("shift")? as f32;
         p.calibration.scale = num("scale")? as f32;
-        // Checkpoints written before anchored calibration have none: the affine map.
-        p.calibration.anchors = match meta.get("anchors") {
-            Some(a) => {
-                serde_json::from_value(a.clone()).map_err(|e| bad(format!("anchors: {e}")))?
-            }
-            None => Vec::new(),
-        };
-        if p.calibration
-            .anchors
-            .windows(2)
-            .any(|w| !(w[0].0 < w[1].0 && w[0].1 < w[1].1))
-        {
-            return Err(bad("anchors must increase in f and in reward".into()));
-        }
+        p.calibration.anchors =
+            crate::reward_calibration::anchors_from_json(meta.get("anchors")).map_err(bad)?;
         let text = |k: &str| {
             meta[k]
                 .as_str()

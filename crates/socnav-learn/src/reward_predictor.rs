@@ -24,7 +24,9 @@
 
 use crate::network::{SarlSizes, ValueNetwork};
 use crate::preference_data::{Pair, PreferenceData, Sampling, SegmentRef, StepClass, StepRef};
-use crate::reward_calibration::{AnchorLevels, Calibration, ClassSample, Normalisation};
+use crate::reward_calibration::{
+    AnchorLevels, Calibration, ClassSample, Normalisation, anchors_from_json,
+};
 use crate::reward_source::RewardSource;
 use crate::state::{JOINT_DIM, StateBatch};
 use socnav_mo::ObjectiveOrder;
@@ -443,19 +445,7 @@ impl RewardPredictor {
         let mut p = Self::new(order, FitConfig::default(), &sizes, kinematics, 0);
         f.read_params("", &mut p.net.params, &name)
             .map_err(|e| e.to_string())?;
-        // Files written before anchored calibration have no anchors: the affine map.
-        let anchors: Vec<(f32, f32)> = match meta.get("anchors") {
-            Some(a) => {
-                serde_json::from_value(a.clone()).map_err(|e| format!("{name}: anchors: {e}"))?
-            }
-            None => Vec::new(),
-        };
-        if anchors
-            .windows(2)
-            .any(|w| !(w[0].0 < w[1].0 && w[0].1 < w[1].1))
-        {
-            return Err(format!("{name}: anchors must increase in f and in reward"));
-        }
+        let anchors = anchors_from_json(meta.get("anchors")).map_err(|e| format!("{name}: {e}"))?;
         p.calibration = Calibration {
             shift,
             scale,
