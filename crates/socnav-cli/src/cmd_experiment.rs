@@ -77,10 +77,17 @@ fn trained(dir: &Path, kind: RewardKind) -> bool {
         && (kind != RewardKind::Predictor || dir.join("reward_model.safetensors").exists())
 }
 
-/// Trains `config` at `humans` into `dir`: continues from its checkpoint if there is one,
-/// else starts afresh (clearing an unfinished directory), and marks it `done`.
-fn train_into(dir: &Path, config: TrainConfig, humans: u32) -> Result<()> {
+/// Trains `config` at `humans` into `dir` unless it is already trained there: continues
+/// from its checkpoint if there is one, else starts afresh (clearing an unfinished
+/// directory), and marks it `done`. A finished or interrupted run trained with other
+/// settings is an error, never silently reused.
+fn train_into(dir: &Path, config: TrainConfig, humans: u32, kind: RewardKind) -> Result<()> {
     config.validate()?;
+    let env = env_for(humans)?;
+    crate::run_reuse::check_same_settings(dir, &config, &env)?;
+    if trained(dir, kind) {
+        return Ok(());
+    }
     let resume = dir.join("checkpoint.safetensors").exists();
     if !resume && dir.exists() {
         std::fs::remove_dir_all(dir)
@@ -89,7 +96,7 @@ fn train_into(dir: &Path, config: TrainConfig, humans: u32) -> Result<()> {
     let run = TrainRun {
         dir: dir.to_path_buf(),
         config,
-        env: env_for(humans)?,
+        env,
     };
     cmd_train::train(run, resume)?;
     std::fs::write(dir.join("done"), b"").with_context(|| format!("marking {} done", dir.display()))
@@ -106,13 +113,6 @@ pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
     for &h in &plan.humans {
         for (method, kind) in METHODS {
             let dir = train_dir(plan, h, method);
-            if trained(&dir, kind) {
-                eprintln!("{method} at {h} humans: trained ({})", dir.display());
-                continue;
-            }
-            if !plan.methods.iter().any(|m| m == method) {
-                continue;
-            }
             let mut config = plan.base.clone();
             config.policy = NetKind::Sarl;
             config.seed = plan.seed;
@@ -121,7 +121,15 @@ pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
             if let Some(order) = &plan.order {
                 config.reward.order = order.split(',').map(|s| s.trim().to_string()).collect();
             }
-            train_into(&dir, config, h)?;
+            if trained(&dir, kind) {
+                crate::run_reuse::check_same_settings(&dir, &config, &env_for(h)?)?;
+                eprintln!("{method} at {h} humans: trained ({})", dir.display());
+                continue;
+            }
+            if !plan.methods.iter().any(|m| m == method) {
+                continue;
+            }
+            train_into(&dir, config, h, kind)?;
         }
     }
     let missing: Vec<String> = plan
@@ -134,23 +142,29 @@ pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
                 .map(move |(m, _)| format!("{m} at {h} humans"))
         })
         .collect();
-    if !missing.is_empty() {
-        eprintln!(
-            "not trained yet: {}; run again with --methods sarl,sarl_f for the evaluations and the report",
-            missing.join(", ")
-        );
-        return Ok(());
-    }
-    // 2. Evaluations: every trained model at every density.
+    // 2. Evaluations: every trained model at every density (while some trainings are
+    // missing, the models trained so far, so the cores are not idle at the end).
     let mut results: Vec<(u32, &str, u32, Metrics)> = Vec::new();
     for &h in &plan.humans {
         for (method, kind) in METHODS {
+            if !trained(&train_dir(plan, h, method), kind) {
+                continue;
+            }
             for &t in &plan.humans {
                 let dir = eval_dir(plan, h, method, t);
                 let m = evaluate(plan, h, method, kind, t, &dir)?;
                 results.push((h, method, t, m));
             }
         }
+    }
+    if !missing.is_empty() {
+        eprintln!(
+            "not trained yet: {}; evaluated the {} model(s) trained so far; run again with \
+             --methods sarl,sarl_f for the rest and the report",
+            missing.join(", "),
+            results.len() / plan.humans.len()
+        );
+        return Ok(());
     }
     // 3. Tables, plots, renders, report.
     write_json(&plan.output.join("results.json"), &results_json(&results))
@@ -629,14 +643,12 @@ pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
             seed: plan.seed,
         };
         let dir = train_dir(&sub, plan.humans, "sarl_f");
-        if !trained(&dir, RewardKind::Predictor) {
-            let mut config = plan.base.clone();
-            config.seed = plan.seed;
-            config.test_episodes = 0;
-            config.reward.source = RewardKind::Predictor;
-            config.reward.order = order.clone();
-            train_into(&dir, config, plan.humans)?;
-        }
+        let mut config = plan.base.clone();
+        config.seed = plan.seed;
+        config.test_episodes = 0;
+        config.reward.source = RewardKind::Predictor;
+        config.reward.order = order.clone();
+        train_into(&dir, config, plan.humans, RewardKind::Predictor)?;
         let e = eval_dir(&sub, plan.humans, "sarl_f", plan.humans);
         let m = evaluate(
             &sub,

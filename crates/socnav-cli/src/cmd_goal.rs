@@ -3,7 +3,7 @@
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal_args::{
-    DemosArgs, GoalCommand, GoalEvalArgs, GoalPolicy, GoalTrainArgs, LayoutName,
+    DemosArgs, ExpertArgs, GoalCommand, GoalEvalArgs, GoalPolicy, GoalTrainArgs, LayoutName,
 };
 use crate::cmd_goal_svg::{Series, line_chart};
 use crate::progress::bar;
@@ -26,6 +26,7 @@ pub fn layout(name: LayoutName) -> SensorLayout {
         LayoutName::Front3 => SensorLayout::front3(),
         LayoutName::Around6 => SensorLayout::around6(),
         LayoutName::Fan6 => SensorLayout::fan6(),
+        LayoutName::Ring12 => SensorLayout::ring12(),
     }
 }
 
@@ -58,14 +59,25 @@ pub fn record_expert(
     params: ExpertParams,
     output: &Path,
 ) -> anyhow::Result<(u32, u32)> {
-    let source = if params.sensed {
+    let kind = if params.sensed {
         "expert-sensed"
     } else if params.local {
         "expert-local"
     } else {
         "expert"
     };
-    let mut w = DemoWriter::create(output, &demo_header(map, layout, source))?;
+    let d = ExpertParams::default();
+    let source = if (params.margin, params.static_gap, params.dynamic_gap)
+        == (d.margin, d.static_gap, d.dynamic_gap)
+    {
+        kind.to_string()
+    } else {
+        format!(
+            "{kind} (margin {} m, static gap {} m, dynamic gap {} m)",
+            params.margin, params.static_gap, params.dynamic_gap
+        )
+    };
+    let mut w = DemoWriter::create(output, &demo_header(map, layout, &source))?;
     let mut expert = Expert::new(map, params);
     let pb = bar(episodes as u64, "episodes");
     let (mut written, mut reached) = (0, 0);
@@ -84,6 +96,7 @@ pub fn record_expert(
                 v: info.command.v,
                 omega: info.command.omega,
                 outcome: info.outcome,
+                executed: None,
             });
         }
         let ok = world.outcome == GoalOutcome::Reached;
@@ -101,15 +114,26 @@ pub fn record_expert(
     Ok((written, reached))
 }
 
+/// The expert settings of the command line, checked.
+fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
+    let p = ExpertParams {
+        local: a.local_expert,
+        sensed: a.sensed_expert,
+        margin: a.expert_margin,
+        static_gap: a.expert_static_gap,
+        dynamic_gap: a.expert_dynamic_gap,
+        ..ExpertParams::default()
+    };
+    p.validate()
+        .map_err(|(field, e)| anyhow::anyhow!("--expert-{} {e}", field.replace('_', "-")))?;
+    Ok(p)
+}
+
 /// `socnav demos`.
 pub fn demos(args: DemosArgs) -> anyhow::Result<()> {
     let map = load_map(&args.map)?;
     let l = layout(args.layout);
-    let params = ExpertParams {
-        local: args.local_expert,
-        sensed: args.sensed_expert,
-        ..ExpertParams::default()
-    };
+    let params = expert_params(&args.expert)?;
     let (written, reached) = record_expert(
         &map,
         args.episodes,
@@ -248,11 +272,7 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
             .collect::<Result<_, _>>()?;
         let (episodes, scales) = demo_episodes(&demos)?;
         let pb = bar(a.dagger_rounds as u64, "DAgger rounds");
-        let params = ExpertParams {
-            local: a.local_expert,
-            sensed: a.sensed_expert,
-            ..ExpertParams::default()
-        };
+        let params = expert_params(&a.expert)?;
         let (out, log) = dagger(
             episodes,
             &scales,
@@ -601,8 +621,7 @@ mod tests {
             seed: 0,
             layout: LayoutName::Fan6,
             keep_failures: false,
-            local_expert: false,
-            sensed_expert: false,
+            expert: ExpertArgs::default(),
         })
         .unwrap();
         let train_args = |policy, output: &str| GoalTrainArgs {
@@ -611,8 +630,7 @@ mod tests {
             map: vec![map.clone()],
             dagger_rounds: 0,
             dagger_episodes: 1,
-            local_expert: false,
-            sensed_expert: false,
+            expert: ExpertArgs::default(),
             output: dir.join(output),
             config: None,
             seed: Some(1),
@@ -674,5 +692,44 @@ mod tests {
         .unwrap();
         assert_eq!(code, std::process::ExitCode::from(1));
         let _ = std::fs::remove_file(&bad);
+    }
+
+    #[test]
+    fn expert_settings_out_of_range_name_the_flag_and_careful_ones_are_recorded() {
+        let bad = ExpertArgs {
+            expert_margin: 2.0,
+            ..ExpertArgs::default()
+        };
+        let err = expert_params(&bad).unwrap_err().to_string();
+        assert!(err.contains("--expert-margin 2: allowed [0, 1]"), "{err}");
+        let bad = ExpertArgs {
+            expert_dynamic_gap: f64::NAN,
+            ..ExpertArgs::default()
+        };
+        let err = expert_params(&bad).unwrap_err().to_string();
+        assert!(err.contains("--expert-dynamic-gap"), "{err}");
+        let out =
+            std::env::temp_dir().join(format!("socnav-cli-careful-{}.jsonl", std::process::id()));
+        demos(DemosArgs {
+            map: root().join("maps/open.toml"),
+            episodes: 1,
+            output: out.clone(),
+            seed: 0,
+            layout: LayoutName::Ring12,
+            keep_failures: true,
+            expert: ExpertArgs {
+                expert_dynamic_gap: 0.6,
+                ..ExpertArgs::default()
+            },
+        })
+        .unwrap();
+        let d = Demos::load(&out).unwrap();
+        assert_eq!(
+            d.header.source,
+            "expert (margin 0.15 m, static gap 0.2 m, dynamic gap 0.6 m)"
+        );
+        assert_eq!(d.header.layout, SensorLayout::ring12());
+        assert_eq!(d.frames[0].observation.readings.len(), 12);
+        let _ = std::fs::remove_file(&out);
     }
 }

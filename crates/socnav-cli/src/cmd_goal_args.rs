@@ -16,6 +16,8 @@ pub enum LayoutName {
     /// Six sensors fanned ahead (+-20, +-60, +-100 degrees), each sweeping 40 degrees, 3 m:
     /// the supervised robot's default (two sensors straddle the heading).
     Fan6,
+    /// Twelve sensors every 30 degrees all around, each sweeping 30 degrees, 3 m (no blind side).
+    Ring12,
 }
 
 /// `socnav play`: drive the robot yourself and record demonstrations.
@@ -66,6 +68,14 @@ pub struct DemosArgs {
     /// Keep episodes the expert failed (collision, timeout); by default only successes are written.
     #[arg(long)]
     pub keep_failures: bool,
+    /// How the expert drives.
+    #[command(flatten)]
+    pub expert: ExpertArgs,
+}
+
+/// How the scripted expert drives (demonstrations and DAgger labels).
+#[derive(Clone, Debug, Args)]
+pub struct ExpertArgs {
     /// The expert plans only locally (straight-line cost, no path over the map): easier
     /// to imitate from the sensors, trapped by walls between it and the goal.
     #[arg(long)]
@@ -74,6 +84,29 @@ pub struct DemosArgs {
     /// locally: the easiest expert to imitate.
     #[arg(long)]
     pub sensed_expert: bool,
+    /// Extra clearance of the expert's planned path from static obstacles, metres, in [0, 1].
+    #[arg(long, default_value_t = 0.15, value_name = "M")]
+    pub expert_margin: f64,
+    /// Distance from static obstacles the expert keeps while following its path, metres,
+    /// in [0, 1] (its obstacle-avoiding search keeps 0.6 of it).
+    #[arg(long, default_value_t = 0.2, value_name = "M")]
+    pub expert_static_gap: f64,
+    /// Distance from moving obstacles the expert keeps while following its path, metres,
+    /// in [0, 2] (its search keeps 0.625 of it). Larger: a more careful driver.
+    #[arg(long, default_value_t = 0.4, value_name = "M")]
+    pub expert_dynamic_gap: f64,
+}
+
+impl Default for ExpertArgs {
+    fn default() -> Self {
+        Self {
+            local_expert: false,
+            sensed_expert: false,
+            expert_margin: 0.15,
+            expert_static_gap: 0.2,
+            expert_dynamic_gap: 0.4,
+        }
+    }
 }
 
 /// Goal-seeking controllers.
@@ -121,12 +154,10 @@ pub struct GoalTrainArgs {
     /// sl: episodes per map and DAgger round.
     #[arg(long, default_value_t = 40)]
     pub dagger_episodes: usize,
-    /// sl: DAgger labels come from the local expert (as `socnav demos --local-expert`).
-    #[arg(long)]
-    pub local_expert: bool,
-    /// sl: DAgger labels come from the sensing expert (as `socnav demos --sensed-expert`).
-    #[arg(long)]
-    pub sensed_expert: bool,
+    /// sl: the expert that labels the DAgger rounds (use the settings the demonstrations
+    /// were recorded with).
+    #[command(flatten)]
+    pub expert: ExpertArgs,
     /// Output directory (model.safetensors, metrics.json, curves, figures); refused when not empty unless --force.
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,

@@ -125,6 +125,7 @@ impl Game {
             v: info.command.v,
             omega: info.command.omega,
             outcome: info.outcome,
+            executed: None,
         })?;
         self.step += 1;
         self.turn = 0.0;

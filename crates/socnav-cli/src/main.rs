@@ -21,6 +21,7 @@ mod cmd_train;
 mod env_args;
 mod learned;
 mod progress;
+mod run_reuse;
 
 use clap::Parser;
 use cli::{

@@ -2,7 +2,9 @@
 //! the DQN, and the episode runner that evaluates any of them with the same loop.
 
 use serde::Serialize;
-use socnav_goal::{Command, Expert, GoalMap, GoalOutcome, GoalWorld};
+use socnav_goal::{
+    Command, DriveLimits, Expert, GoalMap, GoalOutcome, GoalWorld, Observation, SensorLayout,
+};
 use std::sync::Arc;
 
 /// Anything that drives the robot from the current world state.
@@ -11,6 +13,19 @@ pub trait GoalController {
     fn reset(&mut self, _world: &GoalWorld) {}
     /// The command for the current state.
     fn act(&mut self, world: &GoalWorld) -> Command;
+}
+
+/// A controller that needs only what the robot senses — goal distance, heading error and
+/// its sensors' readings — so it can drive a real robot through
+/// [`socnav_goal::Bridge`] as well as the simulator (the learned ones; the expert needs
+/// the map).
+pub trait SensingController {
+    /// The sensors its observations must come from.
+    fn layout(&self) -> &SensorLayout;
+    /// Forgets the previous frame (a new episode or goal).
+    fn start(&mut self);
+    /// The command for `obs`, clamped to `limits`.
+    fn act_observed(&mut self, obs: Observation, limits: DriveLimits) -> Command;
 }
 
 impl GoalController for Expert {

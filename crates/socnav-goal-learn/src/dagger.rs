@@ -73,6 +73,7 @@ pub fn dagger(
                         v: label.v,
                         omega: label.omega,
                         outcome: info.outcome,
+                        executed: Some(info.command),
                     });
                 }
                 reached += usize::from(world.outcome == socnav_goal::GoalOutcome::Reached);

@@ -295,20 +295,35 @@ impl DqnController {
     }
 }
 
-impl GoalController for DqnController {
-    fn reset(&mut self, _world: &GoalWorld) {
+impl crate::controller::SensingController for DqnController {
+    fn layout(&self) -> &SensorLayout {
+        &self.layout
+    }
+
+    fn start(&mut self) {
         self.prev = None;
     }
 
-    fn act(&mut self, world: &GoalWorld) -> Command {
-        let f = crate::sl::observe_features(
-            world,
-            &self.layout,
+    fn act_observed(&mut self, obs: Observation, limits: socnav_goal::DriveLimits) -> Command {
+        let f = crate::sl::step_features(
+            obs,
             &mut self.prev,
             self.distance_scale,
+            self.layout.range,
             self.history,
         );
-        self.actions[self.greedy(&f)]
+        limits.clamp(self.actions[self.greedy(&f)])
+    }
+}
+
+impl GoalController for DqnController {
+    fn reset(&mut self, _world: &GoalWorld) {
+        crate::controller::SensingController::start(self);
+    }
+
+    fn act(&mut self, world: &GoalWorld) -> Command {
+        let obs = world.observe(&self.layout);
+        crate::controller::SensingController::act_observed(self, obs, world.map().robot.limits())
     }
 }
 

@@ -15,11 +15,11 @@ pub mod net;
 pub mod omega_head;
 pub mod sl;
 
-pub use controller::{EpisodeResult, GoalController, Summary, run_episode};
+pub use controller::{EpisodeResult, GoalController, SensingController, Summary, run_episode};
 pub use dagger::{DaggerConfig, DaggerRound, dagger};
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
 pub use sl::{
-    SlConfig, SlController, SlOutcome, SlScales, demo_episodes, sl_features, sl_width, train_sl,
-    train_sl_episodes, train_sl_from,
+    SlConfig, SlController, SlOutcome, SlScales, demo_episodes, odometry_features, sl_features,
+    sl_input_width, sl_width, train_sl, train_sl_episodes, train_sl_from,
 };

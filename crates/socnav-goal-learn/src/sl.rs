@@ -8,12 +8,12 @@
 //! reported RMSE is of the decoded omega either way.
 
 use crate::adam::Adam;
-use crate::controller::GoalController;
+use crate::controller::{GoalController, SensingController};
 use crate::error::{LearnError, check};
 use crate::net::Net;
 use crate::omega_head::OmegaHead;
 use serde::{Deserialize, Serialize};
-use socnav_goal::{Command, DemoFrame, Demos, GoalWorld, Observation, SensorLayout};
+use socnav_goal::{Command, DemoFrame, Demos, DriveLimits, GoalWorld, Observation, SensorLayout};
 use socnav_nn::SplitMix64;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -37,6 +37,11 @@ pub struct SlConfig {
     /// Also feed how each reading changed since the previous frame (how fast obstacles
     /// approach, which a single frame cannot show). Default false (the paper's inputs).
     pub history: bool,
+    /// Also feed the command executed in the previous frame (v / v_max, omega /
+    /// omega_max; zeros at the start, where the robot stands), what wheel odometry
+    /// reports on a real robot. With `history` it separates the robot's own approach
+    /// from an obstacle's. Default false.
+    pub odometry: bool,
     /// Seed of initialisation, split and shuffling.
     pub seed: u64,
 }
@@ -51,6 +56,7 @@ impl Default for SlConfig {
             test_fraction: 0.2,
             omega_bins: 21,
             history: false,
+            odometry: false,
             seed: 0,
         }
     }
@@ -100,18 +106,17 @@ impl SlConfig {
     }
 }
 
-/// Observes `world` and returns its features with the change since `prev`, which becomes
-/// this observation (one controller step; shared by the SL and DQN controllers).
-pub fn observe_features(
-    world: &GoalWorld,
-    layout: &SensorLayout,
+/// The features of `obs` with the change since `prev`, which becomes `obs` (one
+/// controller step; shared by the SL and DQN controllers).
+pub fn step_features(
+    obs: Observation,
     prev: &mut Option<Observation>,
     distance_scale: f64,
+    range: f64,
     history: bool,
 ) -> Vec<f32> {
-    let o = world.observe(layout);
-    let f = sl_features(&o, prev.as_ref(), distance_scale, layout.range, history);
-    *prev = Some(o);
+    let f = sl_features(&obs, prev.as_ref(), distance_scale, range, history);
+    *prev = Some(obs);
     f
 }
 
@@ -142,6 +147,22 @@ pub fn sl_width(rays: usize, history: bool) -> usize {
     Observation::feature_width(rays) + if history { rays } else { 0 }
 }
 
+/// Inputs added by [`SlConfig::odometry`].
+pub const ODOMETRY_FEATURES: usize = 2;
+
+/// The odometry inputs: the previous frame's executed command over the drive's limits
+/// (zeros at the start of an episode, where the robot stands still).
+pub fn odometry_features(last: Option<Command>, v_max: f64, omega_max: f64) -> [f32; 2] {
+    last.map_or([0.0, 0.0], |c| {
+        [(c.v / v_max) as f32, (c.omega / omega_max) as f32]
+    })
+}
+
+/// Input width of the supervised regressor.
+pub fn sl_input_width(rays: usize, history: bool, odometry: bool) -> usize {
+    sl_width(rays, history) + if odometry { ODOMETRY_FEATURES } else { 0 }
+}
+
 /// The trained regressor as a controller.
 #[derive(Clone, Debug)]
 pub struct SlController {
@@ -159,8 +180,12 @@ pub struct SlController {
     pub head: OmegaHead,
     /// Whether reading changes are inputs.
     pub history: bool,
+    /// Whether the previous executed command is an input.
+    pub odometry: bool,
     /// The previous observation of the episode (with `history`).
     pub prev: Option<Observation>,
+    /// The command executed in the previous frame (with `odometry`).
+    pub last_command: Option<Command>,
 }
 
 impl SlController {
@@ -184,6 +209,7 @@ impl SlController {
         m.insert("omega_max".into(), self.omega_max.to_string());
         m.insert("omega_bins".into(), self.head.bins.to_string());
         m.insert("history".into(), self.history.to_string());
+        m.insert("odometry".into(), self.odometry.to_string());
         self.net.save(path, m)
     }
 
@@ -228,7 +254,10 @@ impl SlController {
         let head = OmegaHead { bins };
         // Models written before `history` existed have none: no history.
         let history = m.get("history").is_some_and(|h| h == "true");
-        if net.input != sl_width(layout.angles.len(), history) || net.output != head.outputs() {
+        let odometry = m.get("odometry").is_some_and(|h| h == "true");
+        if net.input != sl_input_width(layout.angles.len(), history, odometry)
+            || net.output != head.outputs()
+        {
             return Err(LearnError::Metadata {
                 path: p.clone(),
                 field: "layout",
@@ -248,26 +277,54 @@ impl SlController {
             omega_max: num("omega_max")?,
             head,
             history,
+            odometry,
             prev: None,
+            last_command: None,
         })
+    }
+}
+
+impl SensingController for SlController {
+    fn layout(&self) -> &SensorLayout {
+        &self.layout
+    }
+
+    fn start(&mut self) {
+        self.prev = None;
+        self.last_command = None;
+    }
+
+    fn act_observed(&mut self, obs: Observation, limits: DriveLimits) -> Command {
+        let mut f = step_features(
+            obs,
+            &mut self.prev,
+            self.distance_scale,
+            self.layout.range,
+            self.history,
+        );
+        if self.odometry {
+            f.extend(odometry_features(
+                self.last_command,
+                self.v_max,
+                self.omega_max,
+            ));
+        }
+        let (v, omega) = self.predict(&f);
+        // What the drive will execute (the simulator clamps the same way).
+        let cmd = limits.clamp(Command { v, omega });
+        self.last_command = Some(cmd);
+        cmd
     }
 }
 
 impl GoalController for SlController {
     fn reset(&mut self, _world: &GoalWorld) {
-        self.prev = None;
+        self.start();
     }
 
     fn act(&mut self, world: &GoalWorld) -> Command {
-        let f = observe_features(
-            world,
-            &self.layout,
-            &mut self.prev,
-            self.distance_scale,
-            self.history,
-        );
-        let (v, omega) = self.predict(&f);
-        Command { v, omega }
+        let obs = world.observe(&self.layout);
+        self.act_observed(obs, world.map().robot.limits())
     }
 }
 
@@ -408,14 +465,21 @@ pub fn train_sl_from(
         let (mut x, mut y, mut fr) = (Vec::new(), Vec::new(), Vec::new());
         for e in eps {
             for (k, f) in e.iter().enumerate() {
-                let prev = (k > 0 && e[k - 1].step + 1 == f.step).then(|| &e[k - 1].observation);
+                let prev = (k > 0 && e[k - 1].step + 1 == f.step).then(|| &e[k - 1]);
                 x.extend(sl_features(
                     &f.observation,
-                    prev,
+                    prev.map(|p| &p.observation),
                     distance_scale,
                     h_range,
                     cfg.history,
                 ));
+                if cfg.odometry {
+                    x.extend(odometry_features(
+                        prev.map(DemoFrame::executed_command),
+                        v_max,
+                        omega_max,
+                    ));
+                }
                 y.push((f.v / v_max) as f32);
                 y.push((f.omega / omega_max) as f32);
                 fr.push(f.clone());
@@ -425,7 +489,7 @@ pub fn train_sl_from(
     };
     let (x_train, y_train, _) = rows(&train);
     let (x_test, y_test, test_frames) = rows(test);
-    let width = sl_width(scales.layout.angles.len(), cfg.history);
+    let width = sl_input_width(scales.layout.angles.len(), cfg.history, cfg.odometry);
     let n = y_train.len() / 2;
     let head = OmegaHead {
         bins: cfg.omega_bins,
@@ -474,7 +538,9 @@ pub fn train_sl_from(
         omega_max,
         head,
         history: cfg.history,
+        odometry: cfg.odometry,
         prev: None,
+        last_command: None,
     };
     let rmse = |x: &[f32], y: &[f32]| -> (f64, f64, Vec<f32>) {
         let m = y.len() / 2;
@@ -545,5 +611,17 @@ mod tests {
         let next = sl_features(&b, Some(&a), 10.0, 3.0, true);
         assert_eq!(next[plain.len()], 0.0);
         assert!((next[plain.len() + 1] + 0.5).abs() < 1e-6, "{next:?}");
+    }
+
+    #[test]
+    fn odometry_features_are_the_last_command_over_the_limits_and_zero_at_rest() {
+        assert_eq!(odometry_features(None, 1.0, 2.0), [0.0, 0.0]);
+        let c = Command {
+            v: 0.5,
+            omega: -1.0,
+        };
+        assert_eq!(odometry_features(Some(c), 1.0, 2.0), [0.5, -0.5]);
+        assert_eq!(sl_input_width(6, true, true), sl_width(6, true) + 2);
+        assert_eq!(sl_input_width(6, true, false), sl_width(6, true));
     }
 }

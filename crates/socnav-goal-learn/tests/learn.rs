@@ -6,8 +6,8 @@ use socnav_goal::{
     GoalWorld, SensorLayout,
 };
 use socnav_goal_learn::{
-    DaggerConfig, DqnConfig, DqnController, EpisodeResult, LearnError, SlConfig, SlController,
-    Summary, dagger, demo_episodes, run_episode, train_dqn, train_sl,
+    DaggerConfig, DqnConfig, DqnController, EpisodeResult, GoalController, LearnError, SlConfig,
+    SlController, Summary, dagger, demo_episodes, run_episode, sl_input_width, train_dqn, train_sl,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -55,6 +55,7 @@ fn expert_demos(map: &Arc<GoalMap>, episodes: u64, path: &Path) -> Demos {
                 v: info.command.v,
                 omega: info.command.omega,
                 outcome: info.outcome,
+                executed: None,
             })
             .unwrap();
             step += 1;
@@ -115,6 +116,34 @@ fn sl_model_round_trips_and_refuses_a_dqn_file() {
 }
 
 #[test]
+fn sl_with_odometry_feeds_the_last_executed_command_and_round_trips() {
+    let m = map("open");
+    let demos = expert_demos(&m, 6, &tmp("odo.jsonl"));
+    let cfg = SlConfig {
+        epochs: 2,
+        history: true,
+        odometry: true,
+        ..SlConfig::default()
+    };
+    let out = train_sl(&[demos], &cfg, |_, _| {}).unwrap();
+    assert_eq!(out.controller.net.input, sl_input_width(6, true, true));
+    let path = tmp("sl-odo.safetensors");
+    out.controller.save(&path).unwrap();
+    let mut back = SlController::load(&path).unwrap();
+    assert!(back.odometry && back.history);
+    // Driving: the first frame sees a robot at rest, the next one the command it executed.
+    let mut world = GoalWorld::new(Arc::clone(&m), 7);
+    back.reset(&world);
+    let first = back.act(&world);
+    assert_eq!(back.last_command, Some(first));
+    world.step(first);
+    let second = back.act(&world);
+    assert_eq!(back.last_command, Some(second));
+    back.reset(&world);
+    assert_eq!(back.last_command, None);
+}
+
+#[test]
 fn dagger_round_adds_expert_labelled_frames() {
     let m = map("open");
     let demos = expert_demos(&m, 6, &tmp("dagger.jsonl"));
@@ -139,6 +168,29 @@ fn dagger_round_adds_expert_labelled_frames() {
     assert_eq!(rounds.len(), 1);
     assert!(rounds[0].frames_added > 0);
     assert!(out.frames.0 > rounds[0].frames_added);
+}
+
+#[test]
+fn the_expert_keeps_its_default_behaviour_and_refuses_bad_settings() {
+    let d = ExpertParams::default();
+    assert_eq!((d.margin, d.static_gap, d.dynamic_gap), (0.15, 0.2, 0.4));
+    assert!(d.validate().is_ok());
+    let bad = ExpertParams { horizon: 0.0, ..d };
+    let (field, msg) = bad.validate().unwrap_err();
+    assert_eq!(field, "horizon");
+    assert!(msg.contains("allowed (0, 10]"), "{msg}");
+    // A more careful driver keeps further from moving obstacles and still gets there.
+    let m = map("open");
+    let careful = ExpertParams {
+        dynamic_gap: 0.6,
+        ..d
+    };
+    let mut expert = Expert::new(&m, careful);
+    let reached = (0..10)
+        .map(|k| run_episode(&m, 1_000_000 + k, &mut expert, None))
+        .filter(|r| r.outcome == GoalOutcome::Reached)
+        .count();
+    assert!(reached >= 9, "{reached}/10");
 }
 
 fn small_dqn(seed: u64, steps: usize) -> DqnConfig {

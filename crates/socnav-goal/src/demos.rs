@@ -54,6 +54,20 @@ pub struct DemoFrame {
     pub omega: f64,
     /// Outcome after the step.
     pub outcome: GoalOutcome,
+    /// The command the robot executed when it was not `v`, `omega` (DAgger: the learner
+    /// drove and the expert labelled the state); absent: `v`, `omega` were executed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executed: Option<crate::Command>,
+}
+
+impl DemoFrame {
+    /// The command the robot executed in this frame.
+    pub fn executed_command(&self) -> crate::Command {
+        self.executed.unwrap_or(crate::Command {
+            v: self.v,
+            omega: self.omega,
+        })
+    }
 }
 
 /// A loaded file.
@@ -178,5 +192,48 @@ impl Demos {
         e.sort_unstable();
         e.dedup();
         e.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Command, Observation};
+
+    #[test]
+    fn executed_command_falls_back_to_the_label_and_is_left_out_of_files_when_absent() {
+        let f = DemoFrame {
+            episode: 0,
+            step: 0,
+            observation: Observation {
+                goal_distance: 1.0,
+                heading_error: 0.0,
+                readings: vec![3.0],
+            },
+            v: 0.2,
+            omega: 0.1,
+            outcome: crate::GoalOutcome::Running,
+            executed: Some(Command {
+                v: 0.9,
+                omega: -1.0,
+            }),
+        };
+        assert_eq!(
+            f.executed_command(),
+            Command {
+                v: 0.9,
+                omega: -1.0
+            }
+        );
+        let plain = DemoFrame {
+            executed: None,
+            ..f.clone()
+        };
+        assert_eq!(plain.executed_command(), Command { v: 0.2, omega: 0.1 });
+        // The field is left out of files when absent, so old files and new ones agree.
+        let line = serde_json::to_string(&plain).unwrap();
+        assert!(!line.contains("executed"), "{line}");
+        let back: DemoFrame = serde_json::from_str(&line).unwrap();
+        assert_eq!(back, plain);
     }
 }

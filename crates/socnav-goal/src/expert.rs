@@ -36,6 +36,13 @@ pub struct ExpertParams {
     /// `local`. Its choices are then a function of what rays see, which a regressor on
     /// the robot's sensors can imitate. Default false.
     pub sensed: bool,
+    /// Distance the rollout of the pure-pursuit command must keep from static obstacles
+    /// for the expert to follow its path, metres; the dynamic-window search then asks
+    /// for 0.6 of it. Default 0.2.
+    pub static_gap: f64,
+    /// The same for moving obstacles (predicted for one second); the search asks for
+    /// 0.625 of it. Default 0.4.
+    pub dynamic_gap: f64,
 }
 
 impl Default for ExpertParams {
@@ -47,7 +54,40 @@ impl Default for ExpertParams {
             omega_samples: 11,
             local: false,
             sensed: false,
+            static_gap: 0.2,
+            dynamic_gap: 0.4,
         }
+    }
+}
+
+impl ExpertParams {
+    /// Checks the settings: margin in [0, 1] m, horizon in (0, 10] s, 2..=50 v and 3..=101
+    /// omega samples, gaps in [0, 1] m (static) and [0, 2] m (dynamic). The error names
+    /// the field and says what is wrong.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        let range = |name: &'static str, v: f64, lo: f64, hi: f64, open_lo: bool| {
+            let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
+            let l = if open_lo { "(" } else { "[" };
+            if ok {
+                Ok(())
+            } else {
+                Err((name, format!("{v}: allowed {l}{lo}, {hi}]")))
+            }
+        };
+        range("margin", self.margin, 0.0, 1.0, false)?;
+        range("horizon", self.horizon, 0.0, 10.0, true)?;
+        range("static_gap", self.static_gap, 0.0, 1.0, false)?;
+        range("dynamic_gap", self.dynamic_gap, 0.0, 2.0, false)?;
+        if !(2..=50).contains(&self.v_samples) {
+            return Err(("v_samples", format!("{}: allowed 2..=50", self.v_samples)));
+        }
+        if !(3..=101).contains(&self.omega_samples) {
+            return Err((
+                "omega_samples",
+                format!("{}: allowed 3..=101", self.omega_samples),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -141,17 +181,19 @@ impl Expert {
     }
 
     /// The expert's command for the current state of `world`: pure pursuit along the
-    /// planned path when its rollout keeps a comfortable distance (0.12 m from static
-    /// obstacles, 0.25 m from moving ones); otherwise the best dynamic-window command with
-    /// those distances, then the best one that merely avoids contact.
+    /// planned path when its rollout keeps a comfortable distance
+    /// ([`ExpertParams::static_gap`], [`ExpertParams::dynamic_gap`]); otherwise the best
+    /// dynamic-window command keeping 0.6 of those distances, then the best one that
+    /// merely avoids contact.
     pub fn act(&self, world: &GoalWorld) -> Command {
         let hits = self.params.sensed.then(|| sensed_points(world));
         let hits = hits.as_deref();
         let nominal = self.nominal(world);
-        if self.rollout(world, nominal, 0.2, 0.4, hits).is_some() {
+        let (s, d) = (self.params.static_gap, self.params.dynamic_gap);
+        if self.rollout(world, nominal, s, d, hits).is_some() {
             return nominal;
         }
-        self.search(world, 0.12, 0.25, hits)
+        self.search(world, 0.6 * s, 0.625 * d, hits)
             .or_else(|| self.search(world, 0.02, 0.05, hits))
             .unwrap_or_else(|| {
                 // Every move collides soon: turn on the spot towards the goal.

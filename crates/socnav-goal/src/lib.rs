@@ -17,6 +17,7 @@
 //! world.step(Command { v: 0.5, omega: 0.0 });
 //! ```
 
+pub mod bridge;
 pub mod demos;
 pub mod diff_drive;
 pub mod dynamic;
@@ -30,6 +31,7 @@ pub mod ros_map;
 pub mod sensors;
 pub mod world;
 
+pub use bridge::{Bridge, BridgeConfig, BridgeError};
 pub use demos::{DemoFrame, DemoHeader, DemoWriter, Demos};
 pub use diff_drive::{Command, DriveLimits, Pose};
 pub use error::GoalError;

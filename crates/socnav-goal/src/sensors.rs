@@ -88,6 +88,23 @@ impl SensorLayout {
         }
     }
 
+    /// Twelve sensors all around (every 30 degrees from straight ahead), each sweeping its
+    /// 30 degrees with 4 rays, 3 m: a ring with no blind side, for controllers that must
+    /// also see what comes from the side and from behind.
+    pub fn ring12() -> Self {
+        let s = std::f64::consts::PI / 6.0;
+        Self {
+            angles: (0..12)
+                .map(|i| i as f64 * s)
+                .map(crate::diff_drive::wrap_angle)
+                .collect(),
+            range: 3.0,
+            goal_cone: 0.35,
+            sweep: s,
+            sweep_rays: 4,
+        }
+    }
+
     /// Ray offsets of one sensor's sweep relative to its angle.
     pub fn sweep_offsets(&self) -> Vec<f64> {
         let n = self.sweep_rays.max(1);
@@ -99,12 +116,13 @@ impl SensorLayout {
             .collect()
     }
 
-    /// A named preset: `front3`, `around6` or `fan6`.
+    /// A named preset: `front3`, `around6`, `fan6` or `ring12`.
     pub fn preset(name: &str) -> Option<Self> {
         match name {
             "front3" => Some(Self::front3()),
             "around6" => Some(Self::around6()),
             "fan6" => Some(Self::fan6()),
+            "ring12" => Some(Self::ring12()),
             _ => None,
         }
     }
@@ -225,6 +243,7 @@ mod tests {
         assert_eq!(SensorLayout::front3().angles.len(), 3);
         assert_eq!(SensorLayout::around6().angles.len(), 6);
         assert_eq!(SensorLayout::fan6().angles.len(), 6);
+        assert_eq!(SensorLayout::ring12().angles.len(), 12);
         assert!(SensorLayout::preset("nope").is_none());
     }
 }

@@ -340,3 +340,70 @@ proptest! {
         }
     }
 }
+
+/// The bridge fed with a simulated robot's scan and odometry reads what the simulator's
+/// own sensors read: exactly for single rays on beam angles, and never farther (it takes
+/// the nearest of more beams) for sweeping sensors.
+#[test]
+fn bridge_readings_from_a_simulated_scan_match_the_simulated_sensors() {
+    use socnav_goal::bridge::loopback;
+    use socnav_goal::{Bridge, BridgeConfig};
+    let deg = std::f64::consts::PI / 180.0;
+    let rays = SensorLayout {
+        angles: vec![0.0, 30.0 * deg, -90.0 * deg, 150.0 * deg],
+        range: 3.0,
+        goal_cone: 0.35,
+        sweep: 0.0,
+        sweep_rays: 1,
+    };
+    for layout in [rays, SensorLayout::fan6(), SensorLayout::ring12()] {
+        for (name, seed) in [("cluttered", 3), ("corridor", 5), ("open", 9)] {
+            let map = load(name);
+            let mut world = GoalWorld::new(Arc::clone(&map), seed);
+            for _ in 0..15 {
+                world.step(Command { v: 0.6, omega: 0.3 });
+            }
+            let config = BridgeConfig {
+                layout: layout.clone(),
+                scan_topic: "/scan".into(),
+                range_topics: Vec::new(),
+                odom_topic: "/odom".into(),
+                goal_topic: "/goal_pose".into(),
+                cmd_topic: "/cmd_vel".into(),
+                sensor_offset: map.robot.radius,
+                profile: None,
+            };
+            let mut bridge = Bridge::new(config, None);
+            bridge
+                .handle(&loopback::odometry_line(&world, "/odom"))
+                .unwrap();
+            bridge
+                .handle(&loopback::goal_line(&world, "/goal_pose"))
+                .unwrap();
+            let got = bridge
+                .handle(&loopback::scan_line(&world, "/scan", 360, 10.0))
+                .unwrap()
+                .unwrap();
+            let want = world.observe(&layout);
+            assert!((got.goal_distance - want.goal_distance).abs() < 1e-9);
+            assert!((got.heading_error - want.heading_error).abs() < 1e-9);
+            for (g, w) in got.readings.iter().zip(&want.readings) {
+                if layout.sweep == 0.0 {
+                    assert!(
+                        (g - w).abs() < 1e-6,
+                        "{name}: {:?} vs {:?}",
+                        got.readings,
+                        want.readings
+                    );
+                } else {
+                    assert!(
+                        *g <= w + 1e-6,
+                        "{name}: {:?} vs {:?}",
+                        got.readings,
+                        want.readings
+                    );
+                }
+            }
+        }
+    }
+}

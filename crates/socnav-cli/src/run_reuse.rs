@@ -1,0 +1,138 @@
+//! Whether an experiment may reuse (or continue) a training directory: only when the
+//! directory was trained with the very settings the experiment would train with now.
+//!
+//! `socnav experiment` resumes whatever a previous call finished. Without this check a
+//! second call with another `--config` (or `--episodes`, seed, order) into the same
+//! `--output` would silently mix two schedules in one table. The saved `config.toml` and
+//! `env.toml` of the run are loaded as a resume would load them (a field added to the
+//! settings after the run was written takes its default, the value that reproduces the
+//! old behaviour) and compared with the planned ones field by field; a difference is an
+//! error that names the fields, with both values.
+
+use anyhow::{Result, bail};
+use socnav_learn::TrainConfig;
+use socnav_sim::EnvConfig;
+use std::path::Path;
+
+/// Fails when `dir` holds a run whose saved settings differ from `config` / `env`; a
+/// directory without saved settings (nothing trained yet) passes.
+pub fn check_same_settings(dir: &Path, config: &TrainConfig, env: &EnvConfig) -> Result<()> {
+    let mut diffs = Vec::new();
+    let (config_path, env_path) = (dir.join("config.toml"), dir.join("env.toml"));
+    if config_path.exists() {
+        let saved = TrainConfig::load(&config_path)?.to_toml_string();
+        compare(&saved, &config.to_toml_string(), "", &mut diffs)?;
+    }
+    if env_path.exists() {
+        let saved = EnvConfig::load(&env_path)?.to_toml_string();
+        compare(&saved, &env.to_toml_string(), "env", &mut diffs)?;
+    }
+    if diffs.is_empty() {
+        return Ok(());
+    }
+    let shown: Vec<&str> = diffs.iter().take(6).map(String::as_str).collect();
+    bail!(
+        "{} was trained with other settings than this call asks for ({}{}); \
+         use another --output, or delete that directory to train it again",
+        dir.display(),
+        shown.join("; "),
+        if diffs.len() > shown.len() {
+            format!("; and {} more", diffs.len() - shown.len())
+        } else {
+            String::new()
+        }
+    )
+}
+
+fn compare(saved: &str, planned: &str, prefix: &str, diffs: &mut Vec<String>) -> Result<()> {
+    let parse = |text: &str| -> Result<toml::Value> {
+        toml::from_str(text).map_err(|e| anyhow::anyhow!("settings do not parse back: {e}"))
+    };
+    differences(&parse(saved)?, &parse(planned)?, prefix, diffs);
+    Ok(())
+}
+
+/// Dotted paths (with both values) where `saved` and `planned` differ.
+fn differences(saved: &toml::Value, planned: &toml::Value, path: &str, out: &mut Vec<String>) {
+    let join = |k: &str| {
+        if path.is_empty() {
+            k.to_string()
+        } else {
+            format!("{path}.{k}")
+        }
+    };
+    match (saved, planned) {
+        (toml::Value::Table(a), toml::Value::Table(b)) => {
+            let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for k in keys {
+                match (a.get(k), b.get(k)) {
+                    (Some(x), Some(y)) => differences(x, y, &join(k), out),
+                    (Some(x), None) => out.push(format!("{}: {x} in the run, absent now", join(k))),
+                    (None, Some(y)) => out.push(format!("{}: absent in the run, {y} now", join(k))),
+                    (None, None) => {}
+                }
+            }
+        }
+        (a, b) if a != b => out.push(format!("{path}: {a} in the run, {b} now")),
+        _ => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("socnav-reuse-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn saved_run(name: &str, config: &TrainConfig, env: &EnvConfig) -> std::path::PathBuf {
+        let dir = scratch(name);
+        std::fs::write(dir.join("config.toml"), config.to_toml_string()).unwrap();
+        std::fs::write(dir.join("env.toml"), env.to_toml_string()).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_run_with_the_planned_settings_or_no_settings_yet_may_be_reused() {
+        let (config, env) = (TrainConfig::default(), EnvConfig::default());
+        let dir = saved_run("same", &config, &env);
+        check_same_settings(&dir, &config, &env).unwrap();
+        check_same_settings(&scratch("empty"), &config, &env).unwrap();
+    }
+
+    #[test]
+    fn another_schedule_or_density_is_refused_naming_the_fields_and_both_values() {
+        let (config, env) = (TrainConfig::default(), EnvConfig::default());
+        let dir = saved_run("other", &config, &env);
+        let mut other = config.clone();
+        other.seed += 1;
+        let err = check_same_settings(&dir, &other, &env)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("seed: 0 in the run, 1 now"), "{err}");
+        assert!(err.contains("another --output"), "{err}");
+        let mut denser = env.clone();
+        denser.sim.human_num += 5;
+        let err = check_same_settings(&dir, &config, &denser)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("env.sim.human_num"), "{err}");
+    }
+
+    #[test]
+    fn a_field_missing_from_an_older_run_counts_as_its_default() {
+        let (config, env) = (TrainConfig::default(), EnvConfig::default());
+        let dir = saved_run("older", &config, &env);
+        let text = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+        let key = "normalisation = \"anchored\"\n";
+        assert!(text.contains(key), "{text}");
+        std::fs::write(dir.join("config.toml"), text.replace(key, "")).unwrap();
+        check_same_settings(&dir, &config, &env).unwrap();
+    }
+}
