@@ -291,9 +291,10 @@ pub fn scan_readings(
     goal_distance: f64,
     heading_error: f64,
 ) -> Result<Vec<f64>, String> {
-    if !(scan.angle_increment.is_finite() && scan.angle_increment != 0.0)
-        || !scan.angle_min.is_finite()
-    {
+    let usable = scan.angle_increment.is_finite()
+        && scan.angle_increment != 0.0
+        && scan.angle_min.is_finite();
+    if !usable {
         return Err(format!(
             "angle_min {} / angle_increment {}: need finite values and a non-zero increment",
             scan.angle_min, scan.angle_increment
