@@ -157,6 +157,7 @@ pub fn goal(cmd: GoalCommand) -> anyhow::Result<std::process::ExitCode> {
     match cmd {
         GoalCommand::Train(a) => train(a)?,
         GoalCommand::Eval(a) => eval(a)?,
+        GoalCommand::Bridge(a) => crate::cmd_goal_bridge::bridge(a)?,
         GoalCommand::CheckMap { files } => {
             let mut bad = 0;
             for f in &files {

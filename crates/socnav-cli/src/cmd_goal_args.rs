@@ -127,6 +127,14 @@ pub enum GoalCommand {
     Train(GoalTrainArgs),
     /// Evaluate a controller on a map: success, collision, timeout, distance.
     Eval(GoalEvalArgs),
+    /// Drive a real robot: rosbridge JSON lines in on stdin (LaserScan or Range, Odometry,
+    /// goal pose), Twist commands out on stdout; `--loopback MAP` drives a simulated robot
+    /// through the same messages.
+    ///
+    /// With ROS 2 and rosbridge_server on the robot, one relay connects them, e.g.
+    /// `websocat -t ws://ROBOT:9090 sh-c:'socnav goal bridge --policy dqn --model
+    /// models/goal-dqn.safetensors'`.
+    Bridge(GoalBridgeArgs),
     /// Validate map files (prints each file's first error).
     CheckMap {
         /// Map files.
@@ -239,4 +247,60 @@ pub struct GoalExperimentArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,
+}
+
+/// `socnav goal bridge`.
+#[derive(Debug, Args)]
+pub struct GoalBridgeArgs {
+    /// Which learned controller (sl or dqn; the expert needs the map and cannot drive blind).
+    #[arg(long, value_enum)]
+    pub policy: GoalPolicy,
+    /// Model file.
+    #[arg(long, value_name = "FILE")]
+    pub model: PathBuf,
+    /// Goal position `X,Y` in the odometry frame, metres (otherwise the goal topic sets it).
+    #[arg(long, value_name = "X,Y", value_delimiter = ',', num_args = 2)]
+    pub goal: Option<Vec<f64>>,
+    /// Stop (publish zero velocity) within this distance of the goal, metres, in (0, 10].
+    #[arg(long, default_value_t = 0.1, value_name = "M")]
+    pub goal_tolerance: f64,
+    /// sensor_msgs/LaserScan topic.
+    #[arg(long, default_value = "/scan")]
+    pub scan_topic: String,
+    /// One sensor_msgs/Range topic per sensor of the model's layout, in its order
+    /// (replaces the scan), e.g. /sonar/0,/sonar/1,/sonar/2.
+    #[arg(long, value_delimiter = ',', value_name = "TOPICS")]
+    pub range_topics: Vec<String>,
+    /// The Range values are raw AmigoBot sonar units (0..4820), mapped by its profile.
+    #[arg(long)]
+    pub amigobot_ranges: bool,
+    /// nav_msgs/Odometry topic.
+    #[arg(long, default_value = "/odom")]
+    pub odom_topic: String,
+    /// geometry_msgs/PoseStamped goal topic.
+    #[arg(long, default_value = "/goal_pose")]
+    pub goal_topic: String,
+    /// geometry_msgs/Twist command topic.
+    #[arg(long, default_value = "/cmd_vel")]
+    pub cmd_topic: String,
+    /// Distance from the robot's centre to its range sensors, metres, in [0, 5] (the
+    /// simulated sensors read from the rim of the 0.2 m robot: 0.2 for a centred lidar).
+    #[arg(long, default_value_t = 0.2, value_name = "M")]
+    pub sensor_offset: f64,
+    /// Largest forward speed sent, m/s, in (0, 10].
+    #[arg(long, default_value_t = 1.0, value_name = "M/S")]
+    pub v_max: f64,
+    /// Largest turn rate sent, rad/s, in (0, 20].
+    #[arg(long, default_value_t = 2.0, value_name = "RAD/S")]
+    pub omega_max: f64,
+    /// Instead of stdin/stdout, drive a simulated robot on this map through the same
+    /// messages (a 360-beam scan from its centre) and print each episode's outcome.
+    #[arg(long, value_name = "MAP")]
+    pub loopback: Option<PathBuf>,
+    /// Loopback: episodes (seeds seed..seed+episodes).
+    #[arg(long, default_value_t = 10)]
+    pub episodes: u64,
+    /// Loopback: first seed.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub seed: u64,
 }

@@ -10,6 +10,7 @@ mod cmd_eval;
 mod cmd_experiment;
 mod cmd_goal;
 mod cmd_goal_args;
+mod cmd_goal_bridge;
 mod cmd_goal_experiment;
 mod cmd_goal_game;
 mod cmd_goal_play;
