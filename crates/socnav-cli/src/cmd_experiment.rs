@@ -11,7 +11,9 @@
 //!
 //! Every stage is resumable: a finished training (its `model.safetensors` and, for SARL_f,
 //! `reward_model.safetensors`) or evaluation (`metrics.json`) is reused, an interrupted
-//! training continues from its checkpoint, so the command can be re-run until it is done.
+//! training continues from its checkpoint, so the command can be re-run until it is done;
+//! a directory trained with other settings is refused ([`crate::run_reuse`]). While some
+//! trainings are missing, a call evaluates the models trained so far.
 
 use crate::cmd_train;
 use crate::learned;
