@@ -192,6 +192,14 @@ impl Bridge {
         Some((self.pose?, self.goal?))
     }
 
+    /// Goal distance (from the centre), heading error and goal distance from the sensors,
+    /// once the pose and the goal are known.
+    fn goal_frame(&self) -> Option<(f64, f64, f64)> {
+        let ((p, heading), goal) = self.pose_and_goal()?;
+        let (d, err) = goal_terms(p, heading, goal);
+        Some((d, err, (d - self.config.sensor_offset).max(0.0)))
+    }
+
     /// Takes one rosbridge JSON line; returns the observation when it completes a
     /// sensor frame and the pose and goal are known. Other operations (e.g. status) and
     /// topics are ignored.
@@ -222,11 +230,9 @@ impl Bridge {
         }
         if c.range_topics.is_empty() && env.topic == c.scan_topic {
             let scan: LaserScan = serde_json::from_value(env.msg).map_err(parse_err)?;
-            let Some(((p, heading), goal)) = self.pose_and_goal() else {
+            let Some((d, err, from_rim)) = self.goal_frame() else {
                 return Ok(None);
             };
-            let (d, err) = goal_terms(p, heading, goal);
-            let from_rim = (d - self.config.sensor_offset).max(0.0);
             let readings =
                 scan_readings(&scan, &self.config, from_rim, err).map_err(|problem| {
                     BridgeError::Scan {
@@ -249,11 +255,9 @@ impl Bridge {
             };
             self.ranges[i] = Some(metres - self.config.sensor_offset);
             if self.ranges.iter().all(Option::is_some) {
-                let Some(((p, heading), goal)) = self.pose_and_goal() else {
+                let Some((d, err, from_rim)) = self.goal_frame() else {
                     return Ok(None);
                 };
-                let (d, err) = goal_terms(p, heading, goal);
-                let from_rim = (d - self.config.sensor_offset).max(0.0);
                 let layout = &self.config.layout;
                 let readings = layout
                     .angles

@@ -52,16 +52,22 @@ impl SensorLayout {
     /// Six sensors in six directions (every 60 degrees from straight ahead), each sweeping
     /// its 60 degrees with 5 rays (together all around), 3 m: the paper's supervised robot.
     pub fn around6() -> Self {
-        let s = std::f64::consts::PI / 3.0;
+        Self::ring(6, 5)
+    }
+
+    /// `n` sensors evenly around the robot (the first straight ahead), each sweeping its
+    /// share of the circle with `sweep_rays` rays, 3 m.
+    fn ring(n: usize, sweep_rays: usize) -> Self {
+        let s = std::f64::consts::TAU / n as f64;
         Self {
-            angles: (0..6)
+            angles: (0..n)
                 .map(|i| i as f64 * s)
                 .map(crate::diff_drive::wrap_angle)
                 .collect(),
             range: 3.0,
             goal_cone: 0.35,
             sweep: s,
-            sweep_rays: 5,
+            sweep_rays,
         }
     }
 
@@ -92,17 +98,7 @@ impl SensorLayout {
     /// 30 degrees with 4 rays, 3 m: a ring with no blind side, for controllers that must
     /// also see what comes from the side and from behind.
     pub fn ring12() -> Self {
-        let s = std::f64::consts::PI / 6.0;
-        Self {
-            angles: (0..12)
-                .map(|i| i as f64 * s)
-                .map(crate::diff_drive::wrap_angle)
-                .collect(),
-            range: 3.0,
-            goal_cone: 0.35,
-            sweep: s,
-            sweep_rays: 4,
-        }
+        Self::ring(12, 4)
     }
 
     /// Ray offsets of one sensor's sweep relative to its angle.
