@@ -5,6 +5,9 @@
 use crate::cmd_goal_args::{
     DemosArgs, ExpertArgs, GoalCommand, GoalEvalArgs, GoalPolicy, GoalTrainArgs, LayoutName,
 };
+use crate::cmd_goal_sl_figs::{
+    driven_csv, driven_pairs, test_episode_pairs, write_command_figures,
+};
 use crate::cmd_goal_svg::{Series, line_chart};
 use crate::progress::bar;
 use anyhow::{Context, bail};
@@ -15,8 +18,11 @@ use socnav_goal::{
 };
 use socnav_goal_learn::{
     DaggerConfig, DqnConfig, DqnController, GoalController, SlConfig, SlController, Summary,
-    dagger, demo_episodes, run_episode, train_dqn, train_sl,
+    dagger, demo_episodes, drive_and_label, run_episode, train_dqn, train_sl,
 };
+
+/// Scenario of the run the regressor drives after training (the first evaluation seed).
+const DRIVEN_RUN_SEED: u64 = 1_000_000;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -216,7 +222,7 @@ fn read_config<T: serde::de::DeserializeOwned + Default>(
     }
 }
 
-fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
+pub(crate) fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
     write_atomic(path, |o| o.write_all(text.as_bytes()))
         .with_context(|| format!("writing {}", path.display()))
 }
@@ -301,7 +307,23 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
     if let Some(m) = &a.save_model {
         out.controller.save(m)?;
     }
+    // The regressor drives one evaluation scenario on the first map, the expert labels.
+    let driven = match a.map.first() {
+        Some(path) => {
+            let map = load_map(path)?;
+            let mut learner = out.controller.clone();
+            let mut expert = Expert::new(&map, expert_params(&a.expert)?);
+            let (frames, outcome) =
+                drive_and_label(&mut learner, &mut expert, &map, DRIVEN_RUN_SEED);
+            Some((path.clone(), outcome, driven_pairs(&frames)))
+        }
+        None => None,
+    };
     let metrics = serde_json::json!({
+        "driven_run": driven.as_ref().map(|(path, outcome, pairs)| serde_json::json!({
+            "map": path.display().to_string(), "seed": DRIVEN_RUN_SEED,
+            "outcome": format!("{outcome:?}"), "steps": pairs.len(),
+        })),
         "policy": "sl",
         "rmse_v": out.rmse_v, "rmse_omega": out.rmse_omega,
         "train_rmse_v": out.train_rmse.0, "train_rmse_omega": out.train_rmse.1,
@@ -329,56 +351,27 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         )
         .collect();
     write_text(&a.output.join("losses.csv"), &losses)?;
-    // Paper figs. 3-4: one test episode, demonstrated vs predicted.
-    if let Some(first) = out.test_predictions.first() {
-        let ep: Vec<_> = out
-            .test_predictions
-            .iter()
-            .filter(|r| r.episode == first.episode)
-            .collect();
-        let series = |f: fn(&socnav_goal_learn::sl::PredictionRow) -> f64| {
-            ep.iter().map(|r| (r.step as f64, f(r))).collect::<Vec<_>>()
-        };
-        write_text(
-            &a.output.join("fig_v.svg"),
-            &line_chart(
-                "Linear velocity on a test episode",
-                "time step",
-                "v (m/s)",
-                &[
-                    Series {
-                        label: "demonstrated",
-                        color: "red",
-                        points: series(|r| r.v),
-                    },
-                    Series {
-                        label: "predicted",
-                        color: "blue",
-                        points: series(|r| r.v_pred),
-                    },
-                ],
-            ),
+    // Paper figs. 3-4: a held-out demonstration (the expert drove) and a run the
+    // regressor drives itself (the expert labels the states it visits).
+    let test_pairs = test_episode_pairs(&out.test_predictions);
+    if !test_pairs.is_empty() {
+        write_command_figures(
+            &a.output,
+            "fig",
+            "on a held-out demonstration",
+            ("demonstrated", "predicted"),
+            &test_pairs,
         )?;
-        write_text(
-            &a.output.join("fig_omega.svg"),
-            &line_chart(
-                "Angular velocity on a test episode",
-                "time step",
-                "omega (rad/s)",
-                &[
-                    Series {
-                        label: "demonstrated",
-                        color: "red",
-                        points: series(|r| r.omega),
-                    },
-                    Series {
-                        label: "predicted",
-                        color: "blue",
-                        points: series(|r| r.omega_pred),
-                    },
-                ],
-            ),
+    }
+    if let Some((_, outcome, pairs)) = &driven {
+        write_command_figures(
+            &a.output,
+            "fig_driven",
+            &format!("on a run the regressor drives ({outcome:?})"),
+            ("expert (label)", "regressor (executed)"),
+            pairs,
         )?;
+        write_text(&a.output.join("driven_run.csv"), &driven_csv(pairs))?;
     }
     println!(
         "supervised regressor: {} train / {} test frames, test RMSE v {:.3} m/s, omega {:.3} rad/s (train {:.3} / {:.3}); {:.1} s; wrote {}",

@@ -14,6 +14,7 @@ mod cmd_goal_bridge;
 mod cmd_goal_experiment;
 mod cmd_goal_game;
 mod cmd_goal_play;
+mod cmd_goal_sl_figs;
 mod cmd_goal_svg;
 mod cmd_plot;
 mod cmd_render;

@@ -7,8 +7,8 @@
 
 use crate::controller::GoalController;
 use crate::error::LearnError;
-use crate::sl::{SlConfig, SlOutcome, SlScales, train_sl_episodes, train_sl_from};
-use socnav_goal::{DemoFrame, Expert, ExpertParams, GoalMap, GoalWorld};
+use crate::sl::{SlConfig, SlController, SlOutcome, SlScales, train_sl_episodes, train_sl_from};
+use socnav_goal::{DemoFrame, Expert, ExpertParams, GoalMap, GoalOutcome, GoalWorld};
 use std::sync::Arc;
 
 /// Seeds of DAgger's episodes (disjoint from demonstration and evaluation seeds).
@@ -36,6 +36,39 @@ pub struct DaggerConfig {
     pub expert: ExpertParams,
 }
 
+/// One episode on `map` (scenario `seed`) driven by the regressor, every visited state
+/// labelled with the command `expert` would give there: each frame's `v` / `omega` are the
+/// expert's, `executed` the regressor's. DAgger trains on these frames; the same run
+/// shows how the regressor's commands compare with the expert's where the regressor
+/// drives (paper figs. 3-4 on a driven run).
+pub fn drive_and_label(
+    learner: &mut SlController,
+    expert: &mut Expert,
+    map: &Arc<GoalMap>,
+    seed: u64,
+) -> (Vec<DemoFrame>, GoalOutcome) {
+    let mut world = GoalWorld::new(Arc::clone(map), seed);
+    learner.reset(&world);
+    expert.reset(&world);
+    let mut frames = Vec::new();
+    while !world.outcome.is_terminal() {
+        let observation = world.observe(&learner.layout);
+        let label = expert.act(&world);
+        let cmd = learner.act(&world);
+        let info = world.step(cmd);
+        frames.push(DemoFrame {
+            episode: u32::MAX,
+            step: frames.len() as u32,
+            observation,
+            v: label.v,
+            omega: label.omega,
+            outcome: info.outcome,
+            executed: Some(info.command),
+        });
+    }
+    (frames, world.outcome)
+}
+
 /// Runs the DAgger rounds of `dc` on `maps` after an initial fit on `demos`.
 pub fn dagger(
     demos: Vec<Vec<DemoFrame>>,
@@ -57,26 +90,8 @@ pub fn dagger(
             let mut learner = out.controller.clone();
             for k in 0..episodes {
                 let seed = DAGGER_SEED_BASE + (round * 10_000 + mi * 1000 + k) as u64;
-                let mut world = GoalWorld::new(Arc::clone(map), seed);
-                learner.reset(&world);
-                expert.reset(&world);
-                let mut frames = Vec::new();
-                while !world.outcome.is_terminal() {
-                    let observation = world.observe(&scales.layout);
-                    let label = expert.act(&world);
-                    let cmd = learner.act(&world);
-                    let info = world.step(cmd);
-                    frames.push(DemoFrame {
-                        episode: u32::MAX,
-                        step: frames.len() as u32,
-                        observation,
-                        v: label.v,
-                        omega: label.omega,
-                        outcome: info.outcome,
-                        executed: Some(info.command),
-                    });
-                }
-                reached += usize::from(world.outcome == socnav_goal::GoalOutcome::Reached);
+                let (frames, outcome) = drive_and_label(&mut learner, &mut expert, map, seed);
+                reached += usize::from(outcome == GoalOutcome::Reached);
                 added += frames.len();
                 extra.push(frames);
             }

@@ -7,16 +7,16 @@
 //! the sensor layout, scales and action set in the metadata.
 
 pub mod adam;
+pub mod command_head;
 pub mod controller;
 pub mod dagger;
 pub mod dqn;
 pub mod error;
 pub mod net;
-pub mod omega_head;
 pub mod sl;
 
 pub use controller::{EpisodeResult, GoalController, SensingController, Summary, run_episode};
-pub use dagger::{DaggerConfig, DaggerRound, dagger};
+pub use dagger::{DaggerConfig, DaggerRound, dagger, drive_and_label};
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
 pub use sl::{

@@ -4,14 +4,14 @@
 //!
 //! Inputs are the observation's features (goal distance / map diagonal, heading error / pi,
 //! readings / range); targets are v / v_max and omega / omega_max, so both outputs weigh
-//! the same in the loss. By default omega is classified over bins ([`OmegaHead`]): the
-//! reported RMSE is of the decoded omega either way.
+//! the same in the loss. By default omega is classified over bins and v regressed
+//! ([`CommandHead`]): the reported RMSE is of the decoded command either way.
 
 use crate::adam::Adam;
+use crate::command_head::CommandHead;
 use crate::controller::{GoalController, SensingController};
 use crate::error::{LearnError, check};
 use crate::net::Net;
-use crate::omega_head::OmegaHead;
 use serde::{Deserialize, Serialize};
 use socnav_goal::{Command, DemoFrame, Demos, DriveLimits, GoalWorld, Observation, SensorLayout};
 use socnav_nn::SplitMix64;
@@ -32,8 +32,11 @@ pub struct SlConfig {
     pub lr: f64,
     /// Share of episodes held out for testing, in (0, 0.9]. Default 0.2.
     pub test_fraction: f64,
-    /// Omega classes (0: plain regression of omega); see [`OmegaHead`]. Default 21.
+    /// Omega classes (0: plain regression of omega); see [`CommandHead`]. Default 21.
     pub omega_bins: usize,
+    /// v classes over [0, v_max] (0: plain regression of v, the default); see
+    /// [`CommandHead`]. Needs demonstrations that never reverse.
+    pub v_bins: usize,
     /// Also feed how each reading changed since the previous frame (how fast obstacles
     /// approach, which a single frame cannot show). Default false (the paper's inputs).
     pub history: bool,
@@ -42,6 +45,13 @@ pub struct SlConfig {
     /// reports on a real robot. With `history` it separates the robot's own approach
     /// from an obstacle's. Default false.
     pub odometry: bool,
+    /// Extra loss weight of frames near obstacles: a frame weighs
+    /// `1 + near_weight * exp(-d / near_distance)`, d its smallest reading, so the rare
+    /// frames where a wrong command collides count more than the many in free space.
+    /// Default 0 (every frame weighs 1).
+    pub near_weight: f64,
+    /// Distance scale of `near_weight`, metres, in (0, 10]. Default 0.5.
+    pub near_distance: f64,
     /// Seed of initialisation, split and shuffling.
     pub seed: u64,
 }
@@ -55,8 +65,11 @@ impl Default for SlConfig {
             lr: 1e-3,
             test_fraction: 0.2,
             omega_bins: 21,
+            v_bins: 0,
             history: false,
             odometry: false,
+            near_weight: 0.0,
+            near_distance: 0.5,
             seed: 0,
         }
     }
@@ -96,6 +109,26 @@ impl SlConfig {
             "omega_bins",
             self.omega_bins,
             "0 (regression) or 3..=255",
+        )?;
+        check(
+            self.v_bins == 0 || (3..=255).contains(&self.v_bins),
+            "v_bins",
+            self.v_bins,
+            "0 (regression) or 3..=255",
+        )?;
+        check(
+            self.near_weight.is_finite() && (0.0..=100.0).contains(&self.near_weight),
+            "near_weight",
+            self.near_weight,
+            "[0, 100]",
+        )?;
+        check(
+            self.near_distance.is_finite()
+                && self.near_distance > 0.0
+                && self.near_distance <= 10.0,
+            "near_distance",
+            self.near_distance,
+            "(0, 10] m",
         )?;
         check(
             self.test_fraction > 0.0 && self.test_fraction <= 0.9,
@@ -142,6 +175,18 @@ pub fn sl_features(
     f
 }
 
+/// The loss weight of a frame with observation `obs` (see [`SlConfig::near_weight`]).
+pub fn near_obstacle_weight(obs: &Observation, near_weight: f64, near_distance: f64) -> f32 {
+    if near_weight == 0.0 {
+        return 1.0;
+    }
+    let d = obs.readings.iter().copied().fold(f64::INFINITY, f64::min);
+    if !d.is_finite() {
+        return 1.0;
+    }
+    (1.0 + near_weight * (-d.max(0.0) / near_distance).exp()) as f32
+}
+
 /// Input width of the regressor for `rays` sensors.
 pub fn sl_width(rays: usize, history: bool) -> usize {
     Observation::feature_width(rays) + if history { rays } else { 0 }
@@ -177,7 +222,7 @@ pub struct SlController {
     /// Output scale of omega, rad/s.
     pub omega_max: f64,
     /// How omega is output.
-    pub head: OmegaHead,
+    pub head: CommandHead,
     /// Whether reading changes are inputs.
     pub history: bool,
     /// Whether the previous executed command is an input.
@@ -207,7 +252,8 @@ impl SlController {
         m.insert("distance_scale".into(), self.distance_scale.to_string());
         m.insert("v_max".into(), self.v_max.to_string());
         m.insert("omega_max".into(), self.omega_max.to_string());
-        m.insert("omega_bins".into(), self.head.bins.to_string());
+        m.insert("omega_bins".into(), self.head.omega_bins.to_string());
+        m.insert("v_bins".into(), self.head.v_bins.to_string());
         m.insert("history".into(), self.history.to_string());
         m.insert("odometry".into(), self.odometry.to_string());
         self.net.save(path, m)
@@ -244,14 +290,22 @@ impl SlController {
                 field: "layout",
                 problem: e.to_string(),
             })?;
-        let bins: usize = get("omega_bins")?
-            .parse()
-            .map_err(|_| LearnError::Metadata {
+        let bins = |k: &'static str| -> Result<usize, LearnError> {
+            get(k)?.parse().map_err(|_| LearnError::Metadata {
                 path: p.clone(),
-                field: "omega_bins",
+                field: k,
                 problem: "not an integer".into(),
-            })?;
-        let head = OmegaHead { bins };
+            })
+        };
+        // Models written before `v_bins` existed regress v.
+        let head = CommandHead {
+            v_bins: if m.contains_key("v_bins") {
+                bins("v_bins")?
+            } else {
+                0
+            },
+            omega_bins: bins("omega_bins")?,
+        };
         // Models written before `history` existed have none: no history.
         let history = m.get("history").is_some_and(|h| h == "true");
         let odometry = m.get("odometry").is_some_and(|h| h == "true");
@@ -487,13 +541,23 @@ pub fn train_sl_from(
         }
         (x, y, fr)
     };
-    let (x_train, y_train, _) = rows(&train);
+    let (x_train, y_train, train_frames) = rows(&train);
+    let weights: Vec<f32> = train_frames
+        .iter()
+        .map(|f| near_obstacle_weight(&f.observation, cfg.near_weight, cfg.near_distance))
+        .collect();
     let (x_test, y_test, test_frames) = rows(test);
     let width = sl_input_width(scales.layout.angles.len(), cfg.history, cfg.odometry);
     let n = y_train.len() / 2;
-    let head = OmegaHead {
-        bins: cfg.omega_bins,
+    let head = CommandHead {
+        v_bins: cfg.v_bins,
+        omega_bins: cfg.omega_bins,
     };
+    if head.v_bins > 0 && train_frames.iter().any(|f| f.v < 0.0) {
+        return Err(LearnError::Demos(
+            "v_bins classifies v over [0, v_max], but the demonstrations reverse (v < 0); use v_bins = 0".into(),
+        ));
+    }
     let outs = head.outputs();
     let mut net = match init {
         Some(n) if n.input == width && n.output == outs && n.hidden == cfg.hidden => n.clone(),
@@ -516,12 +580,16 @@ pub fn train_sl_from(
             let pred = net.forward(&xb, chunk.len());
             let mut yb = Vec::with_capacity(chunk.len() * outs);
             for (row, &k) in chunk.iter().enumerate() {
-                head.targets(
-                    &pred[row * outs..(row + 1) * outs],
-                    y_train[2 * k],
-                    y_train[2 * k + 1],
-                    &mut yb,
-                );
+                let p = &pred[row * outs..(row + 1) * outs];
+                head.targets(p, y_train[2 * k], y_train[2 * k + 1], &mut yb);
+                if weights[k] != 1.0 {
+                    // Scales this row's gradient by its weight: d/dp (p - t')^2 with
+                    // t' = p + w (t - p) is w times d/dp (p - t)^2.
+                    let start = yb.len() - outs;
+                    for (t, &pv) in yb[start..].iter_mut().zip(p) {
+                        *t = pv + weights[k] * (*t - pv);
+                    }
+                }
             }
             total += net.fit_step(&xb, chunk.len(), yb, chunk.len() as f32, &mut adam)
                 * chunk.len() as f32;
@@ -623,5 +691,24 @@ mod tests {
         assert_eq!(odometry_features(Some(c), 1.0, 2.0), [0.5, -0.5]);
         assert_eq!(sl_input_width(6, true, true), sl_width(6, true) + 2);
         assert_eq!(sl_input_width(6, true, false), sl_width(6, true));
+    }
+
+    #[test]
+    fn near_obstacle_weight_grows_as_the_nearest_reading_shrinks_and_is_one_when_off() {
+        let at = |d: f64| Observation {
+            goal_distance: 2.0,
+            heading_error: 0.0,
+            readings: vec![3.0, d],
+        };
+        assert_eq!(near_obstacle_weight(&at(0.1), 0.0, 0.5), 1.0);
+        let close = near_obstacle_weight(&at(0.0), 4.0, 0.5);
+        let mid = near_obstacle_weight(&at(0.5), 4.0, 0.5);
+        let far = near_obstacle_weight(&at(3.0), 4.0, 0.5);
+        assert!((close - 5.0).abs() < 1e-6, "{close}");
+        assert!(
+            (mid - (1.0 + 4.0 / std::f32::consts::E)).abs() < 1e-5,
+            "{mid}"
+        );
+        assert!(close > mid && mid > far && far > 1.0);
     }
 }

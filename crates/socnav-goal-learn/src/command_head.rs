@@ -1,0 +1,188 @@
+//! How the supervised network outputs a command: v and omega each either as a regression
+//! (one output, squared error) or as a classification over evenly spaced values (soft
+//! one-hot labels, cross-entropy, decoded as the probability-weighted mean of the winning
+//! bin and its two neighbours on each side).
+//!
+//! Why bins: the expert passes an obstacle on the left or on the right depending on its
+//! plan, which the observation does not show; a squared-error regressor averages the two
+//! and drives straight into the obstacle (measured on the cluttered map: 20 % success with
+//! regression). A classifier picks one side. v can be classified for the same reason
+//! (the expert either waits for a moving obstacle or goes at full speed; the mean of the
+//! two is neither); omega bins span [-1, 1] and v bins [0, 1] of the drive's limits.
+//!
+//! `socnav-nn`'s tape has no log-softmax, so the cross-entropy gradient (softmax - label)
+//! is injected through its squared-error loss: with target `pred - (softmax - label) / 2`
+//! the gradient of `sum (pred - target)^2 / B` is exactly `(softmax - label) / B`.
+
+/// One output channel (v or omega) of the network.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Channel {
+    /// Classes; 0 means regression.
+    bins: usize,
+    /// Value of the first class centre (normalised units).
+    lo: f32,
+    /// Value of the last class centre.
+    hi: f32,
+}
+
+impl Channel {
+    fn outputs(&self) -> usize {
+        if self.bins == 0 { 1 } else { self.bins }
+    }
+
+    fn centre(&self, k: usize) -> f32 {
+        self.lo + (self.hi - self.lo) * k as f32 / (self.bins - 1) as f32
+    }
+
+    fn softmax(logits: &[f32]) -> Vec<f32> {
+        let m = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let e: Vec<f32> = logits.iter().map(|l| (l - m).exp()).collect();
+        let s: f32 = e.iter().sum();
+        e.into_iter().map(|x| x / s).collect()
+    }
+
+    fn decode(&self, row: &[f32]) -> f32 {
+        if self.bins == 0 {
+            return row[0];
+        }
+        let p = Self::softmax(row);
+        let mut best = 0;
+        for (k, v) in p.iter().enumerate() {
+            if *v > p[best] {
+                best = k;
+            }
+        }
+        let lo = best.saturating_sub(2);
+        let hi = (best + 2).min(self.bins - 1);
+        let w: f32 = p[lo..=hi].iter().sum();
+        (lo..=hi).map(|k| p[k] * self.centre(k)).sum::<f32>() / w
+    }
+
+    fn targets(&self, row: &[f32], value: f32, out: &mut Vec<f32>) {
+        if self.bins == 0 {
+            out.push(value);
+            return;
+        }
+        let sigma = (self.hi - self.lo) / (self.bins - 1) as f32;
+        let label: Vec<f32> = (0..self.bins)
+            .map(|k| (-(value - self.centre(k)).powi(2) / (2.0 * sigma * sigma)).exp())
+            .collect();
+        let z: f32 = label.iter().sum();
+        let p = Self::softmax(row);
+        for k in 0..self.bins {
+            out.push(row[k] - 0.5 * (p[k] - label[k] / z));
+        }
+    }
+}
+
+/// The command output of the supervised network: v's outputs, then omega's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CommandHead {
+    /// Classes of v over [0, v_max]; 0 means plain regression of v.
+    pub v_bins: usize,
+    /// Classes of omega over [-omega_max, omega_max]; 0 means plain regression.
+    pub omega_bins: usize,
+}
+
+impl CommandHead {
+    fn v(&self) -> Channel {
+        Channel {
+            bins: self.v_bins,
+            lo: 0.0,
+            hi: 1.0,
+        }
+    }
+
+    fn omega(&self) -> Channel {
+        Channel {
+            bins: self.omega_bins,
+            lo: -1.0,
+            hi: 1.0,
+        }
+    }
+
+    /// Network outputs: v's (one value or `v_bins` logits), then omega's.
+    pub fn outputs(&self) -> usize {
+        self.v().outputs() + self.omega().outputs()
+    }
+
+    /// (v, omega) in normalised units (v / v_max, omega / omega_max) from one output row.
+    pub fn decode(&self, row: &[f32]) -> (f32, f32) {
+        let nv = self.v().outputs();
+        (self.v().decode(&row[..nv]), self.omega().decode(&row[nv..]))
+    }
+
+    /// Appends the squared-error targets for one row whose gradient is that of the
+    /// squared error (regressed channels) plus the cross-entropy (classified channels).
+    pub fn targets(&self, row: &[f32], v: f32, omega: f32, out: &mut Vec<f32>) {
+        let nv = self.v().outputs();
+        self.v().targets(&row[..nv], v, out);
+        self.omega().targets(&row[nv..], omega, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn confident_logits_decode_to_their_bin_centre() {
+        let h = CommandHead {
+            v_bins: 0,
+            omega_bins: 5,
+        };
+        let mut row = vec![0.3, -10.0, -10.0, -10.0, 10.0, -10.0];
+        assert_eq!(h.outputs(), 6);
+        let (v, w) = h.decode(&row);
+        assert!((v - 0.3).abs() < 1e-6 && (w - 0.5).abs() < 1e-3, "{w}");
+        row[1] = 10.0;
+        row[4] = -10.0;
+        assert!((h.decode(&row).1 + 1.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn classified_v_spans_zero_to_one_and_comes_first() {
+        let h = CommandHead {
+            v_bins: 3,
+            omega_bins: 0,
+        };
+        assert_eq!(h.outputs(), 4);
+        let (v, w) = h.decode(&[-10.0, 10.0, -10.0, 0.25]);
+        assert!((v - 0.5).abs() < 1e-3 && (w - 0.25).abs() < 1e-6, "{v} {w}");
+        let (v, _) = h.decode(&[10.0, -10.0, -10.0, 0.0]);
+        assert!(v.abs() < 1e-3, "{v}");
+    }
+
+    #[test]
+    fn bimodal_probabilities_pick_one_side_instead_of_the_mean() {
+        let h = CommandHead {
+            v_bins: 0,
+            omega_bins: 9,
+        };
+        let row = vec![0.5, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.1];
+        assert!(h.decode(&row).1 > 0.5);
+        let hv = CommandHead {
+            v_bins: 9,
+            omega_bins: 0,
+        };
+        let row = vec![2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.1, 0.0];
+        assert!(hv.decode(&row).0 > 0.75, "waits or goes, never the mean");
+    }
+
+    #[test]
+    fn injected_targets_give_cross_entropy_gradient() {
+        let h = CommandHead {
+            v_bins: 3,
+            omega_bins: 3,
+        };
+        let row = vec![0.0; 6];
+        let mut t = Vec::new();
+        h.targets(&row, 0.0, 1.0, &mut t);
+        // d/dpred of (pred - target)^2 = 2 (pred - target) = softmax - label.
+        let grad: Vec<f32> = row.iter().zip(&t).map(|(p, t)| 2.0 * (p - t)).collect();
+        assert!(grad[0] < 0.0 && grad[2] > 0.0, "v label at 0: {grad:?}");
+        assert!(grad[5] < 0.0 && grad[3] > 0.0, "omega label at 1: {grad:?}");
+        assert!(grad[..3].iter().sum::<f32>().abs() < 1e-6);
+        assert!(grad[3..].iter().sum::<f32>().abs() < 1e-6);
+    }
+}
