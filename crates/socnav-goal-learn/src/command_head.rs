@@ -8,7 +8,10 @@
 //! and drives straight into the obstacle (measured on the cluttered map: 20 % success with
 //! regression). A classifier picks one side. v can be classified for the same reason
 //! (the expert either waits for a moving obstacle or goes at full speed; the mean of the
-//! two is neither); omega bins span [-1, 1] and v bins [0, 1] of the drive's limits.
+//! two is neither); omega bins span [-1, 1] and v bins [0, 1] of the drive's limits. A
+//! classified v can also be decoded risk-aversely, as a low quantile of its distribution
+//! (`v_quantile`): where the regressor cannot tell whether the expert would wait or go,
+//! it waits.
 //!
 //! `socnav-nn`'s tape has no log-softmax, so the cross-entropy gradient (softmax - label)
 //! is injected through its squared-error loss: with target `pred - (softmax - label) / 2`
@@ -39,6 +42,20 @@ impl Channel {
         let e: Vec<f32> = logits.iter().map(|l| (l - m).exp()).collect();
         let s: f32 = e.iter().sum();
         e.into_iter().map(|x| x / s).collect()
+    }
+
+    /// The q-quantile of the class distribution (the centre of the first class whose
+    /// cumulative probability reaches q).
+    fn quantile(&self, row: &[f32], q: f32) -> f32 {
+        let p = Self::softmax(row);
+        let mut cum = 0.0;
+        for (k, pk) in p.iter().enumerate() {
+            cum += pk;
+            if cum >= q {
+                return self.centre(k);
+            }
+        }
+        self.hi
     }
 
     fn decode(&self, row: &[f32]) -> f32 {
@@ -76,10 +93,13 @@ impl Channel {
 }
 
 /// The command output of the supervised network: v's outputs, then omega's.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CommandHead {
     /// Classes of v over [0, v_max]; 0 means plain regression of v.
     pub v_bins: usize,
+    /// With classified v: 0 decodes v like omega (around the most likely class), q in
+    /// (0, 1) as the q-quantile of its distribution (risk-averse: slower when unsure).
+    pub v_quantile: f32,
     /// Classes of omega over [-omega_max, omega_max]; 0 means plain regression.
     pub omega_bins: usize,
 }
@@ -109,7 +129,12 @@ impl CommandHead {
     /// (v, omega) in normalised units (v / v_max, omega / omega_max) from one output row.
     pub fn decode(&self, row: &[f32]) -> (f32, f32) {
         let nv = self.v().outputs();
-        (self.v().decode(&row[..nv]), self.omega().decode(&row[nv..]))
+        let v = if self.v_bins > 0 && self.v_quantile > 0.0 {
+            self.v().quantile(&row[..nv], self.v_quantile)
+        } else {
+            self.v().decode(&row[..nv])
+        };
+        (v, self.omega().decode(&row[nv..]))
     }
 
     /// Appends the squared-error targets for one row whose gradient is that of the
@@ -129,6 +154,7 @@ mod tests {
     fn confident_logits_decode_to_their_bin_centre() {
         let h = CommandHead {
             v_bins: 0,
+            v_quantile: 0.0,
             omega_bins: 5,
         };
         let mut row = vec![0.3, -10.0, -10.0, -10.0, 10.0, -10.0];
@@ -144,6 +170,7 @@ mod tests {
     fn classified_v_spans_zero_to_one_and_comes_first() {
         let h = CommandHead {
             v_bins: 3,
+            v_quantile: 0.0,
             omega_bins: 0,
         };
         assert_eq!(h.outputs(), 4);
@@ -157,12 +184,14 @@ mod tests {
     fn bimodal_probabilities_pick_one_side_instead_of_the_mean() {
         let h = CommandHead {
             v_bins: 0,
+            v_quantile: 0.0,
             omega_bins: 9,
         };
         let row = vec![0.5, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.1];
         assert!(h.decode(&row).1 > 0.5);
         let hv = CommandHead {
             v_bins: 9,
+            v_quantile: 0.0,
             omega_bins: 0,
         };
         let row = vec![2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.1, 0.0];
@@ -170,9 +199,33 @@ mod tests {
     }
 
     #[test]
+    fn quantile_decoding_of_v_waits_when_waiting_is_likely() {
+        let mut h = CommandHead {
+            v_bins: 5,
+            v_quantile: 0.3,
+            omega_bins: 0,
+        };
+        // 40 % "stop" (class 0), 60 % "full speed" (class 4).
+        let (l0, l4) = (0.4f32.ln(), 0.6f32.ln());
+        let row = [l0, -50.0, -50.0, -50.0, l4, 0.0];
+        assert!(
+            h.decode(&row).0.abs() < 1e-6,
+            "the 0.3-quantile is the stop class"
+        );
+        h.v_quantile = 0.5;
+        assert!(
+            (h.decode(&row).0 - 1.0).abs() < 1e-6,
+            "the median is full speed"
+        );
+        h.v_quantile = 0.0;
+        assert!(h.decode(&row).0 > 0.9, "mode decoding");
+    }
+
+    #[test]
     fn injected_targets_give_cross_entropy_gradient() {
         let h = CommandHead {
             v_bins: 3,
+            v_quantile: 0.0,
             omega_bins: 3,
         };
         let row = vec![0.0; 6];

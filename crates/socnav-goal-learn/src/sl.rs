@@ -37,6 +37,9 @@ pub struct SlConfig {
     /// v classes over [0, v_max] (0: plain regression of v, the default); see
     /// [`CommandHead`]. Needs demonstrations that never reverse.
     pub v_bins: usize,
+    /// With `v_bins`: decode v as this quantile of its class distribution (0: around the
+    /// most likely class, the default); see [`CommandHead`]. In [0, 1).
+    pub v_quantile: f64,
     /// Also feed how each reading changed since the previous frame (how fast obstacles
     /// approach, which a single frame cannot show). Default false (the paper's inputs).
     pub history: bool,
@@ -66,6 +69,7 @@ impl Default for SlConfig {
             test_fraction: 0.2,
             omega_bins: 21,
             v_bins: 0,
+            v_quantile: 0.0,
             history: false,
             odometry: false,
             near_weight: 0.0,
@@ -115,6 +119,12 @@ impl SlConfig {
             "v_bins",
             self.v_bins,
             "0 (regression) or 3..=255",
+        )?;
+        check(
+            (0.0..1.0).contains(&self.v_quantile),
+            "v_quantile",
+            self.v_quantile,
+            "[0, 1)",
         )?;
         check(
             self.near_weight.is_finite() && (0.0..=100.0).contains(&self.near_weight),
@@ -254,6 +264,7 @@ impl SlController {
         m.insert("omega_max".into(), self.omega_max.to_string());
         m.insert("omega_bins".into(), self.head.omega_bins.to_string());
         m.insert("v_bins".into(), self.head.v_bins.to_string());
+        m.insert("v_quantile".into(), self.head.v_quantile.to_string());
         m.insert("history".into(), self.history.to_string());
         m.insert("odometry".into(), self.odometry.to_string());
         self.net.save(path, m)
@@ -305,6 +316,18 @@ impl SlController {
                 0
             },
             omega_bins: bins("omega_bins")?,
+            v_quantile: match m.get("v_quantile") {
+                None => 0.0,
+                Some(q) => q
+                    .parse::<f32>()
+                    .ok()
+                    .filter(|q| (0.0..1.0).contains(q))
+                    .ok_or_else(|| LearnError::Metadata {
+                        path: p.clone(),
+                        field: "v_quantile",
+                        problem: format!("`{q}`, allowed a number in [0, 1)"),
+                    })?,
+            },
         };
         // Models written before `history` existed have none: no history.
         let history = m.get("history").is_some_and(|h| h == "true");
@@ -551,6 +574,7 @@ pub fn train_sl_from(
     let n = y_train.len() / 2;
     let head = CommandHead {
         v_bins: cfg.v_bins,
+        v_quantile: cfg.v_quantile as f32,
         omega_bins: cfg.omega_bins,
     };
     if head.v_bins > 0 && train_frames.iter().any(|f| f.v < 0.0) {
