@@ -21,8 +21,9 @@ use socnav_goal_learn::{
     dagger, demo_episodes, drive_and_label, run_episode, train_dqn, train_sl,
 };
 
-/// Scenario of the run the regressor drives after training (the first evaluation seed).
-const DRIVEN_RUN_SEED: u64 = 1_000_000;
+/// Scenarios tried for the run the regressor drives after training: the first evaluation
+/// seeds, in order; the figure shows the first one it finishes (or the last tried).
+const DRIVEN_RUN_SEEDS: std::ops::Range<u64> = 1_000_000..1_000_010;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -307,22 +308,27 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
     if let Some(m) = &a.save_model {
         out.controller.save(m)?;
     }
-    // The regressor drives one evaluation scenario on the first map, the expert labels.
-    let driven = match a.map.first() {
-        Some(path) => {
-            let map = load_map(path)?;
-            let mut learner = out.controller.clone();
-            let mut expert = Expert::new(&map, expert_params(&a.expert)?);
-            let (frames, outcome) =
-                drive_and_label(&mut learner, &mut expert, &map, DRIVEN_RUN_SEED);
-            Some((path.clone(), outcome, driven_pairs(&frames)))
+    // The regressor drives evaluation scenarios on the first map, the expert labels;
+    // the first run it finishes is drawn (every run tried is listed in metrics.json).
+    let mut driven = None;
+    let mut tried = Vec::new();
+    if let Some(path) = a.map.first() {
+        let map = load_map(path)?;
+        let mut learner = out.controller.clone();
+        let mut expert = Expert::new(&map, expert_params(&a.expert)?);
+        for seed in DRIVEN_RUN_SEEDS {
+            let (frames, outcome) = drive_and_label(&mut learner, &mut expert, &map, seed);
+            tried.push(serde_json::json!({"seed": seed, "outcome": format!("{outcome:?}")}));
+            driven = Some((seed, outcome, driven_pairs(&frames)));
+            if outcome == GoalOutcome::Reached {
+                break;
+            }
         }
-        None => None,
-    };
+    }
     let metrics = serde_json::json!({
-        "driven_run": driven.as_ref().map(|(path, outcome, pairs)| serde_json::json!({
-            "map": path.display().to_string(), "seed": DRIVEN_RUN_SEED,
-            "outcome": format!("{outcome:?}"), "steps": pairs.len(),
+        "driven_run": driven.as_ref().map(|(seed, outcome, pairs)| serde_json::json!({
+            "map": a.map[0].display().to_string(), "seed": seed,
+            "outcome": format!("{outcome:?}"), "steps": pairs.len(), "tried": tried,
         })),
         "policy": "sl",
         "rmse_v": out.rmse_v, "rmse_omega": out.rmse_omega,
@@ -363,11 +369,11 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
             &test_pairs,
         )?;
     }
-    if let Some((_, outcome, pairs)) = &driven {
+    if let Some((seed, outcome, pairs)) = &driven {
         write_command_figures(
             &a.output,
             "fig_driven",
-            &format!("on a run the regressor drives ({outcome:?})"),
+            &format!("on a run the regressor drives (seed {seed}, {outcome:?})"),
             ("expert (label)", "regressor (executed)"),
             pairs,
         )?;

@@ -577,7 +577,7 @@ pub fn train_sl_from(
         v_quantile: cfg.v_quantile as f32,
         omega_bins: cfg.omega_bins,
     };
-    if head.v_bins > 0 && train_frames.iter().any(|f| f.v < 0.0) {
+    if head.v_bins > 0 && train_frames.iter().chain(&test_frames).any(|f| f.v < 0.0) {
         return Err(LearnError::Demos(
             "v_bins classifies v over [0, v_max], but the demonstrations reverse (v < 0); use v_bins = 0".into(),
         ));

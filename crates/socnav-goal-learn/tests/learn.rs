@@ -7,7 +7,8 @@ use socnav_goal::{
 };
 use socnav_goal_learn::{
     DaggerConfig, DqnConfig, DqnController, EpisodeResult, GoalController, LearnError, SlConfig,
-    SlController, Summary, dagger, demo_episodes, run_episode, sl_input_width, train_dqn, train_sl,
+    SlController, Summary, dagger, demo_episodes, drive_and_label, run_episode, sl_input_width,
+    train_dqn, train_sl,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -171,6 +172,71 @@ fn dagger_round_adds_expert_labelled_frames() {
 }
 
 #[test]
+fn driven_run_records_the_regressors_commands_and_the_experts_labels() {
+    let m = map("open");
+    let demos = expert_demos(&m, 6, &tmp("driven.jsonl"));
+    let cfg = SlConfig {
+        epochs: 2,
+        ..SlConfig::default()
+    };
+    let mut learner = train_sl(&[demos], &cfg, |_, _| {}).unwrap().controller;
+    let mut expert = Expert::new(&m, ExpertParams::default());
+    let (frames, outcome) = drive_and_label(&mut learner, &mut expert, &m, 1_000_000);
+    assert!(outcome.is_terminal() && !frames.is_empty());
+    assert_eq!(frames.last().unwrap().outcome, outcome);
+    // Replaying the same scenario: the executed commands are the regressor's, the labels
+    // the expert's in the states the regressor visited.
+    let mut world = GoalWorld::new(Arc::clone(&m), 1_000_000);
+    learner.reset(&world);
+    expert.reset(&world);
+    for (k, f) in frames.iter().enumerate() {
+        assert_eq!(f.step as usize, k);
+        let label = expert.act(&world);
+        let cmd = learner.act(&world);
+        assert_eq!((f.v, f.omega), (label.v, label.omega));
+        assert_eq!(f.executed, Some(world.step(cmd).command));
+    }
+}
+
+#[test]
+fn sl_with_classified_v_round_trips_and_refuses_reversing_demonstrations() {
+    let m = map("open");
+    let demos = expert_demos(&m, 6, &tmp("vbins.jsonl"));
+    let cfg = SlConfig {
+        epochs: 2,
+        v_bins: 11,
+        v_quantile: 0.25,
+        ..SlConfig::default()
+    };
+    let out = train_sl(std::slice::from_ref(&demos), &cfg, |_, _| {}).unwrap();
+    assert_eq!(out.controller.net.output, 11 + 21);
+    let path = tmp("sl-vbins.safetensors");
+    out.controller.save(&path).unwrap();
+    let back = SlController::load(&path).unwrap();
+    assert_eq!(back.head, out.controller.head);
+    let f = vec![0.5f32; socnav_goal::Observation::feature_width(6)];
+    let (v, _) = back.predict(&f);
+    assert_eq!((v, back.predict(&f).1), out.controller.predict(&f));
+    assert!((0.0..=m.robot.v_max).contains(&v), "{v}");
+    let mut reversing = demos.clone();
+    for f in reversing.frames.iter_mut().step_by(5) {
+        f.v = -0.2;
+    }
+    let e = train_sl(&[reversing], &cfg, |_, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("v_bins"), "{e}");
+    let e = SlConfig {
+        v_quantile: 1.0,
+        ..SlConfig::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("v_quantile") && e.contains("[0, 1)"), "{e}");
+}
+
+#[test]
 fn the_expert_keeps_its_default_behaviour_and_refuses_bad_settings() {
     let d = ExpertParams::default();
     assert_eq!((d.margin, d.static_gap, d.dynamic_gap), (0.15, 0.2, 0.4));
@@ -296,6 +362,7 @@ fn shipped_goal_configs_parse_and_validate() {
     sl.validate().unwrap();
     assert_eq!(sl.hidden, vec![128, 128]);
     assert!(sl.history);
+    assert_eq!(sl.v_bins, 11);
     let dqn: DqnConfig =
         toml::from_str(&std::fs::read_to_string(dir.join("dqn.toml")).unwrap()).unwrap();
     dqn.validate().unwrap();
