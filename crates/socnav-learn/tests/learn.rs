@@ -388,7 +388,8 @@ fn committed_sarl_model_navigates_the_first_test_cases_without_collision() {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/sarl.safetensors");
     let net = load_model(&path, Some(NetKind::Sarl)).unwrap();
     let m = evaluate(&net, socnav_sim::Phase::Test, 60);
-    // On all 500 test cases this model scores success 1.000, collision 0.000, 10.72 s.
+    // On all 500 test cases this model (seed 1) scores success 0.998, collision 0.002
+    // (case 137, past the first 60), 10.37 s.
     assert!(m.success_rate >= 0.98 && m.collision_rate == 0.0, "{m:?}");
     assert!(m.nav_time < 11.5, "{}", m.nav_time);
 }
