@@ -20,12 +20,12 @@ use socnav_goal_learn::{
     DaggerConfig, DqnConfig, DqnController, GoalController, SlConfig, SlController, Summary,
     dagger, demo_episodes, drive_and_label, run_episode, train_dqn, train_sl,
 };
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Scenarios tried for the run the regressor drives after training: the first evaluation
 /// seeds, in order; the figure shows the first one it finishes (or the last tried).
 const DRIVEN_RUN_SEEDS: std::ops::Range<u64> = 1_000_000..1_000_010;
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 /// The layout of a name.
 pub fn layout(name: LayoutName) -> SensorLayout {

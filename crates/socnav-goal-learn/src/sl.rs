@@ -231,7 +231,7 @@ pub struct SlController {
     pub v_max: f64,
     /// Output scale of omega, rad/s.
     pub omega_max: f64,
-    /// How omega is output.
+    /// How v and omega are output.
     pub head: CommandHead,
     /// Whether reading changes are inputs.
     pub history: bool,
@@ -302,11 +302,15 @@ impl SlController {
                 problem: e.to_string(),
             })?;
         let bins = |k: &'static str| -> Result<usize, LearnError> {
-            get(k)?.parse().map_err(|_| LearnError::Metadata {
-                path: p.clone(),
-                field: k,
-                problem: "not an integer".into(),
-            })
+            get(k)?
+                .parse()
+                .ok()
+                .filter(|&b: &usize| b == 0 || (3..=255).contains(&b))
+                .ok_or_else(|| LearnError::Metadata {
+                    path: p.clone(),
+                    field: k,
+                    problem: "not 0 (regression) or a class count in 3..=255".into(),
+                })
         };
         // Models written before `v_bins` existed regress v.
         let head = CommandHead {
