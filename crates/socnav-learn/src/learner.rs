@@ -90,6 +90,23 @@ fn part_grads(
     value
 }
 
+/// Receives the next message, spinning briefly before parking: a batch part takes well under
+/// a millisecond, and waking a parked thread costs tens of microseconds on a VM. `None`
+/// once the sender is gone.
+fn recv_spinning<T>(rx: &mpsc::Receiver<T>) -> Option<T> {
+    for _ in 0..SPIN_TRIES {
+        match rx.try_recv() {
+            Ok(v) => return Some(v),
+            Err(mpsc::TryRecvError::Disconnected) => return None,
+            Err(mpsc::TryRecvError::Empty) => std::hint::spin_loop(),
+        }
+    }
+    rx.recv().ok()
+}
+
+/// Polls before [`recv_spinning`] parks (~0.1-0.3 ms of spinning).
+const SPIN_TRIES: usize = 20_000;
+
 impl Learner {
     /// A learner with a fresh optimiser at `lr`.
     pub fn new(
@@ -195,7 +212,7 @@ impl Learner {
                     let (job_tx, job_rx) = mpsc::channel::<Job>();
                     let (done_tx, done_rx) = mpsc::channel::<(f32, PartScratch)>();
                     scope.spawn(move || {
-                        for mut job in job_rx {
+                        while let Some(mut job) = recv_spinning(&job_rx) {
                             let (batch, targets) = memory.batch(&job.indices);
                             let net = shared.read().unwrap_or_else(|e| e.into_inner());
                             let loss =
@@ -243,7 +260,7 @@ impl Learner {
                 let mut loss = part_grads(&net_ref, &batch, &targets, n, head);
                 drop(net_ref);
                 for w in busy {
-                    let (l, scratch) = w.done.recv().expect("gradient worker panicked");
+                    let (l, scratch) = recv_spinning(&w.done).expect("gradient worker panicked");
                     loss += l;
                     for (a, b) in head.grads.values.iter_mut().zip(&scratch.grads.values) {
                         a.add_assign(b);

@@ -162,8 +162,18 @@ fn alloc(pool: &mut Vec<Vec<f32>>, rows: usize, cols: usize) -> Matrix {
     Matrix { rows, cols, data }
 }
 
+/// A matrix from the pool whose every element the caller is about to overwrite: a recycled
+/// buffer keeps its old values (no zeroing pass), so only use it when nothing reads them
+/// (element-wise outputs, `gemm` with `beta = 0`).
+fn alloc_overwritten(pool: &mut Vec<Vec<f32>>, rows: usize, cols: usize) -> Matrix {
+    let mut data = pool.pop().unwrap_or_default();
+    data.truncate(rows * cols);
+    data.resize(rows * cols, 0.0);
+    Matrix { rows, cols, data }
+}
+
 fn map(pool: &mut Vec<Vec<f32>>, x: &Matrix, f: impl Fn(f32) -> f32) -> Matrix {
-    let mut y = alloc(pool, x.rows, x.cols);
+    let mut y = alloc_overwritten(pool, x.rows, x.cols);
     for (o, &v) in y.data.iter_mut().zip(&x.data) {
         *o = f(v);
     }
@@ -176,7 +186,7 @@ fn zip(pool: &mut Vec<Vec<f32>>, a: &Matrix, b: &Matrix, f: impl Fn(f32, f32) ->
         (b.rows, b.cols),
         "element-wise operands differ in shape"
     );
-    let mut y = alloc(pool, a.rows, a.cols);
+    let mut y = alloc_overwritten(pool, a.rows, a.cols);
     for ((o, &x), &v) in y.data.iter_mut().zip(&a.data).zip(&b.data) {
         *o = f(x, v);
     }

@@ -1,7 +1,7 @@
 //! The reverse pass of a [`Tape`]: each operation's gradient, written next to the others so
 //! the chain rule of every op can be read (and checked against the forward op) in one place.
 
-use super::{Op, Tape, Var, alloc, map, zip};
+use super::{Op, Tape, Var, alloc, alloc_overwritten, map, zip};
 use crate::matrix::{Matrix, gemm, gemm_grad_w_cols, gemm_grad_x_cols};
 use crate::params::Grads;
 
@@ -28,10 +28,10 @@ impl Tape<'_> {
                 Op::Leaf => {}
                 Op::Linear { x, w, b, relu } => {
                     if *relu {
+                        // A select, not a conditional store: the compiler vectorises it
+                        // (the branchy form was a scalar loop and ~15 % of a training batch).
                         for (d, v) in dy.data.iter_mut().zip(&y.data) {
-                            if *v <= 0.0 {
-                                *d = 0.0;
-                            }
+                            *d = if *v <= 0.0 { 0.0 } else { *d };
                         }
                     }
                     let xm = &nodes[x.0].value;
@@ -44,7 +44,7 @@ impl Tape<'_> {
                         }
                     }
                     if nodes[x.0].grad {
-                        let mut dx = alloc(pool, xm.rows, xm.cols);
+                        let mut dx = alloc_overwritten(pool, xm.rows, xm.cols);
                         gemm(1.0, &dy, false, wm, false, 0.0, &mut dx);
                         acc(&mut g, *x, dx, pool);
                     }
@@ -63,7 +63,7 @@ impl Tape<'_> {
                         }
                     }
                     if nodes[x.0].grad {
-                        let mut dx = alloc(pool, xm.rows, xm.cols);
+                        let mut dx = alloc_overwritten(pool, xm.rows, xm.cols);
                         gemm_grad_x_cols(&dy, wm, cols, &mut dx);
                         acc(&mut g, *x, dx, pool);
                     }
