@@ -74,7 +74,7 @@ pub fn record_expert(
         "expert"
     };
     let d = ExpertParams::default();
-    let source = if (params.margin, params.static_gap, params.dynamic_gap)
+    let mut source = if (params.margin, params.static_gap, params.dynamic_gap)
         == (d.margin, d.static_gap, d.dynamic_gap)
     {
         kind.to_string()
@@ -84,6 +84,9 @@ pub fn record_expert(
             params.margin, params.static_gap, params.dynamic_gap
         )
     };
+    if params.min_speed != d.min_speed {
+        source.push_str(&format!(", never slower than {} m/s", params.min_speed));
+    }
     let mut w = DemoWriter::create(output, &demo_header(map, layout, &source))?;
     let mut expert = Expert::new(map, params);
     let pb = bar(episodes as u64, "episodes");
@@ -129,6 +132,7 @@ fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
         margin: a.expert_margin,
         static_gap: a.expert_static_gap,
         dynamic_gap: a.expert_dynamic_gap,
+        min_speed: a.expert_min_speed,
         ..ExpertParams::default()
     };
     p.validate()
@@ -541,14 +545,24 @@ fn train_q(a: GoalTrainArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A controller by policy name.
+/// A controller by policy name (the expert with its default settings).
 pub fn controller(
     policy: GoalPolicy,
     model: Option<&Path>,
     map: &GoalMap,
 ) -> anyhow::Result<Box<dyn GoalController>> {
+    controller_with(policy, model, map, ExpertParams::default())
+}
+
+/// A controller by policy name; `expert` sets how `GoalPolicy::Expert` drives.
+fn controller_with(
+    policy: GoalPolicy,
+    model: Option<&Path>,
+    map: &GoalMap,
+    expert: ExpertParams,
+) -> anyhow::Result<Box<dyn GoalController>> {
     Ok(match policy {
-        GoalPolicy::Expert => Box::new(Expert::new(map, ExpertParams::default())),
+        GoalPolicy::Expert => Box::new(Expert::new(map, expert)),
         GoalPolicy::Sl => Box::new(SlController::load(
             model.context("--policy sl needs --model FILE")?,
         )?),
@@ -560,7 +574,12 @@ pub fn controller(
 
 fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     let map = load_map(&a.map)?;
-    let mut c = controller(a.policy, a.model.as_deref(), &map)?;
+    let mut c = controller_with(
+        a.policy,
+        a.model.as_deref(),
+        &map,
+        expert_params(&a.expert)?,
+    )?;
     let pb = bar(a.episodes, "episodes");
     let results: Vec<_> = (0..a.episodes)
         .map(|k| {

@@ -95,6 +95,11 @@ pub struct ExpertArgs {
     /// in [0, 2] (its search keeps 0.625 of it). Larger: a more careful driver.
     #[arg(long, default_value_t = 0.4, value_name = "M")]
     pub expert_dynamic_gap: f64,
+    /// Lowest speed the expert drives at, m/s, in [0, 1] (capped at the robot's v_max): with
+    /// 0.2, like the DQN's slowest action, it steers around moving obstacles instead of
+    /// waiting for them.
+    #[arg(long, default_value_t = 0.0, value_name = "M/S")]
+    pub expert_min_speed: f64,
 }
 
 impl Default for ExpertArgs {
@@ -105,6 +110,7 @@ impl Default for ExpertArgs {
             expert_margin: 0.15,
             expert_static_gap: 0.2,
             expert_dynamic_gap: 0.4,
+            expert_min_speed: 0.0,
         }
     }
 }
@@ -213,6 +219,9 @@ pub struct GoalEvalArgs {
     /// List the first N failed episodes (seed, outcome, what was hit, where).
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub show_failures: usize,
+    /// How the expert drives (`--policy expert`).
+    #[command(flatten)]
+    pub expert: ExpertArgs,
 }
 
 /// `socnav experiment goal-seeking`.

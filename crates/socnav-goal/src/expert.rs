@@ -43,6 +43,11 @@ pub struct ExpertParams {
     /// The same for moving obstacles (predicted for one second); the search asks for
     /// 0.625 of it. Default 0.4.
     pub dynamic_gap: f64,
+    /// Lowest linear speed the expert commands, m/s (the DQN's actions never go below
+    /// 0.2). An expert that may not wait has to steer around a moving obstacle — which
+    /// the sensors show — instead of waiting for it to pass, a choice made on velocities
+    /// the sensors do not show. Capped at the robot's v_max. Default 0.
+    pub min_speed: f64,
 }
 
 impl Default for ExpertParams {
@@ -56,13 +61,15 @@ impl Default for ExpertParams {
             sensed: false,
             static_gap: 0.2,
             dynamic_gap: 0.4,
+            min_speed: 0.0,
         }
     }
 }
 
 impl ExpertParams {
     /// Checks the settings: margin in [0, 1] m, horizon in (0, 10] s, 2..=50 v and 3..=101
-    /// omega samples, gaps in [0, 1] m (static) and [0, 2] m (dynamic). The error names
+    /// omega samples, gaps in [0, 1] m (static) and [0, 2] m (dynamic), min_speed in
+    /// [0, 1] m/s. The error names
     /// the field and says what is wrong.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         let range = |name: &'static str, v: f64, lo: f64, hi: f64, open_lo: bool| {
@@ -78,6 +85,7 @@ impl ExpertParams {
         range("horizon", self.horizon, 0.0, 10.0, true)?;
         range("static_gap", self.static_gap, 0.0, 1.0, false)?;
         range("dynamic_gap", self.dynamic_gap, 0.0, 2.0, false)?;
+        range("min_speed", self.min_speed, 0.0, 1.0, false)?;
         if !(2..=50).contains(&self.v_samples) {
             return Err(("v_samples", format!("{}: allowed 2..=50", self.v_samples)));
         }
@@ -175,9 +183,20 @@ impl Expert {
         let v_cap = limits.v_max.min(0.15 + 0.8 * world.goal_distance());
         let v = v_cap * err.cos().max(0.0).powi(2);
         Command {
-            v: v.max(limits.v_min.max(0.0)),
+            v: v.max(self.v_floor(world)),
             omega,
         }
+    }
+
+    /// The lowest speed the expert drives at: the robot's `v_min` (never reversing) or
+    /// [`ExpertParams::min_speed`], whichever is higher, at most `v_max`.
+    fn v_floor(&self, world: &GoalWorld) -> f64 {
+        let limits = world.map().robot.limits();
+        limits
+            .v_min
+            .max(0.0)
+            .max(self.params.min_speed)
+            .min(limits.v_max)
     }
 
     /// The expert's command for the current state of `world`: pure pursuit along the
@@ -286,9 +305,9 @@ impl Expert {
         let mut best = (f64::INFINITY, Command { v: 0.0, omega: 0.0 });
         let nv = self.params.v_samples.max(2);
         let nw = self.params.omega_samples.max(3);
-        let v_lo = limits.v_min.max(0.0);
+        let v_lo = self.v_floor(world);
         // Slow down near the goal so the tolerance is not overshot.
-        let v_cap = limits.v_max.min(0.3 + goal_d);
+        let v_cap = limits.v_max.min(0.3 + goal_d).max(v_lo);
         for iv in 0..nv {
             let v = v_lo + (v_cap - v_lo) * iv as f64 / (nv - 1) as f64;
             for iw in 0..nw {
