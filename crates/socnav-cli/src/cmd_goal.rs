@@ -727,6 +727,15 @@ mod tests {
         };
         let err = expert_params(&bad).unwrap_err().to_string();
         assert!(err.contains("--expert-dynamic-gap"), "{err}");
+        let bad = ExpertArgs {
+            expert_min_speed: -0.1,
+            ..ExpertArgs::default()
+        };
+        let err = expert_params(&bad).unwrap_err().to_string();
+        assert!(
+            err.contains("--expert-min-speed -0.1: allowed [0, 1]"),
+            "{err}"
+        );
         let out =
             std::env::temp_dir().join(format!("socnav-cli-careful-{}.jsonl", std::process::id()));
         demos(DemosArgs {

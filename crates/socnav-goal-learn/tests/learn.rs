@@ -259,6 +259,35 @@ fn the_expert_keeps_its_default_behaviour_and_refuses_bad_settings() {
     assert!(reached >= 9, "{reached}/10");
 }
 
+#[test]
+fn an_expert_with_a_minimum_speed_never_waits_and_still_reaches_the_goal() {
+    let bad = ExpertParams {
+        min_speed: 1.5,
+        ..ExpertParams::default()
+    };
+    let (field, msg) = bad.validate().unwrap_err();
+    assert_eq!((field, msg.as_str()), ("min_speed", "1.5: allowed [0, 1]"));
+    let m = map("cluttered");
+    let params = ExpertParams {
+        min_speed: 0.2,
+        ..ExpertParams::default()
+    };
+    let expert = Expert::new(&m, params);
+    let mut reached = 0;
+    for k in 0..10 {
+        let mut world = GoalWorld::new(Arc::clone(&m), 1_000_000 + k);
+        let mut expert = expert.clone();
+        expert.reset(&world);
+        while !world.outcome.is_terminal() {
+            let cmd = expert.act(&world);
+            assert!(cmd.v >= 0.2 - 1e-12, "seed {k}: v = {}", cmd.v);
+            world.step(cmd);
+        }
+        reached += usize::from(world.outcome == GoalOutcome::Reached);
+    }
+    assert!(reached >= 9, "{reached}/10");
+}
+
 fn small_dqn(seed: u64, steps: usize) -> DqnConfig {
     DqnConfig {
         steps,

@@ -223,7 +223,7 @@ impl Expert {
                     -limits.omega_max
                 };
                 Command {
-                    v: limits.v_min.max(0.0),
+                    v: self.v_floor(world),
                     omega,
                 }
             })
