@@ -13,6 +13,11 @@
 //! (`v_quantile`): where the regressor cannot tell whether the expert would wait or go,
 //! it waits.
 //!
+//! Classified separately, v and omega can come from different modes — "wait, looking
+//! ahead" and "go, turning hard" make "go straight at speed". `joint` classifies the pair
+//! instead, over the `v_bins x omega_bins` grid (2-D soft labels, one softmax), and decodes
+//! around the most likely cell, so the command is one the expert could have given.
+//!
 //! `socnav-nn`'s tape has no log-softmax, so the cross-entropy gradient (softmax - label)
 //! is injected through its squared-error loss: with target `pred - (softmax - label) / 2`
 //! the gradient of `sum (pred - target)^2 / B` is exactly `(softmax - label) / B`.
@@ -75,19 +80,26 @@ impl Channel {
         (lo..=hi).map(|k| p[k] * self.centre(k)).sum::<f32>() / w
     }
 
-    fn targets(&self, row: &[f32], value: f32, out: &mut Vec<f32>) {
-        if self.bins == 0 {
-            out.push(value);
-            return;
-        }
+    /// The soft one-hot label of `value`: a Gaussian of one class width over the class
+    /// centres, summing to 1.
+    fn label(&self, value: f32) -> Vec<f32> {
         let sigma = (self.hi - self.lo) / (self.bins - 1) as f32;
         let label: Vec<f32> = (0..self.bins)
             .map(|k| (-(value - self.centre(k)).powi(2) / (2.0 * sigma * sigma)).exp())
             .collect();
         let z: f32 = label.iter().sum();
+        label.into_iter().map(|l| l / z).collect()
+    }
+
+    fn targets(&self, row: &[f32], value: f32, out: &mut Vec<f32>) {
+        if self.bins == 0 {
+            out.push(value);
+            return;
+        }
+        let label = self.label(value);
         let p = Self::softmax(row);
         for k in 0..self.bins {
-            out.push(row[k] - 0.5 * (p[k] - label[k] / z));
+            out.push(row[k] - 0.5 * (p[k] - label[k]));
         }
     }
 }
@@ -102,6 +114,9 @@ pub struct CommandHead {
     pub v_quantile: f32,
     /// Classes of omega over [-omega_max, omega_max]; 0 means plain regression.
     pub omega_bins: usize,
+    /// Classify (v, omega) jointly over the `v_bins x omega_bins` grid (both > 0,
+    /// `v_quantile` 0): one logit per cell, v-major.
+    pub joint: bool,
 }
 
 impl CommandHead {
@@ -121,13 +136,20 @@ impl CommandHead {
         }
     }
 
-    /// Network outputs: v's (one value or `v_bins` logits), then omega's.
+    /// Network outputs: v's (one value or `v_bins` logits), then omega's; with `joint`
+    /// one logit per (v, omega) cell.
     pub fn outputs(&self) -> usize {
+        if self.joint {
+            return self.v_bins * self.omega_bins;
+        }
         self.v().outputs() + self.omega().outputs()
     }
 
     /// (v, omega) in normalised units (v / v_max, omega / omega_max) from one output row.
     pub fn decode(&self, row: &[f32]) -> (f32, f32) {
+        if self.joint {
+            return self.decode_joint(row);
+        }
         let nv = self.v().outputs();
         let v = if self.v_bins > 0 && self.v_quantile > 0.0 {
             self.v().quantile(&row[..nv], self.v_quantile)
@@ -140,9 +162,45 @@ impl CommandHead {
     /// Appends the squared-error targets for one row whose gradient is that of the
     /// squared error (regressed channels) plus the cross-entropy (classified channels).
     pub fn targets(&self, row: &[f32], v: f32, omega: f32, out: &mut Vec<f32>) {
+        if self.joint {
+            let (cv, cw) = (self.v(), self.omega());
+            let (lv, lw) = (cv.label(v), cw.label(omega));
+            let p = Channel::softmax(row);
+            for (i, a) in lv.iter().enumerate() {
+                for (j, b) in lw.iter().enumerate() {
+                    let k = i * self.omega_bins + j;
+                    out.push(row[k] - 0.5 * (p[k] - a * b));
+                }
+            }
+            return;
+        }
         let nv = self.v().outputs();
         self.v().targets(&row[..nv], v, out);
         self.omega().targets(&row[nv..], omega, out);
+    }
+
+    /// The most likely cell, refined by the probability-weighted mean of the cells within
+    /// one v class and two omega classes of it.
+    fn decode_joint(&self, row: &[f32]) -> (f32, f32) {
+        let (cv, cw) = (self.v(), self.omega());
+        let p = Channel::softmax(row);
+        let mut best = 0;
+        for (k, v) in p.iter().enumerate() {
+            if *v > p[best] {
+                best = k;
+            }
+        }
+        let (bi, bj) = (best / self.omega_bins, best % self.omega_bins);
+        let (mut w, mut sv, mut sw) = (0.0, 0.0, 0.0);
+        for i in bi.saturating_sub(1)..=(bi + 1).min(self.v_bins - 1) {
+            for j in bj.saturating_sub(2)..=(bj + 2).min(self.omega_bins - 1) {
+                let pk = p[i * self.omega_bins + j];
+                w += pk;
+                sv += pk * cv.centre(i);
+                sw += pk * cw.centre(j);
+            }
+        }
+        (sv / w, sw / w)
     }
 }
 
@@ -156,6 +214,7 @@ mod tests {
             v_bins: 0,
             v_quantile: 0.0,
             omega_bins: 5,
+            joint: false,
         };
         let mut row = vec![0.3, -10.0, -10.0, -10.0, 10.0, -10.0];
         assert_eq!(h.outputs(), 6);
@@ -172,6 +231,7 @@ mod tests {
             v_bins: 3,
             v_quantile: 0.0,
             omega_bins: 0,
+            joint: false,
         };
         assert_eq!(h.outputs(), 4);
         let (v, w) = h.decode(&[-10.0, 10.0, -10.0, 0.25]);
@@ -186,6 +246,7 @@ mod tests {
             v_bins: 0,
             v_quantile: 0.0,
             omega_bins: 9,
+            joint: false,
         };
         let row = vec![0.5, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.1];
         assert!(h.decode(&row).1 > 0.5);
@@ -193,6 +254,7 @@ mod tests {
             v_bins: 9,
             v_quantile: 0.0,
             omega_bins: 0,
+            joint: false,
         };
         let row = vec![2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.1, 0.0];
         assert!(hv.decode(&row).0 > 0.75, "waits or goes, never the mean");
@@ -204,6 +266,7 @@ mod tests {
             v_bins: 5,
             v_quantile: 0.3,
             omega_bins: 0,
+            joint: false,
         };
         // 40 % "stop" (class 0), 60 % "full speed" (class 4).
         let (l0, l4) = (0.4f32.ln(), 0.6f32.ln());
@@ -222,11 +285,43 @@ mod tests {
     }
 
     #[test]
+    fn joint_classes_keep_v_and_omega_from_the_same_mode() {
+        let h = CommandHead {
+            v_bins: 3,
+            v_quantile: 0.0,
+            omega_bins: 3,
+            joint: true,
+        };
+        assert_eq!(h.outputs(), 9);
+        // 45 % (wait, straight) = cell (0, 1); 55 % split between (go, hard left) and
+        // (go, hard right). Separate marginals would say "go" (v: 0.55) and "straight"
+        // (omega: 0.45 vs 0.275 a side): full speed straight ahead, which no mode is.
+        let mut row = [-50.0f32; 9];
+        row[1] = 0.45f32.ln();
+        row[2 * 3] = 0.275f32.ln();
+        row[2 * 3 + 2] = 0.275f32.ln();
+        let (v, w) = h.decode(&row);
+        assert!(v < 0.05 && w.abs() < 0.05, "the wait cell wins: {v} {w}");
+        // Cross-entropy through the injected targets: sums to zero, pulls up the label.
+        let mut t = Vec::new();
+        h.targets(&[0.0; 9], 1.0, -1.0, &mut t);
+        let grad: Vec<f32> = t.iter().map(|t| -2.0 * t).collect();
+        assert!(grad.iter().sum::<f32>().abs() < 1e-5);
+        let low = (0..9).min_by(|&a, &b| grad[a].total_cmp(&grad[b])).unwrap();
+        assert_eq!(
+            low,
+            2 * 3,
+            "the label cell (v 1, omega -1) gets the most negative gradient"
+        );
+    }
+
+    #[test]
     fn injected_targets_give_cross_entropy_gradient() {
         let h = CommandHead {
             v_bins: 3,
             v_quantile: 0.0,
             omega_bins: 3,
+            joint: false,
         };
         let row = vec![0.0; 6];
         let mut t = Vec::new();

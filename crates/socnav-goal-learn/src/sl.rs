@@ -40,6 +40,9 @@ pub struct SlConfig {
     /// With `v_bins`: decode v as this quantile of its class distribution (0: around the
     /// most likely class, the default); see [`CommandHead`]. In [0, 1).
     pub v_quantile: f64,
+    /// Classify (v, omega) as one pair over the `v_bins x omega_bins` grid (both > 0,
+    /// `v_quantile` 0) instead of each on its own; see [`CommandHead`]. Default false.
+    pub joint: bool,
     /// Also feed how each reading changed since the previous frame (how fast obstacles
     /// approach, which a single frame cannot show). Default false (the paper's inputs).
     pub history: bool,
@@ -70,6 +73,7 @@ impl Default for SlConfig {
             omega_bins: 21,
             v_bins: 0,
             v_quantile: 0.0,
+            joint: false,
             history: false,
             odometry: false,
             near_weight: 0.0,
@@ -125,6 +129,12 @@ impl SlConfig {
             "v_quantile",
             self.v_quantile,
             "[0, 1)",
+        )?;
+        check(
+            !self.joint || (self.v_bins > 0 && self.omega_bins > 0 && self.v_quantile == 0.0),
+            "joint",
+            self.joint,
+            "false, or true with v_bins and omega_bins > 0 and v_quantile = 0",
         )?;
         check(
             self.near_weight.is_finite() && (0.0..=100.0).contains(&self.near_weight),
@@ -265,6 +275,7 @@ impl SlController {
         m.insert("omega_bins".into(), self.head.omega_bins.to_string());
         m.insert("v_bins".into(), self.head.v_bins.to_string());
         m.insert("v_quantile".into(), self.head.v_quantile.to_string());
+        m.insert("joint".into(), self.head.joint.to_string());
         m.insert("history".into(), self.history.to_string());
         m.insert("odometry".into(), self.odometry.to_string());
         self.net.save(path, m)
@@ -320,6 +331,8 @@ impl SlController {
                 0
             },
             omega_bins: bins("omega_bins")?,
+            // Models written before `joint` existed classify v and omega apart.
+            joint: m.get("joint").is_some_and(|j| j == "true"),
             v_quantile: match m.get("v_quantile") {
                 None => 0.0,
                 Some(q) => q
@@ -333,6 +346,13 @@ impl SlController {
                     })?,
             },
         };
+        if head.joint && (head.v_bins == 0 || head.omega_bins == 0) {
+            return Err(LearnError::Metadata {
+                path: p.clone(),
+                field: "joint",
+                problem: "joint classes need v_bins and omega_bins > 0".into(),
+            });
+        }
         // Models written before `history` existed have none: no history.
         let history = m.get("history").is_some_and(|h| h == "true");
         let odometry = m.get("odometry").is_some_and(|h| h == "true");
@@ -580,6 +600,7 @@ pub fn train_sl_from(
         v_bins: cfg.v_bins,
         v_quantile: cfg.v_quantile as f32,
         omega_bins: cfg.omega_bins,
+        joint: cfg.joint,
     };
     if head.v_bins > 0 && train_frames.iter().chain(&test_frames).any(|f| f.v < 0.0) {
         return Err(LearnError::Demos(
