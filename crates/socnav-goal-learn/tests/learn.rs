@@ -234,6 +234,26 @@ fn sl_with_classified_v_round_trips_and_refuses_reversing_demonstrations() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("v_quantile") && e.contains("[0, 1)"), "{e}");
+    // Joint classes: one logit per (v, omega) cell, kept through save and load.
+    let joint = SlConfig {
+        v_quantile: 0.0,
+        joint: true,
+        ..cfg.clone()
+    };
+    let out = train_sl(std::slice::from_ref(&demos), &joint, |_, _| {}).unwrap();
+    assert_eq!(out.controller.net.output, 11 * 21);
+    out.controller.save(&path).unwrap();
+    let back = SlController::load(&path).unwrap();
+    assert!(back.head.joint);
+    assert_eq!(back.predict(&f), out.controller.predict(&f));
+    let e = SlConfig { v_bins: 0, ..joint }
+        .validate()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("joint") && e.contains("v_bins and omega_bins > 0"),
+        "{e}"
+    );
 }
 
 #[test]
