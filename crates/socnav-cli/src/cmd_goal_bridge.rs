@@ -86,7 +86,7 @@ fn driver(a: &GoalBridgeArgs) -> anyhow::Result<Driver> {
 
 /// Runs the bridge over `input` until it ends; returns the commands sent.
 fn run<R: BufRead, W: Write>(d: &mut Driver, input: R, mut out: W) -> anyhow::Result<u64> {
-    let mut bridge = Bridge::new(d.config.clone(), d.goal);
+    let mut bridge = Bridge::new(d.config.clone(), d.goal)?;
     for l in bridge.opening_lines() {
         writeln!(out, "{l}")?;
     }
@@ -140,7 +140,7 @@ fn loopback_episode(
     seed: u64,
 ) -> anyhow::Result<(GoalOutcome, u64)> {
     let mut world = GoalWorld::new(Arc::clone(map), seed);
-    let mut bridge = Bridge::new(d.config.clone(), None);
+    let mut bridge = Bridge::new(d.config.clone(), None)?;
     d.controller.start();
     let c = d.config.clone();
     let mut steps = 0;

@@ -64,6 +64,14 @@ pub enum BridgeError {
         /// What is wrong.
         problem: String,
     },
+    /// A [`BridgeConfig`] that cannot work.
+    #[error("bridge config `{field}`: {problem}")]
+    Config {
+        /// The field.
+        field: &'static str,
+        /// What is wrong and what is allowed.
+        problem: String,
+    },
 }
 
 #[derive(Deserialize)]
@@ -149,15 +157,32 @@ pub struct Bridge {
 }
 
 impl Bridge {
-    /// A bridge with no pose yet and `goal` (None: wait for the goal topic).
-    pub fn new(config: BridgeConfig, goal: Option<Vec2>) -> Self {
+    /// A bridge with no pose yet and `goal` (None: wait for the goal topic). Refuses range
+    /// topics that are not one per layout sensor, and a negative or non-finite sensor
+    /// offset.
+    pub fn new(config: BridgeConfig, goal: Option<Vec2>) -> Result<Self, BridgeError> {
         let n = config.range_topics.len();
-        Self {
+        let sensors = config.layout.angles.len();
+        if n != 0 && n != sensors {
+            return Err(BridgeError::Config {
+                field: "range_topics",
+                problem: format!(
+                    "{n} topics for {sensors} sensors: give one per sensor, or none to read a LaserScan"
+                ),
+            });
+        }
+        if !(config.sensor_offset.is_finite() && config.sensor_offset >= 0.0) {
+            return Err(BridgeError::Config {
+                field: "sensor_offset",
+                problem: format!("{} m: allowed a finite value >= 0", config.sensor_offset),
+            });
+        }
+        Ok(Self {
             config,
             pose: None,
             goal,
             ranges: vec![None; n],
-        }
+        })
     }
 
     /// The rosbridge operations to send first: subscriptions and the command topic's
@@ -430,7 +455,7 @@ mod tests {
 
     #[test]
     fn a_scan_waits_for_pose_and_goal_and_bad_lines_name_the_problem() {
-        let mut b = Bridge::new(config(SensorLayout::front3()), None);
+        let mut b = Bridge::new(config(SensorLayout::front3()), None).unwrap();
         let scan = r#"{"op":"publish","topic":"/scan","msg":{"angle_min":-1.0,"angle_increment":0.5,"range_max":5.0,"ranges":[1.0,2.0,null,4.0,5.0]}}"#;
         assert_eq!(b.handle(scan), Ok(None));
         let odom = r#"{"op":"publish","topic":"/odom","msg":{"pose":{"pose":{"position":{"x":0,"y":0,"z":0},"orientation":{"x":0,"y":0,"z":0,"w":1}}}}}"#;
@@ -457,7 +482,11 @@ mod tests {
         let mut c = config(SensorLayout::front3());
         c.range_topics = vec!["/s0".into(), "/s1".into(), "/s2".into()];
         c.profile = Some(SensorProfile::AMIGOBOT);
-        let mut b = Bridge::new(c, Some(Vec2::new(10.0, 0.0)));
+        let mut wrong = c.clone();
+        wrong.range_topics.pop();
+        let e = Bridge::new(wrong, None).unwrap_err().to_string();
+        assert!(e.contains("`range_topics`: 2 topics for 3 sensors"), "{e}");
+        let mut b = Bridge::new(c, Some(Vec2::new(10.0, 0.0))).unwrap();
         b.handle(r#"{"op":"publish","topic":"/odom","msg":{"pose":{"pose":{"position":{"x":0,"y":0},"orientation":{"w":1}}}}}"#).unwrap();
         let range = |t: &str, raw: f64| {
             format!(r#"{{"op":"publish","topic":"{t}","msg":{{"range":{raw}}}}}"#)

@@ -373,7 +373,7 @@ fn bridge_readings_from_a_simulated_scan_match_the_simulated_sensors() {
                 sensor_offset: map.robot.radius,
                 profile: None,
             };
-            let mut bridge = Bridge::new(config, None);
+            let mut bridge = Bridge::new(config, None).unwrap();
             bridge
                 .handle(&loopback::odometry_line(&world, "/odom"))
                 .unwrap();

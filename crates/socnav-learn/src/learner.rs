@@ -104,7 +104,8 @@ fn recv_spinning<T>(rx: &mpsc::Receiver<T>) -> Option<T> {
     rx.recv().ok()
 }
 
-/// Polls before [`recv_spinning`] parks (~0.1-0.3 ms of spinning).
+/// Polls before [`recv_spinning`] parks (about 0.46 ms of spinning, measured on the
+/// project's machine; a batch part takes ~0.6 ms).
 const SPIN_TRIES: usize = 20_000;
 
 impl Learner {
