@@ -17,8 +17,8 @@ use socnav_goal::{
     GoalWorld, SensorLayout,
 };
 use socnav_goal_learn::{
-    DaggerConfig, DqnConfig, DqnController, GoalController, SlConfig, SlController, Summary,
-    dagger, demo_episodes, drive_and_label, run_episode, train_dqn, train_sl,
+    DaggerConfig, DaggerLog, DqnConfig, DqnController, GoalController, SlConfig, SlController,
+    Summary, dagger, demo_episodes, drive_and_label, run_episode, train_dqn, train_sl,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -264,7 +264,11 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
     prepare_output(&a.output, a.force)?;
     write_json(&a.output.join("config.json"), &cfg)?;
     let t0 = std::time::Instant::now();
-    let mut rounds = Vec::new();
+    let mut rounds = DaggerLog {
+        rounds: Vec::new(),
+        last_success: None,
+        kept: 0,
+    };
     let out = if a.dagger_rounds == 0 {
         let pb = bar(cfg.epochs as u64, "epochs");
         let out = train_sl(&demos, &cfg, |_, loss| {
@@ -293,6 +297,7 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
                 rounds: a.dagger_rounds,
                 episodes: a.dagger_episodes,
                 expert: params,
+                keep_best: a.dagger_keep_best,
             },
             &cfg,
             |r| {
@@ -340,7 +345,9 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         "train_frames": out.frames.0, "test_frames": out.frames.1,
         "demo_files": a.demos.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
         "dagger_maps": a.map.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-        "dagger_rounds": rounds,
+        "dagger_rounds": rounds.rounds,
+        "dagger_last_success": rounds.last_success,
+        "dagger_kept": rounds.kept,
         "seconds": t0.elapsed().as_secs_f64(),
     });
     write_json(&a.output.join("metrics.json"), &metrics)?;
@@ -649,6 +656,7 @@ mod tests {
             map: vec![map.clone()],
             dagger_rounds: 0,
             dagger_episodes: 1,
+            dagger_keep_best: false,
             expert: ExpertArgs::default(),
             output: dir.join(output),
             config: None,

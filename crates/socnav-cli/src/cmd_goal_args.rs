@@ -168,6 +168,10 @@ pub struct GoalTrainArgs {
     /// sl: episodes per map and DAgger round.
     #[arg(long, default_value_t = 40)]
     pub dagger_episodes: usize,
+    /// sl: return the DAgger round's regressor that drove best (each scored on the
+    /// episodes it drove; the last one on one more set) instead of the last one.
+    #[arg(long)]
+    pub dagger_keep_best: bool,
     /// sl: the expert that labels the DAgger rounds (use the settings the demonstrations
     /// were recorded with).
     #[command(flatten)]

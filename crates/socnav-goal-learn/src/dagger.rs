@@ -4,8 +4,15 @@
 //! with the command it would give, adds those frames to the training set and retrains.
 //! The test split (and so the reported RMSE) stays on the original demonstration episodes.
 //! Rounds after the first continue from the previous weights with a quarter of the epochs.
+//!
+//! The regressors of successive rounds differ a lot (the shipped recipe's round success
+//! swings between 68 % and 84 % from one round to the next), so `keep_best` returns the
+//! round's regressor that drove best instead of the last one — Ross et al. return the best
+//! policy of the sequence on validation too. Each regressor is scored on the episodes of
+//! the round it drives (fresh seeds, labelled only after it has driven them); the last one
+//! drives one more set of episodes for its score.
 
-use crate::controller::GoalController;
+use crate::controller::{GoalController, run_episode};
 use crate::error::LearnError;
 use crate::sl::{SlConfig, SlController, SlOutcome, SlScales, train_sl_episodes, train_sl_from};
 use socnav_goal::{DemoFrame, Expert, ExpertParams, GoalMap, GoalOutcome, GoalWorld};
@@ -34,6 +41,21 @@ pub struct DaggerConfig {
     pub episodes: usize,
     /// The labelling expert (the one that made the demonstrations).
     pub expert: ExpertParams,
+    /// Return the regressor that drove best (see the module docs) instead of the last.
+    pub keep_best: bool,
+}
+
+/// What the rounds did, and which regressor [`dagger`] returned.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct DaggerLog {
+    /// Every round; round r's success is that of the regressor fitted after round r - 1
+    /// (round 1: the initial fit).
+    pub rounds: Vec<DaggerRound>,
+    /// With `keep_best`: the success of the regressor fitted after the last round, on one
+    /// more set of episodes.
+    pub last_success: Option<f64>,
+    /// Rounds of data behind the returned regressor (0: the initial fit; `rounds`: the last).
+    pub kept: usize,
 }
 
 /// One episode on `map` (scenario `seed`) driven by the regressor, every visited state
@@ -77,11 +99,16 @@ pub fn dagger(
     dc: DaggerConfig,
     cfg: &SlConfig,
     mut on_round: impl FnMut(&DaggerRound),
-) -> Result<(SlOutcome, Vec<DaggerRound>), LearnError> {
+) -> Result<(SlOutcome, DaggerLog), LearnError> {
     let (rounds, episodes) = (dc.rounds, dc.episodes);
+    let seed_of = |round: usize, mi: usize, k: usize| {
+        DAGGER_SEED_BASE + (round * 10_000 + mi * 1000 + k) as u64
+    };
     let mut extra: Vec<Vec<DemoFrame>> = Vec::new();
     let mut out = train_sl_episodes(demos.clone(), &extra, scales, cfg, |_, _| {})?;
     let mut log = Vec::new();
+    // (success, rounds of data, regressor) of the best one so far.
+    let mut best: Option<(f64, usize, SlOutcome)> = None;
     for round in 1..=rounds {
         let mut reached = 0;
         let mut added = 0;
@@ -89,7 +116,7 @@ pub fn dagger(
             let mut expert = Expert::new(map, dc.expert);
             let mut learner = out.controller.clone();
             for k in 0..episodes {
-                let seed = DAGGER_SEED_BASE + (round * 10_000 + mi * 1000 + k) as u64;
+                let seed = seed_of(round, mi, k);
                 let (frames, outcome) = drive_and_label(&mut learner, &mut expert, map, seed);
                 reached += usize::from(outcome == GoalOutcome::Reached);
                 added += frames.len();
@@ -102,6 +129,9 @@ pub fn dagger(
             frames_added: added,
         };
         on_round(&r);
+        if dc.keep_best && best.as_ref().is_none_or(|b| r.success_rate > b.0) {
+            best = Some((r.success_rate, round - 1, out.clone()));
+        }
         log.push(r);
         // Later rounds continue from the last weights with a quarter of the epochs.
         let round_cfg = SlConfig {
@@ -117,5 +147,30 @@ pub fn dagger(
             |_, _| {},
         )?;
     }
-    Ok((out, log))
+    let mut last_success = None;
+    let mut kept = rounds;
+    if dc.keep_best && rounds > 0 {
+        let mut reached = 0;
+        for (mi, map) in maps.iter().enumerate() {
+            let mut learner = out.controller.clone();
+            for k in 0..episodes {
+                let r = run_episode(map, seed_of(rounds + 1, mi, k), &mut learner, None);
+                reached += usize::from(r.outcome == GoalOutcome::Reached);
+            }
+        }
+        let s = reached as f64 / (episodes * maps.len()).max(1) as f64;
+        last_success = Some(s);
+        if let Some((_, r, o)) = best.filter(|b| b.0 > s) {
+            kept = r;
+            out = o;
+        }
+    }
+    Ok((
+        out,
+        DaggerLog {
+            rounds: log,
+            last_success,
+            kept,
+        },
+    ))
 }

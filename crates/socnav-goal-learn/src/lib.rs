@@ -16,7 +16,7 @@ pub mod net;
 pub mod sl;
 
 pub use controller::{EpisodeResult, GoalController, SensingController, Summary, run_episode};
-pub use dagger::{DaggerConfig, DaggerRound, dagger, drive_and_label};
+pub use dagger::{DaggerConfig, DaggerLog, DaggerRound, dagger, drive_and_label};
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
 pub use sl::{

@@ -153,22 +153,58 @@ fn dagger_round_adds_expert_labelled_frames() {
         epochs: 2,
         ..SlConfig::default()
     };
-    let (out, rounds) = dagger(
+    let dc = DaggerConfig {
+        rounds: 2,
+        episodes: 2,
+        expert: ExpertParams::default(),
+        keep_best: false,
+    };
+    let (out, log) = dagger(
+        episodes.clone(),
+        &scales,
+        &[Arc::clone(&m)],
+        dc,
+        &cfg,
+        |_| {},
+    )
+    .unwrap();
+    let rounds = &log.rounds;
+    assert_eq!(rounds.len(), 2);
+    assert!(rounds[0].frames_added > 0);
+    assert!(out.frames.0 > rounds[0].frames_added + rounds[1].frames_added);
+    assert_eq!((log.kept, log.last_success), (2, None));
+    // keep_best: the same rounds (same data, same regressors), one more scoring set for
+    // the last one, and the returned regressor is one that drove best.
+    let (best, blog) = dagger(
         episodes,
         &scales,
         &[Arc::clone(&m)],
         DaggerConfig {
-            rounds: 1,
-            episodes: 2,
-            expert: ExpertParams::default(),
+            keep_best: true,
+            ..dc
         },
         &cfg,
         |_| {},
     )
     .unwrap();
-    assert_eq!(rounds.len(), 1);
-    assert!(rounds[0].frames_added > 0);
-    assert!(out.frames.0 > rounds[0].frames_added);
+    assert_eq!(blog.rounds, log.rounds);
+    let last = blog.last_success.expect("the last regressor is scored");
+    let scores: Vec<f64> = blog
+        .rounds
+        .iter()
+        .map(|r| r.success_rate)
+        .chain([last])
+        .collect();
+    let top = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(scores[blog.kept], top, "{scores:?} kept {}", blog.kept);
+    if blog.kept == 2 {
+        assert_eq!(best.frames, out.frames);
+    } else {
+        assert!(
+            best.frames.0 < out.frames.0,
+            "an earlier regressor saw fewer frames"
+        );
+    }
 }
 
 #[test]
