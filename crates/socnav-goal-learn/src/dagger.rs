@@ -5,12 +5,13 @@
 //! The test split (and so the reported RMSE) stays on the original demonstration episodes.
 //! Rounds after the first continue from the previous weights with a quarter of the epochs.
 //!
-//! The regressors of successive rounds differ a lot (the shipped recipe's round success
-//! swings between 68 % and 84 % from one round to the next), so `keep_best` returns the
-//! round's regressor that drove best instead of the last one — Ross et al. return the best
-//! policy of the sequence on validation too. Each regressor is scored on the episodes of
-//! the round it drives (fresh seeds, labelled only after it has driven them); the last one
-//! drives one more set of episodes for its score.
+//! `keep_best` returns the round's regressor that drove best instead of the last one, as
+//! Ross et al. return the best policy of the sequence on validation. Each regressor is
+//! scored on the episodes of the round it drives (fresh seeds, labelled only after it has
+//! driven them); the last one drives one more set of episodes for its score. Off by
+//! default: with the shipped recipe the round scores swing between 68 % and 84 %, but
+//! mostly with the episodes drawn — the best-scored regressor (round 12) was worse on
+//! held-out episodes than the last (docs/goal-seeking.md).
 
 use crate::controller::{GoalController, run_episode};
 use crate::error::LearnError;

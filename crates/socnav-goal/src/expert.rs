@@ -69,8 +69,7 @@ impl Default for ExpertParams {
 impl ExpertParams {
     /// Checks the settings: margin in [0, 1] m, horizon in (0, 10] s, 2..=50 v and 3..=101
     /// omega samples, gaps in [0, 1] m (static) and [0, 2] m (dynamic), min_speed in
-    /// [0, 1] m/s. The error names
-    /// the field and says what is wrong.
+    /// [0, 1] m/s. The error names the field and says what is wrong.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         let range = |name: &'static str, v: f64, lo: f64, hi: f64, open_lo: bool| {
             let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
