@@ -325,6 +325,14 @@ fn shipped_train_presets_load_and_quick_matches_its_file() {
     expected.rl.checkpoint_interval = 250;
     expected.reward.source = socnav_learn::reward_config::RewardKind::Predictor;
     assert_eq!(short, expected);
+    // The same-load cost check: that schedule cut to 300 + 300 episodes, no test.
+    let cost = TrainConfig::load(&dir.join("sarl-f-cost.toml")).unwrap();
+    expected.imitation.episodes = 300;
+    expected.rl.episodes = 300;
+    expected.rl.evaluation_interval = 1000;
+    expected.rl.checkpoint_interval = 1000;
+    expected.test_episodes = 0;
+    assert_eq!(cost, expected);
 }
 
 #[test]
