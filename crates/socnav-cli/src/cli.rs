@@ -132,9 +132,13 @@ pub enum ExperimentCommand {
     /// Examples:
     ///   socnav experiment orders --objectives collision,discomfort,goal --humans 5 --episodes 5000 --output runs/orders
     ///   socnav experiment orders --objectives collision,goal --quick --test-episodes 100 --output /tmp/orders
+    ///
+    /// Each order trains into DIR/<order joined by '-'>/ exactly as `experiment sarl-f
+    /// --methods sarl_f --order A,B,C --output DIR/A-B-C` would, so orders can be trained
+    /// in parallel processes that way; a last `experiment orders` call picks them all up.
     #[command(verbatim_doc_comment)]
     Orders {
-        /// Objectives to permute (2 to 4), comma-separated.
+        /// Objectives to permute (1 to 4; 3 give 6 trainings, 4 give 24), comma-separated.
         #[arg(
             long,
             value_delimiter = ',',

@@ -6,8 +6,8 @@
 //! CrowdNav's test cases, and write the tables (with 95 % intervals), plots, renders of a
 //! case where the two differ, and a Markdown report.
 //!
-//! `orders`: the slides' future work — SARL_f trained with every permutation of a set of
-//! objectives at one density, tabulated (success, discomfort, navigation time).
+//! `orders` (the slides' future work) lives in [`crate::cmd_experiment_orders`] and reuses
+//! the training and evaluation stages here.
 //!
 //! Every stage is resumable: a finished training (its `model.safetensors` and, for SARL_f,
 //! `reward_model.safetensors`) or evaluation (`metrics.json`) is reused, an interrupted
@@ -54,20 +54,20 @@ const METHODS: [(&str, RewardKind); 2] = [
     ("sarl_f", RewardKind::Predictor),
 ];
 
-fn env_for(humans: u32) -> Result<EnvConfig> {
+pub(crate) fn env_for(humans: u32) -> Result<EnvConfig> {
     let mut env = EnvConfig::default();
     env.sim.human_num = humans;
     env.validate().context("environment for the experiment")?;
     Ok(env)
 }
 
-fn train_dir(plan: &SarlFPlan, humans: u32, method: &str) -> PathBuf {
+pub(crate) fn train_dir(plan: &SarlFPlan, humans: u32, method: &str) -> PathBuf {
     plan.output
         .join("train")
         .join(format!("h{humans}-{method}"))
 }
 
-fn eval_dir(plan: &SarlFPlan, train: u32, method: &str, test: u32) -> PathBuf {
+pub(crate) fn eval_dir(plan: &SarlFPlan, train: u32, method: &str, test: u32) -> PathBuf {
     plan.output
         .join("eval")
         .join(format!("{method}-train{train}-test{test}"))
@@ -83,7 +83,12 @@ fn trained(dir: &Path, kind: RewardKind) -> bool {
 /// from its checkpoint if there is one, else starts afresh (clearing an unfinished
 /// directory), and marks it `done`. A finished or interrupted run trained with other
 /// settings is an error, never silently reused.
-fn train_into(dir: &Path, config: TrainConfig, humans: u32, kind: RewardKind) -> Result<()> {
+pub(crate) fn train_into(
+    dir: &Path,
+    config: TrainConfig,
+    humans: u32,
+    kind: RewardKind,
+) -> Result<()> {
     config.validate()?;
     let env = env_for(humans)?;
     crate::run_reuse::check_same_settings(dir, &config, &env)?;
@@ -182,7 +187,7 @@ pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
     Ok(())
 }
 
-fn evaluate(
+pub(crate) fn evaluate(
     plan: &SarlFPlan,
     train: u32,
     method: &str,
@@ -312,7 +317,7 @@ fn opt_ci(v: Option<f64>, c: Option<[f64; 2]>) -> String {
 }
 
 /// The cells both reports share: success, collision, timeout, nav time, discomfort.
-fn outcome_cells(m: &Metrics) -> String {
+pub(crate) fn outcome_cells(m: &Metrics) -> String {
     format!(
         "{} | {} | {:.3} | {} | {}",
         ci(m.success_rate, m.success_rate_ci),
@@ -419,7 +424,7 @@ fn report(
 }
 
 /// The wall time of a finished training: the last `wall_seconds` of its `train.csv`.
-fn train_wall_seconds(csv: &Path) -> Result<f64> {
+pub(crate) fn train_wall_seconds(csv: &Path) -> Result<f64> {
     let text =
         std::fs::read_to_string(csv).with_context(|| format!("reading {}", csv.display()))?;
     let mut lines = text.lines();
@@ -586,130 +591,4 @@ fn differing_cases(plan: &SarlFPlan, h: u32) -> Result<Vec<(u64, String)>> {
         .into_iter()
         .chain(timing.map(|(_, c, w)| (c, w)))
         .collect())
-}
-
-/// What `socnav experiment orders` was asked to do.
-pub struct OrdersPlan {
-    /// The objectives whose permutations are trained.
-    pub objectives: Vec<String>,
-    /// Human count.
-    pub humans: u32,
-    /// The shared training schedule (as in [`SarlFPlan::base`]).
-    pub base: TrainConfig,
-    /// Where `base` came from.
-    pub base_name: String,
-    /// Test cases per evaluation.
-    pub test_episodes: usize,
-    /// Output directory.
-    pub output: PathBuf,
-    /// Seed of every training.
-    pub seed: u64,
-}
-
-fn permutations(items: &[String]) -> Vec<Vec<String>> {
-    if items.len() <= 1 {
-        return vec![items.to_vec()];
-    }
-    let mut out = Vec::new();
-    for i in 0..items.len() {
-        let mut rest = items.to_vec();
-        let first = rest.remove(i);
-        for mut p in permutations(&rest) {
-            p.insert(0, first.clone());
-            out.push(p);
-        }
-    }
-    out
-}
-
-/// Runs the objective-order study (resuming whatever a previous call finished).
-pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
-    if plan.objectives.is_empty() || plan.objectives.len() > 4 {
-        bail!(
-            "--objectives needs 1 to 4 objectives (4 gives 24 trainings), got {}",
-            plan.objectives.len()
-        );
-    }
-    socnav_mo::ObjectiveOrder::from_names(&plan.objectives)?;
-    let mut rows = Vec::new();
-    for order in permutations(&plan.objectives) {
-        let name = order.join(">");
-        let sub = SarlFPlan {
-            humans: vec![plan.humans],
-            base: plan.base.clone(),
-            base_name: plan.base_name.clone(),
-            test_episodes: plan.test_episodes,
-            order: Some(order.join(",")),
-            methods: vec!["sarl_f".into()],
-            output: plan.output.join(order.join("-")),
-            seed: plan.seed,
-        };
-        let dir = train_dir(&sub, plan.humans, "sarl_f");
-        let mut config = plan.base.clone();
-        config.seed = plan.seed;
-        config.test_episodes = 0;
-        config.reward.source = RewardKind::Predictor;
-        config.reward.order = order.clone();
-        train_into(&dir, config, plan.humans, RewardKind::Predictor)?;
-        let e = eval_dir(&sub, plan.humans, "sarl_f", plan.humans);
-        let m = evaluate(
-            &sub,
-            plan.humans,
-            "sarl_f",
-            RewardKind::Predictor,
-            plan.humans,
-            &e,
-        )?;
-        rows.push((name, m));
-    }
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "# Objective orders: SARL_f at {} humans
-
-Command: `{command}`
-
-Schedule ({}): {}; seed {}, {} test cases each.
-",
-        plan.humans,
-        plan.base_name,
-        schedule_summary(&plan.base),
-        plan.seed,
-        plan.test_episodes
-    );
-    let _ = writeln!(
-        s,
-        "| order (highest first) | success | collision | timeout | nav time (s) | discomfort freq. |\n|---|---|---|---|---|---|"
-    );
-    for (name, m) in &rows {
-        let _ = writeln!(s, "| {name} | {} |", outcome_cells(m));
-    }
-    let json = serde_json::Value::Array(
-        rows.iter()
-            .map(|(n, m)| serde_json::json!({"order": n, "metrics": m}))
-            .collect(),
-    );
-    write_json(&plan.output.join("results.json"), &json).context("writing results.json")?;
-    let path = plan.output.join("report.md");
-    socnav_eval::report::write_atomic(&path, |out| std::io::Write::write_all(out, s.as_bytes()))
-        .with_context(|| format!("writing {}", path.display()))?;
-    println!("{s}");
-    eprintln!("wrote {}", path.display());
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn permutations_cover_every_order_once() {
-        let items: Vec<String> = ["a", "b", "c"].iter().map(|s| s.to_string()).collect();
-        let p = permutations(&items);
-        assert_eq!(p.len(), 6);
-        let mut names: Vec<String> = p.iter().map(|v| v.join("")).collect();
-        names.sort();
-        names.dedup();
-        assert_eq!(names.len(), 6);
-    }
 }

@@ -8,6 +8,7 @@ mod cmd_check;
 mod cmd_config;
 mod cmd_eval;
 mod cmd_experiment;
+mod cmd_experiment_orders;
 mod cmd_goal;
 mod cmd_goal_args;
 mod cmd_goal_bridge;
@@ -106,7 +107,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }) => {
             let (base, base_name) =
                 cmd_experiment::base_schedule(quick, config.as_deref(), episodes, 10_000)?;
-            let plan = cmd_experiment::OrdersPlan {
+            let plan = cmd_experiment_orders::OrdersPlan {
                 objectives,
                 humans,
                 base,
@@ -116,7 +117,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 seed,
             };
             let command: Vec<String> = std::env::args().collect();
-            cmd_experiment::orders(&plan, &command.join(" "))?
+            cmd_experiment_orders::orders(&plan, &command.join(" "))?
         }
         Command::Report(args) => cmd_report::run(args)?,
         Command::Experiment(ExperimentCommand::GoalSeeking(args)) => {

@@ -585,3 +585,75 @@ fn experiment_sarl_f_writes_matrix_report_renders_and_reuses_finished_stages() {
         results_text
     );
 }
+
+#[test]
+fn experiment_orders_trains_each_permutation_once_and_reuses_one_trained_by_sarl_f() {
+    let dir = TempDir::new("orders");
+    let cfg = dir.path("tiny.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "{TINY_TRAIN}[reward.predictor]\nwarmup_steps = 20\nrefit_interval = 3\nrefit_steps = 5\naccuracy_pairs = 50\n"
+        ),
+    )
+    .unwrap();
+    let out = dir.path("orders");
+    // One order trained beforehand the way a parallel process would train it.
+    let o = socnav(&[
+        "experiment",
+        "sarl-f",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--humans",
+        "2",
+        "--methods",
+        "sarl_f",
+        "--order",
+        "goal,collision",
+        "--output",
+        out.join("goal-collision").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let early = out.join("goal-collision/train/h2-sarl_f/model.safetensors");
+    let before = std::fs::metadata(&early).unwrap().modified().unwrap();
+    let o = socnav(&[
+        "experiment",
+        "orders",
+        "--objectives",
+        "collision,goal",
+        "--humans",
+        "2",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--test-episodes",
+        "4",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        std::fs::metadata(&early).unwrap().modified().unwrap(),
+        before
+    );
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let orders: Vec<&str> = results
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["order"].as_str().unwrap())
+        .collect();
+    assert_eq!(orders, ["collision>goal", "goal>collision"]);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for part in [
+        "| collision>goal | ",
+        "| goal>collision | ",
+        "Highest success: ",
+        "## Reward predictor at the end of training, and wall time",
+        "plots/eval.png",
+        "plots/train.png",
+    ] {
+        assert!(report.contains(part), "no {part:?} in\n{report}");
+    }
+    assert!(out.join("plots/eval.png").is_file() && out.join("plots/train.png").is_file());
+}
