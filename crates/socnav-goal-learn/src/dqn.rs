@@ -11,8 +11,8 @@
 use crate::adam::Adam;
 use crate::controller::{GoalController, Summary, run_episode};
 use crate::error::{LearnError, check};
+use crate::features::{sl_features, sl_width};
 use crate::net::Net;
-use crate::sl::{sl_features, sl_width};
 use serde::{Deserialize, Serialize};
 use socnav_goal::{
     Command, GoalMap, GoalOutcome, GoalWorld, Observation, RewardParams, SensorLayout,
@@ -305,7 +305,7 @@ impl crate::controller::SensingController for DqnController {
     }
 
     fn act_observed(&mut self, obs: Observation, limits: socnav_goal::DriveLimits) -> Command {
-        let f = crate::sl::step_features(
+        let f = crate::features::step_features(
             obs,
             &mut self.prev,
             self.distance_scale,

@@ -1,7 +1,9 @@
 //! socnav-goal-learn: the learned goal-seeking controllers of Khare et al. (ACIRS 2018) —
 //! a supervised regressor observation -> (v, omega) trained on demonstrations ([`sl`]),
 //! and a DQN over discrete (v, omega) commands trained on the maps ([`dqn`]) — plus the
-//! shared controller interface and episode runner ([`controller`]).
+//! shared controller interface and episode runner ([`controller`]) and the inputs both
+//! learned controllers see ([`features`]). The regressor's settings are in [`sl_config`],
+//! the trained regressor as a controller in [`sl_controller`].
 //!
 //! Networks are `socnav-nn` MLPs trained with [`adam::Adam`]; models are safetensors with
 //! the sensor layout, scales and action set in the metadata.
@@ -12,8 +14,11 @@ pub mod controller;
 pub mod dagger;
 pub mod dqn;
 pub mod error;
+pub mod features;
 pub mod net;
 pub mod sl;
+pub mod sl_config;
+pub mod sl_controller;
 
 pub use controller::{EpisodeResult, GoalController, SensingController, Summary, run_episode};
 pub use dagger::{DaggerConfig, DaggerLog, DaggerRound, dagger, drive_and_label};
