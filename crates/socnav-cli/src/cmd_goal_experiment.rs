@@ -6,13 +6,14 @@
 //! bars (paper fig. 6) and renders of both controllers on the same case.
 #![allow(clippy::print_stdout)]
 
+use crate::cmd_goal::write_text;
 use crate::cmd_goal::{controller, load_map};
 use crate::cmd_goal_args::{GoalExperimentArgs, GoalPolicy};
 use crate::cmd_goal_svg::{Bar, bar_chart, trajectories};
 use crate::progress::bar;
 use anyhow::Context;
 use serde::Serialize;
-use socnav_eval::report::{write_atomic, write_json};
+use socnav_eval::report::write_json;
 use socnav_goal::{GoalOutcome, GoalWorld};
 use socnav_goal_learn::{EpisodeResult, Summary, run_episode};
 use std::fmt::Write as _;
@@ -32,11 +33,6 @@ struct Paired {
     sl_distance_mean: f64,
     dqn_distance_mean: f64,
     dqn_shorter_share: f64,
-}
-
-fn write_text(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
-    write_atomic(path, |o| o.write_all(text.as_bytes()))
-        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// `socnav experiment goal-seeking`.

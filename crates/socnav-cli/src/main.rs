@@ -17,6 +17,7 @@ mod cmd_goal_game;
 mod cmd_goal_play;
 mod cmd_goal_sl_figs;
 mod cmd_goal_svg;
+mod cmd_goal_train;
 mod cmd_plot;
 mod cmd_render;
 mod cmd_report;
