@@ -7,7 +7,8 @@
 //! case where the two differ, and a Markdown report.
 //!
 //! `orders` (the slides' future work) lives in [`crate::cmd_experiment_orders`] and reuses
-//! the training and evaluation stages here.
+//! the training and evaluation stages here; the tables, plots and renders are in
+//! [`crate::cmd_experiment_report`].
 //!
 //! Every stage is resumable: a finished training (its `model.safetensors` and, for SARL_f,
 //! `reward_model.safetensors`) or evaluation (`metrics.json`) is reused, an interrupted
@@ -23,8 +24,7 @@ use socnav_eval::{EpisodeStats, Metrics, Suite, aggregate, run_suite};
 use socnav_learn::reward_config::RewardKind;
 use socnav_learn::{NetKind, TrainConfig, TrainRun};
 use socnav_policy::RobotPolicy;
-use socnav_sim::{EnvConfig, EpisodeLog, Outcome, Phase};
-use std::fmt::Write as _;
+use socnav_sim::{EnvConfig, Phase};
 use std::path::{Path, PathBuf};
 
 /// What `socnav experiment sarl-f` was asked to do (validated CLI values).
@@ -49,7 +49,7 @@ pub struct SarlFPlan {
     pub seed: u64,
 }
 
-const METHODS: [(&str, RewardKind); 2] = [
+pub(crate) const METHODS: [(&str, RewardKind); 2] = [
     ("sarl", RewardKind::Crowdnav),
     ("sarl_f", RewardKind::Predictor),
 ];
@@ -174,9 +174,12 @@ pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
         return Ok(());
     }
     // 3. Tables, plots, renders, report.
-    write_json(&plan.output.join("results.json"), &results_json(&results))
-        .context("writing results.json")?;
-    let report = report(plan, &results, command)?;
+    write_json(
+        &plan.output.join("results.json"),
+        &crate::cmd_experiment_report::results_json(&results),
+    )
+    .context("writing results.json")?;
+    let report = crate::cmd_experiment_report::report(plan, &results, command)?;
     let path = plan.output.join("report.md");
     socnav_eval::report::write_atomic(&path, |out| {
         std::io::Write::write_all(out, report.as_bytes())
@@ -289,306 +292,4 @@ pub fn schedule_summary(c: &TrainConfig) -> String {
         c.reward.predictor.warmup_steps,
         c.reward.predictor.refit_interval,
     )
-}
-
-fn results_json(results: &[(u32, &str, u32, Metrics)]) -> serde_json::Value {
-    serde_json::Value::Array(
-        results
-            .iter()
-            .map(|(h, method, t, m)| {
-                serde_json::json!({
-                    "method": method, "train_humans": h, "test_humans": t, "metrics": m
-                })
-            })
-            .collect(),
-    )
-}
-
-fn ci(v: f64, c: [f64; 2]) -> String {
-    format!("{v:.3} [{:.3}, {:.3}]", c[0], c[1])
-}
-
-fn opt_ci(v: Option<f64>, c: Option<[f64; 2]>) -> String {
-    match (v, c) {
-        (Some(v), Some(c)) => format!("{v:.2} [{:.2}, {:.2}]", c[0], c[1]),
-        (Some(v), None) => format!("{v:.2}"),
-        _ => "-".into(),
-    }
-}
-
-/// The cells both reports share: success, collision, timeout, nav time, discomfort.
-pub(crate) fn outcome_cells(m: &Metrics) -> String {
-    format!(
-        "{} | {} | {:.3} | {} | {}",
-        ci(m.success_rate, m.success_rate_ci),
-        ci(m.collision_rate, m.collision_rate_ci),
-        m.timeout_rate,
-        opt_ci(Some(m.nav_time), m.nav_time_ci),
-        opt_ci(Some(m.discomfort_frequency), m.discomfort_frequency_ci),
-    )
-}
-
-fn report(
-    plan: &SarlFPlan,
-    results: &[(u32, &str, u32, Metrics)],
-    command: &str,
-) -> Result<String> {
-    let get = |h: u32, method: &str, t: u32| {
-        results
-            .iter()
-            .find(|r| r.0 == h && r.1 == method && r.2 == t)
-            .map(|r| &r.3)
-    };
-    let mut s = String::new();
-    let _ = writeln!(s, "# SARL vs SARL_f\n");
-    let _ = writeln!(
-        s,
-        "Command: `{command}`\n\nSchedule ({}): {}; seed {}, \
-         robot invisible and holonomic, circle crossing; each model evaluated on CrowdNav's \
-         first {} test cases. 95 % intervals: Wilson for rates, normal for means.\n",
-        plan.base_name,
-        schedule_summary(&plan.base),
-        plan.seed,
-        plan.test_episodes
-    );
-    let _ = writeln!(s, "## At the training density\n");
-    let _ = writeln!(
-        s,
-        "| humans | method | success | collision | timeout | nav time (s) | discomfort freq. | min separation (m) | path length (m) |\n|---|---|---|---|---|---|---|---|---|"
-    );
-    for &h in &plan.humans {
-        for (method, _) in METHODS {
-            if let Some(m) = get(h, method, h) {
-                let _ = writeln!(
-                    s,
-                    "| {h} | {method} | {} | {} | {} |",
-                    outcome_cells(m),
-                    opt_ci(m.min_distance, m.min_distance_ci),
-                    opt_ci(m.path_length, m.path_length_ci),
-                );
-            }
-        }
-    }
-    for (title, f) in [
-        (
-            "success rate",
-            (|m: &Metrics| m.success_rate) as fn(&Metrics) -> f64,
-        ),
-        ("discomfort frequency", |m: &Metrics| m.discomfort_frequency),
-    ] {
-        let _ = writeln!(
-            s,
-            "\n## Generalisation: {title} (rows: trained at, columns: tested at)\n"
-        );
-        let header: Vec<String> = plan.humans.iter().map(|t| format!("{t} humans")).collect();
-        let _ = writeln!(s, "| method | trained at | {} |", header.join(" | "));
-        let _ = writeln!(s, "|---|---|{}", "---|".repeat(plan.humans.len()));
-        for (method, _) in METHODS {
-            for &h in &plan.humans {
-                let cells: Vec<String> = plan
-                    .humans
-                    .iter()
-                    .map(|&t| get(h, method, t).map_or("-".into(), |m| format!("{:.3}", f(m))))
-                    .collect();
-                let _ = writeln!(s, "| {method} | {h} | {} |", cells.join(" | "));
-            }
-        }
-    }
-    let _ = writeln!(s, "\n## The slides' claims, checked here\n");
-    for &h in &plan.humans {
-        if let (Some(a), Some(b)) = (get(h, "sarl", h), get(h, "sarl_f", h)) {
-            let _ = writeln!(
-                s,
-                "- {h} humans: discomfort SARL_f {:.3} vs SARL {:.3} ({}); success SARL_f {:.3} vs SARL {:.3} ({}).",
-                b.discomfort_frequency,
-                a.discomfort_frequency,
-                if b.discomfort_frequency < a.discomfort_frequency {
-                    "lower, as claimed"
-                } else {
-                    "not lower"
-                },
-                b.success_rate,
-                a.success_rate,
-                match (h <= 10, b.success_rate < a.success_rate) {
-                    (true, true) => "lower, as claimed at 5 and 10",
-                    (true, false) => "not lower, unlike the slides at 5 and 10",
-                    (false, false) => "not lower, as claimed at 15 and 20",
-                    (false, true) => "lower, unlike the slides at 15 and 20",
-                }
-            );
-        }
-    }
-    predictor_and_cost(plan, &mut s)?;
-    plots_and_renders(plan, &mut s)?;
-    Ok(s)
-}
-
-/// The wall time of a finished training: the last `wall_seconds` of its `train.csv`.
-pub(crate) fn train_wall_seconds(csv: &Path) -> Result<f64> {
-    let text =
-        std::fs::read_to_string(csv).with_context(|| format!("reading {}", csv.display()))?;
-    let mut lines = text.lines();
-    let header = lines.next().unwrap_or_default();
-    let col = header
-        .split(',')
-        .position(|c| c == "wall_seconds")
-        .with_context(|| format!("{} has no wall_seconds column", csv.display()))?;
-    lines
-        .rev()
-        .find_map(|l| l.split(',').nth(col)?.parse::<f64>().ok())
-        .with_context(|| format!("{} has no timed row", csv.display()))
-}
-
-/// The predictor's last fit per density (held-out accuracy, probe order) and what the
-/// predictor cost in wall time against plain SARL on the same schedule.
-fn predictor_and_cost(plan: &SarlFPlan, s: &mut String) -> Result<()> {
-    let _ = writeln!(
-        s,
-        "\n## Reward predictor at the end of training\n\n\
-         Held-out pairwise ranking accuracy of the last refit (state pairs uniform and \
-         class-balanced, 8-step segment pairs) and the probe rewards (acceptance: state >= 0.95, \
-         segment >= 0.9, Success > Other > Discomfort > Collision).\n\n\
-         | humans | fits | state acc. | balanced | segment acc. | Success | Other | Discomfort | Collision | probes ordered |\n\
-         |---|---|---|---|---|---|---|---|---|---|"
-    );
-    for &h in &plan.humans {
-        let csv = train_dir(plan, h, "sarl_f").join("predictor.csv");
-        let Ok(fits) = socnav_render::probes_plot::read(&csv) else {
-            continue;
-        };
-        let Some(last) = fits.last() else { continue };
-        let p = last.probes;
-        let ordered = p[0] > p[1] && p[1] > p[2] && p[2] > p[3];
-        let _ = writeln!(
-            s,
-            "| {h} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} |",
-            fits.len(),
-            last.accuracy[0],
-            last.accuracy[1],
-            last.accuracy[2],
-            p[0],
-            p[1],
-            p[2],
-            p[3],
-            if ordered { "yes" } else { "no" }
-        );
-    }
-    let _ = writeln!(
-        s,
-        "\n## Training cost\n\n\
-         Wall time of each training as logged in its `train.csv` (demonstrations, predictor \
-         warm-up, imitation, RL; the acceptance bound is SARL_f <= 1.5x SARL). Trainings that \
-         ran while other work shared the cores are not comparable across rows, only within.\n\n\
-         | humans | SARL (min) | SARL_f (min) | ratio |\n|---|---|---|---|"
-    );
-    for &h in &plan.humans {
-        let a = train_wall_seconds(&train_dir(plan, h, "sarl").join("train.csv"));
-        let b = train_wall_seconds(&train_dir(plan, h, "sarl_f").join("train.csv"));
-        if let (Ok(a), Ok(b)) = (a, b) {
-            let _ = writeln!(
-                s,
-                "| {h} | {:.1} | {:.1} | {:.2} |",
-                a / 60.0,
-                b / 60.0,
-                b / a
-            );
-        }
-    }
-    Ok(())
-}
-
-fn plots_and_renders(plan: &SarlFPlan, s: &mut String) -> Result<()> {
-    let plots = plan.output.join("plots");
-    std::fs::create_dir_all(&plots).context("creating plots/")?;
-    let write_png = |path: &Path, canvas: socnav_render::canvas::Canvas| -> Result<()> {
-        socnav_render::replay::write_atomic(path, &canvas.png())
-            .with_context(|| format!("writing {}", path.display()))
-    };
-    let _ = writeln!(s, "\n## Plots and renders\n");
-    for &h in &plan.humans {
-        let mut bars = Vec::new();
-        let mut curves = Vec::new();
-        for (method, _) in METHODS {
-            let e = eval_dir(plan, h, method, h);
-            bars.push((
-                method.to_string(),
-                socnav_render::eval_plot::read_dir_metrics(&e)?,
-            ));
-            let csv = train_dir(plan, h, method).join("train.csv");
-            curves.push((method.to_string(), socnav_render::train_csv::read(&csv)?));
-        }
-        let bar_png = plots.join(format!("h{h}-eval.png"));
-        write_png(&bar_png, socnav_render::eval_plot::eval_bars(&bars)?)?;
-        let curve_png = plots.join(format!("h{h}-train.png"));
-        write_png(
-            &curve_png,
-            socnav_render::curves::learning_curves(&curves, 200)?,
-        )?;
-        let _ = writeln!(
-            s,
-            "### {h} humans\n\n![test metrics](plots/h{h}-eval.png)\n\n![learning curves](plots/h{h}-train.png)\n"
-        );
-        let probes_csv = train_dir(plan, h, "sarl_f").join("predictor.csv");
-        if let Ok(fits) = socnav_render::probes_plot::read(&probes_csv) {
-            write_png(
-                &plots.join(format!("h{h}-probes.png")),
-                socnav_render::probes_plot::probes_figure(&fits)?,
-            )?;
-            let _ = writeln!(s, "![reward predictor probes](plots/h{h}-probes.png)\n");
-        }
-        for (case, why) in differing_cases(plan, h)? {
-            let renders = plan.output.join("renders");
-            std::fs::create_dir_all(&renders).context("creating renders/")?;
-            let mut cells = Vec::new();
-            for (method, _) in METHODS {
-                let jsonl = eval_dir(plan, h, method, h).join("episodes.jsonl");
-                let log = socnav_render::episodes::load_case(&jsonl, case)?;
-                let name = format!("h{h}-case{case}-{method}.gif");
-                socnav_render::render_episode(&log, &renders.join(&name), &Default::default())?;
-                cells.push(format!("![{method}](renders/{name})"));
-            }
-            let _ = writeln!(
-                s,
-                "Test case {case} ({why}):\n\n| SARL | SARL_f |\n|---|---|\n| {} | {} |\n",
-                cells[0], cells[1]
-            );
-        }
-    }
-    Ok(())
-}
-
-/// Up to two test cases where SARL and SARL_f behave most differently at `h` humans: the
-/// first where one reaches the goal and the other does not, and the one where both reach it
-/// with the largest difference in navigation time (a detour or a wait).
-fn differing_cases(plan: &SarlFPlan, h: u32) -> Result<Vec<(u64, String)>> {
-    let read = |method: &str| -> Result<Vec<EpisodeLog>> {
-        let path = eval_dir(plan, h, method, h).join("episodes.jsonl");
-        socnav_sim::episode::read_jsonl(&path)
-            .with_context(|| format!("reading {}", path.display()))
-    };
-    let (a, b) = (read("sarl")?, read("sarl_f")?);
-    let mut outcome: Option<(u64, String)> = None;
-    let mut timing: Option<(usize, u64, String)> = None;
-    for (x, y) in a.iter().zip(&b) {
-        let (xs, ys) = (
-            matches!(x.outcome, Outcome::ReachGoal),
-            matches!(y.outcome, Outcome::ReachGoal),
-        );
-        if xs != ys {
-            if outcome.is_none() {
-                let why = format!("SARL: {}, SARL_f: {}", x.outcome.name(), y.outcome.name());
-                outcome = Some((x.case.case, why));
-            }
-        } else if xs {
-            let (tx, ty) = (x.steps.len(), y.steps.len());
-            if timing.as_ref().is_none_or(|t| tx.abs_diff(ty) > t.0) {
-                let why = format!("both reach the goal, in {tx} vs {ty} steps");
-                timing = Some((tx.abs_diff(ty), x.case.case, why));
-            }
-        }
-    }
-    Ok(outcome
-        .into_iter()
-        .chain(timing.map(|(_, c, w)| (c, w)))
-        .collect())
 }

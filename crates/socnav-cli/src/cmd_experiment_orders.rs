@@ -10,9 +10,9 @@
 //! DIR/A-B-C`, and this command picks them up; like there, every stage resumes.
 
 use crate::cmd_experiment::{
-    SarlFPlan, eval_dir, evaluate, outcome_cells, schedule_summary, train_dir, train_into,
-    train_wall_seconds,
+    SarlFPlan, eval_dir, evaluate, schedule_summary, train_dir, train_into,
 };
+use crate::cmd_experiment_report::{outcome_cells, train_wall_seconds};
 use anyhow::{Context, Result, bail};
 use socnav_eval::Metrics;
 use socnav_eval::report::write_json;

@@ -9,6 +9,7 @@ mod cmd_config;
 mod cmd_eval;
 mod cmd_experiment;
 mod cmd_experiment_orders;
+mod cmd_experiment_report;
 mod cmd_goal;
 mod cmd_goal_args;
 mod cmd_goal_bridge;
