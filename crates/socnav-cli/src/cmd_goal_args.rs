@@ -100,6 +100,26 @@ pub struct ExpertArgs {
     /// waiting for them.
     #[arg(long, default_value_t = 0.0, value_name = "M/S")]
     pub expert_min_speed: f64,
+    /// How far ahead the expert's obstacle-avoiding search rolls out its candidate
+    /// commands against obstacles moving at constant velocity, seconds, in (0, 10].
+    #[arg(long, default_value_t = 1.6, value_name = "S")]
+    pub expert_horizon: f64,
+    /// Linear x angular velocity samples of that search, e.g. 6x11 (v in 2..=50, omega in
+    /// 3..=101).
+    #[arg(long, default_value = "6x11", value_name = "VxW", value_parser = parse_samples)]
+    pub expert_samples: (usize, usize),
+}
+
+fn parse_samples(s: &str) -> Result<(usize, usize), String> {
+    let (v, w) = s
+        .split_once('x')
+        .ok_or_else(|| format!("{s:?}: expected VxW, e.g. 6x11"))?;
+    let n = |t: &str| {
+        t.trim()
+            .parse::<usize>()
+            .map_err(|e| format!("{s:?}: {t:?} is not a count ({e})"))
+    };
+    Ok((n(v)?, n(w)?))
 }
 
 impl Default for ExpertArgs {
@@ -111,6 +131,8 @@ impl Default for ExpertArgs {
             expert_static_gap: 0.2,
             expert_dynamic_gap: 0.4,
             expert_min_speed: 0.0,
+            expert_horizon: 1.6,
+            expert_samples: (6, 11),
         }
     }
 }
@@ -316,4 +338,21 @@ pub struct GoalBridgeArgs {
     /// Loopback: first seed.
     #[arg(long, default_value_t = 1_000_000)]
     pub seed: u64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_samples;
+
+    #[test]
+    fn expert_samples_parse_as_v_by_omega_and_name_the_bad_part() {
+        assert_eq!(parse_samples("6x11"), Ok((6, 11)));
+        assert_eq!(parse_samples(" 8 x 21 "), Ok((8, 21)));
+        assert!(parse_samples("611").unwrap_err().contains("expected VxW"));
+        assert!(
+            parse_samples("6xq")
+                .unwrap_err()
+                .contains("\"q\" is not a count")
+        );
+    }
 }
