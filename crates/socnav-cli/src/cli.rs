@@ -519,6 +519,11 @@ pub enum BenchCommand {
         /// Print JSON: `{"act_ms": [{"policy","humans","ms"}], "train_batch_ms": [{"policy","humans","batch","ms"}]}`.
         #[arg(long)]
         json: bool,
+        /// Also time action selection with the reward predictor in the look-ahead (SARL_f's
+        /// case: a second network of SARL's size scores the 81 next states), rows with
+        /// `"reward": "predictor"`.
+        #[arg(long)]
+        with_predictor: bool,
     },
 }
 

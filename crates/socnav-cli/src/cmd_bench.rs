@@ -116,6 +116,8 @@ pub fn run(humans: &[u32], seconds: f64, json: bool) -> Result<()> {
 #[derive(Debug, Serialize)]
 struct ActRow {
     policy: &'static str,
+    /// The look-ahead's reward: `crowdnav` (the scalar) or `predictor` (SARL_f's f).
+    reward: &'static str,
     humans: u32,
     ms: f64,
     /// Achieved rate of the network's multiply-adds (2 FLOP each), for comparison with the
@@ -160,11 +162,13 @@ pub fn policy(
     humans: &[u32],
     repeats: usize,
     json: bool,
+    with_predictor: bool,
 ) -> Result<()> {
     use socnav_learn::learner::Learner;
     use socnav_learn::memory::{ReplayMemory, Sample};
+    use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
     use socnav_learn::{CrowdNavReward, ValueNetwork, ValuePolicy};
-    use std::sync::Arc;
+    use std::sync::{Arc, RwLock};
     if repeats == 0 {
         bail!("--repeats must be at least 1");
     }
@@ -194,29 +198,53 @@ pub fn policy(
                 case: Some(0),
                 multiagent: true,
             })?;
-            let mut policy = ValuePolicy::new(
-                net.clone(),
-                Arc::new(CrowdNavReward),
-                0.9,
-                socnav_sim::Kinematics::Holonomic,
-                std::f64::consts::FRAC_PI_4,
-            );
-            let world = env.world_mut();
-            let plan = world.plan();
-            let mut times = Vec::with_capacity(repeats);
-            for _ in 0..repeats + 3 {
-                let t = Instant::now();
-                std::hint::black_box(policy.greedy(world, &plan.next_states));
-                times.push(t.elapsed().as_secs_f64() * 1e3);
-            }
-            let ms = median(times[3..].to_vec());
-            let flop = 2.0 * net.macs(81, h as usize) as f64;
-            out.act_ms.push(ActRow {
-                policy: kind.name(),
-                humans: h,
-                ms,
-                gflops: flop / (ms * 1e6),
+            let predictor = with_predictor.then(|| {
+                let config = socnav_learn::reward_config::PredictorConfig::default();
+                RewardPredictor::new(
+                    socnav_mo::ObjectiveOrder::from_names(&["collision", "discomfort", "goal"])
+                        .expect("the default order is valid"),
+                    config.fit(),
+                    &config.sizes,
+                    socnav_sim::Kinematics::Holonomic,
+                    0,
+                )
             });
+            let mut sources: Vec<(&'static str, Arc<dyn socnav_learn::RewardSource>, usize)> =
+                vec![("crowdnav", Arc::new(CrowdNavReward), 0)];
+            if let Some(p) = predictor {
+                let macs = p.net.macs(81, h as usize);
+                sources.push((
+                    "predictor",
+                    Arc::new(PredictorReward::new(Arc::new(RwLock::new(p)))),
+                    macs,
+                ));
+            }
+            for (reward, source, extra_macs) in sources {
+                let mut policy = ValuePolicy::new(
+                    net.clone(),
+                    source,
+                    0.9,
+                    socnav_sim::Kinematics::Holonomic,
+                    std::f64::consts::FRAC_PI_4,
+                );
+                let world = env.world_mut();
+                let plan = world.plan();
+                let mut times = Vec::with_capacity(repeats);
+                for _ in 0..repeats + 3 {
+                    let t = Instant::now();
+                    std::hint::black_box(policy.greedy(world, &plan.next_states));
+                    times.push(t.elapsed().as_secs_f64() * 1e3);
+                }
+                let ms = median(times[3..].to_vec());
+                let flop = 2.0 * (net.macs(81, h as usize) + extra_macs) as f64;
+                out.act_ms.push(ActRow {
+                    policy: kind.name(),
+                    reward,
+                    humans: h,
+                    ms,
+                    gflops: flop / (ms * 1e6),
+                });
+            }
         }
         // One training batch: B = 100 states of 5 humans, one thread.
         let width = net.encoding().row_width();
@@ -255,7 +283,7 @@ pub fn policy(
         let act = out
             .act_ms
             .iter()
-            .find(|r| r.policy == kind.name() && r.humans == 5)
+            .find(|r| r.policy == kind.name() && r.reward == "crowdnav" && r.humans == 5)
             .map_or(1.0, |r| r.ms);
         let steps = 30.0;
         let ms = (50.0 * 1000.0 + 10_000.0 * 100.0) * batch_ms[1]
@@ -275,9 +303,14 @@ pub fn policy(
         "action selection (81 one-step look-aheads in one batch), one thread, median of {repeats}:"
     );
     for r in &out.act_ms {
+        let name = if r.reward == "predictor" {
+            format!("{}+f", r.policy)
+        } else {
+            r.policy.to_string()
+        };
         println!(
-            "  {:<8} {:>3} humans  {:>8.3} ms  ({:.0} GFLOP/s)",
-            r.policy, r.humans, r.ms, r.gflops
+            "  {:<10} {:>3} humans  {:>8.3} ms  ({:.0} GFLOP/s)",
+            name, r.humans, r.ms, r.gflops
         );
     }
     println!("one training batch (forward + backward + SGD step), B = 100, 5 humans:");

@@ -126,14 +126,12 @@ pub(crate) fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
         horizon: a.expert_horizon,
         v_samples: a.expert_samples.0,
         omega_samples: a.expert_samples.1,
-        ..ExpertParams::default()
     };
-    p.validate()
-        .map_err(|(field, e)| match field {
-            "v_samples" => anyhow::anyhow!("--expert-samples: v samples {e}"),
-            "omega_samples" => anyhow::anyhow!("--expert-samples: omega samples {e}"),
-            _ => anyhow::anyhow!("--expert-{} {e}", field.replace('_', "-")),
-        })?;
+    p.validate().map_err(|(field, e)| match field {
+        "v_samples" => anyhow::anyhow!("--expert-samples: v samples {e}"),
+        "omega_samples" => anyhow::anyhow!("--expert-samples: omega samples {e}"),
+        _ => anyhow::anyhow!("--expert-{} {e}", field.replace('_', "-")),
+    })?;
     Ok(p)
 }
 

@@ -37,7 +37,7 @@ pub fn look_ahead_reward(reward_model: Option<&Path>) -> Result<Arc<dyn RewardSo
             let predictor = RewardPredictor::load_model(p)
                 .map_err(anyhow::Error::msg)
                 .with_context(|| format!("loading reward model {}", p.display()))?;
-            Arc::new(PredictorReward(Arc::new(RwLock::new(predictor))))
+            Arc::new(PredictorReward::new(Arc::new(RwLock::new(predictor))))
         }
         None => Arc::new(CrowdNavReward),
     })

@@ -83,7 +83,7 @@ impl PredictorRun {
 
     /// The training reward backed by this predictor.
     pub fn source(&self) -> Arc<dyn RewardSource> {
-        Arc::new(PredictorReward(self.predictor.clone()))
+        Arc::new(PredictorReward::new(self.predictor.clone()))
     }
 
     fn write(&mut self) -> std::sync::RwLockWriteGuard<'_, RewardPredictor> {

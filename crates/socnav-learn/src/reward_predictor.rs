@@ -33,7 +33,7 @@ use socnav_mo::ObjectiveOrder;
 use socnav_nn::{Groups, Matrix, Sgd, SplitMix64, Tape, TapePool};
 use socnav_sim::{Kinematics, Objective, Transition};
 use std::collections::BTreeMap;
-use std::sync::{Arc, RwLock};
+use std::sync::{Arc, Mutex, RwLock};
 
 /// How the predictor is fitted (every field documented with its default and why).
 #[derive(Clone, Debug, PartialEq)]
@@ -163,6 +163,13 @@ impl RewardPredictor {
     /// Raw f of every sample of `batch` (only its first 13 columns are read, so the rows of
     /// any value network's encoding work).
     pub fn raw(&self, batch: &StateBatch) -> Vec<f32> {
+        self.raw_pooled(batch, &mut TapePool::default())
+    }
+
+    /// As [`RewardPredictor::raw`], with the forward pass's buffers from (and back to)
+    /// `pool`: the look-ahead calls it every step on 81 states, whose megabyte-sized
+    /// buffers would otherwise be returned to the OS and faulted in again each time.
+    pub fn raw_pooled(&self, batch: &StateBatch, pool: &mut TapePool) -> Vec<f32> {
         let joint;
         let batch = if batch.rows.cols == JOINT_DIM {
             batch
@@ -170,13 +177,18 @@ impl RewardPredictor {
             joint = joint_only(batch);
             &joint
         };
-        self.net.values(batch).0
+        self.net.values_pooled(batch, pool).0
     }
 
     /// The calibrated reward of every sample of `batch`, clipped to
     /// [-[`REWARD_CLIP`](crate::reward_calibration::REWARD_CLIP), +REWARD_CLIP].
     pub fn predict(&self, batch: &StateBatch) -> Vec<f64> {
-        self.raw(batch)
+        self.predict_pooled(batch, &mut TapePool::default())
+    }
+
+    /// As [`RewardPredictor::predict`], allocating from `pool`.
+    pub fn predict_pooled(&self, batch: &StateBatch, pool: &mut TapePool) -> Vec<f64> {
+        self.raw_pooled(batch, pool)
             .into_iter()
             .map(|f| self.calibration.apply(f))
             .collect()
@@ -476,13 +488,33 @@ fn joint_only_owned(batch: StateBatch) -> StateBatch {
 }
 
 /// The predictor as a training reward: `f(s_{t+1})`, normalised. Shared behind a lock so
-/// the trainer can refit it while policies hold it.
-#[derive(Clone, Debug)]
-pub struct PredictorReward(pub Arc<RwLock<RewardPredictor>>);
+/// the trainer can refit it while policies hold it; each clone keeps its own scratch
+/// buffers for the forward pass (a clone per rollout thread never waits on another's).
+#[derive(Debug)]
+pub struct PredictorReward {
+    predictor: Arc<RwLock<RewardPredictor>>,
+    pool: Mutex<TapePool>,
+}
+
+impl PredictorReward {
+    /// The reward backed by `predictor`.
+    pub fn new(predictor: Arc<RwLock<RewardPredictor>>) -> Self {
+        Self {
+            predictor,
+            pool: Mutex::default(),
+        }
+    }
+}
+
+impl Clone for PredictorReward {
+    fn clone(&self) -> Self {
+        Self::new(self.predictor.clone())
+    }
+}
 
 impl RewardSource for PredictorReward {
     fn name(&self) -> String {
-        let p = self.0.read().unwrap_or_else(|e| e.into_inner());
+        let p = self.predictor.read().unwrap_or_else(|e| e.into_inner());
         format!("predictor({})", p.order.names())
     }
     fn needs_next_states(&self) -> bool {
@@ -491,7 +523,12 @@ impl RewardSource for PredictorReward {
     fn rewards(&self, transitions: &[Transition], next: Option<&StateBatch>, out: &mut Vec<f64>) {
         let next = next.expect("a predictor reward is always given the next states");
         debug_assert_eq!(next.len(), transitions.len());
-        let p = self.0.read().unwrap_or_else(|e| e.into_inner());
-        out.extend(p.predict(next));
+        let p = self.predictor.read().unwrap_or_else(|e| e.into_inner());
+        // Scratch buffers only: a caller that finds them in use (two threads sharing one
+        // source) computes with fresh ones, with the same result.
+        match self.pool.try_lock() {
+            Ok(mut pool) => out.extend(p.predict_pooled(next, &mut pool)),
+            Err(_) => out.extend(p.predict(next)),
+        }
     }
 }
