@@ -368,7 +368,7 @@ fn train_writes_a_run_directory_that_eval_can_load() {
 }
 
 #[test]
-fn bench_policy_json_has_act_and_batch_rows() {
+fn bench_policy_json_has_act_rows_with_and_without_the_predictor_and_batch_rows() {
     let o = socnav(&[
         "bench",
         "policy",
@@ -379,11 +379,15 @@ fn bench_policy_json_has_act_and_batch_rows() {
         "--repeats",
         "2",
         "--json",
+        "--with-predictor",
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["act_ms"][0]["policy"], "sarl");
     assert_eq!(v["act_ms"][0]["humans"], 5);
+    assert_eq!(v["act_ms"][0]["reward"], "crowdnav");
+    assert_eq!(v["act_ms"][1]["reward"], "predictor");
+    assert!(v["act_ms"][1]["ms"].as_f64().unwrap() > 0.0);
     assert_eq!(v["train_batch_ms"][0]["batch"], 100);
     assert!(v["train_batch_ms"][0]["ms"].as_f64().unwrap() > 0.0);
 }
