@@ -7,13 +7,15 @@ use crate::cmd_goal_args::{
     DemosArgs, ExpertArgs, GoalCommand, GoalEvalArgs, GoalPolicy, LayoutName,
 };
 use crate::progress::bar;
-use anyhow::Context;
+use anyhow::{Context, bail};
 use socnav_eval::report::write_atomic;
 use socnav_goal::{
     DemoFrame, DemoHeader, DemoWriter, Expert, ExpertParams, GoalMap, GoalOutcome, GoalWorld,
     SensorLayout,
 };
-use socnav_goal_learn::{DqnController, GoalController, SlController, Summary, run_episode};
+use socnav_goal_learn::{
+    DqnController, GoalController, SlController, SlEnsemble, Summary, run_episode,
+};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -224,12 +226,24 @@ fn controller_with(
 
 fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     let map = load_map(&a.map)?;
-    let mut c = controller_with(
-        a.policy,
-        a.model.as_deref(),
-        &map,
-        expert_params(&a.expert)?,
-    )?;
+    let mut c: Box<dyn GoalController> = match (a.policy, a.model.as_slice()) {
+        (GoalPolicy::Sl, models) if models.len() > 1 => {
+            let members = models
+                .iter()
+                .map(|m| SlController::load(m).with_context(|| format!("--model {}", m.display())))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            Box::new(SlEnsemble::new(members).context("--model (ensemble)")?)
+        }
+        (GoalPolicy::Dqn | GoalPolicy::Expert, models) if models.len() > 1 => {
+            bail!("several --model files make an ensemble of sl models only")
+        }
+        (policy, models) => controller_with(
+            policy,
+            models.first().map(|m| m.as_path()),
+            &map,
+            expert_params(&a.expert)?,
+        )?,
+    };
     let pb = bar(a.episodes, "episodes");
     let results: Vec<_> = (0..a.episodes)
         .map(|k| {

@@ -227,9 +227,10 @@ pub struct GoalEvalArgs {
     /// Which controller.
     #[arg(long, value_enum)]
     pub policy: GoalPolicy,
-    /// Model file (sl, dqn).
+    /// Model file (sl, dqn). With sl, several `--model` files drive as one ensemble: each
+    /// frame's command is decoded from the mean of their outputs.
     #[arg(long, value_name = "FILE")]
-    pub model: Option<PathBuf>,
+    pub model: Vec<PathBuf>,
     /// Map file.
     #[arg(long, value_name = "FILE")]
     pub map: PathBuf,

@@ -19,6 +19,7 @@ pub mod net;
 pub mod sl;
 pub mod sl_config;
 pub mod sl_controller;
+pub mod sl_ensemble;
 
 pub use controller::{EpisodeResult, GoalController, SensingController, Summary, run_episode};
 pub use dagger::{DaggerConfig, DaggerLog, DaggerRound, dagger, drive_and_label};
@@ -28,3 +29,4 @@ pub use sl::{
     SlConfig, SlController, SlOutcome, SlScales, demo_episodes, odometry_features, sl_features,
     sl_input_width, sl_width, train_sl, train_sl_episodes, train_sl_from,
 };
+pub use sl_ensemble::SlEnsemble;

@@ -7,8 +7,8 @@ use socnav_goal::{
 };
 use socnav_goal_learn::{
     DaggerConfig, DqnConfig, DqnController, EpisodeResult, GoalController, LearnError, SlConfig,
-    SlController, Summary, dagger, demo_episodes, drive_and_label, run_episode, sl_input_width,
-    train_dqn, train_sl,
+    SlController, SlEnsemble, Summary, dagger, demo_episodes, drive_and_label, run_episode,
+    sl_input_width, train_dqn, train_sl,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -478,4 +478,30 @@ fn committed_models_keep_their_measured_success_on_first_open_cases() {
     let (d, s) = (reached(&mut dqn), reached(&mut sl));
     assert!(d >= 17, "DQN reached {d}/20");
     assert!(s >= 15, "SL reached {s}/20");
+}
+
+#[test]
+fn an_ensemble_of_copies_drives_like_its_model_and_refuses_members_that_differ() {
+    let m = map("open");
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let sl = SlController::load(&models.join("goal-sl.safetensors")).unwrap();
+    let f = vec![0.3f32; sl.net.input];
+    let pair = SlEnsemble::new(vec![sl.clone(), sl.clone()]).unwrap();
+    assert_eq!(pair.len(), 2);
+    assert_eq!(pair.predict(&f), sl.predict(&f));
+    let (mut single, mut copies) = (sl.clone(), pair.clone());
+    for k in 0..5 {
+        let a = run_episode(&m, 1_000_000 + k, &mut single, None);
+        let b = run_episode(&m, 1_000_000 + k, &mut copies, None);
+        assert_eq!((a.outcome, a.distance), (b.outcome, b.distance), "seed {k}");
+    }
+    let mut other = sl.clone();
+    other.history = !other.history;
+    let e = SlEnsemble::new(vec![sl, other]).unwrap_err().to_string();
+    assert!(
+        e.contains("model 2 differs from model 1 in its history"),
+        "{e}"
+    );
+    let e = SlEnsemble::new(Vec::new()).unwrap_err().to_string();
+    assert!(e.contains("at least one model"), "{e}");
 }
