@@ -271,6 +271,13 @@ fn help_teaches_the_main_commands() {
 
 const TINY_TRAIN: &str = "test_episodes = 5\n[imitation]\nepisodes = 10\nepochs = 2\n[rl]\nepisodes = 6\nbatches_per_episode = 3\nevaluation_interval = 3\ncheckpoint_interval = 3\n";
 
+/// [`TINY_TRAIN`] with a predictor that fits in a few dozen steps (SARL_f experiments).
+fn tiny_predictor_train() -> String {
+    format!(
+        "{TINY_TRAIN}[reward.predictor]\nwarmup_steps = 20\nrefit_interval = 3\nrefit_steps = 5\naccuracy_pairs = 50\n"
+    )
+}
+
 #[test]
 fn train_writes_a_run_directory_that_eval_can_load() {
     let dir = TempDir::new("train");
@@ -512,13 +519,7 @@ fn plot_train_reads_the_committed_run_and_rejects_an_empty_csv() {
 fn experiment_sarl_f_writes_matrix_report_renders_and_reuses_finished_stages() {
     let dir = TempDir::new("experiment");
     let cfg = dir.path("tiny.toml");
-    std::fs::write(
-        &cfg,
-        format!(
-            "{TINY_TRAIN}[reward.predictor]\nwarmup_steps = 20\nrefit_interval = 3\nrefit_steps = 5\naccuracy_pairs = 50\n"
-        ),
-    )
-    .unwrap();
+    std::fs::write(&cfg, tiny_predictor_train()).unwrap();
     let out = dir.path("exp");
     let args = [
         "experiment",
@@ -594,13 +595,7 @@ fn experiment_sarl_f_writes_matrix_report_renders_and_reuses_finished_stages() {
 fn experiment_orders_trains_each_permutation_once_and_reuses_one_trained_by_sarl_f() {
     let dir = TempDir::new("orders");
     let cfg = dir.path("tiny.toml");
-    std::fs::write(
-        &cfg,
-        format!(
-            "{TINY_TRAIN}[reward.predictor]\nwarmup_steps = 20\nrefit_interval = 3\nrefit_steps = 5\naccuracy_pairs = 50\n"
-        ),
-    )
-    .unwrap();
+    std::fs::write(&cfg, tiny_predictor_train()).unwrap();
     let out = dir.path("orders");
     // One order trained beforehand the way a parallel process would train it.
     let o = socnav(&[

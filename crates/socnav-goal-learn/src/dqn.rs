@@ -10,8 +10,9 @@
 
 use crate::adam::Adam;
 use crate::controller::{GoalController, Summary, run_episode};
-use crate::error::{LearnError, check};
+use crate::error::{LearnError, check, check_hidden};
 use crate::features::{sl_features, sl_width};
+use crate::model_meta::ModelMeta;
 use crate::net::Net;
 use serde::{Deserialize, Serialize};
 use socnav_goal::{
@@ -97,14 +98,7 @@ impl Default for DqnConfig {
 impl DqnConfig {
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), LearnError> {
-        check(
-            !self.hidden.is_empty()
-                && self.hidden.len() <= 8
-                && self.hidden.iter().all(|&h| (1..=4096).contains(&h)),
-            "hidden",
-            format!("{:?}", self.hidden),
-            "1..=8 layers of 1..=4096",
-        )?;
+        check_hidden(&self.hidden)?;
         check(
             (1..=100_000_000).contains(&self.steps),
             "steps",
@@ -244,36 +238,14 @@ impl DqnController {
     /// Loads a model saved by [`DqnController::save`].
     pub fn load(path: &Path) -> Result<Self, LearnError> {
         let (net, m) = Net::load(path)?;
-        let p = path.display().to_string();
-        let get = |k: &'static str| {
-            m.get(k).cloned().ok_or_else(|| LearnError::Metadata {
-                path: p.clone(),
-                field: k,
-                problem: "missing".into(),
-            })
-        };
-        if get("kind")? != "dqn" {
-            return Err(LearnError::Metadata {
-                path: p.clone(),
-                field: "kind",
-                problem: format!("`{}`, expected `dqn` (a DQN model)", get("kind")?),
-            });
-        }
-        let bad = |k: &'static str, e: String| LearnError::Metadata {
-            path: p.clone(),
-            field: k,
-            problem: e,
-        };
-        let layout: SensorLayout =
-            serde_json::from_str(&get("layout")?).map_err(|e| bad("layout", e.to_string()))?;
-        let actions: Vec<Command> =
-            serde_json::from_str(&get("actions")?).map_err(|e| bad("actions", e.to_string()))?;
-        let distance_scale: f64 = get("distance_scale")?
-            .parse()
-            .map_err(|_| bad("distance_scale", "not a number".into()))?;
-        let history = m.get("history").is_some_and(|h| h == "true");
+        let m = ModelMeta::new(path, m);
+        m.expect_kind("dqn", "a DQN model")?;
+        let layout: SensorLayout = m.json("layout")?;
+        let actions: Vec<Command> = m.json("actions")?;
+        let distance_scale: f64 = m.number("distance_scale")?;
+        let history = m.flag("history");
         if net.input != sl_width(layout.angles.len(), history) || net.output != actions.len() {
-            return Err(bad(
+            return Err(m.error(
                 "actions",
                 format!(
                     "{} rays and {} actions do not fit a network of {} inputs and {} outputs",

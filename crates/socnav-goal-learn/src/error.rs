@@ -51,3 +51,13 @@ pub fn check(
         })
     }
 }
+
+/// Checks the hidden widths of a controller network: 1 to 8 layers of 1 to 4096 units.
+pub fn check_hidden(hidden: &[usize]) -> Result<(), LearnError> {
+    check(
+        !hidden.is_empty() && hidden.len() <= 8 && hidden.iter().all(|&h| (1..=4096).contains(&h)),
+        "hidden",
+        format!("{hidden:?}"),
+        "1..=8 layers of 1..=4096",
+    )
+}

@@ -15,6 +15,7 @@ pub mod dagger;
 pub mod dqn;
 pub mod error;
 pub mod features;
+pub mod model_meta;
 pub mod net;
 pub mod sl;
 pub mod sl_config;

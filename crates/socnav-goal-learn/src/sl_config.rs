@@ -2,7 +2,7 @@
 //! network, optimiser, how v and omega are output (regressed or classified), which inputs
 //! it sees (reading changes, odometry) and how frames are weighted; validated once at load.
 
-use crate::error::{LearnError, check};
+use crate::error::{LearnError, check, check_hidden};
 use serde::{Deserialize, Serialize};
 
 /// Supervised training settings.
@@ -73,14 +73,7 @@ impl Default for SlConfig {
 impl SlConfig {
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), LearnError> {
-        check(
-            !self.hidden.is_empty()
-                && self.hidden.len() <= 8
-                && self.hidden.iter().all(|&h| (1..=4096).contains(&h)),
-            "hidden",
-            format!("{:?}", self.hidden),
-            "1..=8 layers of 1..=4096",
-        )?;
+        check_hidden(&self.hidden)?;
         check(
             (1..=100_000).contains(&self.epochs),
             "epochs",

@@ -5,6 +5,7 @@
 use crate::command_head::CommandHead;
 use crate::controller::{GoalController, SensingController};
 use crate::error::LearnError;
+use crate::model_meta::ModelMeta;
 use crate::net::Net;
 use socnav_goal::{Command, DriveLimits, GoalWorld, Observation, SensorLayout};
 use std::collections::BTreeMap;
@@ -37,6 +38,27 @@ pub struct SlController {
 }
 
 impl SlController {
+    /// The network input of one step: `obs`'s features with the reading changes since
+    /// `prev` (which becomes `obs`) and, with odometry, the `last` executed command.
+    pub fn inputs(
+        &self,
+        obs: Observation,
+        prev: &mut Option<Observation>,
+        last: Option<Command>,
+    ) -> Vec<f32> {
+        let mut f = step_features(
+            obs,
+            prev,
+            self.distance_scale,
+            self.layout.range,
+            self.history,
+        );
+        if self.odometry {
+            f.extend(odometry_features(last, self.v_max, self.omega_max));
+        }
+        f
+    }
+
     /// (v, omega) for a feature vector.
     pub fn predict(&self, features: &[f32]) -> (f64, f64) {
         let out = self.net.forward(features, 1);
@@ -67,98 +89,61 @@ impl SlController {
     /// Loads a model saved by [`SlController::save`].
     pub fn load(path: &Path) -> Result<Self, LearnError> {
         let (net, m) = Net::load(path)?;
-        let p = path.display().to_string();
-        let get = |k: &'static str| {
-            m.get(k).cloned().ok_or_else(|| LearnError::Metadata {
-                path: p.clone(),
-                field: k,
-                problem: "missing".into(),
-            })
-        };
-        if get("kind")? != "sl" {
-            return Err(LearnError::Metadata {
-                path: p.clone(),
-                field: "kind",
-                problem: format!("`{}`, expected `sl` (a supervised model)", get("kind")?),
-            });
-        }
-        let num = |k: &'static str| -> Result<f64, LearnError> {
-            get(k)?.parse().map_err(|_| LearnError::Metadata {
-                path: p.clone(),
-                field: k,
-                problem: "not a number".into(),
-            })
-        };
-        let layout: SensorLayout =
-            serde_json::from_str(&get("layout")?).map_err(|e| LearnError::Metadata {
-                path: p.clone(),
-                field: "layout",
-                problem: e.to_string(),
-            })?;
+        let m = ModelMeta::new(path, m);
+        m.expect_kind("sl", "a supervised model")?;
+        let layout: SensorLayout = m.json("layout")?;
         let bins = |k: &'static str| -> Result<usize, LearnError> {
-            get(k)?
+            m.get(k)?
                 .parse()
                 .ok()
                 .filter(|&b: &usize| b == 0 || (3..=255).contains(&b))
-                .ok_or_else(|| LearnError::Metadata {
-                    path: p.clone(),
-                    field: k,
-                    problem: "not 0 (regression) or a class count in 3..=255".into(),
-                })
+                .ok_or_else(|| m.error(k, "not 0 (regression) or a class count in 3..=255"))
         };
         // Models written before `v_bins` existed regress v.
         let head = CommandHead {
-            v_bins: if m.contains_key("v_bins") {
-                bins("v_bins")?
-            } else {
-                0
+            v_bins: match m.optional("v_bins") {
+                Some(_) => bins("v_bins")?,
+                None => 0,
             },
             omega_bins: bins("omega_bins")?,
             // Models written before `joint` existed classify v and omega apart.
-            joint: m.get("joint").is_some_and(|j| j == "true"),
-            v_quantile: match m.get("v_quantile") {
+            joint: m.flag("joint"),
+            v_quantile: match m.optional("v_quantile") {
                 None => 0.0,
                 Some(q) => q
                     .parse::<f32>()
                     .ok()
                     .filter(|q| (0.0..1.0).contains(q))
-                    .ok_or_else(|| LearnError::Metadata {
-                        path: p.clone(),
-                        field: "v_quantile",
-                        problem: format!("`{q}`, allowed a number in [0, 1)"),
+                    .ok_or_else(|| {
+                        m.error("v_quantile", format!("`{q}`, allowed a number in [0, 1)"))
                     })?,
             },
         };
         if head.joint && (head.v_bins == 0 || head.omega_bins == 0) {
-            return Err(LearnError::Metadata {
-                path: p.clone(),
-                field: "joint",
-                problem: "joint classes need v_bins and omega_bins > 0".into(),
-            });
+            return Err(m.error("joint", "joint classes need v_bins and omega_bins > 0"));
         }
-        // Models written before `history` existed have none: no history.
-        let history = m.get("history").is_some_and(|h| h == "true");
-        let odometry = m.get("odometry").is_some_and(|h| h == "true");
+        // Models written before `history` / `odometry` existed have neither.
+        let history = m.flag("history");
+        let odometry = m.flag("odometry");
         if net.input != sl_input_width(layout.angles.len(), history, odometry)
             || net.output != head.outputs()
         {
-            return Err(LearnError::Metadata {
-                path: p.clone(),
-                field: "layout",
-                problem: format!(
+            return Err(m.error(
+                "layout",
+                format!(
                     "{} rays do not fit a network of {} inputs and {} outputs",
                     layout.angles.len(),
                     net.input,
                     net.output
                 ),
-            });
+            ));
         }
         Ok(Self {
             net,
             layout,
-            distance_scale: num("distance_scale")?,
-            v_max: num("v_max")?,
-            omega_max: num("omega_max")?,
+            distance_scale: m.number("distance_scale")?,
+            v_max: m.number("v_max")?,
+            omega_max: m.number("omega_max")?,
             head,
             history,
             odometry,
@@ -179,20 +164,9 @@ impl SensingController for SlController {
     }
 
     fn act_observed(&mut self, obs: Observation, limits: DriveLimits) -> Command {
-        let mut f = step_features(
-            obs,
-            &mut self.prev,
-            self.distance_scale,
-            self.layout.range,
-            self.history,
-        );
-        if self.odometry {
-            f.extend(odometry_features(
-                self.last_command,
-                self.v_max,
-                self.omega_max,
-            ));
-        }
+        let mut prev = self.prev.take();
+        let f = self.inputs(obs, &mut prev, self.last_command);
+        self.prev = prev;
         let (v, omega) = self.predict(&f);
         // What the drive will execute (the simulator clamps the same way).
         let cmd = limits.clamp(Command { v, omega });

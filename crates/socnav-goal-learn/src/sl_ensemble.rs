@@ -9,7 +9,6 @@
 
 use crate::controller::{GoalController, SensingController};
 use crate::error::LearnError;
-use crate::features::{odometry_features, step_features};
 use crate::sl_controller::SlController;
 use socnav_goal::{Command, DriveLimits, GoalWorld, Observation, SensorLayout};
 
@@ -94,21 +93,8 @@ impl SensingController for SlEnsemble {
     }
 
     fn act_observed(&mut self, obs: Observation, limits: DriveLimits) -> Command {
-        let first = &self.members[0];
-        let mut f = step_features(
-            obs,
-            &mut self.prev,
-            first.distance_scale,
-            first.layout.range,
-            first.history,
-        );
-        if first.odometry {
-            f.extend(odometry_features(
-                self.last_command,
-                first.v_max,
-                first.omega_max,
-            ));
-        }
+        // Members see the same inputs (checked in `new`): the first one builds them.
+        let f = self.members[0].inputs(obs, &mut self.prev, self.last_command);
         let (v, omega) = self.predict(&f);
         let cmd = limits.clamp(Command { v, omega });
         self.last_command = Some(cmd);
