@@ -92,13 +92,21 @@ fn run<R: BufRead, W: Write>(d: &mut Driver, input: R, mut out: W) -> anyhow::Re
     }
     out.flush()?;
     d.controller.start();
+    let mut goal = bridge.goal();
     let mut sent = 0;
     for (n, line) in input.lines().enumerate() {
         let line = line.context("reading stdin")?;
         if line.trim().is_empty() {
             continue;
         }
-        let obs = match bridge.handle(&line) {
+        let handled = bridge.handle(&line);
+        if bridge.goal() != goal {
+            // A new goal starts a new run: forget the previous frame (reading changes,
+            // last command), as at the start of an episode.
+            goal = bridge.goal();
+            d.controller.start();
+        }
+        let obs = match handled {
             Ok(Some(obs)) => obs,
             Ok(None) => continue,
             Err(e) => {

@@ -118,10 +118,23 @@ struct PoseHolder {
     pose: RosPose,
 }
 
-/// `nav_msgs/Odometry` and `geometry_msgs/PoseStamped` both hold `pose.pose`.
+/// `nav_msgs/Odometry`: the pose is `pose.pose` (a `PoseWithCovariance`).
 #[derive(Deserialize)]
 struct NestedPose {
     pose: PoseHolder,
+}
+
+/// `geometry_msgs/PoseStamped`: the pose is `pose` (header alongside).
+#[derive(Deserialize)]
+struct StampedPose {
+    pose: RosPose,
+}
+
+/// Position and yaw of a ROS pose.
+fn planar(p: &RosPose) -> (Vec2, f64) {
+    let q = &p.orientation;
+    let yaw = (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+    (Vec2::new(p.position.x, p.position.y), yaw)
 }
 
 /// `sensor_msgs/LaserScan`.
@@ -212,6 +225,11 @@ impl Bridge {
         out
     }
 
+    /// The goal (from the goal topic, or fixed at start).
+    pub fn goal(&self) -> Option<Vec2> {
+        self.goal
+    }
+
     /// The robot's position and heading from the last odometry, and the goal.
     pub fn pose_and_goal(&self) -> Option<((Vec2, f64), Vec2)> {
         Some((self.pose?, self.goal?))
@@ -241,16 +259,14 @@ impl Bridge {
             message: e.to_string(),
         };
         let c = &self.config;
-        if env.topic == c.odom_topic || env.topic == c.goal_topic {
-            let p: NestedPose = serde_json::from_value(env.msg.clone()).map_err(parse_err)?;
-            let q = &p.pose.pose.orientation;
-            let yaw = (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-            let at = Vec2::new(p.pose.pose.position.x, p.pose.pose.position.y);
-            if env.topic == c.odom_topic {
-                self.pose = Some((at, yaw));
-            } else {
-                self.goal = Some(at);
-            }
+        if env.topic == c.odom_topic {
+            let p: NestedPose = serde_json::from_value(env.msg).map_err(parse_err)?;
+            self.pose = Some(planar(&p.pose.pose));
+            return Ok(None);
+        }
+        if env.topic == c.goal_topic {
+            let p: StampedPose = serde_json::from_value(env.msg).map_err(parse_err)?;
+            self.goal = Some(planar(&p.pose).0);
             return Ok(None);
         }
         if c.range_topics.is_empty() && env.topic == c.scan_topic {
@@ -414,25 +430,31 @@ pub mod loopback {
         .to_string()
     }
 
-    fn pose_msg(p: Vec2, yaw: f64) -> serde_json::Value {
-        serde_json::json!({"pose": {"pose": {
+    /// A `geometry_msgs/Pose` at `p` facing `yaw`.
+    fn pose(p: Vec2, yaw: f64) -> serde_json::Value {
+        serde_json::json!({
             "position": {"x": p.x, "y": p.y, "z": 0.0},
             "orientation": {"x": 0.0, "y": 0.0, "z": (yaw / 2.0).sin(), "w": (yaw / 2.0).cos()},
-        }}})
+        })
     }
 
-    /// An `Odometry` publication of the robot's pose.
+    /// An `Odometry` publication of the robot's pose (`msg.pose.pose`).
     pub fn odometry_line(world: &GoalWorld, topic: &str) -> String {
-        serde_json::json!({"op": "publish", "topic": topic,
-            "msg": pose_msg(world.pose.position, world.pose.heading)})
-        .to_string()
+        let msg = serde_json::json!({
+            "header": {"frame_id": "odom"},
+            "child_frame_id": "base_link",
+            "pose": {"pose": pose(world.pose.position, world.pose.heading)},
+        });
+        serde_json::json!({"op": "publish", "topic": topic, "msg": msg}).to_string()
     }
 
-    /// A `PoseStamped` publication of the goal.
+    /// A `PoseStamped` publication of the goal (`msg.pose`).
     pub fn goal_line(world: &GoalWorld, topic: &str) -> String {
-        let mut m = pose_msg(world.goal, 0.0);
-        m["header"] = serde_json::json!({"frame_id": "odom"});
-        serde_json::json!({"op": "publish", "topic": topic, "msg": m}).to_string()
+        let msg = serde_json::json!({
+            "header": {"frame_id": "odom"},
+            "pose": pose(world.goal, 0.0),
+        });
+        serde_json::json!({"op": "publish", "topic": topic, "msg": msg}).to_string()
     }
 }
 
@@ -460,8 +482,15 @@ mod tests {
         assert_eq!(b.handle(scan), Ok(None));
         let odom = r#"{"op":"publish","topic":"/odom","msg":{"pose":{"pose":{"position":{"x":0,"y":0,"z":0},"orientation":{"x":0,"y":0,"z":0,"w":1}}}}}"#;
         b.handle(odom).unwrap();
-        let goal = r#"{"op":"publish","topic":"/goal_pose","msg":{"pose":{"pose":{"position":{"x":0,"y":2},"orientation":{"w":1}}}}}"#;
+        let goal = r#"{"op":"publish","topic":"/goal_pose","msg":{"header":{"frame_id":"odom"},"pose":{"position":{"x":0,"y":2},"orientation":{"w":1}}}}"#;
         b.handle(goal).unwrap();
+        assert_eq!(b.goal(), Some(Vec2::new(0.0, 2.0)));
+        // The goal is a PoseStamped (`msg.pose`), not an Odometry (`msg.pose.pose`).
+        let e = b
+            .handle(&odom.replace("/odom", "/goal_pose"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("/goal_pose") && e.contains("position"), "{e}");
         let o = b.handle(scan).unwrap().unwrap();
         assert!((o.goal_distance - 2.0).abs() < 1e-12);
         assert!((o.heading_error - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
