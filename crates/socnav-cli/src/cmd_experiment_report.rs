@@ -43,7 +43,11 @@ pub(crate) fn outcome_cells(m: &Metrics) -> String {
         ci(m.collision_rate, m.collision_rate_ci),
         m.timeout_rate,
         opt_ci(Some(m.nav_time), m.nav_time_ci),
-        opt_ci(Some(m.discomfort_frequency), m.discomfort_frequency_ci),
+        // Three decimals: the methods and orders differ by thousandths here.
+        m.discomfort_frequency_ci.map_or_else(
+            || format!("{:.3}", m.discomfort_frequency),
+            |c| ci(m.discomfort_frequency, c)
+        ),
     )
 }
 

@@ -95,8 +95,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 output,
                 seed,
             };
-            let command: Vec<String> = std::env::args().collect();
-            cmd_experiment::sarl_f(&plan, &command.join(" "))?
+            cmd_experiment::sarl_f(&plan, &invocation())?
         }
         Command::Experiment(ExperimentCommand::Orders {
             objectives,
@@ -119,8 +118,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 output,
                 seed,
             };
-            let command: Vec<String> = std::env::args().collect();
-            cmd_experiment_orders::orders(&plan, &command.join(" "))?
+            cmd_experiment_orders::orders(&plan, &invocation())?
         }
         Command::Report(args) => cmd_report::run(args)?,
         Command::Experiment(ExperimentCommand::GoalSeeking(args)) => {
@@ -141,4 +139,13 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// The command line as a user would type it (`socnav ...`, whatever path the binary ran
+/// from), for reports that say how they were made.
+fn invocation() -> String {
+    std::iter::once("socnav".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ")
 }

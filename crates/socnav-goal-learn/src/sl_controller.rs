@@ -5,13 +5,13 @@
 use crate::command_head::CommandHead;
 use crate::controller::{GoalController, SensingController};
 use crate::error::LearnError;
+use crate::features::{odometry_features, sl_input_width, step_features};
 use crate::model_meta::ModelMeta;
 use crate::net::Net;
 use socnav_goal::{Command, DriveLimits, GoalWorld, Observation, SensorLayout};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::features::{odometry_features, sl_input_width, step_features};
 /// The trained regressor as a controller.
 #[derive(Clone, Debug)]
 pub struct SlController {
