@@ -536,7 +536,8 @@ pub enum ConfigCommand {
         #[command(flatten)]
         env: EnvArgs,
     },
-    /// Validate configuration files; prints each file's first error.
+    /// Validate configuration files (environment or training configs, told apart by their
+    /// keys); prints each file's first error.
     Check {
         /// Files to check.
         #[arg(required = true)]

@@ -1,10 +1,12 @@
-//! `socnav config show|check`.
+//! `socnav config show|check`: the resolved environment, and validation of environment
+//! and training config files (told apart by their keys).
 
 use crate::cli::EnvArgs;
 use crate::env_args;
 use anyhow::{Result, bail};
+use socnav_learn::TrainConfig;
 use socnav_sim::{EnvConfig, Phase};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Prints the resolved configuration.
 pub fn show(env: &EnvArgs) -> Result<()> {
@@ -13,15 +15,46 @@ pub fn show(env: &EnvArgs) -> Result<()> {
     Ok(())
 }
 
-/// Validates each file; fails if any is invalid.
+/// Top-level keys only a training config has (`configs/train/*.toml`); a file with none
+/// of them is checked as an environment config (`configs/*.toml`).
+const TRAIN_KEYS: [&str; 6] = [
+    "policy",
+    "imitation",
+    "rl",
+    "batch_size",
+    "batch_parts",
+    "gamma",
+];
+
+/// Whether `path` reads as a training config (see [`TRAIN_KEYS`]).
+fn is_train_config(path: &Path) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| t.parse::<toml::Table>().ok())
+        .is_some_and(|t| TRAIN_KEYS.iter().any(|k| t.contains_key(*k)))
+}
+
+/// Validates each file, as a training config or an environment config by its keys;
+/// fails if any is invalid.
 pub fn check(files: &[PathBuf]) -> Result<()> {
     let mut bad = 0;
     for f in files {
-        match EnvConfig::load(f) {
-            Ok(_) => println!("ok      {}", f.display()),
+        let (kind, result) = if is_train_config(f) {
+            (
+                "training config",
+                TrainConfig::load(f).map(|_| ()).map_err(|e| e.to_string()),
+            )
+        } else {
+            (
+                "environment config",
+                EnvConfig::load(f).map(|_| ()).map_err(|e| e.to_string()),
+            )
+        };
+        match result {
+            Ok(()) => println!("ok      {} ({kind})", f.display()),
             Err(e) => {
                 bad += 1;
-                println!("invalid {e}");
+                println!("invalid {e} ({kind})");
             }
         }
     }

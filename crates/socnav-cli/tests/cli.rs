@@ -236,7 +236,7 @@ fn bad_config_and_arguments_name_the_problem() {
 }
 
 #[test]
-fn config_show_prints_a_loadable_complete_config() {
+fn config_show_prints_a_loadable_config_and_check_tells_environment_from_training_configs() {
     let dir = TempDir::new("show");
     let o = socnav(&["config", "show", "--humans", "12", "--visible-robot"]);
     assert!(o.status.success());
@@ -246,13 +246,25 @@ fn config_show_prints_a_loadable_complete_config() {
     assert_eq!(c.sim.human_num, 12);
     assert!(c.robot.visible);
     let presets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/crowdnav.toml");
+    let train = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/train/crowdnav.toml");
     let o = socnav(&[
         "config",
         "check",
         presets.to_str().unwrap(),
         path.to_str().unwrap(),
+        train.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("(environment config)") && text(&o).contains("(training config)"),
+        "{}",
+        text(&o)
+    );
+    let bad = dir.path("bad-train.toml");
+    std::fs::write(&bad, "policy = \"sarl\"\ngamma = 2.0\n").unwrap();
+    let o = socnav(&["config", "check", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(text(&o).contains("gamma"), "{}", text(&o));
 }
 
 #[test]
