@@ -488,8 +488,9 @@ fn joint_only_owned(batch: StateBatch) -> StateBatch {
 }
 
 /// The predictor as a training reward: `f(s_{t+1})`, normalised. Shared behind a lock so
-/// the trainer can refit it while policies hold it; each clone keeps its own scratch
-/// buffers for the forward pass (a clone per rollout thread never waits on another's).
+/// the trainer can refit it while policies hold it. It keeps scratch buffers for the
+/// look-ahead's forward pass (a clone gets its own); a thread that finds them in use, when
+/// one source is shared by several, computes with fresh ones instead of waiting.
 #[derive(Debug)]
 pub struct PredictorReward {
     predictor: Arc<RwLock<RewardPredictor>>,
