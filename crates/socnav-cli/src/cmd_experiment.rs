@@ -49,6 +49,23 @@ pub struct SarlFPlan {
     pub seed: u64,
 }
 
+impl SarlFPlan {
+    /// The config of one training: the shared schedule with SARL as the network, the
+    /// plan's seed, the reward source `kind` and the plan's order; no final test (the
+    /// experiment evaluates every model itself).
+    pub(crate) fn training_config(&self, kind: RewardKind) -> TrainConfig {
+        let mut config = self.base.clone();
+        config.policy = NetKind::Sarl;
+        config.seed = self.seed;
+        config.test_episodes = 0;
+        config.reward.source = kind;
+        if let Some(order) = &self.order {
+            config.reward.order = order.split(',').map(|s| s.trim().to_string()).collect();
+        }
+        config
+    }
+}
+
 pub(crate) const METHODS: [(&str, RewardKind); 2] = [
     ("sarl", RewardKind::Crowdnav),
     ("sarl_f", RewardKind::Predictor),
@@ -120,14 +137,7 @@ pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
     for &h in &plan.humans {
         for (method, kind) in METHODS {
             let dir = train_dir(plan, h, method);
-            let mut config = plan.base.clone();
-            config.policy = NetKind::Sarl;
-            config.seed = plan.seed;
-            config.test_episodes = 0;
-            config.reward.source = kind;
-            if let Some(order) = &plan.order {
-                config.reward.order = order.split(',').map(|s| s.trim().to_string()).collect();
-            }
+            let config = plan.training_config(kind);
             if trained(&dir, kind) {
                 crate::run_reuse::check_same_settings(&dir, &config, &env_for(h)?)?;
                 eprintln!("{method} at {h} humans: trained ({})", dir.display());

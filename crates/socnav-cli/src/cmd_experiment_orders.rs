@@ -106,12 +106,9 @@ pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
             output: plan.output.join(order.join("-")),
             seed: plan.seed,
         };
+        // The same training `experiment sarl-f --methods sarl_f --order ...` would run.
         let dir = train_dir(&sub, plan.humans, "sarl_f");
-        let mut config = plan.base.clone();
-        config.seed = plan.seed;
-        config.test_episodes = 0;
-        config.reward.source = RewardKind::Predictor;
-        config.reward.order = order.clone();
+        let config = sub.training_config(RewardKind::Predictor);
         train_into(&dir, config, plan.humans, RewardKind::Predictor)?;
         let e = eval_dir(&sub, plan.humans, "sarl_f", plan.humans);
         let metrics = evaluate(
