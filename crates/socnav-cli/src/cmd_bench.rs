@@ -201,8 +201,7 @@ pub fn policy(
             let predictor = with_predictor.then(|| {
                 let config = socnav_learn::reward_config::PredictorConfig::default();
                 RewardPredictor::new(
-                    socnav_mo::ObjectiveOrder::from_names(&["collision", "discomfort", "goal"])
-                        .expect("the default order is valid"),
+                    socnav_mo::ObjectiveOrder::sarl_f_default(),
                     config.fit(),
                     &config.sizes,
                     socnav_sim::Kinematics::Holonomic,
