@@ -327,6 +327,11 @@ pub struct TrainArgs {
     /// uninterrupted run).
     #[arg(long, conflicts_with = "force")]
     pub resume: bool,
+    /// With --resume: raise the run's RL episodes to N (above its own) and go on training,
+    /// also when the run had finished. Its first episodes stay as they were; the saved
+    /// config.toml is updated, and the final test runs again at the end.
+    #[arg(long, value_name = "N", requires = "resume")]
+    pub extend_to: Option<usize>,
     /// Delete DIR's contents first.
     #[arg(long)]
     pub force: bool,

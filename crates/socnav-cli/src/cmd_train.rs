@@ -111,6 +111,22 @@ pub fn run(args: TrainArgs) -> Result<()> {
         // The run's own configs are authoritative when resuming.
         config =
             TrainConfig::load(&dir.join("config.toml")).context("reading the run's config.toml")?;
+        if let Some(n) = args.extend_to {
+            if n <= config.rl.episodes {
+                bail!(
+                    "--extend-to {n}: must be above the run's rl.episodes ({}) in {}",
+                    config.rl.episodes,
+                    dir.join("config.toml").display()
+                );
+            }
+            config.rl.episodes = n;
+            config.validate()?;
+            let text = config.to_toml_string();
+            socnav_eval::report::write_atomic(&dir.join("config.toml"), |w| {
+                w.write_all(text.as_bytes())
+            })
+            .context("updating the run's config.toml")?;
+        }
         let env = socnav_sim::EnvConfig::load(&dir.join("env.toml"))
             .context("reading the run's env.toml")?;
         return train(

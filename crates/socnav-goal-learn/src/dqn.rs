@@ -199,7 +199,7 @@ pub struct DqnController {
     /// Whether reading changes are inputs.
     pub history: bool,
     /// The previous observation of the episode (with `history`).
-    pub prev: Option<Observation>,
+    pub past: std::collections::VecDeque<Observation>,
 }
 
 fn argmax(q: &[f32]) -> usize {
@@ -244,7 +244,9 @@ impl DqnController {
         let actions: Vec<Command> = m.json("actions")?;
         let distance_scale: f64 = m.number("distance_scale")?;
         let history = m.flag("history");
-        if net.input != sl_width(layout.angles.len(), history) || net.output != actions.len() {
+        if net.input != sl_width(layout.angles.len(), usize::from(history))
+            || net.output != actions.len()
+        {
             return Err(m.error(
                 "actions",
                 format!(
@@ -262,7 +264,7 @@ impl DqnController {
             distance_scale,
             actions,
             history,
-            prev: None,
+            past: Default::default(),
         })
     }
 }
@@ -273,16 +275,16 @@ impl crate::controller::SensingController for DqnController {
     }
 
     fn start(&mut self) {
-        self.prev = None;
+        self.past.clear();
     }
 
     fn act_observed(&mut self, obs: Observation, limits: socnav_goal::DriveLimits) -> Command {
         let f = crate::features::step_features(
             obs,
-            &mut self.prev,
+            &mut self.past,
             self.distance_scale,
             self.layout.range,
-            self.history,
+            usize::from(self.history),
         );
         limits.clamp(self.actions[self.greedy(&f)])
     }
@@ -404,7 +406,7 @@ pub fn train_dqn(
     }
     let actions = cfg.actions();
     let layout = cfg.layout.clone();
-    let width = sl_width(layout.angles.len(), cfg.history);
+    let width = sl_width(layout.angles.len(), usize::from(cfg.history));
     let distance_scale = maps
         .iter()
         .map(|m| socnav_goal::distance_scale(m))
@@ -429,7 +431,7 @@ pub fn train_dqn(
             distance_scale,
             actions: actions.clone(),
             history: cfg.history,
-            prev: None,
+            past: Default::default(),
         };
         let results: Vec<_> = (0..cfg.eval_episodes)
             .map(|i| {
@@ -452,7 +454,8 @@ pub fn train_dqn(
                 .wrapping_add(episode as u64),
         );
         let mut obs = world.observe(&layout);
-        let mut feats = sl_features(&obs, None, distance_scale, layout.range, cfg.history);
+        let frames = usize::from(cfg.history);
+        let mut feats = sl_features(&obs, &[], distance_scale, layout.range, frames);
         let mut ret = 0.0;
         while !world.outcome.is_terminal() && steps < cfg.steps {
             let eps = epsilon_at(steps);
@@ -463,7 +466,13 @@ pub fn train_dqn(
             };
             let info = world.step(actions[a]);
             let obs2 = world.observe(&layout);
-            let feats2 = sl_features(&obs2, Some(&obs), distance_scale, layout.range, cfg.history);
+            let feats2 = sl_features(
+                &obs2,
+                std::slice::from_ref(&obs),
+                distance_scale,
+                layout.range,
+                frames,
+            );
             let r = cfg.reward.frame(&obs, &obs2, info.outcome, layout.range);
             ret += r;
             let terminated = matches!(info.outcome, GoalOutcome::Reached | GoalOutcome::Collision);
@@ -519,7 +528,7 @@ pub fn train_dqn(
             distance_scale,
             actions: actions.clone(),
             history: cfg.history,
-            prev: None,
+            past: Default::default(),
         },
     );
     Ok(DqnOutcome {
@@ -529,7 +538,7 @@ pub fn train_dqn(
             distance_scale,
             actions,
             history: cfg.history,
-            prev: None,
+            past: Default::default(),
         },
         best,
         curve,

@@ -163,12 +163,22 @@ pub fn train_sl_from(
         for e in eps {
             for (k, f) in e.iter().enumerate() {
                 let prev = (k > 0 && e[k - 1].step + 1 == f.step).then(|| &e[k - 1]);
+                // The frames before this one, newest first, as long as they are
+                // consecutive steps of the episode.
+                let mut past = Vec::with_capacity(cfg.frames());
+                while past.len() < cfg.frames() && past.len() < k {
+                    let (newer, older) = (&e[k - past.len()], &e[k - past.len() - 1]);
+                    if older.step + 1 != newer.step {
+                        break;
+                    }
+                    past.push(older.observation.clone());
+                }
                 x.extend(sl_features(
                     &f.observation,
-                    prev.map(|p| &p.observation),
+                    &past,
                     distance_scale,
                     h_range,
-                    cfg.history,
+                    cfg.frames(),
                 ));
                 if cfg.odometry {
                     x.extend(odometry_features(
@@ -190,7 +200,7 @@ pub fn train_sl_from(
         .map(|f| near_obstacle_weight(&f.observation, cfg.near_weight, cfg.near_distance))
         .collect();
     let (x_test, y_test, test_frames) = rows(test);
-    let width = sl_input_width(scales.layout.angles.len(), cfg.history, cfg.odometry);
+    let width = sl_input_width(scales.layout.angles.len(), cfg.frames(), cfg.odometry);
     let n = y_train.len() / 2;
     let head = CommandHead {
         v_bins: cfg.v_bins,
@@ -250,9 +260,9 @@ pub fn train_sl_from(
         v_max,
         omega_max,
         head,
-        history: cfg.history,
+        history_frames: cfg.frames(),
         odometry: cfg.odometry,
-        prev: None,
+        past: Default::default(),
         last_command: None,
     };
     let rmse = |x: &[f32], y: &[f32]| -> (f64, f64, Vec<f32>) {

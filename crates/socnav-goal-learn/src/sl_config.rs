@@ -33,6 +33,10 @@ pub struct SlConfig {
     /// Also feed how each reading changed since the previous frame (how fast obstacles
     /// approach, which a single frame cannot show). Default false (the paper's inputs).
     pub history: bool,
+    /// With `history`: how many frames of reading changes are fed, newest first (1: the
+    /// last frame's change only; 3: also the two before it, so the regressor sees how an
+    /// obstacle moved over 0.6 s, not 0.2 s). In 1..=8. Default 1.
+    pub history_frames: usize,
     /// Also feed the command executed in the previous frame (v / v_max, omega /
     /// omega_max; zeros at the start, where the robot stands), what wheel odometry
     /// reports on a real robot. With `history` it separates the robot's own approach
@@ -62,6 +66,7 @@ impl Default for SlConfig {
             v_quantile: 0.0,
             joint: false,
             history: false,
+            history_frames: 1,
             odometry: false,
             near_weight: 0.0,
             near_distance: 0.5,
@@ -71,9 +76,20 @@ impl Default for SlConfig {
 }
 
 impl SlConfig {
+    /// Frames of reading changes fed to the regressor (0 without `history`).
+    pub fn frames(&self) -> usize {
+        if self.history { self.history_frames } else { 0 }
+    }
+
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), LearnError> {
         check_hidden(&self.hidden)?;
+        check(
+            (1..=8).contains(&self.history_frames),
+            "history_frames",
+            self.history_frames,
+            "1..=8",
+        )?;
         check(
             (1..=100_000).contains(&self.epochs),
             "epochs",

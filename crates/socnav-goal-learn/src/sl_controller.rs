@@ -9,7 +9,7 @@ use crate::features::{odometry_features, sl_input_width, step_features};
 use crate::model_meta::ModelMeta;
 use crate::net::Net;
 use socnav_goal::{Command, DriveLimits, GoalWorld, Observation, SensorLayout};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::path::Path;
 
 /// The trained regressor as a controller.
@@ -27,31 +27,32 @@ pub struct SlController {
     pub omega_max: f64,
     /// How v and omega are output.
     pub head: CommandHead,
-    /// Whether reading changes are inputs.
-    pub history: bool,
+    /// Frames of reading changes among the inputs (0: none).
+    pub history_frames: usize,
     /// Whether the previous executed command is an input.
     pub odometry: bool,
-    /// The previous observation of the episode (with `history`).
-    pub prev: Option<Observation>,
+    /// The episode's previous observations, newest first (`history_frames` of them).
+    pub past: VecDeque<Observation>,
     /// The command executed in the previous frame (with `odometry`).
     pub last_command: Option<Command>,
 }
 
 impl SlController {
-    /// The network input of one step: `obs`'s features with the reading changes since
-    /// `prev` (which becomes `obs`) and, with odometry, the `last` executed command.
+    /// The network input of one step: `obs`'s features with the reading changes over
+    /// the frames of `past` (which `obs` joins) and, with odometry, the `last` executed
+    /// command.
     pub fn inputs(
         &self,
         obs: Observation,
-        prev: &mut Option<Observation>,
+        past: &mut VecDeque<Observation>,
         last: Option<Command>,
     ) -> Vec<f32> {
         let mut f = step_features(
             obs,
-            prev,
+            past,
             self.distance_scale,
             self.layout.range,
-            self.history,
+            self.history_frames,
         );
         if self.odometry {
             f.extend(odometry_features(last, self.v_max, self.omega_max));
@@ -81,7 +82,8 @@ impl SlController {
         m.insert("v_bins".into(), self.head.v_bins.to_string());
         m.insert("v_quantile".into(), self.head.v_quantile.to_string());
         m.insert("joint".into(), self.head.joint.to_string());
-        m.insert("history".into(), self.history.to_string());
+        m.insert("history".into(), (self.history_frames > 0).to_string());
+        m.insert("history_frames".into(), self.history_frames.to_string());
         m.insert("odometry".into(), self.odometry.to_string());
         self.net.save(path, m)
     }
@@ -122,10 +124,19 @@ impl SlController {
         if head.joint && (head.v_bins == 0 || head.omega_bins == 0) {
             return Err(m.error("joint", "joint classes need v_bins and omega_bins > 0"));
         }
-        // Models written before `history` / `odometry` existed have neither.
-        let history = m.flag("history");
+        // Models written before `history` / `odometry` existed have neither, and those
+        // written before `history_frames` one frame of changes.
+        let history_frames = match (m.flag("history"), m.optional("history_frames")) {
+            (false, _) => 0,
+            (true, None) => 1,
+            (true, Some(k)) => k
+                .parse::<usize>()
+                .ok()
+                .filter(|k| (1..=8).contains(k))
+                .ok_or_else(|| m.error("history_frames", format!("`{k}`, allowed 1..=8")))?,
+        };
         let odometry = m.flag("odometry");
-        if net.input != sl_input_width(layout.angles.len(), history, odometry)
+        if net.input != sl_input_width(layout.angles.len(), history_frames, odometry)
             || net.output != head.outputs()
         {
             return Err(m.error(
@@ -145,9 +156,9 @@ impl SlController {
             v_max: m.number("v_max")?,
             omega_max: m.number("omega_max")?,
             head,
-            history,
+            history_frames,
             odometry,
-            prev: None,
+            past: VecDeque::new(),
             last_command: None,
         })
     }
@@ -159,14 +170,14 @@ impl SensingController for SlController {
     }
 
     fn start(&mut self) {
-        self.prev = None;
+        self.past.clear();
         self.last_command = None;
     }
 
     fn act_observed(&mut self, obs: Observation, limits: DriveLimits) -> Command {
-        let mut prev = self.prev.take();
-        let f = self.inputs(obs, &mut prev, self.last_command);
-        self.prev = prev;
+        let mut past = std::mem::take(&mut self.past);
+        let f = self.inputs(obs, &mut past, self.last_command);
+        self.past = past;
         let (v, omega) = self.predict(&f);
         // What the drive will execute (the simulator clamps the same way).
         let cmd = limits.clamp(Command { v, omega });

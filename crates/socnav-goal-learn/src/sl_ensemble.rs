@@ -11,12 +11,13 @@ use crate::controller::{GoalController, SensingController};
 use crate::error::LearnError;
 use crate::sl_controller::SlController;
 use socnav_goal::{Command, DriveLimits, GoalWorld, Observation, SensorLayout};
+use std::collections::VecDeque;
 
 /// Several regressors driving as one (module docs).
 #[derive(Clone, Debug)]
 pub struct SlEnsemble {
     members: Vec<SlController>,
-    prev: Option<Observation>,
+    past: VecDeque<Observation>,
     last_command: Option<Command>,
 }
 
@@ -37,7 +38,7 @@ impl SlEnsemble {
                 ("v_max", m.v_max != first.v_max),
                 ("omega_max", m.omega_max != first.omega_max),
                 ("head", m.head != first.head),
-                ("history", m.history != first.history),
+                ("history frames", m.history_frames != first.history_frames),
                 ("odometry", m.odometry != first.odometry),
                 ("input width", m.net.input != first.net.input),
             ];
@@ -51,7 +52,7 @@ impl SlEnsemble {
         }
         Ok(Self {
             members,
-            prev: None,
+            past: VecDeque::new(),
             last_command: None,
         })
     }
@@ -88,13 +89,13 @@ impl SensingController for SlEnsemble {
     }
 
     fn start(&mut self) {
-        self.prev = None;
+        self.past.clear();
         self.last_command = None;
     }
 
     fn act_observed(&mut self, obs: Observation, limits: DriveLimits) -> Command {
         // Members see the same inputs (checked in `new`): the first one builds them.
-        let f = self.members[0].inputs(obs, &mut self.prev, self.last_command);
+        let f = self.members[0].inputs(obs, &mut self.past, self.last_command);
         let (v, omega) = self.predict(&f);
         let cmd = limits.clamp(Command { v, omega });
         self.last_command = Some(cmd);

@@ -127,11 +127,11 @@ fn sl_with_odometry_feeds_the_last_executed_command_and_round_trips() {
         ..SlConfig::default()
     };
     let out = train_sl(&[demos], &cfg, |_, _| {}).unwrap();
-    assert_eq!(out.controller.net.input, sl_input_width(6, true, true));
+    assert_eq!(out.controller.net.input, sl_input_width(6, 1, true));
     let path = tmp("sl-odo.safetensors");
     out.controller.save(&path).unwrap();
     let mut back = SlController::load(&path).unwrap();
-    assert!(back.odometry && back.history);
+    assert!(back.odometry && back.history_frames == 1);
     // Driving: the first frame sees a robot at rest, the next one the command it executed.
     let mut world = GoalWorld::new(Arc::clone(&m), 7);
     back.reset(&world);
@@ -142,6 +142,40 @@ fn sl_with_odometry_feeds_the_last_executed_command_and_round_trips() {
     assert_eq!(back.last_command, Some(second));
     back.reset(&world);
     assert_eq!(back.last_command, None);
+}
+
+#[test]
+fn sl_with_three_history_frames_feeds_three_changes_per_ray_and_round_trips() {
+    let m = map("open");
+    let demos = expert_demos(&m, 6, &tmp("frames.jsonl"));
+    let cfg = SlConfig {
+        epochs: 2,
+        history: true,
+        history_frames: 3,
+        ..SlConfig::default()
+    };
+    let out = train_sl(&[demos], &cfg, |_, _| {}).unwrap();
+    assert_eq!(out.controller.net.input, sl_input_width(6, 3, false));
+    let path = tmp("sl-frames.safetensors");
+    out.controller.save(&path).unwrap();
+    let mut back = SlController::load(&path).unwrap();
+    assert_eq!(back.history_frames, 3);
+    // Driving keeps the last three observations and forgets them at a reset.
+    let mut world = GoalWorld::new(Arc::clone(&m), 7);
+    back.reset(&world);
+    for _ in 0..5 {
+        let c = back.act(&world);
+        world.step(c);
+    }
+    assert_eq!(back.past.len(), 3);
+    back.reset(&world);
+    assert!(back.past.is_empty());
+    let bad = SlConfig {
+        history_frames: 9,
+        ..cfg
+    };
+    let e = bad.validate().unwrap_err().to_string();
+    assert!(e.contains("history_frames") && e.contains("1..=8"), "{e}");
 }
 
 #[test]
@@ -446,7 +480,7 @@ fn shipped_goal_configs_parse_and_validate() {
         toml::from_str(&std::fs::read_to_string(dir.join("sl.toml")).unwrap()).unwrap();
     sl.validate().unwrap();
     assert_eq!(sl.hidden, vec![128, 128]);
-    assert!(sl.history);
+    assert_eq!(sl.history_frames, 1);
     assert_eq!(sl.v_bins, 11);
     let dqn: DqnConfig =
         toml::from_str(&std::fs::read_to_string(dir.join("dqn.toml")).unwrap()).unwrap();
@@ -496,10 +530,10 @@ fn an_ensemble_of_copies_drives_like_its_model_and_refuses_members_that_differ()
         assert_eq!((a.outcome, a.distance), (b.outcome, b.distance), "seed {k}");
     }
     let mut other = sl.clone();
-    other.history = !other.history;
+    other.history_frames += 1;
     let e = SlEnsemble::new(vec![sl, other]).unwrap_err().to_string();
     assert!(
-        e.contains("model 2 differs from model 1 in its history"),
+        e.contains("model 2 differs from model 1 in its history frames"),
         "{e}"
     );
     let e = SlEnsemble::new(Vec::new()).unwrap_err().to_string();

@@ -199,6 +199,10 @@ impl TrainRun {
         let mut keep = None;
         if resume {
             progress = checkpoint::load(&ckpt_path, &mut learner, &self.reward_name()?)?;
+            // A finished run whose schedule was extended goes on with its RL episodes.
+            if progress.stage == Stage::Done && progress.episode < cfg.rl.episodes {
+                progress.stage = Stage::Rl;
+            }
             env.set_counters(progress.env_counters);
             keep = Some((progress.csv_bytes, progress.log_bytes));
         } else {
