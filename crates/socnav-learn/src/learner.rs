@@ -303,25 +303,40 @@ impl Learner {
     /// Stores an RL episode with TD targets `r_i + gamma_bar * V_target(s_{i+1})` and `r`
     /// for the last state (CrowdNav computes them once, when the episode is stored).
     pub fn store_td(&mut self, steps: &[StepRecord], gamma_bar: f64) {
+        self.store_td_from(steps, None, gamma_bar);
+    }
+
+    /// Stores an episode cut by the time limit (not ended): every target bootstraps,
+    /// `r_i + gamma_bar * V_target(s_{i+1})`, the last one from `final_rows`, the state
+    /// the limit cut at (its human count is the rows' count).
+    pub fn store_truncated(&mut self, steps: &[StepRecord], final_rows: &[f32], gamma_bar: f64) {
+        self.store_td_from(steps, Some(final_rows), gamma_bar);
+    }
+
+    /// The targets of [`Learner::store_td`]; with `cut`, the last step bootstraps from it.
+    fn store_td_from(&mut self, steps: &[StepRecord], cut: Option<&[f32]>, gamma_bar: f64) {
         if steps.is_empty() {
             return;
         }
         let width = self.memory.width();
-        let next: Vec<f32> = if steps.len() > 1 {
-            let data: Vec<f32> = steps[1..]
-                .iter()
-                .flat_map(|s| s.rows.iter().copied())
-                .collect();
-            let sizes: Vec<usize> = steps[1..].iter().map(|s| s.humans).collect();
-            self.target.values(&StateBatch::new(data, width, &sizes)).0
-        } else {
+        let mut data: Vec<f32> = steps[1..]
+            .iter()
+            .flat_map(|s| s.rows.iter().copied())
+            .collect();
+        let mut sizes: Vec<usize> = steps[1..].iter().map(|s| s.humans).collect();
+        if let Some(rows) = cut {
+            data.extend_from_slice(rows);
+            sizes.push(rows.len() / width);
+        }
+        let next: Vec<f32> = if sizes.is_empty() {
             Vec::new()
+        } else {
+            self.target.values(&StateBatch::new(data, width, &sizes)).0
         };
         for (i, s) in steps.iter().enumerate() {
-            let value = if i + 1 == steps.len() {
-                s.reward
-            } else {
-                s.reward + gamma_bar * next[i] as f64
+            let value = match next.get(i) {
+                Some(&v) => s.reward + gamma_bar * v as f64,
+                None => s.reward,
             };
             self.memory.push(Sample {
                 rows: s.rows.clone(),
@@ -352,6 +367,42 @@ mod tests {
             });
         }
         Learner::new(net, memory, 0.01, 0.9, parts, 5)
+    }
+
+    #[test]
+    fn a_truncated_episode_bootstraps_its_last_step_where_an_ended_one_takes_the_reward() {
+        let net = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 3);
+        let width = net.encoding().row_width();
+        let mut rng = SplitMix64::new(4);
+        let mut rows = |n: usize| -> Vec<f32> {
+            (0..n * width).map(|_| rng.next_f64() as f32).collect()
+        };
+        let steps: Vec<StepRecord> = [(2, -0.02), (2, -0.03)]
+            .iter()
+            .map(|&(humans, reward)| StepRecord {
+                rows: rows(humans),
+                humans,
+                reward,
+            })
+            .collect();
+        let cut = rows(2);
+        let new = || Learner::new(net.clone(), ReplayMemory::new(8, width), 0.01, 0.9, 1, 5);
+        let (mut ended, mut truncated) = (new(), new());
+        ended.store_td(&steps, 0.97);
+        truncated.store_truncated(&steps, &cut, 0.97);
+        let v = |r: &[f32], h: usize| {
+            ended.target.values(&StateBatch::new(r.to_vec(), width, &[h])).0[0] as f64
+        };
+        let (e, t) = (ended.memory.items(), truncated.memory.items());
+        assert_eq!((e.len(), t.len()), (2, 2));
+        // The first step bootstraps in both; the last one only when the time limit cut it.
+        // (Values batched differently differ in the last float bits.)
+        let close = |a: f32, b: f64| (a as f64 - b).abs() < 1e-6;
+        let first = -0.02 + 0.97 * v(&steps[1].rows, 2);
+        assert!(close(e[0].value, first) && close(t[0].value, first));
+        assert_eq!(e[1].value, -0.03);
+        let last = -0.03 + 0.97 * v(&cut, 2);
+        assert!(close(t[1].value, last) && (last + 0.03).abs() > 1e-4, "{last}");
     }
 
     #[test]

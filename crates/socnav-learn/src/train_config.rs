@@ -101,6 +101,13 @@ pub struct RlConfig {
     pub evaluation_interval: usize,
     /// Checkpoint every this many episodes (CrowdNav: 1000).
     pub checkpoint_interval: usize,
+    /// Also store the episodes that time out, every step's target bootstrapped from the
+    /// next state (the last one from the state the time limit cut at). CrowdNav stores
+    /// only successes and collisions (default false), which is harmless when standing
+    /// still costs nothing, as with its reward; under a reward that charges every
+    /// uneventful step (SARL_f's anchored map) it hides the cost of waiting from the
+    /// value network, which then sees waiting only in episodes that later succeed.
+    pub store_timeouts: bool,
 }
 
 impl Default for TrainConfig {
@@ -145,6 +152,7 @@ impl Default for RlConfig {
             target_update_interval: 50,
             evaluation_interval: 1000,
             checkpoint_interval: 1000,
+            store_timeouts: false,
         }
     }
 }

@@ -406,6 +406,8 @@ impl TrainRun {
                     }
                     if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
                         learner.store_td(&r.steps, gamma_bar);
+                    } else if cfg.rl.store_timeouts && r.outcome == Outcome::Timeout {
+                        learner.store_truncated(&r.steps, &r.final_rows, gamma_bar);
                     }
                     last = Some(r);
                 }
