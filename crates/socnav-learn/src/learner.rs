@@ -374,9 +374,8 @@ mod tests {
         let net = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 3);
         let width = net.encoding().row_width();
         let mut rng = SplitMix64::new(4);
-        let mut rows = |n: usize| -> Vec<f32> {
-            (0..n * width).map(|_| rng.next_f64() as f32).collect()
-        };
+        let mut rows =
+            |n: usize| -> Vec<f32> { (0..n * width).map(|_| rng.next_f64() as f32).collect() };
         let steps: Vec<StepRecord> = [(2, -0.02), (2, -0.03)]
             .iter()
             .map(|&(humans, reward)| StepRecord {
@@ -391,7 +390,10 @@ mod tests {
         ended.store_td(&steps, 0.97);
         truncated.store_truncated(&steps, &cut, 0.97);
         let v = |r: &[f32], h: usize| {
-            ended.target.values(&StateBatch::new(r.to_vec(), width, &[h])).0[0] as f64
+            ended
+                .target
+                .values(&StateBatch::new(r.to_vec(), width, &[h]))
+                .0[0] as f64
         };
         let (e, t) = (ended.memory.items(), truncated.memory.items());
         assert_eq!((e.len(), t.len()), (2, 2));
@@ -402,7 +404,10 @@ mod tests {
         assert!(close(e[0].value, first) && close(t[0].value, first));
         assert_eq!(e[1].value, -0.03);
         let last = -0.03 + 0.97 * v(&cut, 2);
-        assert!(close(t[1].value, last) && (last + 0.03).abs() > 1e-4, "{last}");
+        assert!(
+            close(t[1].value, last) && (last + 0.03).abs() > 1e-4,
+            "{last}"
+        );
     }
 
     #[test]

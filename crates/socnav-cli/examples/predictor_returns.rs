@@ -1,0 +1,97 @@
+//! How a trained reward predictor scores behaviours: the mean discounted return, under a
+//! SARL_f run's calibrated reward, of ORCA, of a robot that stands still, and of a learned
+//! policy, on the first 100 CrowdNav test cases at one density. It separates "the reward
+//! prefers waiting" from "the learner did not find the better policy" (docs/sarl-f.md).
+//!
+//! ```text
+//! cargo run --release -p socnav-cli --example predictor_returns -- \
+//!     HUMANS REWARD_MODEL POLICY_MODEL [crowdnav]
+//! ```
+//! `crowdnav` gives the policy CrowdNav's reward in its look-ahead (a SARL model);
+//! without it the policy looks ahead with the reward model (a SARL_f model).
+
+#![allow(clippy::print_stdout)] // the example's output is its table
+
+use anyhow::{Context, Result, bail};
+use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
+use socnav_learn::rollout::rollout;
+use socnav_learn::{CrowdNavReward, RewardSource, ValuePolicy};
+use socnav_policy::{ActContext, Decision, OrcaRobot, RobotPolicy};
+use socnav_sim::{Action, CrowdEnv, EnvConfig, Outcome, Phase, ResetOptions};
+use std::path::Path;
+use std::sync::{Arc, RwLock};
+
+/// A robot that never moves.
+struct StandStill;
+
+impl RobotPolicy for StandStill {
+    fn name(&self) -> &str {
+        "stand still"
+    }
+    fn act(&mut self, _: &mut ActContext<'_>) -> Decision {
+        Action::Holonomic { vx: 0.0, vy: 0.0 }.into()
+    }
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if !(3..=4).contains(&args.len()) || args.get(3).is_some_and(|a| a != "crowdnav") {
+        bail!("usage: predictor_returns HUMANS REWARD_MODEL POLICY_MODEL [crowdnav]");
+    }
+    let humans: u32 = args[0]
+        .parse()
+        .with_context(|| format!("HUMANS: `{}` is not a count", args[0]))?;
+    let mut cfg = EnvConfig::default();
+    cfg.sim.human_num = humans;
+    cfg.validate()?;
+    let mut env = CrowdEnv::new(cfg.clone())?;
+    let predictor = RewardPredictor::load_model(Path::new(&args[1]))
+        .map_err(anyhow::Error::msg)
+        .with_context(|| format!("loading reward model {}", args[1]))?;
+    let reward = PredictorReward::new(Arc::new(RwLock::new(predictor)));
+    let net = socnav_learn::checkpoint::load_model(Path::new(&args[2]), None)
+        .with_context(|| format!("loading policy model {}", args[2]))?;
+    let look_ahead: Arc<dyn RewardSource> = if args.len() == 4 {
+        Arc::new(CrowdNavReward)
+    } else {
+        Arc::new(reward.clone())
+    };
+    let learned = ValuePolicy::new(
+        Arc::new(net.clone()),
+        look_ahead,
+        0.9,
+        cfg.robot.kinematics,
+        cfg.robot.max_rotation,
+    );
+    let orca = OrcaRobot::new(0.0, cfg.orca.clone(), cfg.env.time_step);
+    let policies: Vec<(&str, Box<dyn RobotPolicy>)> = vec![
+        ("orca", Box::new(orca)),
+        ("stand still", Box::new(StandStill)),
+        ("policy model", Box::new(learned)),
+    ];
+    println!("{humans} humans, 100 test cases, reward {}", args[1]);
+    println!("| behaviour | success | mean discounted return | mean step reward |");
+    println!("|---|---|---|---|");
+    for (name, mut policy) in policies {
+        let (mut ret, mut success, mut reward_sum, mut steps) = (0.0, 0, 0.0, 0usize);
+        for case in 0..100 {
+            let opts = ResetOptions {
+                phase: Phase::Test,
+                case: Some(case),
+                multiagent: true,
+            };
+            let r = rollout(&mut env, policy.as_mut(), &net, &reward, 0.9, opts)?;
+            ret += r.discounted_return;
+            success += usize::from(r.outcome == Outcome::ReachGoal);
+            reward_sum += r.steps.iter().map(|s| s.reward).sum::<f64>();
+            steps += r.steps.len();
+        }
+        println!(
+            "| {name} | {:.2} | {:.3} | {:.4} |",
+            success as f64 / 100.0,
+            ret / 100.0,
+            reward_sum / steps.max(1) as f64
+        );
+    }
+    Ok(())
+}
