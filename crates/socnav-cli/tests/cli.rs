@@ -281,6 +281,17 @@ fn help_teaches_the_main_commands() {
     );
 }
 
+/// Copies the files of `from` (one level deep, as a run directory has) into `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_file() {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
 const TINY_TRAIN: &str = "test_episodes = 5\n[imitation]\nepisodes = 10\nepochs = 2\n[rl]\nepisodes = 6\nbatches_per_episode = 3\nevaluation_interval = 3\ncheckpoint_interval = 3\n";
 
 /// [`TINY_TRAIN`] with a predictor that fits in a few dozen steps (SARL_f experiments).
@@ -337,6 +348,55 @@ fn train_writes_a_run_directory_that_eval_can_load() {
         text(&again).contains("--resume") && text(&again).contains("--force"),
         "{}",
         text(&again)
+    );
+
+    // A finished run extends: --extend-to must go above its episodes, and the extended
+    // run ends with the weights of a run trained to that length in one go.
+    let resume = |extra: &[&str]| {
+        let mut a = vec!["train", "--resume", "--output", run.to_str().unwrap()];
+        a.extend_from_slice(extra);
+        socnav(&a)
+    };
+    let short = resume(&["--extend-to", "6"]);
+    assert_eq!(short.status.code(), Some(2));
+    assert!(text(&short).contains("rl.episodes (6)"), "{}", text(&short));
+    let extended = dir.path("extended");
+    copy_dir(&run, &extended);
+    let o = socnav(&[
+        "train",
+        "--resume",
+        "--extend-to",
+        "9",
+        "--output",
+        extended.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = std::fs::read_to_string(extended.join("train.csv")).unwrap();
+    assert_eq!(csv.lines().filter(|l| l.starts_with("rl,")).count(), 9);
+    assert_eq!(csv.lines().filter(|l| l.starts_with("val,")).count(), 3);
+    let saved = std::fs::read_to_string(extended.join("config.toml")).unwrap();
+    assert!(saved.contains("episodes = 9"), "{saved}");
+    let direct_cfg = dir.path("tiny9.toml");
+    std::fs::write(
+        &direct_cfg,
+        TINY_TRAIN.replace("episodes = 6", "episodes = 9"),
+    )
+    .unwrap();
+    let direct = dir.path("direct");
+    let o = socnav(&[
+        "train",
+        "--policy",
+        "sarl",
+        "--config",
+        direct_cfg.to_str().unwrap(),
+        "--output",
+        direct.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        std::fs::read(direct.join("model.safetensors")).unwrap()
+            == std::fs::read(extended.join("model.safetensors")).unwrap(),
+        "extending 6 -> 9 episodes gave other weights than training 9"
     );
 
     let model = run.join("model.safetensors");
