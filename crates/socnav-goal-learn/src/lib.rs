@@ -3,7 +3,8 @@
 //! and a DQN over discrete (v, omega) commands trained on the maps ([`dqn`]) — plus the
 //! shared controller interface and episode runner ([`controller`]) and the inputs both
 //! learned controllers see ([`features`]). The regressor's settings are in [`sl_config`],
-//! the trained regressor as a controller in [`sl_controller`].
+//! the trained regressor as a controller in [`sl_controller`]; likewise the DQN's in
+//! [`dqn_config`] and [`dqn_controller`].
 //!
 //! Networks are `socnav-nn` MLPs trained with [`adam::Adam`]; models are safetensors with
 //! the sensor layout, scales and action set in the metadata.
@@ -13,6 +14,8 @@ pub mod command_head;
 pub mod controller;
 pub mod dagger;
 pub mod dqn;
+pub mod dqn_config;
+pub mod dqn_controller;
 pub mod error;
 pub mod features;
 pub mod model_meta;
