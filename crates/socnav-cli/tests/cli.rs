@@ -374,6 +374,13 @@ fn train_writes_a_run_directory_that_eval_can_load() {
     let csv = std::fs::read_to_string(extended.join("train.csv")).unwrap();
     assert_eq!(csv.lines().filter(|l| l.starts_with("rl,")).count(), 9);
     assert_eq!(csv.lines().filter(|l| l.starts_with("val,")).count(), 3);
+    // Wall time counts on from the first run's rows.
+    let walls: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(12).and_then(|v| v.parse().ok()))
+        .collect();
+    assert!(walls.windows(2).all(|w| w[0] <= w[1]), "{walls:?}");
     let saved = std::fs::read_to_string(extended.join("config.toml")).unwrap();
     assert!(saved.contains("episodes = 9"), "{saved}");
     let direct_cfg = dir.path("tiny9.toml");

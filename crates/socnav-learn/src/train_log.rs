@@ -100,6 +100,19 @@ impl Files {
     }
 }
 
+/// The `wall_seconds` of the last row of `train.csv` at `path` that has one (0 when none):
+/// a resumed run counts its wall time on from there, so the file's times stay cumulative.
+pub fn last_wall_seconds(path: &Path, header: &str) -> f64 {
+    let Some(col) = header.trim().split(',').position(|c| c == "wall_seconds") else {
+        return 0.0;
+    };
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    text.lines()
+        .rev()
+        .find_map(|l| l.split(',').nth(col).and_then(|v| v.parse::<f64>().ok()))
+        .unwrap_or(0.0)
+}
+
 /// Opens a record file: cut to `keep` bytes (resume) or started with `header`.
 pub fn open_truncated(
     path: &Path,
@@ -128,4 +141,26 @@ pub fn open_truncated(
     use std::io::Seek;
     f.seek(std::io::SeekFrom::End(0)).map_err(io(what))?;
     Ok((f, len))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn last_wall_seconds_is_the_last_row_with_a_time_and_zero_without_one() {
+        let dir = std::env::temp_dir().join(format!("socnav-wall-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("train.csv");
+        let row = |stage: &str, wall: &str| {
+            format!("{stage},1,reach_goal,10,0.1,0.1,0.01,,,,,,{wall},100\n")
+        };
+        std::fs::write(&path, CSV_HEADER).unwrap();
+        assert_eq!(last_wall_seconds(&path, CSV_HEADER), 0.0);
+        let text = format!("{CSV_HEADER}{}{}", row("rl", "12.5"), row("rl", "13.25"));
+        std::fs::write(&path, text).unwrap();
+        assert_eq!(last_wall_seconds(&path, CSV_HEADER), 13.25);
+        assert_eq!(last_wall_seconds(&dir.join("missing.csv"), CSV_HEADER), 0.0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

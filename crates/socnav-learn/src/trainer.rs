@@ -225,7 +225,13 @@ impl TrainRun {
             .gamma
             .powf(self.env.env.time_step * self.env.robot.v_pref);
         let mut env_steps = 0u64;
-        let wall = |s: &Instant| s.elapsed().as_secs_f64();
+        // Wall time counts on across resumes (the kept rows' last time plus this process's).
+        let wall_offset = if resume {
+            crate::train_log::last_wall_seconds(&self.dir.join("train.csv"), CSV_HEADER)
+        } else {
+            0.0
+        };
+        let wall = |s: &Instant| wall_offset + s.elapsed().as_secs_f64();
         let per_step = self.env.env.time_step * self.env.robot.v_pref;
 
         // The training reward: fixed, or the predictor this run fits.
