@@ -11,7 +11,7 @@ use anyhow::{Context, bail};
 use socnav_eval::report::write_atomic;
 use socnav_goal::{
     DemoFrame, DemoHeader, DemoWriter, Expert, ExpertParams, GoalMap, GoalOutcome, GoalWorld,
-    SensorLayout,
+    MotionPrediction, SensorLayout,
 };
 use socnav_goal_learn::{
     DqnController, GoalController, SlController, SlEnsemble, Summary, run_episode,
@@ -76,6 +76,11 @@ pub fn record_expert(
             params.margin, params.static_gap, params.dynamic_gap
         )
     };
+    match params.prediction {
+        MotionPrediction::Full => {}
+        MotionPrediction::RangeRate => source.push_str(", predicts only the range rate"),
+        MotionPrediction::Still => source.push_str(", holds moving obstacles still"),
+    }
     if params.min_speed != d.min_speed {
         source.push_str(&format!(", never slower than {} m/s", params.min_speed));
     }
@@ -125,6 +130,7 @@ pub(crate) fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
         static_gap: a.expert_static_gap,
         dynamic_gap: a.expert_dynamic_gap,
         min_speed: a.expert_min_speed,
+        prediction: a.expert_prediction.into(),
         horizon: a.expert_horizon,
         v_samples: a.expert_samples.0,
         omega_samples: a.expert_samples.1,
@@ -284,7 +290,7 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cmd_goal_args::{GoalExperimentArgs, GoalTrainArgs};
+    use crate::cmd_goal_args::{GoalExperimentArgs, GoalTrainArgs, PredictionName};
     use crate::cmd_goal_train::train;
     use socnav_goal::Demos;
     use std::path::PathBuf;
@@ -415,6 +421,7 @@ mod tests {
             keep_failures: true,
             expert: ExpertArgs {
                 expert_dynamic_gap: 0.6,
+                expert_prediction: PredictionName::RangeRate,
                 ..ExpertArgs::default()
             },
         })
@@ -422,7 +429,8 @@ mod tests {
         let d = Demos::load(&out).unwrap();
         assert_eq!(
             d.header.source,
-            "expert (margin 0.15 m, static gap 0.2 m, dynamic gap 0.6 m)"
+            "expert (margin 0.15 m, static gap 0.2 m, dynamic gap 0.6 m), \
+             predicts only the range rate"
         );
         assert_eq!(d.header.layout, SensorLayout::ring12());
         assert_eq!(d.frames[0].observation.readings.len(), 12);

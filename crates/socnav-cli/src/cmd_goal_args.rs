@@ -3,6 +3,7 @@
 //! `socnav experiment goal-seeking`. Raw arguments only; the `cmd_goal*` modules validate.
 
 use clap::{Args, Subcommand, ValueEnum};
+use socnav_goal::MotionPrediction;
 use std::path::PathBuf;
 
 /// Sensor layouts by name.
@@ -84,6 +85,12 @@ pub struct ExpertArgs {
     /// locally: the easiest expert to imitate.
     #[arg(long)]
     pub sensed_expert: bool,
+    /// How the expert predicts moving obstacles over its rollouts: `full` (their true
+    /// velocity), `range-rate` (only the part along the line from the robot, which range
+    /// sensors measure: a teacher that decides on what its student can see) or `still`
+    /// (held where they are: purely reactive).
+    #[arg(long, value_enum, default_value = "full", value_name = "HOW")]
+    pub expert_prediction: PredictionName,
     /// Extra clearance of the expert's planned path from static obstacles, metres, in [0, 1].
     #[arg(long, default_value_t = 0.15, value_name = "M")]
     pub expert_margin: f64,
@@ -110,6 +117,27 @@ pub struct ExpertArgs {
     pub expert_samples: (usize, usize),
 }
 
+/// [`MotionPrediction`] on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PredictionName {
+    /// The obstacles' true velocity.
+    Full,
+    /// Only the velocity along the line from the robot (what range sensors measure).
+    RangeRate,
+    /// None: obstacles held where they are.
+    Still,
+}
+
+impl From<PredictionName> for MotionPrediction {
+    fn from(p: PredictionName) -> Self {
+        match p {
+            PredictionName::Full => Self::Full,
+            PredictionName::RangeRate => Self::RangeRate,
+            PredictionName::Still => Self::Still,
+        }
+    }
+}
+
 fn parse_samples(s: &str) -> Result<(usize, usize), String> {
     let (v, w) = s
         .split_once('x')
@@ -127,6 +155,7 @@ impl Default for ExpertArgs {
         Self {
             local_expert: false,
             sensed_expert: false,
+            expert_prediction: PredictionName::Full,
             expert_margin: 0.15,
             expert_static_gap: 0.2,
             expert_dynamic_gap: 0.4,

@@ -48,6 +48,48 @@ pub struct ExpertParams {
     /// the sensors show — instead of waiting for it to pass, a choice made on velocities
     /// the sensors do not show. Capped at the robot's v_max. Default 0.
     pub min_speed: f64,
+    /// How the rollouts move the dynamic obstacles. Default [`MotionPrediction::Full`].
+    pub prediction: MotionPrediction,
+}
+
+/// How the expert predicts a moving obstacle over its rollouts (always for the first
+/// second only; see [`ExpertParams::dynamic_gap`]).
+///
+/// The robot's range sensors measure how fast an obstacle's distance changes (the reading
+/// changes are inputs of the learned controllers) but not how fast it moves across the
+/// line of sight. An expert that decides on the full velocity decides on something its
+/// student cannot see; one that predicts only the range rate decides on what the student's
+/// inputs show.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MotionPrediction {
+    /// Constant velocity: the obstacle's true velocity.
+    #[default]
+    Full,
+    /// Constant velocity along the line from the robot to the obstacle only: the component
+    /// of its velocity a range sensor measures (the range rate, the robot held still).
+    RangeRate,
+    /// None: every obstacle held where it is now (purely reactive avoidance).
+    Still,
+}
+
+impl MotionPrediction {
+    /// The velocity the rollouts give an obstacle at `position` moving at `velocity`, seen
+    /// from a robot at `robot`.
+    pub fn predicted(self, robot: Vec2, position: Vec2, velocity: Vec2) -> Vec2 {
+        match self {
+            Self::Full => velocity,
+            Self::Still => Vec2::new(0.0, 0.0),
+            Self::RangeRate => {
+                let line = position - robot;
+                let n = line.norm();
+                if n < 1e-9 {
+                    return Vec2::new(0.0, 0.0);
+                }
+                let u = line * (1.0 / n);
+                u * (velocity.x * u.x + velocity.y * u.y)
+            }
+        }
+    }
 }
 
 impl Default for ExpertParams {
@@ -62,6 +104,7 @@ impl Default for ExpertParams {
             static_gap: 0.2,
             dynamic_gap: 0.4,
             min_speed: 0.0,
+            prediction: MotionPrediction::Full,
         }
     }
 }
@@ -245,6 +288,8 @@ impl Expert {
         let dt = robot.time_step;
         let steps = ((self.params.horizon / dt).ceil() as usize).max(1);
         let discs = world.dynamic().discs();
+        let robot_at = world.pose.position;
+        let prediction = self.params.prediction;
         let r = robot.radius;
         let b = map.bounds;
         let mut pose = world.pose;
@@ -273,7 +318,10 @@ impl Expert {
                         .fold(wall, f64::min),
                     discs
                         .iter()
-                        .map(|d| (d.position + d.velocity * t).distance(p) - r - d.radius)
+                        .map(|d| {
+                            let vel = prediction.predicted(robot_at, d.position, d.velocity);
+                            (d.position + vel * t).distance(p) - r - d.radius
+                        })
                         .fold(f64::INFINITY, f64::min),
                 ),
             };
@@ -339,4 +387,42 @@ fn sensed_points(world: &GoalWorld) -> Vec<Vec2> {
             (t < 3.0).then(|| start + dir * t)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn range_rate_prediction_keeps_only_the_velocity_along_the_line_of_sight() {
+        let robot = Vec2::new(0.0, 0.0);
+        let at = Vec2::new(2.0, 0.0);
+        // Coming straight at the robot: all of it is range rate.
+        let v = MotionPrediction::RangeRate.predicted(robot, at, Vec2::new(-0.5, 0.0));
+        assert!((v.x + 0.5).abs() < 1e-12 && v.y.abs() < 1e-12);
+        // Crossing the line of sight: none of it is.
+        let v = MotionPrediction::RangeRate.predicted(robot, at, Vec2::new(0.0, 0.7));
+        assert!(v.norm() < 1e-12);
+        // At 45 degrees: the projection, cos(45) of the speed.
+        let v = MotionPrediction::RangeRate.predicted(robot, at, Vec2::new(-0.3, 0.3));
+        assert!((v.x + 0.3).abs() < 1e-12 && v.y.abs() < 1e-12);
+        // A disc on the robot's centre has no line of sight: held still.
+        let v = MotionPrediction::RangeRate.predicted(robot, robot, Vec2::new(1.0, 1.0));
+        assert_eq!(v, Vec2::new(0.0, 0.0));
+    }
+
+    #[test]
+    fn full_prediction_is_the_true_velocity_and_still_is_none() {
+        let (robot, at, vel) = (
+            Vec2::new(1.0, 1.0),
+            Vec2::new(3.0, -2.0),
+            Vec2::new(0.2, 0.4),
+        );
+        assert_eq!(MotionPrediction::Full.predicted(robot, at, vel), vel);
+        assert_eq!(
+            MotionPrediction::Still.predicted(robot, at, vel),
+            Vec2::new(0.0, 0.0)
+        );
+        assert_eq!(ExpertParams::default().prediction, MotionPrediction::Full);
+    }
 }

@@ -35,7 +35,7 @@ pub use bridge::{Bridge, BridgeConfig, BridgeError};
 pub use demos::{DemoFrame, DemoHeader, DemoWriter, Demos};
 pub use diff_drive::{Command, DriveLimits, Pose};
 pub use error::GoalError;
-pub use expert::{Expert, ExpertParams};
+pub use expert::{Expert, ExpertParams, MotionPrediction};
 pub use map::{GoalMap, MapFile};
 pub use reward::RewardParams;
 pub use ros_map::{Pgm, RosMap};

@@ -1,0 +1,93 @@
+//! Where a goal-seeking controller's collisions with moving obstacles come from: for each
+//! collision with a dynamic obstacle, the bearing it came from (relative to the robot's
+//! heading: could the sensors see it?), the robot's speed just before (was it waiting?)
+//! and the obstacle's speed. Used to find why the supervised regressor loses to moving
+//! obstacles (docs/goal-seeking.md).
+//!
+//! ```text
+//! cargo run --release -p socnav-cli --example collision_anatomy -- \
+//!     sl|dqn|expert MODEL|- MAP [EPISODES]
+//! ```
+
+#![allow(clippy::print_stdout)] // the example's output is its table
+
+use anyhow::{Context, Result, bail};
+use socnav_goal::world::Collider;
+use socnav_goal::{Expert, GoalMap, GoalWorld, expert::ExpertParams};
+use socnav_goal_learn::{DqnController, GoalController, sl_controller::SlController};
+use std::path::Path;
+use std::sync::Arc;
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if !(3..=4).contains(&args.len()) {
+        bail!("usage: collision_anatomy sl|dqn|expert MODEL|- MAP [EPISODES]");
+    }
+    let map = Arc::new(GoalMap::load(Path::new(&args[2])).context("MAP")?);
+    let episodes: u64 = args
+        .get(3)
+        .map_or(Ok(300), |e| e.parse())
+        .context("EPISODES")?;
+    let mut controller: Box<dyn GoalController> = match args[0].as_str() {
+        "sl" => Box::new(SlController::load(Path::new(&args[1]))?),
+        "dqn" => Box::new(DqnController::load(Path::new(&args[1]))?),
+        "expert" => Box::new(Expert::new(&map, ExpertParams::default())),
+        p => bail!("unknown policy {p}"),
+    };
+    let (mut dyn_hits, mut static_hits, mut behind, mut waiting) = (0, 0, 0, 0);
+    println!("seed,bearing_deg,robot_v_last,robot_v_mean5,obstacle_speed,approach_deg");
+    for seed in 1_000_000..1_000_000 + episodes {
+        let mut world = GoalWorld::new(Arc::clone(&map), seed);
+        controller.reset(&world);
+        let mut vs = Vec::new();
+        let mut before = world.clone();
+        while !world.outcome.is_terminal() {
+            let cmd = controller.act(&world);
+            vs.push(cmd.v);
+            before = world.clone();
+            world.step(cmd);
+        }
+        match world.collider {
+            Some(Collider::Dynamic(i)) => {
+                dyn_hits += 1;
+                let d = &before.dynamic().discs()[i];
+                let rel = d.position - before.pose.position;
+                let bearing =
+                    socnav_goal::diff_drive::wrap_angle(rel.y.atan2(rel.x) - before.pose.heading)
+                        .to_degrees();
+                // Direction the obstacle moves in, relative to the line to the robot
+                // (0: straight at it).
+                let approach = if d.velocity.norm() > 1e-9 {
+                    socnav_goal::diff_drive::wrap_angle(
+                        d.velocity.y.atan2(d.velocity.x) - (-rel.y).atan2(-rel.x),
+                    )
+                    .to_degrees()
+                } else {
+                    f64::NAN
+                };
+                let n = vs.len();
+                let mean5 = vs[n.saturating_sub(5)..].iter().sum::<f64>()
+                    / vs[n.saturating_sub(5)..].len() as f64;
+                if bearing.abs() > 120.0 {
+                    behind += 1;
+                }
+                if mean5 < 0.15 {
+                    waiting += 1;
+                }
+                println!(
+                    "{seed},{bearing:.0},{:.2},{mean5:.2},{:.2},{approach:.0}",
+                    vs[n - 1],
+                    d.velocity.norm()
+                );
+            }
+            Some(_) => static_hits += 1,
+            None => {}
+        }
+    }
+    println!(
+        "# {episodes} episodes: {dyn_hits} hits by moving obstacles ({behind} from behind the \
+         sensors' +-120 degrees, {waiting} while the robot drove < 0.15 m/s over its last \
+         5 frames), {static_hits} static"
+    );
+    Ok(())
+}
