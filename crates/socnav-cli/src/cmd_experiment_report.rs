@@ -141,9 +141,61 @@ pub(crate) fn report(
             );
         }
     }
+    flattening(plan, &mut s);
     predictor_and_cost(plan, &mut s)?;
     plots_and_renders(plan, &mut s)?;
     Ok(s)
+}
+
+/// Whether each training's curve had flattened by the end of the schedule
+/// ([`crate::learning_trend`]), with the last validations.
+fn flattening(plan: &SarlFPlan, s: &mut String) {
+    let _ = writeln!(
+        s,
+        "\n## Has training flattened?\n\n\
+         Training success (exploration included) and mean discounted return under the run's \
+         own reward over the third and the last quarter of the RL episodes. Flat: the success \
+         change is within max({:.2}, its 95 % noise); the return's change is shown with its \
+         95 % noise and not judged.\n\n\
+         | humans | method | RL episodes | success, 3rd -> 4th quarter | change (noise) | \
+         return, 3rd -> 4th quarter | change (noise) | last validations | verdict |\n\
+         |---|---|---|---|---|---|---|---|---|",
+        crate::learning_trend::FLAT_SUCCESS_TOLERANCE
+    );
+    for &h in &plan.humans {
+        for (method, _) in METHODS {
+            let csv = train_dir(plan, h, method).join("train.csv");
+            let Ok(log) = socnav_render::train_csv::read(&csv) else {
+                continue;
+            };
+            let Some(t) = crate::learning_trend::trend(&log) else {
+                continue;
+            };
+            let vals: Vec<String> = log
+                .val
+                .iter()
+                .rev()
+                .take(4)
+                .rev()
+                .filter_map(|v| Some(format!("{:.2}@{}", v.success_rate?, v.episode)))
+                .collect();
+            let _ = writeln!(
+                s,
+                "| {h} | {method} | {} | {:.3} -> {:.3} | {:+.3} ({:.3}) | {:.3} -> {:.3} | {:+.3} ({:.3}) | {} | {} |",
+                log.rl.len(),
+                t.earlier.success,
+                t.last.success,
+                t.last.success - t.earlier.success,
+                t.success_noise,
+                t.earlier.return_mean,
+                t.last.return_mean,
+                t.last.return_mean - t.earlier.return_mean,
+                t.return_noise,
+                vals.join(", "),
+                t.verdict.label()
+            );
+        }
+    }
 }
 
 /// The wall time of a finished training: the last `wall_seconds` of its `train.csv`.
