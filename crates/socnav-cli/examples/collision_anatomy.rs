@@ -34,19 +34,34 @@ fn main() -> Result<()> {
         "expert" => Box::new(Expert::new(&map, ExpertParams::default())),
         p => bail!("unknown policy {p}"),
     };
-    let (mut dyn_hits, mut static_hits, mut behind, mut waiting) = (0, 0, 0, 0);
-    println!("seed,bearing_deg,robot_v_last,robot_v_mean5,obstacle_speed,approach_deg");
+    // The expert labels the states before each collision: would it have driven on?
+    let mut teacher = Expert::new(&map, ExpertParams::default());
+    let (mut dyn_hits, mut static_hits, mut behind, mut waiting, mut teacher_drives) =
+        (0, 0, 0, 0, 0);
+    println!(
+        "seed,bearing_deg,robot_v_last,robot_v_mean5,expert_v_mean5,obstacle_speed,approach_deg"
+    );
     for seed in 1_000_000..1_000_000 + episodes {
         let mut world = GoalWorld::new(Arc::clone(&map), seed);
         controller.reset(&world);
+        teacher.reset(&world);
         let mut vs = Vec::new();
-        let mut before = world.clone();
+        // The last five states before each step.
+        let mut recent: std::collections::VecDeque<GoalWorld> = Default::default();
         while !world.outcome.is_terminal() {
             let cmd = controller.act(&world);
             vs.push(cmd.v);
-            before = world.clone();
+            if recent.len() == 5 {
+                recent.pop_front();
+            }
+            recent.push_back(world.clone());
             world.step(cmd);
         }
+        let Some(before) = recent.back() else {
+            continue;
+        };
+        let expert_mean5 =
+            recent.iter().map(|w| teacher.act(w).v).sum::<f64>() / recent.len() as f64;
         match world.collider {
             Some(Collider::Dynamic(i)) => {
                 dyn_hits += 1;
@@ -74,8 +89,11 @@ fn main() -> Result<()> {
                 if mean5 < 0.15 {
                     waiting += 1;
                 }
+                if expert_mean5 > 0.3 && mean5 < 0.15 {
+                    teacher_drives += 1;
+                }
                 println!(
-                    "{seed},{bearing:.0},{:.2},{mean5:.2},{:.2},{approach:.0}",
+                    "{seed},{bearing:.0},{:.2},{mean5:.2},{expert_mean5:.2},{:.2},{approach:.0}",
                     vs[n - 1],
                     d.velocity.norm()
                 );
@@ -87,7 +105,8 @@ fn main() -> Result<()> {
     println!(
         "# {episodes} episodes: {dyn_hits} hits by moving obstacles ({behind} from behind the \
          sensors' +-120 degrees, {waiting} while the robot drove < 0.15 m/s over its last \
-         5 frames), {static_hits} static"
+         5 frames; of those {teacher_drives} where the expert would have driven on at > 0.3 m/s), \
+         {static_hits} static"
     );
     Ok(())
 }
