@@ -104,6 +104,7 @@ pub fn record_expert(
                 omega: info.command.omega,
                 outcome: info.outcome,
                 executed: None,
+                weight: None,
             });
         }
         let ok = world.outcome == GoalOutcome::Reached;
@@ -323,6 +324,9 @@ mod tests {
             dagger_rounds: 0,
             dagger_episodes: 1,
             dagger_keep_best: false,
+            dagger_consequence_weight: 0.0,
+            dagger_consequence_hold: 0.6,
+            dagger_consequence_horizon: 1.6,
             expert: ExpertArgs::default(),
             output: dir.join(output),
             config: None,

@@ -223,6 +223,17 @@ pub struct GoalTrainArgs {
     /// episodes it drove; the last one on one more set) instead of the last one.
     #[arg(long)]
     pub dagger_keep_best: bool,
+    /// sl: extra loss weight of DAgger frames where the regressor's command, held for
+    /// --dagger-consequence-hold and followed by the expert, collides while the expert's
+    /// own label does not (consequence weighting after AggreVaTe; 0: off), in [0, 100].
+    #[arg(long, default_value_t = 0.0, value_name = "W")]
+    pub dagger_consequence_weight: f64,
+    /// sl: how long the tried command is held for --dagger-consequence-weight, seconds, in (0, 5].
+    #[arg(long, default_value_t = 0.6, value_name = "S")]
+    pub dagger_consequence_hold: f64,
+    /// sl: how long the expert drives on after it, seconds, in (0, 10].
+    #[arg(long, default_value_t = 1.6, value_name = "S")]
+    pub dagger_consequence_horizon: f64,
     /// sl: the expert that labels the DAgger rounds (use the settings the demonstrations
     /// were recorded with).
     #[command(flatten)]

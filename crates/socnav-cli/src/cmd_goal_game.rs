@@ -126,6 +126,7 @@ impl Game {
             omega: info.command.omega,
             outcome: info.outcome,
             executed: None,
+            weight: None,
         })?;
         self.step += 1;
         self.turn = 0.0;

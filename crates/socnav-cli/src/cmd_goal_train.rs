@@ -15,8 +15,8 @@ use anyhow::{Context, bail};
 use socnav_eval::report::write_json;
 use socnav_goal::{Demos, Expert, GoalMap, GoalOutcome};
 use socnav_goal_learn::{
-    DaggerConfig, DaggerLog, DqnConfig, SlConfig, Summary, dagger, demo_episodes, drive_and_label,
-    train_dqn, train_sl,
+    Consequences, DaggerConfig, DaggerLog, DqnConfig, SlConfig, Summary, dagger, demo_episodes,
+    drive_and_label, train_dqn, train_sl,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -124,6 +124,11 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
                 episodes: a.dagger_episodes,
                 expert: params,
                 keep_best: a.dagger_keep_best,
+                consequences: (a.dagger_consequence_weight != 0.0).then_some(Consequences {
+                    weight: a.dagger_consequence_weight,
+                    hold: a.dagger_consequence_hold,
+                    horizon: a.dagger_consequence_horizon,
+                }),
             },
             &cfg,
             |r| {

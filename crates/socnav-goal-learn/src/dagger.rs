@@ -13,6 +13,7 @@
 //! mostly with the episodes drawn — the best-scored regressor (round 12) was worse on
 //! held-out episodes than the last (docs/goal-seeking.md).
 
+use crate::consequence::Consequences;
 use crate::controller::{GoalController, run_episode};
 use crate::error::LearnError;
 use crate::sl::{SlConfig, SlController, SlOutcome, SlScales, train_sl_episodes, train_sl_from};
@@ -31,6 +32,8 @@ pub struct DaggerRound {
     pub success_rate: f64,
     /// Frames added this round.
     pub frames_added: usize,
+    /// Of those, the frames weighed up by [`DaggerConfig::consequences`].
+    pub frames_weighted: usize,
 }
 
 /// How many DAgger rounds, how many episodes per map and round, and which expert labels.
@@ -44,6 +47,9 @@ pub struct DaggerConfig {
     pub expert: ExpertParams,
     /// Return the regressor that drove best (see the module docs) instead of the last.
     pub keep_best: bool,
+    /// Weigh the labelled frames by the consequence of the regressor's command
+    /// ([`Consequences`]); `None`: every frame weighs 1.
+    pub consequences: Option<Consequences>,
 }
 
 /// What the rounds did, and which regressor [`dagger`] returned.
@@ -70,6 +76,17 @@ pub fn drive_and_label(
     map: &Arc<GoalMap>,
     seed: u64,
 ) -> (Vec<DemoFrame>, GoalOutcome) {
+    drive_label_and_weigh(learner, expert, map, seed, None)
+}
+
+/// [`drive_and_label`], each frame also weighed by `consequences` when given.
+pub fn drive_label_and_weigh(
+    learner: &mut SlController,
+    expert: &mut Expert,
+    map: &Arc<GoalMap>,
+    seed: u64,
+    consequences: Option<&Consequences>,
+) -> (Vec<DemoFrame>, GoalOutcome) {
     let mut world = GoalWorld::new(Arc::clone(map), seed);
     learner.reset(&world);
     expert.reset(&world);
@@ -78,6 +95,9 @@ pub fn drive_and_label(
         let observation = world.observe(&learner.layout);
         let label = expert.act(&world);
         let cmd = learner.act(&world);
+        let weight = consequences
+            .map(|c| c.frame_weight(&world, cmd, label, expert))
+            .filter(|&w| w != 1.0);
         let info = world.step(cmd);
         frames.push(DemoFrame {
             episode: u32::MAX,
@@ -87,6 +107,7 @@ pub fn drive_and_label(
             omega: label.omega,
             outcome: info.outcome,
             executed: Some(info.command),
+            weight,
         });
     }
     (frames, world.outcome)
@@ -101,6 +122,9 @@ pub fn dagger(
     cfg: &SlConfig,
     mut on_round: impl FnMut(&DaggerRound),
 ) -> Result<(SlOutcome, DaggerLog), LearnError> {
+    if let Some(c) = &dc.consequences {
+        c.validate()?;
+    }
     let (rounds, episodes) = (dc.rounds, dc.episodes);
     let seed_of = |round: usize, mi: usize, k: usize| {
         DAGGER_SEED_BASE + (round * 10_000 + mi * 1000 + k) as u64
@@ -113,14 +137,22 @@ pub fn dagger(
     for round in 1..=rounds {
         let mut reached = 0;
         let mut added = 0;
+        let mut weighted = 0;
         for (mi, map) in maps.iter().enumerate() {
             let mut expert = Expert::new(map, dc.expert);
             let mut learner = out.controller.clone();
             for k in 0..episodes {
                 let seed = seed_of(round, mi, k);
-                let (frames, outcome) = drive_and_label(&mut learner, &mut expert, map, seed);
+                let (frames, outcome) = drive_label_and_weigh(
+                    &mut learner,
+                    &mut expert,
+                    map,
+                    seed,
+                    dc.consequences.as_ref(),
+                );
                 reached += usize::from(outcome == GoalOutcome::Reached);
                 added += frames.len();
+                weighted += frames.iter().filter(|f| f.weight.is_some()).count();
                 extra.push(frames);
             }
         }
@@ -128,6 +160,7 @@ pub fn dagger(
             round,
             success_rate: reached as f64 / (episodes * maps.len()).max(1) as f64,
             frames_added: added,
+            frames_weighted: weighted,
         };
         on_round(&r);
         if dc.keep_best && best.as_ref().is_none_or(|b| r.success_rate > b.0) {

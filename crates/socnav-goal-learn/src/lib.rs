@@ -11,6 +11,7 @@
 
 pub mod adam;
 pub mod command_head;
+pub mod consequence;
 pub mod controller;
 pub mod dagger;
 pub mod dqn;
@@ -25,8 +26,11 @@ pub mod sl_config;
 pub mod sl_controller;
 pub mod sl_ensemble;
 
+pub use consequence::Consequences;
 pub use controller::{EpisodeResult, GoalController, SensingController, Summary, run_episode};
-pub use dagger::{DaggerConfig, DaggerLog, DaggerRound, dagger, drive_and_label};
+pub use dagger::{
+    DaggerConfig, DaggerLog, DaggerRound, dagger, drive_and_label, drive_label_and_weigh,
+};
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
 pub use sl::{

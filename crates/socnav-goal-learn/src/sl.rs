@@ -197,7 +197,10 @@ pub fn train_sl_from(
     let (x_train, y_train, train_frames) = rows(&train);
     let weights: Vec<f32> = train_frames
         .iter()
-        .map(|f| near_obstacle_weight(&f.observation, cfg.near_weight, cfg.near_distance))
+        .map(|f| {
+            near_obstacle_weight(&f.observation, cfg.near_weight, cfg.near_distance)
+                * f.weight.unwrap_or(1.0)
+        })
         .collect();
     let (x_test, y_test, test_frames) = rows(test);
     let width = sl_input_width(scales.layout.angles.len(), cfg.frames(), cfg.odometry);

@@ -57,6 +57,7 @@ fn expert_demos(map: &Arc<GoalMap>, episodes: u64, path: &Path) -> Demos {
                 omega: info.command.omega,
                 outcome: info.outcome,
                 executed: None,
+                weight: None,
             })
             .unwrap();
             step += 1;
@@ -192,6 +193,7 @@ fn dagger_round_adds_expert_labelled_frames() {
         episodes: 2,
         expert: ExpertParams::default(),
         keep_best: false,
+        consequences: None,
     };
     let (out, log) = dagger(
         episodes.clone(),
@@ -215,6 +217,7 @@ fn dagger_round_adds_expert_labelled_frames() {
         &[Arc::clone(&m)],
         DaggerConfig {
             keep_best: true,
+            consequences: None,
             ..dc
         },
         &cfg,

@@ -58,6 +58,10 @@ pub struct DemoFrame {
     /// drove and the expert labelled the state); absent: `v`, `omega` were executed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub executed: Option<crate::Command>,
+    /// Training weight of the frame when not 1 (DAgger's consequence weighting: the
+    /// learner's command here led to a collision the expert's avoids); absent: 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight: Option<f32>,
 }
 
 impl DemoFrame {
@@ -217,6 +221,7 @@ mod tests {
                 v: 0.9,
                 omega: -1.0,
             }),
+            weight: None,
         };
         assert_eq!(
             f.executed_command(),
@@ -233,6 +238,7 @@ mod tests {
         // The field is left out of files when absent, so old files and new ones agree.
         let line = serde_json::to_string(&plain).unwrap();
         assert!(!line.contains("executed"), "{line}");
+        assert!(!line.contains("weight"), "{line}");
         let back: DemoFrame = serde_json::from_str(&line).unwrap();
         assert_eq!(back, plain);
     }

@@ -1,0 +1,206 @@
+//! Consequence weighting of DAgger's labelled frames, after AggreVaTe (Ross & Bagnell,
+//! 2014): plain DAgger weighs every disagreement with the expert alike, but most of them
+//! are harmless (a slightly different turn in open space) and a few decide the episode
+//! (braking in the path of a disc that the expert would have driven away from). For each
+//! visited state where the learner's command differs from the expert's label, both are
+//! tried on a copy of the world — the command held for [`Consequences::hold`], then the
+//! expert for [`Consequences::horizon`] — and the frame weighs `1 + weight` when the
+//! learner's command leads to a collision that the expert's avoids. The command is held
+//! for a moment rather than one step because the robot is kinematic: after a single
+//! 0.2 s step of almost anything the expert can still get away, so one-step deviations
+//! would find next to no consequences.
+//!
+//! It stays supervised learning from the expert: only the loss weights of the expert's
+//! labels change, and the expert (not a reward) judges the consequences. The copies see
+//! the same future obstacle motion as the real episode (the world's random state is
+//! copied with it).
+
+use crate::error::LearnError;
+use socnav_goal::{Command, Expert, GoalOutcome, GoalWorld};
+
+/// Commands closer than this to the label (m/s in v, rad/s in omega, each) are taken to
+/// have the same consequence and are not tried.
+const SAME_COMMAND: (f64, f64) = (0.1, 0.2);
+
+/// How DAgger weighs consequential mistakes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Consequences {
+    /// Extra weight of a frame whose learner command collides where the expert's does not,
+    /// in (0, 100].
+    pub weight: f64,
+    /// How long the tried command is held, seconds, in (0, 5].
+    pub hold: f64,
+    /// How long the expert drives on after it, seconds, in (0, 10].
+    pub horizon: f64,
+}
+
+impl Consequences {
+    /// Checks the ranges; the error names the field.
+    pub fn validate(&self) -> Result<(), LearnError> {
+        if !(self.weight.is_finite() && self.weight > 0.0 && self.weight <= 100.0) {
+            return Err(LearnError::Config {
+                field: "dagger_consequence_weight",
+                value: self.weight.to_string(),
+                allowed: "a number in (0, 100]",
+            });
+        }
+        if !(self.hold.is_finite() && self.hold > 0.0 && self.hold <= 5.0) {
+            return Err(LearnError::Config {
+                field: "dagger_consequence_hold",
+                value: self.hold.to_string(),
+                allowed: "seconds in (0, 5]",
+            });
+        }
+        if !(self.horizon.is_finite() && self.horizon > 0.0 && self.horizon <= 10.0) {
+            return Err(LearnError::Config {
+                field: "dagger_consequence_horizon",
+                value: self.horizon.to_string(),
+                allowed: "seconds in (0, 10]",
+            });
+        }
+        Ok(())
+    }
+
+    /// The training weight of the frame at `world` where the learner commanded `learner`
+    /// and `expert` labels `label`.
+    pub fn frame_weight(
+        &self,
+        world: &GoalWorld,
+        learner: Command,
+        label: Command,
+        expert: &Expert,
+    ) -> f32 {
+        let limits = world.map().robot.limits();
+        let (a, b) = (limits.clamp(learner), limits.clamp(label));
+        if (a.v - b.v).abs() <= SAME_COMMAND.0 && (a.omega - b.omega).abs() <= SAME_COMMAND.1 {
+            return 1.0;
+        }
+        let dt = world.map().robot.time_step;
+        let hold = ((self.hold / dt).round() as usize).max(1);
+        let steps = (self.horizon / dt).ceil() as usize;
+        if collides_after(world, a, hold, expert, steps)
+            && !collides_after(world, b, hold, expert, steps)
+        {
+            (1.0 + self.weight) as f32
+        } else {
+            1.0
+        }
+    }
+}
+
+/// Whether executing `cmd` for `hold` steps and then following `expert` for `steps`
+/// steps collides.
+fn collides_after(
+    world: &GoalWorld,
+    cmd: Command,
+    hold: usize,
+    expert: &Expert,
+    steps: usize,
+) -> bool {
+    let mut w = world.clone();
+    for _ in 0..hold {
+        if w.outcome.is_terminal() {
+            break;
+        }
+        w.step(cmd);
+    }
+    for _ in 0..steps {
+        if w.outcome.is_terminal() {
+            break;
+        }
+        let c = expert.act(&w);
+        w.step(c);
+    }
+    w.outcome == GoalOutcome::Collision
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use socnav_goal::{ExpertParams, GoalMap, MapFile};
+    use std::sync::Arc;
+
+    /// A 10 x 4 m room with a wall segment 0.6 m ahead of the robot.
+    fn world_facing_a_wall() -> (GoalWorld, Expert) {
+        let toml = r#"
+            name = "wall"
+            [bounds]
+            min = [0.0, 0.0]
+            max = [10.0, 4.0]
+            [start]
+            min = [1.2, 1.9]
+            max = [1.25, 1.95]
+            heading = [0.0, 0.0]
+            [goal]
+            min = [8.0, 2.0]
+            max = [8.05, 2.05]
+            [[obstacles]]
+            vertices = [[2.0, 0.5], [2.4, 0.5], [2.4, 3.5], [2.0, 3.5]]
+        "#;
+        let file: MapFile = toml::from_str(toml).expect("test map parses");
+        let map = Arc::new(
+            GoalMap::from_file(file, "test", std::path::Path::new(".")).expect("test map is valid"),
+        );
+        let world = GoalWorld::new(Arc::clone(&map), 0);
+        let mut expert = Expert::new(&map, ExpertParams::default());
+        expert.reset(&world);
+        (world, expert)
+    }
+
+    #[test]
+    fn driving_into_a_wall_the_expert_avoids_weighs_more_and_agreement_weighs_one() {
+        let (world, expert) = world_facing_a_wall();
+        let c = Consequences {
+            weight: 4.0,
+            hold: 0.6,
+            horizon: 1.0,
+        };
+        let label = expert.act(&world);
+        let full_ahead = Command { v: 1.0, omega: 0.0 };
+        assert_eq!(c.frame_weight(&world, full_ahead, label, &expert), 5.0);
+        assert_eq!(c.frame_weight(&world, label, label, &expert), 1.0);
+        // Nearly the label: not tried.
+        let near = Command {
+            v: label.v + 0.05,
+            omega: label.omega - 0.1,
+        };
+        assert_eq!(c.frame_weight(&world, near, label, &expert), 1.0);
+    }
+
+    #[test]
+    fn weights_and_horizons_out_of_range_name_the_field() {
+        let bad = Consequences {
+            weight: 0.0,
+            hold: 0.6,
+            horizon: 1.0,
+        };
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("dagger_consequence_weight")
+        );
+        let bad = Consequences {
+            weight: 1.0,
+            hold: 9.0,
+            horizon: 1.0,
+        };
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("dagger_consequence_hold")
+        );
+        let bad = Consequences {
+            weight: 1.0,
+            hold: 0.6,
+            horizon: f64::NAN,
+        };
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("dagger_consequence_horizon")
+        );
+    }
+}
