@@ -14,7 +14,7 @@
 use anyhow::{Context, Result, bail};
 use socnav_goal::world::Collider;
 use socnav_goal::{Expert, GoalMap, GoalWorld, expert::ExpertParams};
-use socnav_goal_learn::{DqnController, GoalController, sl_controller::SlController};
+use socnav_goal_learn::{DqnController, GoalController, SlEnsemble};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -29,7 +29,7 @@ fn main() -> Result<()> {
         .map_or(Ok(300), |e| e.parse())
         .context("EPISODES")?;
     let mut controller: Box<dyn GoalController> = match args[0].as_str() {
-        "sl" => Box::new(SlController::load(Path::new(&args[1]))?),
+        "sl" => Box::new(SlEnsemble::load(Path::new(&args[1]))?),
         "dqn" => Box::new(DqnController::load(Path::new(&args[1]))?),
         "expert" => Box::new(Expert::new(&map, ExpertParams::default())),
         p => bail!("unknown policy {p}"),

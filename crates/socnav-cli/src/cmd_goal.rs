@@ -13,9 +13,7 @@ use socnav_goal::{
     DemoFrame, DemoHeader, DemoWriter, Expert, ExpertParams, GoalMap, GoalOutcome, GoalWorld,
     MotionPrediction, SensorLayout,
 };
-use socnav_goal_learn::{
-    DqnController, GoalController, SlController, SlEnsemble, Summary, run_episode,
-};
+use socnav_goal_learn::{DqnController, GoalController, SlEnsemble, Summary, run_episode};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -173,6 +171,12 @@ pub fn goal(cmd: GoalCommand) -> anyhow::Result<std::process::ExitCode> {
         GoalCommand::Train(a) => crate::cmd_goal_train::train(a)?,
         GoalCommand::Eval(a) => eval(a)?,
         GoalCommand::Bridge(a) => crate::cmd_goal_bridge::bridge(a)?,
+        GoalCommand::Ensemble { models, output } => {
+            let e = load_ensemble(&models)?;
+            e.save(&output)
+                .with_context(|| format!("writing {}", output.display()))?;
+            println!("wrote {} ({} members)", output.display(), e.len());
+        }
         GoalCommand::CheckMap { files } => {
             let mut bad = 0;
             for f in &files {
@@ -222,7 +226,8 @@ fn controller_with(
 ) -> anyhow::Result<Box<dyn GoalController>> {
     Ok(match policy {
         GoalPolicy::Expert => Box::new(Expert::new(map, expert)),
-        GoalPolicy::Sl => Box::new(SlController::load(
+        // A single model or an ensemble file (`socnav goal ensemble`).
+        GoalPolicy::Sl => Box::new(SlEnsemble::load(
             model.context("--policy sl needs --model FILE")?,
         )?),
         GoalPolicy::Dqn => Box::new(DqnController::load(
@@ -231,16 +236,21 @@ fn controller_with(
     })
 }
 
+/// One ensemble of every member of the model files `models` (each a single model or an
+/// ensemble file).
+pub(crate) fn load_ensemble(models: &[std::path::PathBuf]) -> anyhow::Result<SlEnsemble> {
+    let mut members = Vec::new();
+    for m in models {
+        let e = SlEnsemble::load(m).with_context(|| format!("--model {}", m.display()))?;
+        members.extend(e.into_members());
+    }
+    SlEnsemble::new(members).context("--model (ensemble)")
+}
+
 fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     let map = load_map(&a.map)?;
     let mut c: Box<dyn GoalController> = match (a.policy, a.model.as_slice()) {
-        (GoalPolicy::Sl, models) if models.len() > 1 => {
-            let members = models
-                .iter()
-                .map(|m| SlController::load(m).with_context(|| format!("--model {}", m.display())))
-                .collect::<anyhow::Result<Vec<_>>>()?;
-            Box::new(SlEnsemble::new(members).context("--model (ensemble)")?)
-        }
+        (GoalPolicy::Sl, models) if models.len() > 1 => Box::new(load_ensemble(models)?),
         (GoalPolicy::Dqn | GoalPolicy::Expert, models) if models.len() > 1 => {
             bail!("several --model files make an ensemble of sl models only")
         }

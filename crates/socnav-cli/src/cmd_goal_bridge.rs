@@ -14,7 +14,7 @@ use socnav_goal::bridge::{loopback, twist_line};
 use socnav_goal::{
     Bridge, BridgeConfig, Command, DriveLimits, GoalOutcome, GoalWorld, SensorProfile,
 };
-use socnav_goal_learn::{DqnController, SensingController, SlController};
+use socnav_goal_learn::{DqnController, SensingController, SlEnsemble};
 use socnav_sim::Vec2;
 use std::io::{BufRead, Write};
 use std::sync::Arc;
@@ -30,7 +30,7 @@ struct Driver {
 
 fn driver(a: &GoalBridgeArgs) -> anyhow::Result<Driver> {
     let controller: Box<dyn SensingController> = match a.policy {
-        GoalPolicy::Sl => Box::new(SlController::load(&a.model)?),
+        GoalPolicy::Sl => Box::new(SlEnsemble::load(&a.model)?),
         GoalPolicy::Dqn => Box::new(DqnController::load(&a.model)?),
         GoalPolicy::Expert => {
             bail!("--policy expert plans on the map and cannot drive from sensors; use sl or dqn")

@@ -176,6 +176,12 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         "train_frames": out.frames.0, "test_frames": out.frames.1,
         "demo_files": a.demos.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
         "dagger_maps": a.map.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "dagger_episodes_per_map": a.dagger_episodes,
+        "dagger_consequences": (a.dagger_consequence_weight != 0.0).then(|| serde_json::json!({
+            "weight": a.dagger_consequence_weight,
+            "hold_seconds": a.dagger_consequence_hold,
+            "horizon_seconds": a.dagger_consequence_horizon,
+        })),
         "dagger_rounds": rounds.rounds,
         "dagger_last_success": rounds.last_success,
         "dagger_kept": rounds.kept,

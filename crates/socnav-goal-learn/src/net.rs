@@ -72,26 +72,74 @@ impl Net {
     }
 
     /// Writes weights and `metadata` (plus the layer sizes) atomically.
-    pub fn save(
-        &self,
+    pub fn save(&self, path: &Path, metadata: BTreeMap<String, String>) -> Result<(), LearnError> {
+        Self::save_many(path, std::slice::from_ref(self), metadata)
+    }
+
+    /// Writes several networks of the same sizes into one file (an ensemble): member k's
+    /// tensors under the prefix `m{k}.`, their count as `members`. One network is written
+    /// as by [`Net::save`] (no prefix, no count), so single-model files stay as they were.
+    pub fn save_many(
         path: &Path,
+        nets: &[Net],
         mut metadata: BTreeMap<String, String>,
     ) -> Result<(), LearnError> {
+        let Some(first) = nets.first() else {
+            return Err(LearnError::Config {
+                field: "members",
+                value: "0".into(),
+                allowed: "at least one network",
+            });
+        };
+        if nets
+            .iter()
+            .any(|n| (n.input, &n.hidden, n.output) != (first.input, &first.hidden, first.output))
+        {
+            return Err(LearnError::Config {
+                field: "members",
+                value: "networks of different sizes".into(),
+                allowed: "members with the same input, hidden and output sizes",
+            });
+        }
         let mut f = TensorFile::default();
-        f.insert_params("", &self.params);
-        metadata.insert("input".into(), self.input.to_string());
+        if nets.len() == 1 {
+            f.insert_params("", &first.params);
+        } else {
+            for (k, n) in nets.iter().enumerate() {
+                f.insert_params(&format!("m{k}."), &n.params);
+            }
+            metadata.insert("members".into(), nets.len().to_string());
+        }
+        metadata.insert("input".into(), first.input.to_string());
         metadata.insert(
             "hidden".into(),
-            serde_json::to_string(&self.hidden).unwrap_or_default(),
+            serde_json::to_string(&first.hidden).unwrap_or_default(),
         );
-        metadata.insert("output".into(), self.output.to_string());
+        metadata.insert("output".into(), first.output.to_string());
         f.metadata = metadata;
         f.save(path)?;
         Ok(())
     }
 
-    /// Reads a network saved by [`Net::save`]; returns it with the file's metadata.
+    /// Reads a network saved by [`Net::save`]; returns it with the file's metadata. An
+    /// ensemble file is an error that says so.
     pub fn load(path: &Path) -> Result<(Self, BTreeMap<String, String>), LearnError> {
+        let (mut nets, meta) = Self::load_many(path)?;
+        if nets.len() > 1 {
+            return Err(LearnError::Metadata {
+                path: path.display().to_string(),
+                field: "members",
+                problem: format!(
+                    "an ensemble of {} networks; load it as an ensemble (SlEnsemble::load)",
+                    nets.len()
+                ),
+            });
+        }
+        Ok((nets.remove(0), meta))
+    }
+
+    /// Reads the networks of a file written by [`Net::save_many`] (or [`Net::save`]: one).
+    pub fn load_many(path: &Path) -> Result<(Vec<Self>, BTreeMap<String, String>), LearnError> {
         let p = path.display().to_string();
         let f = TensorFile::load(path)?;
         let meta = |field: &'static str| -> Result<&String, LearnError> {
@@ -128,8 +176,25 @@ impl Net {
                 ),
             ));
         }
-        let mut net = Net::new(input, &hidden, output, 0);
-        f.read_params("", &mut net.params, &p)?;
-        Ok((net, f.metadata))
+        let members = match f.metadata.get("members") {
+            None => 1,
+            Some(k) => k
+                .parse::<usize>()
+                .ok()
+                .filter(|k| (2..=64).contains(k))
+                .ok_or_else(|| bad("members", format!("`{k}`: allowed 2..=64")))?,
+        };
+        let mut nets = Vec::with_capacity(members);
+        for k in 0..members {
+            let mut net = Net::new(input, &hidden, output, 0);
+            let prefix = if members == 1 {
+                String::new()
+            } else {
+                format!("m{k}.")
+            };
+            f.read_params(&prefix, &mut net.params, &p)?;
+            nets.push(net);
+        }
+        Ok((nets, f.metadata))
     }
 }

@@ -69,6 +69,11 @@ impl SlController {
 
     /// Saves to safetensors (weights + layout and scales as metadata).
     pub fn save(&self, path: &Path) -> Result<(), LearnError> {
+        self.net.save(path, self.metadata())
+    }
+
+    /// The settings a model file records next to the weights.
+    pub(crate) fn metadata(&self) -> BTreeMap<String, String> {
         let mut m = BTreeMap::new();
         m.insert("kind".into(), "sl".into());
         m.insert(
@@ -85,12 +90,22 @@ impl SlController {
         m.insert("history".into(), (self.history_frames > 0).to_string());
         m.insert("history_frames".into(), self.history_frames.to_string());
         m.insert("odometry".into(), self.odometry.to_string());
-        self.net.save(path, m)
+        m
     }
 
     /// Loads a model saved by [`SlController::save`].
     pub fn load(path: &Path) -> Result<Self, LearnError> {
         let (net, m) = Net::load(path)?;
+        Self::from_parts(net, m, path)
+    }
+
+    /// The controller of `net` with the settings of a model file's metadata `m` (read
+    /// from `path`, which errors name).
+    pub(crate) fn from_parts(
+        net: Net,
+        m: BTreeMap<String, String>,
+        path: &Path,
+    ) -> Result<Self, LearnError> {
         let m = ModelMeta::new(path, m);
         m.expect_kind("sl", "a supervised model")?;
         let layout: SensorLayout = m.json("layout")?;

@@ -9,9 +9,11 @@
 
 use crate::controller::{GoalController, SensingController};
 use crate::error::LearnError;
+use crate::net::Net;
 use crate::sl_controller::SlController;
 use socnav_goal::{Command, DriveLimits, GoalWorld, Observation, SensorLayout};
 use std::collections::VecDeque;
+use std::path::Path;
 
 /// Several regressors driving as one (module docs).
 #[derive(Clone, Debug)]
@@ -55,6 +57,30 @@ impl SlEnsemble {
             past: VecDeque::new(),
             last_command: None,
         })
+    }
+
+    /// Saves the ensemble as one model file: the members' networks under `m0.`, `m1.`, ...
+    /// with the first member's settings (which all share). A one-member ensemble writes
+    /// the file [`SlController::save`] would.
+    pub fn save(&self, path: &Path) -> Result<(), LearnError> {
+        let nets: Vec<Net> = self.members.iter().map(|m| m.net.clone()).collect();
+        Net::save_many(path, &nets, self.members[0].metadata())
+    }
+
+    /// Loads an ensemble file written by [`SlEnsemble::save`], or a single model file
+    /// as a one-member ensemble (which drives exactly as the model alone).
+    pub fn load(path: &Path) -> Result<Self, LearnError> {
+        let (nets, meta) = Net::load_many(path)?;
+        let members = nets
+            .into_iter()
+            .map(|net| SlController::from_parts(net, meta.clone(), path))
+            .collect::<Result<Vec<_>, _>>()?;
+        Self::new(members)
+    }
+
+    /// The members, in order.
+    pub fn into_members(self) -> Vec<SlController> {
+        self.members
     }
 
     /// Number of members.

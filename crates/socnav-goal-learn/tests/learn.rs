@@ -505,7 +505,7 @@ fn committed_models_keep_their_measured_success_on_first_open_cases() {
     let m = map("open");
     let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
     let mut dqn = DqnController::load(&models.join("goal-dqn.safetensors")).unwrap();
-    let mut sl = SlController::load(&models.join("goal-sl.safetensors")).unwrap();
+    let mut sl = SlEnsemble::load(&models.join("goal-sl.safetensors")).unwrap();
     let reached = |c: &mut dyn socnav_goal_learn::GoalController| {
         (0..20)
             .filter(|k| run_episode(&m, 1_000_000 + k, c, None).outcome == GoalOutcome::Reached)
@@ -521,7 +521,11 @@ fn committed_models_keep_their_measured_success_on_first_open_cases() {
 fn an_ensemble_of_copies_drives_like_its_model_and_refuses_members_that_differ() {
     let m = map("open");
     let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-    let sl = SlController::load(&models.join("goal-sl.safetensors")).unwrap();
+    // The first member of the shipped model (an ensemble file).
+    let sl = SlEnsemble::load(&models.join("goal-sl.safetensors"))
+        .unwrap()
+        .into_members()
+        .remove(0);
     let f = vec![0.3f32; sl.net.input];
     let pair = SlEnsemble::new(vec![sl.clone(), sl.clone()]).unwrap();
     assert_eq!(pair.len(), 2);
@@ -541,4 +545,30 @@ fn an_ensemble_of_copies_drives_like_its_model_and_refuses_members_that_differ()
     );
     let e = SlEnsemble::new(Vec::new()).unwrap_err().to_string();
     assert!(e.contains("at least one model"), "{e}");
+}
+
+#[test]
+fn an_ensemble_file_round_trips_and_a_one_member_file_is_the_single_model_file() {
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let sl = SlEnsemble::load(&models.join("goal-sl.safetensors"))
+        .unwrap()
+        .into_members()
+        .remove(0);
+    let mut other = sl.clone();
+    other.net = socnav_goal_learn::net::Net::new(sl.net.input, &sl.net.hidden, sl.net.output, 7);
+    let pair = SlEnsemble::new(vec![sl.clone(), other]).unwrap();
+    let path = tmp("pair.safetensors");
+    pair.save(&path).unwrap();
+    let back = SlEnsemble::load(&path).unwrap();
+    assert_eq!(back.len(), 2);
+    let f = vec![0.3f32; sl.net.input];
+    assert_eq!(back.predict(&f), pair.predict(&f));
+    // A single-model loader refuses the file and says why.
+    let e = SlController::load(&path).unwrap_err().to_string();
+    assert!(e.contains("an ensemble of 2 networks"), "{e}");
+    // One member: byte for byte the file SlController::save writes.
+    let (one, single) = (tmp("one.safetensors"), tmp("single.safetensors"));
+    SlEnsemble::new(vec![sl.clone()]).unwrap().save(&one).unwrap();
+    sl.save(&single).unwrap();
+    assert_eq!(std::fs::read(&one).unwrap(), std::fs::read(&single).unwrap());
 }
