@@ -337,6 +337,7 @@ mod tests {
             dagger_consequence_weight: 0.0,
             dagger_consequence_hold: 0.6,
             dagger_consequence_horizon: 1.6,
+            dagger_consequence_relabel: false,
             expert: ExpertArgs::default(),
             output: dir.join(output),
             config: None,

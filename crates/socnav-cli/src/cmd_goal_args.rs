@@ -245,6 +245,11 @@ pub struct GoalTrainArgs {
     /// sl: how long the expert drives on after it, seconds, in (0, 10].
     #[arg(long, default_value_t = 1.6, value_name = "S")]
     pub dagger_consequence_horizon: f64,
+    /// sl: with --dagger-consequence-weight, where the expert's own label collides within
+    /// the hold and horizon, train on the closest command of its 6x11 search grid that does
+    /// not (weighed up) instead.
+    #[arg(long)]
+    pub dagger_consequence_relabel: bool,
     /// sl: the expert that labels the DAgger rounds (use the settings the demonstrations
     /// were recorded with).
     #[command(flatten)]

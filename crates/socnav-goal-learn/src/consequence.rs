@@ -32,6 +32,19 @@ pub struct Consequences {
     pub hold: f64,
     /// How long the expert drives on after it, seconds, in (0, 10].
     pub horizon: f64,
+    /// Where the expert's own label collides within the hold and horizon, replace it by
+    /// the command of the expert's search grid closest to it that does not (and weigh the
+    /// frame up): the teacher looks further ahead where its one-step choice fails.
+    pub relabel: bool,
+}
+
+/// What [`Consequences::judge`] decided for one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Judgement {
+    /// The label to train on (the expert's, or its replacement).
+    pub label: Command,
+    /// The frame's training weight.
+    pub weight: f32,
 }
 
 impl Consequences {
@@ -70,20 +83,65 @@ impl Consequences {
         label: Command,
         expert: &Expert,
     ) -> f32 {
+        self.judge(world, learner, label, expert).weight
+    }
+
+    /// The label and weight of the frame at `world` (see [`Consequences::frame_weight`];
+    /// with [`Consequences::relabel`] a colliding label is also replaced).
+    pub fn judge(
+        &self,
+        world: &GoalWorld,
+        learner: Command,
+        label: Command,
+        expert: &Expert,
+    ) -> Judgement {
         let limits = world.map().robot.limits();
         let (a, b) = (limits.clamp(learner), limits.clamp(label));
-        if (a.v - b.v).abs() <= SAME_COMMAND.0 && (a.omega - b.omega).abs() <= SAME_COMMAND.1 {
-            return 1.0;
-        }
         let dt = world.map().robot.time_step;
         let hold = ((self.hold / dt).round() as usize).max(1);
         let steps = (self.horizon / dt).ceil() as usize;
+        let up = (1.0 + self.weight) as f32;
+        let plain = Judgement { label, weight: 1.0 };
+        let same =
+            (a.v - b.v).abs() <= SAME_COMMAND.0 && (a.omega - b.omega).abs() <= SAME_COMMAND.1;
+        if self.relabel && collides_after(world, b, hold, expert, steps) {
+            // The label itself fails: the closest grid command that does not.
+            let (nv, nw) = (6, 11);
+            let mut best: Option<(f64, Command)> = None;
+            for iv in 0..nv {
+                for iw in 0..nw {
+                    let c = Command {
+                        v: limits.v_max.max(0.0) * iv as f64 / (nv - 1) as f64,
+                        omega: -limits.omega_max
+                            + 2.0 * limits.omega_max * iw as f64 / (nw - 1) as f64,
+                    };
+                    let d = (c.v - b.v).abs() / limits.v_max.max(1e-9)
+                        + (c.omega - b.omega).abs() / limits.omega_max.max(1e-9);
+                    if best.is_some_and(|(bd, _)| bd <= d) {
+                        continue;
+                    }
+                    if !collides_after(world, c, hold, expert, steps) {
+                        best = Some((d, c));
+                    }
+                }
+            }
+            return match best {
+                Some((_, c)) => Judgement {
+                    label: c,
+                    weight: up,
+                },
+                None => plain,
+            };
+        }
+        if same {
+            return plain;
+        }
         if collides_after(world, a, hold, expert, steps)
             && !collides_after(world, b, hold, expert, steps)
         {
-            (1.0 + self.weight) as f32
+            Judgement { label, weight: up }
         } else {
-            1.0
+            plain
         }
     }
 }
@@ -154,6 +212,7 @@ mod tests {
             weight: 4.0,
             hold: 0.6,
             horizon: 1.0,
+            relabel: false,
         };
         let label = expert.act(&world);
         let full_ahead = Command { v: 1.0, omega: 0.0 };
@@ -168,11 +227,33 @@ mod tests {
     }
 
     #[test]
+    fn a_label_that_collides_is_replaced_by_the_closest_grid_command_that_does_not() {
+        let (world, expert) = world_facing_a_wall();
+        let c = Consequences {
+            weight: 4.0,
+            hold: 0.6,
+            horizon: 1.0,
+            relabel: true,
+        };
+        let full_ahead = Command { v: 1.0, omega: 0.0 };
+        // A label that drives into the wall (as if the expert had chosen it).
+        let j = c.judge(&world, full_ahead, full_ahead, &expert);
+        assert_eq!(j.weight, 5.0);
+        assert_ne!(j.label, full_ahead);
+        assert!(!collides_after(&world, j.label, 3, &expert, 5));
+        // The expert's own label does not collide: kept, weighed by the learner's command.
+        let label = expert.act(&world);
+        let j = c.judge(&world, full_ahead, label, &expert);
+        assert_eq!((j.label, j.weight), (label, 5.0));
+    }
+
+    #[test]
     fn weights_and_horizons_out_of_range_name_the_field() {
         let bad = Consequences {
             weight: 0.0,
             hold: 0.6,
             horizon: 1.0,
+            relabel: false,
         };
         assert!(
             bad.validate()
@@ -184,6 +265,7 @@ mod tests {
             weight: 1.0,
             hold: 9.0,
             horizon: 1.0,
+            relabel: false,
         };
         assert!(
             bad.validate()
@@ -195,6 +277,7 @@ mod tests {
             weight: 1.0,
             hold: 0.6,
             horizon: f64::NAN,
+            relabel: false,
         };
         assert!(
             bad.validate()

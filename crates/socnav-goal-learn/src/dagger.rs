@@ -95,9 +95,9 @@ pub fn drive_label_and_weigh(
         let observation = world.observe(&learner.layout);
         let label = expert.act(&world);
         let cmd = learner.act(&world);
-        let weight = consequences
-            .map(|c| c.frame_weight(&world, cmd, label, expert))
-            .filter(|&w| w != 1.0);
+        let judged = consequences.map(|c| c.judge(&world, cmd, label, expert));
+        let label = judged.map_or(label, |j| j.label);
+        let weight = judged.map(|j| j.weight).filter(|&w| w != 1.0);
         let info = world.step(cmd);
         frames.push(DemoFrame {
             episode: u32::MAX,

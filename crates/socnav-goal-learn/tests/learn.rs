@@ -568,7 +568,13 @@ fn an_ensemble_file_round_trips_and_a_one_member_file_is_the_single_model_file()
     assert!(e.contains("an ensemble of 2 networks"), "{e}");
     // One member: byte for byte the file SlController::save writes.
     let (one, single) = (tmp("one.safetensors"), tmp("single.safetensors"));
-    SlEnsemble::new(vec![sl.clone()]).unwrap().save(&one).unwrap();
+    SlEnsemble::new(vec![sl.clone()])
+        .unwrap()
+        .save(&one)
+        .unwrap();
     sl.save(&single).unwrap();
-    assert_eq!(std::fs::read(&one).unwrap(), std::fs::read(&single).unwrap());
+    assert_eq!(
+        std::fs::read(&one).unwrap(),
+        std::fs::read(&single).unwrap()
+    );
 }
