@@ -5,6 +5,10 @@
 //! The test split (and so the reported RMSE) stays on the original demonstration episodes.
 //! Rounds after the first continue from the previous weights with a quarter of the epochs.
 //!
+//! With [`DaggerConfig::consequences`] the frames a round labels are also weighed by what
+//! the regressor's command there would have led to ([`crate::consequence`]): the shipped
+//! supervised controller is trained that way.
+//!
 //! `keep_best` returns the round's regressor that drove best instead of the last one, as
 //! Ross et al. return the best policy of the sequence on validation. Each regressor is
 //! scored on the episodes of the round it drives (fresh seeds, labelled only after it has

@@ -6,6 +6,9 @@
 //!
 //! Members must see the same inputs and decode the same way (sensor layout, scales,
 //! reading changes, odometry, output head); a mismatch is an error at construction.
+//! [`SlEnsemble::save`] writes the members into one model file (`socnav goal ensemble`),
+//! which [`SlEnsemble::load`] reads back; it also loads a single model as a one-member
+//! ensemble, so a caller can load either kind of file the same way.
 
 use crate::controller::{GoalController, SensingController};
 use crate::error::LearnError;
