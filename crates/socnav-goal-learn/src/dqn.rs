@@ -1,7 +1,7 @@
 //! Deep Q-learning (paper II.B): a Q-network over a discrete set of (v, omega) commands,
 //! experience replay, a target network copied every `target_update` steps, epsilon-greedy
 //! exploration decaying linearly, double-DQN targets, and the per-frame reward of
-//! [`RewardParams`] (paper eq. 1 plus terminal rewards).
+//! [`RewardParams`](socnav_goal::RewardParams) (paper eq. 1 plus terminal rewards).
 //!
 //! Terminated (goal, collision) and truncated (timeout) episodes are kept apart: a timeout
 //! still bootstraps from the next state. Every `eval_every` steps the greedy policy runs

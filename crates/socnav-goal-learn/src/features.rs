@@ -51,7 +51,7 @@ pub fn sl_features(
     f
 }
 
-/// The loss weight of a frame with observation `obs` (see [`SlConfig::near_weight`]).
+/// The loss weight of a frame with observation `obs` (see [`SlConfig::near_weight`](crate::SlConfig::near_weight)).
 pub fn near_obstacle_weight(obs: &Observation, near_weight: f64, near_distance: f64) -> f32 {
     if near_weight == 0.0 {
         return 1.0;
@@ -68,7 +68,7 @@ pub fn sl_width(rays: usize, frames: usize) -> usize {
     Observation::feature_width(rays) + rays * frames
 }
 
-/// Inputs added by [`SlConfig::odometry`].
+/// Inputs added by [`SlConfig::odometry`](crate::SlConfig::odometry).
 pub const ODOMETRY_FEATURES: usize = 2;
 
 /// The odometry inputs: the previous frame's executed command over the drive's limits

@@ -19,16 +19,16 @@ pub struct SlConfig {
     pub lr: f64,
     /// Share of episodes held out for testing, in (0, 0.9]. Default 0.2.
     pub test_fraction: f64,
-    /// Omega classes (0: plain regression of omega); see [`CommandHead`]. Default 21.
+    /// Omega classes (0: plain regression of omega); see [`CommandHead`](crate::command_head::CommandHead). Default 21.
     pub omega_bins: usize,
     /// v classes over [0, v_max] (0: plain regression of v, the default); see
-    /// [`CommandHead`]. Needs demonstrations that never reverse.
+    /// [`CommandHead`](crate::command_head::CommandHead). Needs demonstrations that never reverse.
     pub v_bins: usize,
     /// With `v_bins`: decode v as this quantile of its class distribution (0: around the
-    /// most likely class, the default); see [`CommandHead`]. In [0, 1).
+    /// most likely class, the default); see [`CommandHead`](crate::command_head::CommandHead). In [0, 1).
     pub v_quantile: f64,
     /// Classify (v, omega) as one pair over the `v_bins x omega_bins` grid (both > 0,
-    /// `v_quantile` 0) instead of each on its own; see [`CommandHead`]. Default false.
+    /// `v_quantile` 0) instead of each on its own; see [`CommandHead`](crate::command_head::CommandHead). Default false.
     pub joint: bool,
     /// Also feed how each reading changed since the previous frame (how fast obstacles
     /// approach, which a single frame cannot show). Default false (the paper's inputs).

@@ -1,5 +1,5 @@
 //! How the reward predictor's raw output f becomes the reward a value learner trains on
-//! (`spec/sarl-f.md` 4: "normalise f's output ... [choice], document it").
+//! (`spec/sarl-f.md` 4: "normalise f's output ... \[choice\], document it").
 //!
 //! The preference losses fix f only up to what they can see: the *order* of states, and
 //! logit-sized gaps between classes that keep growing as long as the classes stay

@@ -8,7 +8,7 @@
 //! pair, `P = sigmoid(sum f(s_i) - sum f(s_j))`; binary cross-entropy against the
 //! lexicographic label; total = state loss + lambda * segment loss.
 //!
-//! Ties **[choice]**: the slides fit on untied pairs only, which leaves f free among steps
+//! Ties **\[choice\]**: the slides fit on untied pairs only, which leaves f free among steps
 //! the order cannot tell apart (two uneventful steps), and any spread of f there is a
 //! per-step reward the learner can collect for as long as it lingers (at gamma 0.974 per
 //! step, +0.1 per step is worth more than +0.6 once). Measured on the quick schedule at 5
@@ -18,7 +18,7 @@
 //! tied pairs with the Bradley-Terry label 1/2, which pulls f flat where the order is
 //! indifferent (configurable; 0 restores the slides' loss).
 //!
-//! Normalisation **[choice]**: after every fit the raw f is recalibrated into the training
+//! Normalisation **\[choice\]**: after every fit the raw f is recalibrated into the training
 //! reward, by default through anchors at configured levels per class of step
 //! (`reward_calibration` explains both maps and what the affine one did to SARL_f).
 

@@ -1,7 +1,7 @@
 //! socnav-nn: the small dense networks of socially aware navigation, without a framework.
 //!
 //! Value networks here are a few fixed MLPs, an attention pooling and an LSTM, evaluated
-//! on a few hundred rows at a time. [`Matrix`] + [`gemm`] (SIMD sgemm) carry the FLOPs;
+//! on a few hundred rows at a time. [`Matrix`] + [`gemm`](fn@gemm) (SIMD sgemm) carry the FLOPs;
 //! [`Tape`] records a forward pass and back-propagates through it; [`layers`] has Linear /
 //! MLP / LSTM with PyTorch names and initialisation; [`Sgd`] is PyTorch's momentum SGD;
 //! [`TensorFile`] reads and writes safetensors atomically.
