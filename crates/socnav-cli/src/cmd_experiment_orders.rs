@@ -12,12 +12,13 @@
 use crate::cmd_experiment::{
     SarlFPlan, eval_dir, evaluate, schedule_summary, train_dir, train_into,
 };
-use crate::cmd_experiment_report::{outcome_cells, train_wall_seconds};
+use crate::cmd_experiment_report::outcome_cells;
 use anyhow::{Context, Result, bail};
 use socnav_eval::Metrics;
 use socnav_eval::report::write_json;
 use socnav_learn::TrainConfig;
 use socnav_learn::reward_config::RewardKind;
+use socnav_learn::train_log::last_wall_seconds;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -133,7 +134,7 @@ pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
                 serde_json::json!({
                     "order": r.name(),
                     "metrics": r.metrics,
-                    "train_wall_seconds": train_wall_seconds(&r.train_dir().join("train.csv")).ok(),
+                    "train_wall_seconds": last_wall_seconds(&r.train_dir().join("train.csv")),
                 })
             })
             .collect(),
@@ -208,7 +209,7 @@ for means). Plot labels use the objectives' initials, highest priority first.
     );
     for r in rows {
         let dir = r.train_dir();
-        let wall = train_wall_seconds(&dir.join("train.csv"))
+        let wall = last_wall_seconds(&dir.join("train.csv"))
             .map_or("-".into(), |w| format!("{:.1}", w / 60.0));
         match socnav_render::probes_plot::read(&dir.join("predictor.csv")) {
             Ok(fits) if !fits.is_empty() => {

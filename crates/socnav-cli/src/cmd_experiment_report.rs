@@ -6,6 +6,7 @@
 use crate::cmd_experiment::{METHODS, SarlFPlan, eval_dir, schedule_summary, train_dir};
 use anyhow::{Context, Result};
 use socnav_eval::Metrics;
+use socnav_learn::train_log::last_wall_seconds;
 use socnav_sim::{EpisodeLog, Outcome};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -198,22 +199,6 @@ fn flattening(plan: &SarlFPlan, s: &mut String) {
     }
 }
 
-/// The wall time of a finished training: the last `wall_seconds` of its `train.csv`.
-pub(crate) fn train_wall_seconds(csv: &Path) -> Result<f64> {
-    let text =
-        std::fs::read_to_string(csv).with_context(|| format!("reading {}", csv.display()))?;
-    let mut lines = text.lines();
-    let header = lines.next().unwrap_or_default();
-    let col = header
-        .split(',')
-        .position(|c| c == "wall_seconds")
-        .with_context(|| format!("{} has no wall_seconds column", csv.display()))?;
-    lines
-        .rev()
-        .find_map(|l| l.split(',').nth(col)?.parse::<f64>().ok())
-        .with_context(|| format!("{} has no timed row", csv.display()))
-}
-
 /// The predictor's last fit per density (held-out accuracy, probe order) and what the
 /// predictor cost in wall time against plain SARL on the same schedule.
 pub(crate) fn predictor_and_cost(plan: &SarlFPlan, s: &mut String) -> Result<()> {
@@ -257,9 +242,9 @@ pub(crate) fn predictor_and_cost(plan: &SarlFPlan, s: &mut String) -> Result<()>
          | humans | SARL (min) | SARL_f (min) | ratio |\n|---|---|---|---|"
     );
     for &h in &plan.humans {
-        let a = train_wall_seconds(&train_dir(plan, h, "sarl").join("train.csv"));
-        let b = train_wall_seconds(&train_dir(plan, h, "sarl_f").join("train.csv"));
-        if let (Ok(a), Ok(b)) = (a, b) {
+        let a = last_wall_seconds(&train_dir(plan, h, "sarl").join("train.csv"));
+        let b = last_wall_seconds(&train_dir(plan, h, "sarl_f").join("train.csv"));
+        if let (Some(a), Some(b)) = (a, b) {
             let _ = writeln!(
                 s,
                 "| {h} | {:.1} | {:.1} | {:.2} |",

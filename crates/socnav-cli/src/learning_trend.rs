@@ -12,6 +12,7 @@
 //! return can keep creeping up through shorter navigation times after success has
 //! flattened.
 
+use socnav_eval::stats::{Z95, mean_ci};
 use socnav_render::train_csv::TrainLog;
 
 /// Smallest success change that is called a trend, whatever the noise.
@@ -28,8 +29,8 @@ pub(crate) struct Window {
     pub success: f64,
     /// Mean discounted return.
     pub return_mean: f64,
-    /// Standard error of that mean.
-    pub return_se: f64,
+    /// Half-width of its 95 % interval.
+    pub return_half: f64,
 }
 
 impl Window {
@@ -44,23 +45,13 @@ impl Window {
             .iter()
             .filter_map(|e| e.discounted_return)
             .collect();
-        let m = returns.len().max(1) as f64;
-        let return_mean = returns.iter().sum::<f64>() / m;
-        let var = if returns.len() < 2 {
-            0.0
-        } else {
-            returns
-                .iter()
-                .map(|r| (r - return_mean).powi(2))
-                .sum::<f64>()
-                / (m - 1.0)
-        };
+        let (return_mean, ci) = mean_ci(&returns).unwrap_or((0.0, [0.0, 0.0]));
         Self {
             from: episodes.first().map_or(0, |e| e.episode),
             episodes: episodes.len(),
             success,
             return_mean,
-            return_se: (var / m).sqrt(),
+            return_half: (ci[1] - ci[0]) / 2.0,
         }
     }
 }
@@ -112,10 +103,11 @@ pub(crate) fn trend(log: &TrainLog) -> Option<Trend> {
     let earlier = Window::of(&log.rl[n - 2 * q..n - q]);
     let last = Window::of(&log.rl[n - q..]);
     let (p1, p2) = (earlier.success, last.success);
-    let success_noise = 1.96
+    let success_noise = Z95
         * (p1 * (1.0 - p1) / earlier.episodes as f64 + p2 * (1.0 - p2) / last.episodes as f64)
             .sqrt();
-    let return_noise = 1.96 * earlier.return_se.hypot(last.return_se);
+    // Independent windows: the 95 % half-widths add in quadrature.
+    let return_noise = earlier.return_half.hypot(last.return_half);
     let change = p2 - p1;
     let tolerance = success_noise.max(FLAT_SUCCESS_TOLERANCE);
     // The margin keeps a change of exactly the tolerance (0.975 - 0.945) flat in floats.

@@ -50,44 +50,41 @@ pub struct Judgement {
 impl Consequences {
     /// Checks the ranges; the error names the field.
     pub fn validate(&self) -> Result<(), LearnError> {
-        if !(self.weight.is_finite() && self.weight > 0.0 && self.weight <= 100.0) {
-            return Err(LearnError::Config {
-                field: "dagger_consequence_weight",
-                value: self.weight.to_string(),
-                allowed: "a number in (0, 100]",
-            });
-        }
-        if !(self.hold.is_finite() && self.hold > 0.0 && self.hold <= 5.0) {
-            return Err(LearnError::Config {
-                field: "dagger_consequence_hold",
-                value: self.hold.to_string(),
-                allowed: "seconds in (0, 5]",
-            });
-        }
-        if !(self.horizon.is_finite() && self.horizon > 0.0 && self.horizon <= 10.0) {
-            return Err(LearnError::Config {
-                field: "dagger_consequence_horizon",
-                value: self.horizon.to_string(),
-                allowed: "seconds in (0, 10]",
-            });
+        for (field, value, hi, allowed) in [
+            (
+                "dagger_consequence_weight",
+                self.weight,
+                100.0,
+                "a number in (0, 100]",
+            ),
+            (
+                "dagger_consequence_hold",
+                self.hold,
+                5.0,
+                "seconds in (0, 5]",
+            ),
+            (
+                "dagger_consequence_horizon",
+                self.horizon,
+                10.0,
+                "seconds in (0, 10]",
+            ),
+        ] {
+            if !(value.is_finite() && value > 0.0 && value <= hi) {
+                return Err(LearnError::Config {
+                    field,
+                    value: value.to_string(),
+                    allowed,
+                });
+            }
         }
         Ok(())
     }
 
-    /// The training weight of the frame at `world` where the learner commanded `learner`
-    /// and `expert` labels `label`.
-    pub fn frame_weight(
-        &self,
-        world: &GoalWorld,
-        learner: Command,
-        label: Command,
-        expert: &Expert,
-    ) -> f32 {
-        self.judge(world, learner, label, expert).weight
-    }
-
-    /// The label and weight of the frame at `world` (see [`Consequences::frame_weight`];
-    /// with [`Consequences::relabel`] a colliding label is also replaced).
+    /// The label and training weight of the frame at `world` where the learner commanded
+    /// `learner` and `expert` labels `label`: weighed up when the learner's command collides
+    /// and the label's does not; with [`Consequences::relabel`] a label that collides itself
+    /// is replaced (and weighed up).
     pub fn judge(
         &self,
         world: &GoalWorld,
@@ -100,50 +97,51 @@ impl Consequences {
         let dt = world.map().robot.time_step;
         let hold = ((self.hold / dt).round() as usize).max(1);
         let steps = (self.horizon / dt).ceil() as usize;
+        let collides = |c: Command| collides_after(world, c, hold, expert, steps);
         let up = (1.0 + self.weight) as f32;
         let plain = Judgement { label, weight: 1.0 };
+        // Tried once, where relabelling needs it first.
+        let label_collides = self.relabel.then(|| collides(b));
+        if label_collides == Some(true) {
+            return closest_safe_command(b, limits, collides).map_or(plain, |c| Judgement {
+                label: c,
+                weight: up,
+            });
+        }
         let same =
             (a.v - b.v).abs() <= SAME_COMMAND.0 && (a.omega - b.omega).abs() <= SAME_COMMAND.1;
-        if self.relabel && collides_after(world, b, hold, expert, steps) {
-            // The label itself fails: the closest grid command that does not.
-            let (nv, nw) = (6, 11);
-            let mut best: Option<(f64, Command)> = None;
-            for iv in 0..nv {
-                for iw in 0..nw {
-                    let c = Command {
-                        v: limits.v_max.max(0.0) * iv as f64 / (nv - 1) as f64,
-                        omega: -limits.omega_max
-                            + 2.0 * limits.omega_max * iw as f64 / (nw - 1) as f64,
-                    };
-                    let d = (c.v - b.v).abs() / limits.v_max.max(1e-9)
-                        + (c.omega - b.omega).abs() / limits.omega_max.max(1e-9);
-                    if best.is_some_and(|(bd, _)| bd <= d) {
-                        continue;
-                    }
-                    if !collides_after(world, c, hold, expert, steps) {
-                        best = Some((d, c));
-                    }
-                }
-            }
-            return match best {
-                Some((_, c)) => Judgement {
-                    label: c,
-                    weight: up,
-                },
-                None => plain,
-            };
-        }
-        if same {
-            return plain;
-        }
-        if collides_after(world, a, hold, expert, steps)
-            && !collides_after(world, b, hold, expert, steps)
-        {
+        if !same && collides(a) && !label_collides.unwrap_or_else(|| collides(b)) {
             Judgement { label, weight: up }
         } else {
             plain
         }
     }
+}
+
+/// The command of a 6 x 11 grid over `[0, v_max] x [-omega_max, omega_max]` closest to
+/// `label` (distances in units of the limits) that does not `collide`; `None` when all do.
+fn closest_safe_command(
+    label: Command,
+    limits: socnav_goal::DriveLimits,
+    collides: impl Fn(Command) -> bool,
+) -> Option<Command> {
+    let (nv, nw) = (6, 11);
+    let mut best: Option<(f64, Command)> = None;
+    for iv in 0..nv {
+        for iw in 0..nw {
+            let c = Command {
+                v: limits.v_max.max(0.0) * iv as f64 / (nv - 1) as f64,
+                omega: -limits.omega_max + 2.0 * limits.omega_max * iw as f64 / (nw - 1) as f64,
+            };
+            let d = (c.v - label.v).abs() / limits.v_max.max(1e-9)
+                + (c.omega - label.omega).abs() / limits.omega_max.max(1e-9);
+            // Only commands closer than the best so far are worth a rollout.
+            if best.is_none_or(|(bd, _)| d < bd) && !collides(c) {
+                best = Some((d, c));
+            }
+        }
+    }
+    best.map(|(_, c)| c)
 }
 
 /// Whether executing `cmd` for `hold` steps and then following `expert` for `steps`
@@ -216,14 +214,14 @@ mod tests {
         };
         let label = expert.act(&world);
         let full_ahead = Command { v: 1.0, omega: 0.0 };
-        assert_eq!(c.frame_weight(&world, full_ahead, label, &expert), 5.0);
-        assert_eq!(c.frame_weight(&world, label, label, &expert), 1.0);
+        assert_eq!(c.judge(&world, full_ahead, label, &expert).weight, 5.0);
+        assert_eq!(c.judge(&world, label, label, &expert).weight, 1.0);
         // Nearly the label: not tried.
         let near = Command {
             v: label.v + 0.05,
             omega: label.omega - 0.1,
         };
-        assert_eq!(c.frame_weight(&world, near, label, &expert), 1.0);
+        assert_eq!(c.judge(&world, near, label, &expert).weight, 1.0);
     }
 
     #[test]
@@ -249,41 +247,29 @@ mod tests {
 
     #[test]
     fn weights_and_horizons_out_of_range_name_the_field() {
-        let bad = Consequences {
-            weight: 0.0,
+        let ok = Consequences {
+            weight: 1.0,
             hold: 0.6,
             horizon: 1.0,
             relabel: false,
         };
-        assert!(
-            bad.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("dagger_consequence_weight")
-        );
-        let bad = Consequences {
-            weight: 1.0,
-            hold: 9.0,
-            horizon: 1.0,
-            relabel: false,
-        };
-        assert!(
-            bad.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("dagger_consequence_hold")
-        );
-        let bad = Consequences {
-            weight: 1.0,
-            hold: 0.6,
-            horizon: f64::NAN,
-            relabel: false,
-        };
-        assert!(
-            bad.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("dagger_consequence_horizon")
-        );
+        assert!(ok.validate().is_ok());
+        for (bad, field) in [
+            (
+                Consequences { weight: 0.0, ..ok },
+                "dagger_consequence_weight",
+            ),
+            (Consequences { hold: 9.0, ..ok }, "dagger_consequence_hold"),
+            (
+                Consequences {
+                    horizon: f64::NAN,
+                    ..ok
+                },
+                "dagger_consequence_horizon",
+            ),
+        ] {
+            let e = bad.validate().unwrap_err().to_string();
+            assert!(e.contains(field), "{e}");
+        }
     }
 }

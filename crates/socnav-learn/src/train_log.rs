@@ -100,17 +100,21 @@ impl Files {
     }
 }
 
-/// The `wall_seconds` of the last row of `train.csv` at `path` that has one (0 when none):
-/// a resumed run counts its wall time on from there, so the file's times stay cumulative.
-pub fn last_wall_seconds(path: &Path, header: &str) -> f64 {
-    let Some(col) = header.trim().split(',').position(|c| c == "wall_seconds") else {
-        return 0.0;
-    };
-    let text = std::fs::read_to_string(path).unwrap_or_default();
-    text.lines()
+/// The `wall_seconds` of the last row of the `train.csv` at `path` that has one, the column
+/// found by the file's own header; `None` without a readable file, the column or a timed
+/// row. A finished run's is its wall time; a resumed run counts on from it, so the file's
+/// times stay cumulative.
+pub fn last_wall_seconds(path: &Path) -> Option<f64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut lines = text.lines();
+    let col = lines
+        .next()?
+        .trim()
+        .split(',')
+        .position(|c| c == "wall_seconds")?;
+    lines
         .rev()
         .find_map(|l| l.split(',').nth(col).and_then(|v| v.parse::<f64>().ok()))
-        .unwrap_or(0.0)
 }
 
 /// Opens a record file: cut to `keep` bytes (resume) or started with `header`.
@@ -148,7 +152,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn last_wall_seconds_is_the_last_row_with_a_time_and_zero_without_one() {
+    fn last_wall_seconds_is_the_last_row_with_a_time_and_none_without_one() {
         let dir = std::env::temp_dir().join(format!("socnav-wall-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("train.csv");
@@ -156,11 +160,14 @@ mod tests {
             format!("{stage},1,reach_goal,10,0.1,0.1,0.01,,,,,,{wall},100\n")
         };
         std::fs::write(&path, CSV_HEADER).unwrap();
-        assert_eq!(last_wall_seconds(&path, CSV_HEADER), 0.0);
+        assert_eq!(last_wall_seconds(&path), None);
         let text = format!("{CSV_HEADER}{}{}", row("rl", "12.5"), row("rl", "13.25"));
         std::fs::write(&path, text).unwrap();
-        assert_eq!(last_wall_seconds(&path, CSV_HEADER), 13.25);
-        assert_eq!(last_wall_seconds(&dir.join("missing.csv"), CSV_HEADER), 0.0);
+        assert_eq!(last_wall_seconds(&path), Some(13.25));
+        assert_eq!(last_wall_seconds(&dir.join("missing.csv")), None);
+        // A header without the column.
+        std::fs::write(&path, "stage,episode\nrl,1\n").unwrap();
+        assert_eq!(last_wall_seconds(&path), None);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

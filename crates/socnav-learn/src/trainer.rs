@@ -227,7 +227,7 @@ impl TrainRun {
         let mut env_steps = 0u64;
         // Wall time counts on across resumes (the kept rows' last time plus this process's).
         let wall_offset = if resume {
-            crate::train_log::last_wall_seconds(&self.dir.join("train.csv"), CSV_HEADER)
+            crate::train_log::last_wall_seconds(&self.dir.join("train.csv")).unwrap_or(0.0)
         } else {
             0.0
         };
