@@ -23,6 +23,7 @@ pub fn layout(name: LayoutName) -> SensorLayout {
         LayoutName::Front3 => SensorLayout::front3(),
         LayoutName::Around6 => SensorLayout::around6(),
         LayoutName::Fan6 => SensorLayout::fan6(),
+        LayoutName::Fan12 => SensorLayout::fan12(),
         LayoutName::Ring12 => SensorLayout::ring12(),
     }
 }
@@ -338,6 +339,7 @@ mod tests {
             dagger_consequence_hold: 0.6,
             dagger_consequence_horizon: 1.6,
             dagger_consequence_relabel: false,
+            dagger_members: 1,
             expert: ExpertArgs::default(),
             output: dir.join(output),
             config: None,

@@ -17,6 +17,9 @@ pub enum LayoutName {
     /// Six sensors fanned ahead (+-20, +-60, +-100 degrees), each sweeping 40 degrees, 3 m:
     /// the supervised robot's default (two sensors straddle the heading).
     Fan6,
+    /// Twelve sensors fanned ahead (every 20 degrees from +-10 to +-110), each sweeping 20
+    /// degrees, 3 m: fan6's field of view at twice its bearing resolution.
+    Fan12,
     /// Twelve sensors every 30 degrees all around, each sweeping 30 degrees, 3 m (no blind side).
     Ring12,
 }
@@ -250,6 +253,11 @@ pub struct GoalTrainArgs {
     /// not (weighed up) instead.
     #[arg(long)]
     pub dagger_consequence_relabel: bool,
+    /// sl: train K regressors together (seeds --seed .. --seed + K - 1) on the same
+    /// aggregated data, their ensemble driving every DAgger round, so the states labelled
+    /// are those the deployed ensemble visits; model.safetensors holds all K. In 1..=32.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub dagger_members: usize,
     /// sl: the expert that labels the DAgger rounds (use the settings the demonstrations
     /// were recorded with).
     #[command(flatten)]

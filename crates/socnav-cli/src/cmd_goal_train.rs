@@ -15,8 +15,8 @@ use anyhow::{Context, bail};
 use socnav_eval::report::write_json;
 use socnav_goal::{Demos, Expert, GoalMap, GoalOutcome};
 use socnav_goal_learn::{
-    Consequences, DaggerConfig, DaggerLog, DqnConfig, SlConfig, Summary, dagger, demo_episodes,
-    drive_and_label, train_dqn, train_sl,
+    Consequences, DaggerConfig, DaggerLog, DqnConfig, SlConfig, SlEnsemble, Summary, dagger,
+    demo_episodes, drive_and_label, train_dqn, train_sl,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -74,6 +74,12 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
             "--policy sl needs --demos FILE... (record them with `socnav demos` or `socnav play`)"
         );
     }
+    if a.dagger_members != 1 && a.dagger_rounds == 0 {
+        bail!(
+            "--dagger-members {} needs --dagger-rounds > 0 (to combine models trained apart, use `socnav goal ensemble`)",
+            a.dagger_members
+        );
+    }
     let mut cfg: SlConfig = read_config(a.config.as_ref())?;
     if let Some(s) = a.seed {
         cfg.seed = s;
@@ -95,14 +101,14 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         last_success: None,
         kept: 0,
     };
-    let out = if a.dagger_rounds == 0 {
+    let outs = if a.dagger_rounds == 0 {
         let pb = bar(cfg.epochs as u64, "epochs");
         let out = train_sl(&demos, &cfg, |_, loss| {
             pb.set_message(format!("loss {loss:.4}"));
             pb.inc(1);
         })?;
         pb.finish_and_clear();
-        out
+        vec![out]
     } else {
         if a.map.is_empty() {
             bail!("--dagger-rounds needs --map FILE... (the maps the expert labels states on)");
@@ -115,7 +121,7 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         let (episodes, scales) = demo_episodes(&demos)?;
         let pb = bar(a.dagger_rounds as u64, "DAgger rounds");
         let params = expert_params(&a.expert)?;
-        let (out, log) = dagger(
+        let (outs, log) = dagger(
             episodes,
             &scales,
             &maps,
@@ -130,6 +136,7 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
                     horizon: a.dagger_consequence_horizon,
                     relabel: a.dagger_consequence_relabel,
                 }),
+                members: a.dagger_members,
             },
             &cfg,
             |r| {
@@ -143,19 +150,24 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         )?;
         pb.finish_and_clear();
         rounds = log;
-        out
+        outs
     };
-    out.controller.save(&a.output.join("model.safetensors"))?;
+    // One model file whatever the member count (one member: the single model's file).
+    let model = SlEnsemble::new(outs.iter().map(|o| o.controller.clone()).collect())?;
+    model.save(&a.output.join("model.safetensors"))?;
     if let Some(m) = &a.save_model {
-        out.controller.save(m)?;
+        model.save(m)?;
     }
+    // RMSE, losses and the held-out figures are the first member's (each member has its
+    // own train/test split, drawn from its seed); every member's RMSE is in metrics.json.
+    let out = &outs[0];
     // The regressor drives evaluation scenarios on the first map, the expert labels;
     // the first run it finishes is drawn (every run tried is listed in metrics.json).
     let mut driven = None;
     let mut tried = Vec::new();
     if let Some(path) = a.map.first() {
         let map = load_map(path)?;
-        let mut learner = out.controller.clone();
+        let mut learner = model.clone();
         let mut expert = Expert::new(&map, expert_params(&a.expert)?);
         for seed in DRIVEN_RUN_SEEDS {
             let (frames, outcome) = drive_and_label(&mut learner, &mut expert, &map, seed);
@@ -187,6 +199,10 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         "dagger_rounds": rounds.rounds,
         "dagger_last_success": rounds.last_success,
         "dagger_kept": rounds.kept,
+        "dagger_members": a.dagger_members,
+        "members": outs.iter().enumerate().map(|(k, o)| serde_json::json!({
+            "seed": cfg.seed.wrapping_add(k as u64), "rmse_v": o.rmse_v, "rmse_omega": o.rmse_omega,
+        })).collect::<Vec<_>>(),
         "seconds": t0.elapsed().as_secs_f64(),
     });
     write_json(&a.output.join("metrics.json"), &metrics)?;

@@ -9,6 +9,14 @@
 //! the regressor's command there would have led to ([`crate::consequence`]): the shipped
 //! supervised controller is trained that way.
 //!
+//! With [`DaggerConfig::members`] > 1 several regressors (seeds `seed`, `seed + 1`, ...)
+//! are trained side by side on the same aggregated data, and each round their ensemble
+//! ([`SlEnsemble`], the mean of their outputs) drives: the states labelled are those the
+//! controller that will be deployed visits, not those of any one member. Independent
+//! members each gather their own states instead, and their ensemble meets states none of
+//! them was corrected in. The members train in parallel threads, each on its own seed, so
+//! the result does not depend on the thread count.
+//!
 //! `keep_best` returns the round's regressor that drove best instead of the last one, as
 //! Ross et al. return the best policy of the sequence on validation. Each regressor is
 //! scored on the episodes of the round it drives (fresh seeds, labelled only after it has
@@ -18,9 +26,11 @@
 //! held-out episodes than the last (docs/goal-seeking.md).
 
 use crate::consequence::Consequences;
+use crate::controller::SensingController;
 use crate::controller::{GoalController, run_episode};
 use crate::error::LearnError;
-use crate::sl::{SlConfig, SlController, SlOutcome, SlScales, train_sl_episodes, train_sl_from};
+use crate::sl::{SlConfig, SlOutcome, SlScales, train_sl_from};
+use crate::sl_ensemble::SlEnsemble;
 use socnav_goal::{DemoFrame, Expert, ExpertParams, GoalMap, GoalOutcome, GoalWorld};
 use std::sync::Arc;
 
@@ -54,7 +64,13 @@ pub struct DaggerConfig {
     /// Weigh the labelled frames by the consequence of the regressor's command
     /// ([`Consequences`]); `None`: every frame weighs 1.
     pub consequences: Option<Consequences>,
+    /// Regressors trained together, their ensemble driving the rounds (module docs);
+    /// 1: a single regressor.
+    pub members: usize,
 }
+
+/// Most regressors [`DaggerConfig::members`] allows.
+pub const MAX_MEMBERS: usize = 32;
 
 /// What the rounds did, and which regressor [`dagger`] returned.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -74,8 +90,8 @@ pub struct DaggerLog {
 /// expert's, `executed` the regressor's. DAgger trains on these frames; the same run
 /// shows how the regressor's commands compare with the expert's where the regressor
 /// drives (paper figs. 3-4 on a driven run).
-pub fn drive_and_label(
-    learner: &mut SlController,
+pub fn drive_and_label<L: GoalController + SensingController>(
+    learner: &mut L,
     expert: &mut Expert,
     map: &Arc<GoalMap>,
     seed: u64,
@@ -84,8 +100,8 @@ pub fn drive_and_label(
 }
 
 /// [`drive_and_label`], each frame also weighed by `consequences` when given.
-pub fn drive_label_and_weigh(
-    learner: &mut SlController,
+pub fn drive_label_and_weigh<L: GoalController + SensingController>(
+    learner: &mut L,
     expert: &mut Expert,
     map: &Arc<GoalMap>,
     seed: u64,
@@ -96,7 +112,7 @@ pub fn drive_label_and_weigh(
     expert.reset(&world);
     let mut frames = Vec::new();
     while !world.outcome.is_terminal() {
-        let observation = world.observe(&learner.layout);
+        let observation = world.observe(learner.layout());
         let label = expert.act(&world);
         let cmd = learner.act(&world);
         let judged = consequences.map(|c| c.judge(&world, cmd, label, expert));
@@ -117,7 +133,8 @@ pub fn drive_label_and_weigh(
     (frames, world.outcome)
 }
 
-/// Runs the DAgger rounds of `dc` on `maps` after an initial fit on `demos`.
+/// Runs the DAgger rounds of `dc` on `maps` after an initial fit on `demos`; returns the
+/// [`DaggerConfig::members`] regressors (one unless asked for more) and the rounds' log.
 pub fn dagger(
     demos: Vec<Vec<DemoFrame>>,
     scales: &SlScales,
@@ -125,26 +142,39 @@ pub fn dagger(
     dc: DaggerConfig,
     cfg: &SlConfig,
     mut on_round: impl FnMut(&DaggerRound),
-) -> Result<(SlOutcome, DaggerLog), LearnError> {
+) -> Result<(Vec<SlOutcome>, DaggerLog), LearnError> {
     if let Some(c) = &dc.consequences {
         c.validate()?;
+    }
+    if !(1..=MAX_MEMBERS).contains(&dc.members) {
+        return Err(LearnError::Config {
+            field: "members",
+            value: dc.members.to_string(),
+            allowed: "1 to 32 regressors",
+        });
     }
     let (rounds, episodes) = (dc.rounds, dc.episodes);
     let seed_of = |round: usize, mi: usize, k: usize| {
         DAGGER_SEED_BASE + (round * 10_000 + mi * 1000 + k) as u64
     };
+    let member_cfgs: Vec<SlConfig> = (0..dc.members)
+        .map(|k| SlConfig {
+            seed: cfg.seed.wrapping_add(k as u64),
+            ..cfg.clone()
+        })
+        .collect();
     let mut extra: Vec<Vec<DemoFrame>> = Vec::new();
-    let mut out = train_sl_episodes(demos.clone(), &extra, scales, cfg, |_, _| {})?;
+    let mut outs = fit_members(&demos, &extra, scales, &member_cfgs, None)?;
     let mut log = Vec::new();
-    // (success, rounds of data, regressor) of the best one so far.
-    let mut best: Option<(f64, usize, SlOutcome)> = None;
+    // (success, rounds of data, regressors) of the best ones so far.
+    let mut best: Option<(f64, usize, Vec<SlOutcome>)> = None;
     for round in 1..=rounds {
         let mut reached = 0;
         let mut added = 0;
         let mut weighted = 0;
         for (mi, map) in maps.iter().enumerate() {
             let mut expert = Expert::new(map, dc.expert);
-            let mut learner = out.controller.clone();
+            let mut learner = driver(&outs)?;
             for k in 0..episodes {
                 let seed = seed_of(round, mi, k);
                 let (frames, outcome) = drive_label_and_weigh(
@@ -168,29 +198,25 @@ pub fn dagger(
         };
         on_round(&r);
         if dc.keep_best && best.as_ref().is_none_or(|b| r.success_rate > b.0) {
-            best = Some((r.success_rate, round - 1, out.clone()));
+            best = Some((r.success_rate, round - 1, outs.clone()));
         }
         log.push(r);
         // Later rounds continue from the last weights with a quarter of the epochs.
-        let round_cfg = SlConfig {
-            epochs: (cfg.epochs / 4).max(1),
-            ..cfg.clone()
-        };
-        out = train_sl_from(
-            demos.clone(),
-            &extra,
-            scales,
-            &round_cfg,
-            Some(&out.controller.net),
-            |_, _| {},
-        )?;
+        let round_cfgs: Vec<SlConfig> = member_cfgs
+            .iter()
+            .map(|c| SlConfig {
+                epochs: (c.epochs / 4).max(1),
+                ..c.clone()
+            })
+            .collect();
+        outs = fit_members(&demos, &extra, scales, &round_cfgs, Some(&outs))?;
     }
     let mut last_success = None;
     let mut kept = rounds;
     if dc.keep_best && rounds > 0 {
         let mut reached = 0;
         for (mi, map) in maps.iter().enumerate() {
-            let mut learner = out.controller.clone();
+            let mut learner = driver(&outs)?;
             for k in 0..episodes {
                 let r = run_episode(map, seed_of(rounds + 1, mi, k), &mut learner, None);
                 reached += usize::from(r.outcome == GoalOutcome::Reached);
@@ -200,15 +226,46 @@ pub fn dagger(
         last_success = Some(s);
         if let Some((_, r, o)) = best.filter(|b| b.0 > s) {
             kept = r;
-            out = o;
+            outs = o;
         }
     }
     Ok((
-        out,
+        outs,
         DaggerLog {
             rounds: log,
             last_success,
             kept,
         },
     ))
+}
+
+/// The controller that drives a round: the members' ensemble (one member drives exactly
+/// as the regressor alone).
+fn driver(outs: &[SlOutcome]) -> Result<SlEnsemble, LearnError> {
+    SlEnsemble::new(outs.iter().map(|o| o.controller.clone()).collect())
+}
+
+/// Fits one regressor per config on the demonstrations plus `extra`, continuing from
+/// `init`'s weights when given; one thread per member (each deterministic in its seed).
+fn fit_members(
+    demos: &[Vec<DemoFrame>],
+    extra: &[Vec<DemoFrame>],
+    scales: &SlScales,
+    cfgs: &[SlConfig],
+    init: Option<&[SlOutcome]>,
+) -> Result<Vec<SlOutcome>, LearnError> {
+    let fit = |k: usize| {
+        let net = init.map(|o| &o[k].controller.net);
+        train_sl_from(demos.to_vec(), extra, scales, &cfgs[k], net, |_, _| {})
+    };
+    if cfgs.len() == 1 {
+        return Ok(vec![fit(0)?]);
+    }
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..cfgs.len()).map(|k| s.spawn(move || fit(k))).collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    })
 }

@@ -194,8 +194,9 @@ fn dagger_round_adds_expert_labelled_frames() {
         expert: ExpertParams::default(),
         keep_best: false,
         consequences: None,
+        members: 1,
     };
-    let (out, log) = dagger(
+    let (mut out, log) = dagger(
         episodes.clone(),
         &scales,
         &[Arc::clone(&m)],
@@ -204,6 +205,7 @@ fn dagger_round_adds_expert_labelled_frames() {
         |_| {},
     )
     .unwrap();
+    let out = out.remove(0);
     let rounds = &log.rounds;
     assert_eq!(rounds.len(), 2);
     assert!(rounds[0].frames_added > 0);
@@ -211,7 +213,7 @@ fn dagger_round_adds_expert_labelled_frames() {
     assert_eq!((log.kept, log.last_success), (2, None));
     // keep_best: the same rounds (same data, same regressors), one more scoring set for
     // the last one, and the returned regressor is one that drove best.
-    let (best, blog) = dagger(
+    let (mut best, blog) = dagger(
         episodes,
         &scales,
         &[Arc::clone(&m)],
@@ -224,6 +226,7 @@ fn dagger_round_adds_expert_labelled_frames() {
         |_| {},
     )
     .unwrap();
+    let best = best.remove(0);
     assert_eq!(blog.rounds, log.rounds);
     let last = blog.last_success.expect("the last regressor is scored");
     let scores: Vec<f64> = blog
@@ -241,6 +244,84 @@ fn dagger_round_adds_expert_labelled_frames() {
             best.frames.0 < out.frames.0,
             "an earlier regressor saw fewer frames"
         );
+    }
+}
+
+#[test]
+fn dagger_members_train_together_on_one_seed_each_and_repeat_exactly() {
+    let m = map("open");
+    let demos = expert_demos(&m, 6, &tmp("dagger-members.jsonl"));
+    let (episodes, scales) = demo_episodes(&[demos]).unwrap();
+    let cfg = SlConfig {
+        epochs: 2,
+        ..SlConfig::default()
+    };
+    let dc = DaggerConfig {
+        rounds: 1,
+        episodes: 2,
+        expert: ExpertParams::default(),
+        keep_best: false,
+        consequences: None,
+        members: 2,
+    };
+    let run = |dc: DaggerConfig| {
+        dagger(
+            episodes.clone(),
+            &scales,
+            &[Arc::clone(&m)],
+            dc,
+            &cfg,
+            |_| {},
+        )
+    };
+    let (a, log) = run(dc).unwrap();
+    let (b, _) = run(dc).unwrap();
+    assert_eq!(a.len(), 2);
+    let x = vec![0.3f32; a[0].controller.net.input];
+    let outputs = |o: &[socnav_goal_learn::SlOutcome]| -> Vec<Vec<f32>> {
+        o.iter().map(|o| o.controller.net.forward(&x, 1)).collect()
+    };
+    assert_eq!(
+        outputs(&a),
+        outputs(&b),
+        "threads must not change the weights"
+    );
+    assert_ne!(
+        outputs(&a)[0],
+        outputs(&a)[1],
+        "each member has its own seed"
+    );
+    // Every member trained on the round's frames (the ensemble drove them once).
+    let added = log.rounds[0].frames_added;
+    assert!(added > 0 && a.iter().all(|o| o.frames.0 > added));
+    // Member k is the regressor of seed + k (before any round, on the same data).
+    let fit = |seed: u64, members: usize| {
+        let cfg = SlConfig {
+            seed,
+            ..cfg.clone()
+        };
+        let dc = DaggerConfig {
+            rounds: 0,
+            members,
+            ..dc
+        };
+        dagger(
+            episodes.clone(),
+            &scales,
+            &[Arc::clone(&m)],
+            dc,
+            &cfg,
+            |_| {},
+        )
+        .unwrap()
+        .0
+    };
+    let pair = outputs(&fit(cfg.seed, 2));
+    assert_eq!(pair[0], outputs(&fit(cfg.seed, 1))[0]);
+    assert_eq!(pair[1], outputs(&fit(cfg.seed + 1, 1))[0]);
+    for bad in [0, 33] {
+        let e = run(DaggerConfig { members: bad, ..dc }).unwrap_err();
+        assert!(e.to_string().contains("members"), "{e}");
     }
 }
 

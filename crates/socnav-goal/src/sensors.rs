@@ -94,6 +94,21 @@ impl SensorLayout {
         }
     }
 
+    /// Twelve sensors fanned ahead (every 20 degrees from +-10 to +-110), each sweeping its
+    /// 20 degrees with 3 rays (together -120..120 degrees, as [`SensorLayout::fan6`]), 3 m:
+    /// twice fan6's bearing resolution, so an obstacle crossing in front moves from sensor
+    /// to sensor while one on a collision course stays in its sector.
+    pub fn fan12() -> Self {
+        let d = std::f64::consts::PI / 180.0;
+        Self {
+            angles: (0..12).map(|k| (110.0 - 20.0 * k as f64) * d).collect(),
+            range: 3.0,
+            goal_cone: 0.35,
+            sweep: 20.0 * d,
+            sweep_rays: 3,
+        }
+    }
+
     /// Twelve sensors all around (every 30 degrees from straight ahead), each sweeping its
     /// 30 degrees with 4 rays, 3 m: a ring with no blind side, for controllers that must
     /// also see what comes from the side and from behind.
@@ -112,12 +127,13 @@ impl SensorLayout {
             .collect()
     }
 
-    /// A named preset: `front3`, `around6`, `fan6` or `ring12`.
+    /// A named preset: `front3`, `around6`, `fan6`, `fan12` or `ring12`.
     pub fn preset(name: &str) -> Option<Self> {
         match name {
             "front3" => Some(Self::front3()),
             "around6" => Some(Self::around6()),
             "fan6" => Some(Self::fan6()),
+            "fan12" => Some(Self::fan12()),
             "ring12" => Some(Self::ring12()),
             _ => None,
         }
@@ -241,5 +257,24 @@ mod tests {
         assert_eq!(SensorLayout::fan6().angles.len(), 6);
         assert_eq!(SensorLayout::ring12().angles.len(), 12);
         assert!(SensorLayout::preset("nope").is_none());
+    }
+
+    #[test]
+    fn fan12_tiles_fan6s_field_of_view_at_twice_the_resolution() {
+        let (f6, f12) = (SensorLayout::fan6(), SensorLayout::fan12());
+        assert!(f12.validate().is_ok());
+        assert_eq!(SensorLayout::preset("fan12"), Some(f12.clone()));
+        let edges = |l: &SensorLayout| {
+            let lo = l.angles.iter().copied().fold(f64::INFINITY, f64::min) - l.sweep / 2.0;
+            let hi = l.angles.iter().copied().fold(f64::NEG_INFINITY, f64::max) + l.sweep / 2.0;
+            (lo, hi)
+        };
+        let ((a, b), (c, d)) = (edges(&f6), edges(&f12));
+        assert!((a - c).abs() < 1e-12 && (b - d).abs() < 1e-12);
+        assert!((f12.sweep * 2.0 - f6.sweep).abs() < 1e-12);
+        // Neighbouring sectors touch: no gap, no overlap.
+        for w in f12.angles.windows(2) {
+            assert!((w[0] - w[1] - f12.sweep).abs() < 1e-12);
+        }
     }
 }

@@ -356,7 +356,12 @@ fn bridge_readings_from_a_simulated_scan_match_the_simulated_sensors() {
         sweep: 0.0,
         sweep_rays: 1,
     };
-    for layout in [rays, SensorLayout::fan6(), SensorLayout::ring12()] {
+    for layout in [
+        rays,
+        SensorLayout::fan6(),
+        SensorLayout::fan12(),
+        SensorLayout::ring12(),
+    ] {
         for (name, seed) in [("cluttered", 3), ("corridor", 5), ("open", 9)] {
             let map = load(name);
             let mut world = GoalWorld::new(Arc::clone(&map), seed);
