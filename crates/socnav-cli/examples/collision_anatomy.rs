@@ -36,6 +36,7 @@ fn main() -> Result<()> {
     };
     // The expert labels the states before each collision: would it have driven on?
     let mut teacher = Expert::new(&map, ExpertParams::default());
+    let mut static_rows = Vec::new();
     let (mut dyn_hits, mut static_hits, mut behind, mut waiting, mut teacher_drives) =
         (0, 0, 0, 0, 0);
     println!(
@@ -98,9 +99,35 @@ fn main() -> Result<()> {
                     d.velocity.norm()
                 );
             }
-            Some(_) => static_hits += 1,
+            Some(_) => {
+                static_hits += 1;
+                // Where the box was: the direction of the nearest hit from the robot's
+                // last pose before the collision, relative to its heading.
+                let (mut best, mut bearing) = (f64::INFINITY, 0.0);
+                for k in 0..72 {
+                    let rel = (k as f64 * 5.0 - 180.0).to_radians();
+                    let a = before.pose.heading + rel;
+                    let d = before.cast(
+                        before.pose.position,
+                        socnav_sim::Vec2::new(a.cos(), a.sin()),
+                    );
+                    if d < best {
+                        (best, bearing) = (d, rel.to_degrees());
+                    }
+                }
+                let n = vs.len();
+                let mean5 = vs[n.saturating_sub(5)..].iter().sum::<f64>()
+                    / vs[n.saturating_sub(5)..].len() as f64;
+                static_rows.push(format!(
+                    "# static {seed}: box at {bearing:.0} deg, {best:.2} m; v last {:.2}, mean5 {mean5:.2}, expert mean5 {expert_mean5:.2}",
+                    vs[n - 1]
+                ));
+            }
             None => {}
         }
+    }
+    for r in &static_rows {
+        println!("{r}");
     }
     println!(
         "# {episodes} episodes: {dyn_hits} hits by moving obstacles ({behind} from behind the \

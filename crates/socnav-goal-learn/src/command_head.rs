@@ -74,8 +74,11 @@ impl Channel {
                 best = k;
             }
         }
-        let lo = best.saturating_sub(2);
-        let hi = (best + 2).min(self.bins - 1);
+        // A window centred on the most likely class, narrowed at the ends of the range so
+        // it stays symmetric: a one-sided window would pull a "stop" (class 0) up to a
+        // creep of a few cm/s, and a robot waiting beside a box creeps into it.
+        let r = 2.min(best).min(self.bins - 1 - best);
+        let (lo, hi) = (best - r, best + r);
         let w: f32 = p[lo..=hi].iter().sum();
         (lo..=hi).map(|k| p[k] * self.centre(k)).sum::<f32>() / w
     }
@@ -180,7 +183,8 @@ impl CommandHead {
     }
 
     /// The most likely cell, refined by the probability-weighted mean of the cells within
-    /// one v class and two omega classes of it.
+    /// one v class and two omega classes of it (narrowed at the ends, as in
+    /// [`Channel::decode`], so the window stays symmetric).
     fn decode_joint(&self, row: &[f32]) -> (f32, f32) {
         let (cv, cw) = (self.v(), self.omega());
         let p = Channel::softmax(row);
@@ -191,9 +195,11 @@ impl CommandHead {
             }
         }
         let (bi, bj) = (best / self.omega_bins, best % self.omega_bins);
+        let ri = 1.min(bi).min(self.v_bins - 1 - bi);
+        let rj = 2.min(bj).min(self.omega_bins - 1 - bj);
         let (mut w, mut sv, mut sw) = (0.0, 0.0, 0.0);
-        for i in bi.saturating_sub(1)..=(bi + 1).min(self.v_bins - 1) {
-            for j in bj.saturating_sub(2)..=(bj + 2).min(self.omega_bins - 1) {
+        for i in bi - ri..=bi + ri {
+            for j in bj - rj..=bj + rj {
                 let pk = p[i * self.omega_bins + j];
                 w += pk;
                 sv += pk * cv.centre(i);
@@ -238,6 +244,43 @@ mod tests {
         assert!((v - 0.5).abs() < 1e-3 && (w - 0.25).abs() < 1e-6, "{v} {w}");
         let (v, _) = h.decode(&[10.0, -10.0, -10.0, 0.0]);
         assert!(v.abs() < 1e-3, "{v}");
+    }
+
+    #[test]
+    fn a_likely_stop_decodes_to_a_standstill_not_a_creep() {
+        // 70 % stop, 20 % 0.1 v_max, 10 % 0.2 v_max: a window reaching only upwards from
+        // class 0 would give 0.04 v_max, a creep that drives a waiting robot into a box.
+        let h = CommandHead {
+            v_bins: 11,
+            v_quantile: 0.0,
+            omega_bins: 5,
+            joint: false,
+        };
+        let mut row = vec![-50.0f32; 16];
+        (row[0], row[1], row[2]) = (0.7f32.ln(), 0.2f32.ln(), 0.1f32.ln());
+        // omega: most likely hard right (class 0), some of the next two.
+        (row[11], row[12], row[13]) = (0.7f32.ln(), 0.2f32.ln(), 0.1f32.ln());
+        assert_eq!(h.decode(&row), (0.0, -1.0));
+        // The same shape at the top end: full speed, hard left.
+        row[..11].reverse();
+        row[11..].reverse();
+        assert_eq!(h.decode(&row), (1.0, 1.0));
+        // Away from the ends the window still averages two classes each side.
+        let mut mid = vec![-50.0f32; 16];
+        (mid[4], mid[5], mid[6]) = (0.25f32.ln(), 0.5f32.ln(), 0.25f32.ln());
+        (mid[13], mid[14]) = (0.5f32.ln(), 0.5f32.ln());
+        let (v, w) = h.decode(&mid);
+        assert!((v - 0.5).abs() < 1e-5 && (w - 0.25).abs() < 1e-5, "{v} {w}");
+        // Joint classes: a likely (stop, straight) cell decodes to v = 0 exactly.
+        let j = CommandHead {
+            v_bins: 3,
+            v_quantile: 0.0,
+            omega_bins: 3,
+            joint: true,
+        };
+        let mut cells = [-50.0f32; 9];
+        (cells[1], cells[4]) = (0.8f32.ln(), 0.2f32.ln());
+        assert_eq!(j.decode(&cells).0, 0.0);
     }
 
     #[test]
