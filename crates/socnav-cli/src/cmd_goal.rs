@@ -339,6 +339,7 @@ mod tests {
             dagger_consequence_hold: 0.6,
             dagger_consequence_horizon: 1.6,
             dagger_consequence_relabel: false,
+            dagger_consequence_learner: false,
             dagger_members: 1,
             expert: ExpertArgs::default(),
             output: dir.join(output),

@@ -253,6 +253,11 @@ pub struct GoalTrainArgs {
     /// not (weighed up) instead.
     #[arg(long)]
     pub dagger_consequence_relabel: bool,
+    /// sl: with --dagger-consequence-weight, the regressor itself (not the expert) drives
+    /// on after the held command: frames weigh up where the label would have saved the
+    /// regressor as it is.
+    #[arg(long)]
+    pub dagger_consequence_learner: bool,
     /// sl: train K regressors together (seeds --seed .. --seed + K - 1) on the same
     /// aggregated data, their ensemble driving every DAgger round, so the states labelled
     /// are those the deployed ensemble visits; model.safetensors holds all K. In 1..=32.

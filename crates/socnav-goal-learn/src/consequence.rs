@@ -10,11 +10,17 @@
 //! 0.2 s step of almost anything the expert can still get away, so one-step deviations
 //! would find next to no consequences.
 //!
+//! With [`Consequences::learner_continues`] the learner itself drives after the held
+//! command instead of the expert (from its state at the frame, reading changes included):
+//! the frame weighs up where the label would have saved the learner as it is, rather than
+//! the expert, whose recovery from a poor position the learner may not be able to copy.
+//!
 //! It stays supervised learning from the expert: only the loss weights of the expert's
 //! labels change, and the expert (not a reward) judges the consequences. The copies see
 //! the same future obstacle motion as the real episode (the world's random state is
 //! copied with it).
 
+use crate::controller::GoalController;
 use crate::error::LearnError;
 use socnav_goal::{Command, Expert, GoalOutcome, GoalWorld};
 
@@ -36,6 +42,9 @@ pub struct Consequences {
     /// the command of the expert's search grid closest to it that does not (and weigh the
     /// frame up): the teacher looks further ahead where its one-step choice fails.
     pub relabel: bool,
+    /// The learner, not the expert, drives after the held command (module docs); DAgger
+    /// then calls [`Consequences::judge_learner_continuing`].
+    pub learner_continues: bool,
 }
 
 /// What [`Consequences::judge`] decided for one frame.
@@ -92,12 +101,45 @@ impl Consequences {
         label: Command,
         expert: &Expert,
     ) -> Judgement {
-        let limits = world.map().robot.limits();
-        let (a, b) = (limits.clamp(learner), limits.clamp(label));
+        let (hold, steps) = self.steps(world);
+        self.judge_by(world, learner, label, |c| {
+            collides_after(world, c, hold, expert, steps)
+        })
+    }
+
+    /// [`Consequences::judge`] with the learner driving after the held command:
+    /// `snapshot` is the learner as it was before it acted on this frame (each tried
+    /// command gets its own copy, fed every frame of the hold so its reading changes stay
+    /// one step long).
+    pub fn judge_learner_continuing<L: GoalController + Clone>(
+        &self,
+        world: &GoalWorld,
+        learner: Command,
+        label: Command,
+        snapshot: &L,
+    ) -> Judgement {
+        let (hold, steps) = self.steps(world);
+        self.judge_by(world, learner, label, |c| {
+            collides_with_learner_after(world, c, hold, snapshot, steps)
+        })
+    }
+
+    /// Steps of the hold and of the horizon on `world`'s time step.
+    fn steps(&self, world: &GoalWorld) -> (usize, usize) {
         let dt = world.map().robot.time_step;
         let hold = ((self.hold / dt).round() as usize).max(1);
-        let steps = (self.horizon / dt).ceil() as usize;
-        let collides = |c: Command| collides_after(world, c, hold, expert, steps);
+        (hold, (self.horizon / dt).ceil() as usize)
+    }
+
+    fn judge_by(
+        &self,
+        world: &GoalWorld,
+        learner: Command,
+        label: Command,
+        collides: impl Fn(Command) -> bool,
+    ) -> Judgement {
+        let limits = world.map().robot.limits();
+        let (a, b) = (limits.clamp(learner), limits.clamp(label));
         let up = (1.0 + self.weight) as f32;
         let plain = Judgement { label, weight: 1.0 };
         // Tried once, where relabelling needs it first.
@@ -170,6 +212,34 @@ fn collides_after(
     w.outcome == GoalOutcome::Collision
 }
 
+/// Whether executing `cmd` for `hold` steps and then letting a copy of `learner` drive
+/// for `steps` steps collides (the copy sees every frame, the held ones too).
+fn collides_with_learner_after<L: GoalController + Clone>(
+    world: &GoalWorld,
+    cmd: Command,
+    hold: usize,
+    learner: &L,
+    steps: usize,
+) -> bool {
+    let mut w = world.clone();
+    let mut l = learner.clone();
+    for _ in 0..hold {
+        if w.outcome.is_terminal() {
+            break;
+        }
+        let _ = l.act(&w);
+        w.step(cmd);
+    }
+    for _ in 0..steps {
+        if w.outcome.is_terminal() {
+            break;
+        }
+        let c = l.act(&w);
+        w.step(c);
+    }
+    w.outcome == GoalOutcome::Collision
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -211,6 +281,7 @@ mod tests {
             hold: 0.6,
             horizon: 1.0,
             relabel: false,
+            learner_continues: false,
         };
         let label = expert.act(&world);
         let full_ahead = Command { v: 1.0, omega: 0.0 };
@@ -224,6 +295,47 @@ mod tests {
         assert_eq!(c.judge(&world, near, label, &expert).weight, 1.0);
     }
 
+    /// A learner that drives straight ahead at full speed whatever it senses.
+    #[derive(Clone)]
+    struct Charger;
+    impl GoalController for Charger {
+        fn act(&mut self, _world: &GoalWorld) -> Command {
+            Command { v: 1.0, omega: 0.0 }
+        }
+    }
+
+    #[test]
+    fn with_the_learner_continuing_a_label_weighs_up_only_where_it_saves_the_learner() {
+        let (world, expert) = world_facing_a_wall();
+        let c = Consequences {
+            weight: 4.0,
+            hold: 0.6,
+            horizon: 1.0,
+            relabel: false,
+            learner_continues: true,
+        };
+        let label = expert.act(&world);
+        let full_ahead = Command { v: 1.0, omega: 0.0 };
+        // A learner that is the expert judges as the expert does.
+        assert_eq!(
+            c.judge_learner_continuing(&world, full_ahead, label, &expert),
+            c.judge(&world, full_ahead, label, &expert)
+        );
+        assert_eq!(c.judge(&world, full_ahead, label, &expert).weight, 5.0);
+        // A learner that charges into the wall after either command (3 s on): the label
+        // cannot save it, so the frame weighs 1, though with the expert driving on it
+        // weighs 5.
+        let c = Consequences { horizon: 3.0, ..c };
+        assert_eq!(c.judge(&world, full_ahead, label, &expert).weight, 5.0);
+        assert_eq!(
+            c.judge_learner_continuing(&world, full_ahead, label, &Charger)
+                .weight,
+            1.0
+        );
+        assert!(collides_with_learner_after(&world, label, 3, &Charger, 15));
+        assert!(!collides_with_learner_after(&world, label, 3, &expert, 15));
+    }
+
     #[test]
     fn a_label_that_collides_is_replaced_by_the_closest_grid_command_that_does_not() {
         let (world, expert) = world_facing_a_wall();
@@ -232,6 +344,7 @@ mod tests {
             hold: 0.6,
             horizon: 1.0,
             relabel: true,
+            learner_continues: false,
         };
         let full_ahead = Command { v: 1.0, omega: 0.0 };
         // A label that drives into the wall (as if the expert had chosen it).
@@ -252,6 +365,7 @@ mod tests {
             hold: 0.6,
             horizon: 1.0,
             relabel: false,
+            learner_continues: false,
         };
         assert!(ok.validate().is_ok());
         for (bad, field) in [

@@ -90,7 +90,7 @@ pub struct DaggerLog {
 /// expert's, `executed` the regressor's. DAgger trains on these frames; the same run
 /// shows how the regressor's commands compare with the expert's where the regressor
 /// drives (paper figs. 3-4 on a driven run).
-pub fn drive_and_label<L: GoalController + SensingController>(
+pub fn drive_and_label<L: GoalController + SensingController + Clone>(
     learner: &mut L,
     expert: &mut Expert,
     map: &Arc<GoalMap>,
@@ -100,7 +100,7 @@ pub fn drive_and_label<L: GoalController + SensingController>(
 }
 
 /// [`drive_and_label`], each frame also weighed by `consequences` when given.
-pub fn drive_label_and_weigh<L: GoalController + SensingController>(
+pub fn drive_label_and_weigh<L: GoalController + SensingController + Clone>(
     learner: &mut L,
     expert: &mut Expert,
     map: &Arc<GoalMap>,
@@ -113,9 +113,16 @@ pub fn drive_label_and_weigh<L: GoalController + SensingController>(
     let mut frames = Vec::new();
     while !world.outcome.is_terminal() {
         let observation = world.observe(learner.layout());
+        // The learner as it is before this frame, for rollouts it drives itself.
+        let snapshot = consequences
+            .filter(|c| c.learner_continues)
+            .map(|_| learner.clone());
         let label = expert.act(&world);
         let cmd = learner.act(&world);
-        let judged = consequences.map(|c| c.judge(&world, cmd, label, expert));
+        let judged = consequences.map(|c| match &snapshot {
+            Some(s) => c.judge_learner_continuing(&world, cmd, label, s),
+            None => c.judge(&world, cmd, label, expert),
+        });
         let label = judged.map_or(label, |j| j.label);
         let weight = judged.map(|j| j.weight).filter(|&w| w != 1.0);
         let info = world.step(cmd);
