@@ -370,6 +370,34 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("not empty"), "{e}");
+        // Members trained together: one model file with both, each member's RMSE recorded;
+        // without DAgger rounds the flag is refused.
+        let e = train(GoalTrainArgs {
+            dagger_members: 2,
+            ..train_args(GoalPolicy::Sl, "sl2")
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("--dagger-members 2 needs --dagger-rounds"),
+            "{e}"
+        );
+        train(GoalTrainArgs {
+            dagger_members: 2,
+            dagger_rounds: 1,
+            dagger_consequence_weight: 20.0,
+            dagger_consequence_learner: true,
+            force: true,
+            ..train_args(GoalPolicy::Sl, "sl2")
+        })
+        .unwrap();
+        let pair = socnav_goal_learn::SlEnsemble::load(&dir.join("sl2/model.safetensors")).unwrap();
+        assert_eq!(pair.len(), 2);
+        let metrics: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("sl2/metrics.json")).unwrap())
+                .unwrap();
+        assert_eq!(metrics["members"].as_array().map(Vec::len), Some(2));
+        assert_eq!(metrics["dagger_consequences"]["learner_continues"], true);
         crate::cmd_goal_experiment::goal_seeking(GoalExperimentArgs {
             sl: dir.join("sl/model.safetensors"),
             dqn: dir.join("dqn/model.safetensors"),

@@ -255,12 +255,14 @@ pub struct GoalTrainArgs {
     pub dagger_consequence_relabel: bool,
     /// sl: with --dagger-consequence-weight, the regressor itself (not the expert) drives
     /// on after the held command: frames weigh up where the label would have saved the
-    /// regressor as it is.
+    /// regressor as it is (measured: no gain over the expert driving on; docs/goal-seeking.md).
     #[arg(long)]
     pub dagger_consequence_learner: bool,
     /// sl: train K regressors together (seeds --seed .. --seed + K - 1) on the same
     /// aggregated data, their ensemble driving every DAgger round, so the states labelled
     /// are those the deployed ensemble visits; model.safetensors holds all K. In 1..=32.
+    /// Measured worse than training the members apart and combining them with `socnav goal
+    /// ensemble` (docs/goal-seeking.md).
     #[arg(long, default_value_t = 1, value_name = "K")]
     pub dagger_members: usize,
     /// sl: the expert that labels the DAgger rounds (use the settings the demonstrations

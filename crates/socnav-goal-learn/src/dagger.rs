@@ -15,7 +15,11 @@
 //! controller that will be deployed visits, not those of any one member. Independent
 //! members each gather their own states instead, and their ensemble meets states none of
 //! them was corrected in. The members train in parallel threads, each on its own seed, so
-//! the result does not depend on the thread count.
+//! the result does not depend on the thread count. Measured on the shipped recipe it is
+//! the worse way (four members: 78.1 % on cluttered against 87.3 % for the ensemble of four
+//! independently trained ones; docs/goal-seeking.md): the ensemble drives better than each
+//! member, so its rounds visit fewer failures, and members fitted to one dataset disagree
+//! less. Kept as an option.
 //!
 //! `keep_best` returns the round's regressor that drove best instead of the last one, as
 //! Ross et al. return the best policy of the sequence on validation. Each regressor is
@@ -26,8 +30,7 @@
 //! held-out episodes than the last (docs/goal-seeking.md).
 
 use crate::consequence::Consequences;
-use crate::controller::SensingController;
-use crate::controller::{GoalController, run_episode};
+use crate::controller::{GoalController, SensingController, run_episode};
 use crate::error::LearnError;
 use crate::sl::{SlConfig, SlOutcome, SlScales, train_sl_from};
 use crate::sl_ensemble::SlEnsemble;
@@ -155,7 +158,7 @@ pub fn dagger(
     }
     if !(1..=MAX_MEMBERS).contains(&dc.members) {
         return Err(LearnError::Config {
-            field: "members",
+            field: "dagger_members",
             value: dc.members.to_string(),
             allowed: "1 to 32 regressors",
         });

@@ -658,4 +658,13 @@ fn an_ensemble_file_round_trips_and_a_one_member_file_is_the_single_model_file()
         std::fs::read(&one).unwrap(),
         std::fs::read(&single).unwrap()
     );
+    // ... and drives exactly as the model alone (DAgger drives through such an ensemble).
+    let m = map("cluttered");
+    let (mut alone, mut as_one) = (sl.clone(), SlEnsemble::new(vec![sl]).unwrap());
+    for seed in [1_000_000, 1_000_001, 1_000_002] {
+        assert_eq!(
+            run_episode(&m, seed, &mut alone, None),
+            run_episode(&m, seed, &mut as_one, None)
+        );
+    }
 }
