@@ -1,8 +1,9 @@
 //! Where a goal-seeking controller's collisions with moving obstacles come from: for each
 //! collision with a dynamic obstacle, the bearing it came from (relative to the robot's
 //! heading: could the sensors see it?), the robot's speed just before (was it waiting?)
-//! and the obstacle's speed. Used to find why the supervised regressor loses to moving
-//! obstacles (docs/goal-seeking.md).
+//! and the obstacle's speed; then one line per static hit (where the box was, the robot's
+//! speed, the expert's). Used to find why the supervised regressor loses to moving
+//! obstacles, and that it crept into boxes while waiting (docs/goal-seeking.md).
 //!
 //! ```text
 //! cargo run --release -p socnav-cli --example collision_anatomy -- \

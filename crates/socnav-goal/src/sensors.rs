@@ -97,7 +97,8 @@ impl SensorLayout {
     /// Twelve sensors fanned ahead (every 20 degrees from +-10 to +-110), each sweeping its
     /// 20 degrees with 3 rays (together -120..120 degrees, as [`SensorLayout::fan6`]), 3 m:
     /// twice fan6's bearing resolution, so an obstacle crossing in front moves from sensor
-    /// to sensor while one on a collision course stays in its sector.
+    /// to sensor while one on a collision course stays in its sector (the supervised
+    /// regressor did not drive better with it; docs/goal-seeking.md).
     pub fn fan12() -> Self {
         let d = std::f64::consts::PI / 180.0;
         Self {
