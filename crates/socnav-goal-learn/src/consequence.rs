@@ -195,21 +195,9 @@ fn collides_after(
     expert: &Expert,
     steps: usize,
 ) -> bool {
-    let mut w = world.clone();
-    for _ in 0..hold {
-        if w.outcome.is_terminal() {
-            break;
-        }
-        w.step(cmd);
-    }
-    for _ in 0..steps {
-        if w.outcome.is_terminal() {
-            break;
-        }
-        let c = expert.act(&w);
-        w.step(c);
-    }
-    w.outcome == GoalOutcome::Collision
+    rollout_collides(world, cmd, hold, steps, |w, held| {
+        held.unwrap_or_else(|| expert.act(w))
+    })
 }
 
 /// Whether executing `cmd` for `hold` steps and then letting a copy of `learner` drive
@@ -221,20 +209,29 @@ fn collides_with_learner_after<L: GoalController + Clone>(
     learner: &L,
     steps: usize,
 ) -> bool {
-    let mut w = world.clone();
     let mut l = learner.clone();
-    for _ in 0..hold {
+    rollout_collides(world, cmd, hold, steps, |w, held| {
+        let own = l.act(w);
+        held.unwrap_or(own)
+    })
+}
+
+/// The rollout both share, on a copy of `world`: `cmd` held for `hold` steps, then
+/// `steps` more; `drive(world, held)` gives each step's command (`held` is `Some(cmd)`
+/// during the hold, when it returns it).
+fn rollout_collides(
+    world: &GoalWorld,
+    cmd: Command,
+    hold: usize,
+    steps: usize,
+    mut drive: impl FnMut(&GoalWorld, Option<Command>) -> Command,
+) -> bool {
+    let mut w = world.clone();
+    for k in 0..hold + steps {
         if w.outcome.is_terminal() {
             break;
         }
-        let _ = l.act(&w);
-        w.step(cmd);
-    }
-    for _ in 0..steps {
-        if w.outcome.is_terminal() {
-            break;
-        }
-        let c = l.act(&w);
+        let c = drive(&w, (k < hold).then_some(cmd));
         w.step(c);
     }
     w.outcome == GoalOutcome::Collision

@@ -179,23 +179,40 @@ fn sl_with_three_history_frames_feeds_three_changes_per_ray_and_round_trips() {
     assert!(e.contains("history_frames") && e.contains("1..=8"), "{e}");
 }
 
-#[test]
-fn dagger_round_adds_expert_labelled_frames() {
+/// Six expert demonstrations on `open` (written to `file`), a 2-epoch regressor config and
+/// a DAgger config of `rounds` rounds of 2 episodes with `members` regressors.
+fn small_dagger(
+    file: &str,
+    rounds: usize,
+    members: usize,
+) -> (
+    Arc<GoalMap>,
+    Vec<Vec<DemoFrame>>,
+    socnav_goal_learn::SlScales,
+    SlConfig,
+    DaggerConfig,
+) {
     let m = map("open");
-    let demos = expert_demos(&m, 6, &tmp("dagger.jsonl"));
+    let demos = expert_demos(&m, 6, &tmp(file));
     let (episodes, scales) = demo_episodes(&[demos]).unwrap();
     let cfg = SlConfig {
         epochs: 2,
         ..SlConfig::default()
     };
     let dc = DaggerConfig {
-        rounds: 2,
+        rounds,
         episodes: 2,
         expert: ExpertParams::default(),
         keep_best: false,
         consequences: None,
-        members: 1,
+        members,
     };
+    (m, episodes, scales, cfg, dc)
+}
+
+#[test]
+fn dagger_round_adds_expert_labelled_frames() {
+    let (m, episodes, scales, cfg, dc) = small_dagger("dagger.jsonl", 2, 1);
     let (mut out, log) = dagger(
         episodes.clone(),
         &scales,
@@ -249,21 +266,7 @@ fn dagger_round_adds_expert_labelled_frames() {
 
 #[test]
 fn dagger_members_train_together_on_one_seed_each_and_repeat_exactly() {
-    let m = map("open");
-    let demos = expert_demos(&m, 6, &tmp("dagger-members.jsonl"));
-    let (episodes, scales) = demo_episodes(&[demos]).unwrap();
-    let cfg = SlConfig {
-        epochs: 2,
-        ..SlConfig::default()
-    };
-    let dc = DaggerConfig {
-        rounds: 1,
-        episodes: 2,
-        expert: ExpertParams::default(),
-        keep_best: false,
-        consequences: None,
-        members: 2,
-    };
+    let (m, episodes, scales, cfg, dc) = small_dagger("dagger-members.jsonl", 1, 2);
     let run = |dc: DaggerConfig| {
         dagger(
             episodes.clone(),
