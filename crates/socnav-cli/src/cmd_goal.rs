@@ -79,6 +79,13 @@ pub fn record_expert(
         MotionPrediction::Full => {}
         MotionPrediction::RangeRate => source.push_str(", predicts only the range rate"),
         MotionPrediction::Still => source.push_str(", holds moving obstacles still"),
+        MotionPrediction::Simulated => source.push_str(", simulates moving obstacles forward"),
+    }
+    if params.dynamic_horizon != d.dynamic_horizon {
+        source.push_str(&format!(
+            ", keeps its gap to moving obstacles for {} s",
+            params.dynamic_horizon
+        ));
     }
     if params.min_speed != d.min_speed {
         source.push_str(&format!(", never slower than {} m/s", params.min_speed));
@@ -132,6 +139,7 @@ pub(crate) fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
         min_speed: a.expert_min_speed,
         prediction: a.expert_prediction.into(),
         horizon: a.expert_horizon,
+        dynamic_horizon: a.expert_dynamic_horizon,
         v_samples: a.expert_samples.0,
         omega_samples: a.expert_samples.1,
     };

@@ -90,8 +90,9 @@ pub struct ExpertArgs {
     pub sensed_expert: bool,
     /// How the expert predicts moving obstacles over its rollouts: `full` (their true
     /// velocity), `range-rate` (only the part along the line from the robot, which range
-    /// sensors measure: a teacher that decides on what its student can see) or `still`
-    /// (held where they are: purely reactive).
+    /// sensors measure: a teacher that decides on what its student can see), `still`
+    /// (held where they are: purely reactive) or `simulated` (the world's own motion
+    /// models stepped forward, bounces and ORCA steering included: a privileged teacher).
     #[arg(long, value_enum, default_value = "full", value_name = "HOW")]
     pub expert_prediction: PredictionName,
     /// Extra clearance of the expert's planned path from static obstacles, metres, in [0, 1].
@@ -114,6 +115,12 @@ pub struct ExpertArgs {
     /// commands against obstacles moving at constant velocity, seconds, in (0, 10].
     #[arg(long, default_value_t = 1.6, value_name = "S")]
     pub expert_horizon: f64,
+    /// How far ahead that search (and the path-following check) keeps the gap to moving
+    /// obstacles, seconds, in (0, 10]; beyond it only static obstacles count. With
+    /// `--expert-prediction simulated` use the horizon (1.6): 97.6 % on cluttered against
+    /// 94.9 % at the default 1 s.
+    #[arg(long, default_value_t = 1.0, value_name = "S")]
+    pub expert_dynamic_horizon: f64,
     /// Linear x angular velocity samples of that search, e.g. 6x11 (v in 2..=50, omega in
     /// 3..=101).
     #[arg(long, default_value = "6x11", value_name = "VxW", value_parser = parse_samples)]
@@ -129,6 +136,8 @@ pub enum PredictionName {
     RangeRate,
     /// None: obstacles held where they are.
     Still,
+    /// The world's motion models stepped forward (bounces, ORCA): a privileged teacher.
+    Simulated,
 }
 
 impl From<PredictionName> for MotionPrediction {
@@ -137,6 +146,7 @@ impl From<PredictionName> for MotionPrediction {
             PredictionName::Full => Self::Full,
             PredictionName::RangeRate => Self::RangeRate,
             PredictionName::Still => Self::Still,
+            PredictionName::Simulated => Self::Simulated,
         }
     }
 }
@@ -164,6 +174,7 @@ impl Default for ExpertArgs {
             expert_dynamic_gap: 0.4,
             expert_min_speed: 0.0,
             expert_horizon: 1.6,
+            expert_dynamic_horizon: 1.0,
             expert_samples: (6, 11),
         }
     }

@@ -40,7 +40,7 @@ pub struct ExpertParams {
     /// for the expert to follow its path, metres; the dynamic-window search then asks
     /// for 0.6 of it. Default 0.2.
     pub static_gap: f64,
-    /// The same for moving obstacles (predicted for one second); the search asks for
+    /// The same for moving obstacles (predicted for `dynamic_horizon`); the search asks for
     /// 0.625 of it. Default 0.4.
     pub dynamic_gap: f64,
     /// Lowest linear speed the expert commands, m/s (the DQN's actions never go below
@@ -50,10 +50,16 @@ pub struct ExpertParams {
     pub min_speed: f64,
     /// How the rollouts move the dynamic obstacles. Default [`MotionPrediction::Full`].
     pub prediction: MotionPrediction,
+    /// How far ahead the rollouts hold the gap to moving obstacles, seconds, in (0, 10]
+    /// (beyond it only the static gap counts). Default 1: a constant-velocity guess
+    /// goes wrong further out (a disc bounces, a walker turns). With
+    /// [`MotionPrediction::Simulated`] set it to the horizon: 1000 cluttered episodes,
+    /// success 94.9 % at 1 s, 97.6 % at 1.6 s (constant velocity: 94.6 / 96.0 %).
+    pub dynamic_horizon: f64,
 }
 
-/// How the expert predicts a moving obstacle over its rollouts (always for the first
-/// second only; see [`ExpertParams::dynamic_gap`]).
+/// How the expert predicts a moving obstacle over its rollouts (for
+/// [`ExpertParams::dynamic_horizon`]; see [`ExpertParams::dynamic_gap`]).
 ///
 /// The robot's range sensors measure how fast an obstacle's distance changes (the reading
 /// changes are inputs of the learned controllers) but not how fast it moves across the
@@ -70,6 +76,11 @@ pub enum MotionPrediction {
     RangeRate,
     /// None: every obstacle held where it is now (purely reactive avoidance).
     Still,
+    /// The world's own motion models stepped forward ([`GoalWorld::predict_dynamic`]):
+    /// bounces and ORCA steering included, the robot assumed to keep its velocity. A
+    /// privileged teacher: it knows where a bouncing disc turns, which constant velocity
+    /// does not.
+    Simulated,
 }
 
 impl MotionPrediction {
@@ -77,7 +88,9 @@ impl MotionPrediction {
     /// from a robot at `robot`.
     pub fn predicted(self, robot: Vec2, position: Vec2, velocity: Vec2) -> Vec2 {
         match self {
-            Self::Full => velocity,
+            // Simulated positions replace the constant-velocity ones in the rollouts; the
+            // velocity stands for the prediction where a caller has no world to step.
+            Self::Full | Self::Simulated => velocity,
             Self::Still => Vec2::new(0.0, 0.0),
             Self::RangeRate => {
                 let line = position - robot;
@@ -105,14 +118,15 @@ impl Default for ExpertParams {
             dynamic_gap: 0.4,
             min_speed: 0.0,
             prediction: MotionPrediction::Full,
+            dynamic_horizon: 1.0,
         }
     }
 }
 
 impl ExpertParams {
     /// Checks the settings: margin in [0, 1] m, horizon in (0, 10] s, 2..=50 v and 3..=101
-    /// omega samples, gaps in [0, 1] m (static) and [0, 2] m (dynamic), min_speed in
-    /// [0, 1] m/s. The error names the field and says what is wrong.
+    /// omega samples, gaps in [0, 1] m (static) and [0, 2] m (dynamic), dynamic_horizon
+    /// in (0, 10] s, min_speed in [0, 1] m/s. The error names the field and says what is wrong.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         let range = |name: &'static str, v: f64, lo: f64, hi: f64, open_lo: bool| {
             let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
@@ -127,6 +141,7 @@ impl ExpertParams {
         range("horizon", self.horizon, 0.0, 10.0, true)?;
         range("static_gap", self.static_gap, 0.0, 1.0, false)?;
         range("dynamic_gap", self.dynamic_gap, 0.0, 2.0, false)?;
+        range("dynamic_horizon", self.dynamic_horizon, 0.0, 10.0, true)?;
         range("min_speed", self.min_speed, 0.0, 1.0, false)?;
         if !(2..=50).contains(&self.v_samples) {
             return Err(("v_samples", format!("{}: allowed 2..=50", self.v_samples)));
@@ -249,13 +264,19 @@ impl Expert {
     pub fn act(&self, world: &GoalWorld) -> Command {
         let hits = self.params.sensed.then(|| sensed_points(world));
         let hits = hits.as_deref();
+        let future = (self.params.prediction == MotionPrediction::Simulated)
+            .then(|| world.predict_dynamic(self.rollout_steps(world)));
+        let seen = Seen {
+            hits,
+            future: future.as_deref(),
+        };
         let nominal = self.nominal(world);
         let (s, d) = (self.params.static_gap, self.params.dynamic_gap);
-        if self.rollout(world, nominal, s, d, hits).is_some() {
+        if self.rollout(world, nominal, s, d, seen).is_some() {
             return nominal;
         }
-        self.search(world, 0.6 * s, 0.625 * d, hits)
-            .or_else(|| self.search(world, 0.02, 0.05, hits))
+        self.search(world, 0.6 * s, 0.625 * d, seen)
+            .or_else(|| self.search(world, 0.02, 0.05, seen))
             .unwrap_or_else(|| {
                 // Every move collides soon: turn on the spot towards the goal.
                 let limits = world.map().robot.limits();
@@ -281,12 +302,13 @@ impl Expert {
         cmd: Command,
         static_gap: f64,
         dynamic_gap: f64,
-        sensed: Option<&[Vec2]>,
+        seen: Seen,
     ) -> Option<f64> {
         let map = world.map();
         let robot = map.robot;
         let dt = robot.time_step;
-        let steps = ((self.params.horizon / dt).ceil() as usize).max(1);
+        let steps = self.rollout_steps(world);
+        let sensed = seen.hits;
         let discs = world.dynamic().discs();
         let robot_at = world.pose.position;
         let prediction = self.params.prediction;
@@ -318,15 +340,22 @@ impl Expert {
                         .fold(wall, f64::min),
                     discs
                         .iter()
-                        .map(|d| {
-                            let vel = prediction.predicted(robot_at, d.position, d.velocity);
-                            (d.position + vel * t).distance(p) - r - d.radius
+                        .enumerate()
+                        .map(|(i, d)| {
+                            let at = match seen.future {
+                                Some(future) => future[k - 1][i],
+                                None => {
+                                    d.position
+                                        + prediction.predicted(robot_at, d.position, d.velocity) * t
+                                }
+                            };
+                            at.distance(p) - r - d.radius
                         })
                         .fold(f64::INFINITY, f64::min),
                 ),
             };
-            // Moving obstacles are predicted for the first second only.
-            if stat < static_gap || (dynamic < dynamic_gap && t <= 1.0) {
+            // Moving obstacles are predicted for `dynamic_horizon` only.
+            if stat < static_gap || (dynamic < dynamic_gap && t <= self.params.dynamic_horizon) {
                 return None;
             }
             clearance = clearance.min(stat).min(dynamic + 0.1);
@@ -339,12 +368,17 @@ impl Expert {
         Some(best_here - 0.5 * clearance.min(0.6))
     }
 
+    /// Time steps in one rollout of [`ExpertParams::horizon`].
+    fn rollout_steps(&self, world: &GoalWorld) -> usize {
+        ((self.params.horizon / world.map().robot.time_step).ceil() as usize).max(1)
+    }
+
     fn search(
         &self,
         world: &GoalWorld,
         static_gap: f64,
         dynamic_gap: f64,
-        hits: Option<&[Vec2]>,
+        seen: Seen,
     ) -> Option<Command> {
         let limits = world.map().robot.limits();
         let goal_d = world.goal_distance();
@@ -361,7 +395,7 @@ impl Expert {
                 let omega =
                     -limits.omega_max + 2.0 * limits.omega_max * iw as f64 / (nw - 1) as f64;
                 let cmd = Command { v, omega };
-                if let Some(cost) = self.rollout(world, cmd, static_gap, dynamic_gap, hits) {
+                if let Some(cost) = self.rollout(world, cmd, static_gap, dynamic_gap, seen) {
                     // Prefer commands close to pure pursuit: smoother, easier to imitate.
                     let score = cost + 0.05 * (omega - nominal.omega).abs();
                     if score < best.0 {
@@ -372,6 +406,14 @@ impl Expert {
         }
         best.0.is_finite().then_some(best.1)
     }
+}
+
+/// What one expert decision sees besides the map: the sensed hit points (sensed expert)
+/// and the simulated positions of the dynamic obstacles ([`MotionPrediction::Simulated`]).
+#[derive(Clone, Copy)]
+struct Seen<'a> {
+    hits: Option<&'a [Vec2]>,
+    future: Option<&'a [Vec<Vec2>]>,
 }
 
 /// Hit points of 72 rays (3 m) cast from the robot's rim: what a ring of range sensors sees.

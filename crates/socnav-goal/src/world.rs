@@ -194,6 +194,26 @@ impl GoalWorld {
         &self.dynamic
     }
 
+    /// Where the dynamic obstacles will be over the next `steps` time steps (`out[k][i]`:
+    /// disc `i` after `k + 1` steps) if the robot kept its current velocity: the world's
+    /// own motion models stepped forward on copies (bounces off walls and polygons, ORCA
+    /// agents steering around each other and the robot, new waypoints drawn from a copy of
+    /// the episode's generator). Exact for obstacles that ignore the robot; what a
+    /// privileged teacher may know and no sensor shows. The world itself is untouched.
+    pub fn predict_dynamic(&self, steps: usize) -> Vec<Vec<Vec2>> {
+        let dt = self.map.robot.time_step;
+        let mut dynamic = self.dynamic.clone();
+        let mut rng = self.rng.clone();
+        let mut robot = self.pose.position;
+        (0..steps)
+            .map(|_| {
+                dynamic.step(&self.map, dt, (robot, self.velocity), &mut rng);
+                robot = robot + self.velocity * dt;
+                dynamic.discs().iter().map(|d| d.position).collect()
+            })
+            .collect()
+    }
+
     /// Distance to the goal, metres.
     pub fn goal_distance(&self) -> f64 {
         self.pose.position.distance(self.goal)

@@ -6,8 +6,8 @@ use proptest::prelude::*;
 use socnav_goal::map::Aabb;
 use socnav_goal::raycast::{point_polygon_edge_dist, ray_box_inside, ray_circle, ray_polygon};
 use socnav_goal::{
-    Command, Expert, ExpertParams, GoalError, GoalMap, GoalOutcome, GoalWorld, Pgm, Pose, RosMap,
-    SensorLayout,
+    Command, Expert, ExpertParams, GoalError, GoalMap, GoalOutcome, GoalWorld, MotionPrediction,
+    Pgm, Pose, RosMap, SensorLayout,
 };
 use socnav_sim::Vec2;
 use socnav_sim::geometry::point_in_polygon;
@@ -257,24 +257,79 @@ fn dynamic_obstacles_stay_inside_bounds_and_out_of_static_polygons() {
     }
 }
 
+fn expert_successes(
+    map: &Arc<GoalMap>,
+    params: ExpertParams,
+    seeds: std::ops::Range<u64>,
+) -> usize {
+    let mut expert = Expert::new(map, params);
+    let mut reached = 0;
+    for seed in seeds {
+        let mut w = GoalWorld::new(Arc::clone(map), seed);
+        expert.reset(&w);
+        while !w.outcome.is_terminal() {
+            let c = expert.act(&w);
+            w.step(c);
+        }
+        reached += usize::from(w.outcome == GoalOutcome::Reached);
+    }
+    reached
+}
+
 #[test]
 fn expert_reaches_goal_in_at_least_80_percent_on_open_and_cluttered_maps() {
     for name in ["open", "cluttered"] {
-        let map = load(name);
-        let mut expert = Expert::new(&map, ExpertParams::default());
-        let mut reached = 0;
-        for seed in 0..40 {
-            let mut w = GoalWorld::new(Arc::clone(&map), seed);
-            expert.reset(&w);
-            while !w.outcome.is_terminal() {
-                let c = expert.act(&w);
-                w.step(c);
-            }
-            reached += usize::from(w.outcome == GoalOutcome::Reached);
-        }
+        let reached = expert_successes(&load(name), ExpertParams::default(), 0..40);
         // Measured: open 40/40, cluttered 34/40 on these seeds (95 % over 1000 others).
         assert!(reached >= 32, "{name}: expert reached {reached}/40");
     }
+}
+
+#[test]
+fn predicted_dynamic_obstacles_are_where_the_world_takes_them() {
+    // The robot stands still, so "keeps its velocity" is exact and so is the prediction,
+    // ORCA walkers and the generator's waypoint draws included.
+    let map = load("cluttered");
+    let mut w = GoalWorld::new(Arc::clone(&map), 5);
+    let twin = w.clone();
+    let future = w.predict_dynamic(30);
+    assert_eq!(future.len(), 30);
+    assert_eq!(future, w.predict_dynamic(30), "predicting changes nothing");
+    for (k, expected) in future.iter().enumerate() {
+        w.step(Command { v: 0.0, omega: 0.0 });
+        if w.outcome.is_terminal() {
+            assert!(k > 0, "hit at once: pick another seed");
+            break;
+        }
+        let now: Vec<Vec2> = w.dynamic().discs().iter().map(|d| d.position).collect();
+        assert_eq!(&now, expected, "step {}", k + 1);
+    }
+    let mut t = twin;
+    t.step(Command { v: 0.0, omega: 0.0 });
+    assert_eq!(
+        t.dynamic().discs()[0].position,
+        future[0][0],
+        "a world that never predicted moves the same"
+    );
+}
+
+#[test]
+fn expert_that_simulates_moving_obstacles_drives_cluttered_better() {
+    let map = load("cluttered");
+    let constant = expert_successes(&map, ExpertParams::default(), 0..40);
+    let simulated = ExpertParams {
+        prediction: MotionPrediction::Simulated,
+        dynamic_horizon: 1.6,
+        ..ExpertParams::default()
+    };
+    let privileged = expert_successes(&map, simulated, 0..40);
+    // Measured on these seeds: 34 and 37 of 40 (1000 others: 94.6 % and 97.6 %).
+    assert!(privileged > constant, "{privileged} vs {constant} of 40");
+    let bad = ExpertParams {
+        dynamic_horizon: 0.0,
+        ..simulated
+    };
+    assert_eq!(bad.validate().unwrap_err().0, "dynamic_horizon");
 }
 
 fn box_strategy() -> impl Strategy<Value = (f64, f64, f64, f64)> {
