@@ -349,6 +349,7 @@ mod tests {
             dagger_consequence_relabel: false,
             dagger_consequence_learner: false,
             dagger_members: 1,
+            dagger_solo_rounds: 0,
             expert: ExpertArgs::default(),
             output: dir.join(output),
             config: None,

@@ -276,6 +276,12 @@ pub struct GoalTrainArgs {
     /// ensemble` (docs/goal-seeking.md).
     #[arg(long, default_value_t = 1, value_name = "K")]
     pub dagger_members: usize,
+    /// sl: with --dagger-members K, the first N rounds each member drives alone and keeps
+    /// the frames it gathers (as if trained apart: member k is exactly the model of seed
+    /// --seed + k), the rounds after them the ensemble drives and every member learns its
+    /// frames. 0 (default): the ensemble drives from the first round. In 0..=--dagger-rounds.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub dagger_solo_rounds: usize,
     /// sl: the expert that labels the DAgger rounds (use the settings the demonstrations
     /// were recorded with).
     #[command(flatten)]

@@ -138,6 +138,7 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
                     learner_continues: a.dagger_consequence_learner,
                 }),
                 members: a.dagger_members,
+                solo_rounds: a.dagger_solo_rounds,
             },
             &cfg,
             |r| {
@@ -202,6 +203,7 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         "dagger_last_success": rounds.last_success,
         "dagger_kept": rounds.kept,
         "dagger_members": a.dagger_members,
+        "dagger_solo_rounds": a.dagger_solo_rounds,
         "members": outs.iter().enumerate().map(|(k, o)| serde_json::json!({
             "seed": cfg.seed.wrapping_add(k as u64), "rmse_v": o.rmse_v, "rmse_omega": o.rmse_omega,
         })).collect::<Vec<_>>(),

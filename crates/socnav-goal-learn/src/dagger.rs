@@ -21,6 +21,10 @@
 //! member, so its rounds visit fewer failures, and members fitted to one dataset disagree
 //! less. Kept as an option.
 //!
+//! [`DaggerConfig::solo_rounds`] combines the two: members trained apart for the first
+//! rounds (each its own states, so they stay diverse), then rounds in which their
+//! ensemble drives and every member learns the ensemble's mistakes.
+//!
 //! `keep_best` returns the round's regressor that drove best instead of the last one, as
 //! Ross et al. return the best policy of the sequence on validation. Each regressor is
 //! scored on the episodes of the round it drives (fresh seeds, labelled only after it has
@@ -70,6 +74,11 @@ pub struct DaggerConfig {
     /// Regressors trained together, their ensemble driving the rounds (module docs);
     /// 1: a single regressor.
     pub members: usize,
+    /// With several members: the first `solo_rounds` rounds each member drives alone and
+    /// gathers its own frames (exactly as if trained apart), the rounds after them the
+    /// ensemble drives and its frames go to every member (module docs). 0: the ensemble
+    /// drives from the first round.
+    pub solo_rounds: usize,
 }
 
 /// Most regressors [`DaggerConfig::members`] allows.
@@ -163,6 +172,13 @@ pub fn dagger(
             allowed: "1 to 32 regressors",
         });
     }
+    if dc.solo_rounds > dc.rounds {
+        return Err(LearnError::Config {
+            field: "dagger_solo_rounds",
+            value: dc.solo_rounds.to_string(),
+            allowed: "0 to the number of DAgger rounds",
+        });
+    }
     let (rounds, episodes) = (dc.rounds, dc.episodes);
     let seed_of = |round: usize, mi: usize, k: usize| {
         DAGGER_SEED_BASE + (round * 10_000 + mi * 1000 + k) as u64
@@ -173,7 +189,8 @@ pub fn dagger(
             ..cfg.clone()
         })
         .collect();
-    let mut extra: Vec<Vec<DemoFrame>> = Vec::new();
+    // Each member's aggregated frames (the same for all while the ensemble drives).
+    let mut extra: Vec<Vec<Vec<DemoFrame>>> = vec![Vec::new(); dc.members];
     let mut outs = fit_members(&demos, &extra, scales, &member_cfgs, None)?;
     let mut log = Vec::new();
     // (success, rounds of data, regressors) of the best ones so far.
@@ -182,27 +199,43 @@ pub fn dagger(
         let mut reached = 0;
         let mut added = 0;
         let mut weighted = 0;
-        for (mi, map) in maps.iter().enumerate() {
-            let mut expert = Expert::new(map, dc.expert);
-            let mut learner = driver(&outs)?;
-            for k in 0..episodes {
-                let seed = seed_of(round, mi, k);
-                let (frames, outcome) = drive_label_and_weigh(
-                    &mut learner,
-                    &mut expert,
-                    map,
-                    seed,
-                    dc.consequences.as_ref(),
-                );
-                reached += usize::from(outcome == GoalOutcome::Reached);
-                added += frames.len();
-                weighted += frames.iter().filter(|f| f.weight.is_some()).count();
-                extra.push(frames);
+        let solo = dc.members > 1 && round <= dc.solo_rounds;
+        // Solo rounds: member m drives (and gathers for itself) the episodes a regressor
+        // trained apart with its seed would drive; otherwise the ensemble, for everyone.
+        let drivers: Vec<Vec<SlOutcome>> = if solo {
+            outs.iter().map(|o| vec![o.clone()]).collect()
+        } else {
+            vec![outs.clone()]
+        };
+        for (di, driving) in drivers.iter().enumerate() {
+            for (mi, map) in maps.iter().enumerate() {
+                let mut expert = Expert::new(map, dc.expert);
+                let mut learner = driver(driving)?;
+                for k in 0..episodes {
+                    let seed = seed_of(round, mi, k);
+                    let (frames, outcome) = drive_label_and_weigh(
+                        &mut learner,
+                        &mut expert,
+                        map,
+                        seed,
+                        dc.consequences.as_ref(),
+                    );
+                    reached += usize::from(outcome == GoalOutcome::Reached);
+                    added += frames.len();
+                    weighted += frames.iter().filter(|f| f.weight.is_some()).count();
+                    if solo {
+                        extra[di].push(frames);
+                    } else {
+                        for e in &mut extra {
+                            e.push(frames.clone());
+                        }
+                    }
+                }
             }
         }
         let r = DaggerRound {
             round,
-            success_rate: reached as f64 / (episodes * maps.len()).max(1) as f64,
+            success_rate: reached as f64 / (episodes * maps.len() * drivers.len()).max(1) as f64,
             frames_added: added,
             frames_weighted: weighted,
         };
@@ -255,18 +288,19 @@ fn driver(outs: &[SlOutcome]) -> Result<SlEnsemble, LearnError> {
     SlEnsemble::new(outs.iter().map(|o| o.controller.clone()).collect())
 }
 
-/// Fits one regressor per config on the demonstrations plus `extra`, continuing from
-/// `init`'s weights when given; one thread per member (each deterministic in its seed).
+/// Fits one regressor per config on the demonstrations plus its own `extra[k]`,
+/// continuing from `init`'s weights when given; one thread per member (each
+/// deterministic in its seed).
 fn fit_members(
     demos: &[Vec<DemoFrame>],
-    extra: &[Vec<DemoFrame>],
+    extra: &[Vec<Vec<DemoFrame>>],
     scales: &SlScales,
     cfgs: &[SlConfig],
     init: Option<&[SlOutcome]>,
 ) -> Result<Vec<SlOutcome>, LearnError> {
     let fit = |k: usize| {
         let net = init.map(|o| &o[k].controller.net);
-        train_sl_from(demos.to_vec(), extra, scales, &cfgs[k], net, |_, _| {})
+        train_sl_from(demos.to_vec(), &extra[k], scales, &cfgs[k], net, |_, _| {})
     };
     if cfgs.len() == 1 {
         return Ok(vec![fit(0)?]);

@@ -206,6 +206,7 @@ fn small_dagger(
         keep_best: false,
         consequences: None,
         members,
+        solo_rounds: 0,
     };
     (m, episodes, scales, cfg, dc)
 }
@@ -326,6 +327,72 @@ fn dagger_members_train_together_on_one_seed_each_and_repeat_exactly() {
         let e = run(DaggerConfig { members: bad, ..dc }).unwrap_err();
         assert!(e.to_string().contains("members"), "{e}");
     }
+}
+
+#[test]
+fn solo_rounds_train_each_member_as_if_apart_then_the_ensemble_drives_for_all() {
+    let (m, episodes, scales, cfg, dc) = small_dagger("dagger-solo.jsonl", 2, 2);
+    let run = |cfg: &SlConfig, dc: DaggerConfig| {
+        dagger(
+            episodes.clone(),
+            &scales,
+            &[Arc::clone(&m)],
+            dc,
+            cfg,
+            |_| {},
+        )
+        .unwrap()
+    };
+    let out = |o: &socnav_goal_learn::SlOutcome| {
+        let x = vec![0.3f32; o.controller.net.input];
+        o.controller.net.forward(&x, 1)
+    };
+    // All rounds solo: member k is exactly the regressor trained apart with seed + k.
+    let apart = DaggerConfig {
+        solo_rounds: 2,
+        ..dc
+    };
+    let (pair, log) = run(&cfg, apart);
+    for (k, member) in pair.iter().enumerate() {
+        let alone = SlConfig {
+            seed: cfg.seed + k as u64,
+            ..cfg.clone()
+        };
+        let (single, _) = run(&alone, DaggerConfig { members: 1, ..dc });
+        assert_eq!(out(member), out(&single[0]), "member {k}");
+        assert_eq!(member.frames, single[0].frames, "member {k}'s own data");
+    }
+    // Each round drove every member's episodes once.
+    assert!(log.rounds.iter().all(|r| r.frames_added > 0));
+    // One solo round, then the ensemble's round: both members gain its frames, so each
+    // has what it gathered alone plus the same shared frames.
+    let (mixed, mlog) = run(
+        &cfg,
+        DaggerConfig {
+            solo_rounds: 1,
+            ..dc
+        },
+    );
+    let shared = mlog.rounds[1].frames_added;
+    for (k, member) in mixed.iter().enumerate() {
+        assert_eq!(mlog.rounds[0], log.rounds[0], "round 1 is solo in both");
+        assert_ne!(out(member), out(&pair[k]));
+        assert!(member.frames.0 + member.frames.1 > shared, "member {k}");
+    }
+    let bad = DaggerConfig {
+        solo_rounds: 3,
+        ..dc
+    };
+    let e = dagger(
+        episodes.clone(),
+        &scales,
+        &[Arc::clone(&m)],
+        bad,
+        &cfg,
+        |_| {},
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("dagger_solo_rounds"), "{e}");
 }
 
 #[test]
