@@ -12,7 +12,8 @@ use crate::cmd_goal_args::{GoalBridgeArgs, GoalPolicy};
 use anyhow::{Context, bail};
 use socnav_goal::bridge::{loopback, twist_line};
 use socnav_goal::{
-    Bridge, BridgeConfig, Command, DriveLimits, GoalOutcome, GoalWorld, SensorProfile,
+    Bridge, BridgeConfig, BridgeError, Command, DriveLimits, GoalOutcome, GoalWorld, Observation,
+    SensorLayout, SensorProfile,
 };
 use socnav_goal_learn::{DqnController, SensingController, SlEnsemble};
 use socnav_sim::Vec2;
@@ -22,7 +23,11 @@ use std::sync::Arc;
 /// What the bridge drives with, checked once.
 struct Driver {
     controller: Box<dyn SensingController>,
+    /// Topics and conversion, with the controller's first sensor layout.
     config: BridgeConfig,
+    /// Every sensor layout the controller reads (an ensemble may mix them): one bridge
+    /// each, all fed the same messages.
+    layouts: Vec<SensorLayout>,
     goal: Option<Vec2>,
     tolerance: f64,
     limits: DriveLimits,
@@ -49,7 +54,14 @@ fn driver(a: &GoalBridgeArgs) -> anyhow::Result<Driver> {
     check("sensor-offset", a.sensor_offset, 0.0, 5.0, false)?;
     check("v-max", a.v_max, 0.0, 10.0, true)?;
     check("omega-max", a.omega_max, 0.0, 20.0, true)?;
-    let layout = controller.layout().clone();
+    let layouts = controller.layouts().to_vec();
+    let layout = layouts[0].clone();
+    if !a.range_topics.is_empty() && layouts.len() > 1 {
+        bail!(
+            "--range-topics: the model's members read {} different sensor layouts; one Range topic per sensor needs a model with one (use a LaserScan)",
+            layouts.len()
+        );
+    }
     if !a.range_topics.is_empty() && a.range_topics.len() != layout.angles.len() {
         bail!(
             "--range-topics: {} topics for a model with {} sensors (one topic per sensor, in the layout's order)",
@@ -74,6 +86,7 @@ fn driver(a: &GoalBridgeArgs) -> anyhow::Result<Driver> {
             sensor_offset: a.sensor_offset,
             profile: a.amigobot_ranges.then_some(SensorProfile::AMIGOBOT),
         },
+        layouts,
         goal,
         tolerance: a.goal_tolerance,
         limits: DriveLimits {
@@ -84,9 +97,49 @@ fn driver(a: &GoalBridgeArgs) -> anyhow::Result<Driver> {
     })
 }
 
+/// One [`Bridge`] per sensor layout of the controller, fed the same messages: a frame is
+/// complete when all of them complete it (they do on the same scan).
+struct Bridges(Vec<Bridge>);
+
+impl Bridges {
+    fn new(d: &Driver, goal: Option<Vec2>) -> anyhow::Result<Self> {
+        let one = |layout: &SensorLayout| {
+            Bridge::new(
+                BridgeConfig {
+                    layout: layout.clone(),
+                    ..d.config.clone()
+                },
+                goal,
+            )
+        };
+        Ok(Self(d.layouts.iter().map(one).collect::<Result<_, _>>()?))
+    }
+
+    fn opening_lines(&self) -> Vec<String> {
+        self.0[0].opening_lines()
+    }
+
+    fn goal(&self) -> Option<Vec2> {
+        self.0[0].goal()
+    }
+
+    /// Every bridge handles `line`; the observations (one per layout) when a frame is done.
+    fn handle(&mut self, line: &str) -> Result<Option<Vec<Observation>>, BridgeError> {
+        let results: Vec<_> = self.0.iter_mut().map(|b| b.handle(line)).collect();
+        let mut obs = Vec::with_capacity(results.len());
+        for r in results {
+            match r? {
+                Some(o) => obs.push(o),
+                None => return Ok(None),
+            }
+        }
+        Ok(Some(obs))
+    }
+}
+
 /// Runs the bridge over `input` until it ends; returns the commands sent.
 fn run<R: BufRead, W: Write>(d: &mut Driver, input: R, mut out: W) -> anyhow::Result<u64> {
-    let mut bridge = Bridge::new(d.config.clone(), d.goal)?;
+    let mut bridge = Bridges::new(d, d.goal)?;
     for l in bridge.opening_lines() {
         writeln!(out, "{l}")?;
     }
@@ -115,10 +168,10 @@ fn run<R: BufRead, W: Write>(d: &mut Driver, input: R, mut out: W) -> anyhow::Re
                 continue;
             }
         };
-        let cmd = if obs.goal_distance <= d.tolerance {
+        let cmd = if obs[0].goal_distance <= d.tolerance {
             Command { v: 0.0, omega: 0.0 }
         } else {
-            d.controller.act_observed(obs, d.limits)
+            d.controller.act_observed(&obs, d.limits)
         };
         writeln!(out, "{}", twist_line(&d.config.cmd_topic, cmd))?;
         out.flush()?;
@@ -148,7 +201,7 @@ fn loopback_episode(
     seed: u64,
 ) -> anyhow::Result<(GoalOutcome, u64)> {
     let mut world = GoalWorld::new(Arc::clone(map), seed);
-    let mut bridge = Bridge::new(d.config.clone(), None)?;
+    let mut bridge = Bridges::new(d, None)?;
     d.controller.start();
     let c = d.config.clone();
     let mut steps = 0;
@@ -160,7 +213,7 @@ fn loopback_episode(
             loopback::scan_line(&world, &c.scan_topic, 360, 10.0),
         ] {
             if let Some(obs) = bridge.handle(&line)? {
-                let chosen = d.controller.act_observed(obs, d.limits);
+                let chosen = d.controller.act_observed(&obs, d.limits);
                 cmd = Some(command_of(&twist_line(&c.cmd_topic, chosen))?);
             }
         }

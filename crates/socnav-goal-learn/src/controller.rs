@@ -20,12 +20,20 @@ pub trait GoalController {
 /// [`socnav_goal::Bridge`] as well as the simulator (the learned ones; the expert needs
 /// the map).
 pub trait SensingController {
-    /// The sensors its observations must come from.
-    fn layout(&self) -> &SensorLayout;
+    /// The sensor layouts its observations come from, in order: one for a single model,
+    /// one per distinct layout for an ensemble whose members sense differently.
+    fn layouts(&self) -> &[SensorLayout];
     /// Forgets the previous frame (a new episode or goal).
     fn start(&mut self);
-    /// The command for `obs`, clamped to `limits`.
-    fn act_observed(&mut self, obs: Observation, limits: DriveLimits) -> Command;
+    /// The command for one observation per layout of [`SensingController::layouts`] (in
+    /// that order), clamped to `limits`.
+    fn act_observed(&mut self, obs: &[Observation], limits: DriveLimits) -> Command;
+}
+
+/// What the robot senses through each of `layouts`: the observations
+/// [`SensingController::act_observed`] takes.
+pub fn observe_all(world: &GoalWorld, layouts: &[SensorLayout]) -> Vec<Observation> {
+    layouts.iter().map(|l| world.observe(l)).collect()
 }
 
 impl GoalController for Expert {

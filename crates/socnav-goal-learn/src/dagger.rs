@@ -124,7 +124,9 @@ pub fn drive_label_and_weigh<L: GoalController + SensingController + Clone>(
     expert.reset(&world);
     let mut frames = Vec::new();
     while !world.outcome.is_terminal() {
-        let observation = world.observe(learner.layout());
+        // The frame as the learner's first layout senses it (the regressors DAgger trains
+        // share one).
+        let observation = world.observe(&learner.layouts()[0]);
         // The learner as it is before this frame, for rollouts it drives itself.
         let snapshot = consequences
             .filter(|c| c.learner_continues)

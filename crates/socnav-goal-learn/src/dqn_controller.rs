@@ -97,17 +97,17 @@ impl DqnController {
 }
 
 impl crate::controller::SensingController for DqnController {
-    fn layout(&self) -> &SensorLayout {
-        &self.layout
+    fn layouts(&self) -> &[SensorLayout] {
+        std::slice::from_ref(&self.layout)
     }
 
     fn start(&mut self) {
         self.past.clear();
     }
 
-    fn act_observed(&mut self, obs: Observation, limits: socnav_goal::DriveLimits) -> Command {
+    fn act_observed(&mut self, obs: &[Observation], limits: socnav_goal::DriveLimits) -> Command {
         let f = crate::features::step_features(
-            obs,
+            obs[0].clone(),
             &mut self.past,
             self.distance_scale,
             self.layout.range,
@@ -124,6 +124,7 @@ impl GoalController for DqnController {
 
     fn act(&mut self, world: &GoalWorld) -> Command {
         let obs = world.observe(&self.layout);
-        crate::controller::SensingController::act_observed(self, obs, world.map().robot.limits())
+        let limits = world.map().robot.limits();
+        crate::controller::SensingController::act_observed(self, std::slice::from_ref(&obs), limits)
     }
 }

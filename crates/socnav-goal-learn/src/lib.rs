@@ -27,7 +27,9 @@ pub mod sl_controller;
 pub mod sl_ensemble;
 
 pub use consequence::Consequences;
-pub use controller::{EpisodeResult, GoalController, SensingController, Summary, run_episode};
+pub use controller::{
+    EpisodeResult, GoalController, SensingController, Summary, observe_all, run_episode,
+};
 pub use dagger::{
     DaggerConfig, DaggerLog, DaggerRound, dagger, drive_and_label, drive_label_and_weigh,
 };

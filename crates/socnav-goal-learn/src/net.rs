@@ -73,49 +73,59 @@ impl Net {
 
     /// Writes weights and `metadata` (plus the layer sizes) atomically.
     pub fn save(&self, path: &Path, metadata: BTreeMap<String, String>) -> Result<(), LearnError> {
-        Self::save_many(path, std::slice::from_ref(self), metadata)
+        Self::save_members(path, &[(self.clone(), metadata)])
     }
 
-    /// Writes several networks of the same sizes into one file (an ensemble): member k's
-    /// tensors under the prefix `m{k}.`, their count as `members`. One network is written
-    /// as by [`Net::save`] (no prefix, no count), so single-model files stay as they were.
-    pub fn save_many(
+    /// Writes several networks into one file (an ensemble), atomically: member k's tensors
+    /// under the prefix `m{k}.`, their count as `members`. Members that share sizes and
+    /// metadata keep one set of keys; otherwise each member's keys (sizes included) are
+    /// written under its prefix too. One network is written as by [`Net::save`] (no
+    /// prefix, no count), so single-model files stay as they were.
+    pub fn save_members(
         path: &Path,
-        nets: &[Net],
-        mut metadata: BTreeMap<String, String>,
+        members: &[(Net, BTreeMap<String, String>)],
     ) -> Result<(), LearnError> {
-        let Some(first) = nets.first() else {
+        let Some((first, first_meta)) = members.first() else {
             return Err(LearnError::Config {
                 field: "members",
                 value: "0".into(),
                 allowed: "at least one network",
             });
         };
-        if nets
-            .iter()
-            .any(|n| (n.input, &n.hidden, n.output) != (first.input, &first.hidden, first.output))
-        {
-            return Err(LearnError::Config {
-                field: "members",
-                value: "networks of different sizes".into(),
-                allowed: "members with the same input, hidden and output sizes",
-            });
-        }
+        let sizes = |n: &Net, prefix: &str, meta: &mut BTreeMap<String, String>| {
+            meta.insert(format!("{prefix}input"), n.input.to_string());
+            meta.insert(
+                format!("{prefix}hidden"),
+                serde_json::to_string(&n.hidden).unwrap_or_default(),
+            );
+            meta.insert(format!("{prefix}output"), n.output.to_string());
+        };
+        let shared = members.iter().all(|(n, m)| {
+            (n.input, &n.hidden, n.output) == (first.input, &first.hidden, first.output)
+                && m == first_meta
+        });
         let mut f = TensorFile::default();
-        if nets.len() == 1 {
+        let mut metadata = BTreeMap::new();
+        if members.len() == 1 {
             f.insert_params("", &first.params);
         } else {
-            for (k, n) in nets.iter().enumerate() {
+            for (k, (n, _)) in members.iter().enumerate() {
                 f.insert_params(&format!("m{k}."), &n.params);
             }
-            metadata.insert("members".into(), nets.len().to_string());
+            metadata.insert("members".into(), members.len().to_string());
         }
-        metadata.insert("input".into(), first.input.to_string());
-        metadata.insert(
-            "hidden".into(),
-            serde_json::to_string(&first.hidden).unwrap_or_default(),
-        );
-        metadata.insert("output".into(), first.output.to_string());
+        if shared {
+            metadata.extend(first_meta.clone());
+            sizes(first, "", &mut metadata);
+        } else {
+            for (k, (n, m)) in members.iter().enumerate() {
+                let prefix = format!("m{k}.");
+                for (key, value) in m {
+                    metadata.insert(format!("{prefix}{key}"), value.clone());
+                }
+                sizes(n, &prefix, &mut metadata);
+            }
+        }
         f.metadata = metadata;
         f.save(path)?;
         Ok(())
@@ -124,59 +134,31 @@ impl Net {
     /// Reads a network saved by [`Net::save`]; returns it with the file's metadata. An
     /// ensemble file is an error that says so.
     pub fn load(path: &Path) -> Result<(Self, BTreeMap<String, String>), LearnError> {
-        let (mut nets, meta) = Self::load_many(path)?;
-        if nets.len() > 1 {
+        let mut members = Self::load_members(path)?;
+        if members.len() > 1 {
             return Err(LearnError::Metadata {
                 path: path.display().to_string(),
                 field: "members",
                 problem: format!(
                     "an ensemble of {} networks; load it as an ensemble (SlEnsemble::load)",
-                    nets.len()
+                    members.len()
                 ),
             });
         }
-        Ok((nets.remove(0), meta))
+        Ok(members.remove(0))
     }
 
-    /// Reads the networks of a file written by [`Net::save_many`] (or [`Net::save`]: one).
-    pub fn load_many(path: &Path) -> Result<(Vec<Self>, BTreeMap<String, String>), LearnError> {
+    /// Reads the networks of a file written by [`Net::save_members`] (or [`Net::save`]:
+    /// one), each with its metadata (the shared keys, overridden by its own).
+    pub fn load_members(path: &Path) -> Result<Vec<(Self, BTreeMap<String, String>)>, LearnError> {
         let p = path.display().to_string();
         let f = TensorFile::load(path)?;
-        let meta = |field: &'static str| -> Result<&String, LearnError> {
-            f.metadata.get(field).ok_or_else(|| LearnError::Metadata {
-                path: p.clone(),
-                field,
-                problem: "missing (not a socnav goal-seeking model?)".into(),
-            })
-        };
         let bad = |field: &'static str, e: String| LearnError::Metadata {
             path: p.clone(),
             field,
             problem: e,
         };
-        let input: usize = meta("input")?
-            .parse()
-            .map_err(|e: std::num::ParseIntError| bad("input", e.to_string()))?;
-        let output: usize = meta("output")?
-            .parse()
-            .map_err(|e: std::num::ParseIntError| bad("output", e.to_string()))?;
-        let hidden: Vec<usize> =
-            serde_json::from_str(meta("hidden")?).map_err(|e| bad("hidden", e.to_string()))?;
-        if input == 0
-            || output == 0
-            || input > 1024
-            || output > 1024
-            || hidden.len() > 8
-            || hidden.iter().any(|&h| h == 0 || h > 4096)
-        {
-            return Err(bad(
-                "hidden",
-                format!(
-                    "layer sizes {input} -> {hidden:?} -> {output}: allowed 1..=1024 in/out, up to 8 hidden layers of 1..=4096"
-                ),
-            ));
-        }
-        let members = match f.metadata.get("members") {
+        let count = match f.metadata.get("members") {
             None => 1,
             Some(k) => k
                 .parse::<usize>()
@@ -184,17 +166,65 @@ impl Net {
                 .filter(|k| (2..=64).contains(k))
                 .ok_or_else(|| bad("members", format!("`{k}`: allowed 2..=64")))?,
         };
-        let mut nets = Vec::with_capacity(members);
-        for k in 0..members {
-            let mut net = Net::new(input, &hidden, output, 0);
-            let prefix = if members == 1 {
+        let is_member_key = |key: &str| {
+            key.strip_prefix('m')
+                .and_then(|r| r.split_once('.'))
+                .is_some_and(|(k, _)| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+        };
+        let shared: BTreeMap<String, String> = f
+            .metadata
+            .iter()
+            .filter(|(key, _)| !is_member_key(key))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        let mut members = Vec::with_capacity(count);
+        for k in 0..count {
+            let prefix = if count == 1 {
                 String::new()
             } else {
                 format!("m{k}.")
             };
+            let mut meta = shared.clone();
+            if count > 1 {
+                for (key, value) in &f.metadata {
+                    if let Some(own) = key.strip_prefix(&prefix) {
+                        meta.insert(own.to_string(), value.clone());
+                    }
+                }
+            }
+            let get = |field: &'static str| -> Result<&String, LearnError> {
+                meta.get(field).ok_or_else(|| LearnError::Metadata {
+                    path: p.clone(),
+                    field,
+                    problem: "missing (not a socnav goal-seeking model?)".into(),
+                })
+            };
+            let input: usize = get("input")?
+                .parse()
+                .map_err(|e: std::num::ParseIntError| bad("input", e.to_string()))?;
+            let output: usize = get("output")?
+                .parse()
+                .map_err(|e: std::num::ParseIntError| bad("output", e.to_string()))?;
+            let hidden: Vec<usize> =
+                serde_json::from_str(get("hidden")?).map_err(|e| bad("hidden", e.to_string()))?;
+            if input == 0
+                || output == 0
+                || input > 1024
+                || output > 1024
+                || hidden.len() > 8
+                || hidden.iter().any(|&h| h == 0 || h > 4096)
+            {
+                return Err(bad(
+                    "hidden",
+                    format!(
+                        "layer sizes {input} -> {hidden:?} -> {output}: allowed 1..=1024 in/out, up to 8 hidden layers of 1..=4096"
+                    ),
+                ));
+            }
+            let mut net = Net::new(input, &hidden, output, 0);
             f.read_params(&prefix, &mut net.params, &p)?;
-            nets.push(net);
+            members.push((net, meta));
         }
-        Ok((nets, f.metadata))
+        Ok(members)
     }
 }

@@ -60,6 +60,21 @@ impl SlController {
         f
     }
 
+    /// This frame's network input from `obs`, which joins the episode's past frames.
+    pub fn step_inputs(&mut self, obs: Observation) -> Vec<f32> {
+        let mut past = std::mem::take(&mut self.past);
+        let f = self.inputs(obs, &mut past, self.last_command);
+        self.past = past;
+        f
+    }
+
+    /// Records `cmd` (clamped as the drive will execute it; the simulator clamps the same
+    /// way) as this frame's command, the next frame's odometry input; returns it.
+    pub fn executed(&mut self, cmd: Command) -> Command {
+        self.last_command = Some(cmd);
+        cmd
+    }
+
     /// (v, omega) for a feature vector.
     pub fn predict(&self, features: &[f32]) -> (f64, f64) {
         let out = self.net.forward(features, 1);
@@ -180,8 +195,8 @@ impl SlController {
 }
 
 impl SensingController for SlController {
-    fn layout(&self) -> &SensorLayout {
-        &self.layout
+    fn layouts(&self) -> &[SensorLayout] {
+        std::slice::from_ref(&self.layout)
     }
 
     fn start(&mut self) {
@@ -189,15 +204,10 @@ impl SensingController for SlController {
         self.last_command = None;
     }
 
-    fn act_observed(&mut self, obs: Observation, limits: DriveLimits) -> Command {
-        let mut past = std::mem::take(&mut self.past);
-        let f = self.inputs(obs, &mut past, self.last_command);
-        self.past = past;
+    fn act_observed(&mut self, obs: &[Observation], limits: DriveLimits) -> Command {
+        let f = self.step_inputs(obs[0].clone());
         let (v, omega) = self.predict(&f);
-        // What the drive will execute (the simulator clamps the same way).
-        let cmd = limits.clamp(Command { v, omega });
-        self.last_command = Some(cmd);
-        cmd
+        self.executed(limits.clamp(Command { v, omega }))
     }
 }
 
@@ -208,6 +218,6 @@ impl GoalController for SlController {
 
     fn act(&mut self, world: &GoalWorld) -> Command {
         let obs = world.observe(&self.layout);
-        self.act_observed(obs, world.map().robot.limits())
+        self.act_observed(std::slice::from_ref(&obs), world.map().robot.limits())
     }
 }

@@ -1,33 +1,41 @@
 //! An ensemble of supervised regressors ([`SlEnsemble`]): several [`SlController`]s trained
-//! on the same data with different seeds drive as one, each frame's command decoded from
-//! the mean of their network outputs (for classified v and omega the mean of the logits,
-//! i.e. the normalised product of the members' class probabilities). Averaging removes the
-//! part of each member's error that is its own initialisation and batch order.
+//! with different seeds (or sensors) drive as one, each frame's command decoded from the
+//! mean of their network outputs (for classified v and omega the mean of the logits, i.e.
+//! the normalised product of the members' class probabilities). Averaging removes the part
+//! of each member's error that is its own initialisation and batch order.
 //!
-//! Members must see the same inputs and decode the same way (sensor layout, scales,
-//! reading changes, odometry, output head); a mismatch is an error at construction.
+//! Members must decode the same way (output head, v_max, omega_max): a mismatch is an
+//! error at construction. Their inputs may differ — sensor layout, reading changes,
+//! odometry, goal-distance scale — each member builds its own from its own sensors and
+//! keeps its own frame history. Members that sense differently also err differently:
+//! the shipped model mixes six regressors on six 40-degree sensors (`fan6`) with six on
+//! twelve 20-degree ones (`fan12`), which the six alone do not match (docs/goal-seeking.md).
+//! The ensemble senses through each distinct layout once ([`SensingController::layouts`]).
+//!
 //! [`SlEnsemble::save`] writes the members into one model file (`socnav goal ensemble`),
 //! which [`SlEnsemble::load`] reads back; it also loads a single model as a one-member
 //! ensemble, so a caller can load either kind of file the same way.
 
-use crate::controller::{GoalController, SensingController};
+use crate::controller::{GoalController, SensingController, observe_all};
 use crate::error::LearnError;
 use crate::net::Net;
 use crate::sl_controller::SlController;
 use socnav_goal::{Command, DriveLimits, GoalWorld, Observation, SensorLayout};
-use std::collections::VecDeque;
 use std::path::Path;
 
 /// Several regressors driving as one (module docs).
 #[derive(Clone, Debug)]
 pub struct SlEnsemble {
     members: Vec<SlController>,
-    past: VecDeque<Observation>,
-    last_command: Option<Command>,
+    /// The distinct sensor layouts, in the order members first use them.
+    layouts: Vec<SensorLayout>,
+    /// Member k senses through `layouts[sensor_of[k]]`.
+    sensor_of: Vec<usize>,
 }
 
 impl SlEnsemble {
-    /// The ensemble of `members` (at least one; all with the first one's inputs and head).
+    /// The ensemble of `members` (at least one; all with the first one's output head and
+    /// speed scales).
     pub fn new(members: Vec<SlController>) -> Result<Self, LearnError> {
         let Some(first) = members.first() else {
             return Err(LearnError::Config {
@@ -38,45 +46,54 @@ impl SlEnsemble {
         };
         for (k, m) in members.iter().enumerate().skip(1) {
             let differs = [
-                ("layout", m.layout != first.layout),
-                ("distance_scale", m.distance_scale != first.distance_scale),
                 ("v_max", m.v_max != first.v_max),
                 ("omega_max", m.omega_max != first.omega_max),
                 ("head", m.head != first.head),
-                ("history frames", m.history_frames != first.history_frames),
-                ("odometry", m.odometry != first.odometry),
-                ("input width", m.net.input != first.net.input),
             ];
             if let Some((field, _)) = differs.iter().find(|(_, d)| *d) {
                 return Err(LearnError::Config {
                     field: "members",
                     value: format!("model {} differs from model 1 in its {field}", k + 1),
-                    allowed: "models with the same inputs and output head",
+                    allowed: "models with the same output head and speed scales",
                 });
             }
         }
+        let mut layouts: Vec<SensorLayout> = Vec::new();
+        let sensor_of = members
+            .iter()
+            .map(|m| match layouts.iter().position(|l| *l == m.layout) {
+                Some(i) => i,
+                None => {
+                    layouts.push(m.layout.clone());
+                    layouts.len() - 1
+                }
+            })
+            .collect();
         Ok(Self {
             members,
-            past: VecDeque::new(),
-            last_command: None,
+            layouts,
+            sensor_of,
         })
     }
 
     /// Saves the ensemble as one model file: the members' networks under `m0.`, `m1.`, ...
-    /// with the first member's settings (which all share). A one-member ensemble writes
-    /// the file [`SlController::save`] would.
+    /// with their settings (shared keys when all members share them). A one-member
+    /// ensemble writes the file [`SlController::save`] would.
     pub fn save(&self, path: &Path) -> Result<(), LearnError> {
-        let nets: Vec<Net> = self.members.iter().map(|m| m.net.clone()).collect();
-        Net::save_many(path, &nets, self.members[0].metadata())
+        let members: Vec<_> = self
+            .members
+            .iter()
+            .map(|m| (m.net.clone(), m.metadata()))
+            .collect();
+        Net::save_members(path, &members)
     }
 
     /// Loads an ensemble file written by [`SlEnsemble::save`], or a single model file
     /// as a one-member ensemble (which drives exactly as the model alone).
     pub fn load(path: &Path) -> Result<Self, LearnError> {
-        let (nets, meta) = Net::load_many(path)?;
-        let members = nets
+        let members = Net::load_members(path)?
             .into_iter()
-            .map(|net| SlController::from_parts(net, meta.clone(), path))
+            .map(|(net, meta)| SlController::from_parts(net, meta, path))
             .collect::<Result<Vec<_>, _>>()?;
         Self::new(members)
     }
@@ -96,11 +113,12 @@ impl SlEnsemble {
         self.members.is_empty()
     }
 
-    /// (v, omega) for a feature vector: the first member's head on the mean output.
-    pub fn predict(&self, features: &[f32]) -> (f64, f64) {
-        let mut mean = self.members[0].net.forward(features, 1);
-        for m in &self.members[1..] {
-            for (a, b) in mean.iter_mut().zip(m.net.forward(features, 1)) {
+    /// (v, omega) for one input vector per member (`inputs[k]` member k's): the first
+    /// member's head on the mean output.
+    pub fn predict(&self, inputs: &[Vec<f32>]) -> (f64, f64) {
+        let mut mean = self.members[0].net.forward(&inputs[0], 1);
+        for (m, f) in self.members[1..].iter().zip(&inputs[1..]) {
+            for (a, b) in mean.iter_mut().zip(m.net.forward(f, 1)) {
                 *a += b;
             }
         }
@@ -113,21 +131,26 @@ impl SlEnsemble {
 }
 
 impl SensingController for SlEnsemble {
-    fn layout(&self) -> &SensorLayout {
-        &self.members[0].layout
+    fn layouts(&self) -> &[SensorLayout] {
+        &self.layouts
     }
 
     fn start(&mut self) {
-        self.past.clear();
-        self.last_command = None;
+        self.members.iter_mut().for_each(SensingController::start);
     }
 
-    fn act_observed(&mut self, obs: Observation, limits: DriveLimits) -> Command {
-        // Members see the same inputs (checked in `new`): the first one builds them.
-        let f = self.members[0].inputs(obs, &mut self.past, self.last_command);
-        let (v, omega) = self.predict(&f);
+    fn act_observed(&mut self, obs: &[Observation], limits: DriveLimits) -> Command {
+        let inputs: Vec<Vec<f32>> = self
+            .members
+            .iter_mut()
+            .zip(&self.sensor_of)
+            .map(|(m, &s)| m.step_inputs(obs[s].clone()))
+            .collect();
+        let (v, omega) = self.predict(&inputs);
         let cmd = limits.clamp(Command { v, omega });
-        self.last_command = Some(cmd);
+        for m in &mut self.members {
+            m.executed(cmd);
+        }
         cmd
     }
 }
@@ -138,7 +161,7 @@ impl GoalController for SlEnsemble {
     }
 
     fn act(&mut self, world: &GoalWorld) -> Command {
-        let obs = world.observe(self.layout());
-        self.act_observed(obs, world.map().robot.limits())
+        let obs = observe_all(world, &self.layouts);
+        self.act_observed(&obs, world.map().robot.limits())
     }
 }

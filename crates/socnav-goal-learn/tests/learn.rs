@@ -680,7 +680,7 @@ fn an_ensemble_of_copies_drives_like_its_model_and_refuses_members_that_differ()
     let f = vec![0.3f32; sl.net.input];
     let pair = SlEnsemble::new(vec![sl.clone(), sl.clone()]).unwrap();
     assert_eq!(pair.len(), 2);
-    assert_eq!(pair.predict(&f), sl.predict(&f));
+    assert_eq!(pair.predict(&[f.clone(), f.clone()]), sl.predict(&f));
     let (mut single, mut copies) = (sl.clone(), pair.clone());
     for k in 0..5 {
         let a = run_episode(&m, 1_000_000 + k, &mut single, None);
@@ -688,14 +688,79 @@ fn an_ensemble_of_copies_drives_like_its_model_and_refuses_members_that_differ()
         assert_eq!((a.outcome, a.distance), (b.outcome, b.distance), "seed {k}");
     }
     let mut other = sl.clone();
-    other.history_frames += 1;
+    other.head.v_quantile = 0.3;
     let e = SlEnsemble::new(vec![sl, other]).unwrap_err().to_string();
     assert!(
-        e.contains("model 2 differs from model 1 in its history frames"),
+        e.contains("model 2 differs from model 1 in its head"),
         "{e}"
     );
     let e = SlEnsemble::new(Vec::new()).unwrap_err().to_string();
     assert!(e.contains("at least one model"), "{e}");
+}
+
+#[test]
+fn members_that_sense_differently_each_read_their_own_sensors_and_round_trip() {
+    use socnav_goal_learn::SensingController;
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let fan6 = SlEnsemble::load(&models.join("goal-sl.safetensors"))
+        .unwrap()
+        .into_members()
+        .remove(0);
+    assert_eq!(fan6.layout, SensorLayout::fan6());
+    // A member on twelve sensors, same head (untrained weights: what matters is the plumbing).
+    let mut fan12 = fan6.clone();
+    fan12.layout = SensorLayout::fan12();
+    let width = sl_input_width(12, fan6.history_frames, fan6.odometry);
+    assert_eq!(
+        fan6.net.input,
+        sl_input_width(6, fan6.history_frames, fan6.odometry)
+    );
+    fan12.net = socnav_goal_learn::net::Net::new(width, &fan6.net.hidden, fan6.net.output, 3);
+    let mixed = SlEnsemble::new(vec![fan6.clone(), fan12.clone(), fan6.clone()]).unwrap();
+    assert_eq!(
+        mixed.layouts(),
+        &[SensorLayout::fan6(), SensorLayout::fan12()],
+        "each distinct layout once, in the members' order"
+    );
+    // Each member gets the inputs of its own sensors: the ensemble's command is the one
+    // decoded from the mean of the members' outputs on their own inputs.
+    let m = map("cluttered");
+    let world = GoalWorld::new(Arc::clone(&m), 1_000_000);
+    let (mut a, mut b) = (fan6.clone(), fan12.clone());
+    let ia = a.step_inputs(world.observe(&SensorLayout::fan6()));
+    let ib = b.step_inputs(world.observe(&SensorLayout::fan12()));
+    assert_eq!((ia.len(), ib.len()), (fan6.net.input, width));
+    let expected = mixed.predict(&[ia.clone(), ib, ia]);
+    let mut driving = mixed.clone();
+    let cmd = GoalController::act(&mut driving, &world);
+    let limits = m.robot.limits();
+    assert_eq!(
+        (cmd.v, cmd.omega),
+        (
+            expected.0.clamp(limits.v_min, limits.v_max),
+            expected.1.clamp(-limits.omega_max, limits.omega_max)
+        )
+    );
+    // The file keeps each member's layout and sizes; it drives exactly as before saving.
+    let path = tmp("mixed.safetensors");
+    mixed.save(&path).unwrap();
+    let mut back = SlEnsemble::load(&path).unwrap();
+    assert_eq!(back.layouts(), mixed.layouts());
+    let mut original = mixed.clone();
+    for seed in [1_000_000, 1_000_001] {
+        assert_eq!(
+            run_episode(&m, seed, &mut original, None),
+            run_episode(&m, seed, &mut back, None)
+        );
+    }
+    // Members must still decode alike.
+    let mut slow = fan12;
+    slow.v_max = 0.5;
+    let e = SlEnsemble::new(vec![fan6, slow]).unwrap_err().to_string();
+    assert!(
+        e.contains("model 2 differs from model 1 in its v_max"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -712,7 +777,7 @@ fn an_ensemble_file_round_trips_and_a_one_member_file_is_the_single_model_file()
     pair.save(&path).unwrap();
     let back = SlEnsemble::load(&path).unwrap();
     assert_eq!(back.len(), 2);
-    let f = vec![0.3f32; sl.net.input];
+    let f = vec![vec![0.3f32; sl.net.input]; 2];
     assert_eq!(back.predict(&f), pair.predict(&f));
     // A single-model loader refuses the file and says why.
     let e = SlController::load(&path).unwrap_err().to_string();
