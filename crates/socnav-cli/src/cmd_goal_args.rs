@@ -206,11 +206,13 @@ pub enum GoalCommand {
     /// `websocat -t ws://ROBOT:9090 sh-c:'socnav goal bridge --policy dqn --model
     /// models/goal-dqn.safetensors'`.
     Bridge(GoalBridgeArgs),
-    /// Combine supervised models trained with different seeds into one ensemble file,
-    /// which `eval`, `bridge` and `experiment goal-seeking` load like a single model: each
-    /// frame's command is decoded from the mean of the members' outputs.
+    /// Combine supervised models trained with different seeds (or on different sensors)
+    /// into one ensemble file, which `eval`, `bridge` and `experiment goal-seeking` load
+    /// like a single model: each frame's command is decoded from the mean of the members'
+    /// outputs, each member reading its own sensor layout.
     Ensemble {
-        /// Member model files (single models or ensembles; same inputs and output head).
+        /// Member model files (single models or ensembles; the same output head and speed
+        /// scales; sensors and inputs may differ).
         #[arg(long = "model", value_name = "FILE", required = true, num_args = 1..)]
         models: Vec<PathBuf>,
         /// The ensemble file to write (atomically).

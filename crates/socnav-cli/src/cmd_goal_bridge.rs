@@ -348,6 +348,18 @@ mod tests {
         a.range_topics = vec!["/s0".into()];
         let e = driver(&a).err().unwrap().to_string();
         assert!(e.contains("1 topics for a model with 3 sensors"), "{e}");
+        // The shipped SL model mixes members on fan6 and fan12: one Range topic per sensor
+        // cannot feed both, a LaserScan can (one converter per layout).
+        let mut a = args(GoalPolicy::Sl, "models/goal-sl.safetensors");
+        a.range_topics = (0..6).map(|k| format!("/s{k}")).collect();
+        let e = driver(&a).err().unwrap().to_string();
+        assert!(e.contains("read 2 different sensor layouts"), "{e}");
+        assert_eq!(
+            driver(&args(GoalPolicy::Sl, "models/goal-sl.safetensors"))
+                .unwrap()
+                .layouts,
+            [SensorLayout::fan6(), SensorLayout::fan12()]
+        );
         let e = driver(&args(GoalPolicy::Expert, "x"))
             .err()
             .unwrap()

@@ -8,6 +8,9 @@ use socnav_nn::{Matrix, Mlp, ParamSet, SplitMix64, Tape, TensorFile};
 use std::collections::BTreeMap;
 use std::path::Path;
 
+/// One network of a model file with its metadata (the controller's settings).
+pub type Member = (Net, BTreeMap<String, String>);
+
 /// An MLP and its parameters.
 #[derive(Clone, Debug)]
 pub struct Net {
@@ -81,10 +84,7 @@ impl Net {
     /// metadata keep one set of keys; otherwise each member's keys (sizes included) are
     /// written under its prefix too. One network is written as by [`Net::save`] (no
     /// prefix, no count), so single-model files stay as they were.
-    pub fn save_members(
-        path: &Path,
-        members: &[(Net, BTreeMap<String, String>)],
-    ) -> Result<(), LearnError> {
+    pub fn save_members(path: &Path, members: &[Member]) -> Result<(), LearnError> {
         let Some((first, first_meta)) = members.first() else {
             return Err(LearnError::Config {
                 field: "members",
@@ -150,7 +150,7 @@ impl Net {
 
     /// Reads the networks of a file written by [`Net::save_members`] (or [`Net::save`]:
     /// one), each with its metadata (the shared keys, overridden by its own).
-    pub fn load_members(path: &Path) -> Result<Vec<(Self, BTreeMap<String, String>)>, LearnError> {
+    pub fn load_members(path: &Path) -> Result<Vec<Member>, LearnError> {
         let p = path.display().to_string();
         let f = TensorFile::load(path)?;
         let bad = |field: &'static str, e: String| LearnError::Metadata {
