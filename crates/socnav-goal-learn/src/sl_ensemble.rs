@@ -8,7 +8,7 @@
 //! error at construction. Their inputs may differ — sensor layout, reading changes,
 //! odometry, goal-distance scale — each member builds its own from its own sensors and
 //! keeps its own frame history. Members that sense differently also err differently:
-//! the shipped model mixes six regressors on six 40-degree sensors (`fan6`) with six on
+//! the shipped model mixes six regressors on six 40-degree sensors (`fan6`) with four on
 //! twelve 20-degree ones (`fan12`), which the six alone do not match (docs/goal-seeking.md).
 //! The ensemble senses through each distinct layout once ([`SensingController::layouts`]).
 //!
