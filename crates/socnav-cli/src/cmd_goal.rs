@@ -391,6 +391,17 @@ mod tests {
             e.contains("--dagger-members 2 needs --dagger-rounds"),
             "{e}"
         );
+        let e = train(GoalTrainArgs {
+            dagger_solo_rounds: 1,
+            dagger_rounds: 1,
+            ..train_args(GoalPolicy::Sl, "sl2")
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("--dagger-solo-rounds 1 needs --dagger-members > 1"),
+            "{e}"
+        );
         train(GoalTrainArgs {
             dagger_members: 2,
             dagger_rounds: 1,

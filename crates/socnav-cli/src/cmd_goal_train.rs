@@ -80,6 +80,12 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
             a.dagger_members
         );
     }
+    if a.dagger_solo_rounds > 0 && a.dagger_members == 1 {
+        bail!(
+            "--dagger-solo-rounds {} needs --dagger-members > 1 (a single regressor always drives alone)",
+            a.dagger_solo_rounds
+        );
+    }
     let mut cfg: SlConfig = read_config(a.config.as_ref())?;
     if let Some(s) = a.seed {
         cfg.seed = s;
