@@ -24,6 +24,16 @@ pub(crate) fn results_json(results: &[(u32, &str, u32, Metrics)]) -> serde_json:
     )
 }
 
+/// `""` when both 95 % intervals are known and apart, else a note that the difference
+/// is not clear (overlapping or unknown intervals).
+fn clarity(x: Option<[f64; 2]>, y: Option<[f64; 2]>) -> &'static str {
+    match (x, y) {
+        (Some(x), Some(y)) if x[1] < y[0] || y[1] < x[0] => "",
+        (Some(_), Some(_)) => "; no clear difference: the intervals overlap",
+        _ => "; no interval to judge it by",
+    }
+}
+
 fn ci(v: f64, c: [f64; 2]) -> String {
     format!("{v:.3} [{:.3}, {:.3}]", c[0], c[1])
 }
@@ -118,19 +128,25 @@ pub(crate) fn report(
             }
         }
     }
-    let _ = writeln!(s, "\n## The slides' claims, checked here\n");
+    let _ = writeln!(
+        s,
+        "\n## The slides' claims, checked here\n\nA difference whose 95 % intervals overlap is \
+         called \"no clear difference\" (its direction is still given).\n"
+    );
     for &h in &plan.humans {
         if let (Some(a), Some(b)) = (get(h, "sarl", h), get(h, "sarl_f", h)) {
+            let discomfort_lower = b.discomfort_frequency < a.discomfort_frequency;
             let _ = writeln!(
                 s,
-                "- {h} humans: discomfort SARL_f {:.3} vs SARL {:.3} ({}); success SARL_f {:.3} vs SARL {:.3} ({}).",
+                "- {h} humans: discomfort SARL_f {:.3} vs SARL {:.3} ({}{}); success SARL_f {:.3} vs SARL {:.3} ({}{}).",
                 b.discomfort_frequency,
                 a.discomfort_frequency,
-                if b.discomfort_frequency < a.discomfort_frequency {
+                if discomfort_lower {
                     "lower, as claimed"
                 } else {
                     "not lower"
                 },
+                clarity(b.discomfort_frequency_ci, a.discomfort_frequency_ci),
                 b.success_rate,
                 a.success_rate,
                 match (h <= 10, b.success_rate < a.success_rate) {
@@ -138,7 +154,8 @@ pub(crate) fn report(
                     (true, false) => "not lower, unlike the slides at 5 and 10",
                     (false, false) => "not lower, as claimed at 15 and 20",
                     (false, true) => "lower, unlike the slides at 15 and 20",
-                }
+                },
+                clarity(Some(b.success_rate_ci), Some(a.success_rate_ci)),
             );
         }
     }
@@ -351,4 +368,17 @@ fn differing_cases(plan: &SarlFPlan, h: u32) -> Result<Vec<(u64, String)>> {
         .into_iter()
         .chain(timing.map(|(_, c, w)| (c, w)))
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::clarity;
+
+    #[test]
+    fn a_difference_is_clear_only_when_both_intervals_are_apart() {
+        assert_eq!(clarity(Some([0.1, 0.2]), Some([0.3, 0.4])), "");
+        assert_eq!(clarity(Some([0.3, 0.4]), Some([0.1, 0.2])), "");
+        assert!(clarity(Some([0.1, 0.3]), Some([0.2, 0.4])).contains("overlap"));
+        assert!(clarity(None, Some([0.2, 0.4])).contains("no interval"));
+    }
 }
