@@ -381,23 +381,20 @@ mod tests {
         assert!(e.contains("not empty"), "{e}");
         // Members trained together: one model file with both, each member's RMSE recorded;
         // without DAgger rounds the flag is refused.
-        let e = train(GoalTrainArgs {
+        let refusal = |a: GoalTrainArgs| train(a).unwrap_err().to_string();
+        let e = refusal(GoalTrainArgs {
             dagger_members: 2,
             ..train_args(GoalPolicy::Sl, "sl2")
-        })
-        .unwrap_err()
-        .to_string();
+        });
         assert!(
             e.contains("--dagger-members 2 needs --dagger-rounds"),
             "{e}"
         );
-        let e = train(GoalTrainArgs {
+        let e = refusal(GoalTrainArgs {
             dagger_solo_rounds: 1,
             dagger_rounds: 1,
             ..train_args(GoalPolicy::Sl, "sl2")
-        })
-        .unwrap_err()
-        .to_string();
+        });
         assert!(
             e.contains("--dagger-solo-rounds 1 needs --dagger-members > 1"),
             "{e}"

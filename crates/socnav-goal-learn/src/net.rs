@@ -11,6 +11,9 @@ use std::path::Path;
 /// One network of a model file with its metadata (the controller's settings).
 pub type Member = (Net, BTreeMap<String, String>);
 
+/// A network to write with its metadata ([`Net::save_members`]).
+pub type MemberRef<'a> = (&'a Net, BTreeMap<String, String>);
+
 /// An MLP and its parameters.
 #[derive(Clone, Debug)]
 pub struct Net {
@@ -76,7 +79,7 @@ impl Net {
 
     /// Writes weights and `metadata` (plus the layer sizes) atomically.
     pub fn save(&self, path: &Path, metadata: BTreeMap<String, String>) -> Result<(), LearnError> {
-        Self::save_members(path, &[(self.clone(), metadata)])
+        Self::save_members(path, &[(self, metadata)])
     }
 
     /// Writes several networks into one file (an ensemble), atomically: member k's tensors
@@ -84,7 +87,7 @@ impl Net {
     /// metadata keep one set of keys; otherwise each member's keys (sizes included) are
     /// written under its prefix too. One network is written as by [`Net::save`] (no
     /// prefix, no count), so single-model files stay as they were.
-    pub fn save_members(path: &Path, members: &[Member]) -> Result<(), LearnError> {
+    pub fn save_members(path: &Path, members: &[MemberRef]) -> Result<(), LearnError> {
         let Some((first, first_meta)) = members.first() else {
             return Err(LearnError::Config {
                 field: "members",

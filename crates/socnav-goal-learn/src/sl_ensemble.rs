@@ -83,7 +83,7 @@ impl SlEnsemble {
         let members: Vec<_> = self
             .members
             .iter()
-            .map(|m| (m.net.clone(), m.metadata()))
+            .map(|m| (&m.net, m.metadata()))
             .collect();
         Net::save_members(path, &members)
     }

@@ -668,15 +668,19 @@ fn committed_models_keep_their_measured_success_on_first_open_cases() {
     assert!(s >= 15, "SL reached {s}/20");
 }
 
+/// The first member of the shipped supervised model (an ensemble file).
+fn shipped_sl_first_member() -> SlController {
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    SlEnsemble::load(&models.join("goal-sl.safetensors"))
+        .unwrap()
+        .into_members()
+        .remove(0)
+}
+
 #[test]
 fn an_ensemble_of_copies_drives_like_its_model_and_refuses_members_that_differ() {
     let m = map("open");
-    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-    // The first member of the shipped model (an ensemble file).
-    let sl = SlEnsemble::load(&models.join("goal-sl.safetensors"))
-        .unwrap()
-        .into_members()
-        .remove(0);
+    let sl = shipped_sl_first_member();
     let f = vec![0.3f32; sl.net.input];
     let pair = SlEnsemble::new(vec![sl.clone(), sl.clone()]).unwrap();
     assert_eq!(pair.len(), 2);
@@ -701,11 +705,7 @@ fn an_ensemble_of_copies_drives_like_its_model_and_refuses_members_that_differ()
 #[test]
 fn members_that_sense_differently_each_read_their_own_sensors_and_round_trip() {
     use socnav_goal_learn::SensingController;
-    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-    let fan6 = SlEnsemble::load(&models.join("goal-sl.safetensors"))
-        .unwrap()
-        .into_members()
-        .remove(0);
+    let fan6 = shipped_sl_first_member();
     assert_eq!(fan6.layout, SensorLayout::fan6());
     // A member on twelve sensors, same head (untrained weights: what matters is the plumbing).
     let mut fan12 = fan6.clone();
@@ -765,11 +765,7 @@ fn members_that_sense_differently_each_read_their_own_sensors_and_round_trip() {
 
 #[test]
 fn an_ensemble_file_round_trips_and_a_one_member_file_is_the_single_model_file() {
-    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-    let sl = SlEnsemble::load(&models.join("goal-sl.safetensors"))
-        .unwrap()
-        .into_members()
-        .remove(0);
+    let sl = shipped_sl_first_member();
     let mut other = sl.clone();
     other.net = socnav_goal_learn::net::Net::new(sl.net.input, &sl.net.hidden, sl.net.output, 7);
     let pair = SlEnsemble::new(vec![sl.clone(), other]).unwrap();
