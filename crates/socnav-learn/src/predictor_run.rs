@@ -14,7 +14,7 @@ use crate::train_log::{io, open_truncated};
 use crate::trainer::TrainError;
 use socnav_mo::ObjectiveOrder;
 use socnav_nn::{Matrix, SplitMix64, TensorFile};
-use socnav_sim::{Kinematics, Objective, RewardVector};
+use socnav_sim::{Kinematics, Objective, Outcome, RewardVector};
 use std::io::Write;
 use std::path::Path;
 use std::sync::{Arc, RwLock};
@@ -138,13 +138,18 @@ impl PredictorRun {
         let width = self.data.width();
         let humans = r.final_rows.len() / width.max(1);
         let next = next_states(&r.steps, &r.final_rows, humans, width);
-        let rewards = self
-            .predictor
-            .read()
-            .unwrap_or_else(|e| e.into_inner())
-            .predict(&next);
+        let p = self.predictor.read().unwrap_or_else(|e| e.into_inner());
+        let rewards = p.predict(&next);
+        let last = r.steps.len().saturating_sub(1);
         let mut ret = 0.0;
         for (i, (s, v)) in r.steps.iter_mut().zip(rewards).enumerate() {
+            // Every step but the last ended nothing; the last ended the episode as it did.
+            let outcome = if i == last {
+                r.outcome
+            } else {
+                Outcome::Nothing
+            };
+            let v = p.step_reward(v, &outcome);
             s.reward = v;
             ret += gamma.powf(i as f64 * per_step) * v;
         }

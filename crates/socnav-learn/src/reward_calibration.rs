@@ -45,6 +45,26 @@
 //!
 //! Every variant waits more than SARL (the slides report the same tendency, less
 //! strongly); what moved success was the cost of waiting, not the discomfort level.
+//!
+//! **Uneventful steps next to the goal.** f is a smooth function of the state, and a state
+//! 0.35 m from the goal looks almost like one 0.25 m from it (inside the 0.3 m goal radius).
+//! So the steps that end just outside the goal score near the Success class, and the
+//! anchored map pays them up to the success level although they end nothing. Measured with
+//! the example `goal_step_rewards` on the long-schedule SARL_f models, 100 test cases each:
+//! of the steps that end nothing within 0.5 m of the goal, 10 of 13 (5 humans), 9 of 48
+//! (10) and 39 of 44 (15) earned a positive reward, median +0.21 (5) and +0.50 (15), up to
+//! +1.0; not one step that ends farther out did. Most timed-out test episodes
+//! end with the robot parked just outside the goal: final distance median 0.63 / 0.84 /
+//! 0.67 m, 75th percentile 0.71 / 1.62 / 0.86 m (5 / 10 / 15 humans; 60, 26, 67 timeouts).
+//! In the three such 5-human cases the example prints, the value net rates the states
+//! around the parked robot at V = +1.25 to +1.36, above anything reaching the goal pays
+//! (+1 at most), and the state one full-speed step nearer the goal lower (+1.07 to
+//! +1.14). The likely mechanism: a reward that pays for hovering near the goal (r / (1 -
+//! gamma) again) inflates the values there during training, and the greedy look-ahead then
+//! parks on the inflated values. `[reward.predictor]
+//! nonterminal_max` bounds the reward of every step that neither reaches the goal nor
+//! collides (0 guarantees no uneventful step pays); unset by default, so runs without it
+//! are unchanged.
 
 use serde::{Deserialize, Serialize};
 use socnav_sim::Objective;

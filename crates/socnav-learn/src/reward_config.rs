@@ -4,7 +4,7 @@
 //! policy is SARL) — with the objective order and the predictor's fitting schedule.
 
 use crate::network::SarlSizes;
-use crate::reward_calibration::{AnchorLevels, Normalisation};
+use crate::reward_calibration::{AnchorLevels, Normalisation, REWARD_CLIP};
 use crate::reward_predictor::FitConfig;
 use crate::reward_source::{CrowdNavReward, RewardSource, WeightedSum};
 use crate::train_config::TrainConfigError;
@@ -86,6 +86,13 @@ pub struct PredictorConfig {
     /// progress 0.1, time 0.01, and `other` 0.02 for uneventful steps' median; signs from
     /// the class).
     pub levels: AnchorLevels,
+    /// Upper bound on the reward of a step that ends no episode by an event (neither
+    /// reaching the goal nor colliding; a timeout's last step counts as such). Unset by
+    /// default: the calibrated f as it is. `0` makes sure no uneventful step pays, whatever
+    /// f says of it; see `reward_calibration` ("Uneventful steps next to the goal") for the
+    /// measurement that motivates it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nonterminal_max: Option<f64>,
     /// Layer sizes (SARL's by default).
     pub sizes: SarlSizes,
 }
@@ -126,6 +133,7 @@ impl Default for PredictorConfig {
             held_out: fit.held_out,
             normalisation: fit.normalisation,
             levels: fit.levels,
+            nonterminal_max: fit.nonterminal_max,
             sizes: SarlSizes::default(),
         }
     }
@@ -154,6 +162,7 @@ impl PredictorConfig {
             held_out: self.held_out,
             normalisation: self.normalisation,
             levels: self.levels.clone(),
+            nonterminal_max: self.nonterminal_max,
         }
     }
 }
@@ -246,6 +255,15 @@ impl RewardConfig {
         p.levels
             .validate()
             .map_err(|(field, v)| bad(&field, v, "a finite number > 0"))?;
+        if let Some(m) = p.nonterminal_max
+            && !(-REWARD_CLIP..=REWARD_CLIP).contains(&m)
+        {
+            return Err(bad(
+                "reward.predictor.nonterminal_max",
+                m,
+                &format!("[-{REWARD_CLIP}, {REWARD_CLIP}] (unset: no bound)"),
+            ));
+        }
         p.sizes
             .validate()
             .map_err(|e| bad("reward.predictor.sizes", "", &e))?;

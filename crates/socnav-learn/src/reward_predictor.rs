@@ -25,13 +25,13 @@
 use crate::network::{SarlSizes, ValueNetwork};
 use crate::preference_data::{Pair, PreferenceData, Sampling, SegmentRef, StepClass, StepRef};
 use crate::reward_calibration::{
-    AnchorLevels, Calibration, ClassSample, Normalisation, anchors_from_json,
+    AnchorLevels, Calibration, ClassSample, Normalisation, REWARD_CLIP, anchors_from_json,
 };
 use crate::reward_source::RewardSource;
 use crate::state::{JOINT_DIM, StateBatch};
 use socnav_mo::ObjectiveOrder;
 use socnav_nn::{Groups, Matrix, Sgd, SplitMix64, Tape, TapePool};
-use socnav_sim::{Kinematics, Objective, Transition};
+use socnav_sim::{Kinematics, Objective, Outcome, Transition};
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, RwLock};
 
@@ -63,6 +63,9 @@ pub struct FitConfig {
     pub normalisation: Normalisation,
     /// Reward levels of the class anchors (anchored normalisation).
     pub levels: AnchorLevels,
+    /// Bound on the reward of a step that reaches neither the goal nor a collision
+    /// ([`RewardPredictor::step_reward`]); `None`: no bound.
+    pub nonterminal_max: Option<f64>,
 }
 
 impl Default for FitConfig {
@@ -79,6 +82,7 @@ impl Default for FitConfig {
             held_out: 0.2,
             normalisation: Normalisation::default(),
             levels: AnchorLevels::default(),
+            nonterminal_max: None,
         }
     }
 }
@@ -192,6 +196,18 @@ impl RewardPredictor {
             .into_iter()
             .map(|f| self.calibration.apply(f))
             .collect()
+    }
+
+    /// The training reward of a step whose next state f scored `reward` (calibrated):
+    /// bounded by [`FitConfig::nonterminal_max`] unless the step reached the goal or
+    /// collided (those are the steps an episode ends on by an event).
+    pub fn step_reward(&self, reward: f64, outcome: &Outcome) -> f64 {
+        match self.fit.nonterminal_max {
+            Some(max) if !matches!(outcome, Outcome::ReachGoal | Outcome::Collision { .. }) => {
+                reward.min(max)
+            }
+            _ => reward,
+        }
     }
 
     /// `steps` SGD steps on pairs from the fit episodes of `data`; returns the mean loss.
@@ -412,6 +428,10 @@ impl RewardPredictor {
             "scale": self.calibration.scale,
             "anchors": self.calibration.anchors,
         });
+        let mut meta = meta;
+        if let Some(m) = self.fit.nonterminal_max {
+            meta["nonterminal_max"] = m.into();
+        }
         f.metadata.insert(REWARD_MODEL_KEY.into(), meta.to_string());
         f.save(path)
     }
@@ -454,7 +474,21 @@ impl RewardPredictor {
         if scale <= 0.0 {
             return Err(format!("{name}: scale {scale} must be > 0"));
         }
-        let mut p = Self::new(order, FitConfig::default(), &sizes, kinematics, 0);
+        let nonterminal_max = match meta.get("nonterminal_max") {
+            None => None,
+            Some(v) => Some(
+                v.as_f64()
+                    .filter(|m| (-REWARD_CLIP..=REWARD_CLIP).contains(m))
+                    .ok_or_else(|| {
+                        format!("{name}: `nonterminal_max` {v} is not a number in [-{REWARD_CLIP}, {REWARD_CLIP}]")
+                    })?,
+            ),
+        };
+        let fit = FitConfig {
+            nonterminal_max,
+            ..FitConfig::default()
+        };
+        let mut p = Self::new(order, fit, &sizes, kinematics, 0);
         f.read_params("", &mut p.net.params, &name)
             .map_err(|e| e.to_string())?;
         let anchors = anchors_from_json(meta.get("anchors")).map_err(|e| format!("{name}: {e}"))?;
@@ -527,9 +561,15 @@ impl RewardSource for PredictorReward {
         let p = self.predictor.read().unwrap_or_else(|e| e.into_inner());
         // Scratch buffers only: a caller that finds them in use (two threads sharing one
         // source) computes with fresh ones, with the same result.
+        let start = out.len();
         match self.pool.try_lock() {
             Ok(mut pool) => out.extend(p.predict_pooled(next, &mut pool)),
             Err(_) => out.extend(p.predict(next)),
+        }
+        if p.fit.nonterminal_max.is_some() {
+            for (r, t) in out[start..].iter_mut().zip(transitions) {
+                *r = p.step_reward(*r, &t.outcome);
+            }
         }
     }
 }

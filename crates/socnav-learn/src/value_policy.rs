@@ -101,6 +101,31 @@ impl ValuePolicy {
         }
     }
 
+    /// Every candidate action's look-ahead terms, in action-space order: the action, its
+    /// immediate reward r(s, a) and V(s') of the state it leads to (its score is
+    /// `r + gamma^(dt * v_pref) * V(s')`, [`ValuePolicy::discount_per_step`]). For
+    /// diagnostics (what the policy weighs where it stalls); [`ValuePolicy::greedy`] is
+    /// the same computation without the copies.
+    pub fn action_scores(
+        &mut self,
+        world: &World,
+        next_humans: &[ObservableState],
+    ) -> Vec<(Action, f64, f64)> {
+        let (values, _) = self.score(world, next_humans);
+        self.actions
+            .iter()
+            .zip(&self.rewards)
+            .zip(&values)
+            .map(|((a, r), v)| (*a, *r, *v as f64))
+            .collect()
+    }
+
+    /// The look-ahead's discount for one step in `world`: gamma^(dt * v_pref).
+    pub fn discount_per_step(&self, world: &World) -> f64 {
+        self.gamma
+            .powf(world.params().time_step * world.robot().v_pref)
+    }
+
     /// Scores every action by one-step look-ahead; returns (index, value, attention of the
     /// chosen action's humans).
     pub fn greedy(
@@ -108,6 +133,36 @@ impl ValuePolicy {
         world: &World,
         next_humans: &[ObservableState],
     ) -> (usize, f64, Option<Vec<f64>>) {
+        let (values, attention) = self.score(world, next_humans);
+        let gamma_bar = self.discount_per_step(world);
+        let mut best = (0, f64::NEG_INFINITY);
+        for (i, (r, v)) in self.rewards.iter().zip(&values).enumerate() {
+            let q = r + gamma_bar * *v as f64;
+            if q > best.1 {
+                best = (i, q);
+            }
+        }
+        let att = attention.map(|a| {
+            let n = next_humans.len().max(1);
+            a[best.0 * n..(best.0 + 1) * n]
+                .iter()
+                .map(|&w| w as f64)
+                .collect()
+        });
+        (
+            best.0,
+            best.1,
+            if next_humans.is_empty() { None } else { att },
+        )
+    }
+
+    /// Fills `self.rewards` with every action's immediate reward and returns V(s') of
+    /// every action with the attention weights (actions x humans) where the net has them.
+    fn score(
+        &mut self,
+        world: &World,
+        next_humans: &[ObservableState],
+    ) -> (Vec<f32>, Option<Vec<f32>>) {
         let robot = *world.robot();
         self.ensure_actions(robot.v_pref);
         let enc = *self.net.encoding();
@@ -137,26 +192,7 @@ impl ValuePolicy {
             .rewards(&self.transitions, Some(&batch), &mut self.rewards);
         let (values, attention) = self.net.values_pooled(&batch, &mut self.pool);
         self.rows = batch.rows.data;
-        let gamma_bar = self.gamma.powf(world.params().time_step * robot.v_pref);
-        let mut best = (0, f64::NEG_INFINITY);
-        for (i, (r, v)) in self.rewards.iter().zip(&values).enumerate() {
-            let q = r + gamma_bar * *v as f64;
-            if q > best.1 {
-                best = (i, q);
-            }
-        }
-        let att = attention.map(|a| {
-            let n = humans.len();
-            a[best.0 * n..(best.0 + 1) * n]
-                .iter()
-                .map(|&w| w as f64)
-                .collect()
-        });
-        (
-            best.0,
-            best.1,
-            if next_humans.is_empty() { None } else { att },
-        )
+        (values, attention)
     }
 }
 

@@ -156,6 +156,7 @@ fn predictor_training_resumed_after_a_kill_equals_the_uninterrupted_run() {
     assert_eq!(loaded.order.names(), "collision,discomfort,goal");
     assert!(loaded.calibration.scale > 0.0);
     assert!(loaded.calibration.anchors.len() >= 2, "anchored by default");
+    assert_eq!(loaded.fit.nonterminal_max, None, "no bound by default");
     let not_a_reward_model = RewardPredictor::load_model(&whole.join("model.safetensors"));
     assert!(
         not_a_reward_model
@@ -189,4 +190,85 @@ fn predictor_training_resumed_after_a_kill_equals_the_uninterrupted_run() {
     for d in [whole, killed] {
         std::fs::remove_dir_all(d).ok();
     }
+}
+
+#[test]
+fn a_nonterminal_bound_caps_only_steps_that_end_nothing_and_travels_with_the_reward_model() {
+    use socnav_learn::reward_calibration::Calibration;
+    use socnav_learn::reward_predictor::PredictorReward;
+    use socnav_learn::{RewardSource, StateBatch};
+    use socnav_sim::{Collider, Outcome, RewardVector, Transition, Vec2};
+    use std::sync::{Arc, RwLock};
+    let fit = FitConfig {
+        nonterminal_max: Some(0.0),
+        ..FitConfig::default()
+    };
+    let mut p = RewardPredictor::new(
+        ObjectiveOrder::sarl_f_default(),
+        fit,
+        &SarlSizes::default(),
+        Kinematics::Holonomic,
+        3,
+    );
+    // An affine map that pays every state well above zero.
+    p.calibration = Calibration {
+        shift: -1e3,
+        scale: 1e3,
+        anchors: Vec::new(),
+    };
+    let outcomes = [
+        Outcome::Nothing,
+        Outcome::Danger { d_min: 0.1 },
+        Outcome::Timeout,
+        Outcome::ReachGoal,
+        Outcome::Collision {
+            collider: Collider::Human(0),
+        },
+    ];
+    let transitions: Vec<Transition> = outcomes
+        .iter()
+        .map(|&outcome| Transition {
+            outcome,
+            reward: 0.0,
+            reward_vector: RewardVector::default(),
+            d_min: 1.0,
+            robot_velocity: Vec2::new(0.0, 0.0),
+            robot_position: Vec2::new(0.0, 0.0),
+            robot_theta: 0.0,
+        })
+        .collect();
+    let width = p.net.encoding().row_width();
+    let rows: Vec<f32> = (0..outcomes.len() * 2 * width)
+        .map(|i| (i % 7) as f32 * 0.1)
+        .collect();
+    let next = StateBatch::new(rows, width, &[2; 5]);
+    let uncapped = p.predict(&next);
+    assert!(uncapped.iter().all(|&r| r > 0.5), "{uncapped:?}");
+    let dir = super::temp_dir("nonterminal-max");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("reward_model.safetensors");
+    p.save_model(&path).unwrap();
+    let reward = PredictorReward::new(Arc::new(RwLock::new(p)));
+    let mut out = vec![f64::NAN]; // appended to, not overwritten
+    reward.rewards(&transitions, Some(&next), &mut out);
+    assert_eq!(
+        &out[1..4],
+        &[0.0, 0.0, 0.0],
+        "nothing, danger and timeout capped"
+    );
+    assert_eq!(&out[4..], &uncapped[3..], "goal and collision steps keep f");
+    // The bound is saved with the model and read back; files without it have none.
+    let loaded = RewardPredictor::load_model(&path).unwrap();
+    assert_eq!(loaded.fit.nonterminal_max, Some(0.0));
+    // Configs: out of range is refused naming the field; unset is not written out.
+    let mut config = socnav_learn::TrainConfig::default();
+    assert!(!config.to_toml_string().contains("nonterminal_max"));
+    config.reward.predictor.nonterminal_max = Some(3.0);
+    let err = config.validate().unwrap_err().to_string();
+    assert!(err.contains("reward.predictor.nonterminal_max"), "{err}");
+    config.reward.predictor.nonterminal_max = Some(0.0);
+    let text = config.to_toml_string();
+    let back = socnav_learn::TrainConfig::from_toml_str(&text).unwrap();
+    assert_eq!(back.reward.predictor.fit().nonterminal_max, Some(0.0));
+    std::fs::remove_dir_all(dir).ok();
 }
