@@ -8,9 +8,16 @@
 //! settings after the run was written takes its default, the value that reproduces the
 //! old behaviour) and compared with the planned ones field by field; a difference is an
 //! error that names the fields, with both values.
+//!
+//! Two kinds of field cannot change the trained weights and are not compared:
+//! `test_episodes` (the test after training; experiments test separately), and
+//! `reward.predictor.*` when neither run trains on the predictor (a SARL run on CrowdNav's
+//! reward is the same run whatever the predictor settings say), so an experiment with a
+//! new predictor setting reuses the SARL runs of another.
 
 use anyhow::{Result, bail};
 use socnav_learn::TrainConfig;
+use socnav_learn::reward_config::RewardKind;
 use socnav_sim::EnvConfig;
 use std::path::Path;
 
@@ -20,8 +27,19 @@ pub fn check_same_settings(dir: &Path, config: &TrainConfig, env: &EnvConfig) ->
     let mut diffs = Vec::new();
     let (config_path, env_path) = (dir.join("config.toml"), dir.join("env.toml"));
     if config_path.exists() {
-        let saved = TrainConfig::load(&config_path)?.to_toml_string();
-        compare(&saved, &config.to_toml_string(), "", &mut diffs)?;
+        let saved = TrainConfig::load(&config_path)?;
+        compare(
+            &saved.to_toml_string(),
+            &config.to_toml_string(),
+            "",
+            &mut diffs,
+        )?;
+        let predictor_unused = saved.reward.source != RewardKind::Predictor
+            && config.reward.source != RewardKind::Predictor;
+        diffs.retain(|d| {
+            !(d.starts_with("test_episodes:")
+                || predictor_unused && d.starts_with("reward.predictor."))
+        });
     }
     if env_path.exists() {
         let saved = EnvConfig::load(&env_path)?.to_toml_string();
@@ -123,6 +141,34 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("env.sim.human_num"), "{err}");
+    }
+
+    #[test]
+    fn test_episodes_and_an_unused_predictor_setting_do_not_block_reuse() {
+        let (config, env) = (TrainConfig::default(), EnvConfig::default());
+        assert_ne!(config.reward.source, RewardKind::Predictor);
+        let dir = saved_run("unused", &config, &env);
+        let mut planned = config.clone();
+        planned.test_episodes += 100;
+        planned.reward.predictor.nonterminal_max = Some(0.0);
+        check_same_settings(&dir, &planned, &env).unwrap();
+        // On the predictor, its settings are the reward: a change is refused.
+        let mut sarl_f = config.clone();
+        sarl_f.reward.source = RewardKind::Predictor;
+        let dir = saved_run("used", &sarl_f, &env);
+        let mut planned = sarl_f.clone();
+        planned.reward.predictor.nonterminal_max = Some(0.0);
+        let err = check_same_settings(&dir, &planned, &env)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("reward.predictor.nonterminal_max"), "{err}");
+        // Another schedule still is.
+        planned.reward.predictor.nonterminal_max = None;
+        planned.rl.episodes += 1;
+        let err = check_same_settings(&dir, &planned, &env)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("rl.episodes"), "{err}");
     }
 
     #[test]
