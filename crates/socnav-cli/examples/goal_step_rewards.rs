@@ -67,7 +67,7 @@ fn show_stall(policy: &mut ValuePolicy, world: &mut World, case: u64) {
     let mut sorted = scores.clone();
     sorted.sort_by(|a, b| (b.1 + g * b.2).total_cmp(&(a.1 + g * a.2)));
     println!(
-        "case {case}: stalled {:.2} m from the goal, speed {:.2}",
+        "case {case}: timed out {:.2} m from the goal, speed {:.2}",
         (r.px - r.gx).hypot(r.py - r.gy),
         r.vx.hypot(r.vy)
     );

@@ -253,11 +253,21 @@ fn resuming_a_killed_run_ends_with_the_same_weights_as_an_uninterrupted_one() {
 
 /// Greedy evaluation of `net` on the first `episodes` cases of `phase`.
 fn evaluate(net: &ValueNetwork, phase: socnav_sim::Phase, episodes: usize) -> socnav_eval::Metrics {
+    evaluate_with(net, Arc::new(socnav_learn::CrowdNavReward), phase, episodes)
+}
+
+/// As [`evaluate`], with `reward` in the look-ahead.
+fn evaluate_with(
+    net: &ValueNetwork,
+    reward: Arc<dyn socnav_learn::RewardSource>,
+    phase: socnav_sim::Phase,
+    episodes: usize,
+) -> socnav_eval::Metrics {
     use socnav_eval::{EpisodeStats, Suite, aggregate, run_suite};
     use socnav_policy::RobotPolicy;
     let policy = socnav_learn::ValuePolicy::new(
         Arc::new(net.clone()),
-        Arc::new(socnav_learn::CrowdNavReward),
+        reward,
         0.9,
         Kinematics::Holonomic,
         std::f64::consts::FRAC_PI_4,
@@ -400,4 +410,27 @@ fn committed_sarl_model_navigates_the_first_test_cases_without_collision() {
     // (case 137, past the first 60), 10.37 s.
     assert!(m.success_rate >= 0.98 && m.collision_rate == 0.0, "{m:?}");
     assert!(m.nav_time < 11.5, "{}", m.nav_time);
+}
+
+#[test]
+fn committed_bounded_sarl_f_model_keeps_its_bound_and_reaches_the_goal_without_collision() {
+    use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
+    let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let predictor =
+        RewardPredictor::load_model(&models.join("sarl_f-5-capped-reward.safetensors")).unwrap();
+    assert_eq!(predictor.fit.nonterminal_max, Some(0.0));
+    assert_eq!(predictor.order.names(), "collision,discomfort,goal");
+    let net = load_model(
+        &models.join("sarl_f-5-capped.safetensors"),
+        Some(NetKind::Sarl),
+    )
+    .unwrap();
+    let reward = Arc::new(PredictorReward::new(Arc::new(std::sync::RwLock::new(
+        predictor,
+    ))));
+    let m = evaluate_with(&net, reward, socnav_sim::Phase::Test, 60);
+    // On all 500 test cases: success 0.912, collision 0.004, timeouts 0.084, discomfort
+    // 0.003 (SARL on CrowdNav's reward: 0.996 / 0.004 / 0 / 0.021); on the first 60, 55
+    // successes and 5 timeouts, none ending nearer the goal than 1.9 m.
+    assert!(m.success_rate >= 0.85 && m.collision_rate == 0.0, "{m:?}");
 }
