@@ -185,7 +185,7 @@ impl RewardPredictor {
     }
 
     /// The calibrated reward of every sample of `batch`, clipped to
-    /// [-[`REWARD_CLIP`](crate::reward_calibration::REWARD_CLIP), +REWARD_CLIP].
+    /// [-[`REWARD_CLIP`], +REWARD_CLIP].
     pub fn predict(&self, batch: &StateBatch) -> Vec<f64> {
         self.predict_pooled(batch, &mut TapePool::default())
     }
