@@ -343,6 +343,16 @@ fn shipped_train_presets_load_and_quick_matches_its_file() {
     expected.rl.checkpoint_interval = 1000;
     expected.test_episodes = 0;
     assert_eq!(cost, expected);
+    // The long schedule: the short one with 4000 RL episodes and timeouts stored; the
+    // bounded variant adds only the bound on uneventful steps.
+    let long = TrainConfig::load(&dir.join("sarl-f-long.toml")).unwrap();
+    let mut expected = short.clone();
+    expected.rl.episodes = 4000;
+    expected.rl.store_timeouts = true;
+    assert_eq!(long, expected);
+    let bounded = TrainConfig::load(&dir.join("sarl-f-long-capped.toml")).unwrap();
+    expected.reward.predictor.nonterminal_max = Some(0.0);
+    assert_eq!(bounded, expected);
 }
 
 #[test]
