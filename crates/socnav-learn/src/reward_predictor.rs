@@ -419,7 +419,7 @@ impl RewardPredictor {
     pub fn save_model(&self, path: &std::path::Path) -> Result<(), socnav_nn::TensorFileError> {
         let mut f = socnav_nn::TensorFile::default();
         f.insert_params("", &self.net.params);
-        let meta = serde_json::json!({
+        let mut meta = serde_json::json!({
             "order": self.order.names(),
             "tolerances": self.order.tolerances(),
             "sizes": self.net_sizes,
@@ -428,7 +428,6 @@ impl RewardPredictor {
             "scale": self.calibration.scale,
             "anchors": self.calibration.anchors,
         });
-        let mut meta = meta;
         if let Some(m) = self.fit.nonterminal_max {
             meta["nonterminal_max"] = m.into();
         }
