@@ -12,14 +12,15 @@
 
 #![allow(clippy::print_stdout)] // the example's output is its table
 
+#[path = "support/sarl_f_models.rs"]
+mod sarl_f_models;
+
 use anyhow::{Context, Result, bail};
-use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
+use sarl_f_models::SarlFModels;
+use socnav_learn::ValuePolicy;
 use socnav_learn::rollout::rollout;
-use socnav_learn::{CrowdNavReward, RewardSource, ValuePolicy};
 use socnav_sim::world::HumanPlan;
-use socnav_sim::{Action, CrowdEnv, EnvConfig, Outcome, Phase, ResetOptions, World};
-use std::path::Path;
-use std::sync::{Arc, RwLock};
+use socnav_sim::{Action, Outcome, Phase, ResetOptions, World};
 
 /// Upper ends of the distance-to-goal bands, metres.
 const BANDS: [f64; 6] = [0.5, 0.8, 1.2, 2.0, 4.0, f64::INFINITY];
@@ -99,37 +100,19 @@ fn main() -> Result<()> {
     if args.len() < 3 || args.len() > 5 {
         bail!("usage: goal_step_rewards HUMANS REWARD_MODEL POLICY_MODEL [crowdnav] [CASES]");
     }
-    let humans: u32 = args[0]
-        .parse()
-        .with_context(|| format!("HUMANS: `{}` is not a count", args[0]))?;
     let cases: u64 = match cases_arg {
         Some(c) => c
             .parse()
             .with_context(|| format!("CASES: `{c}` is not a count"))?,
         None => 200,
     };
-    let mut cfg = EnvConfig::default();
-    cfg.sim.human_num = humans;
-    cfg.validate()?;
-    let mut env = CrowdEnv::new(cfg.clone())?;
-    let predictor = RewardPredictor::load_model(Path::new(&args[1]))
-        .map_err(anyhow::Error::msg)
-        .with_context(|| format!("loading reward model {}", args[1]))?;
-    let reward = PredictorReward::new(Arc::new(RwLock::new(predictor)));
-    let net = socnav_learn::checkpoint::load_model(Path::new(&args[2]), None)
-        .with_context(|| format!("loading policy model {}", args[2]))?;
-    let look_ahead: Arc<dyn RewardSource> = if crowdnav {
-        Arc::new(CrowdNavReward)
-    } else {
-        Arc::new(reward.clone())
-    };
-    let mut policy = ValuePolicy::new(
-        Arc::new(net.clone()),
-        look_ahead,
-        0.9,
-        cfg.robot.kinematics,
-        cfg.robot.max_rotation,
-    );
+    let SarlFModels {
+        mut env,
+        reward,
+        net,
+        mut policy,
+        ..
+    } = sarl_f_models::load(&args[0], &args[1], &args[2], crowdnav)?;
     let (mut goal_rewards, mut timeout_gaps, mut last_rewards) =
         (Vec::new(), Vec::new(), Vec::new());
     let mut counts = [0usize; 3];
@@ -170,8 +153,8 @@ fn main() -> Result<()> {
         }
     }
     println!(
-        "{humans} humans, {cases} test cases, reward {}, policy {}",
-        args[1], args[2]
+        "{} humans, {cases} test cases, reward {}, policy {}",
+        args[0], args[1], args[2]
     );
     println!(
         "success {} / collision {} / timeout {}",

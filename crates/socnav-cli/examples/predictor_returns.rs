@@ -12,14 +12,14 @@
 
 #![allow(clippy::print_stdout)] // the example's output is its table
 
-use anyhow::{Context, Result, bail};
-use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
+#[path = "support/sarl_f_models.rs"]
+mod sarl_f_models;
+
+use anyhow::{Result, bail};
+use sarl_f_models::SarlFModels;
 use socnav_learn::rollout::rollout;
-use socnav_learn::{CrowdNavReward, RewardSource, ValuePolicy};
 use socnav_policy::{ActContext, Decision, OrcaRobot, RobotPolicy};
-use socnav_sim::{Action, CrowdEnv, EnvConfig, Outcome, Phase, ResetOptions};
-use std::path::Path;
-use std::sync::{Arc, RwLock};
+use socnav_sim::{Action, Outcome, Phase, ResetOptions};
 
 /// A robot that never moves.
 struct StandStill;
@@ -38,38 +38,20 @@ fn main() -> Result<()> {
     if !(3..=4).contains(&args.len()) || args.get(3).is_some_and(|a| a != "crowdnav") {
         bail!("usage: predictor_returns HUMANS REWARD_MODEL POLICY_MODEL [crowdnav]");
     }
-    let humans: u32 = args[0]
-        .parse()
-        .with_context(|| format!("HUMANS: `{}` is not a count", args[0]))?;
-    let mut cfg = EnvConfig::default();
-    cfg.sim.human_num = humans;
-    cfg.validate()?;
-    let mut env = CrowdEnv::new(cfg.clone())?;
-    let predictor = RewardPredictor::load_model(Path::new(&args[1]))
-        .map_err(anyhow::Error::msg)
-        .with_context(|| format!("loading reward model {}", args[1]))?;
-    let reward = PredictorReward::new(Arc::new(RwLock::new(predictor)));
-    let net = socnav_learn::checkpoint::load_model(Path::new(&args[2]), None)
-        .with_context(|| format!("loading policy model {}", args[2]))?;
-    let look_ahead: Arc<dyn RewardSource> = if args.len() == 4 {
-        Arc::new(CrowdNavReward)
-    } else {
-        Arc::new(reward.clone())
-    };
-    let learned = ValuePolicy::new(
-        Arc::new(net.clone()),
-        look_ahead,
-        0.9,
-        cfg.robot.kinematics,
-        cfg.robot.max_rotation,
-    );
+    let SarlFModels {
+        mut env,
+        reward,
+        net,
+        policy: learned,
+    } = sarl_f_models::load(&args[0], &args[1], &args[2], args.len() == 4)?;
+    let cfg = env.config();
     let orca = OrcaRobot::new(0.0, cfg.orca.clone(), cfg.env.time_step);
     let policies: Vec<(&str, Box<dyn RobotPolicy>)> = vec![
         ("orca", Box::new(orca)),
         ("stand still", Box::new(StandStill)),
         ("policy model", Box::new(learned)),
     ];
-    println!("{humans} humans, 100 test cases, reward {}", args[1]);
+    println!("{} humans, 100 test cases, reward {}", args[0], args[1]);
     println!("| behaviour | success | mean discounted return | mean step reward |");
     println!("|---|---|---|---|");
     for (name, mut policy) in policies {
