@@ -28,18 +28,20 @@ pub fn check_same_settings(dir: &Path, config: &TrainConfig, env: &EnvConfig) ->
     let (config_path, env_path) = (dir.join("config.toml"), dir.join("env.toml"));
     if config_path.exists() {
         let saved = TrainConfig::load(&config_path)?;
+        // The fields that cannot change the weights take the saved run's values.
+        let mut planned = config.clone();
+        planned.test_episodes = saved.test_episodes;
+        if saved.reward.source != RewardKind::Predictor
+            && planned.reward.source != RewardKind::Predictor
+        {
+            planned.reward.predictor = saved.reward.predictor.clone();
+        }
         compare(
             &saved.to_toml_string(),
-            &config.to_toml_string(),
+            &planned.to_toml_string(),
             "",
             &mut diffs,
         )?;
-        let predictor_unused = saved.reward.source != RewardKind::Predictor
-            && config.reward.source != RewardKind::Predictor;
-        diffs.retain(|d| {
-            !(d.starts_with("test_episodes:")
-                || predictor_unused && d.starts_with("reward.predictor."))
-        });
     }
     if env_path.exists() {
         let saved = EnvConfig::load(&env_path)?.to_toml_string();
