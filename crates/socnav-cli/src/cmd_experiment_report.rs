@@ -230,9 +230,15 @@ pub(crate) fn predictor_and_cost(plan: &SarlFPlan, s: &mut String) -> Result<()>
     );
     for &h in &plan.humans {
         let csv = train_dir(plan, h, "sarl_f").join("predictor.csv");
-        let Ok(fits) = socnav_render::probes_plot::read(&csv) else {
-            continue;
+        // A missing or unreadable record is a row saying so, never a silently absent row.
+        let fits = match socnav_render::probes_plot::read(&csv) {
+            Ok(fits) => fits,
+            Err(e) => {
+                let _ = writeln!(s, "| {h} | no record: {e} | | | | | | | | |");
+                continue;
+            }
         };
+        // `read` refuses a record without a fit, so there is a last one.
         let Some(last) = fits.last() else { continue };
         let p = last.probes;
         let ordered = p[0] > p[1] && p[1] > p[2] && p[2] > p[3];
@@ -372,7 +378,38 @@ fn differing_cases(plan: &SarlFPlan, h: u32) -> Result<Vec<(u64, String)>> {
 
 #[cfg(test)]
 mod tests {
-    use super::clarity;
+    use super::{clarity, predictor_and_cost};
+    use crate::cmd_experiment::{SarlFPlan, train_dir};
+    use socnav_learn::TrainConfig;
+
+    #[test]
+    fn a_density_without_a_readable_predictor_record_gets_a_row_that_says_so() {
+        let output =
+            std::env::temp_dir().join(format!("socnav-report-probes-{}", std::process::id()));
+        let plan = SarlFPlan {
+            humans: vec![5, 10],
+            base: TrainConfig::default(),
+            base_name: "test".into(),
+            test_episodes: 1,
+            order: None,
+            methods: vec!["sarl_f".into()],
+            output: output.clone(),
+            seed: 0,
+        };
+        // 5 humans: no predictor.csv at all; 10 humans: a header and no refit.
+        let dir = train_dir(&plan, 10, "sarl_f");
+        std::fs::create_dir_all(&dir).unwrap();
+        let header = "stage,episode,fit_steps,stored_steps,loss,state_accuracy,\
+                      state_accuracy_balanced,segment_accuracy,probe_success,probe_other,\
+                      probe_discomfort,probe_collision,shift,scale\n";
+        std::fs::write(dir.join("predictor.csv"), header).unwrap();
+        let mut s = String::new();
+        predictor_and_cost(&plan, &mut s).unwrap();
+        std::fs::remove_dir_all(&output).unwrap();
+        assert!(s.contains("| 5 | no record: "), "{s}");
+        assert!(s.contains("| 10 | no record: "), "{s}");
+        assert!(s.contains("no fits recorded"), "{s}");
+    }
 
     #[test]
     fn a_difference_is_clear_only_when_both_intervals_are_apart() {
