@@ -117,7 +117,10 @@ fn main() -> Result<()> {
         (Vec::new(), Vec::new(), Vec::new());
     let mut counts = [0usize; 3];
     let mut shown = 0;
+    // Per band: the rewards of the non-terminal steps ending there, and how many of them
+    // were discomfort steps (a human inside the discomfort distance).
     let mut by_band: Vec<Vec<f64>> = vec![Vec::new(); BANDS.len()];
+    let mut discomfort_by_band = [0usize; BANDS.len()];
     for case in 0..cases {
         let opts = ResetOptions {
             phase: Phase::Test,
@@ -132,6 +135,9 @@ fn main() -> Result<()> {
             let uneventful = i + 1 < r.steps.len() || r.outcome == Outcome::Timeout;
             if uneventful && let Some(b) = BANDS.iter().position(|&top| next_dg < top) {
                 by_band[b].push(step.reward);
+                if r.vectors[i].discomfort != 0.0 {
+                    discomfort_by_band[b] += 1;
+                }
             }
         }
         match r.outcome {
@@ -172,12 +178,15 @@ fn main() -> Result<()> {
         "timeouts, reward of the last step: {}",
         quantiles(last_rewards)
     );
-    println!("reward of non-terminal steps by the distance to the goal they end at:");
+    println!(
+        "reward of non-terminal steps (discomfort steps included) by the distance to the goal \
+         they end at:"
+    );
     let mut low = 0.0;
-    for (top, rewards) in BANDS.iter().zip(by_band) {
+    for ((top, rewards), discomfort) in BANDS.iter().zip(by_band).zip(discomfort_by_band) {
         let positive = rewards.iter().filter(|&&r| r > 0.0).count();
         println!(
-            "  [{low:.1}, {top:.1}) m: positive {positive}, {}",
+            "  [{low:.1}, {top:.1}) m: positive {positive}, discomfort steps {discomfort}, {}",
             quantiles(rewards)
         );
         low = *top;
