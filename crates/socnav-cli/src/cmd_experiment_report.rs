@@ -166,7 +166,7 @@ pub(crate) fn report(
 }
 
 /// Whether each training's curve had flattened by the end of the schedule
-/// ([`crate::learning_trend`]), with the last validations.
+/// ([`socnav_render::learning_trend`]), with the last validations.
 fn flattening(plan: &SarlFPlan, s: &mut String) {
     let _ = writeln!(
         s,
@@ -178,7 +178,7 @@ fn flattening(plan: &SarlFPlan, s: &mut String) {
          | humans | method | RL episodes | success, 3rd -> 4th quarter | change (noise) | \
          return, 3rd -> 4th quarter | change (noise) | last validations | verdict |\n\
          |---|---|---|---|---|---|---|---|---|",
-        crate::learning_trend::FLAT_SUCCESS_TOLERANCE
+        socnav_render::learning_trend::FLAT_SUCCESS_TOLERANCE
     );
     for &h in &plan.humans {
         for (method, _) in METHODS {
@@ -186,7 +186,7 @@ fn flattening(plan: &SarlFPlan, s: &mut String) {
             let Ok(log) = socnav_render::train_csv::read(&csv) else {
                 continue;
             };
-            let Some(t) = crate::learning_trend::trend(&log) else {
+            let Some(t) = socnav_render::learning_trend::trend(&log) else {
                 continue;
             };
             let vals: Vec<String> = log

@@ -25,7 +25,6 @@ mod cmd_report;
 mod cmd_train;
 mod env_args;
 mod learned;
-mod learning_trend;
 mod progress;
 mod run_reuse;
 

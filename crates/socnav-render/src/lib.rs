@@ -3,8 +3,9 @@
 //! - Episode replays from `episodes.jsonl` ([`episodes`], [`view`], [`scene`], [`replay`]): animated
 //!   GIF with a fixed palette ([`gif_out`]), MP4 through `ffmpeg` when present, a PNG still
 //!   and the SVG trajectory plot ([`svg`]).
-//! - Learning curves from `train.csv` ([`train_csv`], [`curves`]) and bar charts with 95 %
-//!   intervals from `metrics.json` ([`eval_plot`]), drawn on a small chart kit ([`chart`]).
+//! - Learning curves from `train.csv` ([`train_csv`], [`curves`]), whether they have
+//!   flattened ([`learning_trend`]), and bar charts with 95 % intervals from `metrics.json`
+//!   ([`eval_plot`]), drawn on a small chart kit ([`chart`]).
 //! - The reward-predictor monitor from `predictor.csv` ([`probes_plot`]).
 //! - Markdown reports over result directories ([`report`]).
 //!
@@ -18,6 +19,7 @@ pub mod episodes;
 pub mod error;
 pub mod eval_plot;
 pub mod gif_out;
+pub mod learning_trend;
 pub mod probes_plot;
 pub mod replay;
 pub mod report;

@@ -205,13 +205,23 @@ pub fn write_report(
         );
         let _ = writeln!(
             md,
-            "| run | IL demonstrations | IL epochs | RL episodes | validations | final test success |"
+            "| run | IL demonstrations | IL epochs | RL episodes | validations | final test success | training success, 3rd -> 4th quarter (noise) | flattened? |"
         );
-        let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|");
+        let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---|---|");
         for (label, t) in &trains {
+            let (quarters, verdict) = match crate::learning_trend::trend(t) {
+                Some(tr) => (
+                    format!(
+                        "{:.3} -> {:.3} ({:.3})",
+                        tr.earlier.success, tr.last.success, tr.success_noise
+                    ),
+                    tr.verdict.label(),
+                ),
+                None => ("-".to_string(), "too few RL episodes"),
+            };
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {quarters} | {verdict} |",
                 label.replace('|', "\\|"),
                 t.il_episodes,
                 t.il_loss.len(),
@@ -220,6 +230,12 @@ pub fn write_report(
                 opt(t.test.as_ref().and_then(|v| v.success_rate), 3)
             );
         }
+        let _ = writeln!(
+            md,
+            "\nFlattened: the training success (exploration included) of the last quarter of the \
+             RL episodes is within max({:.2}, its 95 % noise) of the third quarter's.",
+            crate::learning_trend::FLAT_SUCCESS_TOLERANCE
+        );
         md.push('\n');
     }
     let _ = writeln!(md, "## Runs\n");
@@ -260,6 +276,59 @@ mod tests {
         assert_eq!(shell_word("target/release/socnav"), "socnav");
         assert_eq!(shell_word("a b"), "'a b'");
         assert_eq!(shell_word("it's"), r"'it'\''s'");
+    }
+
+    #[test]
+    fn the_training_table_says_whether_each_curve_has_flattened() {
+        let run = |label: &str, outcomes: Vec<bool>| RunRecord {
+            label: label.into(),
+            dir: PathBuf::from(label),
+            metrics: None,
+            train: Some(TrainLog {
+                rl: outcomes
+                    .into_iter()
+                    .enumerate()
+                    .map(|(k, ok)| crate::train_csv::Episode {
+                        episode: k,
+                        outcome: if ok { "reach_goal" } else { "timeout" }.into(),
+                        discounted_return: Some(if ok { 0.3 } else { -0.2 }),
+                        epsilon: None,
+                        loss: None,
+                    })
+                    .collect(),
+                ..TrainLog::default()
+            }),
+            configs: Vec::new(),
+            command: None,
+            renders: Vec::new(),
+        };
+        // Half the episodes succeed for three quarters, all of them in the last one.
+        let rising: Vec<bool> = (0..400).map(|k| k >= 300 || k % 2 == 0).collect();
+        let flat: Vec<bool> = (0..400).map(|k| k % 2 == 0).collect();
+        let runs = [
+            run("rising", rising),
+            run("flat", flat),
+            run("short", vec![true; 20]),
+        ];
+        let out = std::env::temp_dir().join(format!("socnav-report-trend-{}", std::process::id()));
+        let files = write_report(&runs, &out, 50, "socnav report").unwrap();
+        let md = std::fs::read_to_string(&files.markdown).unwrap();
+        std::fs::remove_dir_all(&out).unwrap();
+        let row = |label: &str| {
+            md.lines()
+                .find(|l| l.starts_with(&format!("| {label} |")))
+                .unwrap_or_else(|| panic!("no row for {label}:\n{md}"))
+                .to_string()
+        };
+        assert!(
+            row("rising").contains("0.500 -> 1.000") && row("rising").ends_with("| still rising |")
+        );
+        assert!(row("flat").ends_with("| flat |"), "{}", row("flat"));
+        assert!(
+            row("short").ends_with("| too few RL episodes |"),
+            "{}",
+            row("short")
+        );
     }
 
     #[test]

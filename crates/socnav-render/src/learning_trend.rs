@@ -1,6 +1,7 @@
-//! Has a training's learning curve flattened? The issue behind `socnav experiment sarl-f`
-//! asks for curves that show it wherever the schedule is shorter than the slides'; this
-//! module turns a run's `train.csv` into a verdict the report can print next to the plots.
+//! Has a training's learning curve flattened? Results on a schedule shorter than a paper's
+//! are only worth quoting once the curves have settled; this module turns a run's
+//! `train.csv` into a verdict that the reports (`socnav report`, `socnav experiment sarl-f`)
+//! print next to the learning curves.
 //!
 //! The test compares the last two quarters of the RL episodes: their training success
 //! rates (exploration included) and mean discounted returns under the run's own reward.
@@ -12,15 +13,15 @@
 //! return can keep creeping up through shorter navigation times after success has
 //! flattened.
 
+use crate::train_csv::TrainLog;
 use socnav_eval::stats::{Z95, mean_ci};
-use socnav_render::train_csv::TrainLog;
 
 /// Smallest success change that is called a trend, whatever the noise.
-pub(crate) const FLAT_SUCCESS_TOLERANCE: f64 = 0.03;
+pub const FLAT_SUCCESS_TOLERANCE: f64 = 0.03;
 
 /// Statistics of one window of RL episodes.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Window {
+pub struct Window {
     /// First RL episode of the window.
     pub from: usize,
     /// Episodes in it.
@@ -34,7 +35,7 @@ pub(crate) struct Window {
 }
 
 impl Window {
-    fn of(episodes: &[socnav_render::train_csv::Episode]) -> Self {
+    fn of(episodes: &[crate::train_csv::Episode]) -> Self {
         let n = episodes.len().max(1) as f64;
         let success = episodes
             .iter()
@@ -58,7 +59,7 @@ impl Window {
 
 /// Which way the training success moved over the last quarter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Verdict {
+pub enum Verdict {
     /// Within the tolerance: flattened.
     Flat,
     /// Up by more than the tolerance.
@@ -68,7 +69,8 @@ pub(crate) enum Verdict {
 }
 
 impl Verdict {
-    pub(crate) fn label(self) -> &'static str {
+    /// The verdict as the reports print it.
+    pub fn label(self) -> &'static str {
         match self {
             Self::Flat => "flat",
             Self::Rising => "still rising",
@@ -79,7 +81,7 @@ impl Verdict {
 
 /// The last two quarters of a run and what they say.
 #[derive(Clone, Debug, PartialEq)]
-pub(crate) struct Trend {
+pub struct Trend {
     /// The third quarter of the RL episodes.
     pub earlier: Window,
     /// The last quarter.
@@ -94,7 +96,7 @@ pub(crate) struct Trend {
 
 /// The trend of `log`'s RL episodes; `None` with fewer than 40 of them (no quarters worth
 /// comparing).
-pub(crate) fn trend(log: &TrainLog) -> Option<Trend> {
+pub fn trend(log: &TrainLog) -> Option<Trend> {
     let n = log.rl.len();
     let q = n / 4;
     if q < 10 {
@@ -130,7 +132,7 @@ pub(crate) fn trend(log: &TrainLog) -> Option<Trend> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use socnav_render::train_csv::Episode;
+    use crate::train_csv::Episode;
 
     fn log(outcomes: impl IntoIterator<Item = bool>) -> TrainLog {
         TrainLog {
