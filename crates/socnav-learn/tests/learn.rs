@@ -353,6 +353,12 @@ fn shipped_train_presets_load_and_quick_matches_its_file() {
     let bounded = TrainConfig::load(&dir.join("sarl-f-long-capped.toml")).unwrap();
     expected.reward.predictor.nonterminal_max = Some(0.0);
     assert_eq!(bounded, expected);
+    // The slides' schedule with the same two changes.
+    let slides_bounded = TrainConfig::load(&dir.join("sarl-f-bounded.toml")).unwrap();
+    let mut expected = sarl_f.clone();
+    expected.rl.store_timeouts = true;
+    expected.reward.predictor.nonterminal_max = Some(0.0);
+    assert_eq!(slides_bounded, expected);
 }
 
 #[test]
