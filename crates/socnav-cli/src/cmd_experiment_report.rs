@@ -183,10 +183,21 @@ fn flattening(plan: &SarlFPlan, s: &mut String) {
     for &h in &plan.humans {
         for (method, _) in METHODS {
             let csv = train_dir(plan, h, method).join("train.csv");
-            let Ok(log) = socnav_render::train_csv::read(&csv) else {
-                continue;
+            // A missing record or a run too short to judge is a row saying so, never a
+            // silently absent row (a reader would take the table as complete).
+            let log = match socnav_render::train_csv::read(&csv) {
+                Ok(log) => log,
+                Err(e) => {
+                    let _ = writeln!(s, "| {h} | {method} | no record: {e} | | | | | | |");
+                    continue;
+                }
             };
             let Some(t) = socnav_render::learning_trend::trend(&log) else {
+                let _ = writeln!(
+                    s,
+                    "| {h} | {method} | {} | | | | | | too few RL episodes to judge |",
+                    log.rl.len()
+                );
                 continue;
             };
             let vals: Vec<String> = log
@@ -267,15 +278,13 @@ pub(crate) fn predictor_and_cost(plan: &SarlFPlan, s: &mut String) -> Result<()>
     for &h in &plan.humans {
         let a = last_wall_seconds(&train_dir(plan, h, "sarl").join("train.csv"));
         let b = last_wall_seconds(&train_dir(plan, h, "sarl_f").join("train.csv"));
-        if let (Some(a), Some(b)) = (a, b) {
-            let _ = writeln!(
-                s,
-                "| {h} | {:.1} | {:.1} | {:.2} |",
-                a / 60.0,
-                b / 60.0,
-                b / a
-            );
-        }
+        let minutes =
+            |t: Option<f64>| t.map_or("no train.csv".to_string(), |t| format!("{:.1}", t / 60.0));
+        let ratio = match (a, b) {
+            (Some(a), Some(b)) => format!("{:.2}", b / a),
+            _ => "-".to_string(),
+        };
+        let _ = writeln!(s, "| {h} | {} | {} | {ratio} |", minutes(a), minutes(b));
     }
     Ok(())
 }
@@ -291,6 +300,7 @@ pub(crate) fn plots_and_renders(plan: &SarlFPlan, s: &mut String) -> Result<()> 
     for &h in &plan.humans {
         let mut bars = Vec::new();
         let mut curves = Vec::new();
+        let mut missing_curves = Vec::new();
         for (method, _) in METHODS {
             let e = eval_dir(plan, h, method, h);
             bars.push((
@@ -298,19 +308,30 @@ pub(crate) fn plots_and_renders(plan: &SarlFPlan, s: &mut String) -> Result<()> 
                 socnav_render::eval_plot::read_dir_metrics(&e)?,
             ));
             let csv = train_dir(plan, h, method).join("train.csv");
-            curves.push((method.to_string(), socnav_render::train_csv::read(&csv)?));
+            // A model whose training record is lost is still tested and reported; its
+            // curve is named as missing rather than failing the whole report.
+            match socnav_render::train_csv::read(&csv) {
+                Ok(log) => curves.push((method.to_string(), log)),
+                Err(e) => missing_curves.push(format!("{method}: {e}")),
+            }
         }
         let bar_png = plots.join(format!("h{h}-eval.png"));
         write_png(&bar_png, socnav_render::eval_plot::eval_bars(&bars)?)?;
-        let curve_png = plots.join(format!("h{h}-train.png"));
-        write_png(
-            &curve_png,
-            socnav_render::curves::learning_curves(&curves, 200)?,
-        )?;
         let _ = writeln!(
             s,
-            "### {h} humans\n\n![test metrics](plots/h{h}-eval.png)\n\n![learning curves](plots/h{h}-train.png)\n"
+            "### {h} humans\n\n![test metrics](plots/h{h}-eval.png)\n"
         );
+        if !curves.is_empty() {
+            let curve_png = plots.join(format!("h{h}-train.png"));
+            write_png(
+                &curve_png,
+                socnav_render::curves::learning_curves(&curves, 200)?,
+            )?;
+            let _ = writeln!(s, "![learning curves](plots/h{h}-train.png)\n");
+        }
+        for m in &missing_curves {
+            let _ = writeln!(s, "No learning curve for {m}\n");
+        }
         let probes_csv = train_dir(plan, h, "sarl_f").join("predictor.csv");
         if let Ok(fits) = socnav_render::probes_plot::read(&probes_csv) {
             write_png(
@@ -378,7 +399,7 @@ fn differing_cases(plan: &SarlFPlan, h: u32) -> Result<Vec<(u64, String)>> {
 
 #[cfg(test)]
 mod tests {
-    use super::{clarity, predictor_and_cost};
+    use super::{clarity, flattening, predictor_and_cost};
     use crate::cmd_experiment::{SarlFPlan, train_dir};
     use socnav_learn::TrainConfig;
 
@@ -409,6 +430,33 @@ mod tests {
         assert!(s.contains("| 5 | no record: "), "{s}");
         assert!(s.contains("| 10 | no record: "), "{s}");
         assert!(s.contains("no fits recorded"), "{s}");
+        // Neither density has a train.csv: the cost table says so rather than omitting them.
+        assert!(s.contains("| 5 | no train.csv | no train.csv | - |"), "{s}");
+        assert!(
+            s.contains("| 10 | no train.csv | no train.csv | - |"),
+            "{s}"
+        );
+    }
+
+    #[test]
+    fn a_run_without_a_readable_training_record_gets_a_flatness_row_that_says_so() {
+        let output =
+            std::env::temp_dir().join(format!("socnav-report-flat-{}", std::process::id()));
+        let plan = SarlFPlan {
+            humans: vec![5],
+            base: TrainConfig::default(),
+            base_name: "test".into(),
+            test_episodes: 1,
+            order: None,
+            methods: vec!["sarl".into(), "sarl_f".into()],
+            output: output.clone(),
+            seed: 0,
+        };
+        let mut s = String::new();
+        flattening(&plan, &mut s);
+        let _ = std::fs::remove_dir_all(&output);
+        assert!(s.contains("| 5 | sarl | no record: "), "{s}");
+        assert!(s.contains("| 5 | sarl_f | no record: "), "{s}");
     }
 
     #[test]
