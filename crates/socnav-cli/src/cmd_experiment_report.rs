@@ -275,11 +275,11 @@ pub(crate) fn predictor_and_cost(plan: &SarlFPlan, s: &mut String) -> Result<()>
          ran while other work shared the cores are not comparable across rows, only within.\n\n\
          | humans | SARL (min) | SARL_f (min) | ratio |\n|---|---|---|---|"
     );
+    let minutes =
+        |t: Option<f64>| t.map_or("no train.csv".to_string(), |t| format!("{:.1}", t / 60.0));
     for &h in &plan.humans {
         let a = last_wall_seconds(&train_dir(plan, h, "sarl").join("train.csv"));
         let b = last_wall_seconds(&train_dir(plan, h, "sarl_f").join("train.csv"));
-        let minutes =
-            |t: Option<f64>| t.map_or("no train.csv".to_string(), |t| format!("{:.1}", t / 60.0));
         let ratio = match (a, b) {
             (Some(a), Some(b)) => format!("{:.2}", b / a),
             _ => "-".to_string(),
