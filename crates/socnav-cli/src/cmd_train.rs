@@ -121,11 +121,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
             }
             config.rl.episodes = n;
             config.validate()?;
-            let text = config.to_toml_string();
-            socnav_eval::report::write_atomic(&dir.join("config.toml"), |w| {
-                w.write_all(text.as_bytes())
-            })
-            .context("updating the run's config.toml")?;
+            // The trainer saves the extended config.toml once the checkpoint has loaded.
         }
         let env = socnav_sim::EnvConfig::load(&dir.join("env.toml"))
             .context("reading the run's env.toml")?;

@@ -360,6 +360,34 @@ fn train_writes_a_run_directory_that_eval_can_load() {
     let short = resume(&["--extend-to", "6"]);
     assert_eq!(short.status.code(), Some(2));
     assert!(text(&short).contains("rl.episodes (6)"), "{}", text(&short));
+    // A resume that cannot load its checkpoint fails without touching config.toml, so
+    // the same --extend-to works once the checkpoint is back.
+    let broken = dir.path("broken");
+    copy_dir(&run, &broken);
+    let good_checkpoint = std::fs::read(broken.join("checkpoint.safetensors")).unwrap();
+    std::fs::write(broken.join("checkpoint.safetensors"), b"not a checkpoint").unwrap();
+    let config_before = std::fs::read_to_string(broken.join("config.toml")).unwrap();
+    let extend_broken = || {
+        socnav(&[
+            "train",
+            "--resume",
+            "--extend-to",
+            "9",
+            "--output",
+            broken.to_str().unwrap(),
+        ])
+    };
+    let failed = extend_broken();
+    assert!(!failed.status.success(), "{}", text(&failed));
+    assert_eq!(
+        std::fs::read_to_string(broken.join("config.toml")).unwrap(),
+        config_before,
+        "a failed --extend-to changed config.toml"
+    );
+    std::fs::write(broken.join("checkpoint.safetensors"), good_checkpoint).unwrap();
+    let retried = extend_broken();
+    assert!(retried.status.success(), "{}", text(&retried));
+
     let extended = dir.path("extended");
     copy_dir(&run, &extended);
     let o = socnav(&[

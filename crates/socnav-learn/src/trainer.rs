@@ -253,6 +253,16 @@ impl TrainRun {
             }
             _ => None,
         };
+        if resume {
+            // Only now that the checkpoint (and predictor) loaded is the run's config.toml
+            // rewritten, so a resume that fails leaves the run exactly as it was (an
+            // `--extend-to` is not half applied).
+            let text = cfg.to_toml_string();
+            socnav_eval::report::write_atomic(&self.dir.join("config.toml"), |w| {
+                w.write_all(text.as_bytes())
+            })
+            .map_err(io("updating config.toml".to_string()))?;
+        }
         let reward: Arc<dyn RewardSource> = match &predictor {
             Some(p) => p.source(),
             None => cfg
