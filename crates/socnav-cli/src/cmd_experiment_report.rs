@@ -6,8 +6,9 @@
 use crate::cmd_experiment::{METHODS, SarlFPlan, eval_dir, schedule_summary, train_dir};
 use anyhow::{Context, Result};
 use socnav_eval::Metrics;
-use socnav_learn::train_log::last_wall_seconds;
+use socnav_render::train_csv::TrainLog;
 use socnav_sim::{EpisodeLog, Outcome};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -159,15 +160,42 @@ pub(crate) fn report(
             );
         }
     }
-    flattening(plan, &mut s);
-    predictor_and_cost(plan, &mut s)?;
-    plots_and_renders(plan, &mut s)?;
+    let records = TrainRecords::load(plan);
+    flattening(plan, &records, &mut s);
+    predictor_and_cost(plan, &records, &mut s)?;
+    plots_and_renders(plan, &records, &mut s)?;
     Ok(s)
+}
+
+/// Every training's `train.csv`, read once for the flatness table, the cost table and the
+/// learning curves; an unreadable record keeps its error for the rows that name it.
+pub(crate) struct TrainRecords(BTreeMap<(u32, &'static str), Result<TrainLog, String>>);
+
+impl TrainRecords {
+    pub(crate) fn load(plan: &SarlFPlan) -> Self {
+        let mut map = BTreeMap::new();
+        for &h in &plan.humans {
+            for (method, _) in METHODS {
+                let csv = train_dir(plan, h, method).join("train.csv");
+                let log = socnav_render::train_csv::read(&csv).map_err(|e| e.to_string());
+                map.insert((h, method), log);
+            }
+        }
+        Self(map)
+    }
+
+    fn get(&self, h: u32, method: &'static str) -> Result<&TrainLog, &str> {
+        match self.0.get(&(h, method)) {
+            Some(Ok(log)) => Ok(log),
+            Some(Err(e)) => Err(e),
+            None => Err("not loaded"),
+        }
+    }
 }
 
 /// Whether each training's curve had flattened by the end of the schedule
 /// ([`socnav_render::learning_trend`]), with the last validations.
-fn flattening(plan: &SarlFPlan, s: &mut String) {
+fn flattening(plan: &SarlFPlan, records: &TrainRecords, s: &mut String) {
     let _ = writeln!(
         s,
         "\n## Has training flattened?\n\n\
@@ -182,17 +210,16 @@ fn flattening(plan: &SarlFPlan, s: &mut String) {
     );
     for &h in &plan.humans {
         for (method, _) in METHODS {
-            let csv = train_dir(plan, h, method).join("train.csv");
             // A missing record or a run too short to judge is a row saying so, never a
             // silently absent row (a reader would take the table as complete).
-            let log = match socnav_render::train_csv::read(&csv) {
+            let log = match records.get(h, method) {
                 Ok(log) => log,
                 Err(e) => {
                     let _ = writeln!(s, "| {h} | {method} | no record: {e} | | | | | | |");
                     continue;
                 }
             };
-            let Some(t) = socnav_render::learning_trend::trend(&log) else {
+            let Some(t) = socnav_render::learning_trend::trend(log) else {
                 let _ = writeln!(
                     s,
                     "| {h} | {method} | {} | | | | | | too few RL episodes to judge |",
@@ -229,7 +256,11 @@ fn flattening(plan: &SarlFPlan, s: &mut String) {
 
 /// The predictor's last fit per density (held-out accuracy, probe order) and what the
 /// predictor cost in wall time against plain SARL on the same schedule.
-pub(crate) fn predictor_and_cost(plan: &SarlFPlan, s: &mut String) -> Result<()> {
+pub(crate) fn predictor_and_cost(
+    plan: &SarlFPlan,
+    records: &TrainRecords,
+    s: &mut String,
+) -> Result<()> {
     let _ = writeln!(
         s,
         "\n## Reward predictor at the end of training\n\n\
@@ -276,10 +307,11 @@ pub(crate) fn predictor_and_cost(plan: &SarlFPlan, s: &mut String) -> Result<()>
          | humans | SARL (min) | SARL_f (min) | ratio |\n|---|---|---|---|"
     );
     let minutes =
-        |t: Option<f64>| t.map_or("no train.csv".to_string(), |t| format!("{:.1}", t / 60.0));
+        |t: Option<f64>| t.map_or("no record".to_string(), |t| format!("{:.1}", t / 60.0));
+    let wall =
+        |h: u32, method: &'static str| records.get(h, method).ok().and_then(|l| l.wall_seconds);
     for &h in &plan.humans {
-        let a = last_wall_seconds(&train_dir(plan, h, "sarl").join("train.csv"));
-        let b = last_wall_seconds(&train_dir(plan, h, "sarl_f").join("train.csv"));
+        let (a, b) = (wall(h, "sarl"), wall(h, "sarl_f"));
         let ratio = match (a, b) {
             (Some(a), Some(b)) => format!("{:.2}", b / a),
             _ => "-".to_string(),
@@ -289,7 +321,11 @@ pub(crate) fn predictor_and_cost(plan: &SarlFPlan, s: &mut String) -> Result<()>
     Ok(())
 }
 
-pub(crate) fn plots_and_renders(plan: &SarlFPlan, s: &mut String) -> Result<()> {
+pub(crate) fn plots_and_renders(
+    plan: &SarlFPlan,
+    records: &TrainRecords,
+    s: &mut String,
+) -> Result<()> {
     let plots = plan.output.join("plots");
     std::fs::create_dir_all(&plots).context("creating plots/")?;
     let write_png = |path: &Path, canvas: socnav_render::canvas::Canvas| -> Result<()> {
@@ -307,11 +343,10 @@ pub(crate) fn plots_and_renders(plan: &SarlFPlan, s: &mut String) -> Result<()> 
                 method.to_string(),
                 socnav_render::eval_plot::read_dir_metrics(&e)?,
             ));
-            let csv = train_dir(plan, h, method).join("train.csv");
             // A model whose training record is lost is still tested and reported; its
             // curve is named as missing rather than failing the whole report.
-            match socnav_render::train_csv::read(&csv) {
-                Ok(log) => curves.push((method.to_string(), log)),
+            match records.get(h, method) {
+                Ok(log) => curves.push((method.to_string(), log.clone())),
                 Err(e) => missing_curves.push(format!("{method}: {e}")),
             }
         }
@@ -399,7 +434,7 @@ fn differing_cases(plan: &SarlFPlan, h: u32) -> Result<Vec<(u64, String)>> {
 
 #[cfg(test)]
 mod tests {
-    use super::{clarity, flattening, predictor_and_cost};
+    use super::{TrainRecords, clarity, flattening, predictor_and_cost};
     use crate::cmd_experiment::{SarlFPlan, train_dir};
     use socnav_learn::TrainConfig;
 
@@ -425,17 +460,14 @@ mod tests {
                       probe_discomfort,probe_collision,shift,scale\n";
         std::fs::write(dir.join("predictor.csv"), header).unwrap();
         let mut s = String::new();
-        predictor_and_cost(&plan, &mut s).unwrap();
+        predictor_and_cost(&plan, &TrainRecords::load(&plan), &mut s).unwrap();
         std::fs::remove_dir_all(&output).unwrap();
         assert!(s.contains("| 5 | no record: "), "{s}");
         assert!(s.contains("| 10 | no record: "), "{s}");
         assert!(s.contains("no fits recorded"), "{s}");
         // Neither density has a train.csv: the cost table says so rather than omitting them.
-        assert!(s.contains("| 5 | no train.csv | no train.csv | - |"), "{s}");
-        assert!(
-            s.contains("| 10 | no train.csv | no train.csv | - |"),
-            "{s}"
-        );
+        assert!(s.contains("| 5 | no record | no record | - |"), "{s}");
+        assert!(s.contains("| 10 | no record | no record | - |"), "{s}");
     }
 
     #[test]
@@ -453,7 +485,7 @@ mod tests {
             seed: 0,
         };
         let mut s = String::new();
-        flattening(&plan, &mut s);
+        flattening(&plan, &TrainRecords::load(&plan), &mut s);
         let _ = std::fs::remove_dir_all(&output);
         assert!(s.contains("| 5 | sarl | no record: "), "{s}");
         assert!(s.contains("| 5 | sarl_f | no record: "), "{s}");

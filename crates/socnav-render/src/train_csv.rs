@@ -51,6 +51,9 @@ pub struct TrainLog {
     pub il_episodes: usize,
     /// The final test row, if the run finished.
     pub test: Option<Validation>,
+    /// Wall time of the last row that logs one, seconds: the run's wall time so far,
+    /// counted on across resumes (`None` without a `wall_seconds` column or value).
+    pub wall_seconds: Option<f64>,
 }
 
 /// Reads `train.csv` at `path`.
@@ -87,6 +90,7 @@ pub fn parse(text: &str, name: &str) -> Result<TrainLog> {
         "collision_rate",
         "timeout_rate",
         "total_reward",
+        "wall_seconds",
     ]
     .map(col);
     let mut log = TrainLog::default();
@@ -119,7 +123,10 @@ pub fn parse(text: &str, name: &str) -> Result<TrainLog> {
                 format!("column `episode`: `{}` is not a whole number", f[ep_i]),
             )
         })?;
-        let [o, ret, eps, loss, sr, cr, tr, rew] = opt_cols;
+        let [o, ret, eps, loss, sr, cr, tr, rew, wall] = opt_cols;
+        if let Some(w) = num(wall, "wall_seconds")? {
+            log.wall_seconds = Some(w);
+        }
         let val = || -> Result<Validation> {
             Ok(Validation {
                 episode,
@@ -217,7 +224,19 @@ mod tests {
         assert_eq!(log.rl[1].epsilon, Some(0.49));
         assert_eq!(log.val[0].success_rate, Some(0.93));
         assert_eq!(log.test.as_ref().unwrap().success_rate, Some(1.0));
+        assert_eq!(log.wall_seconds, Some(400.0), "the last row's wall time");
         assert_eq!(log.rate("reach_goal", 10), vec![(0.0, 0.0), (1.0, 0.5)]);
+    }
+
+    #[test]
+    fn wall_time_is_the_last_logged_one_and_absent_without_the_column() {
+        // The last row leaves wall_seconds empty: the time before it counts.
+        let text = format!(
+            "{HEAD}rl,0,collision,4,-0.18,0.5,0.002,,,,,,310.0,700\nrl,1,reach_goal,11,0.3,0.49,0.001,,,,,,,\n"
+        );
+        assert_eq!(parse(&text, "t.csv").unwrap().wall_seconds, Some(310.0));
+        let old = "stage,episode,outcome\nrl,0,timeout\n";
+        assert_eq!(parse(old, "t.csv").unwrap().wall_seconds, None);
     }
 
     #[test]
