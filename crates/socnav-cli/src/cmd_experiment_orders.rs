@@ -18,7 +18,7 @@ use socnav_eval::Metrics;
 use socnav_eval::report::write_json;
 use socnav_learn::TrainConfig;
 use socnav_learn::reward_config::RewardKind;
-use socnav_learn::train_log::last_wall_seconds;
+use socnav_render::train_csv::TrainLog;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -70,11 +70,13 @@ fn short_label(order: &[String]) -> String {
         .join(">")
 }
 
-/// One trained and evaluated order.
+/// One trained and evaluated order, with its training record read once for the wall-time
+/// column, `results.json` and the learning curves.
 struct OrderResult {
     order: Vec<String>,
     plan: SarlFPlan,
     metrics: Metrics,
+    log: TrainLog,
 }
 
 impl OrderResult {
@@ -120,10 +122,12 @@ pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
             plan.humans,
             &e,
         )?;
+        let log = socnav_render::train_csv::read(&dir.join("train.csv"))?;
         rows.push(OrderResult {
             order,
             plan: sub,
             metrics,
+            log,
         });
     }
     let mut s = report_tables(plan, &rows, command);
@@ -134,7 +138,7 @@ pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
                 serde_json::json!({
                     "order": r.name(),
                     "metrics": r.metrics,
-                    "train_wall_seconds": last_wall_seconds(&r.train_dir().join("train.csv")),
+                    "train_wall_seconds": r.log.wall_seconds,
                 })
             })
             .collect(),
@@ -209,7 +213,9 @@ for means). Plot labels use the objectives' initials, highest priority first.
     );
     for r in rows {
         let dir = r.train_dir();
-        let wall = last_wall_seconds(&dir.join("train.csv"))
+        let wall = r
+            .log
+            .wall_seconds
             .map_or("-".into(), |w| format!("{:.1}", w / 60.0));
         match socnav_render::probes_plot::read(&dir.join("predictor.csv")) {
             Ok(fits) if !fits.is_empty() => {
@@ -253,8 +259,7 @@ fn plots(plan: &OrdersPlan, rows: &[OrderResult], s: &mut String) -> Result<()> 
             label.clone(),
             socnav_render::eval_plot::read_dir_metrics(&e)?,
         ));
-        let csv = r.train_dir().join("train.csv");
-        curves.push((label, socnav_render::train_csv::read(&csv)?));
+        curves.push((label, r.log.clone()));
     }
     write_png(
         &dir.join("eval.png"),

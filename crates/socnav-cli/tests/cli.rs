@@ -750,6 +750,13 @@ fn experiment_orders_trains_each_permutation_once_and_reuses_one_trained_by_sarl
         .map(|r| r["order"].as_str().unwrap())
         .collect();
     assert_eq!(orders, ["collision>goal", "goal>collision"]);
+    for r in results.as_array().unwrap() {
+        let wall = r["train_wall_seconds"].as_f64();
+        assert!(
+            wall.is_some_and(|w| w > 0.0),
+            "each order's wall time comes from its train.csv: {r}"
+        );
+    }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     for part in [
         "| collision>goal | ",
