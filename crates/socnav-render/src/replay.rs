@@ -7,7 +7,7 @@ use crate::gif_out::GifWriter;
 use crate::scene::{FrameStyle, Scene};
 use socnav_sim::EpisodeLog;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 
 /// Output formats of `socnav render`.
@@ -161,7 +161,7 @@ fn mp4(log: &EpisodeLog, out: &Path, opts: &ReplayOptions) -> Result<()> {
     if let Some(dir) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(RenderError::write(dir))?;
     }
-    let tmp = temp_path(out);
+    let tmp = socnav_eval::report::temp_path(out);
     let spawned = Command::new("ffmpeg")
         .args([
             "-hide_banner",
@@ -226,18 +226,6 @@ fn mp4(log: &EpisodeLog, out: &Path, opts: &ReplayOptions) -> Result<()> {
         });
     }
     std::fs::rename(&tmp, out).map_err(RenderError::write(out))
-}
-
-fn temp_path(path: &Path) -> PathBuf {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    dir.join(format!(".{name}.{}.tmp", std::process::id()))
 }
 
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename),
