@@ -459,9 +459,12 @@ pub struct EvalArgs {
     /// Worker threads (results are identical for any count). Default: all cores.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Discount factor for the discounted-reward metric (CrowdNav: 0.9).
-    #[arg(long, default_value_t = 0.9)]
-    pub gamma: f64,
+    /// Discount of the discounted-reward metric, in (0, 1]. A learned policy's look-ahead
+    /// discounts with it too, so for a model it defaults to the gamma saved in the file
+    /// (CrowdNav's 0.9 for files that do not record one) and must equal it; for orca and
+    /// linear the default is 0.9.
+    #[arg(long)]
+    pub gamma: Option<f64>,
     /// Render the first N episodes as GIFs into DIR/renders/ (case-K.gif).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub render: usize,

@@ -20,14 +20,17 @@ struct RunInfo<'a> {
     policy: &'a str,
     phase: &'a str,
     episodes: usize,
+    /// The discount of the discounted-reward metric and of a learned policy's look-ahead.
+    gamma: f64,
     threads: usize,
     wall_seconds: f64,
 }
 
-fn policy_factory(
-    args: &EvalArgs,
-    config: &EnvConfig,
-) -> Result<Box<dyn Fn() -> Box<dyn RobotPolicy> + Sync>> {
+/// Makes one policy per worker thread, with the discount of the discounted-reward metric
+/// (a learned model's training gamma, see [`learned::load_policy`]).
+type PolicyFactory = Box<dyn Fn() -> Box<dyn RobotPolicy> + Sync>;
+
+fn policy_factory(args: &EvalArgs, config: &EnvConfig) -> Result<(PolicyFactory, f64)> {
     if !(args.safety_space.is_finite() && args.safety_space >= 0.0) {
         bail!(
             "--safety-space must be a finite number >= 0 metres, got {}",
@@ -42,23 +45,25 @@ fn policy_factory(
                 kind.name()
             );
         };
-        let policy =
+        let (policy, gamma) =
             learned::load_policy(path, args.reward_model.as_deref(), kind, config, args.gamma)?;
-        return Ok(Box::new(move || {
-            Box::new(policy.clone()) as Box<dyn RobotPolicy>
-        }));
+        let make: PolicyFactory =
+            Box::new(move || Box::new(policy.clone()) as Box<dyn RobotPolicy>);
+        return Ok((make, gamma));
     }
     if args.model.is_some() {
         bail!("--model is only used by learned policies (cadrl, lstm_rl, sarl, lm_sarl)");
     }
-    Ok(match args.policy {
+    let gamma = args.gamma.unwrap_or(learned::CROWDNAV_GAMMA);
+    let make: PolicyFactory = match args.policy {
         PolicyName::Orca => {
             let (ss, orca, dt) = (args.safety_space, config.orca.clone(), config.env.time_step);
             Box::new(move || Box::new(OrcaRobot::new(ss, orca.clone(), dt)) as Box<dyn RobotPolicy>)
         }
         PolicyName::Linear => Box::new(|| Box::new(LinearRobot) as Box<dyn RobotPolicy>),
         _ => unreachable!("learned policies handled above"),
-    })
+    };
+    Ok((make, gamma))
 }
 
 /// `--render N` / `--render-failures`: GIFs of the first N episodes and of every episode
@@ -96,15 +101,17 @@ fn render_episodes(args: &EvalArgs, logs: &[socnav_sim::EpisodeLog]) -> Result<(
 
 /// Runs `socnav eval`.
 pub fn run(args: EvalArgs) -> Result<()> {
-    if !(args.gamma > 0.0 && args.gamma <= 1.0) {
-        bail!("--gamma must be in (0, 1], got {}", args.gamma);
+    if let Some(g) = args.gamma
+        && !(g > 0.0 && g <= 1.0)
+    {
+        bail!("--gamma must be in (0, 1], got {g}");
     }
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
     let phase = env_args::phase(args.phase);
     let config = env_args::resolve(&args.env, phase)?;
-    let make = policy_factory(&args, &config)?;
+    let (make, gamma) = policy_factory(&args, &config)?;
     if phase != socnav_sim::Phase::Test && !make().multiagent() {
         eprintln!(
             "note: as in CrowdNav, the single-agent policy `{}` gets 1 human and circle crossing in {} episodes",
@@ -134,10 +141,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     pb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
 
-    let stats: Vec<EpisodeStats> = logs
-        .iter()
-        .map(|l| EpisodeStats::of(l, args.gamma))
-        .collect();
+    let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, gamma)).collect();
     let metrics = aggregate(&stats, config.env.time_limit, config.env.time_step);
     let name = make().name().to_string();
     let title = format!(
@@ -173,6 +177,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         policy: &name,
         phase: phase.name(),
         episodes: args.episodes,
+        gamma,
         threads,
         wall_seconds: wall,
     };

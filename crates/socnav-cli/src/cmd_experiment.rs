@@ -78,6 +78,22 @@ pub(crate) fn env_for(humans: u32) -> Result<EnvConfig> {
     Ok(env)
 }
 
+/// Checks `--test-episodes` and the human counts before any training starts, so a bad
+/// value fails in a second rather than after hours of training (or, for 0 test cases,
+/// instead of a table of zeros).
+pub(crate) fn check_plan_inputs(test_episodes: usize, humans: &[u32]) -> Result<()> {
+    let cases = EnvConfig::default().env.test_size as usize;
+    if test_episodes == 0 || test_episodes > cases {
+        bail!(
+            "--test-episodes must be in 1..={cases} (the CrowdNav test cases), got {test_episodes}"
+        );
+    }
+    for &h in humans {
+        env_for(h).with_context(|| format!("--humans {h}"))?;
+    }
+    Ok(())
+}
+
 pub(crate) fn train_dir(plan: &SarlFPlan, humans: u32, method: &str) -> PathBuf {
     plan.output
         .join("train")
@@ -131,6 +147,7 @@ pub fn sarl_f(plan: &SarlFPlan, command: &str) -> Result<()> {
     if plan.humans.is_empty() {
         bail!("--humans needs at least one human count, e.g. 5,10,15,20");
     }
+    check_plan_inputs(plan.test_episodes, &plan.humans)?;
     std::fs::create_dir_all(&plan.output)
         .with_context(|| format!("creating {}", plan.output.display()))?;
     // 1. Trainings.
@@ -218,12 +235,14 @@ pub(crate) fn evaluate(
     let tdir = train_dir(plan, train, method);
     let env = env_for(test)?;
     let reward_model = tdir.join("reward_model.safetensors");
-    let policy = learned::load_policy(
+    // The schedule's own discount (the saved model's must agree), for the look-ahead and
+    // the discounted-return metric alike.
+    let (policy, gamma) = learned::load_policy(
         &tdir.join("model.safetensors"),
         (kind == RewardKind::Predictor).then_some(reward_model.as_path()),
         NetKind::Sarl,
         &env,
-        0.9,
+        Some(plan.base.gamma),
     )?;
     let suite = Suite {
         config: env.clone(),
@@ -241,7 +260,7 @@ pub(crate) fn evaluate(
         threads,
         &|_| {},
     )?;
-    let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, 0.9)).collect();
+    let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, gamma)).collect();
     let m = aggregate(&stats, env.env.time_limit, env.env.time_step);
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     write_episodes_csv(&dir.join("episodes.csv"), &stats).context("writing episodes.csv")?;
@@ -302,4 +321,24 @@ pub fn schedule_summary(c: &TrainConfig) -> String {
         c.reward.predictor.warmup_steps,
         c.reward.predictor.refit_interval,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plan_inputs_are_checked_against_the_test_cases_and_the_human_range() {
+        assert!(check_plan_inputs(500, &[5, 10, 15, 20]).is_ok());
+        assert!(check_plan_inputs(1, &[0]).is_ok());
+        for n in [0, 501] {
+            let e = check_plan_inputs(n, &[5]).unwrap_err().to_string();
+            assert!(e.contains("--test-episodes must be in 1..=500"), "{e}");
+        }
+        let e = format!("{:#}", check_plan_inputs(100, &[5, 5000]).unwrap_err());
+        assert!(
+            e.contains("--humans 5000") && e.contains("sim.human_num"),
+            "{e}"
+        );
+    }
 }

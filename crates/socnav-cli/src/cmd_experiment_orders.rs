@@ -97,6 +97,7 @@ pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
         );
     }
     socnav_mo::ObjectiveOrder::from_names(&plan.objectives)?;
+    crate::cmd_experiment::check_plan_inputs(plan.test_episodes, &[plan.humans])?;
     let mut rows = Vec::new();
     for order in permutations(&plan.objectives) {
         let sub = SarlFPlan {

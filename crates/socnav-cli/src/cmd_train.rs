@@ -62,8 +62,71 @@ impl TrainObserver for Bar {
     }
 }
 
+/// The flags `--resume` would ignore: a resumed run trains on its own `config.toml` and
+/// `env.toml`, so any of these given with it is refused rather than silently dropped.
+fn flags_ignored_by_resume(args: &TrainArgs) -> Vec<&'static str> {
+    let set = [
+        ("--config", args.config.is_some()),
+        ("--quick", args.quick),
+        ("--policy", args.policy.is_some()),
+        ("--seed", args.seed.is_some()),
+        ("--reward", args.reward.is_some()),
+        ("--order", args.order.is_some()),
+        ("--weights", args.weights.is_some()),
+        ("--env-config", args.env.env_config.is_some()),
+        ("--humans", args.env.humans.is_some()),
+        ("--scenario", args.env.scenario.is_some()),
+        ("--visible-robot", args.env.visible_robot),
+        ("--randomize-attributes", args.env.randomize_attributes),
+    ];
+    set.into_iter()
+        .filter_map(|(flag, given)| given.then_some(flag))
+        .collect()
+}
+
+/// The `[reward] source` spelling of `kind`, for messages.
+fn source_name(kind: RewardKind) -> &'static str {
+    match kind {
+        RewardKind::Crowdnav => "crowdnav",
+        RewardKind::Weighted => "weighted",
+        RewardKind::Predictor => "predictor",
+    }
+}
+
+/// `--weights` and `--order` only configure their own reward source; given with another
+/// (the flag's or the config's) they would change nothing, so that is refused.
+fn check_reward_flags(args: &TrainArgs, source: RewardKind) -> Result<()> {
+    if args.weights.is_some() && source != RewardKind::Weighted {
+        bail!(
+            "--weights is used by the weighted reward only, and this run trains on {}: \
+             add --reward weighted (or set [reward] source = \"weighted\"), or drop --weights",
+            source_name(source)
+        );
+    }
+    if args.order.is_some() && source != RewardKind::Predictor {
+        bail!(
+            "--order is used by the reward predictor only, and this run trains on {}: \
+             add --reward predictor (or set [reward] source = \"predictor\"), or drop --order",
+            source_name(source)
+        );
+    }
+    Ok(())
+}
+
 /// Runs `socnav train`.
 pub fn run(args: TrainArgs) -> Result<()> {
+    if args.resume {
+        let ignored = flags_ignored_by_resume(&args);
+        if !ignored.is_empty() {
+            bail!(
+                "--resume continues the run with its own config.toml and env.toml, so {} would \
+                 be ignored: drop {}, or start a new run in another --output (only --extend-to \
+                 changes a resumed run)",
+                ignored.join(", "),
+                if ignored.len() == 1 { "it" } else { "them" }
+            );
+        }
+    }
     let mut config = match (&args.config, args.quick) {
         (Some(path), _) => TrainConfig::load(path)
             .with_context(|| format!("loading train config {}", path.display()))?,
@@ -94,6 +157,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
     if let Some(w) = &args.weights {
         config.reward.weights = w.clone();
     }
+    check_reward_flags(&args, config.reward.source)?;
     config.validate()?;
     let env = env_args::resolve(&args.env, Phase::Train)?;
     let dir = &args.output;

@@ -2,7 +2,7 @@
 
 use crate::cli::{LearnedPolicy, PolicyName};
 use anyhow::{Context, Result, bail};
-use socnav_learn::checkpoint::load_model;
+use socnav_learn::checkpoint::load_saved_model;
 use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
 use socnav_learn::{CrowdNavReward, NetKind, RewardSource, ValuePolicy};
 use socnav_sim::EnvConfig;
@@ -43,17 +43,32 @@ pub fn look_ahead_reward(reward_model: Option<&Path>) -> Result<Arc<dyn RewardSo
     })
 }
 
+/// CrowdNav's discount, the one every model saved before the training gamma was recorded
+/// in its file was trained with.
+pub const CROWDNAV_GAMMA: f64 = 0.9;
+
 /// A greedy policy from a model file (and, for SARL_f, its reward model), checked against
-/// the expected family and kinematics.
+/// the expected family and kinematics, with the discount its look-ahead uses: the model's
+/// own training gamma. `gamma` (a user's `--gamma`) may only confirm it; for a file that
+/// does not record it, `gamma` or else [`CROWDNAV_GAMMA`] is used.
 pub fn load_policy(
     path: &Path,
     reward_model: Option<&Path>,
     kind: NetKind,
     env: &EnvConfig,
-    gamma: f64,
-) -> Result<ValuePolicy> {
-    let net = load_model(path, Some(kind))
+    gamma: Option<f64>,
+) -> Result<(ValuePolicy, f64)> {
+    let saved = load_saved_model(path, Some(kind))
         .with_context(|| format!("loading model {}", path.display()))?;
+    let gamma = match (saved.gamma, gamma) {
+        (Some(trained), Some(asked)) if trained != asked => bail!(
+            "--gamma {asked}: {} was trained with gamma {trained}, and its look-ahead must \
+             discount as in training; drop --gamma",
+            path.display()
+        ),
+        (trained, asked) => trained.or(asked).unwrap_or(CROWDNAV_GAMMA),
+    };
+    let net = saved.net;
     if net.encoding().kinematics != env.robot.kinematics {
         bail!(
             "{} was trained for a {:?} robot but the environment has robot.kinematics = {:?}",
@@ -62,11 +77,12 @@ pub fn load_policy(
             env.robot.kinematics
         );
     }
-    Ok(ValuePolicy::new(
+    let policy = ValuePolicy::new(
         Arc::new(net),
         look_ahead_reward(reward_model)?,
         gamma,
         env.robot.kinematics,
         env.robot.max_rotation,
-    ))
+    );
+    Ok((policy, gamma))
 }

@@ -302,10 +302,50 @@ fn tiny_predictor_train() -> String {
 }
 
 #[test]
+fn train_refuses_weights_or_order_that_its_reward_source_would_not_use() {
+    let dir = TempDir::new("reward-flags");
+    let out = dir.path("run");
+    let o = socnav(&[
+        "train",
+        "--quick",
+        "--weights",
+        "collision=1,goal=2",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("--weights") && text(&o).contains("--reward weighted"),
+        "{}",
+        text(&o)
+    );
+    let o = socnav(&[
+        "train",
+        "--quick",
+        "--reward",
+        "weighted",
+        "--weights",
+        "collision=1,goal=2",
+        "--order",
+        "goal,collision",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("--order") && text(&o).contains("trains on weighted"),
+        "{}",
+        text(&o)
+    );
+    assert!(!out.exists(), "a refused run must not create its output");
+}
+
+#[test]
 fn train_writes_a_run_directory_that_eval_can_load() {
     let dir = TempDir::new("train");
     let cfg = dir.path("tiny.toml");
-    std::fs::write(&cfg, TINY_TRAIN).unwrap();
+    // Not CrowdNav's 0.9, to show that eval takes the model's own discount.
+    std::fs::write(&cfg, format!("gamma = 0.95\n{TINY_TRAIN}")).unwrap();
     let run = dir.path("run");
     let o = socnav(&[
         "train",
@@ -360,6 +400,19 @@ fn train_writes_a_run_directory_that_eval_can_load() {
     let short = resume(&["--extend-to", "6"]);
     assert_eq!(short.status.code(), Some(2));
     assert!(text(&short).contains("rl.episodes (6)"), "{}", text(&short));
+    // A resumed run trains on its own configs: flags that would be dropped are refused.
+    let config_before_flags = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    let ignored = resume(&["--humans", "10", "--seed", "3"]);
+    assert_eq!(ignored.status.code(), Some(2));
+    assert!(
+        text(&ignored).contains("--seed, --humans would be ignored"),
+        "{}",
+        text(&ignored)
+    );
+    assert_eq!(
+        std::fs::read_to_string(run.join("config.toml")).unwrap(),
+        config_before_flags
+    );
     // A resume that cannot load its checkpoint fails without touching config.toml, so
     // the same --extend-to works once the checkpoint is back.
     let broken = dir.path("broken");
@@ -414,7 +467,7 @@ fn train_writes_a_run_directory_that_eval_can_load() {
     let direct_cfg = dir.path("tiny9.toml");
     std::fs::write(
         &direct_cfg,
-        TINY_TRAIN.replace("episodes = 6", "episodes = 9"),
+        format!("gamma = 0.95\n{TINY_TRAIN}").replace("episodes = 6", "episodes = 9"),
     )
     .unwrap();
     let direct = dir.path("direct");
@@ -454,6 +507,28 @@ fn train_writes_a_run_directory_that_eval_can_load() {
         .as_ref()
         .expect("SARL reports its decision");
     assert_eq!(info.attention.as_ref().map(Vec::len), Some(5));
+    let run_info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(
+        run_info["gamma"], 0.95,
+        "eval plans with the model's training gamma"
+    );
+    // --gamma may confirm the model's discount but not change it.
+    let o = socnav(&[
+        "eval",
+        "--policy",
+        "sarl",
+        "--model",
+        model.to_str().unwrap(),
+        "--gamma",
+        "0.9",
+        "--episodes",
+        "2",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("trained with gamma 0.95"), "{}", text(&o));
 
     // The wrong family or a missing model is a clear error.
     let o = socnav(&[

@@ -263,11 +263,15 @@ pub fn load(path: &Path, learner: &mut Learner, reward: &str) -> Result<Progress
     Ok(progress)
 }
 
-/// Writes network weights alone (PyTorch names), with the family in the metadata.
+/// Writes network weights alone (PyTorch names), with the family, the robot's kinematics
+/// and the discount `gamma` the network was trained with in the metadata: the greedy
+/// look-ahead discounts the next state's value by `gamma`, so a model is only used as
+/// trained with its own.
 pub fn save_model(
     path: &Path,
     net: &ValueNetwork,
     kinematics: Kinematics,
+    gamma: f64,
 ) -> Result<(), TensorFileError> {
     let mut f = TensorFile::default();
     f.insert_params("", &net.params);
@@ -276,11 +280,30 @@ pub fn save_model(
         "kinematics".into(),
         serde_json::to_string(&kinematics).expect("serialises"),
     );
+    f.metadata.insert("gamma".into(), format!("{gamma}"));
     f.save(path)
+}
+
+/// A model file as [`save_model`] wrote it.
+#[derive(Clone, Debug)]
+pub struct SavedModel {
+    /// The value network.
+    pub net: ValueNetwork,
+    /// The training discount; `None` for files written before it was recorded (every
+    /// such model in this project was trained with CrowdNav's 0.9).
+    pub gamma: Option<f64>,
 }
 
 /// Loads weights saved by [`save_model`]; `expected` (if given) must match the file's family.
 pub fn load_model(path: &Path, expected: Option<NetKind>) -> Result<ValueNetwork, CheckpointError> {
+    load_saved_model(path, expected).map(|m| m.net)
+}
+
+/// [`load_model`] with the file's training discount.
+pub fn load_saved_model(
+    path: &Path,
+    expected: Option<NetKind>,
+) -> Result<SavedModel, CheckpointError> {
     let p = path.display().to_string();
     let f = TensorFile::load(path)?;
     let meta = |message: String| CheckpointError::Metadata {
@@ -307,7 +330,15 @@ pub fn load_model(path: &Path, expected: Option<NetKind>) -> Result<ValueNetwork
         .transpose()
         .map_err(|e| meta(format!("bad kinematics: {e}")))?
         .unwrap_or(Kinematics::Holonomic);
+    let gamma = f
+        .metadata
+        .get("gamma")
+        .map(|s| match s.parse::<f64>() {
+            Ok(g) if g > 0.0 && g <= 1.0 => Ok(g),
+            _ => Err(meta(format!("gamma must be a number in (0, 1], got {s:?}"))),
+        })
+        .transpose()?;
     let mut net = ValueNetwork::new(kind, kinematics, 0);
     f.read_params("", &mut net.params, &p)?;
-    Ok(net)
+    Ok(SavedModel { net, gamma })
 }

@@ -475,7 +475,12 @@ impl TrainRun {
             progress.stage = Stage::Done;
         }
 
-        checkpoint::save_model(&self.dir.join("model.safetensors"), &learner.net, kin)?;
+        checkpoint::save_model(
+            &self.dir.join("model.safetensors"),
+            &learner.net,
+            kin,
+            self.config.gamma,
+        )?;
         if let Some(p) = &predictor {
             p.predictor
                 .read()
@@ -576,6 +581,7 @@ impl TrainRun {
             &self.dir.join("model.safetensors"),
             &learner.net,
             self.env.robot.kinematics,
+            self.config.gamma,
         )?;
         Ok(())
     }

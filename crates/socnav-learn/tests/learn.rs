@@ -1,7 +1,7 @@
 //! Integration tests of learned navigation: network gradients and shapes, model files,
 //! deterministic and resumable training, and a smoke training that learns.
 
-use socnav_learn::checkpoint::{load_model, save_model};
+use socnav_learn::checkpoint::{load_model, load_saved_model, save_model};
 use socnav_learn::{
     NetKind, StateBatch, TrainConfig, TrainObserver, TrainRow, TrainRun, ValueNetwork,
 };
@@ -125,7 +125,7 @@ fn model_files_round_trip_bit_exactly_and_reject_mismatches() {
     for kind in KINDS {
         let net = ValueNetwork::new(kind, Kinematics::Holonomic, 3);
         let path = dir.join(format!("{}.safetensors", kind.name()));
-        save_model(&path, &net, Kinematics::Holonomic).unwrap();
+        save_model(&path, &net, Kinematics::Holonomic, 0.9).unwrap();
         let back = load_model(&path, Some(kind)).unwrap();
         assert_eq!(back.params, net.params);
     }
@@ -139,6 +139,37 @@ fn model_files_round_trip_bit_exactly_and_reject_mismatches() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("broken.safetensors"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn model_files_keep_their_training_gamma_and_refuse_an_invalid_one() {
+    let dir = temp_dir("gamma");
+    std::fs::create_dir_all(&dir).unwrap();
+    let net = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 4);
+    let path = dir.join("m.safetensors");
+    save_model(&path, &net, Kinematics::Holonomic, 0.95).unwrap();
+    assert_eq!(load_saved_model(&path, None).unwrap().gamma, Some(0.95));
+    // A file without the entry (written before it was recorded) loads with `None`, and a
+    // committed model of that age still loads.
+    let mut f = socnav_nn::TensorFile::load(&path).unwrap();
+    f.metadata.remove("gamma");
+    f.save(&path).unwrap();
+    assert_eq!(load_saved_model(&path, None).unwrap().gamma, None);
+    let old = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/sarl.safetensors");
+    assert_eq!(
+        load_saved_model(&old, Some(NetKind::Sarl)).unwrap().gamma,
+        None
+    );
+    for bad in ["1.5", "0", "NaN", "x"] {
+        f.metadata.insert("gamma".into(), bad.into());
+        f.save(&path).unwrap();
+        let err = load_saved_model(&path, None).unwrap_err().to_string();
+        assert!(
+            err.contains("gamma") && err.contains("(0, 1]"),
+            "{bad}: {err}"
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -367,8 +398,8 @@ fn model_files_are_byte_identical_for_identical_weights() {
     std::fs::create_dir_all(&dir).unwrap();
     let net = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 9);
     let (a, b) = (dir.join("a.safetensors"), dir.join("b.safetensors"));
-    save_model(&a, &net, Kinematics::Holonomic).unwrap();
-    save_model(&b, &net, Kinematics::Holonomic).unwrap();
+    save_model(&a, &net, Kinematics::Holonomic, 0.9).unwrap();
+    save_model(&b, &net, Kinematics::Holonomic, 0.9).unwrap();
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     std::fs::remove_dir_all(&dir).ok();
 }
