@@ -67,9 +67,19 @@ impl DqnController {
         let (net, m) = Net::load(path)?;
         let m = ModelMeta::new(path, m);
         m.expect_kind("dqn", "a DQN model")?;
-        let layout: SensorLayout = m.json("layout")?;
+        let layout = m.layout()?;
         let actions: Vec<Command> = m.json("actions")?;
-        let distance_scale: f64 = m.number("distance_scale")?;
+        if actions.is_empty()
+            || actions
+                .iter()
+                .any(|a| !(a.v.is_finite() && a.omega.is_finite()))
+        {
+            return Err(m.error(
+                "actions",
+                "allowed a non-empty list of finite (v, omega) commands",
+            ));
+        }
+        let distance_scale = m.positive("distance_scale", crate::model_meta::MAX_DISTANCE_SCALE)?;
         let history = m.flag("history");
         if net.input != sl_width(layout.angles.len(), usize::from(history))
             || net.output != actions.len()

@@ -4,9 +4,17 @@
 
 use crate::error::LearnError;
 use serde::de::DeserializeOwned;
+use socnav_goal::SensorLayout;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::str::FromStr;
+
+/// Largest `distance_scale` a model may carry, metres (it is a map's diagonal).
+pub const MAX_DISTANCE_SCALE: f64 = 1e6;
+/// Largest `v_max` a model may carry, m/s (as a map's `robot.v_max`).
+pub const MAX_V: f64 = 5.0;
+/// Largest `omega_max` a model may carry, rad/s (as a map's `robot.omega_max`).
+pub const MAX_OMEGA: f64 = 10.0;
 
 /// A model file's metadata and its path.
 pub struct ModelMeta {
@@ -55,6 +63,26 @@ impl ModelMeta {
         self.get(field)?
             .parse()
             .map_err(|_| self.error(field, "not a number"))
+    }
+
+    /// `field` as a finite number in `(0, max]`: a scale or a speed limit, which the
+    /// controller divides by or clamps to, so 0, a negative or NaN would poison every
+    /// command silently.
+    pub fn positive(&self, field: &'static str, max: f64) -> Result<f64, LearnError> {
+        let v: f64 = self.number(field)?;
+        if v.is_finite() && v > 0.0 && v <= max {
+            Ok(v)
+        } else {
+            Err(self.error(field, format!("{v}, allowed (0, {max}]")))
+        }
+    }
+
+    /// The sensor layout in `layout`, checked as a map file's sensors are (angles, range,
+    /// sweep, goal cone).
+    pub fn layout(&self) -> Result<SensorLayout, LearnError> {
+        let layout: SensorLayout = self.json("layout")?;
+        layout.validate().map_err(|e| self.error("layout", e))?;
+        Ok(layout)
     }
 
     /// `field` parsed as JSON.
@@ -108,5 +136,26 @@ mod tests {
         assert!(m.flag("history") && !m.flag("odometry"));
         assert_eq!(m.optional("joint"), None);
         assert!(m.json::<Vec<f64>>("kind").is_err());
+    }
+
+    #[test]
+    fn limits_and_layouts_outside_their_range_are_refused_with_the_range() {
+        let m = meta(&[
+            ("a", "0"),
+            ("b", "-1"),
+            ("c", "NaN"),
+            ("d", "7"),
+            ("e", "2.5"),
+        ]);
+        for k in ["a", "b", "c", "d"] {
+            let e = m.positive(k, 5.0).unwrap_err().to_string();
+            assert!(e.contains("allowed (0, 5]"), "{k}: {e}");
+        }
+        assert_eq!(m.positive("e", 5.0).unwrap(), 2.5);
+        let good = serde_json::to_string(&SensorLayout::front3()).unwrap();
+        assert!(meta(&[("layout", &good)]).layout().is_ok());
+        let bad = good.replace("\"range\":", "\"range\":-1.0,\"x\":");
+        let e = meta(&[("layout", &bad)]).layout().unwrap_err().to_string();
+        assert!(e.contains("`layout`") && e.contains("range"), "{e}");
     }
 }

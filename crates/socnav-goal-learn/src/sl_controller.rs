@@ -6,7 +6,7 @@ use crate::command_head::CommandHead;
 use crate::controller::{GoalController, SensingController};
 use crate::error::LearnError;
 use crate::features::{odometry_features, sl_input_width, step_features};
-use crate::model_meta::ModelMeta;
+use crate::model_meta::{MAX_DISTANCE_SCALE, MAX_OMEGA, MAX_V, ModelMeta};
 use crate::net::Net;
 use socnav_goal::{Command, DriveLimits, GoalWorld, Observation, SensorLayout};
 use std::collections::{BTreeMap, VecDeque};
@@ -123,7 +123,7 @@ impl SlController {
     ) -> Result<Self, LearnError> {
         let m = ModelMeta::new(path, m);
         m.expect_kind("sl", "a supervised model")?;
-        let layout: SensorLayout = m.json("layout")?;
+        let layout = m.layout()?;
         let bins = |k: &'static str| -> Result<usize, LearnError> {
             m.get(k)?
                 .parse()
@@ -182,9 +182,9 @@ impl SlController {
         Ok(Self {
             net,
             layout,
-            distance_scale: m.number("distance_scale")?,
-            v_max: m.number("v_max")?,
-            omega_max: m.number("omega_max")?,
+            distance_scale: m.positive("distance_scale", MAX_DISTANCE_SCALE)?,
+            v_max: m.positive("v_max", MAX_V)?,
+            omega_max: m.positive("omega_max", MAX_OMEGA)?,
             head,
             history_frames,
             odometry,

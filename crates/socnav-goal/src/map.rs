@@ -292,6 +292,11 @@ pub struct GoalMap {
 /// Grid cell size used to check reachability and plan the expert's paths, metres.
 pub const GRID_CELL: f64 = 0.05;
 
+/// Most cells the occupancy grid of a map may have (50 MB of flags; 125,000 m², e.g. a
+/// 350 m square, at [`GRID_CELL`]): a larger map is refused at load instead of
+/// exhausting memory or overflowing the cell count.
+pub const MAX_GRID_CELLS: f64 = 5e7;
+
 fn check_box(path: &str, field: &str, b: Aabb, within: Option<Aabb>) -> Result<(), GoalError> {
     let finite = [b.min.x, b.min.y, b.max.x, b.max.y]
         .iter()
@@ -383,6 +388,23 @@ impl GoalMap {
                 "bounds",
                 "zero area",
                 "max > min on both axes",
+            ));
+        }
+        let cells = ((bounds.max.x - bounds.min.x) / GRID_CELL).ceil()
+            * ((bounds.max.y - bounds.min.y) / GRID_CELL).ceil();
+        if cells > MAX_GRID_CELLS {
+            return Err(GoalError::field(
+                path,
+                "bounds",
+                format!(
+                    "{} m x {} m",
+                    bounds.max.x - bounds.min.x,
+                    bounds.max.y - bounds.min.y
+                ),
+                format!(
+                    "an area of at most {:.0} m² (the {GRID_CELL} m occupancy grid holds at most {MAX_GRID_CELLS:.0} cells)",
+                    MAX_GRID_CELLS * GRID_CELL * GRID_CELL
+                ),
             ));
         }
         let r = &file.robot;

@@ -99,6 +99,14 @@ fn out_of_range_field_names_field_and_range() {
         e.contains("dynamic[0].count") && e.contains("1..=50"),
         "{e}"
     );
+    // A map too large for its occupancy grid is refused before anything is allocated.
+    for max in ["[1e9, 1e9]", "[10000.0, 10000.0]"] {
+        let e = map_error(&HEAD.replace("max = [10.0, 10.0]", &format!("max = {max}")));
+        assert!(
+            e.contains("`bounds`") && e.contains("at most 125000 m²"),
+            "{max}: {e}"
+        );
+    }
 }
 
 #[test]

@@ -66,7 +66,10 @@ impl TensorFile {
     }
 
     /// Reads parameters saved by [`TensorFile::insert_params`] into `params` (same names
-    /// and shapes required; extra tensors are ignored). `path` is for error messages.
+    /// and shapes required, every value finite; extra tensors are ignored). `path` is for
+    /// error messages. A NaN or infinite weight (a diverged training) is refused here:
+    /// loaded, it would make every value NaN, and a greedy policy would then silently take
+    /// its first action forever.
     pub fn read_params(
         &self,
         prefix: &str,
@@ -89,6 +92,17 @@ impl TensorFile {
                     path: path.to_string(),
                     name,
                     problem: format!("shape {shape:?} in the file, the network expects {want:?}"),
+                });
+            }
+            if let Some(i) = data.iter().position(|v| !v.is_finite()) {
+                return Err(TensorFileError::Mismatch {
+                    path: path.to_string(),
+                    name,
+                    problem: format!(
+                        "value {} at index {i} is not finite (a diverged training?); \
+                         allowed finite weights",
+                        data[i]
+                    ),
                 });
             }
             params.get_mut(id).data.copy_from_slice(data);

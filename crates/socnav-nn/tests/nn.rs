@@ -260,6 +260,18 @@ fn safetensors_round_trip_is_bit_exact_and_rejects_bad_files() {
         "{err}"
     );
 
+    let mut diverged = TensorFile::default();
+    diverged.insert_params("", &params);
+    diverged.tensors.get_mut("mlp1.2.bias").unwrap().1[7] = f32::NAN;
+    let err = diverged
+        .read_params("", &mut other, "w.safetensors")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("mlp1.2.bias") && err.contains("index 7") && err.contains("not finite"),
+        "{err}"
+    );
+
     let bytes = std::fs::read(&path).unwrap();
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
     let err = TensorFile::load(&path).unwrap_err().to_string();
