@@ -2,7 +2,7 @@
 
 use crate::cli::{LearnedPolicy, PolicyName};
 use anyhow::{Context, Result, bail};
-use socnav_learn::checkpoint::load_saved_model;
+use socnav_learn::checkpoint::{TrainingReward, load_saved_model};
 use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
 use socnav_learn::{CrowdNavReward, NetKind, RewardSource, ValuePolicy};
 use socnav_sim::EnvConfig;
@@ -68,6 +68,35 @@ pub fn load_policy(
         ),
         (trained, asked) => trained.or(asked).unwrap_or(CROWDNAV_GAMMA),
     };
+    let look_ahead = match (&saved.reward, reward_model) {
+        (Some(TrainingReward::Predictor), None) => bail!(
+            "{} was trained on the learned reward (SARL_f): give its reward model with \
+             --reward-model (the reward_model.safetensors of its run)",
+            path.display()
+        ),
+        (Some(TrainingReward::Crowdnav | TrainingReward::Weighted { .. }), Some(r)) => bail!(
+            "{} was trained on {}, not on a reward model: drop --reward-model {}",
+            path.display(),
+            match &saved.reward {
+                Some(TrainingReward::Weighted { weights }) => format!("the weighted sum {weights}"),
+                _ => "CrowdNav's reward".into(),
+            },
+            r.display()
+        ),
+        // The look-ahead adds the reward the network was trained on.
+        (Some(TrainingReward::Weighted { weights }), None) => {
+            let sum = socnav_learn::WeightedSum::parse(weights).map_err(|e| {
+                anyhow::anyhow!(
+                    "{}: bad recorded reward weights {weights:?}: {e}",
+                    path.display()
+                )
+            })?;
+            Arc::new(sum) as Arc<dyn RewardSource>
+        }
+        // Files that do not record their reward: the look-ahead of the reward model if
+        // one is given, else CrowdNav's.
+        _ => look_ahead_reward(reward_model)?,
+    };
     let net = saved.net;
     if net.encoding().kinematics != env.robot.kinematics {
         bail!(
@@ -79,10 +108,65 @@ pub fn load_policy(
     }
     let policy = ValuePolicy::new(
         Arc::new(net),
-        look_ahead_reward(reward_model)?,
+        look_ahead,
         gamma,
         env.robot.kinematics,
         env.robot.max_rotation,
     );
     Ok((policy, gamma))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use socnav_learn::ValueNetwork;
+    use socnav_learn::checkpoint::{TrainedWith, save_model};
+    use socnav_sim::Kinematics;
+
+    fn model_trained_on(reward: TrainingReward, name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("socnav-learned-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        let net = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 1);
+        let trained = TrainedWith {
+            kinematics: Kinematics::Holonomic,
+            gamma: 0.9,
+            reward,
+        };
+        save_model(&path, &net, &trained).unwrap();
+        path
+    }
+
+    #[test]
+    fn a_model_plans_only_with_the_reward_it_was_trained_on() {
+        let env = EnvConfig::default();
+        let weighted = model_trained_on(
+            TrainingReward::Weighted {
+                weights: "collision=1,goal=2".into(),
+            },
+            "weighted.safetensors",
+        );
+        let (_, gamma) = load_policy(&weighted, None, NetKind::Sarl, &env, None).unwrap();
+        assert_eq!(gamma, 0.9);
+        let e = load_policy(&weighted, Some(&weighted), NetKind::Sarl, &env, None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("the weighted sum collision=1,goal=2"), "{e}");
+        let sarl_f = model_trained_on(TrainingReward::Predictor, "sarl_f.safetensors");
+        let e = load_policy(&sarl_f, None, NetKind::Sarl, &env, None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--reward-model"), "{e}");
+        let bad = model_trained_on(
+            TrainingReward::Weighted {
+                weights: "speed=1".into(),
+            },
+            "bad.safetensors",
+        );
+        let e = format!(
+            "{:#}",
+            load_policy(&bad, None, NetKind::Sarl, &env, None).unwrap_err()
+        );
+        assert!(e.contains("bad recorded reward weights"), "{e}");
+    }
 }

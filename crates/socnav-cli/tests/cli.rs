@@ -529,6 +529,27 @@ fn train_writes_a_run_directory_that_eval_can_load() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("trained with gamma 0.95"), "{}", text(&o));
+    // A model trained on CrowdNav's reward refuses a reward model for its look-ahead.
+    let o = socnav(&[
+        "eval",
+        "--policy",
+        "sarl",
+        "--model",
+        model.to_str().unwrap(),
+        "--reward-model",
+        model.to_str().unwrap(),
+        "--episodes",
+        "2",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("trained on CrowdNav's reward")
+            && text(&o).contains("drop --reward-model"),
+        "{}",
+        text(&o)
+    );
 
     // The wrong family or a missing model is a clear error.
     let o = socnav(&[
@@ -844,4 +865,24 @@ fn experiment_orders_trains_each_permutation_once_and_reuses_one_trained_by_sarl
         assert!(report.contains(part), "no {part:?} in\n{report}");
     }
     assert!(out.join("plots/eval.png").is_file() && out.join("plots/train.png").is_file());
+    // A SARL_f model plans with its reward model: evaluating it without one is refused.
+    let o = socnav(&[
+        "eval",
+        "--policy",
+        "sarl",
+        "--model",
+        early.to_str().unwrap(),
+        "--humans",
+        "2",
+        "--episodes",
+        "2",
+        "--output",
+        dir.path("no-reward-model").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("trained on the learned reward") && text(&o).contains("--reward-model"),
+        "{}",
+        text(&o)
+    );
 }

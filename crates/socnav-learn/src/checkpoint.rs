@@ -263,24 +263,54 @@ pub fn load(path: &Path, learner: &mut Learner, reward: &str) -> Result<Progress
     Ok(progress)
 }
 
-/// Writes network weights alone (PyTorch names), with the family, the robot's kinematics
-/// and the discount `gamma` the network was trained with in the metadata: the greedy
-/// look-ahead discounts the next state's value by `gamma`, so a model is only used as
-/// trained with its own.
+/// The reward a value network was trained on, as its model file records it: the greedy
+/// look-ahead adds the reward of each candidate step, so a model plans as trained only
+/// with the same reward (for the predictor, its `reward_model.safetensors`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "source", rename_all = "snake_case")]
+pub enum TrainingReward {
+    /// CrowdNav's scalar reward.
+    Crowdnav,
+    /// A weighted sum of the reward vector (`[reward] weights` syntax).
+    Weighted {
+        /// The weights, e.g. `collision=1,discomfort=2,goal=1`.
+        weights: String,
+    },
+    /// The learned reward predictor, saved beside the model.
+    Predictor,
+}
+
+/// How a network was trained, as far as using it needs to know.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainedWith {
+    /// The robot's kinematics (the action set).
+    pub kinematics: Kinematics,
+    /// The discount of the look-ahead's next-state value.
+    pub gamma: f64,
+    /// The reward of the look-ahead.
+    pub reward: TrainingReward,
+}
+
+/// Writes network weights alone (PyTorch names), with the family and [`TrainedWith`] in
+/// the metadata, so a model is only used as it was trained.
 pub fn save_model(
     path: &Path,
     net: &ValueNetwork,
-    kinematics: Kinematics,
-    gamma: f64,
+    trained: &TrainedWith,
 ) -> Result<(), TensorFileError> {
     let mut f = TensorFile::default();
     f.insert_params("", &net.params);
     f.metadata.insert("policy".into(), net.kind().name().into());
     f.metadata.insert(
         "kinematics".into(),
-        serde_json::to_string(&kinematics).expect("serialises"),
+        serde_json::to_string(&trained.kinematics).expect("serialises"),
     );
-    f.metadata.insert("gamma".into(), format!("{gamma}"));
+    f.metadata
+        .insert("gamma".into(), format!("{}", trained.gamma));
+    f.metadata.insert(
+        "reward".into(),
+        serde_json::to_string(&trained.reward).expect("serialises"),
+    );
     f.save(path)
 }
 
@@ -292,6 +322,8 @@ pub struct SavedModel {
     /// The training discount; `None` for files written before it was recorded (every
     /// such model in this project was trained with CrowdNav's 0.9).
     pub gamma: Option<f64>,
+    /// The training reward; `None` for files written before it was recorded.
+    pub reward: Option<TrainingReward>,
 }
 
 /// Loads weights saved by [`save_model`]; `expected` (if given) must match the file's family.
@@ -338,7 +370,13 @@ pub fn load_saved_model(
             _ => Err(meta(format!("gamma must be a number in (0, 1], got {s:?}"))),
         })
         .transpose()?;
+    let reward: Option<TrainingReward> = f
+        .metadata
+        .get("reward")
+        .map(|s| serde_json::from_str(s))
+        .transpose()
+        .map_err(|e| meta(format!("bad reward: {e}")))?;
     let mut net = ValueNetwork::new(kind, kinematics, 0);
     f.read_params("", &mut net.params, &p)?;
-    Ok(SavedModel { net, gamma })
+    Ok(SavedModel { net, gamma, reward })
 }

@@ -307,8 +307,15 @@ impl PredictorRun {
         let started = meta["optim_started"].as_bool().unwrap_or(false);
         p.restore_sgd(velocity, started).map_err(bad)?;
         let num = |k: &str| meta[k].as_f64().ok_or_else(|| bad(format!("{k} missing")));
-        p.calibration.shift = num("shift")? as f32;
-        p.calibration.scale = num("scale")? as f32;
+        let (shift, scale) = (num("shift")?, num("scale")?);
+        if !(shift.is_finite() && scale.is_finite() && scale > 0.0) {
+            return Err(bad(format!(
+                "normalisation shift {shift} / scale {scale}: allowed a finite shift and a \
+                 finite scale > 0"
+            )));
+        }
+        p.calibration.shift = shift as f32;
+        p.calibration.scale = scale as f32;
         p.calibration.anchors =
             crate::reward_calibration::anchors_from_json(meta.get("anchors")).map_err(bad)?;
         let text = |k: &str| {
@@ -319,7 +326,13 @@ impl PredictorRun {
         };
         p.set_rng_state(text("rng_state")?);
         drop(p);
-        self.fit_steps = num("fit_steps")? as usize;
+        let fit_steps = num("fit_steps")?;
+        if !(fit_steps.fract() == 0.0 && (0.0..=1e15).contains(&fit_steps)) {
+            return Err(bad(format!(
+                "fit_steps {fit_steps}: allowed a whole number >= 0"
+            )));
+        }
+        self.fit_steps = fit_steps as usize;
         let width = self.data.width();
         let steps = take_steps(&f, "data", width, &name)?;
         let lengths = f
@@ -327,8 +340,11 @@ impl PredictorRun {
             .get("data.episode_lengths")
             .map(|t| t.1.clone())
             .unwrap_or_default();
-        if lengths.iter().any(|l| !(l.fract() == 0.0 && *l >= 1.0))
-            || lengths.iter().sum::<f32>() as usize != steps.len()
+        // Whole counts, summed as integers (an f32 sum is inexact past 2^24 steps).
+        if lengths
+            .iter()
+            .any(|l| !(l.fract() == 0.0 && *l >= 1.0 && *l <= 1e7))
+            || lengths.iter().map(|&l| l as usize).sum::<usize>() != steps.len()
         {
             return Err(bad(
                 "episode lengths do not add up to the stored steps".into()
@@ -401,7 +417,7 @@ fn take_steps(
     if humans
         .iter()
         .any(|h| !(h.fract() == 0.0 && *h >= 1.0 && *h <= 1e6))
-        || humans.iter().sum::<f32>() as usize * width != rows.len()
+        || humans.iter().map(|&h| h as usize).sum::<usize>() * width != rows.len()
         || vectors.len() != humans.len() * 20
         || vectors
             .iter()
@@ -437,4 +453,60 @@ fn take_steps(
         at += n;
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reward_config::RewardConfig;
+
+    fn run_in(dir: &Path) -> PredictorRun {
+        let reward = RewardConfig::default();
+        let order = reward.objective_order().unwrap();
+        PredictorRun::new(
+            dir,
+            &reward.predictor,
+            order,
+            Kinematics::Holonomic,
+            13,
+            1,
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_saved_predictor_state_loads_and_a_tampered_one_is_refused_by_field() {
+        let dir = std::env::temp_dir().join(format!("socnav-predictor-run-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("predictor-0.safetensors");
+        run_in(&dir).save(&path).unwrap();
+        run_in(&dir).load(&path).unwrap();
+        let saved = TensorFile::load(&path).unwrap();
+        let tamper = |key: &str, value: serde_json::Value| {
+            let mut f = saved.clone();
+            let mut meta: serde_json::Value =
+                serde_json::from_str(&f.metadata["socnav_predictor"]).unwrap();
+            meta[key] = value;
+            f.metadata
+                .insert("socnav_predictor".into(), meta.to_string());
+            let bad = dir.join("tampered.safetensors");
+            f.save(&bad).unwrap();
+            run_in(&dir).load(&bad).unwrap_err().to_string()
+        };
+        let e = tamper("scale", serde_json::json!(-1.0));
+        assert!(e.contains("scale -1") && e.contains("scale > 0"), "{e}");
+        let e = tamper("fit_steps", serde_json::json!(-3.5));
+        assert!(e.contains("fit_steps -3.5"), "{e}");
+        let mut f = saved.clone();
+        f.insert("data.episode_lengths", vec![1], vec![2.0]);
+        f.save(&dir.join("lengths.safetensors")).unwrap();
+        let e = run_in(&dir)
+            .load(&dir.join("lengths.safetensors"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("do not add up"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -195,6 +195,18 @@ impl RewardConfig {
         })
     }
 
+    /// What a model file records of this reward ([`crate::checkpoint::TrainingReward`]).
+    pub fn training_reward(&self) -> crate::checkpoint::TrainingReward {
+        use crate::checkpoint::TrainingReward;
+        match self.source {
+            RewardKind::Crowdnav => TrainingReward::Crowdnav,
+            RewardKind::Weighted => TrainingReward::Weighted {
+                weights: self.weights.clone(),
+            },
+            RewardKind::Predictor => TrainingReward::Predictor,
+        }
+    }
+
     /// A fixed reward source (`None` for the predictor, which the trainer builds and fits).
     pub fn fixed_source(&self) -> Result<Option<Arc<dyn RewardSource>>, TrainConfigError> {
         Ok(match self.source {

@@ -478,8 +478,7 @@ impl TrainRun {
         checkpoint::save_model(
             &self.dir.join("model.safetensors"),
             &learner.net,
-            kin,
-            self.config.gamma,
+            &self.trained_with(),
         )?;
         if let Some(p) = &predictor {
             p.predictor
@@ -539,6 +538,15 @@ impl TrainRun {
         })
     }
 
+    /// What this run's model file records of its training.
+    fn trained_with(&self) -> checkpoint::TrainedWith {
+        checkpoint::TrainedWith {
+            kinematics: self.env.robot.kinematics,
+            gamma: self.config.gamma,
+            reward: self.config.reward.training_reward(),
+        }
+    }
+
     fn checkpoint(
         &self,
         learner: &Learner,
@@ -580,8 +588,7 @@ impl TrainRun {
         checkpoint::save_model(
             &self.dir.join("model.safetensors"),
             &learner.net,
-            self.env.robot.kinematics,
-            self.config.gamma,
+            &self.trained_with(),
         )?;
         Ok(())
     }

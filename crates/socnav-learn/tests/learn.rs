@@ -1,7 +1,9 @@
 //! Integration tests of learned navigation: network gradients and shapes, model files,
 //! deterministic and resumable training, and a smoke training that learns.
 
-use socnav_learn::checkpoint::{load_model, load_saved_model, save_model};
+use socnav_learn::checkpoint::{
+    TrainedWith, TrainingReward, load_model, load_saved_model, save_model,
+};
 use socnav_learn::{
     NetKind, StateBatch, TrainConfig, TrainObserver, TrainRow, TrainRun, ValueNetwork,
 };
@@ -112,6 +114,12 @@ fn networks_accept_crowds_of_1_to_50_humans() {
     }
 }
 
+const HOLONOMIC_CROWDNAV: TrainedWith = TrainedWith {
+    kinematics: Kinematics::Holonomic,
+    gamma: 0.9,
+    reward: TrainingReward::Crowdnav,
+};
+
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("socnav-learn-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -125,7 +133,7 @@ fn model_files_round_trip_bit_exactly_and_reject_mismatches() {
     for kind in KINDS {
         let net = ValueNetwork::new(kind, Kinematics::Holonomic, 3);
         let path = dir.join(format!("{}.safetensors", kind.name()));
-        save_model(&path, &net, Kinematics::Holonomic, 0.9).unwrap();
+        save_model(&path, &net, &HOLONOMIC_CROWDNAV).unwrap();
         let back = load_model(&path, Some(kind)).unwrap();
         assert_eq!(back.params, net.params);
     }
@@ -143,19 +151,30 @@ fn model_files_round_trip_bit_exactly_and_reject_mismatches() {
 }
 
 #[test]
-fn model_files_keep_their_training_gamma_and_refuse_an_invalid_one() {
+fn model_files_keep_their_training_gamma_and_reward_and_refuse_an_invalid_gamma() {
     let dir = temp_dir("gamma");
     std::fs::create_dir_all(&dir).unwrap();
     let net = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 4);
     let path = dir.join("m.safetensors");
-    save_model(&path, &net, Kinematics::Holonomic, 0.95).unwrap();
-    assert_eq!(load_saved_model(&path, None).unwrap().gamma, Some(0.95));
+    let trained = TrainedWith {
+        gamma: 0.95,
+        reward: TrainingReward::Weighted {
+            weights: "collision=1,goal=2".into(),
+        },
+        ..HOLONOMIC_CROWDNAV
+    };
+    save_model(&path, &net, &trained).unwrap();
+    let saved = load_saved_model(&path, None).unwrap();
+    assert_eq!(saved.gamma, Some(0.95));
+    assert_eq!(saved.reward, Some(trained.reward));
     // A file without the entry (written before it was recorded) loads with `None`, and a
     // committed model of that age still loads.
     let mut f = socnav_nn::TensorFile::load(&path).unwrap();
     f.metadata.remove("gamma");
+    f.metadata.remove("reward");
     f.save(&path).unwrap();
-    assert_eq!(load_saved_model(&path, None).unwrap().gamma, None);
+    let saved = load_saved_model(&path, None).unwrap();
+    assert_eq!((saved.gamma, saved.reward), (None, None));
     let old = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/sarl.safetensors");
     assert_eq!(
         load_saved_model(&old, Some(NetKind::Sarl)).unwrap().gamma,
@@ -398,8 +417,8 @@ fn model_files_are_byte_identical_for_identical_weights() {
     std::fs::create_dir_all(&dir).unwrap();
     let net = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 9);
     let (a, b) = (dir.join("a.safetensors"), dir.join("b.safetensors"));
-    save_model(&a, &net, Kinematics::Holonomic, 0.9).unwrap();
-    save_model(&b, &net, Kinematics::Holonomic, 0.9).unwrap();
+    save_model(&a, &net, &HOLONOMIC_CROWDNAV).unwrap();
+    save_model(&b, &net, &HOLONOMIC_CROWDNAV).unwrap();
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     std::fs::remove_dir_all(&dir).ok();
 }
