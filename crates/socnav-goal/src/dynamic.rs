@@ -68,6 +68,37 @@ fn sample_free_spot(
     p
 }
 
+/// Whether a disc of radius `r` at `p` is inside `bounds` and off every polygon.
+fn clear_of_static(bounds: Aabb, polygons: &[Vec<Vec2>], p: Vec2, r: f64) -> bool {
+    p.x - r >= bounds.min.x
+        && p.y - r >= bounds.min.y
+        && p.x + r <= bounds.max.x
+        && p.y + r <= bounds.max.y
+        && !polygons
+            .iter()
+            .any(|poly| disc_overlaps_polygon(p, r, poly))
+}
+
+/// Whether `region` holds a spot where a disc of radius `r` is clear of the walls and
+/// the static obstacles, searched on a lattice of at most about a million points (0.05 m
+/// apart where the box allows): the map loader's check that a dynamic group's box can
+/// place its discs at all, so that [`sample_free_spot`]'s fallback never has to put one
+/// inside a wall.
+pub(crate) fn region_has_room(region: Aabb, r: f64, bounds: Aabb, polygons: &[Vec<Vec2>]) -> bool {
+    let (w, h) = (region.max.x - region.min.x, region.max.y - region.min.y);
+    let step = crate::map::GRID_CELL.max((w * h / 1e6).sqrt());
+    let (nx, ny) = ((w / step) as usize, (h / step) as usize);
+    (0..=ny).any(|j| {
+        (0..=nx).any(|i| {
+            let p = Vec2::new(
+                region.min.x + (i as f64 * step).min(w),
+                region.min.y + (j as f64 * step).min(h),
+            );
+            clear_of_static(bounds, polygons, p, r)
+        })
+    })
+}
+
 fn free_spot(
     map: &GoalMap,
     p: Vec2,
@@ -75,15 +106,7 @@ fn free_spot(
     keep_clear: &[(Vec2, f64)],
     placed: &[MovingDisc],
 ) -> bool {
-    let b = map.bounds;
-    p.x - r >= b.min.x
-        && p.y - r >= b.min.y
-        && p.x + r <= b.max.x
-        && p.y + r <= b.max.y
-        && !map
-            .polygons
-            .iter()
-            .any(|poly| disc_overlaps_polygon(p, r, poly))
+    clear_of_static(map.bounds, &map.polygons, p, r)
         && keep_clear.iter().all(|(c, d)| p.distance(*c) > r + d)
         && placed.iter().all(|o| p.distance(o.position) > r + o.radius)
 }

@@ -491,6 +491,28 @@ impl GoalMap {
             .collect();
         for (i, d) in file.dynamic.iter().enumerate() {
             check_dynamic(path, i, d, bounds)?;
+            if let DynamicSpec::Linear {
+                radius, min, max, ..
+            }
+            | DynamicSpec::Orca {
+                radius, min, max, ..
+            } = d
+                && !crate::dynamic::region_has_room(
+                    Aabb::from_spec(*min, *max),
+                    *radius,
+                    bounds,
+                    &polygons,
+                )
+            {
+                return Err(GoalError::field(
+                    path,
+                    format!("dynamic[{i}] box"),
+                    format!("min {min:?} max {max:?}"),
+                    format!(
+                        "a box with room for a disc of radius {radius} m clear of the walls and static obstacles"
+                    ),
+                ));
+            }
             if let DynamicSpec::Waypoints {
                 radius, waypoints, ..
             } = d

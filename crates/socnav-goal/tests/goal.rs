@@ -76,6 +76,43 @@ fn start_region_inside_obstacle_is_rejected() {
 }
 
 #[test]
+fn dynamic_box_without_room_outside_obstacles_is_rejected_by_index() {
+    let block = "[[obstacles]]\nvertices = [[4.0, 4.0], [7.0, 4.0], [7.0, 7.0], [4.0, 7.0]]\n";
+    let group = |motion: &str, min: &str, max: &str| {
+        let extra = if motion == "linear" {
+            "speed = [0.1, 0.2]"
+        } else {
+            "speed = 0.3"
+        };
+        format!(
+            "[[dynamic]]\nmotion = \"{motion}\"\nradius = 0.3\n{extra}\nmin = {min}\nmax = {max}\n"
+        )
+    };
+    // Both boxes lie inside the block: no disc of theirs could ever be placed.
+    for motion in ["linear", "orca"] {
+        let e = map_error(&format!(
+            "{HEAD}{block}{}",
+            group(motion, "[5.0, 5.0]", "[6.0, 6.0]")
+        ));
+        assert!(
+            e.contains("dynamic[0] box") && e.contains("room for a disc of radius 0.3 m"),
+            "{motion}: {e}"
+        );
+    }
+    // A box that reaches out of the block has room and loads.
+    let p = tmp("room.toml");
+    std::fs::write(
+        &p,
+        format!(
+            "{HEAD}{block}{}",
+            group("linear", "[5.0, 5.0]", "[8.0, 6.0]")
+        ),
+    )
+    .unwrap();
+    GoalMap::load(&p).unwrap();
+}
+
+#[test]
 fn goal_walled_off_is_reported_unreachable() {
     let e = map_error(&format!(
         "{HEAD}[[obstacles]]\nvertices = [[5.0, 0.0], [5.5, 0.0], [5.5, 10.0], [5.0, 10.0]]\n"
