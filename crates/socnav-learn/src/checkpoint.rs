@@ -331,7 +331,7 @@ pub fn load_model(path: &Path, expected: Option<NetKind>) -> Result<ValueNetwork
     load_saved_model(path, expected).map(|m| m.net)
 }
 
-/// [`load_model`] with the file's training discount.
+/// [`load_model`] with what the file records of the training (discount, reward).
 pub fn load_saved_model(
     path: &Path,
     expected: Option<NetKind>,
