@@ -74,15 +74,17 @@ pub fn load_policy(
              --reward-model (the reward_model.safetensors of its run)",
             path.display()
         ),
-        (Some(TrainingReward::Crowdnav | TrainingReward::Weighted { .. }), Some(r)) => bail!(
-            "{} was trained on {}, not on a reward model: drop --reward-model {}",
-            path.display(),
-            match &saved.reward {
-                Some(TrainingReward::Weighted { weights }) => format!("the weighted sum {weights}"),
+        (Some(fixed @ (TrainingReward::Crowdnav | TrainingReward::Weighted { .. })), Some(r)) => {
+            let what = match fixed {
+                TrainingReward::Weighted { weights } => format!("the weighted sum {weights}"),
                 _ => "CrowdNav's reward".into(),
-            },
-            r.display()
-        ),
+            };
+            bail!(
+                "{} was trained on {what}, not on a reward model: drop --reward-model {}",
+                path.display(),
+                r.display()
+            )
+        }
         // The look-ahead adds the reward the network was trained on.
         (Some(TrainingReward::Weighted { weights }), None) => {
             let sum = socnav_learn::WeightedSum::parse(weights).map_err(|e| {
