@@ -332,6 +332,19 @@ pub struct TrainArgs {
     /// config.toml is updated, and the final test runs again at the end.
     #[arg(long, value_name = "N", requires = "resume")]
     pub extend_to: Option<usize>,
+    /// With --resume, for a run whose checkpoint.safetensors is lost (e.g. a committed
+    /// record: config.toml, env.toml, train.csv, train.log, model.safetensors, and for the
+    /// predictor predictor.csv and reward_model.safetensors): rebuild the checkpoint as
+    /// CrowdNav's `train.py --resume` does, loading the weights and refilling the replay
+    /// memory with --refill-episodes episodes of the loaded policy, then go on. The weights
+    /// continue, but the momentum, memory and generators do not: the run no longer matches
+    /// an uninterrupted one, and train.log says so.
+    #[arg(long, requires = "resume")]
+    pub from_model: bool,
+    /// With --from-model: episodes that refill the replay memory before training goes on
+    /// (1..=100000; CrowdNav's resume plays 100).
+    #[arg(long, value_name = "N", requires = "from_model", default_value_t = socnav_learn::checkpoint_rebuild::CROWDNAV_REFILL_EPISODES)]
+    pub refill_episodes: usize,
     /// Delete DIR's contents first.
     #[arg(long)]
     pub force: bool,

@@ -10,6 +10,7 @@ use socnav_learn::reward_config::RewardKind;
 use socnav_learn::{TrainConfig, TrainObserver, TrainRow, TrainRun};
 use socnav_sim::Phase;
 use std::collections::VecDeque;
+use std::path::Path;
 
 struct Bar {
     pb: ProgressBar,
@@ -166,37 +167,17 @@ pub fn run(args: TrainArgs) -> Result<()> {
             .map(|mut d| d.next().is_some())
             .unwrap_or(false);
     if args.resume {
+        if args.from_model {
+            return resume_from_model(&args);
+        }
         if !dir.join("checkpoint.safetensors").exists() {
             bail!(
                 "--resume: {} has no checkpoint.safetensors to continue from",
                 dir.display()
             );
         }
-        // The run's own configs are authoritative when resuming.
-        config =
-            TrainConfig::load(&dir.join("config.toml")).context("reading the run's config.toml")?;
-        if let Some(n) = args.extend_to {
-            if n <= config.rl.episodes {
-                bail!(
-                    "--extend-to {n}: must be above the run's rl.episodes ({}) in {}",
-                    config.rl.episodes,
-                    dir.join("config.toml").display()
-                );
-            }
-            config.rl.episodes = n;
-            config.validate()?;
-            // The trainer saves the extended config.toml once the checkpoint has loaded.
-        }
-        let env = socnav_sim::EnvConfig::load(&dir.join("env.toml"))
-            .context("reading the run's env.toml")?;
-        return train(
-            TrainRun {
-                dir: dir.clone(),
-                config,
-                env,
-            },
-            true,
-        );
+        config = resumed_config(dir, args.extend_to)?;
+        return train(resumed_run(dir, config)?, true);
     }
     if non_empty {
         if !args.force {
@@ -217,18 +198,78 @@ pub fn run(args: TrainArgs) -> Result<()> {
     )
 }
 
+/// The run's own config.toml (authoritative when resuming), raised to `extend_to` RL
+/// episodes if given; the trainer saves the extended file once the checkpoint has loaded.
+fn resumed_config(dir: &Path, extend_to: Option<usize>) -> Result<TrainConfig> {
+    let mut config =
+        TrainConfig::load(&dir.join("config.toml")).context("reading the run's config.toml")?;
+    if let Some(n) = extend_to {
+        if n <= config.rl.episodes {
+            bail!(
+                "--extend-to {n}: must be above the run's rl.episodes ({}) in {}",
+                config.rl.episodes,
+                dir.join("config.toml").display()
+            );
+        }
+        config.rl.episodes = n;
+        config.validate()?;
+    }
+    Ok(config)
+}
+
+/// The run in `dir` with `config` and its own env.toml.
+fn resumed_run(dir: &Path, config: TrainConfig) -> Result<TrainRun> {
+    let env =
+        socnav_sim::EnvConfig::load(&dir.join("env.toml")).context("reading the run's env.toml")?;
+    Ok(TrainRun {
+        dir: dir.to_path_buf(),
+        config,
+        env,
+    })
+}
+
+/// `--resume --from-model`: rebuild the lost checkpoint, then resume as usual.
+fn resume_from_model(args: &TrainArgs) -> Result<()> {
+    let dir = &args.output;
+    if dir.join("checkpoint.safetensors").exists() {
+        bail!(
+            "--from-model: {} still has its checkpoint.safetensors, which continues the run              exactly: drop --from-model",
+            dir.display()
+        );
+    }
+    let run = resumed_run(dir, resumed_config(dir, args.extend_to)?)?;
+    let mut bar = Bar::new();
+    let summary = run
+        .rebuild_checkpoint(args.refill_episodes, &mut bar)
+        .with_context(|| format!("rebuilding the checkpoint of {}", dir.display()))?;
+    bar.pb.finish_and_clear();
+    eprintln!(
+        "rebuilt {}/checkpoint.safetensors at RL episode {} ({} samples in memory)",
+        dir.display(),
+        summary.episode,
+        summary.memory
+    );
+    train(run, true)
+}
+
+impl Bar {
+    fn new() -> Self {
+        let pb = ProgressBar::new(1);
+        if let Ok(style) = ProgressStyle::with_template(
+            "{prefix:>18} [{bar:30}] {pos}/{len} {elapsed_precise} eta {eta} {msg}",
+        ) {
+            pb.set_style(style.progress_chars("=> "));
+        }
+        Self {
+            pb,
+            recent: VecDeque::new(),
+        }
+    }
+}
+
 /// Trains `run` with a progress bar and prints the summary.
 pub fn train(run: TrainRun, resume: bool) -> Result<()> {
-    let pb = ProgressBar::new(1);
-    if let Ok(style) = ProgressStyle::with_template(
-        "{prefix:>18} [{bar:30}] {pos}/{len} {elapsed_precise} eta {eta} {msg}",
-    ) {
-        pb.set_style(style.progress_chars("=> "));
-    }
-    let mut bar = Bar {
-        pb,
-        recent: VecDeque::new(),
-    };
+    let mut bar = Bar::new();
     eprintln!(
         "training {} into {} ({} IL episodes, {} RL episodes, seed {})",
         run.config.policy.name(),

@@ -441,6 +441,44 @@ fn train_writes_a_run_directory_that_eval_can_load() {
     let retried = extend_broken();
     assert!(retried.status.success(), "{}", text(&retried));
 
+    // A run whose checkpoint is lost goes on from its model (CrowdNav's resume): the
+    // final test row is cut and written again at the new end.
+    let refused = resume(&["--from-model"]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(
+        text(&refused).contains("still has its checkpoint.safetensors"),
+        "{}",
+        text(&refused)
+    );
+    let no_flag = resume(&["--refill-episodes", "2"]);
+    assert_eq!(no_flag.status.code(), Some(2), "{}", text(&no_flag));
+    let lost = dir.path("lost");
+    copy_dir(&run, &lost);
+    std::fs::remove_file(lost.join("checkpoint.safetensors")).unwrap();
+    let o = socnav(&[
+        "train",
+        "--resume",
+        "--from-model",
+        "--refill-episodes",
+        "2",
+        "--extend-to",
+        "8",
+        "--output",
+        lost.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = std::fs::read_to_string(lost.join("train.csv")).unwrap();
+    let rl: Vec<&str> = csv
+        .lines()
+        .filter(|l| l.starts_with("rl,"))
+        .map(|l| l.split(',').nth(1).unwrap())
+        .collect();
+    assert_eq!(rl, ["0", "1", "2", "3", "4", "5", "6", "7"]);
+    assert_eq!(csv.lines().filter(|l| l.starts_with("test,")).count(), 1);
+    assert!(csv.lines().last().unwrap().starts_with("test,8,"), "{csv}");
+    let log = std::fs::read_to_string(lost.join("train.log")).unwrap();
+    assert!(log.contains("checkpoint rebuilt at RL episode 6"), "{log}");
+
     let extended = dir.path("extended");
     copy_dir(&run, &extended);
     let o = socnav(&[

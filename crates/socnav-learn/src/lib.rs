@@ -5,9 +5,11 @@
 //! pluggable training reward, [`reward_predictor`] the learned reward of the priority-based
 //! framework (fitted on [`preference_data`]), [`memory`] the replay ring, [`trainer`] imitation learning
 //! and TD reinforcement learning with CrowdNav's schedule, [`checkpoint`] atomic,
-//! resumable run state in safetensors.
+//! resumable run state in safetensors, [`checkpoint_rebuild`] CrowdNav-style resumption
+//! from a model file when that state is lost.
 
 pub mod checkpoint;
+pub mod checkpoint_rebuild;
 pub mod learner;
 pub mod memory;
 pub mod network;

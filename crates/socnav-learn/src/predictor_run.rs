@@ -157,6 +157,63 @@ impl PredictorRun {
         ret
     }
 
+    /// Takes over a fitted predictor read from a `reward_model.safetensors` (rebuilding a
+    /// lost checkpoint): its weights and normalisation, with this run's fitting settings and
+    /// a fresh optimiser; `fit_steps` is the count the run's `predictor.csv` reached. The
+    /// model must have been fitted for this run's order, layer sizes and robot.
+    pub fn adopt_model(
+        &mut self,
+        model: RewardPredictor,
+        fit_steps: usize,
+        name: &str,
+    ) -> Result<(), TrainError> {
+        let bad = |m: String| TrainError::Resume(format!("{name}: {m}"));
+        let mut p = self.write();
+        if model.order != p.order {
+            return Err(bad(format!(
+                "fitted for order {} (tolerances {:?}), this run uses {} (tolerances {:?})",
+                model.order.names(),
+                model.order.tolerances(),
+                p.order.names(),
+                p.order.tolerances()
+            )));
+        }
+        if model.sizes() != p.sizes() {
+            return Err(bad(format!(
+                "layer sizes {:?} differ from this run's {:?}",
+                model.sizes(),
+                p.sizes()
+            )));
+        }
+        if model.net.encoding().kinematics != p.net.encoding().kinematics {
+            return Err(bad("fitted for another robot kinematics".into()));
+        }
+        if model.fit.nonterminal_max != p.fit.nonterminal_max {
+            return Err(bad(format!(
+                "nonterminal_max {:?} differs from this run's {:?}",
+                model.fit.nonterminal_max, p.fit.nonterminal_max
+            )));
+        }
+        p.net.params = model.net.params;
+        p.calibration = model.calibration;
+        drop(p);
+        self.fit_steps = fit_steps;
+        Ok(())
+    }
+
+    /// Draws the probe states from the steps stored now, as the warm-up does (the
+    /// demonstrations and the run's seed give back the run's own probes).
+    pub fn redraw_probes(&mut self, seed: u64) {
+        self.draw_probes(seed);
+    }
+
+    /// Drops the stored steps; `added` episodes count as having been stored before (the
+    /// held-out split goes by that count).
+    pub fn clear_data(&mut self, added: u64) {
+        self.data = PreferenceData::new(self.data.width(), self.config.max_steps);
+        self.data.set_added(added);
+    }
+
     fn draw_probes(&mut self, seed: u64) {
         let p = self.predictor.read().unwrap_or_else(|e| e.into_inner());
         let order = p.order.clone();

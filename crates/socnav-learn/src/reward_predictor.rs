@@ -144,6 +144,11 @@ impl RewardPredictor {
         }
     }
 
+    /// The layer sizes of the network.
+    pub fn sizes(&self) -> &SarlSizes {
+        &self.net_sizes
+    }
+
     /// The optimiser's momentum buffers and whether it has stepped (checkpoints).
     pub fn sgd_state(&self) -> (&[Matrix], bool) {
         self.sgd.state()

@@ -279,13 +279,7 @@ impl TrainRun {
                 ),
                 observer,
             )?;
-            let safety = if self.env.robot.visible {
-                0.0
-            } else {
-                cfg.imitation.safety_space
-            };
-            let mut demo = OrcaRobot::new(safety, self.env.orca.clone(), self.env.env.time_step)
-                .with_multiagent(cfg.policy.multiagent());
+            let mut demo = self.demonstrator();
             observer.stage("imitation episodes", cfg.imitation.episodes, 0);
             // With a predictor the demonstrations wait for its warm-up fit (their rewards are
             // recomputed with it); otherwise each is stored at once.
@@ -420,11 +414,7 @@ impl TrainRun {
                     if let Some(p) = predictor.as_mut() {
                         p.data.push_rollout(&r);
                     }
-                    if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
-                        learner.store_td(&r.steps, gamma_bar);
-                    } else if cfg.rl.store_timeouts && r.outcome == Outcome::Timeout {
-                        learner.store_truncated(&r.steps, &r.final_rows, gamma_bar);
-                    }
+                    store_rl_episode(&mut learner, &r, cfg.rl.store_timeouts, gamma_bar);
                     last = Some(r);
                 }
                 let sps = steps as f64 / t0.elapsed().as_secs_f64().max(1e-9);
@@ -538,6 +528,18 @@ impl TrainRun {
         })
     }
 
+    /// The ORCA demonstrator of imitation learning (with CrowdNav's safety space for an
+    /// invisible robot).
+    pub(crate) fn demonstrator(&self) -> OrcaRobot {
+        let safety = if self.env.robot.visible {
+            0.0
+        } else {
+            self.config.imitation.safety_space
+        };
+        OrcaRobot::new(safety, self.env.orca.clone(), self.env.env.time_step)
+            .with_multiagent(self.config.policy.multiagent())
+    }
+
     /// What this run's model file records of its training.
     fn trained_with(&self) -> checkpoint::TrainedWith {
         checkpoint::TrainedWith {
@@ -591,6 +593,21 @@ impl TrainRun {
             &self.trained_with(),
         )?;
         Ok(())
+    }
+}
+
+/// Stores an RL episode as CrowdNav does: successes and collisions as TD targets, and
+/// timeouts too (bootstrapped from their last state) when `store_timeouts` is set.
+pub(crate) fn store_rl_episode(
+    learner: &mut Learner,
+    r: &crate::rollout::Rollout,
+    store_timeouts: bool,
+    gamma_bar: f64,
+) {
+    if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
+        learner.store_td(&r.steps, gamma_bar);
+    } else if store_timeouts && r.outcome == Outcome::Timeout {
+        learner.store_truncated(&r.steps, &r.final_rows, gamma_bar);
     }
 }
 

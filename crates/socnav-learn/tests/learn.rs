@@ -500,3 +500,44 @@ fn committed_bounded_sarl_f_model_keeps_its_bound_and_reaches_the_goal_without_c
     // successes and 5 timeouts, none ending nearer the goal than 1.9 m.
     assert!(m.success_rate >= 0.85 && m.collision_rate == 0.0, "{m:?}");
 }
+
+#[test]
+fn a_checkpoint_rebuild_refuses_a_gapped_log_and_a_model_of_another_policy() {
+    use socnav_learn::trainer::Silent;
+    let dir = temp_dir("rebuild-refusals");
+    run(&dir, tiny(NetKind::Sarl), false, &mut Silent);
+    std::fs::remove_file(dir.join("checkpoint.safetensors")).unwrap();
+    let rebuild = |config: socnav_learn::TrainConfig| {
+        socnav_learn::TrainRun {
+            dir: dir.clone(),
+            config,
+            env: small_env(),
+        }
+        .rebuild_checkpoint(2, &mut Silent)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string()
+    };
+    let e = rebuild(tiny(NetKind::LstmRl));
+    assert!(e.contains("sarl network") && e.contains("lstm_rl"), "{e}");
+    let mut shorter = tiny(NetKind::Sarl);
+    shorter.rl.episodes = 5;
+    let e = rebuild(shorter);
+    assert!(
+        e.contains("12 RL episodes, more than") && e.contains("rl.episodes 5"),
+        "{e}"
+    );
+    let csv = std::fs::read_to_string(dir.join("train.csv")).unwrap();
+    let gapped: String = csv
+        .lines()
+        .filter(|l| !l.starts_with("rl,4,"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.join("train.csv"), gapped).unwrap();
+    let e = rebuild(tiny(NetKind::Sarl));
+    assert!(
+        e.contains("RL episode \"5\" where episode 4 was expected"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -272,3 +272,67 @@ fn a_nonterminal_bound_caps_only_steps_that_end_nothing_and_travels_with_the_rew
     assert_eq!(back.reward.predictor.fit().nonterminal_max, Some(0.0));
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn a_run_without_its_checkpoint_goes_on_from_its_model_files_with_its_own_probes() {
+    use socnav_learn::trainer::Silent;
+    let whole = super::temp_dir("rebuild-whole");
+    super::run(&whole, tiny_predictor(), false, &mut Silent);
+    // What a committed record keeps: no checkpoint, no predictor state.
+    let record = super::temp_dir("rebuild-record");
+    std::fs::create_dir_all(&record).unwrap();
+    for f in [
+        "config.toml",
+        "env.toml",
+        "train.csv",
+        "train.log",
+        "predictor.csv",
+        "model.safetensors",
+        "reward_model.safetensors",
+    ] {
+        std::fs::copy(whole.join(f), record.join(f)).unwrap();
+    }
+    let mut longer = tiny_predictor();
+    longer.rl.episodes = 15;
+    let run = socnav_learn::TrainRun {
+        dir: record.clone(),
+        config: longer.clone(),
+        env: super::small_env(),
+    };
+    let refused = run
+        .rebuild_checkpoint(0, &mut Silent)
+        .unwrap_err()
+        .to_string();
+    assert!(refused.contains("allowed 1..=100000"), "{refused}");
+    let summary = run.rebuild_checkpoint(3, &mut Silent).unwrap();
+    assert_eq!(summary.episode, 12);
+    assert!(summary.memory > 0);
+    // The probes drawn again from the replayed demonstrations are the run's own.
+    let (now, recorded) = summary.probes.expect("a predictor run has probes");
+    for (a, b) in now.iter().zip(recorded) {
+        assert!(
+            (a - b).abs() < 1e-5,
+            "probes {now:?} vs recorded {recorded:?}"
+        );
+    }
+    let again = run
+        .rebuild_checkpoint(3, &mut Silent)
+        .unwrap_err()
+        .to_string();
+    assert!(again.contains("exists: resume from it"), "{again}");
+    // An ordinary resume goes on to the extended schedule.
+    super::run(&record, longer, true, &mut Silent);
+    let csv = std::fs::read_to_string(record.join("train.csv")).unwrap();
+    let rl: Vec<usize> = csv
+        .lines()
+        .filter(|l| l.starts_with("rl,"))
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(rl, (0..15).collect::<Vec<_>>());
+    let log = std::fs::read_to_string(record.join("train.log")).unwrap();
+    assert!(log.contains("checkpoint rebuilt at RL episode 12"), "{log}");
+    assert!(log.contains("refilled with 3 episodes"), "{log}");
+    for d in [whole, record] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
