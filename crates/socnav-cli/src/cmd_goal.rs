@@ -95,7 +95,7 @@ pub fn record_expert(
     let pb = bar(episodes as u64, "episodes");
     let (mut written, mut reached) = (0, 0);
     for k in 0..episodes {
-        let mut world = GoalWorld::new(Arc::clone(map), seed + k as u64);
+        let mut world = GoalWorld::new(Arc::clone(map), seed.wrapping_add(k as u64));
         expert.reset(&world);
         let mut frames = Vec::new();
         while !world.outcome.is_terminal() {
@@ -274,7 +274,7 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     let results: Vec<_> = (0..a.episodes)
         .map(|k| {
             pb.inc(1);
-            run_episode(&map, a.seed + k, c.as_mut(), None)
+            run_episode(&map, a.seed.wrapping_add(k), c.as_mut(), None)
         })
         .collect();
     pb.finish_and_clear();
@@ -435,6 +435,25 @@ mod tests {
                 && dir.join("exp/render_open.svg").is_file()
         );
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn episode_seeds_wrap_past_the_largest_seed_instead_of_overflowing() {
+        let out =
+            std::env::temp_dir().join(format!("socnav-cli-wrap-{}.jsonl", std::process::id()));
+        demos(DemosArgs {
+            map: root().join("maps/open.toml"),
+            episodes: 2,
+            output: out.clone(),
+            seed: u64::MAX,
+            layout: LayoutName::Fan6,
+            keep_failures: true,
+            expert: ExpertArgs::default(),
+        })
+        .unwrap();
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(text.lines().count() > 2, "{text}");
+        let _ = std::fs::remove_file(&out);
     }
 
     #[test]

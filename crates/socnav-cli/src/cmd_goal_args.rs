@@ -36,7 +36,7 @@ pub struct PlayArgs {
     /// Episodes to play (a new one starts after each goal, collision or timeout; q quits).
     #[arg(long, default_value_t = 5)]
     pub episodes: u32,
-    /// First episode seed (episode k uses seed + k).
+    /// First episode seed (episode k uses seed + k, wrapping past u64::MAX).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Sensors recorded in the file (and drawn).
@@ -63,7 +63,7 @@ pub struct DemosArgs {
     /// Demonstration file to write.
     #[arg(long, value_name = "FILE")]
     pub output: PathBuf,
-    /// First episode seed (episode k uses seed + k).
+    /// First episode seed (episode k uses seed + k, wrapping past u64::MAX).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Sensors recorded in the file.

@@ -239,9 +239,12 @@ pub fn bridge(a: GoalBridgeArgs) -> anyhow::Result<()> {
     d.config.sensor_offset = map.robot.radius;
     let mut reached = 0;
     for k in 0..a.episodes {
-        let (outcome, steps) = loopback_episode(&mut d, &map, a.seed + k)?;
+        let (outcome, steps) = loopback_episode(&mut d, &map, a.seed.wrapping_add(k))?;
         reached += u64::from(outcome == GoalOutcome::Reached);
-        println!("seed {}: {outcome:?} after {steps} commands", a.seed + k);
+        println!(
+            "seed {}: {outcome:?} after {steps} commands",
+            a.seed.wrapping_add(k)
+        );
     }
     println!(
         "{:?} through the bridge on `{}`: {reached}/{} episodes reached the goal",
