@@ -39,6 +39,14 @@ pub enum Command {
     Config(ConfigCommand),
     /// Train a value-network policy: imitation learning from ORCA, then TD reinforcement
     /// learning, with CrowdNav's schedule by default.
+    ///
+    /// Examples:
+    ///   socnav train --policy sarl --quick --output runs/sarl-quick         a few minutes
+    ///   socnav train --policy sarl --reward predictor --output runs/sarl_f SARL_f, collision > discomfort > goal
+    ///   socnav train --resume --output runs/sarl                            continue a killed run, bit for bit
+    ///   socnav train --resume --extend-to 20000 --output runs/sarl          train a finished run longer
+    ///   socnav train --resume --from-model --output runs/sarl               checkpoint lost: go on from model.safetensors
+    #[command(verbatim_doc_comment)]
     Train(TrainArgs),
     /// Render one episode of `episodes.jsonl` as GIF, MP4 (ffmpeg), PNG still or SVG plot
     ///

@@ -233,7 +233,8 @@ fn resume_from_model(args: &TrainArgs) -> Result<()> {
     let dir = &args.output;
     if dir.join("checkpoint.safetensors").exists() {
         bail!(
-            "--from-model: {} still has its checkpoint.safetensors, which continues the run              exactly: drop --from-model",
+            "--from-model: {} still has its checkpoint.safetensors, which continues the run \
+             exactly: drop --from-model",
             dir.display()
         );
     }
