@@ -31,12 +31,25 @@ pub fn eval_kind(p: PolicyName) -> Option<NetKind> {
 }
 
 /// The look-ahead reward of a learned policy: its reward model (SARL_f), else CrowdNav's.
-pub fn look_ahead_reward(reward_model: Option<&Path>) -> Result<Arc<dyn RewardSource>> {
+/// `fingerprint` (what the value network's file records) must match the reward model's.
+pub fn look_ahead_reward(
+    reward_model: Option<&Path>,
+    fingerprint: Option<&str>,
+) -> Result<Arc<dyn RewardSource>> {
     Ok(match reward_model {
         Some(p) => {
             let predictor = RewardPredictor::load_model(p)
                 .map_err(anyhow::Error::msg)
                 .with_context(|| format!("loading reward model {}", p.display()))?;
+            if let Some(fp) = fingerprint.filter(|fp| *fp != predictor.fingerprint()) {
+                bail!(
+                    "{} (fingerprint {}) is not the reward model this network was trained \
+                     with (fingerprint {fp}): give the reward_model.safetensors of the same \
+                     run and checkpoint",
+                    p.display(),
+                    predictor.fingerprint()
+                );
+            }
             Arc::new(PredictorReward::new(Arc::new(RwLock::new(predictor))))
         }
         None => Arc::new(CrowdNavReward),
@@ -97,7 +110,8 @@ pub fn load_policy(
         }
         // Files that do not record their reward: the look-ahead of the reward model if
         // one is given, else CrowdNav's.
-        _ => look_ahead_reward(reward_model)?,
+        _ => look_ahead_reward(reward_model, saved.reward_model.as_deref())
+            .with_context(|| format!("pairing {} with its reward model", path.display()))?,
     };
     let net = saved.net;
     if net.encoding().kinematics != env.robot.kinematics {
@@ -126,6 +140,14 @@ mod tests {
     use socnav_sim::Kinematics;
 
     fn model_trained_on(reward: TrainingReward, name: &str) -> std::path::PathBuf {
+        model_paired_with(reward, None, name)
+    }
+
+    fn model_paired_with(
+        reward: TrainingReward,
+        reward_model: Option<String>,
+        name: &str,
+    ) -> std::path::PathBuf {
         let dir = std::env::temp_dir().join(format!("socnav-learned-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join(name);
@@ -134,6 +156,7 @@ mod tests {
             kinematics: Kinematics::Holonomic,
             gamma: 0.9,
             reward,
+            reward_model,
         };
         save_model(&path, &net, &trained).unwrap();
         path
@@ -170,5 +193,46 @@ mod tests {
             load_policy(&bad, None, NetKind::Sarl, &env, None).unwrap_err()
         );
         assert!(e.contains("bad recorded reward weights"), "{e}");
+    }
+
+    #[test]
+    fn a_sarl_f_model_plans_only_with_the_reward_model_of_its_own_run() {
+        use socnav_learn::SarlSizes;
+        use socnav_learn::reward_predictor::FitConfig;
+        let env = EnvConfig::default();
+        let dir = std::env::temp_dir().join(format!("socnav-learned-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let order = socnav_mo::ObjectiveOrder::parse("collision,discomfort,goal").unwrap();
+        let reward_model = |seed: u64, name: &str| {
+            let p = RewardPredictor::new(
+                order.clone(),
+                FitConfig::default(),
+                &SarlSizes::default(),
+                Kinematics::Holonomic,
+                seed,
+            );
+            let path = dir.join(name);
+            p.save_model(&path).unwrap();
+            (path, p.fingerprint())
+        };
+        let (own, fingerprint) = reward_model(1, "own-reward.safetensors");
+        let (other, other_fingerprint) = reward_model(2, "other-reward.safetensors");
+        assert_ne!(fingerprint, other_fingerprint);
+        let model = model_paired_with(
+            TrainingReward::Predictor,
+            Some(fingerprint.clone()),
+            "paired.safetensors",
+        );
+        load_policy(&model, Some(&own), NetKind::Sarl, &env, None).unwrap();
+        let e = format!(
+            "{:#}",
+            load_policy(&model, Some(&other), NetKind::Sarl, &env, None).unwrap_err()
+        );
+        assert!(
+            e.contains("is not the reward model this network was trained with")
+                && e.contains(&fingerprint)
+                && e.contains(&other_fingerprint),
+            "{e}"
+        );
     }
 }

@@ -289,6 +289,11 @@ pub struct TrainedWith {
     pub gamma: f64,
     /// The reward of the look-ahead.
     pub reward: TrainingReward,
+    /// For [`TrainingReward::Predictor`]: the [fingerprint] of the reward model the
+    /// weights were trained with (the `reward_model.safetensors` saved beside them).
+    ///
+    /// [fingerprint]: crate::reward_predictor::RewardPredictor::fingerprint
+    pub reward_model: Option<String>,
 }
 
 /// Writes network weights alone (PyTorch names), with the family and [`TrainedWith`] in
@@ -311,6 +316,9 @@ pub fn save_model(
         "reward".into(),
         serde_json::to_string(&trained.reward).expect("serialises"),
     );
+    if let Some(fp) = &trained.reward_model {
+        f.metadata.insert("reward_model".into(), fp.clone());
+    }
     f.save(path)
 }
 
@@ -324,6 +332,9 @@ pub struct SavedModel {
     pub gamma: Option<f64>,
     /// The training reward; `None` for files written before it was recorded.
     pub reward: Option<TrainingReward>,
+    /// The fingerprint of the reward model it was trained with (predictor runs); `None`
+    /// for other rewards and for files written before it was recorded.
+    pub reward_model: Option<String>,
 }
 
 /// Loads weights saved by [`save_model`]; `expected` (if given) must match the file's family.
@@ -376,7 +387,25 @@ pub fn load_saved_model(
         .map(|s| serde_json::from_str(s))
         .transpose()
         .map_err(|e| meta(format!("bad reward: {e}")))?;
+    let reward_model = f
+        .metadata
+        .get("reward_model")
+        .map(|s| {
+            if s.len() == 16 && s.bytes().all(|b| b.is_ascii_hexdigit()) {
+                Ok(s.clone())
+            } else {
+                Err(meta(format!(
+                    "reward_model must be a fingerprint of 16 hex digits, got {s:?}"
+                )))
+            }
+        })
+        .transpose()?;
     let mut net = ValueNetwork::new(kind, kinematics, 0);
     f.read_params("", &mut net.params, &p)?;
-    Ok(SavedModel { net, gamma, reward })
+    Ok(SavedModel {
+        net,
+        gamma,
+        reward,
+        reward_model,
+    })
 }

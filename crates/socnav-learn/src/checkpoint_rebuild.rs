@@ -222,6 +222,7 @@ impl TrainRun {
             )));
         }
 
+        let saved_reward_model = saved.reward_model.clone();
         let width = saved.net.encoding().row_width();
         let mut learner = Learner::new(
             saved.net,
@@ -251,6 +252,13 @@ impl TrainRun {
             let reward_path = dir.join("reward_model.safetensors");
             let name = reward_path.display().to_string();
             let model = RewardPredictor::load_model(&reward_path).map_err(resume_error)?;
+            if let Some(fp) = saved_reward_model.filter(|fp| *fp != model.fingerprint()) {
+                return Err(resume_error(format!(
+                    "{name} (fingerprint {}) is not the reward model {model_name} was trained \
+                     with (fingerprint {fp})",
+                    model.fingerprint()
+                )));
+            }
             p.adopt_model(model, fit_steps, &name)?;
             // The warm-up drew the probes from the demonstrations with the run's seed;
             // replaying them (ORCA, seeded cases 0..) gives the same states back.

@@ -149,6 +149,40 @@ impl RewardPredictor {
         &self.net_sizes
     }
 
+    /// A 64-bit FNV-1a hash (16 hex digits) of what the reward depends on: the weights,
+    /// the normalisation, the order and the bound. A value network's model file records
+    /// the fingerprint of the predictor it was trained with, so evaluation can refuse a
+    /// reward model from another run (or another checkpoint of the same run).
+    pub fn fingerprint(&self) -> String {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |bytes: &[u8]| {
+            for b in bytes {
+                h ^= u64::from(*b);
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        for id in self.net.params.ids() {
+            for v in &self.net.params.get(id).data {
+                eat(&v.to_le_bytes());
+            }
+        }
+        let c = &self.calibration;
+        eat(&c.shift.to_le_bytes());
+        eat(&c.scale.to_le_bytes());
+        for (a, b) in &c.anchors {
+            eat(&a.to_le_bytes());
+            eat(&b.to_le_bytes());
+        }
+        eat(self.order.names().as_bytes());
+        for t in self.order.tolerances() {
+            eat(&t.to_le_bytes());
+        }
+        if let Some(m) = self.fit.nonterminal_max {
+            eat(&m.to_le_bytes());
+        }
+        format!("{h:016x}")
+    }
+
     /// The optimiser's momentum buffers and whether it has stepped (checkpoints).
     pub fn sgd_state(&self) -> (&[Matrix], bool) {
         self.sgd.state()

@@ -465,17 +465,7 @@ impl TrainRun {
             progress.stage = Stage::Done;
         }
 
-        checkpoint::save_model(
-            &self.dir.join("model.safetensors"),
-            &learner.net,
-            &self.trained_with(),
-        )?;
-        if let Some(p) = &predictor {
-            p.predictor
-                .read()
-                .unwrap_or_else(|e| e.into_inner())
-                .save_model(&self.dir.join("reward_model.safetensors"))?;
-        }
+        self.save_models(&learner.net, predictor.as_ref())?;
         if env.skipped_train_cases() > 0 {
             files.log(
                 &format!(
@@ -540,13 +530,29 @@ impl TrainRun {
             .with_multiagent(self.config.policy.multiagent())
     }
 
-    /// What this run's model file records of its training.
-    fn trained_with(&self) -> checkpoint::TrainedWith {
-        checkpoint::TrainedWith {
+    /// Writes `reward_model.safetensors` (predictor runs) and then `model.safetensors`,
+    /// which records the reward model's fingerprint and what else of the training using it
+    /// needs: the two files in a run directory always belong together, and a kill between
+    /// the writes leaves a pair that evaluation refuses rather than one it misreads.
+    fn save_models(
+        &self,
+        net: &ValueNetwork,
+        predictor: Option<&PredictorRun>,
+    ) -> Result<(), TrainError> {
+        let mut reward_model = None;
+        if let Some(p) = predictor {
+            let p = p.predictor.read().unwrap_or_else(|e| e.into_inner());
+            p.save_model(&self.dir.join("reward_model.safetensors"))?;
+            reward_model = Some(p.fingerprint());
+        }
+        let trained = checkpoint::TrainedWith {
             kinematics: self.env.robot.kinematics,
             gamma: self.config.gamma,
             reward: self.config.reward.training_reward(),
-        }
+            reward_model,
+        };
+        checkpoint::save_model(&self.dir.join("model.safetensors"), net, &trained)?;
+        Ok(())
     }
 
     fn checkpoint(
@@ -587,12 +593,7 @@ impl TrainRun {
                 }
             }
         }
-        checkpoint::save_model(
-            &self.dir.join("model.safetensors"),
-            &learner.net,
-            &self.trained_with(),
-        )?;
-        Ok(())
+        self.save_models(&learner.net, predictor)
     }
 }
 

@@ -118,6 +118,7 @@ const HOLONOMIC_CROWDNAV: TrainedWith = TrainedWith {
     kinematics: Kinematics::Holonomic,
     gamma: 0.9,
     reward: TrainingReward::Crowdnav,
+    reward_model: None,
 };
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -189,6 +190,22 @@ fn model_files_keep_their_training_gamma_and_reward_and_refuse_an_invalid_gamma(
             "{bad}: {err}"
         );
     }
+    // A predictor-trained model keeps its reward model's fingerprint; a malformed one is
+    // refused.
+    let sarl_f = TrainedWith {
+        reward: TrainingReward::Predictor,
+        reward_model: Some("0123456789abcdef".into()),
+        ..HOLONOMIC_CROWDNAV
+    };
+    save_model(&path, &net, &sarl_f).unwrap();
+    let saved = load_saved_model(&path, None).unwrap();
+    assert_eq!(saved.reward_model.as_deref(), Some("0123456789abcdef"));
+    let mut f = socnav_nn::TensorFile::load(&path).unwrap();
+    f.metadata
+        .insert("reward_model".into(), "not-a-hash".into());
+    f.save(&path).unwrap();
+    let err = load_saved_model(&path, None).unwrap_err().to_string();
+    assert!(err.contains("16 hex digits"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

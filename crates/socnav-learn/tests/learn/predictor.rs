@@ -153,6 +153,10 @@ fn predictor_training_resumed_after_a_kill_equals_the_uninterrupted_run() {
         std::fs::read(killed.join("reward_model.safetensors")).unwrap()
     );
     let loaded = RewardPredictor::load_model(&whole.join("reward_model.safetensors")).unwrap();
+    // The value network's file names the reward model it was trained with.
+    let saved =
+        socnav_learn::checkpoint::load_saved_model(&whole.join("model.safetensors"), None).unwrap();
+    assert_eq!(saved.reward_model, Some(loaded.fingerprint()));
     assert_eq!(loaded.order.names(), "collision,discomfort,goal");
     assert!(loaded.calibration.scale > 0.0);
     assert!(loaded.calibration.anchors.len() >= 2, "anchored by default");
@@ -304,6 +308,25 @@ fn a_run_without_its_checkpoint_goes_on_from_its_model_files_with_its_own_probes
         .unwrap_err()
         .to_string();
     assert!(refused.contains("allowed 1..=100000"), "{refused}");
+    // A reward model from elsewhere is refused by the model's recorded fingerprint.
+    let own = std::fs::read(record.join("reward_model.safetensors")).unwrap();
+    let stranger = RewardPredictor::new(
+        longer.reward.objective_order().unwrap(),
+        FitConfig::default(),
+        &SarlSizes::default(),
+        Kinematics::Holonomic,
+        99,
+    );
+    stranger
+        .save_model(&record.join("reward_model.safetensors"))
+        .unwrap();
+    let refused = run
+        .rebuild_checkpoint(3, &mut Silent)
+        .unwrap_err()
+        .to_string();
+    assert!(refused.contains("is not the reward model"), "{refused}");
+    assert!(!record.join("checkpoint.safetensors").exists());
+    std::fs::write(record.join("reward_model.safetensors"), own).unwrap();
     let summary = run.rebuild_checkpoint(3, &mut Silent).unwrap();
     assert_eq!(summary.episode, 12);
     assert!(summary.memory > 0);
