@@ -49,7 +49,9 @@ fn uniform_in(rng: &mut NumpyRandom, b: Aabb) -> Vec2 {
 }
 
 /// A uniform spot of `region` where a disc of `radius` is free ([`free_spot`]), drawn up
-/// to 200 times; the last draw when none was free.
+/// to 200 times. When none of the draws is free (a box crowded by its own discs, the
+/// start/goal keep-clear zones or a narrow free strip), [`roomiest_spot`] picks one
+/// instead: a crowded box then gets a disc that may touch another, never one inside a wall.
 fn sample_free_spot(
     map: &GoalMap,
     rng: &mut NumpyRandom,
@@ -62,10 +64,53 @@ fn sample_free_spot(
     for _ in 0..200 {
         p = uniform_in(rng, region);
         if free_spot(map, p, radius, keep_clear, discs) {
-            break;
+            return p;
         }
     }
-    p
+    roomiest_spot(map, region, radius, keep_clear, discs).unwrap_or(p)
+}
+
+/// The points of `region` on a lattice of at most about a million points (0.05 m apart
+/// where the box allows), row by row.
+fn lattice(region: Aabb) -> impl Iterator<Item = Vec2> {
+    let (w, h) = (region.max.x - region.min.x, region.max.y - region.min.y);
+    let step = crate::map::GRID_CELL.max((w * h / 1e6).sqrt());
+    let (nx, ny) = ((w / step) as usize, (h / step) as usize);
+    (0..=ny).flat_map(move |j| {
+        (0..=nx).map(move |i| {
+            Vec2::new(
+                region.min.x + (i as f64 * step).min(w),
+                region.min.y + (j as f64 * step).min(h),
+            )
+        })
+    })
+}
+
+/// The lattice point of `region` clear of the walls and static obstacles with the most
+/// room to the keep-clear zones and the discs placed so far (the largest of the smallest
+/// gaps; the first such point on ties), `None` when no point is clear of the static
+/// obstacles (a loaded map always has one: [`region_has_room`]). Deterministic, so it
+/// draws nothing from the episode's generator.
+fn roomiest_spot(
+    map: &GoalMap,
+    region: Aabb,
+    r: f64,
+    keep_clear: &[(Vec2, f64)],
+    placed: &[MovingDisc],
+) -> Option<Vec2> {
+    let gap = |p: Vec2| {
+        let zones = keep_clear.iter().map(|(c, d)| p.distance(*c) - r - d);
+        let discs = placed.iter().map(|o| p.distance(o.position) - r - o.radius);
+        zones.chain(discs).fold(f64::INFINITY, f64::min)
+    };
+    let mut best: Option<(Vec2, f64)> = None;
+    for p in lattice(region).filter(|p| clear_of_static(map.bounds, &map.polygons, *p, r)) {
+        let g = gap(p);
+        if best.is_none_or(|(_, b)| g > b) {
+            best = Some((p, g));
+        }
+    }
+    best.map(|(p, _)| p)
 }
 
 /// Whether a disc of radius `r` at `p` is inside `bounds` and off every polygon.
@@ -80,23 +125,10 @@ fn clear_of_static(bounds: Aabb, polygons: &[Vec<Vec2>], p: Vec2, r: f64) -> boo
 }
 
 /// Whether `region` holds a spot where a disc of radius `r` is clear of the walls and
-/// the static obstacles, searched on a lattice of at most about a million points (0.05 m
-/// apart where the box allows): the map loader's check that a dynamic group's box can
-/// place its discs at all, so that [`sample_free_spot`]'s fallback never has to put one
-/// inside a wall.
+/// the static obstacles, searched on [`lattice`]: the map loader's check that a dynamic
+/// group's box can place its discs at all, so that [`roomiest_spot`] always finds one.
 pub(crate) fn region_has_room(region: Aabb, r: f64, bounds: Aabb, polygons: &[Vec<Vec2>]) -> bool {
-    let (w, h) = (region.max.x - region.min.x, region.max.y - region.min.y);
-    let step = crate::map::GRID_CELL.max((w * h / 1e6).sqrt());
-    let (nx, ny) = ((w / step) as usize, (h / step) as usize);
-    (0..=ny).any(|j| {
-        (0..=nx).any(|i| {
-            let p = Vec2::new(
-                region.min.x + (i as f64 * step).min(w),
-                region.min.y + (j as f64 * step).min(h),
-            );
-            clear_of_static(bounds, polygons, p, r)
-        })
-    })
+    lattice(region).any(|p| clear_of_static(bounds, polygons, p, r))
 }
 
 fn free_spot(

@@ -113,6 +113,29 @@ fn dynamic_box_without_room_outside_obstacles_is_rejected_by_index() {
 }
 
 #[test]
+fn discs_of_a_crowded_box_are_never_placed_inside_an_obstacle() {
+    // The box [5, 8] x [5, 6] is two thirds inside the block: its free strip holds about
+    // two discs of radius 0.3, so most of the ten are placed after 200 failed draws.
+    let block = "[[obstacles]]\nvertices = [[4.0, 4.0], [7.0, 4.0], [7.0, 7.0], [4.0, 7.0]]\n";
+    let group = "[[dynamic]]\nmotion = \"linear\"\ncount = 10\nradius = 0.3\nspeed = [0.0, 0.0]\nmin = [5.0, 5.0]\nmax = [8.0, 6.0]\n";
+    let p = tmp("crowded.toml");
+    std::fs::write(&p, format!("{HEAD}{block}{group}")).unwrap();
+    let map = Arc::new(GoalMap::load(&p).unwrap());
+    for seed in 0..5 {
+        let w = GoalWorld::new(Arc::clone(&map), seed);
+        let discs = w.dynamic().discs();
+        assert_eq!(discs.len(), 10);
+        for d in discs {
+            assert!(
+                d.position.x - d.radius >= 7.0 - 1e-9,
+                "seed {seed}: disc at {:?} overlaps the block",
+                d.position
+            );
+        }
+    }
+}
+
+#[test]
 fn goal_walled_off_is_reported_unreachable() {
     let e = map_error(&format!(
         "{HEAD}[[obstacles]]\nvertices = [[5.0, 0.0], [5.5, 0.0], [5.5, 10.0], [5.0, 10.0]]\n"
