@@ -19,14 +19,11 @@ use crate::memory::ReplayMemory;
 use crate::predictor_run::{PROBE_NAMES, PredictorRun};
 use crate::reward_config::RewardKind;
 use crate::reward_predictor::RewardPredictor;
-use crate::reward_source::RewardSource;
 use crate::rollout::rollout;
-use crate::trainer::{TrainError, TrainObserver, TrainRun, store_rl_episode};
-use crate::value_policy::{Mode, ValuePolicy};
-use socnav_sim::{CrowdEnv, Phase, ResetOptions};
+use crate::trainer::{TRAINING_CASE, TrainError, TrainObserver, TrainRun, store_rl_episode};
+use socnav_sim::CrowdEnv;
 use std::io::Write;
 use std::path::Path;
-use std::sync::Arc;
 
 /// CrowdNav's number of memory-filling episodes on `--resume`.
 pub const CROWDNAV_REFILL_EPISODES: usize = 100;
@@ -47,18 +44,14 @@ pub struct RebuildSummary {
     pub probes: Option<([f64; 4], [f64; 4])>,
 }
 
-fn resume_error(m: String) -> TrainError {
-    TrainError::Resume(m)
-}
-
 /// The rows of a CSV file as (header, rows of fields).
 fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), TrainError> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| resume_error(format!("reading {}: {e}", path.display())))?;
+        .map_err(|e| TrainError::Resume(format!("reading {}: {e}", path.display())))?;
     let mut lines = text.lines();
     let header = lines
         .next()
-        .ok_or_else(|| resume_error(format!("{} is empty", path.display())))?
+        .ok_or_else(|| TrainError::Resume(format!("{} is empty", path.display())))?
         .split(',')
         .map(str::to_string)
         .collect();
@@ -72,7 +65,7 @@ fn column(header: &[String], name: &str, path: &Path) -> Result<usize, TrainErro
     header
         .iter()
         .position(|c| c == name)
-        .ok_or_else(|| resume_error(format!("{} has no `{name}` column", path.display())))
+        .ok_or_else(|| TrainError::Resume(format!("{} has no `{name}` column", path.display())))
 }
 
 /// What `train.csv` says of the run: IL and RL episodes done (the RL rows must be
@@ -87,11 +80,11 @@ struct CsvProgress {
 
 fn episodes_done(path: &Path) -> Result<CsvProgress, TrainError> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| resume_error(format!("reading {}: {e}", path.display())))?;
+        .map_err(|e| TrainError::Resume(format!("reading {}: {e}", path.display())))?;
     let mut lines = text.split_inclusive('\n');
     let header_line = lines
         .next()
-        .ok_or_else(|| resume_error(format!("{} is empty", path.display())))?;
+        .ok_or_else(|| TrainError::Resume(format!("{} is empty", path.display())))?;
     let header: Vec<String> = header_line.trim().split(',').map(str::to_string).collect();
     let (stage, episode) = (
         column(&header, "stage", path)?,
@@ -110,7 +103,7 @@ fn episodes_done(path: &Path) -> Result<CsvProgress, TrainError> {
             Some("rl") => {
                 let n = row.get(episode).and_then(|e| e.parse::<usize>().ok());
                 if n != Some(out.rl) {
-                    return Err(resume_error(format!(
+                    return Err(TrainError::Resume(format!(
                         "{} line {}: RL episode {:?} where episode {} was expected",
                         path.display(),
                         line + 2,
@@ -132,7 +125,7 @@ fn last_predictor_row(path: &Path) -> Result<(usize, [f64; 4]), TrainError> {
     let (header, rows) = read_csv(path)?;
     let last = rows
         .last()
-        .ok_or_else(|| resume_error(format!("{} has no fit recorded", path.display())))?;
+        .ok_or_else(|| TrainError::Resume(format!("{} has no fit recorded", path.display())))?;
     let get = |name: &str| -> Result<String, TrainError> {
         Ok(last
             .get(column(&header, name, path)?)
@@ -140,7 +133,7 @@ fn last_predictor_row(path: &Path) -> Result<(usize, [f64; 4]), TrainError> {
             .unwrap_or_default())
     };
     let fit_steps = get("fit_steps")?.parse::<usize>().map_err(|_| {
-        resume_error(format!(
+        TrainError::Resume(format!(
             "{}: last fit_steps is not a whole number",
             path.display()
         ))
@@ -155,7 +148,7 @@ fn last_predictor_row(path: &Path) -> Result<(usize, [f64; 4]), TrainError> {
 fn file_len(path: &Path) -> Result<u64, TrainError> {
     std::fs::metadata(path)
         .map(|m| m.len())
-        .map_err(|e| resume_error(format!("{}: {e}", path.display())))
+        .map_err(|e| TrainError::Resume(format!("{}: {e}", path.display())))
 }
 
 impl TrainRun {
@@ -172,13 +165,13 @@ impl TrainRun {
         let dir = &self.dir;
         let ckpt_path = dir.join("checkpoint.safetensors");
         if ckpt_path.exists() {
-            return Err(resume_error(format!(
+            return Err(TrainError::Resume(format!(
                 "{} exists: resume from it instead of rebuilding it",
                 ckpt_path.display()
             )));
         }
         if !(1..=MAX_REFILL_EPISODES).contains(&refill) {
-            return Err(resume_error(format!(
+            return Err(TrainError::Resume(format!(
                 "refill episodes {refill}: allowed 1..={MAX_REFILL_EPISODES}"
             )));
         }
@@ -189,7 +182,7 @@ impl TrainRun {
             keep_bytes: csv_bytes,
         } = episodes_done(&csv_path)?;
         if episode > cfg.rl.episodes {
-            return Err(resume_error(format!(
+            return Err(TrainError::Resume(format!(
                 "{} holds {episode} RL episodes, more than the config's rl.episodes {}",
                 csv_path.display(),
                 cfg.rl.episodes
@@ -200,13 +193,13 @@ impl TrainRun {
         let saved = checkpoint::load_saved_model(&model_path, Some(cfg.policy))?;
         let model_name = model_path.display().to_string();
         if saved.net.encoding().kinematics != kin {
-            return Err(resume_error(format!(
+            return Err(TrainError::Resume(format!(
                 "{model_name}: built for a {:?} robot, env.toml's robot is {kin:?}",
                 saved.net.encoding().kinematics
             )));
         }
         if let Some(g) = saved.gamma.filter(|g| *g != cfg.gamma) {
-            return Err(resume_error(format!(
+            return Err(TrainError::Resume(format!(
                 "{model_name}: trained with gamma {g}, config.toml has {}",
                 cfg.gamma
             )));
@@ -216,7 +209,7 @@ impl TrainRun {
             .as_ref()
             .filter(|r| **r != cfg.reward.training_reward())
         {
-            return Err(resume_error(format!(
+            return Err(TrainError::Resume(format!(
                 "{model_name}: trained on reward {r:?}, config.toml has {:?}",
                 cfg.reward.training_reward()
             )));
@@ -251,9 +244,9 @@ impl TrainRun {
             )?;
             let reward_path = dir.join("reward_model.safetensors");
             let name = reward_path.display().to_string();
-            let model = RewardPredictor::load_model(&reward_path).map_err(resume_error)?;
+            let model = RewardPredictor::load_model(&reward_path).map_err(TrainError::Resume)?;
             if let Some(fp) = saved_reward_model.filter(|fp| *fp != model.fingerprint()) {
-                return Err(resume_error(format!(
+                return Err(TrainError::Resume(format!(
                     "{name} (fingerprint {}) is not the reward model {model_name} was trained \
                      with (fingerprint {fp})",
                     model.fingerprint()
@@ -266,12 +259,14 @@ impl TrainRun {
             let mut demo = self.demonstrator();
             observer.stage("replaying demonstrations", cfg.imitation.episodes, 0);
             for _ in 0..cfg.imitation.episodes {
-                let opts = ResetOptions {
-                    phase: Phase::Train,
-                    case: None,
-                    multiagent: true,
-                };
-                let r = rollout(&mut env, &mut demo, &learner.net, &*reward, cfg.gamma, opts)?;
+                let r = rollout(
+                    &mut env,
+                    &mut demo,
+                    &learner.net,
+                    &*reward,
+                    cfg.gamma,
+                    TRAINING_CASE,
+                )?;
                 p.data.push_rollout(&r);
             }
             p.redraw_probes(cfg.seed);
@@ -280,43 +275,23 @@ impl TrainRun {
             p.clear_data((il_done + episode) as u64);
             predictor = Some(p);
         }
-        let reward: Arc<dyn RewardSource> = match &predictor {
-            Some(p) => p.source(),
-            None => cfg
-                .reward
-                .fixed_source()?
-                .expect("fixed reward kinds have a source"),
-        };
+        let reward = self.reward_source(predictor.as_ref())?;
         // Training cases go on after the ones the run played (skipped infeasible cases,
         // if any, are not in train.csv, so a few cases may come again).
         env.set_counters([(il_done + episode) as u64, 0, 0]);
 
-        let gamma_bar = cfg
-            .gamma
-            .powf(self.env.env.time_step * self.env.robot.v_pref);
-        let mut policy = ValuePolicy::new(
-            Arc::new(learner.net.clone()),
-            reward.clone(),
-            cfg.gamma,
-            kin,
-            self.env.robot.max_rotation,
-        );
-        policy.mode = Mode::Explore;
+        let gamma_bar = self.gamma_bar();
+        let mut policy = self.explorer(&learner.net, &reward);
         policy.epsilon = cfg.epsilon(episode);
         observer.stage("refilling memory", refill, 0);
         for _ in 0..refill {
-            let opts = ResetOptions {
-                phase: Phase::Train,
-                case: None,
-                multiagent: true,
-            };
             let r = rollout(
                 &mut env,
                 &mut policy,
                 &learner.net,
                 &*reward,
                 cfg.gamma,
-                opts,
+                TRAINING_CASE,
             )?;
             if let Some(p) = predictor.as_mut() {
                 p.data.push_rollout(&r);
@@ -350,9 +325,9 @@ impl TrainRun {
             .append(true)
             .create(true)
             .open(&log_path)
-            .map_err(|e| resume_error(format!("opening {}: {e}", log_path.display())))?;
+            .map_err(|e| TrainError::Resume(format!("opening {}: {e}", log_path.display())))?;
         log.write_all(format!("{line}\n").as_bytes())
-            .map_err(|e| resume_error(format!("writing {}: {e}", log_path.display())))?;
+            .map_err(|e| TrainError::Resume(format!("writing {}: {e}", log_path.display())))?;
         observer.log(&line);
 
         let mut progress = Progress {

@@ -65,6 +65,14 @@ pub enum TrainError {
     },
 }
 
+/// The reset of every training episode: the next training case, against the crowd (a
+/// policy that is not multi-agent gets CrowdNav's single human instead, see [`rollout`]).
+pub(crate) const TRAINING_CASE: ResetOptions = ResetOptions {
+    phase: Phase::Train,
+    case: None,
+    multiagent: true,
+};
+
 /// Receives progress (the CLI draws bars from it).
 pub trait TrainObserver {
     /// A stage starts with `total` units (episodes or epochs).
@@ -221,9 +229,7 @@ impl TrainRun {
             csv_bytes,
             log_bytes,
         };
-        let gamma_bar = cfg
-            .gamma
-            .powf(self.env.env.time_step * self.env.robot.v_pref);
+        let gamma_bar = self.gamma_bar();
         let mut env_steps = 0u64;
         // Wall time counts on across resumes (the kept rows' last time plus this process's).
         let wall_offset = if resume {
@@ -263,13 +269,7 @@ impl TrainRun {
             })
             .map_err(io("updating config.toml".to_string()))?;
         }
-        let reward: Arc<dyn RewardSource> = match &predictor {
-            Some(p) => p.source(),
-            None => cfg
-                .reward
-                .fixed_source()?
-                .expect("fixed reward kinds have a source"),
-        };
+        let reward = self.reward_source(predictor.as_ref())?;
 
         if progress.stage == Stage::Imitation {
             files.log(
@@ -286,12 +286,14 @@ impl TrainRun {
             let mut demos = Vec::new();
             for i in 0..cfg.imitation.episodes {
                 let t0 = Instant::now();
-                let opts = ResetOptions {
-                    phase: Phase::Train,
-                    case: None,
-                    multiagent: true,
-                };
-                let r = rollout(&mut env, &mut demo, &learner.net, &*reward, cfg.gamma, opts)?;
+                let r = rollout(
+                    &mut env,
+                    &mut demo,
+                    &learner.net,
+                    &*reward,
+                    cfg.gamma,
+                    TRAINING_CASE,
+                )?;
                 env_steps += r.steps.len() as u64;
                 let sps = r.steps.len() as f64 / t0.elapsed().as_secs_f64().max(1e-9);
                 if let Some(p) = predictor.as_mut() {
@@ -358,14 +360,7 @@ impl TrainRun {
         }
 
         if progress.stage == Stage::Rl {
-            let mut policy = ValuePolicy::new(
-                Arc::new(learner.net.clone()),
-                reward.clone(),
-                cfg.gamma,
-                kin,
-                self.env.robot.max_rotation,
-            );
-            policy.mode = Mode::Explore;
+            let mut policy = self.explorer(&learner.net, &reward);
             observer.stage("rl episodes", cfg.rl.episodes, progress.episode);
             while progress.episode < cfg.rl.episodes {
                 let episode = progress.episode;
@@ -397,18 +392,13 @@ impl TrainRun {
                 let mut last = None;
                 let mut steps = 0;
                 for _ in 0..cfg.rl.sample_episodes {
-                    let opts = ResetOptions {
-                        phase: Phase::Train,
-                        case: None,
-                        multiagent: true,
-                    };
                     let r = rollout(
                         &mut env,
                         &mut policy,
                         &learner.net,
                         &*reward,
                         cfg.gamma,
-                        opts,
+                        TRAINING_CASE,
                     )?;
                     steps += r.steps.len();
                     if let Some(p) = predictor.as_mut() {
@@ -516,6 +506,45 @@ impl TrainRun {
             wall_seconds: wall(&start),
             env_steps,
         })
+    }
+
+    /// The discount between two stored states, `gamma^(dt * v_pref)`: CrowdNav's TD target.
+    pub(crate) fn gamma_bar(&self) -> f64 {
+        self.config
+            .gamma
+            .powf(self.env.env.time_step * self.env.robot.v_pref)
+    }
+
+    /// The training reward: the predictor this run fits, or its fixed source.
+    pub(crate) fn reward_source(
+        &self,
+        predictor: Option<&PredictorRun>,
+    ) -> Result<Arc<dyn RewardSource>, TrainError> {
+        Ok(match predictor {
+            Some(p) => p.source(),
+            None => self
+                .config
+                .reward
+                .fixed_source()?
+                .expect("fixed reward kinds have a source"),
+        })
+    }
+
+    /// The exploring policy of the RL episodes on `net` (epsilon set per episode).
+    pub(crate) fn explorer(
+        &self,
+        net: &ValueNetwork,
+        reward: &Arc<dyn RewardSource>,
+    ) -> ValuePolicy {
+        let mut policy = ValuePolicy::new(
+            Arc::new(net.clone()),
+            reward.clone(),
+            self.config.gamma,
+            self.env.robot.kinematics,
+            self.env.robot.max_rotation,
+        );
+        policy.mode = Mode::Explore;
+        policy
     }
 
     /// The ORCA demonstrator of imitation learning (with CrowdNav's safety space for an
