@@ -462,8 +462,13 @@ pub struct EvalArgs {
     #[arg(long, default_value_t = 500)]
     pub episodes: usize,
     /// Output directory for metrics.json, episodes.csv, episodes.jsonl and config.toml.
+    /// It must be new or empty (so no earlier file, e.g. an old render, sits beside the
+    /// new results), unless --force.
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,
+    /// Clear a non-empty --output first.
+    #[arg(long)]
+    pub force: bool,
     /// Weights of a learned policy (`model.safetensors` from `socnav train`, or a file in
     /// `models/`).
     #[arg(long, value_name = "FILE")]
@@ -477,7 +482,8 @@ pub struct EvalArgs {
     /// imitation demonstrator uses 0.15).
     #[arg(long, default_value_t = 0.0)]
     pub safety_space: f64,
-    /// Worker threads (results are identical for any count). Default: all cores.
+    /// Worker threads, 1..=1024 (results are identical for any count; at most one per
+    /// episode is used). Default: all cores.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Discount of the discounted-reward metric, in (0, 1]. A learned policy's look-ahead

@@ -28,7 +28,7 @@ const TRAIN_KEYS: [&str; 6] = [
 
 /// Whether `path` reads as a training config (see [`TRAIN_KEYS`]).
 fn is_train_config(path: &Path) -> bool {
-    std::fs::read_to_string(path)
+    socnav_sim::read_config_text(path)
         .ok()
         .and_then(|t| t.parse::<toml::Table>().ok())
         .is_some_and(|t| TRAIN_KEYS.iter().any(|k| t.contains_key(*k)))
@@ -54,7 +54,7 @@ pub fn check(files: &[PathBuf]) -> Result<()> {
             Ok(()) => println!("ok      {} ({kind})", f.display()),
             Err(e) => {
                 bad += 1;
-                println!("invalid {e} ({kind})");
+                println!("error   {e} ({kind})");
             }
         }
     }

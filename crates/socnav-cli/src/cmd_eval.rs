@@ -109,6 +109,12 @@ pub fn run(args: EvalArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
+    if !(args.safety_space.is_finite() && (0.0..=10.0).contains(&args.safety_space)) {
+        bail!(
+            "--safety-space {}: allowed a number in [0, 10] m",
+            args.safety_space
+        );
+    }
     let phase = env_args::phase(args.phase);
     let config = env_args::resolve(&args.env, phase)?;
     let (make, gamma) = policy_factory(&args, &config)?;
@@ -122,11 +128,12 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if threads == 0 {
-        bail!("--threads must be at least 1");
+    if !(1..=1024).contains(&threads) {
+        bail!("--threads {threads}: allowed 1..=1024");
     }
-    std::fs::create_dir_all(&args.output)
-        .with_context(|| format!("creating output directory {}", args.output.display()))?;
+    // One worker per episode at most: what is reported is what ran.
+    let threads = threads.min(args.episodes);
+    crate::output_dir::prepare(&args.output, args.force)?;
 
     let suite = Suite {
         config: config.clone(),

@@ -283,9 +283,7 @@ pub fn base_schedule(
 ) -> Result<(TrainConfig, String)> {
     let (mut base, name) = match config {
         Some(path) => (
-            TrainConfig::load(path).with_context(|| {
-                format!("loading the experiment's base config {}", path.display())
-            })?,
+            TrainConfig::load(path).context("loading the experiment's base config (--config)")?,
             format!("`{}`", path.display()),
         ),
         None if quick => (TrainConfig::quick(), "quick preset".to_string()),

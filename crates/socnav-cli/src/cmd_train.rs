@@ -129,8 +129,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         }
     }
     let mut config = match (&args.config, args.quick) {
-        (Some(path), _) => TrainConfig::load(path)
-            .with_context(|| format!("loading train config {}", path.display()))?,
+        (Some(path), _) => TrainConfig::load(path).context("loading --config")?,
         (None, true) => TrainConfig::quick(),
         (None, false) => TrainConfig::default(),
     };
@@ -186,7 +185,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 dir.display()
             );
         }
+        // Never clear a directory another run is writing into.
+        let lock = socnav_learn::run_guard::RunLock::acquire(dir)?;
         std::fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
+        drop(lock);
     }
     train(
         TrainRun {

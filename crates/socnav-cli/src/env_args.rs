@@ -24,8 +24,7 @@ fn scenario(s: ScenarioName) -> ScenarioKind {
 /// Loads the config file (or CrowdNav's defaults), applies the flags, validates once.
 pub fn resolve(args: &EnvArgs, phase: Phase) -> Result<EnvConfig> {
     let mut config = match &args.env_config {
-        Some(path) => EnvConfig::load(path)
-            .with_context(|| format!("loading environment config {}", path.display()))?,
+        Some(path) => EnvConfig::load(path).context("loading --env-config")?,
         None => EnvConfig::default(),
     };
     if let Some(n) = args.humans {

@@ -62,8 +62,8 @@ pub const CROWDNAV_GAMMA: f64 = 0.9;
 
 /// A greedy policy from a model file (and, for SARL_f, its reward model), checked against
 /// the expected family and kinematics, with the discount its look-ahead uses: the model's
-/// own training gamma. `gamma` (a user's `--gamma`) may only confirm it; for a file that
-/// does not record it, `gamma` or else [`CROWDNAV_GAMMA`] is used.
+/// own training gamma. `gamma` (a user's `--gamma`) may only confirm it; a file that does
+/// not record it was trained with [`CROWDNAV_GAMMA`], which `gamma` may only confirm too.
 pub fn load_policy(
     path: &Path,
     reward_model: Option<&Path>,
@@ -77,6 +77,12 @@ pub fn load_policy(
         (Some(trained), Some(asked)) if trained != asked => bail!(
             "--gamma {asked}: {} was trained with gamma {trained}, and its look-ahead must \
              discount as in training; drop --gamma",
+            path.display()
+        ),
+        (None, Some(asked)) if asked != CROWDNAV_GAMMA => bail!(
+            "--gamma {asked}: {} does not record its training discount, and every model \
+             written before the discount was recorded was trained with CrowdNav's \
+             {CROWDNAV_GAMMA}; its look-ahead must discount as in training: drop --gamma",
             path.display()
         ),
         (trained, asked) => trained.or(asked).unwrap_or(CROWDNAV_GAMMA),

@@ -25,6 +25,7 @@ mod cmd_report;
 mod cmd_train;
 mod env_args;
 mod learned;
+mod output_dir;
 mod progress;
 mod run_reuse;
 

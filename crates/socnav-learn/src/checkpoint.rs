@@ -16,7 +16,8 @@ use std::path::Path;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Stage {
-    /// Imitation learning not finished (a resume restarts it).
+    /// Imitation learning not finished (a resume goes on after the last finished epoch, or
+    /// restarts it when the demonstrations were not stored yet).
     Imitation,
     /// RL episodes.
     Rl,
@@ -61,6 +62,14 @@ pub struct Progress {
     /// Bytes of `predictor.csv` written when the checkpoint was taken.
     #[serde(default)]
     pub predictor_csv_bytes: u64,
+    /// The run this checkpoint belongs to (absent in checkpoints written before it was
+    /// recorded); a resume refuses a directory that does not match it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub identity: Option<crate::run_guard::RunIdentity>,
+    /// In [`Stage::Imitation`]: the demonstrations are stored and this many imitation
+    /// epochs are done (absent: imitation restarts from its first demonstration).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imitation_epoch: Option<usize>,
 }
 
 /// A checkpoint that cannot be used.

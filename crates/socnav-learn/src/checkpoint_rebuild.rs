@@ -20,6 +20,7 @@ use crate::predictor_run::{PROBE_NAMES, PredictorRun};
 use crate::reward_config::RewardKind;
 use crate::reward_predictor::RewardPredictor;
 use crate::rollout::rollout;
+use crate::run_guard::prefix_hash;
 use crate::trainer::{TRAINING_CASE, TrainError, TrainObserver, TrainRun, store_rl_episode};
 use socnav_sim::CrowdEnv;
 use std::io::Write;
@@ -163,6 +164,7 @@ impl TrainRun {
     ) -> Result<RebuildSummary, TrainError> {
         let cfg = &self.config;
         let dir = &self.dir;
+        let _lock = crate::run_guard::RunLock::acquire(dir)?;
         let ckpt_path = dir.join("checkpoint.safetensors");
         if ckpt_path.exists() {
             return Err(TrainError::Resume(format!(
@@ -350,6 +352,11 @@ impl TrainRun {
             log_bytes: file_len(&log_path)?,
             predictor_file: None,
             predictor_csv_bytes: 0,
+            identity: Some(self.identity(
+                prefix_hash(&csv_path, csv_bytes)?.hex(),
+                prefix_hash(&log_path, file_len(&log_path)?)?.hex(),
+            )),
+            imitation_epoch: None,
         };
         if let Some(p) = &predictor {
             let name = format!("predictor-{episode}.safetensors");

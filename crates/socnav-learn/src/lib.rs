@@ -6,7 +6,8 @@
 //! framework (fitted on [`preference_data`]), [`memory`] the replay ring, [`trainer`] imitation learning
 //! and TD reinforcement learning with CrowdNav's schedule, [`checkpoint`] atomic,
 //! resumable run state in safetensors, [`checkpoint_rebuild`] CrowdNav-style resumption
-//! from a model file when that state is lost.
+//! from a model file when that state is lost, [`run_guard`] the run directory's identity,
+//! writer's lock and temporary-file clean-up.
 
 pub mod checkpoint;
 pub mod checkpoint_rebuild;
@@ -20,6 +21,7 @@ pub mod reward_config;
 pub mod reward_predictor;
 pub mod reward_source;
 pub mod rollout;
+pub mod run_guard;
 pub mod state;
 pub mod train_config;
 pub mod train_log;

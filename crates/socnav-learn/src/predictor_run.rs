@@ -68,7 +68,7 @@ impl PredictorRun {
         keep: Option<u64>,
     ) -> Result<Self, TrainError> {
         let predictor = RewardPredictor::new(order, config.fit(), &config.sizes, kinematics, seed);
-        let (csv, csv_bytes) =
+        let (csv, csv_bytes, _) =
             open_truncated(&dir.join("predictor.csv"), keep, PREDICTOR_CSV_HEADER)?;
         Ok(Self {
             predictor: Arc::new(RwLock::new(predictor)),

@@ -19,8 +19,24 @@ pub enum TrainConfigError {
         source: std::io::Error,
     },
     /// Not valid TOML for the schema (unknown key, wrong type).
-    #[error("invalid train config: {0}")]
+    #[error("not a valid train config: {0}")]
     Parse(String),
+    /// The file is larger than any configuration (1 MiB).
+    #[error("train config {path} is {bytes} bytes; a config file is at most {max} bytes", max = socnav_sim::MAX_CONFIG_BYTES)]
+    TooLarge {
+        /// The file.
+        path: String,
+        /// Its size.
+        bytes: u64,
+    },
+    /// An error inside a named file.
+    #[error("{path}: {inner}")]
+    InFile {
+        /// The file.
+        path: String,
+        /// What is wrong in it.
+        inner: Box<TrainConfigError>,
+    },
     /// A value out of range.
     #[error("invalid train config value for `{field}`: {value} (allowed: {allowed})")]
     OutOfRange {
@@ -201,19 +217,25 @@ impl TrainConfig {
 
     /// Parses and validates TOML.
     pub fn from_toml_str(text: &str) -> Result<Self, TrainConfigError> {
-        let c: TrainConfig =
-            toml::from_str(text).map_err(|e| TrainConfigError::Parse(e.to_string()))?;
+        let c: TrainConfig = toml::from_str(text)
+            .map_err(|e| TrainConfigError::Parse(socnav_sim::shorten_message(&e.to_string())))?;
         c.validate()?;
         Ok(c)
     }
 
     /// Reads, parses and validates a file.
     pub fn load(path: &Path) -> Result<Self, TrainConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| TrainConfigError::Io {
-            path: path.display().to_string(),
-            source,
+        let text = socnav_sim::read_config_text(path).map_err(|e| match e {
+            socnav_sim::ConfigError::TooLarge { path, bytes } => {
+                TrainConfigError::TooLarge { path, bytes }
+            }
+            socnav_sim::ConfigError::Io { path, source } => TrainConfigError::Io { path, source },
+            other => TrainConfigError::Parse(other.to_string()),
         })?;
-        Self::from_toml_str(&text)
+        Self::from_toml_str(&text).map_err(|inner| TrainConfigError::InFile {
+            path: path.display().to_string(),
+            inner: Box::new(inner),
+        })
     }
 
     /// The TOML text of this configuration.
@@ -240,7 +262,12 @@ impl TrainConfig {
             self.gamma,
             "(0, 1]",
         )?;
-        check(self.batch_size >= 1, "batch_size", self.batch_size, ">= 1")?;
+        check(
+            (1..=100_000).contains(&self.batch_size),
+            "batch_size",
+            self.batch_size,
+            "1..=100000",
+        )?;
         check(
             (0.0..1.0).contains(&self.momentum),
             "momentum",
@@ -267,16 +294,16 @@ impl TrainConfig {
         )?;
         let i = &self.imitation;
         check(
-            i.learning_rate.is_finite() && i.learning_rate > 0.0,
+            i.learning_rate.is_finite() && i.learning_rate > 0.0 && i.learning_rate <= 1.0,
             "imitation.learning_rate",
             i.learning_rate,
-            "a finite number > 0",
+            "a number in (0, 1] (CrowdNav: 0.01)",
         )?;
         check(
-            i.safety_space.is_finite() && i.safety_space >= 0.0,
+            i.safety_space.is_finite() && (0.0..=10.0).contains(&i.safety_space),
             "imitation.safety_space",
             i.safety_space,
-            "a finite number >= 0",
+            "a number in [0, 10] m",
         )?;
         check(
             i.episodes == 0 || i.epochs >= 1,
@@ -286,10 +313,10 @@ impl TrainConfig {
         )?;
         let r = &self.rl;
         check(
-            r.learning_rate.is_finite() && r.learning_rate > 0.0,
+            r.learning_rate.is_finite() && r.learning_rate > 0.0 && r.learning_rate <= 1.0,
             "rl.learning_rate",
             r.learning_rate,
-            "a finite number > 0",
+            "a number in (0, 1] (CrowdNav: 0.001)",
         )?;
         check(
             (0.0..=1.0).contains(&r.epsilon_start),

@@ -2,6 +2,7 @@
 //! `train.log`. Both files are cut back to their checkpointed length on resume, so a resumed
 //! run's records equal an uninterrupted run's.
 
+use crate::run_guard::{Fnv64, prefix_hash};
 use crate::trainer::{TrainError, TrainObserver};
 use socnav_eval::Metrics;
 use std::io::Write;
@@ -75,6 +76,10 @@ pub struct Files {
     pub csv_bytes: u64,
     /// Bytes written to `train.log`.
     pub log_bytes: u64,
+    /// FNV-1a of everything in `train.csv` (the run's identity records it at checkpoints).
+    pub csv_fnv: Fnv64,
+    /// FNV-1a of everything in `train.log`.
+    pub log_fnv: Fnv64,
 }
 
 impl Files {
@@ -85,6 +90,7 @@ impl Files {
             .write_all(line.as_bytes())
             .map_err(io("writing train.csv"))?;
         self.csv_bytes += line.len() as u64;
+        self.csv_fnv.update(line.as_bytes());
         Ok(())
     }
 
@@ -95,6 +101,7 @@ impl Files {
             .write_all(text.as_bytes())
             .map_err(io("writing train.log"))?;
         self.log_bytes += text.len() as u64;
+        self.log_fnv.update(text.as_bytes());
         observer.log(line);
         Ok(())
     }
@@ -117,12 +124,18 @@ pub fn last_wall_seconds(path: &Path) -> Option<f64> {
         .find_map(|l| l.split(',').nth(col).and_then(|v| v.parse::<f64>().ok()))
 }
 
-/// Opens a record file: cut to `keep` bytes (resume) or started with `header`.
+/// Opens a record file: cut to `keep` bytes (resume; a file shorter than that is refused,
+/// never padded) or started with `header`. Returns the file, its length and the FNV-1a of
+/// its content.
 pub fn open_truncated(
     path: &Path,
     keep: Option<u64>,
     header: &str,
-) -> Result<(std::fs::File, u64), TrainError> {
+) -> Result<(std::fs::File, u64, Fnv64), TrainError> {
+    let kept_hash = match keep {
+        Some(n) => Some(prefix_hash(path, n)?),
+        None => None,
+    };
     let what = format!("opening {}", path.display());
     let mut f = std::fs::OpenOptions::new()
         .create(true)
@@ -131,20 +144,22 @@ pub fn open_truncated(
         .truncate(false)
         .open(path)
         .map_err(io(what.clone()))?;
-    let len = match keep {
-        Some(n) => {
+    let (len, hash) = match (keep, kept_hash) {
+        (Some(n), Some(hash)) => {
             f.set_len(n).map_err(io(what.clone()))?;
-            n
+            (n, hash)
         }
-        None => {
+        _ => {
             f.set_len(0).map_err(io(what.clone()))?;
             f.write_all(header.as_bytes()).map_err(io(what.clone()))?;
-            header.len() as u64
+            let mut hash = Fnv64::default();
+            hash.update(header.as_bytes());
+            (header.len() as u64, hash)
         }
     };
     use std::io::Seek;
     f.seek(std::io::SeekFrom::End(0)).map_err(io(what))?;
-    Ok((f, len))
+    Ok((f, len, hash))
 }
 
 #[cfg(test)]

@@ -17,6 +17,7 @@ use crate::predictor_run::PredictorRun;
 use crate::reward_config::RewardKind;
 use crate::reward_source::RewardSource;
 use crate::rollout::rollout;
+use crate::run_guard::{RunIdentity, RunLock, check_configs, prefix_hash};
 use crate::train_config::{TrainConfig, TrainConfigError};
 use crate::train_log::{CSV_HEADER, Files, io, open_truncated};
 use crate::value_policy::{Mode, ValuePolicy};
@@ -55,6 +56,42 @@ pub enum TrainError {
     /// A run's saved state cannot be resumed (mismatched or corrupt).
     #[error("cannot resume: {0}")]
     Resume(String),
+    /// Another process is writing into the run directory.
+    #[error(
+        "{dir} is in use by {holder} (its train.lock is held): wait for that run to end, or \
+         train into another --output"
+    )]
+    Locked {
+        /// The run directory.
+        dir: String,
+        /// Who holds the lock (the process id it recorded).
+        holder: String,
+    },
+    /// A loss or a weight became NaN or infinite: the run stops, its last checkpoint and
+    /// model files (written before) are kept.
+    #[error(
+        "training diverged: {what} at {stage} {at} is {value}; the run stopped without saving \
+         it (the last checkpoint and model.safetensors are from before). Lower the learning \
+         rate (imitation.learning_rate / rl.learning_rate) or the reward scale"
+    )]
+    Diverged {
+        /// What became non-finite (`the loss`, `a weight`, `the reward predictor's loss`).
+        what: &'static str,
+        /// The stage (`imitation epoch`, `RL episode`, `predictor fit after RL episode`).
+        stage: &'static str,
+        /// The epoch or episode.
+        at: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The configuration cannot train this policy.
+    #[error("cannot train {policy}: {reason}")]
+    Unsupported {
+        /// The policy.
+        policy: &'static str,
+        /// Why.
+        reason: String,
+    },
     /// Other I/O.
     #[error("{what}: {source}")]
     Io {
@@ -172,8 +209,17 @@ impl TrainRun {
                 available: self.env.env.test_size as u64,
             }));
         }
+        if self.env.sim.human_num == 0 {
+            return Err(TrainError::Unsupported {
+                policy: cfg.policy.name(),
+                reason: "the environment has no humans (sim.human_num = 0), and a value \
+                         network's input is one row per human: set sim.human_num >= 1"
+                    .into(),
+            });
+        }
         std::fs::create_dir_all(&self.dir)
             .map_err(io(format!("creating {}", self.dir.display())))?;
+        let _lock = RunLock::acquire(&self.dir)?;
         let ckpt_path = self.dir.join("checkpoint.safetensors");
         let kin = self.env.robot.kinematics;
         let net = ValueNetwork::new(cfg.policy, kin, cfg.seed);
@@ -203,10 +249,15 @@ impl TrainRun {
             log_bytes: 0,
             predictor_file: None,
             predictor_csv_bytes: 0,
+            identity: None,
+            imitation_epoch: None,
         };
         let mut keep = None;
         if resume {
             progress = checkpoint::load(&ckpt_path, &mut learner, &self.reward_name()?)?;
+            // Nothing in the directory changes before its records are known to be this
+            // checkpoint's own.
+            self.check_resumable(&progress)?;
             // A finished run whose schedule was extended goes on with its RL episodes.
             if progress.stage == Stage::Done && progress.episode < cfg.rl.episodes {
                 progress.stage = Stage::Rl;
@@ -220,14 +271,17 @@ impl TrainRun {
             write("config.toml", cfg.to_toml_string())?;
             write("env.toml", self.env.to_toml_string())?;
         }
-        let (csv, csv_bytes) =
+        let (csv, csv_bytes, csv_fnv) =
             open_truncated(&self.dir.join("train.csv"), keep.map(|k| k.0), CSV_HEADER)?;
-        let (log, log_bytes) = open_truncated(&self.dir.join("train.log"), keep.map(|k| k.1), "")?;
+        let (log, log_bytes, log_fnv) =
+            open_truncated(&self.dir.join("train.log"), keep.map(|k| k.1), "")?;
         let mut files = Files {
             csv,
             log,
             csv_bytes,
             log_bytes,
+            csv_fnv,
+            log_fnv,
         };
         let gamma_bar = self.gamma_bar();
         let mut env_steps = 0u64;
@@ -238,7 +292,6 @@ impl TrainRun {
             0.0
         };
         let wall = |s: &Instant| wall_offset + s.elapsed().as_secs_f64();
-        let per_step = self.env.env.time_step * self.env.robot.v_pref;
 
         // The training reward: fixed, or the predictor this run fits.
         let mut predictor = match cfg.reward.source {
@@ -272,68 +325,26 @@ impl TrainRun {
         let reward = self.reward_source(predictor.as_ref())?;
 
         if progress.stage == Stage::Imitation {
-            files.log(
-                &format!(
-                    "imitation learning: {} ORCA demonstrations, {} epochs",
-                    cfg.imitation.episodes, cfg.imitation.epochs
-                ),
-                observer,
-            )?;
-            let mut demo = self.demonstrator();
-            observer.stage("imitation episodes", cfg.imitation.episodes, 0);
-            // With a predictor the demonstrations wait for its warm-up fit (their rewards are
-            // recomputed with it); otherwise each is stored at once.
-            let mut demos = Vec::new();
-            for i in 0..cfg.imitation.episodes {
-                let t0 = Instant::now();
-                let r = rollout(
+            if progress.imitation_epoch.is_none() {
+                env_steps += self.demonstrations(
+                    &mut learner,
                     &mut env,
-                    &mut demo,
-                    &learner.net,
-                    &*reward,
-                    cfg.gamma,
-                    TRAINING_CASE,
-                )?;
-                env_steps += r.steps.len() as u64;
-                let sps = r.steps.len() as f64 / t0.elapsed().as_secs_f64().max(1e-9);
-                if let Some(p) = predictor.as_mut() {
-                    p.data.push_rollout(&r);
-                    demos.push((r, sps));
-                } else {
-                    let row = store_demo(&mut learner, &r, sps, i, gamma_bar, wall(&start));
-                    files.write_row(&row)?;
-                    observer.row(&row);
-                }
-            }
-            if let Some(p) = predictor.as_mut() {
-                let row = p.warm_up(cfg.seed)?;
-                files.log(
-                    &format!(
-                        "reward predictor warm-up: {} steps of {} demonstration steps, loss {:.4}, held-out ranking accuracy state {:.3} (balanced {:.3}), segment {:.3}; probes success {:.3} other {:.3} discomfort {:.3} collision {:.3}",
-                        cfg.reward.predictor.warmup_steps,
-                        p.data.steps(),
-                        row.loss,
-                        row.accuracy.state,
-                        row.accuracy.state_balanced,
-                        row.accuracy.segment,
-                        row.probes[0],
-                        row.probes[1],
-                        row.probes[2],
-                        row.probes[3]
-                    ),
+                    predictor.as_mut(),
+                    &reward,
+                    &mut files,
                     observer,
+                    &|| wall(&start),
                 )?;
-                for (i, (mut r, sps)) in demos.drain(..).enumerate() {
-                    p.rescore(&mut r, cfg.gamma, per_step);
-                    let row = store_demo(&mut learner, &r, sps, i, gamma_bar, wall(&start));
-                    files.write_row(&row)?;
-                    observer.row(&row);
-                }
+                learner.reset_optimizer(cfg.imitation.learning_rate);
+                // The demonstrations are stored: a kill from here on keeps them.
+                progress.imitation_epoch = Some(0);
+                self.checkpoint(&learner, &mut progress, &env, &files, predictor.as_ref())?;
             }
-            learner.reset_optimizer(cfg.imitation.learning_rate);
-            observer.stage("imitation epochs", cfg.imitation.epochs, 0);
-            for epoch in 0..cfg.imitation.epochs {
+            let first = progress.imitation_epoch.unwrap_or(0);
+            observer.stage("imitation epochs", cfg.imitation.epochs, first);
+            for epoch in first..cfg.imitation.epochs {
                 let loss = learner.optimize_epoch(cfg.batch_size);
+                finite_loss(loss, "imitation epoch", epoch)?;
                 let row = TrainRow {
                     stage: "il_epoch",
                     episode: epoch,
@@ -343,6 +354,10 @@ impl TrainRun {
                 };
                 files.write_row(&row)?;
                 observer.row(&row);
+                progress.imitation_epoch = Some(epoch + 1);
+                if epoch + 1 < cfg.imitation.epochs {
+                    self.checkpoint(&learner, &mut progress, &env, &files, predictor.as_ref())?;
+                }
             }
             files.log(
                 &format!(
@@ -356,6 +371,7 @@ impl TrainRun {
             learner.update_target();
             progress.stage = Stage::Rl;
             progress.episode = 0;
+            progress.imitation_epoch = None;
             self.checkpoint(&learner, &mut progress, &env, &files, predictor.as_ref())?;
         }
 
@@ -410,6 +426,7 @@ impl TrainRun {
                 let sps = steps as f64 / t0.elapsed().as_secs_f64().max(1e-9);
                 env_steps += steps as u64;
                 let loss = learner.optimize_batches(cfg.rl.batches_per_episode, cfg.batch_size);
+                finite_loss(loss, "RL episode", episode)?;
                 progress.episode += 1;
                 if progress
                     .episode
@@ -420,6 +437,14 @@ impl TrainRun {
                 if let Some(p) = predictor.as_mut()
                     && let Some(row) = p.maybe_refit(progress.episode)?
                 {
+                    if !row.loss.is_finite() {
+                        return Err(TrainError::Diverged {
+                            what: "the reward predictor's loss",
+                            stage: "the refit after RL episode",
+                            at: progress.episode,
+                            value: f64::from(row.loss),
+                        });
+                    }
                     files.log(
                         &format!(
                             "episode {}: reward predictor refit, loss {:.4}, held-out accuracy state {:.3}, segment {:.3}",
@@ -506,6 +531,155 @@ impl TrainRun {
             wall_seconds: wall(&start),
             env_steps,
         })
+    }
+
+    /// Imitation learning's first half: the ORCA demonstrations, played and stored in the
+    /// replay memory with their `il` rows (with a predictor: collected, the predictor warmed
+    /// up on them, their rewards recomputed, then stored). Returns the env steps played.
+    #[allow(clippy::too_many_arguments)]
+    fn demonstrations(
+        &self,
+        learner: &mut Learner,
+        env: &mut CrowdEnv,
+        mut predictor: Option<&mut PredictorRun>,
+        reward: &Arc<dyn RewardSource>,
+        files: &mut Files,
+        observer: &mut dyn TrainObserver,
+        wall: &dyn Fn() -> f64,
+    ) -> Result<u64, TrainError> {
+        let cfg = &self.config;
+        let gamma_bar = self.gamma_bar();
+        let per_step = self.env.env.time_step * self.env.robot.v_pref;
+        let mut env_steps = 0u64;
+        files.log(
+            &format!(
+                "imitation learning: {} ORCA demonstrations, {} epochs",
+                cfg.imitation.episodes, cfg.imitation.epochs
+            ),
+            observer,
+        )?;
+        let mut demo = self.demonstrator();
+        observer.stage("imitation episodes", cfg.imitation.episodes, 0);
+        // With a predictor the demonstrations wait for its warm-up fit (their rewards are
+        // recomputed with it); otherwise each is stored at once.
+        let mut demos = Vec::new();
+        for i in 0..cfg.imitation.episodes {
+            let t0 = Instant::now();
+            let r = rollout(
+                env,
+                &mut demo,
+                &learner.net,
+                &**reward,
+                cfg.gamma,
+                TRAINING_CASE,
+            )?;
+            env_steps += r.steps.len() as u64;
+            let sps = r.steps.len() as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+            if let Some(p) = predictor.as_mut() {
+                p.data.push_rollout(&r);
+                demos.push((r, sps));
+            } else {
+                let row = store_demo(learner, &r, sps, i, gamma_bar, wall());
+                files.write_row(&row)?;
+                observer.row(&row);
+            }
+        }
+        if let Some(p) = predictor {
+            let row = p.warm_up(cfg.seed)?;
+            if !row.loss.is_finite() {
+                return Err(TrainError::Diverged {
+                    what: "the reward predictor's loss",
+                    stage: "its warm-up on imitation episode",
+                    at: cfg.imitation.episodes,
+                    value: f64::from(row.loss),
+                });
+            }
+            files.log(
+                &format!(
+                    "reward predictor warm-up: {} steps of {} demonstration steps, loss {:.4}, held-out ranking accuracy state {:.3} (balanced {:.3}), segment {:.3}; probes success {:.3} other {:.3} discomfort {:.3} collision {:.3}",
+                    cfg.reward.predictor.warmup_steps,
+                    p.data.steps(),
+                    row.loss,
+                    row.accuracy.state,
+                    row.accuracy.state_balanced,
+                    row.accuracy.segment,
+                    row.probes[0],
+                    row.probes[1],
+                    row.probes[2],
+                    row.probes[3]
+                ),
+                observer,
+            )?;
+            for (i, (mut r, sps)) in demos.drain(..).enumerate() {
+                p.rescore(&mut r, cfg.gamma, per_step);
+                let row = store_demo(learner, &r, sps, i, gamma_bar, wall());
+                files.write_row(&row)?;
+                observer.row(&row);
+            }
+        }
+        Ok(env_steps)
+    }
+
+    /// The identity this run's checkpoints record (the record hashes filled in by
+    /// [`TrainRun::checkpoint`]).
+    pub(crate) fn identity(&self, csv_fnv: String, log_fnv: String) -> RunIdentity {
+        RunIdentity {
+            config: self.config.to_toml_string(),
+            env: self.env.to_toml_string(),
+            csv_fnv,
+            log_fnv,
+        }
+    }
+
+    /// Refuses to resume from `progress` into this run unless the checkpoint is this run's
+    /// own: within its schedule, written with its configuration, and its records (train.csv,
+    /// train.log, predictor.csv) still hold at least what it recorded, byte for byte.
+    /// Changes nothing on disk.
+    fn check_resumable(&self, progress: &Progress) -> Result<(), TrainError> {
+        if progress.episode > self.config.rl.episodes {
+            return Err(TrainError::Resume(format!(
+                "the checkpoint is at RL episode {}, beyond this run's rl.episodes {}: it \
+                 belongs to another run (or config.toml was edited)",
+                progress.episode, self.config.rl.episodes
+            )));
+        }
+        if let Some(id) = &progress.identity {
+            check_configs(
+                id,
+                &self.config.to_toml_string(),
+                &self.env.to_toml_string(),
+            )?;
+        }
+        for (name, bytes, recorded) in [
+            (
+                "train.csv",
+                progress.csv_bytes,
+                progress.identity.as_ref().map(|i| &i.csv_fnv),
+            ),
+            (
+                "train.log",
+                progress.log_bytes,
+                progress.identity.as_ref().map(|i| &i.log_fnv),
+            ),
+        ] {
+            let hash = prefix_hash(&self.dir.join(name), bytes)?;
+            if let Some(r) = recorded.filter(|r| **r != hash.hex()) {
+                return Err(TrainError::Resume(format!(
+                    "the first {bytes} bytes of {} are not the ones the checkpoint recorded \
+                     (FNV-1a {} now, {r} recorded): the checkpoint belongs to another run, or \
+                     the file was edited; restore it, or start a new run in another --output",
+                    self.dir.join(name).display(),
+                    hash.hex()
+                )));
+            }
+        }
+        if progress.predictor_file.is_some() {
+            prefix_hash(
+                &self.dir.join("predictor.csv"),
+                progress.predictor_csv_bytes,
+            )?;
+        }
+        Ok(())
     }
 
     /// The discount between two stored states, `gamma^(dt * v_pref)`: CrowdNav's TD target.
@@ -599,7 +773,28 @@ impl TrainRun {
         progress.learning_rate = learner.sgd.lr;
         progress.csv_bytes = files.csv_bytes;
         progress.log_bytes = files.log_bytes;
+        progress.identity = Some(self.identity(files.csv_fnv.hex(), files.log_fnv.hex()));
+        // A network that has gone non-finite is never saved over the last good one.
+        if let Some(value) = learner
+            .net
+            .params
+            .ids()
+            .flat_map(|id| learner.net.params.get(id).data.iter())
+            .find(|w| !w.is_finite())
+        {
+            let (stage, at) = match progress.stage {
+                Stage::Imitation => ("imitation epoch", progress.imitation_epoch.unwrap_or(0)),
+                _ => ("RL episode", progress.episode),
+            };
+            return Err(TrainError::Diverged {
+                what: "a weight",
+                stage,
+                at,
+                value: f64::from(*value),
+            });
+        }
         files.csv.sync_data().map_err(io("syncing train.csv"))?;
+        files.log.sync_data().map_err(io("syncing train.log"))?;
         // The predictor's state goes to a file named after the episode, which the main
         // checkpoint then names: a kill between the two writes leaves the previous pair.
         if let Some(p) = predictor {
@@ -623,6 +818,20 @@ impl TrainRun {
             }
         }
         self.save_models(&learner.net, predictor)
+    }
+}
+
+/// Stops a run whose loss went non-finite (NaN or infinite) before anything of it is saved.
+fn finite_loss(loss: f32, stage: &'static str, at: usize) -> Result<(), TrainError> {
+    if loss.is_finite() {
+        Ok(())
+    } else {
+        Err(TrainError::Diverged {
+            what: "the loss",
+            stage,
+            at,
+            value: f64::from(loss),
+        })
     }
 }
 

@@ -215,6 +215,34 @@ pub enum FixtureError {
         /// The required length.
         expected: usize,
     },
+    /// The file holds nothing to compare (no case, or no frame and no rollout).
+    #[error(
+        "ORCA fixture {path}: {what}; a fixture needs at least one case with a frame or a rollout"
+    )]
+    Empty {
+        /// The path as given.
+        path: String,
+        /// What is missing.
+        what: String,
+    },
+    /// A parameter is outside the range RVO2 accepts.
+    #[error(
+        "ORCA fixture {path}: case `{case}`, {location}: `{field}` is {value} (allowed: {allowed})"
+    )]
+    Value {
+        /// The path as given.
+        path: String,
+        /// Case name.
+        case: String,
+        /// Where inside the case (e.g. `frame 3 agent 1`).
+        location: String,
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: f32,
+        /// The allowed range.
+        allowed: &'static str,
+    },
     /// An obstacle polygon is rejected by [`Simulator::add_obstacle`].
     #[error("ORCA fixture {path}: case `{case}`, obstacle {index}: {source}")]
     Obstacle {
@@ -283,7 +311,98 @@ fn parse_named(text: &str, path: &str) -> Result<Fixture, FixtureError> {
 impl Fixture {
     /// Checks array lengths and obstacles (done by [`load`] and [`parse`]).
     fn check(&self, path: &str) -> Result<(), FixtureError> {
+        let empty = |what: String| FixtureError::Empty {
+            path: path.to_owned(),
+            what,
+        };
+        if self.cases.is_empty() {
+            return Err(empty("`cases` is empty".into()));
+        }
+        if self
+            .cases
+            .iter()
+            .all(|c| c.frames.is_empty() && c.rollouts.is_empty())
+        {
+            return Err(empty("no case has a frame or a rollout".into()));
+        }
         for case in &self.cases {
+            let value = |location: &str, field, value: f32, ok: bool, allowed| {
+                if ok {
+                    Ok(())
+                } else {
+                    Err(FixtureError::Value {
+                        path: path.to_owned(),
+                        case: case.name.clone(),
+                        location: location.to_owned(),
+                        field,
+                        value,
+                        allowed,
+                    })
+                }
+            };
+            let ts = case.time_step;
+            value(
+                "case",
+                "time_step",
+                ts,
+                ts.is_finite() && ts > 0.0,
+                "a finite number > 0",
+            )?;
+            let agents = case
+                .frames
+                .iter()
+                .enumerate()
+                .flat_map(|(f, fr)| {
+                    fr.agents
+                        .iter()
+                        .enumerate()
+                        .map(move |(i, a)| (format!("frame {f} agent {i}"), a))
+                })
+                .chain(case.rollouts.iter().enumerate().flat_map(|(r, ro)| {
+                    ro.initial_agents
+                        .iter()
+                        .enumerate()
+                        .map(move |(i, a)| (format!("rollout {r} agent {i}"), a))
+                }));
+            for (at, a) in agents {
+                let non_negative = |v: f32| v.is_finite() && v >= 0.0;
+                let positive = |v: f32| v.is_finite() && v > 0.0;
+                value(
+                    &at,
+                    "radius",
+                    a.radius,
+                    non_negative(a.radius),
+                    "a finite number >= 0",
+                )?;
+                value(
+                    &at,
+                    "max_speed",
+                    a.max_speed,
+                    non_negative(a.max_speed),
+                    "a finite number >= 0",
+                )?;
+                value(
+                    &at,
+                    "neighbor_dist",
+                    a.neighbor_dist,
+                    non_negative(a.neighbor_dist),
+                    "a finite number >= 0",
+                )?;
+                value(
+                    &at,
+                    "time_horizon",
+                    a.time_horizon,
+                    positive(a.time_horizon),
+                    "a finite number > 0",
+                )?;
+                value(
+                    &at,
+                    "time_horizon_obst",
+                    a.time_horizon_obst,
+                    positive(a.time_horizon_obst),
+                    "a finite number > 0",
+                )?;
+            }
             let length = |location: String, field, found, expected| {
                 if found == expected {
                     Ok(())

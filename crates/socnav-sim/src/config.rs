@@ -317,19 +317,61 @@ fn check(
     }
 }
 
-fn positive(v: f64, field: &str) -> Result<(), ConfigError> {
-    check(v.is_finite() && v > 0.0, field, v, "a finite number > 0")
+/// The largest length a config may hold, metres: far beyond any scene, small enough that
+/// squared distances and sums of positions stay finite and exact enough in `f32` ORCA.
+pub const MAX_LENGTH: f64 = 1e4;
+/// The largest speed a config may hold, m/s.
+pub const MAX_SPEED: f64 = 100.0;
+/// The largest magnitude of a reward term: episode sums of it stay finite.
+pub const MAX_REWARD: f64 = 1e6;
+/// The largest ORCA time horizon, seconds.
+pub const MAX_HORIZON: f64 = 1e4;
+
+/// A length in `[0, MAX_LENGTH]` (`(0, MAX_LENGTH]` when `strict`).
+fn length(v: f64, field: &str, strict: bool) -> Result<(), ConfigError> {
+    let low_ok = if strict { v > 0.0 } else { v >= 0.0 };
+    check(
+        v.is_finite() && low_ok && v <= MAX_LENGTH,
+        field,
+        v,
+        if strict {
+            "a number in (0, 1e4] m"
+        } else {
+            "a number in [0, 1e4] m"
+        },
+    )
 }
 
-fn non_negative(v: f64, field: &str) -> Result<(), ConfigError> {
-    check(v.is_finite() && v >= 0.0, field, v, "a finite number >= 0")
+/// A speed in `[0, MAX_SPEED]` (`(0, MAX_SPEED]` when `strict`).
+fn speed(v: f64, field: &str, strict: bool) -> Result<(), ConfigError> {
+    let low_ok = if strict { v > 0.0 } else { v >= 0.0 };
+    check(
+        v.is_finite() && low_ok && v <= MAX_SPEED,
+        field,
+        v,
+        if strict {
+            "a number in (0, 100] m/s"
+        } else {
+            "a number in [0, 100] m/s"
+        },
+    )
+}
+
+/// A reward term of magnitude at most [`MAX_REWARD`].
+fn magnitude(v: f64, field: &str) -> Result<(), ConfigError> {
+    check(
+        v.is_finite() && v.abs() <= MAX_REWARD,
+        field,
+        v,
+        "a number in [-1e6, 1e6]",
+    )
 }
 
 impl EnvConfig {
     /// Parses TOML text and validates it.
     pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
         let config: EnvConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            message: e.to_string(),
+            message: crate::error::shorten_message(&e.to_string()),
         })?;
         config.validate()?;
         Ok(config)
@@ -337,10 +379,7 @@ impl EnvConfig {
 
     /// Reads, parses and validates a TOML file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let text = crate::error::read_config_text(path)?;
         Self::from_toml_str(&text).map_err(|e| e.in_file(path))
     }
 
@@ -352,7 +391,12 @@ impl EnvConfig {
     /// Checks every value against its allowed range; the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let e = &self.env;
-        positive(e.time_step, "env.time_step")?;
+        check(
+            e.time_step.is_finite() && e.time_step > 0.0 && e.time_step <= 10.0,
+            "env.time_step",
+            e.time_step,
+            "a number in (0, 10] s",
+        )?;
         check(
             e.time_limit.is_finite() && e.time_limit > 1.0 + e.time_step,
             "env.time_limit",
@@ -385,27 +429,20 @@ impl EnvConfig {
         )?;
 
         let r = &self.reward;
+        magnitude(r.success_reward, "reward.success_reward")?;
+        magnitude(r.collision_penalty, "reward.collision_penalty")?;
+        length(r.discomfort_dist, "reward.discomfort_dist", false)?;
         check(
-            r.success_reward.is_finite(),
-            "reward.success_reward",
-            r.success_reward,
-            "a finite number",
-        )?;
-        check(
-            r.collision_penalty.is_finite(),
-            "reward.collision_penalty",
-            r.collision_penalty,
-            "a finite number",
-        )?;
-        non_negative(r.discomfort_dist, "reward.discomfort_dist")?;
-        non_negative(
-            r.discomfort_penalty_factor,
+            r.discomfort_penalty_factor.is_finite()
+                && (0.0..=MAX_REWARD).contains(&r.discomfort_penalty_factor),
             "reward.discomfort_penalty_factor",
+            r.discomfort_penalty_factor,
+            "a number in [0, 1e6]",
         )?;
 
         let s = &self.sim;
-        positive(s.square_width, "sim.square_width")?;
-        positive(s.circle_radius, "sim.circle_radius")?;
+        length(s.square_width, "sim.square_width", true)?;
+        length(s.circle_radius, "sim.circle_radius", true)?;
         check(
             s.human_num <= 1000,
             "sim.human_num",
@@ -414,12 +451,22 @@ impl EnvConfig {
         )?;
 
         let h = &self.humans;
-        positive(h.radius, "humans.radius")?;
-        non_negative(h.v_pref, "humans.v_pref")?;
+        length(h.radius, "humans.radius", true)?;
+        if h.policy == HumanPolicyKind::Static {
+            speed(h.v_pref, "humans.v_pref", false)?;
+        } else {
+            check(
+                h.v_pref.is_finite() && h.v_pref > 0.0 && h.v_pref <= MAX_SPEED,
+                "humans.v_pref",
+                h.v_pref,
+                "a number in (0, 100] m/s for moving humans (humans.policy = \"static\" \
+                 for a crowd that stands still)",
+            )?;
+        }
 
         let rb = &self.robot;
-        positive(rb.radius, "robot.radius")?;
-        positive(rb.v_pref, "robot.v_pref")?;
+        length(rb.radius, "robot.radius", true)?;
+        speed(rb.v_pref, "robot.v_pref", true)?;
         check(
             rb.max_rotation.is_finite()
                 && rb.max_rotation > 0.0
@@ -430,17 +477,36 @@ impl EnvConfig {
         )?;
 
         let o = &self.orca;
-        non_negative(o.neighbor_dist, "orca.neighbor_dist")?;
         check(
-            o.max_neighbors <= 1000,
+            o.neighbor_dist.is_finite() && o.neighbor_dist > 0.0 && o.neighbor_dist <= MAX_LENGTH,
+            "orca.neighbor_dist",
+            o.neighbor_dist,
+            "a number in (0, 1e4] m (at 0 no human sees another: use humans.policy = \
+             \"linear\" for humans that avoid nobody)",
+        )?;
+        check(
+            (1..=1000).contains(&o.max_neighbors),
             "orca.max_neighbors",
             o.max_neighbors,
-            "0..=1000",
+            "1..=1000 (at 0 no human avoids another: use humans.policy = \"linear\" for \
+             humans that avoid nobody)",
         )?;
-        positive(o.time_horizon, "orca.time_horizon")?;
-        positive(o.time_horizon_obst, "orca.time_horizon_obst")?;
-        non_negative(o.radius_margin, "orca.radius_margin")?;
-        non_negative(o.others_max_speed, "orca.others_max_speed")?;
+        check(
+            o.time_horizon.is_finite() && o.time_horizon > 0.0 && o.time_horizon <= MAX_HORIZON,
+            "orca.time_horizon",
+            o.time_horizon,
+            "a number in (0, 1e4] s",
+        )?;
+        check(
+            o.time_horizon_obst.is_finite()
+                && o.time_horizon_obst > 0.0
+                && o.time_horizon_obst <= MAX_HORIZON,
+            "orca.time_horizon_obst",
+            o.time_horizon_obst,
+            "a number in (0, 1e4] s",
+        )?;
+        length(o.radius_margin, "orca.radius_margin", false)?;
+        speed(o.others_max_speed, "orca.others_max_speed", false)?;
 
         self.obstacle_set()?;
         Ok(())

@@ -15,8 +15,18 @@ pub enum ConfigError {
         /// The I/O error.
         source: std::io::Error,
     },
+    /// The file is larger than any configuration ([`MAX_CONFIG_BYTES`]).
+    #[error(
+        "config file {path} is {bytes} bytes; a config file is at most {MAX_CONFIG_BYTES} bytes"
+    )]
+    TooLarge {
+        /// The file.
+        path: String,
+        /// Its size.
+        bytes: u64,
+    },
     /// The text is not valid TOML for this schema (unknown key, wrong type, ...).
-    #[error("invalid config: {message}")]
+    #[error("not a valid config: {message}")]
     Parse {
         /// The parser's message, naming the key and line.
         message: String,
@@ -49,6 +59,50 @@ impl ConfigError {
             inner: Box::new(self),
         }
     }
+}
+
+/// The largest configuration file read (1 MiB): every real config is a few KiB, and a
+/// parser's message quotes the offending line, so a bound keeps errors readable.
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// Reads a configuration file of at most [`MAX_CONFIG_BYTES`] as UTF-8 text.
+pub fn read_config_text(path: &Path) -> Result<String, ConfigError> {
+    let io = |source| ConfigError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let bytes = std::fs::metadata(path).map_err(io)?.len();
+    if bytes > MAX_CONFIG_BYTES {
+        return Err(ConfigError::TooLarge {
+            path: path.display().to_string(),
+            bytes,
+        });
+    }
+    std::fs::read_to_string(path).map_err(io)
+}
+
+/// A parser's message with every line cut to 200 characters (a value quoted in it may be
+/// megabytes long) and at most 20 lines.
+pub fn shorten_message(message: &str) -> String {
+    const LINE: usize = 200;
+    let mut out = String::new();
+    for (i, line) in message.lines().enumerate() {
+        if i == 20 {
+            out.push_str("...\n");
+            break;
+        }
+        let mut cut = line.len().min(LINE);
+        while !line.is_char_boundary(cut) {
+            cut -= 1;
+        }
+        out.push_str(&line[..cut]);
+        if cut < line.len() {
+            out.push_str(&format!("... ({} more bytes)", line.len() - cut));
+        }
+        out.push('\n');
+    }
+    out.truncate(out.trim_end().len());
+    out
 }
 
 /// A scene that could not be sampled.

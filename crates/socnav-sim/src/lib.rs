@@ -36,7 +36,7 @@ pub use config::{EnvConfig, HumanPolicyKind, Kinematics, ScenarioKind};
 pub use crowd::Human;
 pub use env::{CaseId, CrowdEnv, Phase, ResetOptions};
 pub use episode::{EpisodeLog, PolicyInfo};
-pub use error::{ConfigError, ScenarioError};
+pub use error::{ConfigError, MAX_CONFIG_BYTES, ScenarioError, read_config_text, shorten_message};
 pub use geometry::Vec2;
 pub use obstacles::Obstacles;
 pub use outcome::{Collider, Outcome};

@@ -32,7 +32,21 @@ impl Obstacles {
     /// Validates the polygons; the error names `obstacles[i].vertices` and what is allowed.
     pub fn new(polygons: Vec<Vec<Vec2>>) -> Result<Self, ConfigError> {
         let mut probe = Simulator::new(0.25);
+        if polygons.len() > 1000 {
+            return Err(ConfigError::OutOfRange {
+                field: "obstacles".into(),
+                value: format!("{} polygons", polygons.len()),
+                allowed: "at most 1000 polygons".into(),
+            });
+        }
         for (i, poly) in polygons.iter().enumerate() {
+            if poly.len() > 1000 {
+                return Err(invalid(
+                    i,
+                    format!("{} vertices", poly.len()),
+                    "at most 1000 vertices",
+                ));
+            }
             if poly.len() < 3 {
                 return Err(invalid(
                     i,
@@ -42,6 +56,14 @@ impl Obstacles {
             }
             if !poly.iter().all(|v| v.is_finite()) {
                 return Err(invalid(i, "a non-finite coordinate", "finite coordinates"));
+            }
+            let limit = crate::config::MAX_LENGTH;
+            if let Some(v) = poly.iter().find(|v| v.x.abs() > limit || v.y.abs() > limit) {
+                return Err(invalid(
+                    i,
+                    format!("the vertex [{}, {}]", v.x, v.y),
+                    "coordinates in [-1e4, 1e4] m",
+                ));
             }
             if signed_area2(poly) <= 0.0 {
                 return Err(invalid(
