@@ -153,6 +153,9 @@ pub(crate) fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
 
 /// `socnav demos`.
 pub fn demos(args: DemosArgs) -> anyhow::Result<()> {
+    if args.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
     let map = load_map(&args.map)?;
     let l = layout(args.layout);
     let params = expert_params(&args.expert)?;
@@ -257,6 +260,9 @@ pub(crate) fn load_ensemble(models: &[std::path::PathBuf]) -> anyhow::Result<SlE
 }
 
 fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
+    if a.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
     let map = load_map(&a.map)?;
     let mut c: Box<dyn GoalController> = match (a.policy, a.model.as_slice()) {
         (GoalPolicy::Sl, models) if models.len() > 1 => Box::new(load_ensemble(models)?),

@@ -33,7 +33,8 @@ pub struct PlayArgs {
     /// Demonstration file to write (JSON Lines; one line per frame).
     #[arg(long, value_name = "FILE", default_value = "demos-human.jsonl")]
     pub output: PathBuf,
-    /// Episodes to play (a new one starts after each goal, collision or timeout; q quits).
+    /// Episodes to play, at least 1 (a new one starts after each goal, collision or
+    /// timeout; q quits).
     #[arg(long, default_value_t = 5)]
     pub episodes: u32,
     /// First episode seed (episode k uses seed + k, wrapping past u64::MAX).
@@ -46,7 +47,8 @@ pub struct PlayArgs {
     #[arg(long, default_value_t = 200)]
     pub frame_ms: u64,
     /// Play these keys without a terminal, one character per frame: u(p) d(own) l(eft)
-    /// r(ight) s(top) q(uit), `.` for a frame without a key.
+    /// r(ight) s(top) q(uit), `.` for a frame without a key; any other character is
+    /// refused (naming it and its position).
     #[arg(long, value_name = "KEYS")]
     pub script: Option<String>,
 }
@@ -161,6 +163,22 @@ fn parse_samples(s: &str) -> Result<(usize, usize), String> {
             .map_err(|e| format!("{s:?}: {t:?} is not a count ({e})"))
     };
     Ok((n(v)?, n(w)?))
+}
+
+/// `X,Y`: two finite numbers (spaces around them allowed), each within +-1e6.
+pub(crate) fn parse_xy(s: &str) -> Result<(f64, f64), String> {
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| format!("{s:?}: expected X,Y, e.g. 5,0 or -1,2"))?;
+    let n = |t: &str| match t.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v.abs() <= socnav_goal::bridge::MAX_POSITION => Ok(v),
+        Ok(v) => Err(format!(
+            "{s:?}: {v} is out of range (allowed finite values within +-{})",
+            socnav_goal::bridge::MAX_POSITION
+        )),
+        Err(e) => Err(format!("{s:?}: {t:?} is not a number ({e}); expected X,Y")),
+    };
+    Ok((n(x)?, n(y)?))
 }
 
 impl Default for ExpertArgs {
@@ -384,9 +402,10 @@ pub struct GoalBridgeArgs {
     /// Model file.
     #[arg(long, value_name = "FILE")]
     pub model: PathBuf,
-    /// Goal position `X,Y` in the odometry frame, metres (otherwise the goal topic sets it).
-    #[arg(long, value_name = "X,Y", value_delimiter = ',', num_args = 2)]
-    pub goal: Option<Vec<f64>>,
+    /// Goal position `X,Y` in the odometry frame, metres, finite within +-1e6 (otherwise
+    /// the goal topic sets it), e.g. `--goal 5,0`, `--goal -1,2` or `--goal=-1.5,2`.
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = parse_xy)]
+    pub goal: Option<(f64, f64)>,
     /// Stop (publish zero velocity) within this distance of the goal, metres, in (0, 10].
     #[arg(long, default_value_t = 0.1, value_name = "M")]
     pub goal_tolerance: f64,
@@ -440,6 +459,24 @@ mod tests {
         assert_eq!(parse_samples("6x11"), Ok((6, 11)));
         assert_eq!(parse_samples(" 8 x 21 "), Ok((8, 21)));
         assert!(parse_samples("611").unwrap_err().contains("expected VxW"));
+        assert_eq!(super::parse_xy("5,0"), Ok((5.0, 0.0)));
+        assert_eq!(super::parse_xy("-1, 2.5"), Ok((-1.0, 2.5)));
+        assert!(super::parse_xy("5").unwrap_err().contains("expected X,Y"));
+        assert!(
+            super::parse_xy("1e308,0")
+                .unwrap_err()
+                .contains("out of range")
+        );
+        assert!(
+            super::parse_xy("nan,0")
+                .unwrap_err()
+                .contains("out of range")
+        );
+        assert!(
+            super::parse_xy("1,2,3")
+                .unwrap_err()
+                .contains("not a number")
+        );
         assert!(
             parse_samples("6xq")
                 .unwrap_err()

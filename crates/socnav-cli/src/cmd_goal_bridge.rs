@@ -5,12 +5,17 @@
 //! completed sensor frame; the subscriptions are sent first. Message handling lives in
 //! `socnav_goal::bridge`; this module adds the controller, the goal tolerance and the
 //! loopback mode, which drives a simulated robot through the very same messages.
+//!
+//! Safety: every input line the bridge cannot drive from (not UTF-8, not JSON, wrong
+//! fields, a scan or range without a usable reading, a missing or stale pose, no goal)
+//! publishes a zero `Twist` and prints the reason on stderr (once while it repeats);
+//! see `socnav_goal::bridge` for the rules and bounds.
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal::load_map;
 use crate::cmd_goal_args::{GoalBridgeArgs, GoalPolicy};
 use anyhow::{Context, bail};
-use socnav_goal::bridge::{loopback, twist_line};
+use socnav_goal::bridge::{BridgeReply, MAX_LINE_BYTES, loopback, twist_line};
 use socnav_goal::{
     Bridge, BridgeConfig, BridgeError, Command, DriveLimits, GoalOutcome, GoalWorld, Observation,
     SensorLayout, SensorProfile,
@@ -69,11 +74,14 @@ fn driver(a: &GoalBridgeArgs) -> anyhow::Result<Driver> {
             layout.angles.len()
         );
     }
-    let goal = match a.goal.as_deref() {
+    let goal = match a.goal {
         None => None,
-        Some([x, y]) if x.is_finite() && y.is_finite() => Some(Vec2::new(*x, *y)),
-        Some(g) => bail!("--goal {g:?}: needs two finite numbers X,Y"),
+        Some((x, y)) if x.is_finite() && y.is_finite() => Some(Vec2::new(x, y)),
+        Some((x, y)) => bail!("--goal {x},{y}: needs two finite numbers X,Y"),
     };
+    if a.loopback.is_some() && a.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
     Ok(Driver {
         controller,
         config: BridgeConfig {
@@ -123,22 +131,62 @@ impl Bridges {
         self.0[0].goal()
     }
 
-    /// Every bridge handles `line`; the observations (one per layout) when a frame is done.
-    fn handle(&mut self, line: &str) -> Result<Option<Vec<Observation>>, BridgeError> {
-        let results: Vec<_> = self.0.iter_mut().map(|b| b.handle(line)).collect();
-        let mut obs = Vec::with_capacity(results.len());
-        for r in results {
-            match r? {
-                Some(o) => obs.push(o),
-                None => return Ok(None),
+    /// Every bridge handles `line`: the observations (one per layout) when a usable frame
+    /// is done, `Err` (stop) when any bridge cannot use the line, `Ok(None)` otherwise.
+    fn handle(&mut self, line: &[u8]) -> Result<Option<Vec<Observation>>, BridgeError> {
+        let replies: Vec<_> = self.0.iter_mut().map(|b| b.handle_bytes(line)).collect();
+        let mut obs = Vec::with_capacity(replies.len());
+        let mut quiet = false;
+        for r in replies {
+            match r {
+                BridgeReply::Stop(e) => return Err(e),
+                BridgeReply::Drive(o) => obs.push(o),
+                BridgeReply::Quiet => quiet = true,
             }
         }
-        Ok(Some(obs))
+        Ok((!quiet).then_some(obs))
     }
 }
 
-/// Runs the bridge over `input` until it ends; returns the commands sent.
-fn run<R: BufRead, W: Write>(d: &mut Driver, input: R, mut out: W) -> anyhow::Result<u64> {
+/// Reads one line (up to and without `\n`) into `buf`, keeping at most `max` bytes (the
+/// rest of a longer line is read and dropped). `Ok(None)` at the end of the input, else
+/// whether the line was cut.
+fn read_line_limited<R: BufRead>(
+    r: &mut R,
+    buf: &mut Vec<u8>,
+    max: usize,
+) -> std::io::Result<Option<bool>> {
+    buf.clear();
+    let (mut any, mut cut) = (false, false);
+    loop {
+        let chunk = match r.fill_buf() {
+            Ok(c) => c,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e),
+        };
+        if chunk.is_empty() {
+            return Ok(any.then_some(cut));
+        }
+        any = true;
+        let (part, done) = match chunk.iter().position(|&b| b == b'\n') {
+            Some(i) => (&chunk[..i], Some(i + 1)),
+            None => (chunk, None),
+        };
+        let room = max.saturating_sub(buf.len());
+        cut |= part.len() > room;
+        buf.extend_from_slice(&part[..part.len().min(room)]);
+        let used = done.unwrap_or(chunk.len());
+        r.consume(used);
+        if done.is_some() {
+            return Ok(Some(cut));
+        }
+    }
+}
+
+/// Runs the bridge over `input` until it ends; returns the commands sent (zero-velocity
+/// stops included). Every line that cannot be used stops the robot with its reason on
+/// stderr (printed again only when the reason changes or after the robot drove).
+fn run<R: BufRead, W: Write>(d: &mut Driver, mut input: R, mut out: W) -> anyhow::Result<u64> {
     let mut bridge = Bridges::new(d, d.goal)?;
     for l in bridge.opening_lines() {
         writeln!(out, "{l}")?;
@@ -147,31 +195,54 @@ fn run<R: BufRead, W: Write>(d: &mut Driver, input: R, mut out: W) -> anyhow::Re
     d.controller.start();
     let mut goal = bridge.goal();
     let mut sent = 0;
-    for (n, line) in input.lines().enumerate() {
-        let line = line.context("reading stdin")?;
-        if line.trim().is_empty() {
+    let mut last_stop: Option<String> = None;
+    let mut buf = Vec::new();
+    let mut n = 0u64;
+    while let Some(cut) =
+        read_line_limited(&mut input, &mut buf, MAX_LINE_BYTES).context("reading stdin")?
+    {
+        n += 1;
+        let handled = if cut {
+            Err(BridgeError::Encoding {
+                problem: format!("longer than {MAX_LINE_BYTES} bytes: skipped"),
+            })
+        } else if buf.trim_ascii().is_empty() {
             continue;
-        }
-        let handled = bridge.handle(&line);
+        } else {
+            bridge.handle(&buf)
+        };
         if bridge.goal() != goal {
             // A new goal starts a new run: forget the previous frame (reading changes,
             // last command), as at the start of an episode.
             goal = bridge.goal();
             d.controller.start();
         }
-        let obs = match handled {
-            Ok(Some(obs)) => obs,
+        let cmd = match handled {
             Ok(None) => continue,
-            Err(e) => {
-                // A robot keeps talking: a bad message is reported and skipped.
-                eprintln!("line {}: {e}", n + 1);
-                continue;
+            Ok(Some(obs)) => {
+                last_stop = None;
+                let c = if obs[0].goal_distance <= d.tolerance {
+                    Command { v: 0.0, omega: 0.0 }
+                } else {
+                    d.controller.act_observed(&obs, d.limits)
+                };
+                if c.v.is_finite() && c.omega.is_finite() {
+                    c
+                } else {
+                    eprintln!("line {n}: stop: the controller gave {c:?}");
+                    Command { v: 0.0, omega: 0.0 }
+                }
             }
-        };
-        let cmd = if obs[0].goal_distance <= d.tolerance {
-            Command { v: 0.0, omega: 0.0 }
-        } else {
-            d.controller.act_observed(&obs, d.limits)
+            Err(e) => {
+                // A robot keeps talking: a bad message is reported and skipped, and
+                // without a usable reading the only safe command is to stop.
+                let why = e.to_string();
+                if last_stop.as_deref() != Some(why.as_str()) {
+                    eprintln!("line {n}: stop: {why}");
+                    last_stop = Some(why);
+                }
+                Command { v: 0.0, omega: 0.0 }
+            }
         };
         writeln!(out, "{}", twist_line(&d.config.cmd_topic, cmd))?;
         out.flush()?;
@@ -204,15 +275,17 @@ fn loopback_episode(
     let mut bridge = Bridges::new(d, None)?;
     d.controller.start();
     let c = d.config.clone();
+    // Beyond the map's diagonal nothing is out of range: every beam returns.
+    let range_max = socnav_goal::distance_scale(map) + 1.0;
     let mut steps = 0;
     while !world.outcome.is_terminal() {
         let mut cmd = None;
         for line in [
             loopback::odometry_line(&world, &c.odom_topic),
             loopback::goal_line(&world, &c.goal_topic),
-            loopback::scan_line(&world, &c.scan_topic, 360, 10.0),
+            loopback::scan_line(&world, &c.scan_topic, 360, range_max),
         ] {
-            if let Some(obs) = bridge.handle(&line)? {
+            if let Some(obs) = bridge.handle(line.as_bytes())? {
                 let chosen = d.controller.act_observed(&obs, d.limits);
                 cmd = Some(command_of(&twist_line(&c.cmd_topic, chosen))?);
             }
@@ -286,20 +359,28 @@ mod tests {
     fn stdin_messages_get_subscriptions_first_then_one_twist_per_scan() {
         let map = load_map(&root().join("maps/open.toml")).unwrap();
         let world = GoalWorld::new(Arc::clone(&map), 1_000_000);
-        let input = [
-            loopback::scan_line(&world, "/scan", 360, 10.0), // before the pose: no command
+        let mut input = [
+            loopback::scan_line(&world, "/scan", 360, 20.0), // before the pose: stop
             loopback::odometry_line(&world, "/odom"),
             loopback::goal_line(&world, "/goal_pose"),
-            "garbage".to_string(), // reported and skipped
-            loopback::scan_line(&world, "/scan", 360, 10.0),
+            "garbage".to_string(), // reported, skipped, stop
         ]
-        .join("\n");
+        .join("\n")
+        .into_bytes();
+        input.extend_from_slice(b"\n\xff\xfe not UTF-8\n\n"); // stop; an empty line is ignored
+        input.extend_from_slice(loopback::scan_line(&world, "/scan", 360, 20.0).as_bytes());
         let mut d = driver(&args(GoalPolicy::Dqn, "models/goal-dqn.safetensors")).unwrap();
         let mut out = Vec::new();
-        let sent = run(&mut d, input.as_bytes(), &mut out).unwrap();
-        assert_eq!(sent, 1);
+        let sent = run(&mut d, input.as_slice(), &mut out).unwrap();
+        assert_eq!(sent, 4);
         let text = String::from_utf8(out).unwrap();
         let lines: Vec<&str> = text.lines().collect();
+        let twists: Vec<Command> = lines
+            .iter()
+            .filter(|l| l.contains("/cmd_vel") && l.contains("publish"))
+            .map(|l| command_of(l).unwrap())
+            .collect();
+        assert_eq!(twists[..3], [Command { v: 0.0, omega: 0.0 }; 3]);
         assert!(lines[0].contains("\"subscribe\"") && lines[0].contains("/odom"));
         assert!(
             lines
@@ -311,6 +392,27 @@ mod tests {
             (0.0..=1.0).contains(&cmd.v) && cmd.omega.abs() <= 2.0,
             "{cmd:?}"
         );
+    }
+
+    #[test]
+    fn long_lines_are_cut_and_the_rest_of_the_input_still_read() {
+        let mut input: &[u8] = b"abcdef\nxy\nlast";
+        let mut buf = Vec::new();
+        assert_eq!(
+            read_line_limited(&mut input, &mut buf, 3).unwrap(),
+            Some(true)
+        );
+        assert_eq!(buf, b"abc");
+        assert_eq!(
+            read_line_limited(&mut input, &mut buf, 3).unwrap(),
+            Some(false)
+        );
+        assert_eq!(buf, b"xy");
+        assert_eq!(
+            read_line_limited(&mut input, &mut buf, 3).unwrap(),
+            Some(true)
+        );
+        assert_eq!(read_line_limited(&mut input, &mut buf, 3).unwrap(), None);
     }
 
     #[test]

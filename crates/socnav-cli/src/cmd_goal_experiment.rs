@@ -37,6 +37,9 @@ struct Paired {
 
 /// `socnav experiment goal-seeking`.
 pub fn goal_seeking(a: GoalExperimentArgs) -> anyhow::Result<()> {
+    if a.episodes == 0 {
+        anyhow::bail!("--episodes must be at least 1");
+    }
     std::fs::create_dir_all(&a.output)
         .with_context(|| format!("creating {}", a.output.display()))?;
     let mut policies = vec![
@@ -52,7 +55,8 @@ pub fn goal_seeking(a: GoalExperimentArgs) -> anyhow::Result<()> {
         .map(|p| load_map(p))
         .collect::<Result<_, _>>()?;
     let pb = bar(
-        a.episodes * (maps.len() * policies.len()) as u64,
+        a.episodes
+            .saturating_mul((maps.len() * policies.len()) as u64),
         "episodes",
     );
     let t0 = std::time::Instant::now();
@@ -66,7 +70,7 @@ pub fn goal_seeking(a: GoalExperimentArgs) -> anyhow::Result<()> {
             let results: Vec<EpisodeResult> = (0..a.episodes)
                 .map(|k| {
                     pb.inc(1);
-                    run_episode(map, a.seed + k, c.as_mut(), None)
+                    run_episode(map, a.seed.wrapping_add(k), c.as_mut(), None)
                 })
                 .collect();
             for r in &results {
@@ -181,7 +185,7 @@ fn markdown(
         "{} episodes per map and controller, seeds {}..{} (same start, goal and dynamic obstacles for every controller); SL model `{}`, DQN model `{}`; {:.0} s.\n",
         a.episodes,
         a.seed,
-        a.seed + a.episodes,
+        a.seed.wrapping_add(a.episodes),
         a.sl.display(),
         a.dqn.display(),
         secs

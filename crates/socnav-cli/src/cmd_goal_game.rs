@@ -28,7 +28,7 @@ pub enum Key {
 
 impl Key {
     /// Keys of a script: `u` `d` `l` `r` `s` `q`; `.` (or any other character) is a
-    /// frame without a key.
+    /// frame without a key. [`parse_script`] refuses the other characters.
     pub fn from_script(c: char) -> Option<Key> {
         match c {
             'u' => Some(Key::Up),
@@ -40,6 +40,27 @@ impl Key {
             _ => None,
         }
     }
+}
+
+/// The keys a `--script` may hold.
+pub const SCRIPT_KEYS: &str =
+    "u (up), d (down), l (left), r (right), s (stop), q (quit), . (a frame without a key)";
+
+/// A `--script` string, one frame per character: `Some(key)` or `None` for `.`; any
+/// other character is refused naming it, its position (1-based) and the allowed keys.
+pub fn parse_script(script: &str) -> Result<Vec<Option<Key>>, String> {
+    script
+        .chars()
+        .enumerate()
+        .map(|(i, c)| match (c, Key::from_script(c)) {
+            (_, Some(k)) => Ok(Some(k)),
+            ('.', None) => Ok(None),
+            (c, None) => Err(format!(
+                "--script: unknown key {c:?} at position {}: allowed {SCRIPT_KEYS}",
+                i + 1
+            )),
+        })
+        .collect()
 }
 
 /// One playing session.
@@ -71,6 +92,9 @@ impl Game {
         seed: u64,
         output: &Path,
     ) -> anyhow::Result<Self> {
+        if episodes == 0 {
+            anyhow::bail!("--episodes must be at least 1");
+        }
         let writer = DemoWriter::create(output, &demo_header(&map, &layout, "human"))?;
         let world = GoalWorld::new(Arc::clone(&map), seed);
         Ok(Self {
@@ -79,7 +103,7 @@ impl Game {
             layout,
             writer,
             episode: 0,
-            episodes: episodes.max(1),
+            episodes,
             seed,
             v: 0.0,
             turn: 0.0,
@@ -139,7 +163,10 @@ impl Game {
             if self.episode >= self.episodes {
                 self.finished = true;
             } else {
-                self.world = GoalWorld::new(Arc::clone(&self.map), self.seed + self.episode as u64);
+                self.world = GoalWorld::new(
+                    Arc::clone(&self.map),
+                    self.seed.wrapping_add(self.episode as u64),
+                );
             }
         }
         Ok(())
@@ -294,6 +321,32 @@ mod tests {
             demos.frames.iter().any(|f| f.omega != 0.0) && demos.frames.iter().any(|f| f.v > 0.5)
         );
         let _ = std::fs::remove_file(&path);
+    }
+
+    #[test]
+    fn scripts_with_unknown_keys_are_refused_naming_key_position_and_allowed_keys() {
+        assert_eq!(
+            parse_script("u.q").unwrap(),
+            [Some(Key::Up), None, Some(Key::Quit)]
+        );
+        let e = parse_script("uuxq").unwrap_err();
+        assert!(
+            e.contains("unknown key 'x' at position 3") && e.contains("u (up)"),
+            "{e}"
+        );
+        assert!(
+            parse_script("u u")
+                .unwrap_err()
+                .contains("' ' at position 2")
+        );
+        let path = std::env::temp_dir().join(format!("socnav-game-0-{}.jsonl", std::process::id()));
+        let e = Game::new(map(), SensorLayout::front3(), 0, 0, &path)
+            .err()
+            .unwrap();
+        assert!(
+            e.to_string().contains("--episodes must be at least 1"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -6,7 +6,7 @@
 
 use crate::cmd_goal::{layout, load_map};
 use crate::cmd_goal_args::PlayArgs;
-use crate::cmd_goal_game::{Game, Key};
+use crate::cmd_goal_game::{Game, Key, parse_script};
 use anyhow::Context;
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind};
 use ratatui::layout::{Constraint, Layout};
@@ -16,14 +16,20 @@ use std::time::{Duration, Instant};
 
 /// Runs the game.
 pub fn run(a: PlayArgs) -> anyhow::Result<()> {
+    let script = a
+        .script
+        .as_deref()
+        .map(parse_script)
+        .transpose()
+        .map_err(anyhow::Error::msg)?;
     let map = load_map(&a.map)?;
     let mut game = Game::new(map, layout(a.layout), a.episodes, a.seed, &a.output)?;
-    if let Some(script) = &a.script {
-        for c in script.chars() {
+    if let Some(script) = script {
+        for k in script {
             if game.finished {
                 break;
             }
-            if let Some(k) = Key::from_script(c) {
+            if let Some(k) = k {
                 game.key(k);
             }
             game.tick()?;

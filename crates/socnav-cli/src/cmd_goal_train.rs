@@ -74,6 +74,9 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
             "--policy sl needs --demos FILE... (record them with `socnav demos` or `socnav play`)"
         );
     }
+    if a.dagger_rounds > 0 && a.dagger_episodes == 0 {
+        bail!("--dagger-episodes must be at least 1 with --dagger-rounds");
+    }
     if a.dagger_members != 1 && a.dagger_rounds == 0 {
         bail!(
             "--dagger-members {} needs --dagger-rounds > 0 (to combine models trained apart, use `socnav goal ensemble`)",

@@ -20,7 +20,7 @@ pub struct DqnConfig {
     pub lr: f64,
     /// Discount per step (0.2 s). Default 0.98 (horizon of about 10 s).
     pub gamma: f64,
-    /// Replay capacity. Default 100000.
+    /// Replay capacity, batch..=1000000. Default 100000.
     pub replay: usize,
     /// Steps before learning starts. Default 2000.
     pub warmup: usize,
@@ -106,7 +106,14 @@ impl DqnConfig {
             self.gamma,
             "[0, 1)",
         )?;
-        check(self.replay >= self.batch, "replay", self.replay, ">= batch")?;
+        // The replay memory is allocated whole (two observations per slot): bounded so a
+        // typo cannot ask for gigabytes.
+        check(
+            self.replay >= self.batch && self.replay <= 1_000_000,
+            "replay",
+            self.replay,
+            "batch..=1000000",
+        )?;
         check(
             self.target_update >= 1,
             "target_update",
@@ -126,10 +133,10 @@ impl DqnConfig {
             "(0, 1]",
         )?;
         check(
-            self.eval_every >= 1 && self.eval_episodes >= 1,
+            self.eval_every >= 1 && (1..=100_000).contains(&self.eval_episodes),
             "eval_every/eval_episodes",
             format!("{}/{}", self.eval_every, self.eval_episodes),
-            ">= 1",
+            ">= 1 / 1..=100000",
         )?;
         let n = self.v_actions.len() * self.omega_actions.len();
         check(

@@ -64,7 +64,103 @@ pub struct DemoFrame {
     pub weight: Option<f32>,
 }
 
+/// Largest `distance_scale` of a demonstration header, metres (a map's diagonal; as
+/// `MAX_COORDINATE` bounds a map).
+pub const MAX_DISTANCE_SCALE: f64 = 1e6;
+/// Largest `v_max` of a demonstration header, m/s (as a map's `robot.v_max`).
+pub const MAX_V: f64 = 5.0;
+/// Largest `omega_max` of a demonstration header, rad/s (as a map's `robot.omega_max`).
+pub const MAX_OMEGA: f64 = 10.0;
+/// Largest training `weight` of a frame (DAgger's consequence weights are at most 101).
+pub const MAX_WEIGHT: f32 = 1e4;
+
+impl DemoHeader {
+    /// Checks the scales: `distance_scale` in (0, [`MAX_DISTANCE_SCALE`]], `v_max` in
+    /// (0, [`MAX_V`]], `omega_max` in (0, [`MAX_OMEGA`]] (the regressor divides by them).
+    pub fn check(&self, path: &str) -> Result<(), GoalError> {
+        for (field, v, max) in [
+            ("distance_scale", self.distance_scale, MAX_DISTANCE_SCALE),
+            ("v_max", self.v_max, MAX_V),
+            ("omega_max", self.omega_max, MAX_OMEGA),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= max) {
+                return Err(GoalError::field(
+                    path,
+                    format!("line 1 (header): {field}"),
+                    v,
+                    format!("(0, {max}]"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl DemoFrame {
+    /// Checks a frame of line `line` against its file's header: readings in
+    /// `[0, layout.range]`, goal distance in `[0, MAX_DISTANCE_SCALE]`, heading error
+    /// within +-4 pi, `|v| <= v_max` and `|omega| <= omega_max` (labels and executed
+    /// commands), weight finite in `[0, MAX_WEIGHT]`; every number finite.
+    pub fn check(&self, header: &DemoHeader, path: &str, line: usize) -> Result<(), GoalError> {
+        let err = |field: &str, v: String, allowed: String| {
+            Err(GoalError::field(
+                path,
+                format!("line {line}: {field}"),
+                v,
+                allowed,
+            ))
+        };
+        let o = &self.observation;
+        let range = header.layout.range;
+        if let Some((k, r)) = o
+            .readings
+            .iter()
+            .enumerate()
+            .find(|(_, r)| !(r.is_finite() && (0.0..=range + 1e-9).contains(*r)))
+        {
+            return err(
+                &format!("readings[{k}]"),
+                r.to_string(),
+                format!("[0, {range}] m (the layout's range)"),
+            );
+        }
+        let d = o.goal_distance;
+        if !(d.is_finite() && (0.0..=MAX_DISTANCE_SCALE).contains(&d)) {
+            return err(
+                "goal_distance",
+                d.to_string(),
+                format!("[0, {MAX_DISTANCE_SCALE}] m"),
+            );
+        }
+        let h = o.heading_error;
+        if !(h.is_finite() && h.abs() <= 4.0 * std::f64::consts::PI) {
+            return err("heading_error", h.to_string(), "within +-4 pi rad".into());
+        }
+        let mut commands = vec![
+            ("v", self.v, header.v_max),
+            ("omega", self.omega, header.omega_max),
+        ];
+        if let Some(c) = self.executed {
+            commands.push(("executed.v", c.v, header.v_max));
+            commands.push(("executed.omega", c.omega, header.omega_max));
+        }
+        for (field, v, max) in commands {
+            if !(v.is_finite() && v.abs() <= max * (1.0 + 1e-9) + 1e-9) {
+                return err(
+                    field,
+                    v.to_string(),
+                    format!("[-{max}, {max}] (the header's limit)"),
+                );
+            }
+        }
+        if let Some(w) = self.weight
+            && !(w.is_finite() && (0.0..=MAX_WEIGHT).contains(&w))
+        {
+            return err("weight", w.to_string(), format!("[0, {MAX_WEIGHT}]"));
+        }
+        Ok(())
+    }
+
     /// The command the robot executed in this frame.
     pub fn executed_command(&self) -> crate::Command {
         self.executed.unwrap_or(crate::Command {
@@ -151,6 +247,7 @@ impl Demos {
             .layout
             .validate()
             .map_err(|m| GoalError::field(&p, "layout", "invalid", m))?;
+        header.check(&p)?;
         let rays = header.layout.angles.len();
         let mut frames = Vec::new();
         for (i, line) in lines.enumerate() {
@@ -171,19 +268,7 @@ impl Demos {
                     format!("{rays} values (the header's layout)"),
                 ));
             }
-            let o = &f.observation;
-            if ![o.goal_distance, o.heading_error, f.v, f.omega]
-                .iter()
-                .chain(&o.readings)
-                .all(|v| v.is_finite())
-            {
-                return Err(GoalError::field(
-                    &p,
-                    format!("line {n}"),
-                    "non-finite number",
-                    "finite values",
-                ));
-            }
+            f.check(&header, &p, n)?;
             frames.push(f);
         }
         Ok(Self { header, frames })

@@ -6,6 +6,7 @@
 use crate::map::{Aabb, DynamicSpec, GoalMap};
 use crate::raycast::disc_overlaps_polygon;
 use socnav_orca::{AgentParams, AgentState, Simulator, Vector2};
+use socnav_sim::geometry::point_in_polygon;
 use socnav_sim::{NumpyRandom, Vec2};
 
 /// How one disc moves.
@@ -129,6 +130,51 @@ fn clear_of_static(bounds: Aabb, polygons: &[Vec<Vec2>], p: Vec2, r: f64) -> boo
 /// group's box can place its discs at all, so that [`roomiest_spot`] always finds one.
 pub(crate) fn region_has_room(region: Aabb, r: f64, bounds: Aabb, polygons: &[Vec<Vec2>]) -> bool {
     lattice(region).any(|p| clear_of_static(bounds, polygons, p, r))
+}
+
+/// The area, m², of `region` widened by `r` (and cut to `bounds`) that lies outside the
+/// static polygons: the most a group of discs starting in `region` can cover. Counted
+/// on a grid of at most about 1e5 cells.
+pub(crate) fn free_area_around(region: Aabb, r: f64, bounds: Aabb, polygons: &[Vec<Vec2>]) -> f64 {
+    let grown = Aabb {
+        min: Vec2::new(
+            (region.min.x - r).max(bounds.min.x),
+            (region.min.y - r).max(bounds.min.y),
+        ),
+        max: Vec2::new(
+            (region.max.x + r).min(bounds.max.x),
+            (region.max.y + r).min(bounds.max.y),
+        ),
+    };
+    let area = (grown.max.x - grown.min.x) * (grown.max.y - grown.min.y);
+    if area.is_nan() || area <= 0.0 {
+        return 0.0;
+    }
+    let near: Vec<&Vec<Vec2>> = polygons
+        .iter()
+        .filter(|p| {
+            p.iter().any(|v| v.x >= grown.min.x)
+                && p.iter().any(|v| v.x <= grown.max.x)
+                && p.iter().any(|v| v.y >= grown.min.y)
+                && p.iter().any(|v| v.y <= grown.max.y)
+        })
+        .collect();
+    // Cell centres of at most about 1e5 cells, 0.05 m where the box allows.
+    let (w, h) = (grown.max.x - grown.min.x, grown.max.y - grown.min.y);
+    let step = crate::map::GRID_CELL.max((area / 1e5).sqrt());
+    let (nx, ny) = ((w / step).ceil().max(1.0), (h / step).ceil().max(1.0));
+    let (sx, sy) = (w / nx, h / ny);
+    let mut free = 0usize;
+    for j in 0..ny as usize {
+        for i in 0..nx as usize {
+            let p = Vec2::new(
+                grown.min.x + (i as f64 + 0.5) * sx,
+                grown.min.y + (j as f64 + 0.5) * sy,
+            );
+            free += usize::from(!near.iter().any(|poly| point_in_polygon(p, poly)));
+        }
+    }
+    area * free as f64 / (nx * ny)
 }
 
 fn free_spot(

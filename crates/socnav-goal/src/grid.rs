@@ -50,22 +50,44 @@ impl OccupancyGrid {
                 }
             })
             .collect();
+        let centre = |i: usize, j: usize| {
+            Vec2::new(
+                bounds.min.x + (i as f64 + 0.5) * cell,
+                bounds.min.y + (j as f64 + 0.5) * cell,
+            )
+        };
         let mut blocked = vec![false; nx * ny];
         for j in 0..ny {
             for i in 0..nx {
-                let c = Vec2::new(
-                    bounds.min.x + (i as f64 + 0.5) * cell,
-                    bounds.min.y + (j as f64 + 0.5) * cell,
-                );
-                let wall = c.x - radius < bounds.min.x
+                let c = centre(i, j);
+                blocked[j * nx + i] = c.x - radius < bounds.min.x
                     || c.y - radius < bounds.min.y
                     || c.x + radius > bounds.max.x
                     || c.y + radius > bounds.max.y;
-                blocked[j * nx + i] = wall
-                    || polygons
-                        .iter()
-                        .zip(&boxes)
-                        .any(|(p, b)| b.contains(c) && disc_overlaps_polygon(c, radius, p));
+            }
+        }
+        // Each polygon marks only the cells of its inflated box (the same cells as testing
+        // every polygon at every cell, in time proportional to the boxes' area).
+        let index = |v: f64, lo: f64, n: usize| {
+            (((v - lo) / cell - 0.5).max(0.0) as usize).min(n.saturating_sub(1))
+        };
+        for (p, b) in polygons.iter().zip(&boxes) {
+            let (i0, i1) = (
+                index(b.min.x, bounds.min.x, nx),
+                index(b.max.x, bounds.min.x, nx) + 1,
+            );
+            let (j0, j1) = (
+                index(b.min.y, bounds.min.y, ny),
+                index(b.max.y, bounds.min.y, ny) + 1,
+            );
+            for j in j0..=j1.min(ny - 1) {
+                for i in i0..=i1.min(nx - 1) {
+                    let k = j * nx + i;
+                    if !blocked[k] {
+                        let c = centre(i, j);
+                        blocked[k] = b.contains(c) && disc_overlaps_polygon(c, radius, p);
+                    }
+                }
             }
         }
         Self {

@@ -77,9 +77,10 @@ pub struct RobotSpec {
     pub v_max: f64,
     /// Largest |omega|, rad/s, in (0, 10]. Default 2.
     pub omega_max: f64,
-    /// Simulation step, seconds, in (0, 1]. Default 0.2.
+    /// Simulation step, seconds, in [0.001, 1]. Default 0.2.
     pub time_step: f64,
-    /// Episode time limit, seconds, > 0. Default 60 (a 10 m room is crossed in about 12 s).
+    /// Episode time limit, seconds, in (0, 1e5] and at most [`MAX_EPISODE_STEPS`] steps.
+    /// Default 60 (a 10 m room is crossed in about 12 s).
     pub time_limit: f64,
 }
 
@@ -297,6 +298,25 @@ pub const GRID_CELL: f64 = 0.05;
 /// exhausting memory or overflowing the cell count.
 pub const MAX_GRID_CELLS: f64 = 5e7;
 
+/// Largest `|x|`, `|y|` of any point of a map (bounds, and so everything inside them),
+/// metres: far beyond any room, small enough that 0.05 m still counts in an `f64`.
+pub const MAX_COORDINATE: f64 = 1e6;
+
+/// Most steps of an episode (`robot.time_limit / robot.time_step`).
+pub const MAX_EPISODE_STEPS: f64 = 1e6;
+
+/// Most static polygons of a map (`obstacles` plus the rectangles of a `static_map`).
+pub const MAX_POLYGONS: usize = 20_000;
+
+/// Most vertices of one polygon.
+pub const MAX_VERTICES: usize = 1000;
+
+/// Most `[[dynamic]]` groups of a map.
+pub const MAX_DYNAMIC_GROUPS: usize = 50;
+
+/// Most points of a `waypoints` loop.
+pub const MAX_WAYPOINTS: usize = 1000;
+
 fn check_box(path: &str, field: &str, b: Aabb, within: Option<Aabb>) -> Result<(), GoalError> {
     let finite = [b.min.x, b.min.y, b.max.x, b.max.y]
         .iter()
@@ -338,10 +358,16 @@ fn check_range(
         Ok(())
     } else {
         let bracket = if open_lo { "(" } else { "[" };
+        // Huge and tiny values in exponent form (Display would write 300 digits).
+        let shown = if v != 0.0 && !(1e-6..1e16).contains(&v.abs()) {
+            format!("{v:e}")
+        } else {
+            v.to_string()
+        };
         Err(GoalError::field(
             path,
             field,
-            v,
+            shown,
             format!("{bracket}{lo}, {hi}]"),
         ))
     }
@@ -367,7 +393,17 @@ impl GoalMap {
         if let Some(yaml) = &file.static_map {
             let ros = ros_map::RosMap::load(&base.join(yaml))?;
             image_bounds = Some(ros.extent());
-            polygons_raw.extend(ros.obstacle_polygons());
+            let rects = ros.obstacle_polygons_at_most(MAX_POLYGONS).ok_or_else(|| {
+                GoalError::field(
+                    path,
+                    "static_map",
+                    format!("{yaml}: more than {MAX_POLYGONS} occupied rectangles"),
+                    format!(
+                        "an image whose occupied cells merge into at most {MAX_POLYGONS} rectangles"
+                    ),
+                )
+            })?;
+            polygons_raw.extend(rects);
         }
         let bounds = match (file.bounds, image_bounds) {
             (Some(b), _) => Aabb::from_spec(b.min, b.max),
@@ -407,26 +443,50 @@ impl GoalMap {
                 ),
             ));
         }
+        if [bounds.min.x, bounds.min.y, bounds.max.x, bounds.max.y]
+            .iter()
+            .any(|v| v.abs() > MAX_COORDINATE)
+        {
+            return Err(GoalError::field(
+                path,
+                "bounds",
+                format!(
+                    "min {:?} max {:?}",
+                    [bounds.min.x, bounds.min.y],
+                    [bounds.max.x, bounds.max.y]
+                ),
+                format!("corners within +-{MAX_COORDINATE} m"),
+            ));
+        }
         let r = &file.robot;
         check_range(path, "robot.radius", r.radius, 0.0, 2.0, true)?;
         check_range(path, "robot.v_max", r.v_max, 0.0, 5.0, true)?;
         check_range(path, "robot.v_min", r.v_min, -r.v_max, r.v_max, false)?;
         check_range(path, "robot.omega_max", r.omega_max, 0.0, 10.0, true)?;
-        check_range(path, "robot.time_step", r.time_step, 0.0, 1.0, true)?;
+        check_range(path, "robot.time_step", r.time_step, 0.001, 1.0, false)?;
         check_range(path, "robot.time_limit", r.time_limit, 0.0, 1e5, true)?;
+        if r.time_limit / r.time_step > MAX_EPISODE_STEPS {
+            return Err(GoalError::field(
+                path,
+                "robot.time_limit",
+                format!("{} s at {} s steps", r.time_limit, r.time_step),
+                format!("at most {MAX_EPISODE_STEPS:.0} steps (time_limit / time_step)"),
+            ));
+        }
         let start = Aabb::from_spec(file.start.min, file.start.max);
         check_box(path, "start", start, Some(bounds))?;
         let pi = std::f64::consts::PI;
         let start_heading = file.start.heading.unwrap_or([-pi, pi]);
-        if !(start_heading[0].is_finite()
-            && start_heading[1].is_finite()
+        if !(start_heading
+            .iter()
+            .all(|h| h.is_finite() && h.abs() <= 4.0 * pi)
             && start_heading[0] <= start_heading[1])
         {
             return Err(GoalError::field(
                 path,
                 "start.heading",
                 format!("{start_heading:?}"),
-                "[low, high] radians with low <= high",
+                "[low, high] radians with low <= high, each within +-4 pi",
             ));
         }
         let goal = Aabb::from_spec(file.goal.min, file.goal.max);
@@ -438,14 +498,34 @@ impl GoalMap {
         if let Some(t) = file.goal.heading_tolerance {
             check_range(path, "goal.heading_tolerance", t, 0.0, pi, true)?;
         }
+        if polygons_raw.len() + file.obstacles.len() > MAX_POLYGONS {
+            return Err(GoalError::field(
+                path,
+                "obstacles",
+                format!(
+                    "{} polygons ({} from static_map)",
+                    polygons_raw.len() + file.obstacles.len(),
+                    polygons_raw.len()
+                ),
+                format!("at most {MAX_POLYGONS} polygons"),
+            ));
+        }
+        if file.dynamic.len() > MAX_DYNAMIC_GROUPS {
+            return Err(GoalError::field(
+                path,
+                "dynamic",
+                format!("{} groups", file.dynamic.len()),
+                format!("at most {MAX_DYNAMIC_GROUPS} groups"),
+            ));
+        }
         for (i, poly) in file.obstacles.iter().enumerate() {
             let field = format!("obstacles[{i}].vertices");
-            if poly.vertices.len() < 3 {
+            if !(3..=MAX_VERTICES).contains(&poly.vertices.len()) {
                 return Err(GoalError::field(
                     path,
                     field,
-                    poly.vertices.len(),
-                    "at least 3 vertices",
+                    format!("{} vertices", poly.vertices.len()),
+                    format!("3..={MAX_VERTICES} vertices"),
                 ));
             }
             let verts: Vec<Vec2> = poly
@@ -512,6 +592,38 @@ impl GoalMap {
                         "a box with room for a disc of radius {radius} m clear of the walls and static obstacles"
                     ),
                 ));
+            }
+            if let DynamicSpec::Linear {
+                count,
+                radius,
+                min,
+                max,
+                ..
+            }
+            | DynamicSpec::Orca {
+                count,
+                radius,
+                min,
+                max,
+                ..
+            } = d
+            {
+                // The discs start in their box, so they cover the box widened by their
+                // radius at most, less the walls and obstacles: more disc area than that
+                // cannot be placed without overlaps.
+                let region = Aabb::from_spec(*min, *max);
+                let free = crate::dynamic::free_area_around(region, *radius, bounds, &polygons);
+                let need = *count as f64 * std::f64::consts::PI * radius * radius;
+                if need > free {
+                    return Err(GoalError::field(
+                        path,
+                        format!("dynamic[{i}].count"),
+                        count,
+                        format!(
+                            "at most as many discs as fit: {count} discs of radius {radius} m cover {need:.2} m², more than the {free:.2} m² free around their box (the box widened by the radius, less walls and obstacles)"
+                        ),
+                    ));
+                }
             }
             if let DynamicSpec::Waypoints {
                 radius, waypoints, ..
@@ -615,12 +727,12 @@ fn check_dynamic(path: &str, i: usize, d: &DynamicSpec, bounds: Aabb) -> Result<
         } => {
             check_range(path, &f("radius"), *radius, 0.0, 2.0, true)?;
             check_range(path, &f("speed"), *speed, 0.0, 5.0, true)?;
-            if waypoints.len() < 2 {
+            if !(2..=MAX_WAYPOINTS).contains(&waypoints.len()) {
                 return Err(GoalError::field(
                     path,
                     f("waypoints"),
-                    waypoints.len(),
-                    "at least 2 points",
+                    format!("{} points", waypoints.len()),
+                    format!("2..={MAX_WAYPOINTS} points"),
                 ));
             }
             match waypoints

@@ -26,6 +26,10 @@ pub struct Pgm {
     pub pixels: Vec<u8>,
 }
 
+/// Most pixels of a PGM image (50 million: 100 MB with the occupancy flags); a larger
+/// image is refused before its pixels are read.
+pub const MAX_PGM_PIXELS: usize = 50_000_000;
+
 fn pgm_err(path: &str, problem: impl Into<String>) -> GoalError {
     GoalError::Pgm {
         path: path.to_string(),
@@ -89,6 +93,12 @@ impl Pgm {
             ));
         }
         let n = width * height;
+        if n > MAX_PGM_PIXELS {
+            return Err(pgm_err(
+                path,
+                format!("size {width} x {height} = {n} pixels: allowed at most {MAX_PGM_PIXELS}"),
+            ));
+        }
         let pixels = if magic == "P5" {
             let data = &bytes[(pos + 1).min(bytes.len())..];
             if data.len() < n {
@@ -102,7 +112,8 @@ impl Pgm {
             }
             data[..n].to_vec()
         } else {
-            let mut px = Vec::with_capacity(n);
+            // Each value takes two bytes at least: never reserve more than the file holds.
+            let mut px = Vec::with_capacity(n.min(bytes.len() / 2 + 1));
             for k in 0..n {
                 let t = token(&mut pos).ok_or_else(|| {
                     pgm_err(path, format!("{k} pixel values, the header promises {n}"))
@@ -209,12 +220,17 @@ impl RosMap {
             .map(|s| s.trim().parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|_| yaml_err(&p, "origin", origin_text, "[x, y, yaw] numbers"))?;
-        if parts.len() != 3 || parts.iter().any(|v| !v.is_finite()) {
+        if parts.len() != 3
+            || parts.iter().any(|v| !v.is_finite())
+            || parts[..2]
+                .iter()
+                .any(|v| v.abs() > crate::map::MAX_COORDINATE)
+        {
             return Err(yaml_err(
                 &p,
                 "origin",
                 origin_text,
-                "[x, y, yaw] finite numbers",
+                "[x, y, yaw] finite numbers, x and y within +-1e6 m",
             ));
         }
         if parts[2].abs() > 1e-9 {
@@ -237,6 +253,17 @@ impl RosMap {
                 &occupied_thresh.to_string(),
                 "[0, 1]",
             ));
+        }
+        if get("free_thresh").is_some() {
+            let free_thresh = num("free_thresh", None)?;
+            if !(0.0..=1.0).contains(&free_thresh) {
+                return Err(yaml_err(
+                    &p,
+                    "free_thresh",
+                    &free_thresh.to_string(),
+                    "[0, 1]",
+                ));
+            }
         }
         if let Some(mode) = get("mode")
             && mode != "trinary"
@@ -320,50 +347,74 @@ impl RosMap {
 
     /// Occupied cells as counter-clockwise rectangles.
     pub fn obstacle_polygons(&self) -> Vec<Vec<Vec2>> {
-        // Runs of occupied cells per row, bottom row first: (row, start col, end col).
-        let mut open: Vec<(usize, usize, usize, usize)> = Vec::new(); // (c0, c1, first row, last row)
+        self.obstacle_polygons_at_most(usize::MAX)
+            .unwrap_or_default()
+    }
+
+    /// [`RosMap::obstacle_polygons`], or `None` (before building them) when there would be
+    /// more than `max` (a speckled image that would make millions of polygons).
+    pub fn obstacle_polygons_at_most(&self, max: usize) -> Option<Vec<Vec<Vec2>>> {
+        let rects = self.rectangles(max)?;
+        let res = self.resolution;
+        Some(
+            rects
+                .into_iter()
+                .map(|(c0, c1, r0, r1)| {
+                    let lo = self.origin + Vec2::new(c0 as f64, r0 as f64) * res;
+                    let hi = self.origin + Vec2::new(c1 as f64, (r1 + 1) as f64) * res;
+                    vec![lo, Vec2::new(hi.x, lo.y), hi, Vec2::new(lo.x, hi.y)]
+                })
+                .collect(),
+        )
+    }
+
+    /// Merged rectangles `(first col, end col, first row, last row)` (rows from the
+    /// bottom), or `None` past `max` of them. Runs of a row are matched against the runs
+    /// of the row below in one ordered pass.
+    fn rectangles(&self, max: usize) -> Option<Vec<(usize, usize, usize, usize)>> {
+        // Open rectangles, ordered by first column: (c0, c1, first row, last row).
+        let mut open: Vec<(usize, usize, usize, usize)> = Vec::new();
         let mut done = Vec::new();
         for row_from_bottom in 0..self.height {
             let r = self.height - 1 - row_from_bottom;
-            let mut runs = Vec::new();
+            let row = &self.occupied[r * self.width..(r + 1) * self.width];
+            let mut next_open = Vec::new();
+            let mut j = 0;
             let mut c = 0;
             while c < self.width {
-                if self.occupied[r * self.width + c] {
-                    let s = c;
-                    while c < self.width && self.occupied[r * self.width + c] {
-                        c += 1;
-                    }
-                    runs.push((s, c));
-                } else {
+                if !row[c] {
+                    c += 1;
+                    continue;
+                }
+                let s = c;
+                while c < self.width && row[c] {
                     c += 1;
                 }
-            }
-            let mut next_open = Vec::new();
-            for (s, e) in runs {
-                if let Some(k) = open
-                    .iter()
-                    .position(|o| o.0 == s && o.1 == e && o.3 + 1 == row_from_bottom)
-                {
-                    let mut o = open.swap_remove(k);
+                while j < open.len() && open[j].0 < s {
+                    done.push(open[j]);
+                    j += 1;
+                }
+                if j < open.len() && open[j].0 == s && open[j].1 == c {
+                    let mut o = open[j];
                     o.3 = row_from_bottom;
                     next_open.push(o);
+                    j += 1;
                 } else {
-                    next_open.push((s, e, row_from_bottom, row_from_bottom));
+                    next_open.push((s, c, row_from_bottom, row_from_bottom));
+                }
+                if done.len() + next_open.len() > max {
+                    return None;
                 }
             }
-            done.append(&mut open);
+            done.extend_from_slice(&open[j..]);
             open = next_open;
+            if done.len() + open.len() > max {
+                return None;
+            }
         }
         done.append(&mut open);
         done.sort_by_key(|o| (o.2, o.0));
-        let res = self.resolution;
-        done.into_iter()
-            .map(|(c0, c1, r0, r1)| {
-                let lo = self.origin + Vec2::new(c0 as f64, r0 as f64) * res;
-                let hi = self.origin + Vec2::new(c1 as f64, (r1 + 1) as f64) * res;
-                vec![lo, Vec2::new(hi.x, lo.y), hi, Vec2::new(lo.x, hi.y)]
-            })
-            .collect()
+        Some(done)
     }
 }
 

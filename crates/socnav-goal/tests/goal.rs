@@ -114,17 +114,23 @@ fn dynamic_box_without_room_outside_obstacles_is_rejected_by_index() {
 
 #[test]
 fn discs_of_a_crowded_box_are_never_placed_inside_an_obstacle() {
-    // The box [5, 8] x [5, 6] is two thirds inside the block: its free strip holds about
-    // two discs of radius 0.3, so most of the ten are placed after 200 failed draws.
+    // The box [5, 8] x [5, 6] is two thirds inside the block: its free strip holds four
+    // discs of radius 0.3 only where they touch, so some of the four are placed after 200
+    // failed draws. (Ten would not fit at all; loading refuses them.)
     let block = "[[obstacles]]\nvertices = [[4.0, 4.0], [7.0, 4.0], [7.0, 7.0], [4.0, 7.0]]\n";
-    let group = "[[dynamic]]\nmotion = \"linear\"\ncount = 10\nradius = 0.3\nspeed = [0.0, 0.0]\nmin = [5.0, 5.0]\nmax = [8.0, 6.0]\n";
+    let group = "[[dynamic]]\nmotion = \"linear\"\ncount = 4\nradius = 0.3\nspeed = [0.0, 0.0]\nmin = [5.0, 5.0]\nmax = [8.0, 6.0]\n";
+    let e = map_error(&format!("{HEAD}{block}{}", group.replace("count = 4", "count = 10")));
+    assert!(
+        e.contains("`dynamic[0].count` = 10") && e.contains("2.83 m²"),
+        "{e}"
+    );
     let p = tmp("crowded.toml");
     std::fs::write(&p, format!("{HEAD}{block}{group}")).unwrap();
     let map = Arc::new(GoalMap::load(&p).unwrap());
     for seed in 0..5 {
         let w = GoalWorld::new(Arc::clone(&map), seed);
         let discs = w.dynamic().discs();
-        assert_eq!(discs.len(), 10);
+        assert_eq!(discs.len(), 4);
         for d in discs {
             assert!(
                 d.position.x - d.radius >= 7.0 - 1e-9,
@@ -509,7 +515,7 @@ fn bridge_readings_from_a_simulated_scan_match_the_simulated_sensors() {
                 .handle(&loopback::goal_line(&world, "/goal_pose"))
                 .unwrap();
             let got = bridge
-                .handle(&loopback::scan_line(&world, "/scan", 360, 10.0))
+                .handle(&loopback::scan_line(&world, "/scan", 360, 20.0))
                 .unwrap()
                 .unwrap();
             let want = world.observe(&layout);
@@ -535,3 +541,6 @@ fn bridge_readings_from_a_simulated_scan_match_the_simulated_sensors() {
         }
     }
 }
+
+#[path = "goal/hostile.rs"]
+mod hostile;
