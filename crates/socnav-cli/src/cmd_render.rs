@@ -24,8 +24,11 @@ pub fn options(args: &RenderArgs) -> ReplayOptions {
 /// Runs `socnav render`.
 pub fn run(args: RenderArgs) -> Result<()> {
     let start = Instant::now();
-    let log = socnav_render::episodes::load_case(&args.episodes, args.case)?;
     let opts = options(&args);
+    // Flags first: a bad --width should not wait for a large file to load.
+    opts.check()?;
+    socnav_render::replay::Format::of(&args.output)?;
+    let log = socnav_render::episodes::load_case(&args.episodes, args.case)?;
     render_episode(&log, &args.output, &opts)
         .with_context(|| format!("rendering case {} to {}", args.case, args.output.display()))?;
     eprintln!(

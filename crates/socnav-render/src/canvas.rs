@@ -144,30 +144,121 @@ impl Canvas {
         self.pixmap.fill(c.color());
     }
 
-    /// Filled disc.
+    /// Filled disc. Discs far larger than the canvas are filled as the visible part of
+    /// their outline only, so the cost stays that of a canvas-sized fill whatever `r` is.
     pub fn disc(&mut self, x: f32, y: f32, r: f32, c: Rgba) {
-        if let Some(path) = PathBuilder::from_circle(x, y, r.max(0.1)) {
-            self.pixmap.fill_path(
-                &path,
-                &paint(c),
-                FillRule::Winding,
-                Transform::identity(),
-                None,
-            );
+        let r = r.max(0.1);
+        let Some(kind) = self.circle_kind(x, y, r, 0.0) else {
+            return;
+        };
+        match kind {
+            CircleKind::Small => {
+                if let Some(path) = PathBuilder::from_circle(x, y, r) {
+                    self.pixmap.fill_path(
+                        &path,
+                        &paint(c),
+                        FillRule::Winding,
+                        Transform::identity(),
+                        None,
+                    );
+                }
+            }
+            CircleKind::Covers => {
+                let (w, h) = (self.width() as f32, self.height() as f32);
+                self.rect(0.0, 0.0, w, h, c);
+            }
+            CircleKind::Large => {
+                // A sector through the far-away centre, clipped to the canvas by `path`.
+                let mut pts = self.visible_arc(x, y, r);
+                pts.push((x, y));
+                self.path(&pts, true, None, Some(c));
+            }
         }
     }
 
-    /// Circle outline; `dash` gives on/off lengths in pixels.
+    /// Circle outline; `dash` gives on/off lengths in pixels. Like [`Canvas::disc`], a
+    /// ring far larger than the canvas costs only its visible arc.
     pub fn ring(&mut self, x: f32, y: f32, r: f32, width: f32, c: Rgba, dash: Option<[f32; 2]>) {
-        if let Some(path) = PathBuilder::from_circle(x, y, r.max(0.1)) {
-            let mut stroke = Stroke {
-                width,
-                ..Stroke::default()
-            };
-            stroke.dash = dash.and_then(|[a, b]| StrokeDash::new(vec![a, b], 0.0));
-            self.pixmap
-                .stroke_path(&path, &paint(c), &stroke, Transform::identity(), None);
+        let r = r.max(0.1);
+        let width = if width.is_finite() {
+            width.clamp(0.0, 1e3)
+        } else {
+            1.0
+        };
+        match self.circle_kind(x, y, r, width) {
+            None | Some(CircleKind::Covers) => {}
+            Some(CircleKind::Small) => {
+                if let Some(path) = PathBuilder::from_circle(x, y, r) {
+                    let mut stroke = Stroke {
+                        width,
+                        ..Stroke::default()
+                    };
+                    stroke.dash = dash.and_then(|[a, b]| StrokeDash::new(vec![a, b], 0.0));
+                    self.pixmap
+                        .stroke_path(&path, &paint(c), &stroke, Transform::identity(), None);
+                }
+            }
+            Some(CircleKind::Large) => {
+                let pts = self.visible_arc(x, y, r);
+                let stroke = Stroke {
+                    width,
+                    ..Stroke::default()
+                };
+                self.stroke_clipped(&pts, stroke, dash, c);
+            }
         }
+    }
+
+    /// How a circle of radius `r` (outline `width`) at (`x`, `y`) meets the canvas:
+    /// `None` when no pixel of it is visible.
+    fn circle_kind(&self, x: f32, y: f32, r: f32, width: f32) -> Option<CircleKind> {
+        if !(x.is_finite() && y.is_finite() && r.is_finite()) {
+            return None;
+        }
+        let (w, h) = (self.width() as f64, self.height() as f64);
+        let (x, y, r) = (x as f64, y as f64, r as f64);
+        let m = width as f64 / 2.0 + 2.0;
+        // Nearest and farthest canvas points from the centre.
+        let near = (x.clamp(0.0, w) - x).hypot(y.clamp(0.0, h) - y);
+        let far = x.abs().max((x - w).abs()).hypot(y.abs().max((y - h).abs()));
+        if near > r + m {
+            return None;
+        }
+        if r <= LARGE_CIRCLE * (w + h) {
+            return Some(CircleKind::Small);
+        }
+        if far < r - m {
+            // The canvas lies inside the circle: all fill, no outline.
+            return Some(CircleKind::Covers);
+        }
+        Some(CircleKind::Large)
+    }
+
+    /// Points of the circle (`x`, `y`, `r`) that lie near the canvas, a polyline with
+    /// sub-pixel chord error. Only for circles much larger than the canvas, whose centre is
+    /// therefore far outside it.
+    fn visible_arc(&self, x: f32, y: f32, r: f32) -> Vec<(f32, f32)> {
+        let (w, h) = (self.width() as f64, self.height() as f64);
+        let (x, y, r) = (x as f64, y as f64, r as f64);
+        let m = 8.0;
+        let (dx, dy) = (w / 2.0 - x, h / 2.0 - y);
+        let base = dy.atan2(dx);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (qx, qy) in [(-m, -m), (w + m, -m), (-m, h + m), (w + m, h + m)] {
+            let (ux, uy) = (qx - x, qy - y);
+            let a = (dx * uy - dy * ux).atan2(dx * ux + dy * uy);
+            lo = lo.min(a);
+            hi = hi.max(a);
+        }
+        // Chord error 0.05 px: step 2 * sqrt(2 * 0.05 / r).
+        let step = 2.0 * (0.1 / r).sqrt();
+        let n = (((hi - lo) / step).ceil() as usize).clamp(1, 4096);
+        (0..=n)
+            .map(|i| {
+                let a = base + lo + (hi - lo) * i as f64 / n as f64;
+                ((x + r * a.cos()) as f32, (y + r * a.sin()) as f32)
+            })
+            .collect()
     }
 
     /// Open polyline through `pts`.
@@ -177,16 +268,100 @@ impl Canvas {
 
     /// Dashed open polyline.
     pub fn dashed(&mut self, pts: &[(f32, f32)], width: f32, c: Rgba, dash: [f32; 2]) {
-        let Some(path) = build(pts, false) else {
-            return;
-        };
-        let mut stroke = Stroke {
+        let stroke = Stroke {
             width,
             ..Stroke::default()
         };
-        stroke.dash = StrokeDash::new(dash.to_vec(), 0.0);
-        self.pixmap
-            .stroke_path(&path, &paint(c), &stroke, Transform::identity(), None);
+        self.stroke_clipped(pts, stroke, Some(dash), c);
+    }
+
+    /// Strokes the open polyline `pts`, clipped to the canvas (grown by the stroke width)
+    /// first, so segments reaching far outside cost only their visible length; a
+    /// non-finite point breaks the line. Dash phases continue across the clipped pieces.
+    fn stroke_clipped(
+        &mut self,
+        pts: &[(f32, f32)],
+        stroke: Stroke,
+        dash: Option<[f32; 2]>,
+        c: Rgba,
+    ) {
+        let m = stroke.width.max(1.0) + 2.0;
+        for (run, offset) in self.clip_polyline(pts, m) {
+            let Some(path) = build(&run, false) else {
+                continue;
+            };
+            let mut s = stroke.clone();
+            s.dash = dash.and_then(|d| StrokeDash::new(d.to_vec(), offset));
+            self.pixmap
+                .stroke_path(&path, &paint(c), &s, Transform::identity(), None);
+        }
+    }
+
+    /// The visible pieces of the polyline `pts` inside the canvas grown by `m` pixels,
+    /// each with the length of the original polyline before it (for dash phases). A
+    /// polyline wholly inside comes back as itself.
+    fn clip_polyline(&self, pts: &[(f32, f32)], m: f32) -> Vec<(Vec<(f32, f32)>, f32)> {
+        let r = self.grown(m);
+        let finite = |p: &(f32, f32)| p.0.is_finite() && p.1.is_finite();
+        if pts.iter().all(|p| finite(p) && inside(r, *p)) {
+            return vec![(pts.to_vec(), 0.0)];
+        }
+        let mut out: Vec<(Vec<(f32, f32)>, f32)> = Vec::new();
+        let mut run: Vec<(f32, f32)> = Vec::new();
+        let mut run_start = 0.0f64;
+        let mut travelled = 0.0f64;
+        for seg in pts.windows(2) {
+            let (a, b) = (seg[0], seg[1]);
+            if !(finite(&a) && finite(&b)) {
+                if run.len() > 1 {
+                    out.push((std::mem::take(&mut run), run_start as f32));
+                }
+                run.clear();
+                continue;
+            }
+            let len = ((b.0 - a.0) as f64).hypot((b.1 - a.1) as f64);
+            match clip_segment(r, a, b) {
+                Some((t0, t1)) => {
+                    let at = |t: f64| {
+                        (
+                            (a.0 as f64 + (b.0 - a.0) as f64 * t) as f32,
+                            (a.1 as f64 + (b.1 - a.1) as f64 * t) as f32,
+                        )
+                    };
+                    if t0 > 0.0 || run.is_empty() {
+                        if run.len() > 1 {
+                            out.push((std::mem::take(&mut run), run_start as f32));
+                        }
+                        run.clear();
+                        run.push(at(t0));
+                        run_start = travelled + len * t0;
+                    }
+                    run.push(at(t1));
+                    if t1 < 1.0 {
+                        if run.len() > 1 {
+                            out.push((std::mem::take(&mut run), run_start as f32));
+                        }
+                        run.clear();
+                    }
+                }
+                None => {
+                    if run.len() > 1 {
+                        out.push((std::mem::take(&mut run), run_start as f32));
+                    }
+                    run.clear();
+                }
+            }
+            travelled += len;
+        }
+        if run.len() > 1 {
+            out.push((run, run_start as f32));
+        }
+        out
+    }
+
+    /// The canvas rectangle grown by `m` pixels on every side: `[x0, y0, x1, y1]`.
+    fn grown(&self, m: f32) -> [f32; 4] {
+        [-m, -m, self.width() as f32 + m, self.height() as f32 + m]
     }
 
     /// Closed polygon, filled and/or outlined.
@@ -206,6 +381,32 @@ impl Canvas {
         stroke: Option<(f32, Rgba)>,
         fill: Option<Rgba>,
     ) {
+        let round = |width: f32| Stroke {
+            width,
+            line_join: tiny_skia::LineJoin::Round,
+            line_cap: tiny_skia::LineCap::Round,
+            ..Stroke::default()
+        };
+        if !close {
+            // Open polylines are only ever stroked.
+            if let Some((width, c)) = stroke {
+                self.stroke_clipped(pts, round(width), None, c);
+            }
+            return;
+        }
+        // Closed polygons: clip to the canvas grown past the outline's width, so the
+        // edges the clip adds lie outside the visible area.
+        let m = stroke.map_or(0.0, |(w, _)| w.max(0.0)) + 2.0;
+        let clipped;
+        let pts = if pts
+            .iter()
+            .all(|p| p.0.is_finite() && p.1.is_finite() && inside(self.grown(m), *p))
+        {
+            pts
+        } else {
+            clipped = clip_polygon(self.grown(m), pts);
+            &clipped[..]
+        };
         let Some(path) = build(pts, close) else {
             return;
         };
@@ -219,20 +420,21 @@ impl Canvas {
             );
         }
         if let Some((width, c)) = stroke {
-            let stroke = Stroke {
-                width,
-                line_join: tiny_skia::LineJoin::Round,
-                line_cap: tiny_skia::LineCap::Round,
-                ..Stroke::default()
-            };
             self.pixmap
-                .stroke_path(&path, &paint(c), &stroke, Transform::identity(), None);
+                .stroke_path(&path, &paint(c), &round(width), Transform::identity(), None);
         }
     }
 
     /// Axis-aligned filled rectangle (pixel edges).
     pub fn rect(&mut self, x: f32, y: f32, w: f32, h: f32, c: Rgba) {
-        if let Some(r) = Rect::from_xywh(x, y, w.max(0.0), h.max(0.0)) {
+        // Clamp to the canvas (plus a pixel), so huge rectangles cost a canvas fill.
+        let [x0, y0, x1, y1] = self.grown(1.0);
+        let (l, t) = (x.max(x0), y.max(y0));
+        let (r, b) = ((x + w.max(0.0)).min(x1), (y + h.max(0.0)).min(y1));
+        if !(r > l && b > t) {
+            return;
+        }
+        if let Some(r) = Rect::from_ltrb(l, t, r, b) {
             self.pixmap
                 .fill_rect(r, &paint(c), Transform::identity(), None);
         }
@@ -261,6 +463,97 @@ impl Canvas {
             .encode_png()
             .expect("PNG encoding of an in-memory pixmap")
     }
+}
+
+/// Circles with a radius beyond this many times the canvas's width + height are drawn
+/// through their visible arc only.
+const LARGE_CIRCLE: f64 = 2.0;
+
+/// How a circle meets the canvas.
+enum CircleKind {
+    /// Small enough to hand to the rasteriser whole.
+    Small,
+    /// Much larger than the canvas, which it covers entirely.
+    Covers,
+    /// Much larger than the canvas, its outline crossing it.
+    Large,
+}
+
+fn inside(r: [f32; 4], p: (f32, f32)) -> bool {
+    p.0 >= r[0] && p.0 <= r[2] && p.1 >= r[1] && p.1 <= r[3]
+}
+
+/// Liang–Barsky: the parameter range `[t0, t1]` of segment `a`→`b` inside rectangle `r`.
+fn clip_segment(r: [f32; 4], a: (f32, f32), b: (f32, f32)) -> Option<(f64, f64)> {
+    let (ax, ay) = (a.0 as f64, a.1 as f64);
+    let (dx, dy) = (b.0 as f64 - ax, b.1 as f64 - ay);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-dx, ax - r[0] as f64),
+        (dx, r[2] as f64 - ax),
+        (-dy, ay - r[1] as f64),
+        (dy, r[3] as f64 - ay),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    (t0 <= t1).then_some((t0, t1))
+}
+
+/// Sutherland–Hodgman: polygon `pts` clipped to rectangle `r` (non-finite points
+/// dropped). The result has at most `pts.len() + 4` vertices, all inside `r`.
+fn clip_polygon(r: [f32; 4], pts: &[(f32, f32)]) -> Vec<(f32, f32)> {
+    let mut poly: Vec<(f64, f64)> = pts
+        .iter()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .map(|p| (p.0 as f64, p.1 as f64))
+        .collect();
+    // Each edge: which side is inside, and where a segment crosses the line.
+    let edges: [(usize, f64, bool); 4] = [
+        (0, r[0] as f64, true),
+        (0, r[2] as f64, false),
+        (1, r[1] as f64, true),
+        (1, r[3] as f64, false),
+    ];
+    for (axis, v, keep_above) in edges {
+        if poly.is_empty() {
+            break;
+        }
+        let coord = |p: (f64, f64)| if axis == 0 { p.0 } else { p.1 };
+        let is_in = |p: (f64, f64)| {
+            if keep_above {
+                coord(p) >= v
+            } else {
+                coord(p) <= v
+            }
+        };
+        let mut next = Vec::with_capacity(poly.len() + 2);
+        for i in 0..poly.len() {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            let (ia, ib) = (is_in(a), is_in(b));
+            if ia {
+                next.push(a);
+            }
+            if ia != ib {
+                let t = (v - coord(a)) / (coord(b) - coord(a));
+                next.push((a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t));
+            }
+        }
+        poly = next;
+    }
+    poly.into_iter()
+        .map(|(x, y)| (x as f32, y as f32))
+        .collect()
 }
 
 fn build(pts: &[(f32, f32)], close: bool) -> Option<tiny_skia::Path> {

@@ -1,14 +1,86 @@
 //! Loading the episode to render from an `episodes.jsonl` file (as `socnav eval` writes
-//! it): pick a case by index, check the log is consistent, and say which cases exist when
+//! it): read and check every record, pick a case by index, and say which cases exist when
 //! the requested one does not.
+//!
+//! Hostile or damaged files are refused at load with an error naming the file, the line,
+//! the case and the field (a JSON path such as `frames[12].humans[2].px`) and the range
+//! the value must lie in; nothing in a refused file reaches the rasteriser. The accepted
+//! ranges (the renderer's contract, wide enough for every log a valid environment
+//! configuration can produce, see `socnav_sim::config`):
+//!
+//! | field | accepted |
+//! |---|---|
+//! | positions, goals, starts, obstacle vertices | finite, within ±[`MAX_COORD`] m |
+//! | `robot.radius`, `humans[i].radius`, `discomfort_dist` | `[0, `[`MAX_LENGTH`]`]` m |
+//! | `time_step` | `(0, 10]` s |
+//! | `frames[k].t`, `time` | `[0, `[`MAX_TIME`]`]` s |
+//! | velocities, heading, attention weights, values | finite |
+//! | steps | at most [`MAX_STEPS`]; `frames.len() == steps.len() + 1` |
+//! | humans | at most [`MAX_HUMANS`], the same number in every frame; attention (when logged) one weight per human |
+//! | `policy` | at most [`MAX_POLICY_CHARS`] characters |
+//! | `case.case` | unique in the file (else `--case K` would be ambiguous) |
+//! | a line | at most [`MAX_LINE_BYTES`] bytes, UTF-8, no NUL bytes |
+//!
+//! A file with no record at all (empty, or only blank lines) is an error too.
 
 use crate::error::{RenderError, Result};
 use socnav_sim::EpisodeLog;
+use std::io::BufRead;
 use std::path::Path;
 
-/// Reads `path` and returns the episode whose case index is `case`.
+/// Largest accepted |coordinate|, metres: ten times the largest length an environment
+/// configuration may hold (`socnav_sim::config::MAX_LENGTH`).
+pub const MAX_COORD: f64 = 1e5;
+/// Largest accepted radius or discomfort distance, metres (the configuration's bound).
+pub const MAX_LENGTH: f64 = 1e4;
+/// Largest accepted `time_step`, seconds (the configuration's bound).
+pub const MAX_TIME_STEP: f64 = 10.0;
+/// Largest accepted simulated time, seconds (1e6 steps of 10 s).
+pub const MAX_TIME: f64 = 1e7;
+/// Most steps an episode may have (the configuration's bound on `time_limit / time_step`).
+pub const MAX_STEPS: usize = 1_000_000;
+/// Most humans an episode may have (the configuration's bound on `sim.human_num`).
+pub const MAX_HUMANS: usize = 1000;
+/// Longest accepted policy name, characters (it is drawn in every frame's title).
+pub const MAX_POLICY_CHARS: usize = 256;
+/// Longest accepted line of `episodes.jsonl`, bytes: room for a [`MAX_STEPS`]-step
+/// episode with a few humans (about 350 bytes a step with 5 humans); the line is held in
+/// memory while it is parsed.
+pub const MAX_LINE_BYTES: usize = 1 << 30;
+
+/// What is wrong with one episode record: the field (a JSON path) and a message that
+/// names the value and the accepted range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// The field, as a JSON path: `time_step`, `frames[12].humans[2].px`, `case.case`.
+    pub field: String,
+    /// The whole message, starting with the field.
+    pub message: String,
+}
+
+impl std::fmt::Display for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+fn problem(field: String, message: String) -> Problem {
+    Problem { field, message }
+}
+
+/// `v` for messages: plain, or `1e6` style when very large or small.
+pub(crate) fn num(v: f64) -> String {
+    if v.is_finite() && (v.abs() >= 1e6 || (v != 0.0 && v.abs() < 1e-4)) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Reads `path` and returns the episode whose case index is `case`; every record of the
+/// file is checked first (see [`read_episodes`]).
 pub fn load_case(path: &Path, case: u64) -> Result<EpisodeLog> {
-    let logs = socnav_sim::episode::read_jsonl(path)?;
+    let logs = read_episodes(path)?;
     let cases: Vec<u64> = logs.iter().map(|l| l.case.case).collect();
     let Some(log) = logs.into_iter().find(|l| l.case.case == case) else {
         return Err(RenderError::NoCase {
@@ -17,48 +89,465 @@ pub fn load_case(path: &Path, case: u64) -> Result<EpisodeLog> {
             available: summarise(&cases),
         });
     };
-    check(&log)?;
     Ok(log)
 }
 
-/// Checks what the renderer relies on: at least one frame, one frame per step plus the
-/// initial one, one entry per human in every frame.
-pub fn check(log: &EpisodeLog) -> Result<()> {
-    let bad = |message: String| RenderError::BadEpisode {
-        case: log.case.case,
+/// Reads every episode of an `episodes.jsonl` file (blank lines skipped) and checks each
+/// against the accepted ranges (module docs) and the file for repeated cases.
+pub fn read_episodes(path: &Path) -> Result<Vec<EpisodeLog>> {
+    let file = std::fs::File::open(path).map_err(RenderError::read(path))?;
+    read_from(
+        std::io::BufReader::new(file),
+        &path.display().to_string(),
+        Some(path),
+    )
+}
+
+/// [`read_episodes`] on the bytes of a file; `name` labels errors. For tests and fuzzing.
+pub fn parse_episodes(bytes: &[u8], name: &str) -> Result<Vec<EpisodeLog>> {
+    read_from(bytes, name, None)
+}
+
+fn read_from(mut r: impl BufRead, name: &str, path: Option<&Path>) -> Result<Vec<EpisodeLog>> {
+    let mut logs: Vec<EpisodeLog> = Vec::new();
+    let mut seen = std::collections::HashMap::new();
+    let mut buf = Vec::new();
+    let mut n = 0;
+    loop {
+        n += 1;
+        let Some(line) = next_line(&mut r, &mut buf, MAX_LINE_BYTES, name, n, path)? else {
+            break;
+        };
+        if line.trim().is_empty() {
+            continue;
+        }
+        let bad_line = |message: String| RenderError::BadLine {
+            path: name.to_string(),
+            line: n,
+            message,
+        };
+        let log: EpisodeLog =
+            serde_json::from_str(line).map_err(|e| bad_line(describe_json_error(line, &e)))?;
+        let at = |p: Problem| RenderError::EpisodeField {
+            path: name.to_string(),
+            line: n,
+            case: log.case.case,
+            field: p.field,
+            message: p.message,
+        };
+        check_values(&log).map_err(at)?;
+        if let Some(first) = seen.insert(log.case.case, n) {
+            return Err(at(problem(
+                "case.case".into(),
+                format!(
+                    "case {c} is also on line {first}; a file may hold each case once \
+                     (which one would `--case {c}` draw?)",
+                    c = log.case.case
+                ),
+            )));
+        }
+        logs.push(log);
+    }
+    if logs.is_empty() {
+        return Err(RenderError::EmptyLog {
+            path: name.to_string(),
+        });
+    }
+    Ok(logs)
+}
+
+/// Reads the next line (without its line end) into `buf`, refusing lines longer than
+/// `cap` bytes, with NUL bytes or not UTF-8; `None` at the end of the input.
+pub(crate) fn next_line<'b>(
+    r: &mut impl BufRead,
+    buf: &'b mut Vec<u8>,
+    cap: usize,
+    name: &str,
+    n: usize,
+    path: Option<&Path>,
+) -> Result<Option<&'b str>> {
+    buf.clear();
+    let io = |cause| match path {
+        Some(p) => RenderError::read(p)(cause),
+        None => RenderError::Io {
+            what: "reading",
+            path: name.to_string(),
+            cause,
+        },
+    };
+    let bad = |message: String| RenderError::BadLine {
+        path: name.to_string(),
+        line: n,
         message,
     };
+    // Read in chunks, refusing NUL bytes and over-long lines as soon as they show (a
+    // stream of zeros or an endless line costs one chunk, not the cap).
+    let mut ended = false;
+    loop {
+        let avail = match r.fill_buf() {
+            Ok(a) => a,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(io(e)),
+        };
+        if avail.is_empty() {
+            break;
+        }
+        let (take, found) = match avail.iter().position(|&b| b == b'\n') {
+            Some(i) => (i + 1, true),
+            None => (avail.len(), false),
+        };
+        let chunk = &avail[..take];
+        if let Some(i) = chunk.iter().position(|&b| b == 0) {
+            return Err(bad(format!(
+                "NUL byte at column {} (a file cut short while being written, or not a text file)",
+                buf.len() + i + 1
+            )));
+        }
+        buf.extend_from_slice(chunk);
+        r.consume(take);
+        ended = true;
+        if buf.len() > cap + usize::from(found) {
+            let size = if cap >= 1 << 20 {
+                format!("{} MiB", cap >> 20)
+            } else {
+                format!("{} KiB", cap >> 10)
+            };
+            return Err(bad(format!(
+                "the line is longer than {size}, the most this reader accepts (not a file this program wrote?)"
+            )));
+        }
+        if found {
+            break;
+        }
+    }
+    if !ended {
+        return Ok(None);
+    }
+    if buf.last() == Some(&b'\n') {
+        buf.pop();
+        if buf.last() == Some(&b'\r') {
+            buf.pop();
+        }
+    }
+    match std::str::from_utf8(buf) {
+        Ok(s) => Ok(Some(s)),
+        Err(e) => Err(bad(format!(
+            "not UTF-8 text (invalid byte at column {})",
+            e.valid_up_to() + 1
+        ))),
+    }
+}
+
+/// A serde_json error on `text`, with the JSON path of the value where it happened;
+/// `kind` names what the text should have been (`episode record`, `metrics file`).
+pub(crate) fn json_error(text: &str, e: &serde_json::Error, kind: &str) -> String {
+    let msg = e.to_string();
+    let msg = msg
+        .rsplit_once(" at line ")
+        .map_or(msg.as_str(), |(m, _)| m)
+        .to_string();
+    let offset = offset_of(text, e.line(), e.column());
+    let path = json_path_at(text, offset);
+    let what = match e.classify() {
+        serde_json::error::Category::Eof => format!("truncated {kind}"),
+        serde_json::error::Category::Syntax => "not JSON".to_string(),
+        _ => format!("not a valid {kind}"),
+    };
+    let at = if path.is_empty() {
+        String::new()
+    } else {
+        format!(" at `{path}`")
+    };
+    format!(
+        "{what}{at}: {msg} (line {}, column {})",
+        e.line(),
+        e.column()
+    )
+}
+
+/// [`json_error`] for a line of `episodes.jsonl`, saying what the line looks like when it
+/// is a record of another kind (goal-seeking demonstrations, some other JSON object).
+fn describe_json_error(text: &str, e: &serde_json::Error) -> String {
+    let mut out = json_error(text, e, "episode record");
+    if json_path_at(text, offset_of(text, e.line(), e.column())).is_empty()
+        && let Ok(serde_json::Value::Object(map)) = serde_json::from_str::<serde_json::Value>(text)
+    {
+        if map.get("format").and_then(|f| f.as_str()) == Some("socnav-demos")
+            || (map.contains_key("episode") && map.contains_key("step"))
+        {
+            out.push_str(
+                "; this looks like a goal-seeking demonstrations file (`socnav demos`, \
+                 `socnav play`), not the episode log `socnav eval` writes",
+            );
+        } else if !map.contains_key("frames") {
+            let keys: Vec<&str> = map.keys().take(8).map(String::as_str).collect();
+            out.push_str(&format!(
+                "; the record's keys are {}: not an episode log of `socnav eval`",
+                keys.join(", ")
+            ));
+        }
+    }
+    out
+}
+
+/// Byte offset of serde_json's 1-based (`line`, `column`) in `text` (column counts bytes).
+fn offset_of(text: &str, line: usize, column: usize) -> usize {
+    let mut start = 0;
+    for _ in 1..line.max(1) {
+        match text[start..].find('\n') {
+            Some(i) => start += i + 1,
+            None => return text.len(),
+        }
+    }
+    (start + column).min(text.len())
+}
+
+/// The JSON path (`frames[3].humans[1]`, `time_step`) of the innermost value being read
+/// at byte `offset` of `text`: a plain scan of brackets, keys and commas.
+pub(crate) fn json_path_at(text: &str, offset: usize) -> String {
+    enum Level {
+        Obj { key: Option<String>, want_key: bool },
+        Arr { index: usize },
+    }
+    let bytes = text.as_bytes();
+    let end = offset.min(bytes.len());
+    let mut stack: Vec<Level> = Vec::new();
+    let mut i = 0;
+    while i < end {
+        match bytes[i] {
+            b'"' => {
+                let start = i + 1;
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    if bytes[i] == b'\\' {
+                        i += 1;
+                    }
+                    i += 1;
+                }
+                if let Some(Level::Obj { key, want_key }) = stack.last_mut()
+                    && *want_key
+                {
+                    *key = Some(
+                        text.get(start..i.min(bytes.len()))
+                            .unwrap_or("?")
+                            .to_string(),
+                    );
+                    *want_key = false;
+                }
+            }
+            b'{' => stack.push(Level::Obj {
+                key: None,
+                want_key: true,
+            }),
+            b'[' => stack.push(Level::Arr { index: 0 }),
+            b'}' | b']' => {
+                stack.pop();
+            }
+            b',' => match stack.last_mut() {
+                Some(Level::Obj { want_key, .. }) => *want_key = true,
+                Some(Level::Arr { index }) => *index += 1,
+                None => {}
+            },
+            _ => {}
+        }
+        i += 1;
+    }
+    let mut path = String::new();
+    for level in &stack {
+        match level {
+            Level::Obj { key: Some(k), .. } => {
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+            }
+            Level::Obj { key: None, .. } => {}
+            Level::Arr { index } => path.push_str(&format!("[{index}]")),
+        }
+    }
+    path
+}
+
+/// Checks what the renderer relies on: at least one frame, one frame per step plus the
+/// initial one, one entry per human in every frame, and every drawn value finite and
+/// within the accepted ranges (module docs). Errors name the case and the field.
+pub fn check(log: &EpisodeLog) -> Result<()> {
+    check_values(log).map_err(|p| RenderError::BadEpisode {
+        case: log.case.case,
+        message: p.message,
+    })
+}
+
+/// [`check`], returning the first problem found.
+pub fn check_values(log: &EpisodeLog) -> std::result::Result<(), Problem> {
+    let out_of = |field: String, v: f64, lo: f64, hi: f64, unit: &str| {
+        let m = format!(
+            "{field} = {} is outside the accepted range [{}, {}]{unit}",
+            num(v),
+            num(lo),
+            num(hi)
+        );
+        problem(field, m)
+    };
+    let range = |field: &dyn Fn() -> String, v: f64, lo: f64, hi: f64, unit: &str| {
+        if v.is_finite() && v >= lo && v <= hi {
+            Ok(())
+        } else {
+            Err(out_of(field(), v, lo, hi, unit))
+        }
+    };
+    let coord = |field: &dyn Fn() -> String, v: f64| range(field, v, -MAX_COORD, MAX_COORD, " m");
+    let finite = |field: &dyn Fn() -> String, v: f64| {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(problem(
+                field(),
+                format!("{} = {} is not a finite number", field(), num(v)),
+            ))
+        }
+    };
+    if log.policy.chars().count() > MAX_POLICY_CHARS {
+        return Err(problem(
+            "policy".into(),
+            format!(
+                "policy is {} characters long, more than the {MAX_POLICY_CHARS} accepted",
+                log.policy.chars().count()
+            ),
+        ));
+    }
+    let ts = log.time_step;
+    if !(ts.is_finite() && ts > 0.0 && ts <= MAX_TIME_STEP) {
+        return Err(problem(
+            "time_step".into(),
+            format!(
+                "time_step = {} is outside the accepted range (0, {MAX_TIME_STEP}] s",
+                num(ts)
+            ),
+        ));
+    }
+    range(
+        &|| "discomfort_dist".into(),
+        log.discomfort_dist,
+        0.0,
+        MAX_LENGTH,
+        " m",
+    )?;
+    range(&|| "time".into(), log.time, 0.0, MAX_TIME, " s")?;
+    if log.humans.len() > MAX_HUMANS {
+        return Err(problem(
+            "humans".into(),
+            format!(
+                "humans has {} entries, more than the {MAX_HUMANS} accepted",
+                log.humans.len()
+            ),
+        ));
+    }
+    let agents = std::iter::once(("robot".to_string(), &log.robot)).chain(
+        log.humans
+            .iter()
+            .enumerate()
+            .map(|(i, h)| (format!("humans[{i}]"), h)),
+    );
+    for (name, a) in agents {
+        range(
+            &|| format!("{name}.radius"),
+            a.radius,
+            0.0,
+            MAX_LENGTH,
+            " m",
+        )?;
+        finite(&|| format!("{name}.v_pref"), a.v_pref)?;
+        for (what, p) in [("start", a.start), ("goal", a.goal)] {
+            coord(&|| format!("{name}.{what}[0]"), p[0])?;
+            coord(&|| format!("{name}.{what}[1]"), p[1])?;
+        }
+    }
+    for (i, poly) in log.obstacles.iter().enumerate() {
+        for (j, p) in poly.iter().enumerate() {
+            coord(&|| format!("obstacles[{i}][{j}][0]"), p[0])?;
+            coord(&|| format!("obstacles[{i}][{j}][1]"), p[1])?;
+        }
+    }
     if log.frames.is_empty() {
-        return Err(bad("no frames".into()));
+        return Err(problem(
+            "frames".into(),
+            "frames is empty: no frames to draw (at least the initial state is needed)".into(),
+        ));
+    }
+    if log.steps.len() > MAX_STEPS {
+        return Err(problem(
+            "steps".into(),
+            format!(
+                "steps has {} entries, more than the {MAX_STEPS} accepted",
+                log.steps.len()
+            ),
+        ));
     }
     if log.frames.len() != log.steps.len() + 1 {
-        return Err(bad(format!(
-            "{} frames for {} steps (expected steps + 1)",
-            log.frames.len(),
-            log.steps.len()
-        )));
+        return Err(problem(
+            "frames".into(),
+            format!(
+                "{} frames for {} steps (expected steps + 1)",
+                log.frames.len(),
+                log.steps.len()
+            ),
+        ));
     }
-    if let Some((k, f)) = log
-        .frames
-        .iter()
-        .enumerate()
-        .find(|(_, f)| f.humans.len() != log.humans.len())
-    {
-        return Err(bad(format!(
-            "frame {k} has {} humans, the episode {}",
-            f.humans.len(),
-            log.humans.len()
-        )));
+    const ROBOT: [&str; 5] = ["px", "py", "vx", "vy", "theta"];
+    const HUMAN: [&str; 4] = ["px", "py", "vx", "vy"];
+    for (k, f) in log.frames.iter().enumerate() {
+        if f.humans.len() != log.humans.len() {
+            return Err(problem(
+                format!("frames[{k}].humans"),
+                format!(
+                    "frame {k} has {} humans, the episode {}",
+                    f.humans.len(),
+                    log.humans.len()
+                ),
+            ));
+        }
+        range(&|| format!("frames[{k}].t"), f.t, 0.0, MAX_TIME, " s")?;
+        for (c, v) in f.robot.iter().enumerate() {
+            let field = || format!("frames[{k}].robot.{}", ROBOT[c]);
+            if c < 2 {
+                coord(&field, *v)
+            } else {
+                finite(&field, *v)
+            }?;
+        }
+        for (i, h) in f.humans.iter().enumerate() {
+            for (c, v) in h.iter().enumerate() {
+                let field = || format!("frames[{k}].humans[{i}].{}", HUMAN[c]);
+                if c < 2 {
+                    coord(&field, *v)
+                } else {
+                    finite(&field, *v)
+                }?;
+            }
+        }
     }
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    if let Some(k) = log
-        .frames
-        .iter()
-        .position(|f| !finite(&f.robot) || f.humans.iter().any(|h| !finite(h)))
-    {
-        return Err(bad(format!(
-            "frame {k} has a non-finite position or velocity"
-        )));
+    for (k, s) in log.steps.iter().enumerate() {
+        if let Some(info) = &s.policy_info {
+            if let Some(a) = &info.attention {
+                if a.len() != log.humans.len() {
+                    return Err(problem(
+                        format!("steps[{k}].policy_info.attention"),
+                        format!(
+                            "steps[{k}].policy_info.attention has {} weights for {} humans",
+                            a.len(),
+                            log.humans.len()
+                        ),
+                    ));
+                }
+                for (i, w) in a.iter().enumerate() {
+                    finite(&|| format!("steps[{k}].policy_info.attention[{i}]"), *w)?;
+                }
+            }
+            if let Some(v) = info.value {
+                finite(&|| format!("steps[{k}].policy_info.value"), v)?;
+            }
+        }
     }
     Ok(())
 }
@@ -69,7 +558,7 @@ fn summarise(cases: &[u64]) -> String {
         return "no episodes".into();
     }
     let (lo, hi) = (cases.iter().min().unwrap(), cases.iter().max().unwrap());
-    let contiguous = (hi - lo + 1) as usize == cases.len();
+    let contiguous = (hi - lo) as u128 + 1 == cases.len() as u128;
     if contiguous {
         format!("cases {lo}..={hi}")
     } else if cases.len() <= 8 {
@@ -82,7 +571,7 @@ fn summarise(cases: &[u64]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::summarise;
+    use super::{json_path_at, summarise};
 
     #[test]
     fn case_lists_are_summarised_readably() {
@@ -93,5 +582,17 @@ mod tests {
             summarise(&(0..20).step_by(2).collect::<Vec<_>>()),
             "10 cases between 0 and 18"
         );
+        assert_eq!(summarise(&[0, u64::MAX]), "cases 0, 18446744073709551615");
+    }
+
+    #[test]
+    fn json_paths_follow_keys_and_indices() {
+        let t = r#"{"a": 1, "frames": [{"t": 0}, {"t": "x"}], "b": {"c": [1, 2, 3]}}"#;
+        let at = |s: &str| json_path_at(t, t.find(s).unwrap() + s.len());
+        assert_eq!(at(r#""x""#), "frames[1].t");
+        assert_eq!(at("2, "), "b.c[2]");
+        assert_eq!(at(r#""a": 1"#), "a");
+        assert_eq!(json_path_at(t, 0), "");
+        assert_eq!(json_path_at(r#"{"k\"q": ["#, 99), r#"k\"q[0]"#);
     }
 }

@@ -19,6 +19,38 @@ pub enum RenderError {
     /// An episode file is unreadable or has a garbled / truncated line.
     #[error(transparent)]
     Log(#[from] socnav_sim::episode::LogError),
+    /// A line of an input file cannot be read as a record: too long, NUL bytes, not UTF-8,
+    /// truncated, not JSON, or JSON of the wrong shape (the message names the JSON path).
+    #[error("{path}:{line}: {message}")]
+    BadLine {
+        /// The file.
+        path: String,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// An episode record parses but holds a value outside the accepted ranges (see
+    /// [`crate::episodes`]), or repeats a case.
+    #[error("{path} line {line} (case {case}): {message}")]
+    EpisodeField {
+        /// The file.
+        path: String,
+        /// 1-based line number.
+        line: usize,
+        /// The record's case index.
+        case: u64,
+        /// The field, as a JSON path (`frames[12].humans[2].px`).
+        field: String,
+        /// What is wrong: the field, its value and the accepted range.
+        message: String,
+    },
+    /// An episode file holds no record.
+    #[error("{path} holds no episode records (it is empty or only blank lines)")]
+    EmptyLog {
+        /// The file.
+        path: String,
+    },
     /// The requested case is not in the episode file.
     #[error("{path}: no episode with case {case} (the file holds {available})")]
     NoCase {
@@ -47,12 +79,22 @@ pub enum RenderError {
         /// What is wrong, naming the column.
         message: String,
     },
-    /// A JSON file does not have the expected fields.
+    /// A JSON file does not have the expected fields, or a value is out of range.
     #[error("{path}: {message}")]
     Json {
         /// The file.
         path: String,
         /// Parser message (names the field).
+        message: String,
+    },
+    /// A field of a JSON file (`metrics.json`) holds a value outside its range.
+    #[error("{path}: {message}")]
+    JsonField {
+        /// The file.
+        path: String,
+        /// The field.
+        field: String,
+        /// The field, its value and the accepted range.
         message: String,
     },
     /// Arguments that cannot be honoured (unknown output format, label count, sizes).
@@ -99,6 +141,43 @@ impl RenderError {
             cause,
         }
     }
+}
+
+/// The bytes of `path`, refusing files larger than `cap` bytes (reading stops there, so
+/// a huge or endless file costs `cap` at most).
+pub(crate) fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(RenderError::read(path))?;
+    let mut bytes = Vec::new();
+    file.take(cap + 1)
+        .read_to_end(&mut bytes)
+        .map_err(RenderError::read(path))?;
+    if bytes.len() as u64 > cap {
+        return Err(RenderError::Invalid(format!(
+            "{}: larger than {} KiB, the most accepted for this file",
+            path.display(),
+            cap >> 10
+        )));
+    }
+    Ok(bytes)
+}
+
+/// `bytes` as text, or an error naming `path` and the line of the first NUL byte or
+/// invalid UTF-8.
+pub(crate) fn text_of<'a>(bytes: &'a [u8], path: &str) -> Result<&'a str> {
+    let line_of = |i: usize| bytes[..i].iter().filter(|&&b| b == b'\n').count() + 1;
+    if let Some(i) = bytes.iter().position(|&b| b == 0) {
+        return Err(RenderError::BadLine {
+            path: path.to_string(),
+            line: line_of(i),
+            message: "NUL byte (a file cut short while being written, or not a text file)".into(),
+        });
+    }
+    std::str::from_utf8(bytes).map_err(|e| RenderError::BadLine {
+        path: path.to_string(),
+        line: line_of(e.valid_up_to()),
+        message: "not UTF-8 text".into(),
+    })
 }
 
 /// Result alias of the crate.

@@ -23,10 +23,14 @@ pub struct Fit {
 /// The probe names, in column order.
 pub const PROBES: [&str; 4] = ["success", "other", "discomfort", "collision"];
 
+/// Largest accepted `predictor.csv`, bytes (a fit is a row of about 100 bytes).
+pub const MAX_PREDICTOR_BYTES: u64 = 256 << 20;
+
 /// Reads `predictor.csv`; columns are found by header name.
 pub fn read(path: &Path) -> Result<Vec<Fit>> {
-    let text = std::fs::read_to_string(path).map_err(RenderError::read(path))?;
-    parse(&text, &path.display().to_string())
+    let bytes = crate::error::read_capped(path, MAX_PREDICTOR_BYTES)?;
+    let name = path.display().to_string();
+    parse(crate::error::text_of(&bytes, &name)?, &name)
 }
 
 /// Parses the text of `predictor.csv` (`name` is used in errors).
@@ -37,11 +41,16 @@ pub fn parse(text: &str, name: &str) -> Result<Vec<Fit>> {
         message,
     };
     let mut lines = text.lines();
-    let header: Vec<&str> = lines
+    let header = lines
         .next()
-        .ok_or_else(|| err(1, "empty file (no header)".into()))?
-        .split(',')
-        .collect();
+        .ok_or_else(|| err(1, "empty file (no header)".into()))?;
+    if header.len() > crate::train_csv::MAX_CSV_LINE_BYTES {
+        return Err(err(
+            1,
+            "the header line is too long (not a predictor.csv?)".into(),
+        ));
+    }
+    let header: Vec<&str> = header.split(',').collect();
     let col = |n: &str| {
         header
             .iter()
@@ -63,6 +72,15 @@ pub fn parse(text: &str, name: &str) -> Result<Vec<Fit>> {
         let n = i + 2;
         if line.trim().is_empty() {
             continue;
+        }
+        if line.len() > crate::train_csv::MAX_CSV_LINE_BYTES {
+            return Err(err(
+                n,
+                format!(
+                    "the line is longer than {} KiB (not a file this program wrote?)",
+                    crate::train_csv::MAX_CSV_LINE_BYTES >> 10
+                ),
+            ));
         }
         let f: Vec<&str> = line.split(',').collect();
         if f.len() != header.len() {

@@ -2,12 +2,15 @@
 //! code-hosting site — a metrics table with 95 % intervals, the bar chart and learning
 //! curves as PNG files beside it, each run's exact command and resolved configuration.
 
-use crate::error::{RenderError, Result};
+use crate::error::{RenderError, Result, read_capped, text_of};
 use crate::eval_plot::{EvalMetrics, eval_bars, metrics_path, read_metrics};
 use crate::replay::write_atomic;
 use crate::train_csv::TrainLog;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+/// Largest accepted `config.toml`, `env.toml` or `run.json`, bytes.
+pub const MAX_TEXT_BYTES: u64 = 4 << 20;
 
 /// What was found in one result directory.
 #[derive(Clone, Debug)]
@@ -53,18 +56,18 @@ pub fn read_run(label: &str, dir: &Path) -> Result<RunRecord> {
     for name in ["config.toml", "env.toml"] {
         let p = dir.join(name);
         if p.is_file() {
-            configs.push((
-                name.to_string(),
-                std::fs::read_to_string(&p).map_err(RenderError::read(&p))?,
-            ));
+            let bytes = read_capped(&p, MAX_TEXT_BYTES)?;
+            let text = text_of(&bytes, &p.display().to_string())?;
+            configs.push((name.to_string(), text.to_string()));
         }
     }
     let run_json = dir.join("run.json");
     let command = if run_json.is_file() {
-        let text = std::fs::read_to_string(&run_json).map_err(RenderError::read(&run_json))?;
-        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| RenderError::Json {
+        let bytes = read_capped(&run_json, MAX_TEXT_BYTES)?;
+        let text = text_of(&bytes, &run_json.display().to_string())?;
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| RenderError::Json {
             path: run_json.display().to_string(),
-            message: e.to_string(),
+            message: crate::episodes::json_error(text, &e, "run record"),
         })?;
         v.get("command").and_then(|c| c.as_array()).map(|a| {
             let words: Vec<String> = a

@@ -16,6 +16,43 @@ pub const HEADER: u32 = 34;
 /// Height of the footer band, pixels.
 pub const FOOTER: u32 = 30;
 
+/// At most this many points of the robot's path are drawn per frame (long paths are
+/// thinned evenly), so a frame's cost does not grow with the episode's length.
+pub const MAX_PATH_POINTS: usize = 512;
+
+/// At most this many trail segments are drawn per frame, all humans together (at least
+/// one per human); longer trails are drawn through every n-th position.
+pub const MAX_TRAIL_SEGMENTS: usize = 2048;
+
+/// At most about this many grid lines per direction: the grid is 1 m apart, or the
+/// smallest 1, 2 or 5 × 10^k m that keeps to this many (wide views).
+pub const MAX_GRID_LINES: f64 = 40.0;
+
+/// The grid spacing for a view `span` metres wide: 1 m, or the smallest 1, 2 or 5 ×
+/// 10^k m that keeps the grid to [`MAX_GRID_LINES`] lines.
+pub fn grid_step(span: f64) -> f64 {
+    if !(span.is_finite() && span > MAX_GRID_LINES) {
+        return 1.0;
+    }
+    let raw = span / MAX_GRID_LINES;
+    let mag = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag)
+        .max(1.0)
+}
+
+/// `1 m`, `20 m`, `5 km`: the label of a scale bar `metres` long.
+fn metres_label(metres: f64) -> String {
+    if metres >= 1000.0 {
+        format!("{} km", metres / 1000.0)
+    } else {
+        format!("{metres} m")
+    }
+}
+
 /// Extra drawing between the static layer and the agents (sensor rays, maps).
 pub trait Overlay {
     /// Draws the overlay for frame `k` of `log`.
@@ -54,6 +91,11 @@ pub struct Scene<'a> {
     base: Canvas,
     overlays: Vec<Box<dyn Overlay + 'a>>,
     has_attention: bool,
+    /// Frame indices of the robot path's drawn points (sub-pixel moves dropped, long
+    /// paths thinned to [`MAX_PATH_POINTS`]).
+    path: Vec<usize>,
+    /// Grid spacing and scale-bar length, metres.
+    grid: f64,
 }
 
 /// Colour of a human given its attention weight relative to the frame's largest: the
@@ -82,7 +124,9 @@ impl<'a> Scene<'a> {
         let style = FrameStyle { width: w, ..style };
         let view = View::fit(bounds(log), 0.0, HEADER as f64, w as f64);
         let mut base = Canvas::new(w, w + HEADER + FOOTER);
-        draw_static(&mut base, &view, log);
+        let grid = grid_step(w as f64 / view.scale);
+        draw_static(&mut base, &view, log, grid);
+        let path = path_points(&view, log);
         let has_attention = style.attention
             && log.steps.iter().any(|s| {
                 s.policy_info
@@ -96,6 +140,8 @@ impl<'a> Scene<'a> {
             base,
             overlays: Vec::new(),
             has_attention,
+            path,
+            grid,
         })
     }
 
@@ -127,19 +173,26 @@ impl<'a> Scene<'a> {
         }
         let frame = &log.frames[k];
         // Robot path so far.
-        let path: Vec<(f32, f32)> = log.frames[..=k]
+        let upto = self.path.partition_point(|&j| j <= k);
+        let mut path: Vec<(f32, f32)> = self.path[..upto]
             .iter()
-            .map(|f| v.px(f.robot[0], f.robot[1]))
+            .map(|&j| v.px(log.frames[j].robot[0], log.frames[j].robot[1]))
             .collect();
+        if self.path[..upto].last() != Some(&k) {
+            path.push(v.px(frame.robot[0], frame.robot[1]));
+        }
         c.polyline(&path, 2.0, theme::ROBOT.mix(theme::INK, 0.25));
         // Human trails, fading with age.
         let n = (self.style.trail_seconds / log.time_step.max(1e-9)).round() as usize;
         if n > 0 && k > 0 {
             let from = k.saturating_sub(n);
+            let per_human = (MAX_TRAIL_SEGMENTS / log.humans.len().max(1)).max(1);
+            let every = (k - from).div_ceil(per_human);
             for h in 0..log.humans.len() {
-                for j in from..k {
+                for j in (from..k).step_by(every) {
                     let age = (k - j) as f64 / n as f64;
-                    let (a, b) = (&log.frames[j].humans[h], &log.frames[j + 1].humans[h]);
+                    let next = (j + every).min(k);
+                    let (a, b) = (&log.frames[j].humans[h], &log.frames[next].humans[h]);
                     let col = theme::HUMAN.alpha(0.55 * (1.0 - age) + 0.08);
                     c.polyline(&[v.px(a[0], a[1]), v.px(b[0], b[1])], 2.0, col);
                 }
@@ -261,15 +314,16 @@ impl<'a> Scene<'a> {
                 );
             }
         }
-        // 1 m scale bar.
+        // Scale bar, one grid step long.
+        let bar = self.view.len(self.grid);
         let (x0, y0) = (
-            w - 12.0 - self.view.len(1.0),
+            w - 12.0 - bar,
             HEADER as f32 + self.style.width as f32 - 10.0,
         );
-        c.polyline(&[(x0, y0), (x0 + self.view.len(1.0), y0)], 2.0, theme::GREY);
+        c.polyline(&[(x0, y0), (x0 + bar, y0)], 2.0, theme::GREY);
         c.text(
-            "1 m",
-            x0 + self.view.len(0.5),
+            &metres_label(self.grid),
+            x0 + bar / 2.0,
             y0 - 9.0,
             11.0,
             theme::GREY,
@@ -278,26 +332,45 @@ impl<'a> Scene<'a> {
     }
 }
 
-fn draw_static(c: &mut Canvas, v: &View, log: &EpisodeLog) {
+/// Frame indices of the robot path's points worth drawing: a point is kept when it lies
+/// at least half a pixel from the last kept one, and a longer list is thinned evenly to
+/// [`MAX_PATH_POINTS`] (the first point always kept).
+fn path_points(v: &View, log: &EpisodeLog) -> Vec<usize> {
+    let mut keep: Vec<usize> = Vec::new();
+    let mut last: Option<(f32, f32)> = None;
+    for (j, f) in log.frames.iter().enumerate() {
+        let p = v.px(f.robot[0], f.robot[1]);
+        if last.is_none_or(|q| (p.0 - q.0).hypot(p.1 - q.1) >= 0.5) {
+            keep.push(j);
+            last = Some(p);
+        }
+    }
+    if keep.len() > MAX_PATH_POINTS {
+        let every = keep.len().div_ceil(MAX_PATH_POINTS);
+        keep = keep.into_iter().step_by(every).collect();
+    }
+    keep
+}
+
+fn draw_static(c: &mut Canvas, v: &View, log: &EpisodeLog, step: f64) {
     let w = c.width() as f64;
-    // 1 m grid.
+    // Grid, `step` metres apart (at most about MAX_GRID_LINES lines each way).
     let (xa, xb) = (v.x0, v.x0 + w / v.scale);
     let (ya, yb) = (v.y1 - w / v.scale, v.y1);
-    for gx in (xa.ceil() as i64)..=(xb.floor() as i64) {
-        let col = if gx == 0 {
+    let axis = |g: i64| {
+        if g == 0 {
             theme::GREY.mix(theme::BACKGROUND, 0.5)
         } else {
             theme::LIGHT
-        };
-        c.polyline(&[v.px(gx as f64, ya), v.px(gx as f64, yb)], 1.0, col);
+        }
+    };
+    for gx in ((xa / step).ceil() as i64)..=((xb / step).floor() as i64) {
+        let x = gx as f64 * step;
+        c.polyline(&[v.px(x, ya), v.px(x, yb)], 1.0, axis(gx));
     }
-    for gy in (ya.ceil() as i64)..=(yb.floor() as i64) {
-        let col = if gy == 0 {
-            theme::GREY.mix(theme::BACKGROUND, 0.5)
-        } else {
-            theme::LIGHT
-        };
-        c.polyline(&[v.px(xa, gy as f64), v.px(xb, gy as f64)], 1.0, col);
+    for gy in ((ya / step).ceil() as i64)..=((yb / step).floor() as i64) {
+        let y = gy as f64 * step;
+        c.polyline(&[v.px(xa, y), v.px(xb, y)], 1.0, axis(gy));
     }
     c.rect(0.0, 0.0, w as f32, HEADER as f32, theme::BACKGROUND);
     c.rect(
@@ -346,5 +419,17 @@ mod tests {
     fn attention_colour_runs_from_low_to_high() {
         assert_eq!(attention_colour(0.0), theme::ATTN_LOW);
         assert_eq!(attention_colour(1.0), theme::ATTN_HIGH);
+    }
+
+    #[test]
+    fn the_grid_is_one_metre_in_arena_views_and_coarser_in_wide_ones() {
+        assert_eq!(grid_step(10.0), 1.0);
+        assert_eq!(grid_step(40.0), 1.0);
+        assert_eq!(grid_step(41.0), 2.0);
+        assert_eq!(grid_step(2e5), 5000.0);
+        assert!(2e5 / grid_step(2e5) <= MAX_GRID_LINES);
+        assert_eq!(grid_step(f64::NAN), 1.0);
+        assert_eq!(metres_label(1.0), "1 m");
+        assert_eq!(metres_label(5000.0), "5 km");
     }
 }

@@ -53,6 +53,14 @@ pub fn draw_text(
     color: Color,
     align: Align,
 ) {
+    let (w, h) = (pm.width() as i32, pm.height() as i32);
+    // Nothing of text placed off the canvas (or at a non-finite spot) is visible.
+    if !(x.is_finite() && y.is_finite() && size.is_finite() && size > 0.0)
+        || y < -2.0 * size
+        || y > h as f32 + 2.0 * size
+    {
+        return;
+    }
     let f = font().as_scaled(PxScale::from(size));
     let width = text_width(text, size);
     let mut pen = match align {
@@ -62,7 +70,6 @@ pub fn draw_text(
     };
     // Digits and capitals span roughly 0.73 em above the baseline in DejaVu Sans.
     let baseline = y + 0.36 * size;
-    let (w, h) = (pm.width() as i32, pm.height() as i32);
     let c = color.premultiply().to_color_u8();
     let (cr, cg, cb, ca) = (
         c.red() as f32,
@@ -73,6 +80,10 @@ pub fn draw_text(
     let data = pm.data_mut();
     let mut prev = None;
     for ch in text.chars() {
+        // Glyphs past the right edge are invisible: stop (long labels cost the canvas).
+        if pen > w as f32 + size {
+            break;
+        }
         let id = f.glyph_id(ch);
         if let Some(p) = prev {
             pen += f.kern(p, id);

@@ -56,24 +56,70 @@ pub struct TrainLog {
     pub wall_seconds: Option<f64>,
 }
 
-/// Reads `train.csv` at `path`.
+/// Longest accepted line of `train.csv` (or `predictor.csv`), bytes; rows are about
+/// 100 bytes.
+pub const MAX_CSV_LINE_BYTES: usize = 64 << 10;
+
+/// Largest accepted RL episode index.
+pub const MAX_EPISODE: usize = 1_000_000_000;
+
+/// The outcome names an `rl` row may hold (`socnav_sim::Outcome::name`).
+pub const OUTCOMES: [&str; 5] = ["reach_goal", "collision", "timeout", "danger", "nothing"];
+
+/// Reads `train.csv` at `path`, line by line (a file of any size costs memory for its
+/// records only; a line longer than [`MAX_CSV_LINE_BYTES`] is an error).
 pub fn read(path: &Path) -> Result<TrainLog> {
-    let text = std::fs::read_to_string(path).map_err(RenderError::read(path))?;
-    parse(&text, &path.display().to_string())
+    let file = std::fs::File::open(path).map_err(RenderError::read(path))?;
+    parse_from(
+        std::io::BufReader::new(file),
+        &path.display().to_string(),
+        Some(path),
+    )
 }
 
 /// Parses the text of a `train.csv`; `name` labels errors.
 pub fn parse(text: &str, name: &str) -> Result<TrainLog> {
+    parse_from(text.as_bytes(), name, None)
+}
+
+/// Parses the bytes of a `train.csv` (not necessarily UTF-8); `name` labels errors. For
+/// tests and fuzzing.
+pub fn parse_bytes(bytes: &[u8], name: &str) -> Result<TrainLog> {
+    parse_from(bytes, name, None)
+}
+
+/// Accepted range of each numeric column (all must be finite): `(column, lo, hi)`.
+const RANGES: [(&str, f64, f64); 9] = [
+    ("outcome", 0.0, 0.0),
+    ("discounted_return", -f64::MAX, f64::MAX),
+    ("epsilon", 0.0, 1.0),
+    ("loss", 0.0, f64::MAX),
+    ("success_rate", 0.0, 1.0),
+    ("collision_rate", 0.0, 1.0),
+    ("timeout_rate", 0.0, 1.0),
+    ("total_reward", -f64::MAX, f64::MAX),
+    ("wall_seconds", 0.0, f64::MAX),
+];
+
+fn parse_from(mut r: impl std::io::BufRead, name: &str, path: Option<&Path>) -> Result<TrainLog> {
     let err = |line: usize, message: String| RenderError::Csv {
         path: name.to_string(),
         line,
         message,
     };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((_, header)) = lines.next() else {
+    let mut buf = Vec::new();
+    let mut n = 0;
+    let mut next = |buf: &mut Vec<u8>| -> Result<Option<(usize, String)>> {
+        loop {
+            n += 1;
+            match crate::episodes::next_line(&mut r, buf, MAX_CSV_LINE_BYTES, name, n, path)? {
+                None => return Ok(None),
+                Some(l) if l.trim().is_empty() => continue,
+                Some(l) => return Ok(Some((n, l.to_string()))),
+            }
+        }
+    };
+    let Some((_, header)) = next(&mut buf)? else {
         return Err(err(1, "empty file: no header line".into()));
     };
     let cols: Vec<&str> = header.split(',').map(str::trim).collect();
@@ -81,22 +127,10 @@ pub fn parse(text: &str, name: &str) -> Result<TrainLog> {
     let need =
         |n: &str| col(n).ok_or_else(|| err(1, format!("missing column `{n}` (header: {header})")));
     let (stage_i, ep_i) = (need("stage")?, need("episode")?);
-    let opt_cols = [
-        "outcome",
-        "discounted_return",
-        "epsilon",
-        "loss",
-        "success_rate",
-        "collision_rate",
-        "timeout_rate",
-        "total_reward",
-        "wall_seconds",
-    ]
-    .map(col);
+    let opt_cols = RANGES.map(|(c, _, _)| col(c));
     let mut log = TrainLog::default();
     let mut rows = 0;
-    for (i, line) in lines {
-        let n = i + 1;
+    while let Some((n, line)) = next(&mut buf)? {
         let f: Vec<&str> = line.split(',').collect();
         if f.len() != cols.len() {
             return Err(err(
@@ -108,47 +142,83 @@ pub fn parse(text: &str, name: &str) -> Result<TrainLog> {
                 ),
             ));
         }
-        let num = |k: Option<usize>, name: &str| -> Result<Option<f64>> {
-            match k.map(|k| f[k].trim()) {
+        let num = |k: usize| -> Result<Option<f64>> {
+            let (name, lo, hi) = RANGES[k];
+            match opt_cols[k].map(|k| f[k].trim()) {
                 None | Some("") => Ok(None),
-                Some(s) => s
-                    .parse::<f64>()
-                    .map(Some)
-                    .map_err(|_| err(n, format!("column `{name}`: `{s}` is not a number"))),
+                Some(s) => {
+                    let v: f64 = s
+                        .parse()
+                        .map_err(|_| err(n, format!("column `{name}`: `{s}` is not a number")))?;
+                    if !v.is_finite() {
+                        return Err(err(
+                            n,
+                            format!("column `{name}`: `{s}` is not a finite number"),
+                        ));
+                    }
+                    if v < lo || v > hi {
+                        let range = if hi == f64::MAX {
+                            format!(">= {lo}")
+                        } else {
+                            format!("in [{lo}, {hi}]")
+                        };
+                        return Err(err(
+                            n,
+                            format!("column `{name}`: {s} is outside its range (must be {range})"),
+                        ));
+                    }
+                    Ok(Some(v))
+                }
             }
         };
-        let episode: usize = f[ep_i].trim().parse().map_err(|_| {
-            err(
-                n,
-                format!("column `episode`: `{}` is not a whole number", f[ep_i]),
-            )
-        })?;
-        let [o, ret, eps, loss, sr, cr, tr, rew, wall] = opt_cols;
-        if let Some(w) = num(wall, "wall_seconds")? {
+        let e = f[ep_i].trim();
+        let episode: usize = e
+            .parse()
+            .ok()
+            .filter(|e| *e <= MAX_EPISODE)
+            .ok_or_else(|| {
+                err(
+                    n,
+                    format!("column `episode`: `{e}` is not a whole number in 0..={MAX_EPISODE}"),
+                )
+            })?;
+        if let Some(w) = num(8)? {
             log.wall_seconds = Some(w);
         }
         let val = || -> Result<Validation> {
             Ok(Validation {
                 episode,
-                success_rate: num(sr, "success_rate")?,
-                collision_rate: num(cr, "collision_rate")?,
-                timeout_rate: num(tr, "timeout_rate")?,
-                total_reward: num(rew, "total_reward")?,
+                success_rate: num(4)?,
+                collision_rate: num(5)?,
+                timeout_rate: num(6)?,
+                total_reward: num(7)?,
             })
         };
         match f[stage_i].trim() {
-            "rl" => log.rl.push(Episode {
-                episode,
-                outcome: o.map(|k| f[k].trim().to_string()).unwrap_or_default(),
-                discounted_return: num(ret, "discounted_return")?,
-                epsilon: num(eps, "epsilon")?,
-                loss: num(loss, "loss")?,
-            }),
+            "rl" => {
+                let outcome = opt_cols[0].map(|k| f[k].trim()).unwrap_or_default();
+                if opt_cols[0].is_some() && !OUTCOMES.contains(&outcome) {
+                    return Err(err(
+                        n,
+                        format!(
+                            "column `outcome`: unknown outcome `{outcome}` for an rl row (one of {})",
+                            OUTCOMES.join(", ")
+                        ),
+                    ));
+                }
+                log.rl.push(Episode {
+                    episode,
+                    outcome: outcome.to_string(),
+                    discounted_return: num(1)?,
+                    epsilon: num(2)?,
+                    loss: num(3)?,
+                })
+            }
             "val" => log.val.push(val()?),
             "test" => log.test = Some(val()?),
             "il" => log.il_episodes += 1,
             "il_epoch" => {
-                if let Some(l) = num(loss, "loss")? {
+                if let Some(l) = num(3)? {
                     log.il_loss.push((episode, l));
                 }
             }
@@ -268,6 +338,26 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("t.csv:2") && e.contains("truncated"), "{e}");
+    }
+
+    #[test]
+    fn values_outside_their_range_name_line_and_column() {
+        let row = |s: &str| {
+            parse(&format!("{HEAD}{s}\n"), "t.csv")
+                .unwrap_err()
+                .to_string()
+        };
+        let e = row("rl,0,collision,4,NaN,0.5,0.002,,,,,,310.0,700");
+        assert!(
+            e.contains("t.csv:2") && e.contains("`discounted_return`") && e.contains("finite"),
+            "{e}"
+        );
+        let e = row("val,0,,,,,,1.5,0,0,10.9,0.24,309.0,");
+        assert!(e.contains("`success_rate`") && e.contains("[0, 1]"), "{e}");
+        let e = row("rl,0,exploded,4,0.1,0.5,0.002,,,,,,310.0,700");
+        assert!(e.contains("unknown outcome `exploded`"), "{e}");
+        let e = row("rl,99999999999,collision,4,0.1,0.5,0.002,,,,,,310.0,700");
+        assert!(e.contains("`episode`"), "{e}");
     }
 
     #[test]

@@ -467,3 +467,6 @@ fn overlays_draw_extra_layers_such_as_sensor_rays_under_the_agents() {
     // The robot is drawn over the ray.
     assert!(close(theme::ROBOT, pixel(&with_ray, v.px(-0.15, -0.1)), 6));
 }
+
+#[path = "render/hostile.rs"]
+mod hostile;
