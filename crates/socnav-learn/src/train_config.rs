@@ -91,6 +91,11 @@ pub struct ImitationConfig {
     pub learning_rate: f64,
     /// Demonstrator safety space when the robot is invisible (CrowdNav: 0.15; 0 when visible).
     pub safety_space: f64,
+    /// Checkpoint every this many imitation epochs (and always once the demonstrations are
+    /// stored), so a run killed in imitation learning loses at most this many epochs.
+    /// CrowdNav keeps nothing until imitation ends; default 5 (at 20 humans a checkpoint
+    /// holds a replay memory of about 100 MB, an epoch takes tens of seconds).
+    pub checkpoint_interval: usize,
 }
 
 /// `[rl]`.
@@ -151,6 +156,7 @@ impl Default for ImitationConfig {
             epochs: 50,
             learning_rate: 0.01,
             safety_space: 0.15,
+            checkpoint_interval: 5,
         }
     }
 }
@@ -304,6 +310,12 @@ impl TrainConfig {
             "imitation.safety_space",
             i.safety_space,
             "a number in [0, 10] m",
+        )?;
+        check(
+            i.checkpoint_interval >= 1,
+            "imitation.checkpoint_interval",
+            i.checkpoint_interval,
+            ">= 1",
         )?;
         check(
             i.episodes == 0 || i.epochs >= 1,

@@ -355,7 +355,9 @@ impl TrainRun {
                 files.write_row(&row)?;
                 observer.row(&row);
                 progress.imitation_epoch = Some(epoch + 1);
-                if epoch + 1 < cfg.imitation.epochs {
+                if epoch + 1 < cfg.imitation.epochs
+                    && (epoch + 1).is_multiple_of(cfg.imitation.checkpoint_interval)
+                {
                     self.checkpoint(&learner, &mut progress, &env, &files, predictor.as_ref())?;
                 }
             }

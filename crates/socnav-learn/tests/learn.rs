@@ -558,3 +558,94 @@ fn a_checkpoint_rebuild_refuses_a_gapped_log_and_a_model_of_another_policy() {
     );
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// Training-config values that used to load and then diverged or misread (issue 23): each
+/// is refused naming the field, the range and (from a file) the file.
+#[test]
+fn train_config_values_that_break_a_run_are_refused_naming_field_range_and_file() {
+    let cases = [
+        (
+            "[imitation]\nlearning_rate = 1e30",
+            "imitation.learning_rate",
+            "(0, 1]",
+        ),
+        ("[rl]\nlearning_rate = 5.0", "rl.learning_rate", "(0, 1]"),
+        ("batch_size = 0", "batch_size", "1..=100000"),
+        ("batch_size = 1000000000", "batch_size", "1..=100000"),
+        (
+            "[imitation]\nsafety_space = 1e300",
+            "imitation.safety_space",
+            "[0, 10]",
+        ),
+        (
+            "[imitation]\ncheckpoint_interval = 0",
+            "imitation.checkpoint_interval",
+            ">= 1",
+        ),
+        ("gamma = 1.5", "gamma", "(0, 1]"),
+        ("momentum = 1.0", "momentum", "[0, 1)"),
+    ];
+    for (text, field, range) in cases {
+        let err = TrainConfig::from_toml_str(text)
+            .expect_err(text)
+            .to_string();
+        assert!(
+            err.contains(field) && err.contains(range),
+            "error for {text:?} does not name {field} and {range}: {err}"
+        );
+    }
+    let dir = std::env::temp_dir().join(format!("socnav-train-cfg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, "batch_size = \"ten\"\n").unwrap();
+    let err = TrainConfig::load(&path).unwrap_err().to_string();
+    assert!(
+        err.starts_with(&format!("{}: not a valid train config", path.display())),
+        "{err}"
+    );
+    assert!(!err.contains("invalid invalid"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Property tests of the training-config loader.
+mod train_config_properties {
+    use proptest::prelude::*;
+    use socnav_learn::TrainConfig;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+        /// Random bytes and random values under real keys never panic the training-config
+        /// loader, each within a time bound.
+        #[test]
+        fn train_config_loader_survives_random_text_within_a_time_bound(
+            bytes in prop::collection::vec(any::<u8>(), 0..400),
+            key in prop::sample::select(vec![
+                "gamma", "batch_size", "momentum", "capacity", "batch_parts", "test_episodes",
+                "imitation.learning_rate", "imitation.epochs", "rl.epsilon_decay",
+                "rl.learning_rate", "rl.checkpoint_interval", "reward.order",
+            ]),
+            value in prop_oneof![
+                any::<f64>().prop_map(|v| format!("{v:?}")),
+                any::<i64>().prop_map(|v| v.to_string()),
+                Just("nan".to_string()),
+                Just("\"x\"".to_string()),
+                Just("[\"goal\", \"goal\"]".to_string()),
+            ],
+        ) {
+            let start = std::time::Instant::now();
+            let _ = TrainConfig::from_toml_str(&String::from_utf8_lossy(&bytes));
+            let (table, k) = key.split_once('.').map_or(("", key), |(t, k)| (t, k));
+            let text = if table.is_empty() {
+                format!("{k} = {value}\n")
+            } else {
+                format!("[{table}]\n{k} = {value}\n")
+            };
+            if let Ok(c) = TrainConfig::from_toml_str(&text) {
+                prop_assert!(c.rl.learning_rate > 0.0 && c.rl.learning_rate <= 1.0);
+                prop_assert!(c.imitation.learning_rate > 0.0 && c.imitation.learning_rate <= 1.0);
+            }
+            prop_assert!(start.elapsed() < std::time::Duration::from_secs(1));
+        }
+    }
+}

@@ -250,3 +250,49 @@ fn rvo2_overspeed_from_float32_cancellation_is_reproduced() {
     let v = clamped.compute_new_velocity(4);
     assert!(v.abs() <= max_speed * (1.0 + 1e-6), "{v:?}");
 }
+
+/// A fixture that would pass vacuously or compare nonsense is refused at load (issue 23):
+/// no case, no frame or rollout, a time step <= 0, a negative radius or horizon.
+#[test]
+fn fixtures_with_nothing_to_compare_or_impossible_parameters_are_refused_by_name() {
+    let text = std::fs::read_to_string(FIXTURE).unwrap();
+    let golden: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = golden.clone();
+        f(&mut v);
+        fixture::parse(&v.to_string()).expect_err("refused").to_string()
+    };
+    let rows: [(&str, Box<dyn Fn(&mut serde_json::Value)>, &str); 6] = [
+        ("no cases", Box::new(|v| v["cases"] = serde_json::json!([])), "`cases` is empty"),
+        (
+            "no frames or rollouts",
+            Box::new(|v| {
+                for c in v["cases"].as_array_mut().unwrap() {
+                    c["frames"] = serde_json::json!([]);
+                    c["rollouts"] = serde_json::json!([]);
+                }
+            }),
+            "no case has a frame or a rollout",
+        ),
+        ("time step 0", Box::new(|v| v["cases"][0]["time_step"] = 0.0.into()), "`time_step` is 0"),
+        (
+            "negative time step",
+            Box::new(|v| v["cases"][1]["time_step"] = (-0.25).into()),
+            "`time_step` is -0.25",
+        ),
+        (
+            "negative radius",
+            Box::new(|v| v["cases"][0]["frames"][0]["agents"][0]["radius"] = (-1.0).into()),
+            "frame 0 agent 0: `radius` is -1",
+        ),
+        (
+            "zero time horizon",
+            Box::new(|v| v["cases"][0]["frames"][0]["agents"][0]["time_horizon"] = 0.0.into()),
+            "`time_horizon` is 0",
+        ),
+    ];
+    for (what, f, expected) in rows {
+        let err = edit(&*f);
+        assert!(err.contains(expected), "{what}: {err}");
+    }
+}

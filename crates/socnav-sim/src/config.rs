@@ -549,7 +549,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            err.contains("env.time_step") && err.contains("> 0"),
+            err.contains("env.time_step") && err.contains("(0, 10] s"),
             "{err}"
         );
     }

@@ -649,3 +649,94 @@ fn infeasible_training_cases_are_skipped_and_counted_but_benchmark_cases_fail_lo
     });
     assert!(jammed.is_some(), "some validation case jams at this budget");
 }
+
+/// Values that used to load and then silently broke a result (issue 23): each is refused
+/// with its field and the allowed range.
+#[test]
+fn values_that_silently_broke_results_are_refused_naming_field_and_range() {
+    let cases = [
+        ("[orca]\nmax_neighbors = 0", "orca.max_neighbors", "1..=1000"),
+        ("[orca]\nneighbor_dist = 0.0", "orca.neighbor_dist", "(0, 1e4]"),
+        ("[humans]\nv_pref = 0.0", "humans.v_pref", "(0, 100]"),
+        ("[humans]\nv_pref = 1e308", "humans.v_pref", "(0, 100]"),
+        ("[reward]\ncollision_penalty = 1e308", "reward.collision_penalty", "[-1e6, 1e6]"),
+        ("[reward]\nsuccess_reward = -1e300", "reward.success_reward", "[-1e6, 1e6]"),
+        ("[reward]\ndiscomfort_penalty_factor = 1e9", "reward.discomfort_penalty_factor", "[0, 1e6]"),
+        ("[reward]\ndiscomfort_dist = 1e300", "reward.discomfort_dist", "[0, 1e4]"),
+        ("[sim]\ncircle_radius = 1e308", "sim.circle_radius", "(0, 1e4]"),
+        ("[sim]\nsquare_width = 1e5", "sim.square_width", "(0, 1e4]"),
+        ("[humans]\nradius = 1e6", "humans.radius", "(0, 1e4]"),
+        ("[robot]\nv_pref = 1e300", "robot.v_pref", "(0, 100]"),
+        ("[robot]\nradius = -0.3", "robot.radius", "(0, 1e4]"),
+        ("[env]\ntime_step = 1e300", "env.time_step", "(0, 10]"),
+        ("[orca]\ntime_horizon = 1e300", "orca.time_horizon", "(0, 1e4]"),
+        ("[orca]\nradius_margin = 1e300", "orca.radius_margin", "[0, 1e4]"),
+        ("[orca]\nothers_max_speed = -1.0", "orca.others_max_speed", "[0, 100]"),
+        (
+            "[[obstacles]]\nvertices = [[0.0, 0.0], [1e6, 0.0], [0.0, 1.0]]",
+            "obstacles[0].vertices",
+            "[-1e4, 1e4]",
+        ),
+    ];
+    for (text, field, range) in cases {
+        let err = EnvConfig::from_toml_str(text).expect_err(text).to_string();
+        assert!(
+            err.contains(field) && err.contains(range),
+            "error for {text:?} does not name {field} and {range}: {err}"
+        );
+    }
+    // A crowd that stands still needs no speed.
+    EnvConfig::from_toml_str("[humans]\npolicy = \"static\"\nv_pref = 0.0").unwrap();
+}
+
+#[test]
+fn a_config_file_over_one_mebibyte_is_refused_and_parser_messages_stay_short() {
+    let dir = std::env::temp_dir().join(format!("socnav-sim-big-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let big = dir.join("big.toml");
+    std::fs::write(&big, format!("[env]\nnote = \"{}\"\n", "x".repeat(2 << 20))).unwrap();
+    let err = EnvConfig::load(&big).unwrap_err().to_string();
+    assert!(err.contains("at most 1048576 bytes"), "{err}");
+    // A long line quoted by the parser is cut.
+    let text = format!("[env]\ntime_step = \"{}\"\n", "y".repeat(500_000));
+    let err = EnvConfig::from_toml_str(&text).unwrap_err().to_string();
+    assert!(err.len() < 2_000 && err.contains("more bytes"), "{} bytes", err.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    /// Random bytes, and random values under real keys, never panic the loader and are
+    /// answered within a bound; whatever loads is within the documented ranges.
+    #[test]
+    fn env_config_loader_survives_random_text_within_a_time_bound(
+        bytes in prop::collection::vec(any::<u8>(), 0..400),
+        section in prop::sample::select(vec!["env", "reward", "sim", "humans", "robot", "orca"]),
+        key in prop::sample::select(vec![
+            "time_step", "time_limit", "collision_penalty", "success_reward", "human_num",
+            "circle_radius", "v_pref", "radius", "max_neighbors", "neighbor_dist",
+            "time_horizon", "max_rotation", "discomfort_dist", "val_size",
+        ]),
+        value in prop_oneof![
+            any::<f64>().prop_map(|v| format!("{v:?}")),
+            any::<i64>().prop_map(|v| v.to_string()),
+            Just("nan".to_string()),
+            Just("inf".to_string()),
+            Just("-inf".to_string()),
+            Just("\"text\"".to_string()),
+            Just("[1, 2]".to_string()),
+            Just("{ a = 1 }".to_string()),
+        ],
+    ) {
+        let start = std::time::Instant::now();
+        let _ = EnvConfig::from_toml_str(&String::from_utf8_lossy(&bytes));
+        if let Ok(c) = EnvConfig::from_toml_str(&format!("[{section}]\n{key} = {value}\n")) {
+            prop_assert!(c.env.time_step > 0.0 && c.env.time_step <= 10.0);
+            prop_assert!(c.reward.collision_penalty.abs() <= 1e6);
+            prop_assert!(c.orca.max_neighbors >= 1);
+            prop_assert!(c.sim.circle_radius <= 1e4);
+        }
+        prop_assert!(start.elapsed() < std::time::Duration::from_secs(1));
+    }
+}

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 /// A schedule of a second or two with checkpoints in every stage: 20 demonstrations and 8
 /// imitation epochs (a checkpoint after each), 8 RL episodes (one every 2).
-const CHAOS_TRAIN: &str = "test_episodes = 3\n[imitation]\nepisodes = 20\nepochs = 8\n[rl]\nepisodes = 8\nbatches_per_episode = 5\nevaluation_interval = 4\ncheckpoint_interval = 2\n";
+const CHAOS_TRAIN: &str = "test_episodes = 3\n[imitation]\nepisodes = 20\nepochs = 8\ncheckpoint_interval = 1\n[rl]\nepisodes = 8\nbatches_per_episode = 5\nevaluation_interval = 4\ncheckpoint_interval = 2\n";
 const CHAOS_PREDICTOR: &str = "[reward]\nsource = \"predictor\"\n[reward.predictor]\nwarmup_steps = 40\nrefit_interval = 4\nrefit_steps = 10\naccuracy_pairs = 50\n";
 const SMALL_ENV: &str = "[env]\nval_size = 3\ntest_size = 5\n";
 
