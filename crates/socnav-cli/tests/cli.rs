@@ -924,11 +924,11 @@ fn experiment_orders_trains_each_permutation_once_and_reuses_one_trained_by_sarl
         text(&o)
     );
 }
-#[path = "cli/hostile_render.rs"]
-mod hostile_render;
 #[path = "cli/faults.rs"]
 mod faults;
-#[path = "cli/hostile_goal.rs"]
-mod hostile_goal;
 #[path = "cli/hostile_args.rs"]
 mod hostile_args;
+#[path = "cli/hostile_goal.rs"]
+mod hostile_goal;
+#[path = "cli/hostile_render.rs"]
+mod hostile_render;

@@ -222,7 +222,7 @@ impl Demos {
     /// layout has rays and finite numbers.
     pub fn load(path: &Path) -> Result<Self, GoalError> {
         let p = path.display().to_string();
-        let file = std::fs::File::open(path).map_err(|e| GoalError::io(path, e))?;
+        let file = socnav_sim::open_regular(path).map_err(|e| GoalError::io(path, e))?;
         let mut lines = std::io::BufReader::new(file).lines();
         let first = lines
             .next()

@@ -376,7 +376,9 @@ fn check_range(
 impl GoalMap {
     /// Reads and validates a map file.
     pub fn load(path: &Path) -> Result<Self, GoalError> {
-        let text = std::fs::read_to_string(path).map_err(|e| GoalError::io(path, e))?;
+        // Maps are a few KiB; 16 MiB bounds a wrong path (a device, a huge file).
+        let text =
+            socnav_sim::read_regular_text(path, 16 << 20).map_err(|e| GoalError::io(path, e))?;
         let p = path.display().to_string();
         let file: MapFile = toml::from_str(&text).map_err(|e| GoalError::Parse {
             path: p.clone(),

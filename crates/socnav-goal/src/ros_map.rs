@@ -180,7 +180,8 @@ impl RosMap {
     /// Reads a map_server YAML file and the image it names.
     pub fn load(yaml_path: &Path) -> Result<Self, GoalError> {
         let p = yaml_path.display().to_string();
-        let text = std::fs::read_to_string(yaml_path).map_err(|e| GoalError::io(yaml_path, e))?;
+        let text = socnav_sim::read_regular_text(yaml_path, 1 << 20)
+            .map_err(|e| GoalError::io(yaml_path, e))?;
         let mut kv = std::collections::BTreeMap::new();
         for line in text.lines() {
             let line = line.split('#').next().unwrap_or("").trim();
@@ -277,7 +278,9 @@ impl RosMap {
             ));
         }
         let image_path = yaml_path.parent().unwrap_or(Path::new(".")).join(image);
-        let bytes = std::fs::read(&image_path).map_err(|e| GoalError::io(&image_path, e))?;
+        // MAX_PGM_PIXELS binary pixels, or up to four bytes each as ASCII, plus a header.
+        let bytes = socnav_sim::read_regular(&image_path, 4 * MAX_PGM_PIXELS as u64 + 4096)
+            .map_err(|e| GoalError::io(&image_path, e))?;
         let pgm = Pgm::parse(&bytes, &image_path.display().to_string())?;
         Ok(Self::from_pgm(
             &pgm,

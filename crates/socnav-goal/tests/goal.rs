@@ -119,7 +119,10 @@ fn discs_of_a_crowded_box_are_never_placed_inside_an_obstacle() {
     // failed draws. (Ten would not fit at all; loading refuses them.)
     let block = "[[obstacles]]\nvertices = [[4.0, 4.0], [7.0, 4.0], [7.0, 7.0], [4.0, 7.0]]\n";
     let group = "[[dynamic]]\nmotion = \"linear\"\ncount = 4\nradius = 0.3\nspeed = [0.0, 0.0]\nmin = [5.0, 5.0]\nmax = [8.0, 6.0]\n";
-    let e = map_error(&format!("{HEAD}{block}{}", group.replace("count = 4", "count = 10")));
+    let e = map_error(&format!(
+        "{HEAD}{block}{}",
+        group.replace("count = 4", "count = 10")
+    ));
     assert!(
         e.contains("`dynamic[0].count` = 10") && e.contains("2.83 m²"),
         "{e}"

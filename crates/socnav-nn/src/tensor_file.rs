@@ -224,10 +224,19 @@ impl TensorFile {
     /// Reads a file.
     pub fn load(path: &Path) -> Result<Self, TensorFileError> {
         let p = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| TensorFileError::Io {
+        let io = |source| TensorFileError::Io {
             path: p.clone(),
             source,
-        })?;
+        };
+        // A device or a pipe (`/dev/zero`) would be read forever.
+        let file = std::fs::File::open(path).map_err(io)?;
+        if !file.metadata().map_err(io)?.is_file() {
+            return Err(io(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a regular file",
+            )));
+        }
+        let bytes = std::fs::read(path).map_err(io)?;
         Self::from_bytes(&bytes, &p)
     }
 }

@@ -260,10 +260,17 @@ fn fixtures_with_nothing_to_compare_or_impossible_parameters_are_refused_by_name
     let edit = |f: &dyn Fn(&mut serde_json::Value)| {
         let mut v = golden.clone();
         f(&mut v);
-        fixture::parse(&v.to_string()).expect_err("refused").to_string()
+        fixture::parse(&v.to_string())
+            .expect_err("refused")
+            .to_string()
     };
-    let rows: [(&str, Box<dyn Fn(&mut serde_json::Value)>, &str); 6] = [
-        ("no cases", Box::new(|v| v["cases"] = serde_json::json!([])), "`cases` is empty"),
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let rows: [(&str, Edit, &str); 6] = [
+        (
+            "no cases",
+            Box::new(|v| v["cases"] = serde_json::json!([])),
+            "`cases` is empty",
+        ),
         (
             "no frames or rollouts",
             Box::new(|v| {
@@ -274,7 +281,11 @@ fn fixtures_with_nothing_to_compare_or_impossible_parameters_are_refused_by_name
             }),
             "no case has a frame or a rollout",
         ),
-        ("time step 0", Box::new(|v| v["cases"][0]["time_step"] = 0.0.into()), "`time_step` is 0"),
+        (
+            "time step 0",
+            Box::new(|v| v["cases"][0]["time_step"] = 0.0.into()),
+            "`time_step` is 0",
+        ),
         (
             "negative time step",
             Box::new(|v| v["cases"][1]["time_step"] = (-0.25).into()),

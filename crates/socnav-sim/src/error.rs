@@ -71,14 +71,15 @@ pub fn read_config_text(path: &Path) -> Result<String, ConfigError> {
         path: path.display().to_string(),
         source,
     };
-    let bytes = std::fs::metadata(path).map_err(io)?.len();
+    let file = crate::files::open_regular(path).map_err(io)?;
+    let bytes = file.metadata().map_err(io)?.len();
     if bytes > MAX_CONFIG_BYTES {
         return Err(ConfigError::TooLarge {
             path: path.display().to_string(),
             bytes,
         });
     }
-    std::fs::read_to_string(path).map_err(io)
+    crate::files::read_regular_text(path, MAX_CONFIG_BYTES).map_err(io)
 }
 
 /// A parser's message with every line cut to 200 characters (a value quoted in it may be

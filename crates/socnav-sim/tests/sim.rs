@@ -655,23 +655,63 @@ fn infeasible_training_cases_are_skipped_and_counted_but_benchmark_cases_fail_lo
 #[test]
 fn values_that_silently_broke_results_are_refused_naming_field_and_range() {
     let cases = [
-        ("[orca]\nmax_neighbors = 0", "orca.max_neighbors", "1..=1000"),
-        ("[orca]\nneighbor_dist = 0.0", "orca.neighbor_dist", "(0, 1e4]"),
+        (
+            "[orca]\nmax_neighbors = 0",
+            "orca.max_neighbors",
+            "1..=1000",
+        ),
+        (
+            "[orca]\nneighbor_dist = 0.0",
+            "orca.neighbor_dist",
+            "(0, 1e4]",
+        ),
         ("[humans]\nv_pref = 0.0", "humans.v_pref", "(0, 100]"),
         ("[humans]\nv_pref = 1e308", "humans.v_pref", "(0, 100]"),
-        ("[reward]\ncollision_penalty = 1e308", "reward.collision_penalty", "[-1e6, 1e6]"),
-        ("[reward]\nsuccess_reward = -1e300", "reward.success_reward", "[-1e6, 1e6]"),
-        ("[reward]\ndiscomfort_penalty_factor = 1e9", "reward.discomfort_penalty_factor", "[0, 1e6]"),
-        ("[reward]\ndiscomfort_dist = 1e300", "reward.discomfort_dist", "[0, 1e4]"),
-        ("[sim]\ncircle_radius = 1e308", "sim.circle_radius", "(0, 1e4]"),
+        (
+            "[reward]\ncollision_penalty = 1e308",
+            "reward.collision_penalty",
+            "[-1e6, 1e6]",
+        ),
+        (
+            "[reward]\nsuccess_reward = -1e300",
+            "reward.success_reward",
+            "[-1e6, 1e6]",
+        ),
+        (
+            "[reward]\ndiscomfort_penalty_factor = 1e9",
+            "reward.discomfort_penalty_factor",
+            "[0, 1e6]",
+        ),
+        (
+            "[reward]\ndiscomfort_dist = 1e300",
+            "reward.discomfort_dist",
+            "[0, 1e4]",
+        ),
+        (
+            "[sim]\ncircle_radius = 1e308",
+            "sim.circle_radius",
+            "(0, 1e4]",
+        ),
         ("[sim]\nsquare_width = 1e5", "sim.square_width", "(0, 1e4]"),
         ("[humans]\nradius = 1e6", "humans.radius", "(0, 1e4]"),
         ("[robot]\nv_pref = 1e300", "robot.v_pref", "(0, 100]"),
         ("[robot]\nradius = -0.3", "robot.radius", "(0, 1e4]"),
         ("[env]\ntime_step = 1e300", "env.time_step", "(0, 10]"),
-        ("[orca]\ntime_horizon = 1e300", "orca.time_horizon", "(0, 1e4]"),
-        ("[orca]\nradius_margin = 1e300", "orca.radius_margin", "[0, 1e4]"),
-        ("[orca]\nothers_max_speed = -1.0", "orca.others_max_speed", "[0, 100]"),
+        (
+            "[orca]\ntime_horizon = 1e300",
+            "orca.time_horizon",
+            "(0, 1e4]",
+        ),
+        (
+            "[orca]\nradius_margin = 1e300",
+            "orca.radius_margin",
+            "[0, 1e4]",
+        ),
+        (
+            "[orca]\nothers_max_speed = -1.0",
+            "orca.others_max_speed",
+            "[0, 100]",
+        ),
         (
             "[[obstacles]]\nvertices = [[0.0, 0.0], [1e6, 0.0], [0.0, 1.0]]",
             "obstacles[0].vertices",
@@ -700,7 +740,11 @@ fn a_config_file_over_one_mebibyte_is_refused_and_parser_messages_stay_short() {
     // A long line quoted by the parser is cut.
     let text = format!("[env]\ntime_step = \"{}\"\n", "y".repeat(500_000));
     let err = EnvConfig::from_toml_str(&text).unwrap_err().to_string();
-    assert!(err.len() < 2_000 && err.contains("more bytes"), "{} bytes", err.len());
+    assert!(
+        err.len() < 2_000 && err.contains("more bytes"),
+        "{} bytes",
+        err.len()
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -39,19 +39,51 @@ fn bad_crowd_arguments_and_files_fail_naming_the_flag_or_field() {
 
     let rows: Vec<(Vec<&str>, &str)> = vec![
         (
-            vec!["eval", "--policy", "orca", "--env-config", &neighbors, "--episodes", "1"],
+            vec![
+                "eval",
+                "--policy",
+                "orca",
+                "--env-config",
+                &neighbors,
+                "--episodes",
+                "1",
+            ],
             "orca.max_neighbors",
         ),
         (
-            vec!["eval", "--policy", "orca", "--env-config", &penalty, "--episodes", "1"],
+            vec![
+                "eval",
+                "--policy",
+                "orca",
+                "--env-config",
+                &penalty,
+                "--episodes",
+                "1",
+            ],
             "reward.collision_penalty",
         ),
         (
-            vec!["eval", "--policy", "orca", "--env-config", &vpref, "--episodes", "1"],
+            vec![
+                "eval",
+                "--policy",
+                "orca",
+                "--env-config",
+                &vpref,
+                "--episodes",
+                "1",
+            ],
             "humans.v_pref",
         ),
         (
-            vec!["eval", "--policy", "orca", "--threads", "100000", "--episodes", "1"],
+            vec![
+                "eval",
+                "--policy",
+                "orca",
+                "--threads",
+                "100000",
+                "--episodes",
+                "1",
+            ],
             "--threads 100000: allowed 1..=1024",
         ),
         (
@@ -59,15 +91,41 @@ fn bad_crowd_arguments_and_files_fail_naming_the_flag_or_field() {
             "--episodes must be at least 1",
         ),
         (
-            vec!["eval", "--policy", "orca", "--safety-space", "NaN", "--episodes", "1"],
+            vec![
+                "eval",
+                "--policy",
+                "orca",
+                "--safety-space",
+                "NaN",
+                "--episodes",
+                "1",
+            ],
             "--safety-space NaN",
         ),
         (
-            vec!["eval", "--policy", "sarl", "--model", &sarl, "--gamma", "0.5", "--episodes", "1"],
+            vec![
+                "eval",
+                "--policy",
+                "sarl",
+                "--model",
+                &sarl,
+                "--gamma",
+                "0.5",
+                "--episodes",
+                "1",
+            ],
             "does not record its training discount",
         ),
         (
-            vec!["eval", "--policy", "orca", "--episodes", "1", "--output", &used],
+            vec![
+                "eval",
+                "--policy",
+                "orca",
+                "--episodes",
+                "1",
+                "--output",
+                &used,
+            ],
             "is not empty",
         ),
         (
@@ -97,12 +155,24 @@ fn bad_crowd_arguments_and_files_fail_naming_the_flag_or_field() {
         "a refused eval must leave its --output alone"
     );
     // With --force the old files go and only this evaluation's are there.
-    let o = socnav(&["eval", "--policy", "orca", "--episodes", "2", "--force", "--output", &used]);
+    let o = socnav(&[
+        "eval",
+        "--policy",
+        "orca",
+        "--episodes",
+        "2",
+        "--force",
+        "--output",
+        &used,
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(!dir.path("used/old.gif").exists());
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path("used/run.json")).unwrap()).unwrap();
-    assert_eq!(run["threads"].as_u64().unwrap(), run["threads"].as_u64().unwrap().min(2));
+    assert_eq!(
+        run["threads"].as_u64().unwrap(),
+        run["threads"].as_u64().unwrap().min(2)
+    );
 }
 
 #[test]
@@ -111,9 +181,17 @@ fn config_check_names_the_file_once_and_never_echoes_a_huge_value() {
     let train = dir.path("train.toml");
     std::fs::write(&train, "gamma = \"high\"\n[rl]\nepisodes = 10\n").unwrap();
     let huge = dir.path("huge.toml");
-    std::fs::write(&huge, format!("[env]\ntime_step = \"{}\"\n", "9".repeat(3 << 20))).unwrap();
+    std::fs::write(
+        &huge,
+        format!("[env]\ntime_step = \"{}\"\n", "9".repeat(3 << 20)),
+    )
+    .unwrap();
     let long = dir.path("long.toml");
-    std::fs::write(&long, format!("[env]\ntime_step = \"{}\"\n", "9".repeat(500_000))).unwrap();
+    std::fs::write(
+        &long,
+        format!("[env]\ntime_step = \"{}\"\n", "9".repeat(500_000)),
+    )
+    .unwrap();
     let o = socnav(&[
         "config",
         "check",
