@@ -296,6 +296,12 @@ pub fn base_schedule(
     if let Some(n) = episodes {
         base.rl.episodes = n;
     }
+    if base.rl.episodes == 0 {
+        anyhow::bail!(
+            "--episodes 0: the experiment compares what RL training makes of each method, so it \
+             needs at least 1 RL episode (rl.episodes of {name})"
+        );
+    }
     base.validate().context("the experiment's schedule")?;
     Ok((base, name))
 }

@@ -120,6 +120,14 @@ pub fn load_policy(
             .with_context(|| format!("pairing {} with its reward model", path.display()))?,
     };
     let net = saved.net;
+    if env.sim.human_num == 0 {
+        bail!(
+            "{} is a value network, whose input is one row per human, and the environment \
+             has none (sim.human_num = 0): its values would be undefined; use --humans 1 or \
+             more, or a policy that needs no humans (orca, linear)",
+            path.display()
+        );
+    }
     if net.encoding().kinematics != env.robot.kinematics {
         bail!(
             "{} was trained for a {:?} robot but the environment has robot.kinematics = {:?}",

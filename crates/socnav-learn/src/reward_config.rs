@@ -251,11 +251,11 @@ impl RewardConfig {
                 "a finite number >= 0",
             ));
         }
-        if !(p.learning_rate.is_finite() && p.learning_rate > 0.0) {
+        if !(p.learning_rate.is_finite() && p.learning_rate > 0.0 && p.learning_rate <= 1.0) {
             return Err(bad(
                 "reward.predictor.learning_rate",
                 p.learning_rate,
-                "a finite number > 0",
+                "a number in (0, 1]",
             ));
         }
         if !(0.0..1.0).contains(&p.momentum) {

@@ -129,6 +129,14 @@ fn bad_crowd_arguments_and_files_fail_naming_the_flag_or_field() {
             "is not empty",
         ),
         (
+            vec!["experiment", "sarl-f", "--humans", "5", "--episodes", "0"],
+            "needs at least 1 RL episode",
+        ),
+        (
+            vec!["experiment", "orders", "--episodes", "0"],
+            "needs at least 1 RL episode",
+        ),
+        (
             vec!["check", "orca", "--fixture", &empty_fixture],
             "`cases` is empty",
         ),
@@ -140,10 +148,14 @@ fn bad_crowd_arguments_and_files_fail_naming_the_flag_or_field() {
             vec!["train", "--policy", "sarl", "--quick", "--humans", "0"],
             "sim.human_num = 0",
         ),
+        (
+            vec!["eval", "--policy", "sarl", "--model", &sarl, "--humans", "0", "--episodes", "1"],
+            "sim.human_num = 0",
+        ),
     ];
     for (args, expected) in rows {
         let mut a = args.clone();
-        if !a.contains(&"--output") && matches!(a[0], "eval" | "train") {
+        if !a.contains(&"--output") && matches!(a[0], "eval" | "train" | "experiment") {
             a.extend(["--output", "/nonexistent-socnav-output/never-written"]);
         }
         let o = socnav(&a);
