@@ -27,7 +27,7 @@ struct RunInfo<'a> {
 }
 
 /// Makes one policy per worker thread, with the discount of the discounted-reward metric
-/// (a learned model's training gamma, see [`learned::load_policy`]).
+/// (a learned model's training gamma, see [`socnav_learn::policy_loader::load_policy`]).
 type PolicyFactory = Box<dyn Fn() -> Box<dyn RobotPolicy> + Sync>;
 
 fn policy_factory(args: &EvalArgs, config: &EnvConfig) -> Result<(PolicyFactory, f64)> {
@@ -45,8 +45,13 @@ fn policy_factory(args: &EvalArgs, config: &EnvConfig) -> Result<(PolicyFactory,
                 kind.name()
             );
         };
-        let (policy, gamma) =
-            learned::load_policy(path, args.reward_model.as_deref(), kind, config, args.gamma)?;
+        let (policy, gamma) = socnav_learn::policy_loader::load_policy(
+            path,
+            args.reward_model.as_deref(),
+            Some(kind),
+            config,
+            args.gamma,
+        )?;
         let make: PolicyFactory =
             Box::new(move || Box::new(policy.clone()) as Box<dyn RobotPolicy>);
         return Ok((make, gamma));
@@ -54,7 +59,9 @@ fn policy_factory(args: &EvalArgs, config: &EnvConfig) -> Result<(PolicyFactory,
     if args.model.is_some() {
         bail!("--model is only used by learned policies (cadrl, lstm_rl, sarl, lm_sarl)");
     }
-    let gamma = args.gamma.unwrap_or(learned::CROWDNAV_GAMMA);
+    let gamma = args
+        .gamma
+        .unwrap_or(socnav_learn::policy_loader::CROWDNAV_GAMMA);
     let make: PolicyFactory = match args.policy {
         PolicyName::Orca => {
             let (ss, orca, dt) = (args.safety_space, config.orca.clone(), config.env.time_step);

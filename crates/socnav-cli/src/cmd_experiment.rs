@@ -17,7 +17,6 @@
 //! trainings are missing, a call evaluates the models trained so far.
 
 use crate::cmd_train;
-use crate::learned;
 use anyhow::{Context, Result, bail};
 use socnav_eval::report::{write_episodes_csv, write_episodes_jsonl, write_json};
 use socnav_eval::{EpisodeStats, Metrics, Suite, aggregate, run_suite};
@@ -237,10 +236,10 @@ pub(crate) fn evaluate(
     let reward_model = tdir.join("reward_model.safetensors");
     // The schedule's own discount (the saved model's must agree), for the look-ahead and
     // the discounted-return metric alike.
-    let (policy, gamma) = learned::load_policy(
+    let (policy, gamma) = socnav_learn::policy_loader::load_policy(
         &tdir.join("model.safetensors"),
         (kind == RewardKind::Predictor).then_some(reward_model.as_path()),
-        NetKind::Sarl,
+        Some(NetKind::Sarl),
         &env,
         Some(plan.base.gamma),
     )?;

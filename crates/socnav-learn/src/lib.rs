@@ -7,13 +7,15 @@
 //! and TD reinforcement learning with CrowdNav's schedule, [`checkpoint`] atomic,
 //! resumable run state in safetensors, [`checkpoint_rebuild`] CrowdNav-style resumption
 //! from a model file when that state is lost, [`run_guard`] the run directory's identity,
-//! writer's lock and temporary-file clean-up.
+//! writer's lock and temporary-file clean-up, [`policy_loader`] a trained policy from its
+//! model file with every check that makes it plan as trained.
 
 pub mod checkpoint;
 pub mod checkpoint_rebuild;
 pub mod learner;
 pub mod memory;
 pub mod network;
+pub mod policy_loader;
 pub mod predictor_run;
 pub mod preference_data;
 pub mod reward_calibration;

@@ -4,8 +4,9 @@
 //! look-ahead. Not an example itself (Cargo only builds `examples/*.rs`).
 
 use anyhow::{Context, Result};
+use socnav_learn::policy_loader::load_policy;
 use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
-use socnav_learn::{CrowdNavReward, RewardSource, ValueNetwork, ValuePolicy};
+use socnav_learn::{NetKind, ValueNetwork, ValuePolicy};
 use socnav_sim::{CrowdEnv, EnvConfig};
 use std::path::Path;
 use std::sync::{Arc, RwLock};
@@ -24,7 +25,8 @@ pub struct SarlFModels {
 
 /// Loads everything: `humans` as given on the command line, the reward model and policy
 /// model files; `crowdnav` gives the policy CrowdNav's reward in its look-ahead (a SARL
-/// model), otherwise the reward model (a SARL_f model).
+/// model), otherwise the reward model (a SARL_f model). The policy is loaded by
+/// [`load_policy`], so its recorded discount and reward are honoured and checked.
 pub fn load(
     humans: &str,
     reward_model: &str,
@@ -42,20 +44,16 @@ pub fn load(
         .map_err(anyhow::Error::msg)
         .with_context(|| format!("loading reward model {reward_model}"))?;
     let reward = PredictorReward::new(Arc::new(RwLock::new(predictor)));
-    let net = socnav_learn::checkpoint::load_model(Path::new(policy_model), None)
-        .with_context(|| format!("loading policy model {policy_model}"))?;
-    let look_ahead: Arc<dyn RewardSource> = if crowdnav {
-        Arc::new(CrowdNavReward)
-    } else {
-        Arc::new(reward.clone())
-    };
-    let policy = ValuePolicy::new(
-        Arc::new(net.clone()),
-        look_ahead,
-        0.9,
-        env.config().robot.kinematics,
-        env.config().robot.max_rotation,
-    );
+    // The library's loader, with every check `socnav eval` makes (family, kinematics,
+    // recorded discount and reward, the reward model's fingerprint).
+    let (policy, _gamma) = load_policy(
+        Path::new(policy_model),
+        (!crowdnav).then_some(Path::new(reward_model)),
+        Some(NetKind::Sarl),
+        env.config(),
+        None,
+    )?;
+    let net = (**policy.network()).clone();
     Ok(SarlFModels {
         env,
         reward,
