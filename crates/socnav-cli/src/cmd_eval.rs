@@ -177,11 +177,19 @@ pub fn run(args: EvalArgs) -> Result<()> {
 
     let out = &args.output;
     let io = |what: &str| format!("writing {}", out.join(what).display());
-    write_json(&out.join("metrics.json"), &metrics).with_context(|| io("metrics.json"))?;
-    write_episodes_csv(&out.join("episodes.csv"), &stats).with_context(|| io("episodes.csv"))?;
-    write_episodes_jsonl(&out.join("episodes.jsonl"), &logs)
-        .with_context(|| io("episodes.jsonl"))?;
-    socnav_eval::report::write_atomic(&out.join("config.toml"), |w| {
+    write_json(
+        &out.join(socnav_records::names::eval::METRICS_JSON),
+        &metrics,
+    )
+    .with_context(|| io("metrics.json"))?;
+    write_episodes_csv(&out.join(socnav_records::names::eval::EPISODES_CSV), &stats)
+        .with_context(|| io("episodes.csv"))?;
+    write_episodes_jsonl(
+        &out.join(socnav_records::names::eval::EPISODES_JSONL),
+        &logs,
+    )
+    .with_context(|| io("episodes.jsonl"))?;
+    socnav_eval::report::write_atomic(&out.join(socnav_records::names::eval::CONFIG_TOML), |w| {
         w.write_all(config.to_toml_string().as_bytes())
     })
     .with_context(|| io("config.toml"))?;
@@ -195,7 +203,8 @@ pub fn run(args: EvalArgs) -> Result<()> {
         threads,
         wall_seconds: wall,
     };
-    write_json(&out.join("run.json"), &info).with_context(|| io("run.json"))?;
+    write_json(&out.join(socnav_records::names::eval::RUN_JSON), &info)
+        .with_context(|| io("run.json"))?;
     render_episodes(&args, &logs)?;
     eprintln!(
         "wrote {} ({} episodes in {:.2} s on {} threads)",

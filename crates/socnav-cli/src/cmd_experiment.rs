@@ -106,9 +106,10 @@ pub(crate) fn eval_dir(plan: &SarlFPlan, train: u32, method: &str, test: u32) ->
 }
 
 fn trained(dir: &Path, kind: RewardKind) -> bool {
-    dir.join("model.safetensors").exists()
+    dir.join(socnav_records::names::run::MODEL).exists()
         && dir.join("done").exists()
-        && (kind != RewardKind::Predictor || dir.join("reward_model.safetensors").exists())
+        && (kind != RewardKind::Predictor
+            || dir.join(socnav_records::names::run::REWARD_MODEL).exists())
 }
 
 /// Trains `config` at `humans` into `dir` unless it is already trained there: continues
@@ -127,7 +128,7 @@ pub(crate) fn train_into(
     if trained(dir, kind) {
         return Ok(());
     }
-    let resume = dir.join("checkpoint.safetensors").exists();
+    let resume = dir.join(socnav_records::names::run::CHECKPOINT).exists();
     if !resume && dir.exists() {
         std::fs::remove_dir_all(dir)
             .with_context(|| format!("clearing the unfinished {}", dir.display()))?;
@@ -224,7 +225,7 @@ pub(crate) fn evaluate(
     test: u32,
     dir: &Path,
 ) -> Result<Metrics> {
-    let metrics_path = dir.join("metrics.json");
+    let metrics_path = dir.join(socnav_records::names::eval::METRICS_JSON);
     if let Ok(text) = std::fs::read_to_string(&metrics_path)
         && let Ok(m) = serde_json::from_str::<Metrics>(&text)
         && m.episodes == plan.test_episodes
@@ -233,11 +234,11 @@ pub(crate) fn evaluate(
     }
     let tdir = train_dir(plan, train, method);
     let env = env_for(test)?;
-    let reward_model = tdir.join("reward_model.safetensors");
+    let reward_model = tdir.join(socnav_records::names::run::REWARD_MODEL);
     // The schedule's own discount (the saved model's must agree), for the look-ahead and
     // the discounted-return metric alike.
     let (policy, gamma) = socnav_learn::policy_loader::load_policy(
-        &tdir.join("model.safetensors"),
+        &tdir.join(socnav_records::names::run::MODEL),
         (kind == RewardKind::Predictor).then_some(reward_model.as_path()),
         Some(NetKind::Sarl),
         &env,
@@ -262,11 +263,15 @@ pub(crate) fn evaluate(
     let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, gamma)).collect();
     let m = aggregate(&stats, env.env.time_limit, env.env.time_step);
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    write_episodes_csv(&dir.join("episodes.csv"), &stats).context("writing episodes.csv")?;
+    write_episodes_csv(&dir.join(socnav_records::names::eval::EPISODES_CSV), &stats)
+        .context("writing episodes.csv")?;
     if train == test {
         // Trajectories only at the training density (renders), to keep the output small.
-        write_episodes_jsonl(&dir.join("episodes.jsonl"), &logs)
-            .context("writing episodes.jsonl")?;
+        write_episodes_jsonl(
+            &dir.join(socnav_records::names::eval::EPISODES_JSONL),
+            &logs,
+        )
+        .context("writing episodes.jsonl")?;
     }
     write_json(&metrics_path, &m).context("writing metrics.json")?;
     Ok(m)

@@ -123,7 +123,7 @@ pub fn orders(plan: &OrdersPlan, command: &str) -> Result<()> {
             plan.humans,
             &e,
         )?;
-        let log = socnav_render::train_csv::read(&dir.join("train.csv"))?;
+        let log = socnav_render::train_csv::read(&dir.join(socnav_records::names::run::TRAIN_CSV))?;
         rows.push(OrderResult {
             order,
             plan: sub,
@@ -218,7 +218,8 @@ for means). Plot labels use the objectives' initials, highest priority first.
             .log
             .wall_seconds
             .map_or("-".into(), |w| format!("{:.1}", w / 60.0));
-        match socnav_render::probes_plot::read(&dir.join("predictor.csv")) {
+        match socnav_render::probes_plot::read(&dir.join(socnav_records::names::run::PREDICTOR_CSV))
+        {
             Ok(fits) if !fits.is_empty() => {
                 let last = &fits[fits.len() - 1];
                 let cells: Vec<String> = last

@@ -176,7 +176,7 @@ impl TrainRecords {
         let mut map = BTreeMap::new();
         for &h in &plan.humans {
             for (method, _) in METHODS {
-                let csv = train_dir(plan, h, method).join("train.csv");
+                let csv = train_dir(plan, h, method).join(socnav_records::names::run::TRAIN_CSV);
                 let log = socnav_render::train_csv::read(&csv).map_err(|e| e.to_string());
                 map.insert((h, method), log);
             }
@@ -271,7 +271,7 @@ pub(crate) fn predictor_and_cost(
          |---|---|---|---|---|---|---|---|---|---|"
     );
     for &h in &plan.humans {
-        let csv = train_dir(plan, h, "sarl_f").join("predictor.csv");
+        let csv = train_dir(plan, h, "sarl_f").join(socnav_records::names::run::PREDICTOR_CSV);
         // A missing or unreadable record is a row saying so, never a silently absent row.
         let fits = match socnav_render::probes_plot::read(&csv) {
             Ok(fits) => fits,
@@ -367,7 +367,8 @@ pub(crate) fn plots_and_renders(
         for m in &missing_curves {
             let _ = writeln!(s, "No learning curve for {m}\n");
         }
-        let probes_csv = train_dir(plan, h, "sarl_f").join("predictor.csv");
+        let probes_csv =
+            train_dir(plan, h, "sarl_f").join(socnav_records::names::run::PREDICTOR_CSV);
         if let Ok(fits) = socnav_render::probes_plot::read(&probes_csv) {
             write_png(
                 &plots.join(format!("h{h}-probes.png")),
@@ -380,7 +381,8 @@ pub(crate) fn plots_and_renders(
             std::fs::create_dir_all(&renders).context("creating renders/")?;
             let mut cells = Vec::new();
             for (method, _) in METHODS {
-                let jsonl = eval_dir(plan, h, method, h).join("episodes.jsonl");
+                let jsonl =
+                    eval_dir(plan, h, method, h).join(socnav_records::names::eval::EPISODES_JSONL);
                 let log = socnav_render::episodes::load_case(&jsonl, case)?;
                 let name = format!("h{h}-case{case}-{method}.gif");
                 socnav_render::render_episode(&log, &renders.join(&name), &Default::default())?;
@@ -401,7 +403,7 @@ pub(crate) fn plots_and_renders(
 /// with the largest difference in navigation time (a detour or a wait).
 fn differing_cases(plan: &SarlFPlan, h: u32) -> Result<Vec<(u64, String)>> {
     let read = |method: &str| -> Result<Vec<EpisodeLog>> {
-        let path = eval_dir(plan, h, method, h).join("episodes.jsonl");
+        let path = eval_dir(plan, h, method, h).join(socnav_records::names::eval::EPISODES_JSONL);
         socnav_sim::episode::read_jsonl(&path)
             .with_context(|| format!("reading {}", path.display()))
     };
@@ -458,7 +460,7 @@ mod tests {
         let header = "stage,episode,fit_steps,stored_steps,loss,state_accuracy,\
                       state_accuracy_balanced,segment_accuracy,probe_success,probe_other,\
                       probe_discomfort,probe_collision,shift,scale\n";
-        std::fs::write(dir.join("predictor.csv"), header).unwrap();
+        std::fs::write(dir.join(socnav_records::names::run::PREDICTOR_CSV), header).unwrap();
         let mut s = String::new();
         predictor_and_cost(&plan, &TrainRecords::load(&plan), &mut s).unwrap();
         std::fs::remove_dir_all(&output).unwrap();

@@ -132,7 +132,10 @@ pub fn goal_seeking(a: GoalExperimentArgs) -> anyhow::Result<()> {
     }
     pb.finish_and_clear();
     let secs = t0.elapsed().as_secs_f64();
-    write_text(&a.output.join("episodes.csv"), &csv)?;
+    write_text(
+        &a.output.join(socnav_records::names::eval::EPISODES_CSV),
+        &csv,
+    )?;
     write_json(
         &a.output.join("results.json"),
         &serde_json::json!({ "episodes_per_map": a.episodes, "first_seed": a.seed, "seconds": secs, "rows": rows, "paired": paired }),

@@ -165,7 +165,7 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
     };
     // One model file whatever the member count (one member: the single model's file).
     let model = SlEnsemble::new(outs.iter().map(|o| o.controller.clone()).collect())?;
-    model.save(&a.output.join("model.safetensors"))?;
+    model.save(&a.output.join(socnav_records::names::run::MODEL))?;
     if let Some(m) = &a.save_model {
         model.save(m)?;
     }
@@ -218,7 +218,10 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         })).collect::<Vec<_>>(),
         "seconds": t0.elapsed().as_secs_f64(),
     });
-    write_json(&a.output.join("metrics.json"), &metrics)?;
+    write_json(
+        &a.output.join(socnav_records::names::eval::METRICS_JSON),
+        &metrics,
+    )?;
     let mut csv = String::from("episode,step,v,v_pred,omega,omega_pred\n");
     for r in &out.test_predictions {
         csv.push_str(&format!(
@@ -308,7 +311,9 @@ fn train_q(a: GoalTrainArgs) -> anyhow::Result<()> {
     pb.finish_and_clear();
     let secs = t0.elapsed().as_secs_f64();
     // model.safetensors: the best evaluation point; final.safetensors: the last weights.
-    out.best.1.save(&a.output.join("model.safetensors"))?;
+    out.best
+        .1
+        .save(&a.output.join(socnav_records::names::run::MODEL))?;
     out.controller.save(&a.output.join("final.safetensors"))?;
     if let Some(m) = &a.save_model {
         out.best.1.save(m)?;
@@ -339,7 +344,10 @@ fn train_q(a: GoalTrainArgs) -> anyhow::Result<()> {
             e.episode, e.steps, e.map, e.outcome, e.distance, e.return_
         ));
     }
-    write_text(&a.output.join("episodes.csv"), &eps)?;
+    write_text(
+        &a.output.join(socnav_records::names::eval::EPISODES_CSV),
+        &eps,
+    )?;
     let pts = |f: fn(&Summary) -> f64| {
         out.curve
             .iter()
@@ -397,7 +405,7 @@ fn train_q(a: GoalTrainArgs) -> anyhow::Result<()> {
     )?;
     let last = out.curve.last().map(|p| p.summary.clone());
     write_json(
-        &a.output.join("metrics.json"),
+        &a.output.join(socnav_records::names::eval::METRICS_JSON),
         &serde_json::json!({
             "policy": "dqn", "steps": cfg.steps, "episodes": out.episodes.len(), "seconds": secs,
             "best_steps": out.best.0,

@@ -38,7 +38,7 @@ fn csv_of(dir: &Path) -> PathBuf {
     if dir.is_file() {
         dir.to_path_buf()
     } else {
-        dir.join("train.csv")
+        dir.join(socnav_records::names::run::TRAIN_CSV)
     }
 }
 
@@ -91,7 +91,7 @@ pub fn probes(dir: &Path, output: Option<PathBuf>) -> Result<()> {
     let csv = if dir.is_file() {
         dir.to_path_buf()
     } else {
-        dir.join("predictor.csv")
+        dir.join(socnav_records::names::run::PREDICTOR_CSV)
     };
     let fits = socnav_render::probes_plot::read(&csv).with_context(|| {
         format!(

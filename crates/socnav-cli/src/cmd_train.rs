@@ -169,7 +169,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         if args.from_model {
             return resume_from_model(&args);
         }
-        if !dir.join("checkpoint.safetensors").exists() {
+        if !dir.join(socnav_records::names::run::CHECKPOINT).exists() {
             bail!(
                 "--resume: {} has no checkpoint.safetensors to continue from",
                 dir.display()
@@ -203,14 +203,14 @@ pub fn run(args: TrainArgs) -> Result<()> {
 /// The run's own config.toml (authoritative when resuming), raised to `extend_to` RL
 /// episodes if given; the trainer saves the extended file once the checkpoint has loaded.
 fn resumed_config(dir: &Path, extend_to: Option<usize>) -> Result<TrainConfig> {
-    let mut config =
-        TrainConfig::load(&dir.join("config.toml")).context("reading the run's config.toml")?;
+    let mut config = TrainConfig::load(&dir.join(socnav_records::names::run::CONFIG_TOML))
+        .context("reading the run's config.toml")?;
     if let Some(n) = extend_to {
         if n <= config.rl.episodes {
             bail!(
                 "--extend-to {n}: must be above the run's rl.episodes ({}) in {}",
                 config.rl.episodes,
-                dir.join("config.toml").display()
+                dir.join(socnav_records::names::run::CONFIG_TOML).display()
             );
         }
         config.rl.episodes = n;
@@ -221,8 +221,8 @@ fn resumed_config(dir: &Path, extend_to: Option<usize>) -> Result<TrainConfig> {
 
 /// The run in `dir` with `config` and its own env.toml.
 fn resumed_run(dir: &Path, config: TrainConfig) -> Result<TrainRun> {
-    let env =
-        socnav_sim::EnvConfig::load(&dir.join("env.toml")).context("reading the run's env.toml")?;
+    let env = socnav_sim::EnvConfig::load(&dir.join(socnav_records::names::run::ENV_TOML))
+        .context("reading the run's env.toml")?;
     Ok(TrainRun {
         dir: dir.to_path_buf(),
         config,
@@ -233,7 +233,7 @@ fn resumed_run(dir: &Path, config: TrainConfig) -> Result<TrainRun> {
 /// `--resume --from-model`: rebuild the lost checkpoint, then resume as usual.
 fn resume_from_model(args: &TrainArgs) -> Result<()> {
     let dir = &args.output;
-    if dir.join("checkpoint.safetensors").exists() {
+    if dir.join(socnav_records::names::run::CHECKPOINT).exists() {
         bail!(
             "--from-model: {} still has its checkpoint.safetensors, which continues the run \
              exactly: drop --from-model",

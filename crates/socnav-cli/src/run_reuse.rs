@@ -25,7 +25,10 @@ use std::path::Path;
 /// directory without saved settings (nothing trained yet) passes.
 pub fn check_same_settings(dir: &Path, config: &TrainConfig, env: &EnvConfig) -> Result<()> {
     let mut diffs = Vec::new();
-    let (config_path, env_path) = (dir.join("config.toml"), dir.join("env.toml"));
+    let (config_path, env_path) = (
+        dir.join(socnav_records::names::run::CONFIG_TOML),
+        dir.join(socnav_records::names::run::ENV_TOML),
+    );
     if config_path.exists() {
         let saved = TrainConfig::load(&config_path)?;
         // The fields that cannot change the weights take the saved run's values.
@@ -113,8 +116,16 @@ mod tests {
 
     fn saved_run(name: &str, config: &TrainConfig, env: &EnvConfig) -> std::path::PathBuf {
         let dir = scratch(name);
-        std::fs::write(dir.join("config.toml"), config.to_toml_string()).unwrap();
-        std::fs::write(dir.join("env.toml"), env.to_toml_string()).unwrap();
+        std::fs::write(
+            dir.join(socnav_records::names::run::CONFIG_TOML),
+            config.to_toml_string(),
+        )
+        .unwrap();
+        std::fs::write(
+            dir.join(socnav_records::names::run::ENV_TOML),
+            env.to_toml_string(),
+        )
+        .unwrap();
         dir
     }
 
@@ -177,10 +188,15 @@ mod tests {
     fn a_field_missing_from_an_older_run_counts_as_its_default() {
         let (config, env) = (TrainConfig::default(), EnvConfig::default());
         let dir = saved_run("older", &config, &env);
-        let text = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+        let text =
+            std::fs::read_to_string(dir.join(socnav_records::names::run::CONFIG_TOML)).unwrap();
         let key = "normalisation = \"anchored\"\n";
         assert!(text.contains(key), "{text}");
-        std::fs::write(dir.join("config.toml"), text.replace(key, "")).unwrap();
+        std::fs::write(
+            dir.join(socnav_records::names::run::CONFIG_TOML),
+            text.replace(key, ""),
+        )
+        .unwrap();
         check_same_settings(&dir, &config, &env).unwrap();
     }
 }

@@ -1,6 +1,6 @@
 //! Writing evaluation results: `metrics.json`, `episodes.csv` (one row per case),
-//! `episodes.jsonl` (full trajectories), all written atomically (temp file + rename), and a
-//! readable text table.
+//! `episodes.jsonl` (full trajectories), all written atomically (socnav-records' writer,
+//! re-exported here), and a readable text table.
 
 use crate::episode_stats::EpisodeStats;
 use crate::metrics::Metrics;
@@ -8,45 +8,9 @@ use serde::Serialize;
 use socnav_sim::EpisodeLog;
 use socnav_sim::episode::write_jsonl_line;
 use std::fmt::Write as _;
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// The temporary file [`write_atomic`] writes before renaming it to `path`: a hidden file
-/// in the same folder (a rename within one file system is atomic), named after `path` and
-/// this process, so two processes writing the same file do not share one. Writers that
-/// produce the file some other way (an external encoder) use it for the same guarantee.
-pub fn temp_path(path: &Path) -> PathBuf {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    dir.join(format!(".{name}.{}.tmp", std::process::id()))
-}
-
-/// Writes `path` through a temporary file in the same folder and a rename, so a reader
-/// never sees a half-written file and a killed run leaves the old file intact.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> std::io::Result<()> {
-    let tmp = temp_path(path);
-    let result = (|| {
-        let file = std::fs::File::create(&tmp)?;
-        let mut out = BufWriter::new(file);
-        write(&mut out)?;
-        let file = out.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
+pub use socnav_records::{temp_path, write_atomic};
 
 /// Writes a value as pretty JSON, atomically.
 pub fn write_json(path: &Path, value: &impl Serialize) -> std::io::Result<()> {
@@ -210,60 +174,4 @@ pub fn table(title: &str, m: &Metrics) -> String {
         let _ = writeln!(s, "{name:w$}  {value:>9}  {interval}");
     }
     s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn scratch(name: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("socnav-report-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
-    }
-
-    #[test]
-    fn write_atomic_replaces_the_file_and_leaves_no_temporary() {
-        let dir = scratch("replace");
-        let path = dir.join("r.json");
-        std::fs::write(&path, "old").unwrap();
-        write_atomic(&path, |w| w.write_all(b"new")).unwrap();
-        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
-        assert!(!temp_path(&path).exists());
-        assert_eq!(
-            std::fs::read_dir(&dir).unwrap().count(),
-            1,
-            "only the file itself"
-        );
-        std::fs::remove_dir_all(dir).unwrap();
-    }
-
-    #[test]
-    fn a_failing_writer_keeps_the_old_file_and_removes_the_temporary() {
-        let dir = scratch("fail");
-        let path = dir.join("r.json");
-        std::fs::write(&path, "old").unwrap();
-        let err = write_atomic(&path, |w| {
-            w.write_all(b"half")?;
-            Err(std::io::Error::other("killed"))
-        })
-        .unwrap_err();
-        assert_eq!(err.to_string(), "killed");
-        assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
-        assert!(!temp_path(&path).exists());
-        std::fs::remove_dir_all(dir).unwrap();
-    }
-
-    #[test]
-    fn the_temporary_is_hidden_beside_the_target() {
-        let tmp = temp_path(Path::new("runs/a/metrics.json"));
-        assert_eq!(tmp.parent(), Some(Path::new("runs/a")));
-        let name = tmp.file_name().unwrap().to_string_lossy().into_owned();
-        assert!(
-            name.starts_with(".metrics.json.") && name.ends_with(".tmp"),
-            "{name}"
-        );
-        assert_eq!(temp_path(Path::new("x.csv")).parent(), Some(Path::new(".")));
-    }
 }

@@ -165,7 +165,7 @@ impl TrainRun {
         let cfg = &self.config;
         let dir = &self.dir;
         let _lock = crate::run_guard::RunLock::acquire(dir)?;
-        let ckpt_path = dir.join("checkpoint.safetensors");
+        let ckpt_path = dir.join(socnav_records::names::run::CHECKPOINT);
         if ckpt_path.exists() {
             return Err(TrainError::Resume(format!(
                 "{} exists: resume from it instead of rebuilding it",
@@ -177,7 +177,7 @@ impl TrainRun {
                 "refill episodes {refill}: allowed 1..={MAX_REFILL_EPISODES}"
             )));
         }
-        let csv_path = dir.join("train.csv");
+        let csv_path = dir.join(socnav_records::names::run::TRAIN_CSV);
         let CsvProgress {
             il: il_done,
             rl: episode,
@@ -191,7 +191,7 @@ impl TrainRun {
             )));
         }
         let kin = self.env.robot.kinematics;
-        let model_path = dir.join("model.safetensors");
+        let model_path = dir.join(socnav_records::names::run::MODEL);
         let saved = checkpoint::load_saved_model(&model_path, Some(cfg.policy))?;
         let model_name = model_path.display().to_string();
         if saved.net.encoding().kinematics != kin {
@@ -233,7 +233,7 @@ impl TrainRun {
         let mut predictor = None;
         let mut recorded_probes = None;
         if cfg.reward.source == RewardKind::Predictor {
-            let predictor_csv = dir.join("predictor.csv");
+            let predictor_csv = dir.join(socnav_records::names::run::PREDICTOR_CSV);
             let (fit_steps, probes) = last_predictor_row(&predictor_csv)?;
             let mut p = PredictorRun::new(
                 dir,
@@ -244,7 +244,7 @@ impl TrainRun {
                 cfg.seed ^ 0x00f0_f0f0 ^ episode as u64,
                 Some(file_len(&predictor_csv)?),
             )?;
-            let reward_path = dir.join("reward_model.safetensors");
+            let reward_path = dir.join(socnav_records::names::run::REWARD_MODEL);
             let name = reward_path.display().to_string();
             let model = RewardPredictor::load_model(&reward_path).map_err(TrainError::Resume)?;
             if let Some(fp) = saved_reward_model.filter(|fp| *fp != model.fingerprint()) {
@@ -322,7 +322,7 @@ impl TrainRun {
                 fmt4(&then)
             ));
         }
-        let log_path = dir.join("train.log");
+        let log_path = dir.join(socnav_records::names::run::TRAIN_LOG);
         let mut log = std::fs::OpenOptions::new()
             .append(true)
             .create(true)
@@ -391,7 +391,7 @@ mod tests {
     fn train_csv_progress_counts_episodes_and_keeps_the_bytes_before_a_final_test() {
         let dir = std::env::temp_dir().join(format!("socnav-rebuild-csv-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("train.csv");
+        let path = dir.join(socnav_records::names::run::TRAIN_CSV);
         let il = "il,0,reach_goal,10,0.1,,,,,,,,1.0,100\n";
         let rl = |e: usize| format!("rl,{e},reach_goal,10,0.1,0.5,0.01,,,,,,2.0,100\n");
         let val = "val,0,,,,,,1,0,0,10,0.2,3.0,\n";
@@ -412,7 +412,7 @@ mod tests {
     fn last_predictor_row_reads_fit_steps_and_probes_by_column_name() {
         let dir = std::env::temp_dir().join(format!("socnav-rebuild-pred-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("predictor.csv");
+        let path = dir.join(socnav_records::names::run::PREDICTOR_CSV);
         let header = crate::predictor_run::PREDICTOR_CSV_HEADER;
         std::fs::write(&path, header).unwrap();
         assert!(

@@ -68,8 +68,11 @@ impl PredictorRun {
         keep: Option<u64>,
     ) -> Result<Self, TrainError> {
         let predictor = RewardPredictor::new(order, config.fit(), &config.sizes, kinematics, seed);
-        let (csv, csv_bytes, _) =
-            open_truncated(&dir.join("predictor.csv"), keep, PREDICTOR_CSV_HEADER)?;
+        let (csv, csv_bytes, _) = open_truncated(
+            &dir.join(socnav_records::names::run::PREDICTOR_CSV),
+            keep,
+            PREDICTOR_CSV_HEADER,
+        )?;
         Ok(Self {
             predictor: Arc::new(RwLock::new(predictor)),
             data: PreferenceData::new(width, config.max_steps),

@@ -9,13 +9,14 @@
 
 use crate::trainer::TrainError;
 use serde::{Deserialize, Serialize};
+use socnav_records::names::run;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// The lock file of a run directory.
-pub const LOCK_FILE: &str = "train.lock";
+pub const LOCK_FILE: &str = socnav_records::names::run::LOCK;
 
 /// What a checkpoint records of the run it belongs to.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -146,12 +147,12 @@ pub(crate) fn check_configs(
     let mut found = Vec::new();
     for (file, recorded, now, ignore) in [
         (
-            "config.toml",
+            run::CONFIG_TOML,
             &identity.config,
             config_now,
             &["rl.episodes"][..],
         ),
-        ("env.toml", &identity.env, env_now, &[][..]),
+        (run::ENV_TOML, &identity.env, env_now, &[][..]),
     ] {
         let diff = toml_differences(recorded, now, ignore);
         if !diff.is_empty() {
@@ -230,7 +231,7 @@ impl RunLock {
         file.seek(std::io::SeekFrom::Start(0)).map_err(io)?;
         write!(file, "{}", std::process::id()).map_err(io)?;
         remove_temp_files(dir);
-        remove_temp_files(&dir.join("test"));
+        remove_temp_files(&dir.join(socnav_records::names::run::TEST_DIR));
         Ok(RunLock { _file: file, path })
     }
 
@@ -240,24 +241,7 @@ impl RunLock {
     }
 }
 
-/// Removes `.NAME.PID.tmp` files (what an interrupted atomic write leaves) in `dir`.
-pub fn remove_temp_files(dir: &Path) -> usize {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return 0;
-    };
-    let mut removed = 0;
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        if name.starts_with('.')
-            && name.ends_with(".tmp")
-            && e.file_type().is_ok_and(|t| t.is_file())
-            && std::fs::remove_file(e.path()).is_ok()
-        {
-            removed += 1;
-        }
-    }
-    removed
-}
+pub use socnav_records::remove_temp_files;
 
 #[cfg(test)]
 mod tests {
@@ -285,7 +269,7 @@ mod tests {
     #[test]
     fn prefix_hash_refuses_a_file_shorter_than_recorded_and_hashes_only_the_prefix() {
         let d = temp("prefix");
-        let p = d.join("train.csv");
+        let p = d.join(socnav_records::names::run::TRAIN_CSV);
         std::fs::write(&p, "header\nrow1\nrow2\n").unwrap();
         let mut want = Fnv64::default();
         want.update(b"header\n");

@@ -170,7 +170,7 @@ mod tests {
     fn last_wall_seconds_is_the_last_row_with_a_time_and_none_without_one() {
         let dir = std::env::temp_dir().join(format!("socnav-wall-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("train.csv");
+        let path = dir.join(socnav_records::names::run::TRAIN_CSV);
         let row = |stage: &str, wall: &str| {
             format!("{stage},1,reach_goal,10,0.1,0.1,0.01,,,,,,{wall},100\n")
         };

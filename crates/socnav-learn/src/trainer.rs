@@ -21,6 +21,7 @@ use crate::run_guard::{RunIdentity, RunLock, check_configs, prefix_hash};
 use crate::train_config::{TrainConfig, TrainConfigError};
 use crate::train_log::{CSV_HEADER, Files, io, open_truncated};
 use crate::value_policy::{Mode, ValuePolicy};
+use socnav_records::names::run;
 
 pub use crate::train_log::TrainRow;
 use socnav_eval::report::{write_episodes_csv, write_json};
@@ -220,7 +221,7 @@ impl TrainRun {
         std::fs::create_dir_all(&self.dir)
             .map_err(io(format!("creating {}", self.dir.display())))?;
         let _lock = RunLock::acquire(&self.dir)?;
-        let ckpt_path = self.dir.join("checkpoint.safetensors");
+        let ckpt_path = self.dir.join(run::CHECKPOINT);
         let kin = self.env.robot.kinematics;
         let net = ValueNetwork::new(cfg.policy, kin, cfg.seed);
         let memory = ReplayMemory::new(cfg.capacity, net.encoding().row_width());
@@ -268,13 +269,16 @@ impl TrainRun {
             let write = |name: &str, text: String| {
                 std::fs::write(self.dir.join(name), text).map_err(io(format!("writing {name}")))
             };
-            write("config.toml", cfg.to_toml_string())?;
-            write("env.toml", self.env.to_toml_string())?;
+            write(run::CONFIG_TOML, cfg.to_toml_string())?;
+            write(run::ENV_TOML, self.env.to_toml_string())?;
         }
-        let (csv, csv_bytes, csv_fnv) =
-            open_truncated(&self.dir.join("train.csv"), keep.map(|k| k.0), CSV_HEADER)?;
+        let (csv, csv_bytes, csv_fnv) = open_truncated(
+            &self.dir.join(run::TRAIN_CSV),
+            keep.map(|k| k.0),
+            CSV_HEADER,
+        )?;
         let (log, log_bytes, log_fnv) =
-            open_truncated(&self.dir.join("train.log"), keep.map(|k| k.1), "")?;
+            open_truncated(&self.dir.join(run::TRAIN_LOG), keep.map(|k| k.1), "")?;
         let mut files = Files {
             csv,
             log,
@@ -287,7 +291,7 @@ impl TrainRun {
         let mut env_steps = 0u64;
         // Wall time counts on across resumes (the kept rows' last time plus this process's).
         let wall_offset = if resume {
-            crate::train_log::last_wall_seconds(&self.dir.join("train.csv")).unwrap_or(0.0)
+            crate::train_log::last_wall_seconds(&self.dir.join(run::TRAIN_CSV)).unwrap_or(0.0)
         } else {
             0.0
         };
@@ -317,7 +321,7 @@ impl TrainRun {
             // rewritten, so a resume that fails leaves the run exactly as it was (an
             // `--extend-to` is not half applied).
             let text = cfg.to_toml_string();
-            socnav_eval::report::write_atomic(&self.dir.join("config.toml"), |w| {
+            socnav_eval::report::write_atomic(&self.dir.join(run::CONFIG_TOML), |w| {
                 w.write_all(text.as_bytes())
             })
             .map_err(io("updating config.toml".to_string()))?;
@@ -496,14 +500,15 @@ impl TrainRun {
         let mut test = None;
         if cfg.test_episodes > 0 {
             let (m, logs) = self.evaluate(&learner.net, &reward, Phase::Test, cfg.test_episodes)?;
-            let dir = self.dir.join("test");
+            let dir = self.dir.join(run::TEST_DIR);
             std::fs::create_dir_all(&dir).map_err(io("creating test/"))?;
-            write_json(&dir.join("metrics.json"), &m).map_err(io("writing test/metrics.json"))?;
+            write_json(&dir.join(socnav_records::names::eval::METRICS_JSON), &m)
+                .map_err(io("writing test/metrics.json"))?;
             let stats: Vec<EpisodeStats> = logs
                 .iter()
                 .map(|l| EpisodeStats::of(l, cfg.gamma))
                 .collect();
-            write_episodes_csv(&dir.join("episodes.csv"), &stats)
+            write_episodes_csv(&dir.join(socnav_records::names::eval::EPISODES_CSV), &stats)
                 .map_err(io("writing test/episodes.csv"))?;
             files.log(
                 &format!(
@@ -654,12 +659,12 @@ impl TrainRun {
         }
         for (name, bytes, recorded) in [
             (
-                "train.csv",
+                run::TRAIN_CSV,
                 progress.csv_bytes,
                 progress.identity.as_ref().map(|i| &i.csv_fnv),
             ),
             (
-                "train.log",
+                run::TRAIN_LOG,
                 progress.log_bytes,
                 progress.identity.as_ref().map(|i| &i.log_fnv),
             ),
@@ -677,7 +682,7 @@ impl TrainRun {
         }
         if progress.predictor_file.is_some() {
             prefix_hash(
-                &self.dir.join("predictor.csv"),
+                &self.dir.join(run::PREDICTOR_CSV),
                 progress.predictor_csv_bytes,
             )?;
         }
@@ -747,7 +752,7 @@ impl TrainRun {
         let mut reward_model = None;
         if let Some(p) = predictor {
             let p = p.predictor.read().unwrap_or_else(|e| e.into_inner());
-            p.save_model(&self.dir.join("reward_model.safetensors"))?;
+            p.save_model(&self.dir.join(run::REWARD_MODEL))?;
             reward_model = Some(p.fingerprint());
         }
         let trained = checkpoint::TrainedWith {
@@ -756,7 +761,7 @@ impl TrainRun {
             reward: self.config.reward.training_reward(),
             reward_model,
         };
-        checkpoint::save_model(&self.dir.join("model.safetensors"), net, &trained)?;
+        checkpoint::save_model(&self.dir.join(run::MODEL), net, &trained)?;
         Ok(())
     }
 
@@ -805,7 +810,7 @@ impl TrainRun {
             progress.predictor_file = Some(name);
             progress.predictor_csv_bytes = p.csv_bytes;
         }
-        checkpoint::save(&self.dir.join("checkpoint.safetensors"), learner, progress)?;
+        checkpoint::save(&self.dir.join(run::CHECKPOINT), learner, progress)?;
         if let Some(current) = &progress.predictor_file
             && let Ok(entries) = std::fs::read_dir(&self.dir)
         {

@@ -62,8 +62,9 @@ pub fn metrics_path(dir: &Path) -> Option<PathBuf> {
         return Some(dir.to_path_buf());
     }
     [
-        dir.join("metrics.json"),
-        dir.join("test").join("metrics.json"),
+        dir.join(socnav_records::names::eval::METRICS_JSON),
+        dir.join("test")
+            .join(socnav_records::names::eval::METRICS_JSON),
     ]
     .into_iter()
     .find(|p| p.is_file())
@@ -208,7 +209,10 @@ pub fn read_dir_metrics(dir: &Path) -> Result<EvalMetrics> {
     let Some(p) = metrics_path(dir) else {
         return Err(RenderError::Io {
             what: "reading",
-            path: dir.join("metrics.json").display().to_string(),
+            path: dir
+                .join(socnav_records::names::eval::METRICS_JSON)
+                .display()
+                .to_string(),
             cause: std::io::Error::new(
                 std::io::ErrorKind::NotFound,
                 "no metrics.json (nor test/metrics.json) in this directory",

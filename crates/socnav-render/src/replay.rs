@@ -288,7 +288,7 @@ fn mp4(log: &EpisodeLog, out: &Path, opts: &ReplayOptions) -> Result<()> {
     if let Some(dir) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(RenderError::write(dir))?;
     }
-    let tmp = socnav_eval::report::temp_path(out);
+    let tmp = socnav_records::temp_path(out);
     let spawned = Command::new("ffmpeg")
         .args([
             "-hide_banner",
@@ -361,8 +361,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(RenderError::write(dir))?;
     }
-    socnav_eval::report::write_atomic(path, |w| w.write_all(bytes))
-        .map_err(RenderError::write(path))
+    socnav_records::write_atomic(path, |w| w.write_all(bytes)).map_err(RenderError::write(path))
 }
 
 #[cfg(test)]

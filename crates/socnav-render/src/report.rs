@@ -41,7 +41,7 @@ pub fn read_run(label: &str, dir: &Path) -> Result<RunRecord> {
         });
     }
     let metrics = metrics_path(dir).map(|p| read_metrics(&p)).transpose()?;
-    let csv = dir.join("train.csv");
+    let csv = dir.join(socnav_records::names::run::TRAIN_CSV);
     let train = csv
         .is_file()
         .then(|| crate::train_csv::read(&csv))
@@ -61,7 +61,7 @@ pub fn read_run(label: &str, dir: &Path) -> Result<RunRecord> {
             configs.push((name.to_string(), text.to_string()));
         }
     }
-    let run_json = dir.join("run.json");
+    let run_json = dir.join(socnav_records::names::eval::RUN_JSON);
     let command = if run_json.is_file() {
         let bytes = read_capped(&run_json, MAX_TEXT_BYTES)?;
         let text = text_of(&bytes, &run_json.display().to_string())?;

@@ -1,0 +1,21 @@
+//! socnav-records: the files socnav writes, in one place.
+//!
+//! - [`names`]: every file name of a training run directory and of an evaluation output
+//!   directory, so a front end (the CLI, bindings, a Ray trial) and the readers (plots,
+//!   reports, the resume checks) agree on them without string literals of their own.
+//! - [`atomic`]: the one atomic writer (a temporary file in the same folder, synced, then
+//!   renamed), the temporary-file naming and the clean-up of what a killed write leaves.
+//!
+//! ```
+//! use socnav_records::{names, write_atomic};
+//! let dir = std::env::temp_dir().join(format!("socnav-records-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir).unwrap();
+//! write_atomic(&dir.join(names::run::CONFIG_TOML), |w| w.write_all(b"seed = 0\n")).unwrap();
+//! assert_eq!(std::fs::read_to_string(dir.join("config.toml")).unwrap(), "seed = 0\n");
+//! # std::fs::remove_dir_all(&dir).unwrap();
+//! ```
+
+pub mod atomic;
+pub mod names;
+
+pub use atomic::{is_temp_file_name, remove_temp_files, temp_path, write_atomic};
