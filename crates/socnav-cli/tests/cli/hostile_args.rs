@@ -149,7 +149,17 @@ fn bad_crowd_arguments_and_files_fail_naming_the_flag_or_field() {
             "sim.human_num = 0",
         ),
         (
-            vec!["eval", "--policy", "sarl", "--model", &sarl, "--humans", "0", "--episodes", "1"],
+            vec![
+                "eval",
+                "--policy",
+                "sarl",
+                "--model",
+                &sarl,
+                "--humans",
+                "0",
+                "--episodes",
+                "1",
+            ],
             "sim.human_num = 0",
         ),
     ];
