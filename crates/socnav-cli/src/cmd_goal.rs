@@ -299,13 +299,19 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&s)?);
     } else {
         println!(
-            "{:?} on `{}`, {} episodes: success {:.1}%, collision {:.1}%, timeout {:.1}%, distance {:.2} +/- {:.2} m",
+            "{:?} on `{}`, {} episodes: success {:.1}% [{:.1}, {:.1}], collision {:.1}% [{:.1}, {:.1}], timeout {:.1}% [{:.1}, {:.1}] (95 % Wilson intervals), distance {:.2} +/- {:.2} m",
             a.policy,
             map.name,
             s.episodes,
             100.0 * s.success_rate,
+            100.0 * s.success_rate_ci[0],
+            100.0 * s.success_rate_ci[1],
             100.0 * s.collision_rate,
+            100.0 * s.collision_rate_ci[0],
+            100.0 * s.collision_rate_ci[1],
             100.0 * s.timeout_rate,
+            100.0 * s.timeout_rate_ci[0],
+            100.0 * s.timeout_rate_ci[1],
             s.distance_mean,
             s.distance_std
         );

@@ -195,16 +195,18 @@ fn markdown(
     );
     let _ = writeln!(
         s,
-        "| map | controller | success | collision | timeout | distance of successful runs (m) |\n|---|---|---|---|---|---|"
+        "| map | controller | success [95 % Wilson interval] | collision | timeout | distance of successful runs (m) |\n|---|---|---|---|---|---|"
     );
     for r in rows {
         let m = &r.summary;
         let _ = writeln!(
             s,
-            "| {} | {} | {:.1} % | {:.1} % | {:.1} % | {:.2} +/- {:.2} |",
+            "| {} | {} | {:.1} % [{:.1}, {:.1}] | {:.1} % | {:.1} % | {:.2} +/- {:.2} |",
             r.map,
             r.controller,
             100.0 * m.success_rate,
+            100.0 * m.success_rate_ci[0],
+            100.0 * m.success_rate_ci[1],
             100.0 * m.collision_rate,
             100.0 * m.timeout_rate,
             m.distance_mean,

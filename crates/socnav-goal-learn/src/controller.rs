@@ -111,17 +111,24 @@ pub fn run_episode(
     }
 }
 
-/// Success, collision and timeout rates and the distance of successful runs.
+/// Success, collision and timeout rates with their 95 % Wilson intervals (socnav-eval's,
+/// as the crowd metrics), and the distance of successful runs.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
     /// Episodes run.
     pub episodes: usize,
     /// Share that reached the goal.
     pub success_rate: f64,
+    /// 95 % Wilson interval of `success_rate`.
+    pub success_rate_ci: [f64; 2],
     /// Share that collided.
     pub collision_rate: f64,
+    /// 95 % Wilson interval of `collision_rate`.
+    pub collision_rate_ci: [f64; 2],
     /// Share that timed out.
     pub timeout_rate: f64,
+    /// 95 % Wilson interval of `timeout_rate`.
+    pub timeout_rate_ci: [f64; 2],
     /// Mean path length of successful runs, metres.
     pub distance_mean: f64,
     /// Standard deviation of the path length of successful runs, metres.
@@ -134,7 +141,9 @@ impl Summary {
     /// Summarises a set of episodes.
     pub fn of(results: &[EpisodeResult]) -> Self {
         let n = results.len().max(1) as f64;
-        let rate = |o: GoalOutcome| results.iter().filter(|r| r.outcome == o).count() as f64 / n;
+        let count = |o: GoalOutcome| results.iter().filter(|r| r.outcome == o).count();
+        let rate = |o: GoalOutcome| count(o) as f64 / n;
+        let ci = |o: GoalOutcome| socnav_eval::stats::wilson(count(o), results.len());
         let d: Vec<f64> = results
             .iter()
             .filter(|r| r.outcome == GoalOutcome::Reached)
@@ -153,8 +162,11 @@ impl Summary {
         Self {
             episodes: results.len(),
             success_rate: rate(GoalOutcome::Reached),
+            success_rate_ci: ci(GoalOutcome::Reached),
             collision_rate: rate(GoalOutcome::Collision),
+            collision_rate_ci: ci(GoalOutcome::Collision),
             timeout_rate: rate(GoalOutcome::Timeout),
+            timeout_rate_ci: ci(GoalOutcome::Timeout),
             distance_mean: mean,
             distance_std: std,
             collision_free_distance_mean: results
