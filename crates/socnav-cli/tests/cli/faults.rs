@@ -164,14 +164,9 @@ fn sarl_f_killed_at_random_points_and_resumed_ends_byte_identical() {
     kills_then_resumes_end_with_the_bytes_of_an_uninterrupted_run("sarl_f", CHAOS_PREDICTOR, 11);
 }
 
-/// A finished tiny run in `dir/name`, for the resume-refusal tests.
-fn finished_run(dir: &TempDir, name: &str, seed: &str) -> std::path::PathBuf {
-    let cfg = dir.path(&format!("{name}.toml"));
-    std::fs::write(&cfg, format!("seed = {seed}\n{}", super::TINY_TRAIN)).unwrap();
-    let env = dir.path("small-env.toml");
-    std::fs::write(&env, SMALL_ENV).unwrap();
-    let run = dir.path(name);
-    let o = socnav(&[
+/// `socnav train --policy sarl` with a training and an environment config into `run`.
+fn train_sarl(cfg: &Path, env: &Path, run: &Path) -> std::process::Output {
+    socnav(&[
         "train",
         "--policy",
         "sarl",
@@ -181,7 +176,17 @@ fn finished_run(dir: &TempDir, name: &str, seed: &str) -> std::path::PathBuf {
         env.to_str().unwrap(),
         "--output",
         run.to_str().unwrap(),
-    ]);
+    ])
+}
+
+/// A finished tiny run in `dir/name`, for the resume-refusal tests.
+fn finished_run(dir: &TempDir, name: &str, seed: &str) -> std::path::PathBuf {
+    let cfg = dir.path(&format!("{name}.toml"));
+    std::fs::write(&cfg, format!("seed = {seed}\n{}", super::TINY_TRAIN)).unwrap();
+    let env = dir.path("small-env.toml");
+    std::fs::write(&env, SMALL_ENV).unwrap();
+    let run = dir.path(name);
+    let o = train_sarl(&cfg, &env, &run);
     assert!(o.status.success(), "{}", text(&o));
     run
 }
@@ -356,17 +361,7 @@ fn a_diverging_training_stops_with_an_error_and_keeps_its_last_good_model() {
     )
     .unwrap();
     let run = dir.path("run");
-    let o = socnav(&[
-        "train",
-        "--policy",
-        "sarl",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--env-config",
-        env.to_str().unwrap(),
-        "--output",
-        run.to_str().unwrap(),
-    ]);
+    let o = train_sarl(&cfg, &env, &run);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("training diverged"), "{}", text(&o));
     let model = std::fs::read(run.join("model.safetensors")).unwrap();
