@@ -72,8 +72,8 @@ pub enum TrainError {
     /// model files (written before) are kept.
     #[error(
         "training diverged: {what} at {stage} {at} is {value}; the run stopped without saving \
-         it (the last checkpoint and model.safetensors are from before). Lower the learning \
-         rate (imitation.learning_rate / rl.learning_rate) or the reward scale"
+         it (an earlier checkpoint and model.safetensors, if any, are kept). Lower the \
+         learning rate (imitation.learning_rate / rl.learning_rate) or the reward scale"
     )]
     Diverged {
         /// What became non-finite (`the loss`, `a weight`, `the reward predictor's loss`).
