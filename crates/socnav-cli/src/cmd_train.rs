@@ -85,15 +85,6 @@ fn flags_ignored_by_resume(args: &TrainArgs) -> Vec<&'static str> {
         .collect()
 }
 
-/// The `[reward] source` spelling of `kind`, for messages.
-fn source_name(kind: RewardKind) -> &'static str {
-    match kind {
-        RewardKind::Crowdnav => "crowdnav",
-        RewardKind::Weighted => "weighted",
-        RewardKind::Predictor => "predictor",
-    }
-}
-
 /// `--weights` and `--order` only configure their own reward source; given with another
 /// (the flag's or the config's) they would change nothing, so that is refused.
 fn check_reward_flags(args: &TrainArgs, source: RewardKind) -> Result<()> {
@@ -101,14 +92,14 @@ fn check_reward_flags(args: &TrainArgs, source: RewardKind) -> Result<()> {
         bail!(
             "--weights is used by the weighted reward only, and this run trains on {}: \
              add --reward weighted (or set [reward] source = \"weighted\"), or drop --weights",
-            source_name(source)
+            source.name()
         );
     }
     if args.order.is_some() && source != RewardKind::Predictor {
         bail!(
             "--order is used by the reward predictor only, and this run trains on {}: \
              add --reward predictor (or set [reward] source = \"predictor\"), or drop --order",
-            source_name(source)
+            source.name()
         );
     }
     Ok(())

@@ -22,7 +22,17 @@ pub enum NetKind {
     LmSarl,
 }
 
+socnav_sim::impl_from_name!(NetKind, "policy");
+
 impl NetKind {
+    /// Every family.
+    pub const ALL: [NetKind; 4] = [
+        NetKind::Cadrl,
+        NetKind::LstmRl,
+        NetKind::Sarl,
+        NetKind::LmSarl,
+    ];
+
     /// The CLI / file name (`cadrl`, `lstm_rl`, `sarl`, `lm_sarl`).
     pub fn name(self) -> &'static str {
         match self {

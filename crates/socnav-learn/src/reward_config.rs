@@ -25,6 +25,25 @@ pub enum RewardKind {
     Predictor,
 }
 
+impl RewardKind {
+    /// Every reward source.
+    pub const ALL: [RewardKind; 3] = [
+        RewardKind::Crowdnav,
+        RewardKind::Weighted,
+        RewardKind::Predictor,
+    ];
+
+    /// The config / serde name (`crowdnav`, `weighted`, `predictor`).
+    pub fn name(self) -> &'static str {
+        match self {
+            RewardKind::Crowdnav => "crowdnav",
+            RewardKind::Weighted => "weighted",
+            RewardKind::Predictor => "predictor",
+        }
+    }
+}
+socnav_sim::impl_from_name!(RewardKind, "reward source");
+
 /// `[reward]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -649,3 +649,32 @@ mod train_config_properties {
         }
     }
 }
+
+/// The learning enums parse from their serde names (what a front end's keyword or flag
+/// gives) and refuse other spellings with the allowed list.
+#[test]
+fn policy_and_reward_names_parse_and_round_trip() {
+    use socnav_learn::reward_config::RewardKind;
+    for k in socnav_learn::NetKind::ALL {
+        assert_eq!(k.name().parse::<socnav_learn::NetKind>().unwrap(), k);
+        assert_eq!(
+            serde_json::to_string(&k).unwrap(),
+            format!("\"{}\"", k.name())
+        );
+    }
+    for k in RewardKind::ALL {
+        assert_eq!(k.name().parse::<RewardKind>().unwrap(), k);
+        assert_eq!(
+            serde_json::to_string(&k).unwrap(),
+            format!("\"{}\"", k.name())
+        );
+    }
+    let e = "sarl_f"
+        .parse::<socnav_learn::NetKind>()
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "unknown policy `sarl_f`: allowed cadrl, lstm_rl, sarl, lm_sarl"
+    );
+}

@@ -110,6 +110,13 @@ pub enum ScenarioKind {
 }
 
 impl ScenarioKind {
+    /// Every scenario.
+    pub const ALL: [ScenarioKind; 3] = [
+        ScenarioKind::CircleCrossing,
+        ScenarioKind::SquareCrossing,
+        ScenarioKind::Mixed,
+    ];
+
     /// The snake_case name used in configs and on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -119,6 +126,7 @@ impl ScenarioKind {
         }
     }
 }
+crate::impl_from_name!(ScenarioKind, "scenario");
 
 /// `[sim]`: scenario rules.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -160,6 +168,25 @@ pub enum HumanPolicyKind {
     Static,
 }
 
+impl HumanPolicyKind {
+    /// Every human model.
+    pub const ALL: [HumanPolicyKind; 3] = [
+        HumanPolicyKind::Orca,
+        HumanPolicyKind::Linear,
+        HumanPolicyKind::Static,
+    ];
+
+    /// The config / serde name (`orca`, `linear`, `static`).
+    pub fn name(self) -> &'static str {
+        match self {
+            HumanPolicyKind::Orca => "orca",
+            HumanPolicyKind::Linear => "linear",
+            HumanPolicyKind::Static => "static",
+        }
+    }
+}
+crate::impl_from_name!(HumanPolicyKind, "human policy");
+
 /// `[humans]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -194,6 +221,20 @@ pub enum Kinematics {
     /// Turn by `r` then drive at speed `v` along the new heading.
     Unicycle,
 }
+
+impl Kinematics {
+    /// Both kinematics.
+    pub const ALL: [Kinematics; 2] = [Kinematics::Holonomic, Kinematics::Unicycle];
+
+    /// The config / serde name (`holonomic`, `unicycle`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Kinematics::Holonomic => "holonomic",
+            Kinematics::Unicycle => "unicycle",
+        }
+    }
+}
+crate::impl_from_name!(Kinematics, "kinematics");
 
 /// `[robot]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -28,6 +28,9 @@ pub enum Phase {
 }
 
 impl Phase {
+    /// Every phase.
+    pub const ALL: [Phase; 3] = [Phase::Train, Phase::Val, Phase::Test];
+
     /// Lower-case name.
     pub fn name(self) -> &'static str {
         match self {
@@ -54,6 +57,7 @@ impl Phase {
         }
     }
 }
+crate::impl_from_name!(Phase, "phase");
 
 /// How a reset picks its scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
