@@ -68,7 +68,7 @@ impl PredictorRun {
         keep: Option<u64>,
     ) -> Result<Self, TrainError> {
         let predictor = RewardPredictor::new(order, config.fit(), &config.sizes, kinematics, seed);
-        let (csv, csv_bytes, _) = open_truncated(
+        let (csv, csv_bytes) = open_truncated(
             &dir.join(socnav_records::names::run::PREDICTOR_CSV),
             keep,
             PREDICTOR_CSV_HEADER,

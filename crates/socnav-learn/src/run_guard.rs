@@ -52,29 +52,44 @@ impl Fnv64 {
         }
     }
 
+    /// The hash of `bytes`.
+    pub fn of(bytes: &[u8]) -> Self {
+        let mut h = Fnv64::default();
+        h.update(bytes);
+        h
+    }
+
     /// The digest as 16 hex digits.
     pub fn hex(&self) -> String {
         format!("{:016x}", self.0)
     }
 }
 
-/// The FNV-1a hash of the first `bytes` bytes of `path`; refuses a file shorter than that
-/// (its records were cut or replaced since the checkpoint).
-pub fn prefix_hash(path: &Path, bytes: u64) -> Result<Fnv64, TrainError> {
-    let resume = |m: String| TrainError::Resume(m);
+/// Refuses a file shorter than `bytes` (its records were cut or replaced since the
+/// checkpoint that recorded that length).
+pub fn check_len(path: &Path, bytes: u64) -> Result<(), TrainError> {
     let name = path.display();
     let len = std::fs::metadata(path).map(|m| m.len()).map_err(|e| {
-        resume(format!(
+        TrainError::Resume(format!(
             "{name}: {e} (the checkpoint recorded {bytes} bytes of it)"
         ))
     })?;
     if len < bytes {
-        return Err(resume(format!(
+        return Err(TrainError::Resume(format!(
             "{name} is {len} bytes, but the checkpoint was taken when it held {bytes}: the \
              run's records were cut or replaced, and resuming would lose rows or pad the file; \
              restore the file, or start a new run in another --output"
         )));
     }
+    Ok(())
+}
+
+/// The FNV-1a hash of the first `bytes` bytes of `path`; refuses a file shorter than that
+/// ([`check_len`]).
+pub fn prefix_hash(path: &Path, bytes: u64) -> Result<Fnv64, TrainError> {
+    check_len(path, bytes)?;
+    let resume = TrainError::Resume;
+    let name = path.display();
     let mut f = File::open(path).map_err(|e| resume(format!("{name}: {e}")))?;
     let mut hash = Fnv64::default();
     let mut left = bytes;

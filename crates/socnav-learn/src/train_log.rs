@@ -2,7 +2,7 @@
 //! `train.log`. Both files are cut back to their checkpointed length on resume, so a resumed
 //! run's records equal an uninterrupted run's.
 
-use crate::run_guard::{Fnv64, prefix_hash};
+use crate::run_guard::{Fnv64, check_len};
 use crate::trainer::{TrainError, TrainObserver};
 use socnav_eval::Metrics;
 use std::io::Write;
@@ -125,17 +125,15 @@ pub fn last_wall_seconds(path: &Path) -> Option<f64> {
 }
 
 /// Opens a record file: cut to `keep` bytes (resume; a file shorter than that is refused,
-/// never padded) or started with `header`. Returns the file, its length and the FNV-1a of
-/// its content.
+/// never padded) or started with `header`. Returns the file and its length.
 pub fn open_truncated(
     path: &Path,
     keep: Option<u64>,
     header: &str,
-) -> Result<(std::fs::File, u64, Fnv64), TrainError> {
-    let kept_hash = match keep {
-        Some(n) => Some(prefix_hash(path, n)?),
-        None => None,
-    };
+) -> Result<(std::fs::File, u64), TrainError> {
+    if let Some(n) = keep {
+        check_len(path, n)?;
+    }
     let what = format!("opening {}", path.display());
     let mut f = std::fs::OpenOptions::new()
         .create(true)
@@ -144,22 +142,20 @@ pub fn open_truncated(
         .truncate(false)
         .open(path)
         .map_err(io(what.clone()))?;
-    let (len, hash) = match (keep, kept_hash) {
-        (Some(n), Some(hash)) => {
+    let len = match keep {
+        Some(n) => {
             f.set_len(n).map_err(io(what.clone()))?;
-            (n, hash)
+            n
         }
-        _ => {
+        None => {
             f.set_len(0).map_err(io(what.clone()))?;
             f.write_all(header.as_bytes()).map_err(io(what.clone()))?;
-            let mut hash = Fnv64::default();
-            hash.update(header.as_bytes());
-            (header.len() as u64, hash)
+            header.len() as u64
         }
     };
     use std::io::Seek;
     f.seek(std::io::SeekFrom::End(0)).map_err(io(what))?;
-    Ok((f, len, hash))
+    Ok((f, len))
 }
 
 #[cfg(test)]

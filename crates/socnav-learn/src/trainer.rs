@@ -17,7 +17,7 @@ use crate::predictor_run::PredictorRun;
 use crate::reward_config::RewardKind;
 use crate::reward_source::RewardSource;
 use crate::rollout::rollout;
-use crate::run_guard::{RunIdentity, RunLock, check_configs, prefix_hash};
+use crate::run_guard::{Fnv64, RunIdentity, RunLock, check_configs, check_len, prefix_hash};
 use crate::train_config::{TrainConfig, TrainConfigError};
 use crate::train_log::{CSV_HEADER, Files, io, open_truncated};
 use crate::value_policy::{Mode, ValuePolicy};
@@ -254,11 +254,14 @@ impl TrainRun {
             imitation_epoch: None,
         };
         let mut keep = None;
+        // The FNV-1a of what train.csv and train.log keep: verified on resume, the header
+        // of a new run.
+        let mut hashes = (Fnv64::of(CSV_HEADER.as_bytes()), Fnv64::default());
         if resume {
             progress = checkpoint::load(&ckpt_path, &mut learner, &self.reward_name()?)?;
             // Nothing in the directory changes before its records are known to be this
             // checkpoint's own.
-            self.check_resumable(&progress)?;
+            hashes = self.check_resumable(&progress)?;
             // A finished run whose schedule was extended goes on with its RL episodes.
             if progress.stage == Stage::Done && progress.episode < cfg.rl.episodes {
                 progress.stage = Stage::Rl;
@@ -272,20 +275,20 @@ impl TrainRun {
             write(run::CONFIG_TOML, cfg.to_toml_string())?;
             write(run::ENV_TOML, self.env.to_toml_string())?;
         }
-        let (csv, csv_bytes, csv_fnv) = open_truncated(
+        let (csv, csv_bytes) = open_truncated(
             &self.dir.join(run::TRAIN_CSV),
             keep.map(|k| k.0),
             CSV_HEADER,
         )?;
-        let (log, log_bytes, log_fnv) =
+        let (log, log_bytes) =
             open_truncated(&self.dir.join(run::TRAIN_LOG), keep.map(|k| k.1), "")?;
         let mut files = Files {
             csv,
             log,
             csv_bytes,
             log_bytes,
-            csv_fnv,
-            log_fnv,
+            csv_fnv: hashes.0,
+            log_fnv: hashes.1,
         };
         let gamma_bar = self.gamma_bar();
         let mut env_steps = 0u64;
@@ -641,8 +644,8 @@ impl TrainRun {
     /// Refuses to resume from `progress` into this run unless the checkpoint is this run's
     /// own: within its schedule, written with its configuration, and its records (train.csv,
     /// train.log, predictor.csv) still hold at least what it recorded, byte for byte.
-    /// Changes nothing on disk.
-    fn check_resumable(&self, progress: &Progress) -> Result<(), TrainError> {
+    /// Changes nothing on disk. Returns the FNV-1a of the kept train.csv and train.log.
+    fn check_resumable(&self, progress: &Progress) -> Result<(Fnv64, Fnv64), TrainError> {
         if progress.episode > self.config.rl.episodes {
             return Err(TrainError::Resume(format!(
                 "the checkpoint is at RL episode {}, beyond this run's rl.episodes {}: it \
@@ -657,7 +660,8 @@ impl TrainRun {
                 &self.env.to_toml_string(),
             )?;
         }
-        for (name, bytes, recorded) in [
+        let mut hashes = [Fnv64::default(); 2];
+        for (hash_out, (name, bytes, recorded)) in hashes.iter_mut().zip([
             (
                 run::TRAIN_CSV,
                 progress.csv_bytes,
@@ -668,8 +672,9 @@ impl TrainRun {
                 progress.log_bytes,
                 progress.identity.as_ref().map(|i| &i.log_fnv),
             ),
-        ] {
+        ]) {
             let hash = prefix_hash(&self.dir.join(name), bytes)?;
+            *hash_out = hash;
             if let Some(r) = recorded.filter(|r| **r != hash.hex()) {
                 return Err(TrainError::Resume(format!(
                     "the first {bytes} bytes of {} are not the ones the checkpoint recorded \
@@ -681,12 +686,12 @@ impl TrainRun {
             }
         }
         if progress.predictor_file.is_some() {
-            prefix_hash(
+            check_len(
                 &self.dir.join(run::PREDICTOR_CSV),
                 progress.predictor_csv_bytes,
             )?;
         }
-        Ok(())
+        Ok((hashes[0], hashes[1]))
     }
 
     /// The discount between two stored states, `gamma^(dt * v_pref)`: CrowdNav's TD target.

@@ -210,15 +210,8 @@ impl TensorFile {
             path: p.clone(),
             source,
         };
-        // A device or a pipe (`/dev/zero`) would be read forever.
-        let file = std::fs::File::open(path).map_err(io)?;
-        if !file.metadata().map_err(io)?.is_file() {
-            return Err(io(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                "not a regular file",
-            )));
-        }
-        let bytes = std::fs::read(path).map_err(io)?;
+        // A regular file only: a device or a pipe (`/dev/zero`) would be read forever.
+        let bytes = socnav_records::read_regular(path, u64::MAX).map_err(io)?;
         Self::from_bytes(&bytes, &p)
     }
 }

@@ -262,17 +262,12 @@ pub enum FixtureError {
 pub fn load(path: impl AsRef<Path>) -> Result<Fixture, FixtureError> {
     let path = path.as_ref();
     let name = path.display().to_string();
-    let regular = std::fs::metadata(path).map(|m| m.is_file()).unwrap_or(true);
-    if !regular {
-        return Err(FixtureError::Io {
-            path: name,
-            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file"),
-        });
-    }
-    let text = std::fs::read_to_string(path).map_err(|source| FixtureError::Io {
-        path: name.clone(),
-        source,
-    })?;
+    // A regular file only: a device or a pipe would be read forever.
+    let text =
+        socnav_records::read_regular_text(path, u64::MAX).map_err(|source| FixtureError::Io {
+            path: name.clone(),
+            source,
+        })?;
     parse_named(&text, &name)
 }
 

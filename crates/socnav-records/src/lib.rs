@@ -3,6 +3,8 @@
 //! - [`names`]: every file name of a training run directory and of an evaluation output
 //!   directory, so a front end (the CLI, bindings, a Ray trial) and the readers (plots,
 //!   reports, the resume checks) agree on them without string literals of their own.
+//! - [`read`]: opening the files a loader is given: regular files only (a device or a pipe
+//!   would be read forever), and at most a given size.
 //! - [`atomic`]: the one atomic writer (a temporary file in the same folder, synced, then
 //!   renamed), the temporary-file naming and the clean-up of what a killed write leaves.
 //!
@@ -17,5 +19,7 @@
 
 pub mod atomic;
 pub mod names;
+pub mod read;
 
 pub use atomic::{is_temp_file_name, remove_temp_files, temp_path, write_atomic};
+pub use read::{open_regular, read_bounded, read_regular, read_regular_text, utf8};

@@ -214,7 +214,7 @@ pub fn write_jsonl_line(out: &mut (impl Write + ?Sized), log: &EpisodeLog) -> st
 /// Reads every episode of a JSONL file (blank lines skipped).
 pub fn read_jsonl(path: &Path) -> Result<Vec<EpisodeLog>, LogError> {
     let p = path.display().to_string();
-    let file = crate::files::open_regular(path).map_err(|source| LogError::Io {
+    let file = socnav_records::open_regular(path).map_err(|source| LogError::Io {
         path: p.clone(),
         source,
     })?;

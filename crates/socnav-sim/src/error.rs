@@ -71,7 +71,7 @@ pub fn read_config_text(path: &Path) -> Result<String, ConfigError> {
         path: path.display().to_string(),
         source,
     };
-    let file = crate::files::open_regular(path).map_err(io)?;
+    let file = socnav_records::open_regular(path).map_err(io)?;
     let bytes = file.metadata().map_err(io)?.len();
     if bytes > MAX_CONFIG_BYTES {
         return Err(ConfigError::TooLarge {
@@ -79,7 +79,9 @@ pub fn read_config_text(path: &Path) -> Result<String, ConfigError> {
             bytes,
         });
     }
-    crate::files::read_regular_text(path, MAX_CONFIG_BYTES).map_err(io)
+    socnav_records::read_bounded(file, MAX_CONFIG_BYTES)
+        .and_then(socnav_records::utf8)
+        .map_err(io)
 }
 
 /// A parser's message with every line cut to 200 characters (a value quoted in it may be

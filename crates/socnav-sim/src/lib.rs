@@ -23,7 +23,6 @@ pub mod crowd;
 pub mod env;
 pub mod episode;
 pub mod error;
-pub mod files;
 pub mod geometry;
 pub mod names;
 pub mod obstacles;
@@ -39,11 +38,13 @@ pub use crowd::Human;
 pub use env::{CaseId, CrowdEnv, Phase, ResetOptions};
 pub use episode::{EpisodeLog, PolicyInfo};
 pub use error::{ConfigError, MAX_CONFIG_BYTES, ScenarioError, read_config_text, shorten_message};
-pub use files::{open_regular, read_regular, read_regular_text};
 pub use geometry::Vec2;
 pub use names::UnknownName;
 pub use obstacles::Obstacles;
 pub use outcome::{Collider, Outcome};
 pub use reward::{Objective, RewardVector};
 pub use rng::NumpyRandom;
+/// The bounded readers of regular files (socnav-records'), re-exported for the loaders
+/// that depend on this crate.
+pub use socnav_records::{open_regular, read_regular, read_regular_text};
 pub use world::{HumanPlan, Transition, World, WorldParams};

@@ -20,9 +20,13 @@ pub fn open_regular(path: &Path) -> std::io::Result<std::fs::File> {
 /// Reads a regular file of at most `max_bytes`; a larger one is an `InvalidData` error
 /// that says the bound (nothing beyond it is read).
 pub fn read_regular(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
+    read_bounded(open_regular(path)?, max_bytes)
+}
+
+/// Reads an open file of at most `max_bytes` (see [`read_regular`]).
+pub fn read_bounded(file: std::fs::File, max_bytes: u64) -> std::io::Result<Vec<u8>> {
     let mut bytes = Vec::new();
-    open_regular(path)?
-        .take(max_bytes.saturating_add(1))
+    file.take(max_bytes.saturating_add(1))
         .read_to_end(&mut bytes)?;
     if bytes.len() as u64 > max_bytes {
         return Err(std::io::Error::new(
@@ -35,7 +39,12 @@ pub fn read_regular(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
 
 /// [`read_regular`] as UTF-8 text.
 pub fn read_regular_text(path: &Path, max_bytes: u64) -> std::io::Result<String> {
-    String::from_utf8(read_regular(path, max_bytes)?).map_err(|e| {
+    utf8(read_regular(path, max_bytes)?)
+}
+
+/// Bytes as UTF-8 text, or an `InvalidData` error naming the first bad byte.
+pub fn utf8(bytes: Vec<u8>) -> std::io::Result<String> {
+    String::from_utf8(bytes).map_err(|e| {
         std::io::Error::new(
             std::io::ErrorKind::InvalidData,
             format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
