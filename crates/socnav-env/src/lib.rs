@@ -1,0 +1,1 @@
+//! socnav-env: Gymnasium-shaped environments over socnav's simulators (skeleton; being built).

@@ -1,0 +1,1 @@
+//! socnav-experiment: experiment plans and reports (skeleton; being built).
