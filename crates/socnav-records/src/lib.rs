@@ -5,6 +5,11 @@
 //!   reports, the resume checks) agree on them without string literals of their own.
 //! - [`read`]: opening the files a loader is given: regular files only (a device or a pipe
 //!   would be read forever), and at most a given size.
+//! - [`train_csv`]: the `train.csv` schema (header, [`train_csv::Row`]) and its one reader
+//!   ([`train_csv::read`] -> [`train_csv::TrainLog`]), used by the trainer, plots, reports
+//!   and experiments.
+//! - [`lines`]: the bounded line reader of the record files (long lines and NUL bytes are
+//!   refused at once).
 //! - [`atomic`]: the one atomic writer (a temporary file in the same folder, synced, then
 //!   renamed), the temporary-file naming and the clean-up of what a killed write leaves.
 //!
@@ -18,8 +23,10 @@
 //! ```
 
 pub mod atomic;
+pub mod lines;
 pub mod names;
 pub mod read;
+pub mod train_csv;
 
 pub use atomic::{is_temp_file_name, remove_temp_files, temp_path, write_atomic};
 pub use read::{open_regular, read_bounded, read_regular, read_regular_text, utf8};

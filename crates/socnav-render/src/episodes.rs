@@ -46,7 +46,7 @@ pub const MAX_POLICY_CHARS: usize = 256;
 /// Longest accepted line of `episodes.jsonl`, bytes: room for a [`MAX_STEPS`]-step
 /// episode with a few humans (about 350 bytes a step with 5 humans); the line is held in
 /// memory while it is parsed.
-pub const MAX_LINE_BYTES: usize = 1 << 30;
+pub const MAX_LINE_BYTES: usize = socnav_sim::episode::MAX_LOG_LINE_BYTES;
 
 /// What is wrong with one episode record: the field (a JSON path) and a message that
 /// names the value and the accepted range.
@@ -156,8 +156,8 @@ fn read_from(mut r: impl BufRead, name: &str, path: Option<&Path>) -> Result<Vec
     Ok(logs)
 }
 
-/// Reads the next line (without its line end) into `buf`, refusing lines longer than
-/// `cap` bytes, with NUL bytes or not UTF-8; `None` at the end of the input.
+/// Reads the next line (without its line end) into `buf` with the records' bounded line
+/// reader ([`socnav_records::lines::next_line`]), its errors naming `name` and line `n`.
 pub(crate) fn next_line<'b>(
     r: &mut impl BufRead,
     buf: &'b mut Vec<u8>,
@@ -166,76 +166,22 @@ pub(crate) fn next_line<'b>(
     n: usize,
     path: Option<&Path>,
 ) -> Result<Option<&'b str>> {
-    buf.clear();
-    let io = |cause| match path {
-        Some(p) => RenderError::read(p)(cause),
-        None => RenderError::Io {
-            what: "reading",
-            path: name.to_string(),
-            cause,
+    use socnav_records::lines::LineError;
+    socnav_records::lines::next_line(r, buf, cap).map_err(|e| match e {
+        LineError::Io(cause) => match path {
+            Some(p) => RenderError::read(p)(cause),
+            None => RenderError::Io {
+                what: "reading",
+                path: name.to_string(),
+                cause,
+            },
         },
-    };
-    let bad = |message: String| RenderError::BadLine {
-        path: name.to_string(),
-        line: n,
-        message,
-    };
-    // Read in chunks, refusing NUL bytes and over-long lines as soon as they show (a
-    // stream of zeros or an endless line costs one chunk, not the cap).
-    let mut ended = false;
-    loop {
-        let avail = match r.fill_buf() {
-            Ok(a) => a,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(io(e)),
-        };
-        if avail.is_empty() {
-            break;
-        }
-        let (take, found) = match avail.iter().position(|&b| b == b'\n') {
-            Some(i) => (i + 1, true),
-            None => (avail.len(), false),
-        };
-        let chunk = &avail[..take];
-        if let Some(i) = chunk.iter().position(|&b| b == 0) {
-            return Err(bad(format!(
-                "NUL byte at column {} (a file cut short while being written, or not a text file)",
-                buf.len() + i + 1
-            )));
-        }
-        buf.extend_from_slice(chunk);
-        r.consume(take);
-        ended = true;
-        if buf.len() > cap + usize::from(found) {
-            let size = if cap >= 1 << 20 {
-                format!("{} MiB", cap >> 20)
-            } else {
-                format!("{} KiB", cap >> 10)
-            };
-            return Err(bad(format!(
-                "the line is longer than {size}, the most this reader accepts (not a file this program wrote?)"
-            )));
-        }
-        if found {
-            break;
-        }
-    }
-    if !ended {
-        return Ok(None);
-    }
-    if buf.last() == Some(&b'\n') {
-        buf.pop();
-        if buf.last() == Some(&b'\r') {
-            buf.pop();
-        }
-    }
-    match std::str::from_utf8(buf) {
-        Ok(s) => Ok(Some(s)),
-        Err(e) => Err(bad(format!(
-            "not UTF-8 text (invalid byte at column {})",
-            e.valid_up_to() + 1
-        ))),
-    }
+        LineError::Bad(message) => RenderError::BadLine {
+            path: name.to_string(),
+            line: n,
+            message,
+        },
+    })
 }
 
 /// A serde_json error on `text`, with the JSON path of the value where it happened;

@@ -10,7 +10,7 @@ use crate::outcome::Outcome;
 use crate::reward::RewardVector;
 use crate::world::{Transition, World};
 use serde::{Deserialize, Serialize};
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::Path;
 
 /// Constant attributes of one agent in an episode.
@@ -211,27 +211,44 @@ pub fn write_jsonl_line(out: &mut (impl Write + ?Sized), log: &EpisodeLog) -> st
     out.write_all(b"\n")
 }
 
-/// Reads every episode of a JSONL file (blank lines skipped).
+/// Longest accepted line of an episode log, bytes (one episode per line, about 350 bytes a
+/// step with 5 humans; the line is held in memory while it is parsed).
+pub const MAX_LOG_LINE_BYTES: usize = 1 << 30;
+
+/// Reads every episode of a JSONL file (blank lines skipped), with the records' bounded
+/// line reader (a line over [`MAX_LOG_LINE_BYTES`], a NUL byte or non-UTF-8 text is a
+/// [`LogError::BadLine`] naming the line).
 pub fn read_jsonl(path: &Path) -> Result<Vec<EpisodeLog>, LogError> {
+    use socnav_records::lines::{LineError, next_line};
     let p = path.display().to_string();
     let file = socnav_records::open_regular(path).map_err(|source| LogError::Io {
         path: p.clone(),
         source,
     })?;
+    let mut r = std::io::BufReader::new(file);
+    let mut buf = Vec::new();
     let mut logs = Vec::new();
-    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.map_err(|source| LogError::Io {
+    for i in 1.. {
+        let bad = |message: String| LogError::BadLine {
             path: p.clone(),
-            source,
-        })?;
+            line: i,
+            message,
+        };
+        let line = match next_line(&mut r, &mut buf, MAX_LOG_LINE_BYTES) {
+            Ok(None) => break,
+            Ok(Some(line)) => line,
+            Err(LineError::Io(source)) => {
+                return Err(LogError::Io {
+                    path: p.clone(),
+                    source,
+                });
+            }
+            Err(LineError::Bad(message)) => return Err(bad(message)),
+        };
         if line.trim().is_empty() {
             continue;
         }
-        let log = serde_json::from_str(&line).map_err(|e| LogError::BadLine {
-            path: p.clone(),
-            line: i + 1,
-            message: e.to_string(),
-        })?;
+        let log = serde_json::from_str(line).map_err(|e| bad(e.to_string()))?;
         logs.push(log);
     }
     Ok(logs)
