@@ -1,7 +1,8 @@
 //! socnav-learn: learned crowd navigation on the socnav simulator.
 //!
 //! [`network`] holds CrowdNav's value networks, [`state`] the robot-centred state
-//! transform, [`value_policy`] the one-step look-ahead policy, [`reward_source`] the
+//! transform (re-exported from `socnav_env::joint_state`) and its batches,
+//! [`value_policy`] the one-step look-ahead policy, [`reward_source`] the
 //! pluggable training reward, [`reward_predictor`] the learned reward of the priority-based
 //! framework (fitted on [`preference_data`]), [`memory`] the replay ring, [`trainer`] imitation learning
 //! and TD reinforcement learning with CrowdNav's schedule, [`checkpoint`] atomic,
