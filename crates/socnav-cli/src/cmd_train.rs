@@ -7,6 +7,7 @@ use crate::learned;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use socnav_learn::reward_config::RewardKind;
+use socnav_learn::train_log::Stage as RowStage;
 use socnav_learn::{TrainConfig, TrainObserver, TrainRow, TrainRun};
 use socnav_sim::Phase;
 use std::collections::VecDeque;
@@ -27,7 +28,7 @@ impl TrainObserver for Bar {
 
     fn row(&mut self, row: &TrainRow) {
         match row.stage {
-            "il" | "rl" => {
+            RowStage::Il | RowStage::Rl => {
                 if let Some(o) = row.outcome {
                     self.recent.push_back(o);
                     if self.recent.len() > 100 {
@@ -49,7 +50,7 @@ impl TrainObserver for Bar {
                 ));
                 self.pb.set_position(row.episode as u64 + 1);
             }
-            "il_epoch" => {
+            RowStage::IlEpoch => {
                 self.pb
                     .set_message(format!("loss {:.5}", row.loss.unwrap_or(0.0)));
                 self.pb.set_position(row.episode as u64 + 1);

@@ -21,7 +21,9 @@ use crate::reward_config::RewardKind;
 use crate::reward_predictor::RewardPredictor;
 use crate::rollout::rollout;
 use crate::run_guard::prefix_hash;
-use crate::trainer::{TRAINING_CASE, TrainError, TrainObserver, TrainRun, store_rl_episode};
+use crate::train_error::TrainError;
+use crate::train_events::{TrainEvent, TrainObserver, TrainStage};
+use crate::train_run::{TRAINING_CASE, TrainRun, store_rl_episode};
 use socnav_sim::CrowdEnv;
 use std::io::Write;
 use std::path::Path;
@@ -71,7 +73,7 @@ fn column(header: &[String], name: &str, path: &Path) -> Result<usize, TrainErro
 
 /// What `train.csv` says of the run: IL and RL episodes done (the RL rows must be
 /// episodes 0, 1, ... in order) and the bytes to keep, which end before a final test's row
-/// (the resumed run tests again at its end).
+/// (the resumed run tests again at its end). Read by the records' one reader.
 #[derive(Debug)]
 struct CsvProgress {
     il: usize,
@@ -80,45 +82,20 @@ struct CsvProgress {
 }
 
 fn episodes_done(path: &Path) -> Result<CsvProgress, TrainError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| TrainError::Resume(format!("reading {}: {e}", path.display())))?;
-    let mut lines = text.split_inclusive('\n');
-    let header_line = lines
-        .next()
-        .ok_or_else(|| TrainError::Resume(format!("{} is empty", path.display())))?;
-    let header: Vec<String> = header_line.trim().split(',').map(str::to_string).collect();
-    let (stage, episode) = (
-        column(&header, "stage", path)?,
-        column(&header, "episode", path)?,
-    );
-    let mut out = CsvProgress {
-        il: 0,
-        rl: 0,
-        keep_bytes: header_line.len() as u64,
-    };
-    for (line, raw) in lines.enumerate() {
-        let row: Vec<&str> = raw.trim_end().split(',').collect();
-        match row.get(stage).copied() {
-            Some("test") => break,
-            Some("il") => out.il += 1,
-            Some("rl") => {
-                let n = row.get(episode).and_then(|e| e.parse::<usize>().ok());
-                if n != Some(out.rl) {
-                    return Err(TrainError::Resume(format!(
-                        "{} line {}: RL episode {:?} where episode {} was expected",
-                        path.display(),
-                        line + 2,
-                        row.get(episode).copied().unwrap_or(""),
-                        out.rl
-                    )));
-                }
-                out.rl += 1;
-            }
-            _ => {}
-        }
-        out.keep_bytes += raw.len() as u64;
+    let log =
+        socnav_records::train_csv::read(path).map_err(|e| TrainError::Resume(e.to_string()))?;
+    if let Some((i, e)) = log.rl.iter().enumerate().find(|(i, e)| e.episode != *i) {
+        return Err(TrainError::Resume(format!(
+            "{}: RL episode {} where episode {i} was expected (the RL rows must be 0, 1, ... in order)",
+            path.display(),
+            e.episode
+        )));
     }
-    Ok(out)
+    Ok(CsvProgress {
+        il: log.il_episodes,
+        rl: log.rl.len(),
+        keep_bytes: log.bytes_before_test,
+    })
 }
 
 /// The cumulative fit steps and the probe rewards of the last row of `predictor.csv`.
@@ -259,7 +236,11 @@ impl TrainRun {
             // replaying them (ORCA, seeded cases 0..) gives the same states back.
             let reward = p.source();
             let mut demo = self.demonstrator();
-            observer.stage("replaying demonstrations", cfg.imitation.episodes, 0);
+            let _ = observer.on_event(TrainEvent::StageStarted {
+                stage: TrainStage::ReplayingDemonstrations,
+                total: cfg.imitation.episodes,
+                done: 0,
+            });
             for _ in 0..cfg.imitation.episodes {
                 let r = rollout(
                     &mut env,
@@ -285,7 +266,11 @@ impl TrainRun {
         let gamma_bar = self.gamma_bar();
         let mut policy = self.explorer(&learner.net, &reward);
         policy.epsilon = cfg.epsilon(episode);
-        observer.stage("refilling memory", refill, 0);
+        let _ = observer.on_event(TrainEvent::StageStarted {
+            stage: TrainStage::RefillingMemory,
+            total: refill,
+            done: 0,
+        });
         for _ in 0..refill {
             let r = rollout(
                 &mut env,
@@ -330,7 +315,7 @@ impl TrainRun {
             .map_err(|e| TrainError::Resume(format!("opening {}: {e}", log_path.display())))?;
         log.write_all(format!("{line}\n").as_bytes())
             .map_err(|e| TrainError::Resume(format!("writing {}: {e}", log_path.display())))?;
-        observer.log(&line);
+        let _ = observer.on_event(TrainEvent::Log(&line));
 
         let mut progress = Progress {
             version: 1,
@@ -402,7 +387,7 @@ mod tests {
         std::fs::write(&path, format!("{CSV_HEADER}{}{}", rl(0), rl(2))).unwrap();
         let e = episodes_done(&path).unwrap_err().to_string();
         assert!(
-            e.contains("line 3") && e.contains("episode 1 was expected"),
+            e.contains("RL episode 2 where episode 1 was expected"),
             "{e}"
         );
         std::fs::remove_dir_all(&dir).unwrap();

@@ -5,7 +5,9 @@
 //! [`value_policy`] the one-step look-ahead policy, [`reward_source`] the
 //! pluggable training reward, [`reward_predictor`] the learned reward of the priority-based
 //! framework (fitted on [`preference_data`]), [`memory`] the replay ring, [`trainer`] imitation learning
-//! and TD reinforcement learning with CrowdNav's schedule, [`checkpoint`] atomic,
+//! and TD reinforcement learning with CrowdNav's schedule (its typed events and the
+//! observer that can stop a run in [`train_events`], its error in [`train_error`]),
+//! [`checkpoint`] atomic,
 //! resumable run state in safetensors, [`checkpoint_rebuild`] CrowdNav-style resumption
 //! from a model file when that state is lost, [`run_guard`] the run directory's identity,
 //! writer's lock and temporary-file clean-up, [`policy_loader`] a trained policy from its
@@ -27,7 +29,11 @@ pub mod rollout;
 pub mod run_guard;
 pub mod state;
 pub mod train_config;
+pub mod train_error;
+pub mod train_events;
 pub mod train_log;
+mod train_run;
+mod train_stages;
 pub mod trainer;
 pub mod value_policy;
 
@@ -35,5 +41,8 @@ pub use network::{NetKind, SarlSizes, ValueNetwork};
 pub use reward_source::{CrowdNavReward, RewardSource, WeightedSum};
 pub use state::{StateBatch, StateEncoding};
 pub use train_config::TrainConfig;
-pub use trainer::{TrainError, TrainObserver, TrainRow, TrainRun, TrainSummary};
+pub use trainer::{
+    ControlFlow, Silent, TrainError, TrainEvent, TrainObserver, TrainRow, TrainRun, TrainStage,
+    TrainSummary,
+};
 pub use value_policy::{Mode, ValuePolicy};

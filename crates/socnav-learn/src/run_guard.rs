@@ -7,7 +7,7 @@
 //! A resume that finds a mismatch refuses with a message that says what differs; nothing in
 //! the directory has been changed by then.
 
-use crate::trainer::TrainError;
+use crate::train_error::TrainError;
 use serde::{Deserialize, Serialize};
 use socnav_records::names::run;
 use std::collections::BTreeMap;

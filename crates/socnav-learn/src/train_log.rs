@@ -3,66 +3,36 @@
 //! run's records equal an uninterrupted run's.
 
 use crate::run_guard::{Fnv64, check_len};
-use crate::trainer::{TrainError, TrainObserver};
-use socnav_eval::Metrics;
+use crate::train_error::{TrainError, io};
+pub use crate::train_events::{RowStage as Stage, TrainRow};
+use socnav_records::train_csv::{Row, RowMetrics};
 use std::io::Write;
 use std::path::Path;
 
-/// Maps an I/O error to a [`TrainError`] that says what was being done.
-pub(crate) fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> TrainError {
-    let what = what.into();
-    move |source| TrainError::Io { what, source }
-}
-
-/// One line of `train.csv`.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct TrainRow {
-    /// `il`, `il_epoch`, `rl`, `val` or `test`.
-    pub stage: &'static str,
-    /// Episode (or epoch) index within the stage.
-    pub episode: usize,
-    /// Outcome name (episode rows).
-    pub outcome: Option<&'static str>,
-    /// Episode time, seconds.
-    pub time: Option<f64>,
-    /// Discounted return.
-    pub discounted_return: Option<f64>,
-    /// Exploration rate.
-    pub epsilon: Option<f64>,
-    /// Mean batch loss after the episode.
-    pub loss: Option<f32>,
-    /// Validation / test metrics.
-    pub metrics: Option<Metrics>,
-    /// Seconds since the run (or resume) started.
-    pub wall_seconds: f64,
-    /// Environment steps per second over the last episode (episode rows).
-    pub steps_per_second: Option<f64>,
-}
-
-/// The header line of `train.csv`.
-pub const CSV_HEADER: &str = "stage,episode,outcome,time,discounted_return,epsilon,loss,success_rate,collision_rate,timeout_rate,nav_time,total_reward,wall_seconds,steps_per_second\n";
+/// The header line of `train.csv` (the records' schema).
+pub const CSV_HEADER: &str = socnav_records::train_csv::HEADER;
 
 impl TrainRow {
-    fn csv(&self) -> String {
-        let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
-        let m = self.metrics.as_ref();
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{}\n",
-            self.stage,
-            self.episode,
-            self.outcome.unwrap_or(""),
-            o(self.time),
-            o(self.discounted_return),
-            o(self.epsilon),
-            self.loss.map(|l| l.to_string()).unwrap_or_default(),
-            o(m.map(|m| m.success_rate)),
-            o(m.map(|m| m.collision_rate)),
-            o(m.map(|m| m.timeout_rate)),
-            o(m.map(|m| m.nav_time)),
-            o(m.map(|m| m.discounted_reward)),
-            self.wall_seconds,
-            o(self.steps_per_second),
-        )
+    /// The row in the records' schema.
+    pub fn record(&self) -> Row {
+        Row {
+            stage: self.stage,
+            episode: self.episode,
+            outcome: self.outcome,
+            time: self.time,
+            discounted_return: self.discounted_return,
+            epsilon: self.epsilon,
+            loss: self.loss,
+            metrics: self.metrics.as_ref().map(|m| RowMetrics {
+                success_rate: m.success_rate,
+                collision_rate: m.collision_rate,
+                timeout_rate: m.timeout_rate,
+                nav_time: m.nav_time,
+                total_reward: m.discounted_reward,
+            }),
+            wall_seconds: self.wall_seconds,
+            steps_per_second: self.steps_per_second,
+        }
     }
 }
 
@@ -85,7 +55,7 @@ pub struct Files {
 impl Files {
     /// Appends a row.
     pub fn write_row(&mut self, row: &TrainRow) -> Result<(), TrainError> {
-        let line = row.csv();
+        let line = row.record().to_line();
         self.csv
             .write_all(line.as_bytes())
             .map_err(io("writing train.csv"))?;
@@ -94,34 +64,24 @@ impl Files {
         Ok(())
     }
 
-    /// Appends a log line and shows it to the observer.
-    pub fn log(&mut self, line: &str, observer: &mut dyn TrainObserver) -> Result<(), TrainError> {
+    /// Appends a log line.
+    pub fn log(&mut self, line: &str) -> Result<(), TrainError> {
         let text = format!("{line}\n");
         self.log
             .write_all(text.as_bytes())
             .map_err(io("writing train.log"))?;
         self.log_bytes += text.len() as u64;
         self.log_fnv.update(text.as_bytes());
-        observer.log(line);
         Ok(())
     }
 }
 
-/// The `wall_seconds` of the last row of the `train.csv` at `path` that has one, the column
-/// found by the file's own header; `None` without a readable file, the column or a timed
-/// row. A finished run's is its wall time; a resumed run counts on from it, so the file's
-/// times stay cumulative.
+/// The `wall_seconds` of the last row of the `train.csv` at `path` that has one (read by
+/// the records' one reader); `None` without a readable file, the column or a timed row. A
+/// finished run's is its wall time; a resumed run counts on from it, so the file's times
+/// stay cumulative.
 pub fn last_wall_seconds(path: &Path) -> Option<f64> {
-    let text = std::fs::read_to_string(path).ok()?;
-    let mut lines = text.lines();
-    let col = lines
-        .next()?
-        .trim()
-        .split(',')
-        .position(|c| c == "wall_seconds")?;
-    lines
-        .rev()
-        .find_map(|l| l.split(',').nth(col).and_then(|v| v.parse::<f64>().ok()))
+    socnav_records::train_csv::read(path).ok()?.wall_seconds
 }
 
 /// Opens a record file: cut to `keep` bytes (resume; a file shorter than that is refused,

@@ -8,199 +8,96 @@
 //! predictor: demonstrations are collected first, the predictor is warmed up on them, their
 //! rewards are recomputed with it, then imitation and RL proceed on the predicted reward
 //! with refits every `refit_interval` episodes (see [`crate::predictor_run`]).
+//!
+//! The parts: [`crate::train_run`] defines the run, [`crate::train_stages`] holds the
+//! stages, [`crate::train_events`] what the observer sees and how it stops a run, and
+//! [`crate::train_error`] the error. This module opens (or resumes) a run and calls the
+//! stages in order.
 
-use crate::checkpoint::{self, CheckpointError, Progress, Stage};
+use crate::checkpoint::{self, Progress, Stage};
 use crate::learner::Learner;
 use crate::memory::ReplayMemory;
 use crate::network::ValueNetwork;
 use crate::predictor_run::PredictorRun;
 use crate::reward_config::RewardKind;
-use crate::reward_source::RewardSource;
-use crate::rollout::rollout;
-use crate::run_guard::{Fnv64, RunIdentity, RunLock, check_configs, check_len, prefix_hash};
-use crate::train_config::{TrainConfig, TrainConfigError};
-use crate::train_log::{CSV_HEADER, Files, io, open_truncated};
-use crate::value_policy::{Mode, ValuePolicy};
+use crate::run_guard::{Fnv64, RunLock, check_configs, check_len, prefix_hash};
+use crate::train_error::io;
+use crate::train_log::{CSV_HEADER, Files, open_truncated};
+use crate::train_stages::{Session, StageEnd};
+use socnav_eval::{Metrics, SuiteError};
 use socnav_records::names::run;
+use socnav_sim::CrowdEnv;
 
-pub use crate::train_log::TrainRow;
-use socnav_eval::report::{write_episodes_csv, write_json};
-use socnav_eval::{EpisodeStats, Metrics, Suite, SuiteError, aggregate, run_suite};
-use socnav_nn::TensorFileError;
-use socnav_policy::{OrcaRobot, RobotPolicy};
-use socnav_sim::{ConfigError, CrowdEnv, EnvConfig, Outcome, Phase, ResetOptions, ScenarioError};
-use std::path::PathBuf;
-use std::sync::Arc;
-use std::time::Instant;
-
-/// A training run that cannot go on.
-#[derive(Debug, thiserror::Error)]
-pub enum TrainError {
-    /// Invalid environment configuration.
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// A scene could not be sampled.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// Validation or test failed.
-    #[error(transparent)]
-    Suite(#[from] SuiteError),
-    /// A checkpoint or model file problem.
-    #[error(transparent)]
-    Checkpoint(#[from] CheckpointError),
-    /// Invalid train configuration.
-    #[error(transparent)]
-    TrainConfig(#[from] TrainConfigError),
-    /// Writing a tensor file failed.
-    #[error(transparent)]
-    Tensor(#[from] TensorFileError),
-    /// A run's saved state cannot be resumed (mismatched or corrupt).
-    #[error("cannot resume: {0}")]
-    Resume(String),
-    /// Another process is writing into the run directory.
-    #[error(
-        "{dir} is in use by {holder} (its train.lock is held): wait for that run to end, or \
-         train into another --output"
-    )]
-    Locked {
-        /// The run directory.
-        dir: String,
-        /// Who holds the lock (the process id it recorded).
-        holder: String,
-    },
-    /// A loss or a weight became NaN or infinite: the run stops, its last checkpoint and
-    /// model files (written before) are kept.
-    #[error(
-        "training diverged: {what} at {stage} {at} is {value}; the run stopped without saving \
-         it (an earlier checkpoint and model.safetensors, if any, are kept). Lower the \
-         learning rate (imitation.learning_rate / rl.learning_rate) or the reward scale"
-    )]
-    Diverged {
-        /// What became non-finite (`the loss`, `a weight`, `the reward predictor's loss`).
-        what: &'static str,
-        /// The stage (`imitation epoch`, `RL episode`, `predictor fit after RL episode`).
-        stage: &'static str,
-        /// The epoch or episode.
-        at: usize,
-        /// The value.
-        value: f64,
-    },
-    /// The configuration cannot train this policy.
-    #[error("cannot train {policy}: {reason}")]
-    Unsupported {
-        /// The policy.
-        policy: &'static str,
-        /// Why.
-        reason: String,
-    },
-    /// Other I/O.
-    #[error("{what}: {source}")]
-    Io {
-        /// What was being done.
-        what: String,
-        /// The error.
-        source: std::io::Error,
-    },
-}
-
-/// The reset of every training episode: the next training case, against the crowd (a
-/// policy that is not multi-agent gets CrowdNav's single human instead, see [`rollout`]).
-pub(crate) const TRAINING_CASE: ResetOptions = ResetOptions {
-    phase: Phase::Train,
-    case: None,
-    multiagent: true,
+pub use crate::train_error::TrainError;
+pub use crate::train_events::{
+    ControlFlow, Silent, TrainEvent, TrainObserver, TrainRow, TrainStage,
 };
+pub use crate::train_run::TrainRun;
 
-/// Receives progress (the CLI draws bars from it).
-pub trait TrainObserver {
-    /// A stage starts with `total` units (episodes or epochs).
-    fn stage(&mut self, _name: &str, _total: usize, _done: usize) {}
-    /// A row was written.
-    fn row(&mut self, _row: &TrainRow) {}
-    /// A line for the log.
-    fn log(&mut self, _line: &str) {}
-}
-
-/// An observer that ignores everything.
-pub struct Silent;
-impl TrainObserver for Silent {}
-
-/// What a finished run reports.
+/// What a run reports when it returns.
 #[derive(Clone, Debug)]
 pub struct TrainSummary {
-    /// The trained network.
+    /// The trained network (so far, for a stopped run).
     pub net: ValueNetwork,
-    /// Final test metrics (if `test_episodes > 0`).
+    /// Final test metrics (if `test_episodes > 0` and the run was not stopped).
     pub test: Option<Metrics>,
-    /// Wall time of this invocation, seconds.
+    /// Wall time of the run so far, seconds (counted on across resumes).
     pub wall_seconds: f64,
     /// Environment steps simulated in this invocation.
     pub env_steps: u64,
+    /// The observer asked the run to stop: it is checkpointed where it stopped and goes on
+    /// with `--resume` (`run(true, ..)`).
+    pub stopped: bool,
 }
 
-/// A training run in a directory.
-pub struct TrainRun {
-    /// Output directory.
-    pub dir: PathBuf,
-    /// Training configuration.
-    pub config: TrainConfig,
-    /// Environment configuration.
-    pub env: EnvConfig,
+impl TrainSummary {
+    fn of(s: Session<'_>, test: Option<Metrics>, stopped: bool) -> Self {
+        Self {
+            wall_seconds: s.wall(),
+            env_steps: s.env_steps,
+            net: s.learner.net,
+            test,
+            stopped,
+        }
+    }
 }
 
 impl TrainRun {
-    /// The name recorded in checkpoints for the configured reward.
-    pub fn reward_name(&self) -> Result<String, TrainError> {
-        let r = &self.config.reward;
-        Ok(match r.source {
-            RewardKind::Predictor => format!("predictor({})", r.objective_order()?.names()),
-            _ => r.fixed_source()?.map(|s| s.name()).unwrap_or_default(),
-        })
-    }
-
-    fn evaluate(
-        &self,
-        net: &ValueNetwork,
-        reward: &Arc<dyn RewardSource>,
-        phase: Phase,
-        episodes: usize,
-    ) -> Result<(Metrics, Vec<socnav_sim::EpisodeLog>), TrainError> {
-        let policy = ValuePolicy::new(
-            Arc::new(net.clone()),
-            reward.clone(),
-            self.config.gamma,
-            self.env.robot.kinematics,
-            self.env.robot.max_rotation,
-        );
-        let suite = Suite {
-            config: self.env.clone(),
-            phase,
-            episodes,
-        };
-        let logs = run_suite(
-            &suite,
-            &|| Box::new(policy.clone()) as Box<dyn RobotPolicy>,
-            self.config.batch_parts.max(1),
-            &|_| {},
-        )?;
-        let stats: Vec<EpisodeStats> = logs
-            .iter()
-            .map(|l| EpisodeStats::of(l, self.config.gamma))
-            .collect();
-        Ok((
-            aggregate(&stats, self.env.env.time_limit, self.env.env.time_step),
-            logs,
-        ))
-    }
-
     /// Trains from scratch (`resume = false`; the directory is created) or continues from
-    /// `checkpoint.safetensors` (`resume = true`).
+    /// `checkpoint.safetensors` (`resume = true`): imitation learning, the RL episodes, the
+    /// model files, the test. The observer sees every stage, row and log line; if it asks to
+    /// stop, the run checkpoints where it is and returns with `stopped` set (resume it
+    /// later, bit for bit).
     pub fn run(
         &self,
         resume: bool,
         observer: &mut dyn TrainObserver,
     ) -> Result<TrainSummary, TrainError> {
-        let start = Instant::now();
+        let mut s = self.open(resume, observer)?;
+        if s.progress.stage == Stage::Imitation
+            && self.imitation_stage(&mut s)? == StageEnd::Stopped
+        {
+            return Ok(TrainSummary::of(s, None, true));
+        }
+        if s.progress.stage == Stage::Rl && self.rl_stage(&mut s)? == StageEnd::Stopped {
+            return Ok(TrainSummary::of(s, None, true));
+        }
+        self.finish_stage(&mut s)?;
+        if s.stop_requested() {
+            return Ok(TrainSummary::of(s, None, true));
+        }
+        let test = self.test_stage(&mut s)?;
+        Ok(TrainSummary::of(s, test, false))
+    }
+
+    /// Opens the run: checks the schedule against the environment, takes the directory's
+    /// lock, then either starts the records (`resume = false`) or loads the checkpoint and
+    /// verifies that the records are its own before anything is written (`resume = true`).
+    fn open<'o>(
+        &self,
+        resume: bool,
+        observer: &'o mut dyn TrainObserver,
+    ) -> Result<Session<'o>, TrainError> {
         let cfg = &self.config;
         // Fail now, not after hours of training.
         if cfg.test_episodes > self.env.env.test_size as usize {
@@ -220,7 +117,7 @@ impl TrainRun {
         }
         std::fs::create_dir_all(&self.dir)
             .map_err(io(format!("creating {}", self.dir.display())))?;
-        let _lock = RunLock::acquire(&self.dir)?;
+        let lock = RunLock::acquire(&self.dir)?;
         let ckpt_path = self.dir.join(run::CHECKPOINT);
         let kin = self.env.robot.kinematics;
         let net = ValueNetwork::new(cfg.policy, kin, cfg.seed);
@@ -282,7 +179,7 @@ impl TrainRun {
         )?;
         let (log, log_bytes) =
             open_truncated(&self.dir.join(run::TRAIN_LOG), keep.map(|k| k.1), "")?;
-        let mut files = Files {
+        let files = Files {
             csv,
             log,
             csv_bytes,
@@ -290,18 +187,15 @@ impl TrainRun {
             csv_fnv: hashes.0,
             log_fnv: hashes.1,
         };
-        let gamma_bar = self.gamma_bar();
-        let mut env_steps = 0u64;
         // Wall time counts on across resumes (the kept rows' last time plus this process's).
         let wall_offset = if resume {
             crate::train_log::last_wall_seconds(&self.dir.join(run::TRAIN_CSV)).unwrap_or(0.0)
         } else {
             0.0
         };
-        let wall = |s: &Instant| wall_offset + s.elapsed().as_secs_f64();
 
         // The training reward: fixed, or the predictor this run fits.
-        let mut predictor = match cfg.reward.source {
+        let predictor = match cfg.reward.source {
             RewardKind::Predictor => {
                 let mut p = PredictorRun::new(
                     &self.dir,
@@ -330,315 +224,17 @@ impl TrainRun {
             .map_err(io("updating config.toml".to_string()))?;
         }
         let reward = self.reward_source(predictor.as_ref())?;
-
-        if progress.stage == Stage::Imitation {
-            if progress.imitation_epoch.is_none() {
-                env_steps += self.demonstrations(
-                    &mut learner,
-                    &mut env,
-                    predictor.as_mut(),
-                    &reward,
-                    &mut files,
-                    observer,
-                    &|| wall(&start),
-                )?;
-                learner.reset_optimizer(cfg.imitation.learning_rate);
-                // The demonstrations are stored: a kill from here on keeps them.
-                progress.imitation_epoch = Some(0);
-                self.checkpoint(&learner, &mut progress, &env, &files, predictor.as_ref())?;
-            }
-            let first = progress.imitation_epoch.unwrap_or(0);
-            observer.stage("imitation epochs", cfg.imitation.epochs, first);
-            for epoch in first..cfg.imitation.epochs {
-                let loss = learner.optimize_epoch(cfg.batch_size);
-                finite_loss(loss, "imitation epoch", epoch)?;
-                let row = TrainRow {
-                    stage: "il_epoch",
-                    episode: epoch,
-                    loss: Some(loss),
-                    wall_seconds: wall(&start),
-                    ..Default::default()
-                };
-                files.write_row(&row)?;
-                observer.row(&row);
-                progress.imitation_epoch = Some(epoch + 1);
-                if epoch + 1 < cfg.imitation.epochs
-                    && (epoch + 1).is_multiple_of(cfg.imitation.checkpoint_interval)
-                {
-                    self.checkpoint(&learner, &mut progress, &env, &files, predictor.as_ref())?;
-                }
-            }
-            files.log(
-                &format!(
-                    "imitation done: {} samples in memory, {:.1} s",
-                    learner.memory.len(),
-                    wall(&start)
-                ),
-                observer,
-            )?;
-            learner.reset_optimizer(cfg.rl.learning_rate);
-            learner.update_target();
-            progress.stage = Stage::Rl;
-            progress.episode = 0;
-            progress.imitation_epoch = None;
-            self.checkpoint(&learner, &mut progress, &env, &files, predictor.as_ref())?;
-        }
-
-        if progress.stage == Stage::Rl {
-            let mut policy = self.explorer(&learner.net, &reward);
-            observer.stage("rl episodes", cfg.rl.episodes, progress.episode);
-            while progress.episode < cfg.rl.episodes {
-                let episode = progress.episode;
-                let epsilon = cfg.epsilon(episode);
-                if episode.is_multiple_of(cfg.rl.evaluation_interval) {
-                    let (m, _) = self.evaluate(
-                        &learner.net,
-                        &reward,
-                        Phase::Val,
-                        self.env.env.val_size as usize,
-                    )?;
-                    files.log(
-                        &format!("episode {episode}: validation success {:.3}, collision {:.3}, nav time {:.2}, reward {:.4}", m.success_rate, m.collision_rate, m.nav_time, m.discounted_reward),
-                        observer,
-                    )?;
-                    let row = TrainRow {
-                        stage: "val",
-                        episode,
-                        metrics: Some(m),
-                        wall_seconds: wall(&start),
-                        ..Default::default()
-                    };
-                    files.write_row(&row)?;
-                    observer.row(&row);
-                }
-                policy.set_network(Arc::new(learner.net.clone()));
-                policy.epsilon = epsilon;
-                let t0 = Instant::now();
-                let mut last = None;
-                let mut steps = 0;
-                for _ in 0..cfg.rl.sample_episodes {
-                    let r = rollout(
-                        &mut env,
-                        &mut policy,
-                        &learner.net,
-                        &*reward,
-                        cfg.gamma,
-                        TRAINING_CASE,
-                    )?;
-                    steps += r.steps.len();
-                    if let Some(p) = predictor.as_mut() {
-                        p.data.push_rollout(&r);
-                    }
-                    store_rl_episode(&mut learner, &r, cfg.rl.store_timeouts, gamma_bar);
-                    last = Some(r);
-                }
-                let sps = steps as f64 / t0.elapsed().as_secs_f64().max(1e-9);
-                env_steps += steps as u64;
-                let loss = learner.optimize_batches(cfg.rl.batches_per_episode, cfg.batch_size);
-                finite_loss(loss, "RL episode", episode)?;
-                progress.episode += 1;
-                if progress
-                    .episode
-                    .is_multiple_of(cfg.rl.target_update_interval)
-                {
-                    learner.update_target();
-                }
-                if let Some(p) = predictor.as_mut()
-                    && let Some(row) = p.maybe_refit(progress.episode)?
-                {
-                    if !row.loss.is_finite() {
-                        return Err(TrainError::Diverged {
-                            what: "the reward predictor's loss",
-                            stage: "the refit after RL episode",
-                            at: progress.episode,
-                            value: f64::from(row.loss),
-                        });
-                    }
-                    files.log(
-                        &format!(
-                            "episode {}: reward predictor refit, loss {:.4}, held-out accuracy state {:.3}, segment {:.3}",
-                            progress.episode, row.loss, row.accuracy.state, row.accuracy.segment
-                        ),
-                        observer,
-                    )?;
-                }
-                let r = last.expect("at least one sample episode");
-                let row = TrainRow {
-                    stage: "rl",
-                    episode,
-                    outcome: Some(r.outcome.name()),
-                    time: Some(r.time),
-                    discounted_return: Some(r.discounted_return),
-                    epsilon: Some(epsilon),
-                    loss: Some(loss),
-                    wall_seconds: wall(&start),
-                    steps_per_second: Some(sps),
-                    ..Default::default()
-                };
-                files.write_row(&row)?;
-                observer.row(&row);
-                if progress.episode.is_multiple_of(cfg.rl.checkpoint_interval)
-                    || progress.episode == cfg.rl.episodes
-                {
-                    if progress.episode == cfg.rl.episodes {
-                        progress.stage = Stage::Done;
-                    }
-                    self.checkpoint(&learner, &mut progress, &env, &files, predictor.as_ref())?;
-                }
-            }
-            progress.stage = Stage::Done;
-        }
-
-        self.save_models(&learner.net, predictor.as_ref())?;
-        if env.skipped_train_cases() > 0 {
-            files.log(
-                &format!(
-                    "skipped {} training case(s) whose scene could not be sampled \
-                     (env.skip_infeasible_train_cases)",
-                    env.skipped_train_cases()
-                ),
-                observer,
-            )?;
-        }
-        let mut test = None;
-        if cfg.test_episodes > 0 {
-            let (m, logs) = self.evaluate(&learner.net, &reward, Phase::Test, cfg.test_episodes)?;
-            let dir = self.dir.join(run::TEST_DIR);
-            std::fs::create_dir_all(&dir).map_err(io("creating test/"))?;
-            write_json(&dir.join(socnav_records::names::eval::METRICS_JSON), &m)
-                .map_err(io("writing test/metrics.json"))?;
-            let stats: Vec<EpisodeStats> = logs
-                .iter()
-                .map(|l| EpisodeStats::of(l, cfg.gamma))
-                .collect();
-            write_episodes_csv(&dir.join(socnav_records::names::eval::EPISODES_CSV), &stats)
-                .map_err(io("writing test/episodes.csv"))?;
-            files.log(
-                &format!(
-                    "test ({} cases): success {:.3}, collision {:.3}, nav time {:.2}, reward {:.4}",
-                    cfg.test_episodes,
-                    m.success_rate,
-                    m.collision_rate,
-                    m.nav_time,
-                    m.discounted_reward
-                ),
-                observer,
-            )?;
-            let row = TrainRow {
-                stage: "test",
-                episode: progress.episode,
-                metrics: Some(m.clone()),
-                wall_seconds: wall(&start),
-                ..Default::default()
-            };
-            files.write_row(&row)?;
-            observer.row(&row);
-            test = Some(m);
-        }
-        Ok(TrainSummary {
-            net: learner.net,
-            test,
-            wall_seconds: wall(&start),
-            env_steps,
-        })
-    }
-
-    /// Imitation learning's first half: the ORCA demonstrations, played and stored in the
-    /// replay memory with their `il` rows (with a predictor: collected, the predictor warmed
-    /// up on them, their rewards recomputed, then stored). Returns the env steps played.
-    #[allow(clippy::too_many_arguments)]
-    fn demonstrations(
-        &self,
-        learner: &mut Learner,
-        env: &mut CrowdEnv,
-        mut predictor: Option<&mut PredictorRun>,
-        reward: &Arc<dyn RewardSource>,
-        files: &mut Files,
-        observer: &mut dyn TrainObserver,
-        wall: &dyn Fn() -> f64,
-    ) -> Result<u64, TrainError> {
-        let cfg = &self.config;
-        let gamma_bar = self.gamma_bar();
-        let per_step = self.env.env.time_step * self.env.robot.v_pref;
-        let mut env_steps = 0u64;
-        files.log(
-            &format!(
-                "imitation learning: {} ORCA demonstrations, {} epochs",
-                cfg.imitation.episodes, cfg.imitation.epochs
-            ),
+        Ok(Session::new(
+            learner,
+            env,
+            progress,
+            files,
+            predictor,
+            reward,
+            wall_offset,
+            lock,
             observer,
-        )?;
-        let mut demo = self.demonstrator();
-        observer.stage("imitation episodes", cfg.imitation.episodes, 0);
-        // With a predictor the demonstrations wait for its warm-up fit (their rewards are
-        // recomputed with it); otherwise each is stored at once.
-        let mut demos = Vec::new();
-        for i in 0..cfg.imitation.episodes {
-            let t0 = Instant::now();
-            let r = rollout(
-                env,
-                &mut demo,
-                &learner.net,
-                &**reward,
-                cfg.gamma,
-                TRAINING_CASE,
-            )?;
-            env_steps += r.steps.len() as u64;
-            let sps = r.steps.len() as f64 / t0.elapsed().as_secs_f64().max(1e-9);
-            if let Some(p) = predictor.as_mut() {
-                p.data.push_rollout(&r);
-                demos.push((r, sps));
-            } else {
-                let row = store_demo(learner, &r, sps, i, gamma_bar, wall());
-                files.write_row(&row)?;
-                observer.row(&row);
-            }
-        }
-        if let Some(p) = predictor {
-            let row = p.warm_up(cfg.seed)?;
-            if !row.loss.is_finite() {
-                return Err(TrainError::Diverged {
-                    what: "the reward predictor's loss",
-                    stage: "its warm-up on imitation episode",
-                    at: cfg.imitation.episodes,
-                    value: f64::from(row.loss),
-                });
-            }
-            files.log(
-                &format!(
-                    "reward predictor warm-up: {} steps of {} demonstration steps, loss {:.4}, held-out ranking accuracy state {:.3} (balanced {:.3}), segment {:.3}; probes success {:.3} other {:.3} discomfort {:.3} collision {:.3}",
-                    cfg.reward.predictor.warmup_steps,
-                    p.data.steps(),
-                    row.loss,
-                    row.accuracy.state,
-                    row.accuracy.state_balanced,
-                    row.accuracy.segment,
-                    row.probes[0],
-                    row.probes[1],
-                    row.probes[2],
-                    row.probes[3]
-                ),
-                observer,
-            )?;
-            for (i, (mut r, sps)) in demos.drain(..).enumerate() {
-                p.rescore(&mut r, cfg.gamma, per_step);
-                let row = store_demo(learner, &r, sps, i, gamma_bar, wall());
-                files.write_row(&row)?;
-                observer.row(&row);
-            }
-        }
-        Ok(env_steps)
-    }
-
-    /// The identity this run's checkpoints record (the record hashes filled in by
-    /// [`TrainRun::checkpoint`]).
-    pub(crate) fn identity(&self, csv_fnv: String, log_fnv: String) -> RunIdentity {
-        RunIdentity {
-            config: self.config.to_toml_string(),
-            env: self.env.to_toml_string(),
-            csv_fnv,
-            log_fnv,
-        }
+        ))
     }
 
     /// Refuses to resume from `progress` into this run unless the checkpoint is this run's
@@ -692,196 +288,5 @@ impl TrainRun {
             )?;
         }
         Ok((hashes[0], hashes[1]))
-    }
-
-    /// The discount between two stored states, `gamma^(dt * v_pref)`: CrowdNav's TD target.
-    pub(crate) fn gamma_bar(&self) -> f64 {
-        self.config
-            .gamma
-            .powf(self.env.env.time_step * self.env.robot.v_pref)
-    }
-
-    /// The training reward: the predictor this run fits, or its fixed source.
-    pub(crate) fn reward_source(
-        &self,
-        predictor: Option<&PredictorRun>,
-    ) -> Result<Arc<dyn RewardSource>, TrainError> {
-        Ok(match predictor {
-            Some(p) => p.source(),
-            None => self
-                .config
-                .reward
-                .fixed_source()?
-                .expect("fixed reward kinds have a source"),
-        })
-    }
-
-    /// The exploring policy of the RL episodes on `net` (epsilon set per episode).
-    pub(crate) fn explorer(
-        &self,
-        net: &ValueNetwork,
-        reward: &Arc<dyn RewardSource>,
-    ) -> ValuePolicy {
-        let mut policy = ValuePolicy::new(
-            Arc::new(net.clone()),
-            reward.clone(),
-            self.config.gamma,
-            self.env.robot.kinematics,
-            self.env.robot.max_rotation,
-        );
-        policy.mode = Mode::Explore;
-        policy
-    }
-
-    /// The ORCA demonstrator of imitation learning (with CrowdNav's safety space for an
-    /// invisible robot).
-    pub(crate) fn demonstrator(&self) -> OrcaRobot {
-        let safety = if self.env.robot.visible {
-            0.0
-        } else {
-            self.config.imitation.safety_space
-        };
-        OrcaRobot::new(safety, self.env.orca.clone(), self.env.env.time_step)
-            .with_multiagent(self.config.policy.multiagent())
-    }
-
-    /// Writes `reward_model.safetensors` (predictor runs) and then `model.safetensors`,
-    /// which records the reward model's fingerprint and what else of the training using it
-    /// needs: the two files in a run directory always belong together, and a kill between
-    /// the writes leaves a pair that evaluation refuses rather than one it misreads.
-    fn save_models(
-        &self,
-        net: &ValueNetwork,
-        predictor: Option<&PredictorRun>,
-    ) -> Result<(), TrainError> {
-        let mut reward_model = None;
-        if let Some(p) = predictor {
-            let p = p.predictor.read().unwrap_or_else(|e| e.into_inner());
-            p.save_model(&self.dir.join(run::REWARD_MODEL))?;
-            reward_model = Some(p.fingerprint());
-        }
-        let trained = checkpoint::TrainedWith {
-            kinematics: self.env.robot.kinematics,
-            gamma: self.config.gamma,
-            reward: self.config.reward.training_reward(),
-            reward_model,
-        };
-        checkpoint::save_model(&self.dir.join(run::MODEL), net, &trained)?;
-        Ok(())
-    }
-
-    fn checkpoint(
-        &self,
-        learner: &Learner,
-        progress: &mut Progress,
-        env: &CrowdEnv,
-        files: &Files,
-        predictor: Option<&PredictorRun>,
-    ) -> Result<(), TrainError> {
-        progress.rng_state = learner.rng.state().to_string();
-        progress.env_counters = env.counters();
-        progress.memory_position = learner.memory.position();
-        progress.optim_started = learner.sgd.state().1;
-        progress.learning_rate = learner.sgd.lr;
-        progress.csv_bytes = files.csv_bytes;
-        progress.log_bytes = files.log_bytes;
-        progress.identity = Some(self.identity(files.csv_fnv.hex(), files.log_fnv.hex()));
-        // A network that has gone non-finite is never saved over the last good one.
-        if let Some(value) = learner
-            .net
-            .params
-            .ids()
-            .flat_map(|id| learner.net.params.get(id).data.iter())
-            .find(|w| !w.is_finite())
-        {
-            let (stage, at) = match progress.stage {
-                Stage::Imitation => ("imitation epoch", progress.imitation_epoch.unwrap_or(0)),
-                _ => ("RL episode", progress.episode),
-            };
-            return Err(TrainError::Diverged {
-                what: "a weight",
-                stage,
-                at,
-                value: f64::from(*value),
-            });
-        }
-        files.csv.sync_data().map_err(io("syncing train.csv"))?;
-        files.log.sync_data().map_err(io("syncing train.log"))?;
-        // The predictor's state goes to a file named after the episode, which the main
-        // checkpoint then names: a kill between the two writes leaves the previous pair.
-        if let Some(p) = predictor {
-            let name = format!("predictor-{}.safetensors", progress.episode);
-            p.save(&self.dir.join(&name))?;
-            progress.predictor_file = Some(name);
-            progress.predictor_csv_bytes = p.csv_bytes;
-        }
-        checkpoint::save(&self.dir.join(run::CHECKPOINT), learner, progress)?;
-        if let Some(current) = &progress.predictor_file
-            && let Ok(entries) = std::fs::read_dir(&self.dir)
-        {
-            for e in entries.flatten() {
-                let name = e.file_name().to_string_lossy().into_owned();
-                if name.starts_with("predictor-")
-                    && name.ends_with(".safetensors")
-                    && &name != current
-                {
-                    let _ = std::fs::remove_file(e.path());
-                }
-            }
-        }
-        self.save_models(&learner.net, predictor)
-    }
-}
-
-/// Stops a run whose loss went non-finite (NaN or infinite) before anything of it is saved.
-fn finite_loss(loss: f32, stage: &'static str, at: usize) -> Result<(), TrainError> {
-    if loss.is_finite() {
-        Ok(())
-    } else {
-        Err(TrainError::Diverged {
-            what: "the loss",
-            stage,
-            at,
-            value: f64::from(loss),
-        })
-    }
-}
-
-/// Stores an RL episode as CrowdNav does: successes and collisions as TD targets, and
-/// timeouts too (bootstrapped from their last state) when `store_timeouts` is set.
-pub(crate) fn store_rl_episode(
-    learner: &mut Learner,
-    r: &crate::rollout::Rollout,
-    store_timeouts: bool,
-    gamma_bar: f64,
-) {
-    if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
-        learner.store_td(&r.steps, gamma_bar);
-    } else if store_timeouts && r.outcome == Outcome::Timeout {
-        learner.store_truncated(&r.steps, &r.final_rows, gamma_bar);
-    }
-}
-
-/// Stores a demonstration (successes and collisions only, as CrowdNav) and returns its row.
-fn store_demo(
-    learner: &mut Learner,
-    r: &crate::rollout::Rollout,
-    steps_per_second: f64,
-    episode: usize,
-    gamma_bar: f64,
-    wall_seconds: f64,
-) -> TrainRow {
-    if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
-        learner.store_imitation(&r.steps, gamma_bar);
-    }
-    TrainRow {
-        stage: "il",
-        episode,
-        outcome: Some(r.outcome.name()),
-        time: Some(r.time),
-        discounted_return: Some(r.discounted_return),
-        wall_seconds,
-        steps_per_second: Some(steps_per_second),
-        ..Default::default()
     }
 }

@@ -274,7 +274,7 @@ struct Crash {
 
 impl TrainObserver for Crash {
     fn row(&mut self, row: &TrainRow) {
-        if row.stage == "rl" && row.episode == self.at {
+        if row.stage == socnav_learn::train_log::Stage::Rl && row.episode == self.at {
             panic!("simulated kill at episode {}", self.at);
         }
     }
@@ -314,6 +314,101 @@ fn resuming_a_killed_run_ends_with_the_same_weights_as_an_uninterrupted_one() {
         strip(whole.join("train.csv"))
     );
     for d in [whole, killed] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
+
+/// Asks the run to stop when a row of `stage` with index `at` is written; counts the
+/// checkpoints it is told about.
+struct StopAt {
+    stage: socnav_learn::train_log::Stage,
+    at: usize,
+    checkpoints: Vec<(usize, Option<usize>)>,
+}
+
+impl TrainObserver for StopAt {
+    fn on_event(&mut self, event: socnav_learn::TrainEvent<'_>) -> socnav_learn::ControlFlow<()> {
+        use socnav_learn::{ControlFlow, TrainEvent};
+        match event {
+            TrainEvent::Row(row) if row.stage == self.stage && row.episode == self.at => {
+                ControlFlow::Break(())
+            }
+            TrainEvent::Checkpointed {
+                rl_episode,
+                imitation_epoch,
+            } => {
+                self.checkpoints.push((rl_episode, imitation_epoch));
+                ControlFlow::Continue(())
+            }
+            _ => ControlFlow::Continue(()),
+        }
+    }
+}
+
+#[test]
+fn an_observer_that_stops_a_run_leaves_a_checkpoint_that_resumes_to_the_uninterrupted_weights() {
+    use socnav_learn::train_log::Stage;
+    let whole = temp_dir("stop-whole");
+    let mut config = tiny(NetKind::Sarl);
+    config.test_episodes = 3;
+    let expected = run(
+        &whole,
+        config.clone(),
+        false,
+        &mut socnav_learn::trainer::Silent,
+    );
+    // Stop once in imitation (after epoch 0 of 2) and once in RL (after episode 5, between
+    // the checkpoints at 4 and 8), resuming after each.
+    let stopped = temp_dir("stop-twice");
+    let train = |resume, observer: &mut dyn TrainObserver| {
+        TrainRun {
+            dir: stopped.clone(),
+            config: config.clone(),
+            env: small_env(),
+        }
+        .run(resume, observer)
+        .unwrap()
+    };
+    let mut in_il = StopAt {
+        stage: Stage::IlEpoch,
+        at: 0,
+        checkpoints: Vec::new(),
+    };
+    let first = train(false, &mut in_il);
+    assert!(first.stopped && first.test.is_none());
+    assert_eq!(
+        in_il.checkpoints.last(),
+        Some(&(0, Some(1))),
+        "{:?}",
+        in_il.checkpoints
+    );
+    let mut in_rl = StopAt {
+        stage: Stage::Rl,
+        at: 5,
+        checkpoints: Vec::new(),
+    };
+    let second = train(true, &mut in_rl);
+    assert!(second.stopped && second.test.is_none());
+    assert_eq!(in_rl.checkpoints, [(0, None), (4, None), (6, None)]);
+    assert!(
+        !stopped.join("test").exists(),
+        "a stopped run is not tested"
+    );
+    let last = train(true, &mut socnav_learn::trainer::Silent);
+    assert!(!last.stopped && last.test.is_some());
+    assert_eq!(last.net.params, expected.params);
+    let strip = |p: PathBuf| -> Vec<String> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .map(|l| l.split(',').take(12).collect::<Vec<_>>().join(","))
+            .collect()
+    };
+    assert_eq!(
+        strip(stopped.join("train.csv")),
+        strip(whole.join("train.csv"))
+    );
+    for d in [whole, stopped] {
         std::fs::remove_dir_all(d).ok();
     }
 }

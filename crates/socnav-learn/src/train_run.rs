@@ -1,0 +1,151 @@
+//! The training run's definition and its pure parts: [`TrainRun`] (directory, schedule,
+//! environment), the reward it trains on, the demonstrator and the exploring policy, the
+//! TD discount, the identity its checkpoints record, and how episodes go into the replay
+//! memory. No file is touched here; the stages that run and record live in
+//! [`crate::train_stages`], the orchestration in [`crate::trainer`], and the checkpoint
+//! rebuild in [`crate::checkpoint_rebuild`] reuses these pieces.
+
+use crate::learner::Learner;
+use crate::network::ValueNetwork;
+use crate::predictor_run::PredictorRun;
+use crate::reward_config::RewardKind;
+use crate::reward_source::RewardSource;
+use crate::run_guard::RunIdentity;
+use crate::train_config::TrainConfig;
+use crate::train_error::TrainError;
+use crate::train_events::{RowStage, TrainRow};
+use crate::value_policy::{Mode, ValuePolicy};
+use socnav_policy::OrcaRobot;
+use socnav_sim::{EnvConfig, Outcome, Phase, ResetOptions};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The reset of every training episode: the next training case, against the crowd (a
+/// policy that is not multi-agent gets CrowdNav's single human instead, see [`rollout`]).
+pub(crate) const TRAINING_CASE: ResetOptions = ResetOptions {
+    phase: Phase::Train,
+    case: None,
+    multiagent: true,
+};
+
+/// A training run in a directory.
+pub struct TrainRun {
+    /// Output directory.
+    pub dir: PathBuf,
+    /// Training configuration.
+    pub config: TrainConfig,
+    /// Environment configuration.
+    pub env: EnvConfig,
+}
+
+impl TrainRun {
+    /// The name recorded in checkpoints for the configured reward.
+    pub fn reward_name(&self) -> Result<String, TrainError> {
+        let r = &self.config.reward;
+        Ok(match r.source {
+            RewardKind::Predictor => format!("predictor({})", r.objective_order()?.names()),
+            _ => r.fixed_source()?.map(|s| s.name()).unwrap_or_default(),
+        })
+    }
+
+    /// The identity this run's checkpoints record (the record hashes filled in by
+    /// [`TrainRun::checkpoint`]).
+    pub(crate) fn identity(&self, csv_fnv: String, log_fnv: String) -> RunIdentity {
+        RunIdentity {
+            config: self.config.to_toml_string(),
+            env: self.env.to_toml_string(),
+            csv_fnv,
+            log_fnv,
+        }
+    }
+
+    /// The discount between two stored states, `gamma^(dt * v_pref)`: CrowdNav's TD target.
+    pub(crate) fn gamma_bar(&self) -> f64 {
+        self.config
+            .gamma
+            .powf(self.env.env.time_step * self.env.robot.v_pref)
+    }
+
+    /// The training reward: the predictor this run fits, or its fixed source.
+    pub(crate) fn reward_source(
+        &self,
+        predictor: Option<&PredictorRun>,
+    ) -> Result<Arc<dyn RewardSource>, TrainError> {
+        Ok(match predictor {
+            Some(p) => p.source(),
+            None => self
+                .config
+                .reward
+                .fixed_source()?
+                .expect("fixed reward kinds have a source"),
+        })
+    }
+
+    /// The exploring policy of the RL episodes on `net` (epsilon set per episode).
+    pub(crate) fn explorer(
+        &self,
+        net: &ValueNetwork,
+        reward: &Arc<dyn RewardSource>,
+    ) -> ValuePolicy {
+        let mut policy = ValuePolicy::new(
+            Arc::new(net.clone()),
+            reward.clone(),
+            self.config.gamma,
+            self.env.robot.kinematics,
+            self.env.robot.max_rotation,
+        );
+        policy.mode = Mode::Explore;
+        policy
+    }
+
+    /// The ORCA demonstrator of imitation learning (with CrowdNav's safety space for an
+    /// invisible robot).
+    pub(crate) fn demonstrator(&self) -> OrcaRobot {
+        let safety = if self.env.robot.visible {
+            0.0
+        } else {
+            self.config.imitation.safety_space
+        };
+        OrcaRobot::new(safety, self.env.orca.clone(), self.env.env.time_step)
+            .with_multiagent(self.config.policy.multiagent())
+    }
+}
+
+/// Stores an RL episode as CrowdNav does: successes and collisions as TD targets, and
+/// timeouts too (bootstrapped from their last state) when `store_timeouts` is set.
+pub(crate) fn store_rl_episode(
+    learner: &mut Learner,
+    r: &crate::rollout::Rollout,
+    store_timeouts: bool,
+    gamma_bar: f64,
+) {
+    if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
+        learner.store_td(&r.steps, gamma_bar);
+    } else if store_timeouts && r.outcome == Outcome::Timeout {
+        learner.store_truncated(&r.steps, &r.final_rows, gamma_bar);
+    }
+}
+
+/// Stores a demonstration (successes and collisions only, as CrowdNav) and returns its row.
+pub(crate) fn store_demo(
+    learner: &mut Learner,
+    r: &crate::rollout::Rollout,
+    steps_per_second: f64,
+    episode: usize,
+    gamma_bar: f64,
+    wall_seconds: f64,
+) -> TrainRow {
+    if matches!(r.outcome, Outcome::ReachGoal | Outcome::Collision { .. }) {
+        learner.store_imitation(&r.steps, gamma_bar);
+    }
+    TrainRow {
+        stage: RowStage::Il,
+        episode,
+        outcome: Some(r.outcome.name()),
+        time: Some(r.time),
+        discounted_return: Some(r.discounted_return),
+        wall_seconds,
+        steps_per_second: Some(steps_per_second),
+        ..Default::default()
+    }
+}
