@@ -13,11 +13,12 @@
 //! [`crate::dqn_controller`].
 
 use crate::adam::Adam;
-use crate::controller::{Summary, run_episode};
+use crate::controller::run_episode;
 use crate::dqn_controller::argmax;
 use crate::error::LearnError;
 use crate::features::{sl_features, sl_width};
 use crate::net::Net;
+use crate::summary::Summary;
 use serde::Serialize;
 use socnav_goal::{GoalMap, GoalOutcome, GoalWorld};
 use socnav_nn::SplitMix64;

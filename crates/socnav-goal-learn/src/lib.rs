@@ -1,42 +1,56 @@
 //! socnav-goal-learn: the learned goal-seeking controllers of Khare et al. (ACIRS 2018) —
 //! a supervised regressor observation -> (v, omega) trained on demonstrations ([`sl`]),
 //! and a DQN over discrete (v, omega) commands trained on the maps ([`dqn`]) — plus the
-//! shared controller interface and episode runner ([`controller`]) and the inputs both
-//! learned controllers see ([`features`]). The regressor's settings are in [`sl_config`],
+//! shared controller interface and episode runner ([`controller`], from `socnav-goal`), the
+//! summaries with Wilson intervals ([`summary`]), controllers by kind ([`policy`]), the
+//! paper's comparison ([`experiment`]) and the inputs both learned controllers see
+//! ([`features`]). DAgger's recipe as a settings file is [`dagger_settings`]. The regressor's settings are in [`sl_config`],
 //! the trained regressor as a controller in [`sl_controller`]; likewise the DQN's in
 //! [`dqn_config`] and [`dqn_controller`].
 //!
 //! Networks are `socnav-nn` MLPs trained with [`adam::Adam`]; models are safetensors with
 //! the sensor layout, scales and action set in the metadata.
 
-pub mod adam;
+/// Adam lives in `socnav-nn` ([`socnav_nn::Adam`]); re-exported for old paths.
+pub use socnav_nn::adam;
 pub mod command_head;
 pub mod consequence;
 pub mod controller;
 pub mod dagger;
+pub mod dagger_settings;
 pub mod dqn;
 pub mod dqn_config;
 pub mod dqn_controller;
 pub mod error;
+pub mod experiment;
 pub mod features;
 pub mod model_meta;
 pub mod net;
+pub mod policy;
 pub mod sl;
 pub mod sl_config;
 pub mod sl_controller;
 pub mod sl_ensemble;
+pub mod summary;
+pub mod train_outputs;
 
 pub use consequence::Consequences;
 pub use controller::{
-    EpisodeResult, GoalController, SensingController, Summary, observe_all, run_episode,
+    EpisodeResult, GoalController, SensingController, observe_all, run_episode, run_episodes,
 };
 pub use dagger::{
     DaggerConfig, DaggerLog, DaggerRound, dagger, drive_and_label, drive_label_and_weigh,
 };
+pub use dagger_settings::DaggerSettings;
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
+pub use experiment::{Contender, ExperimentResults, run_experiment};
+pub use policy::{
+    PolicyError, PolicyKind, controller, controller_of_models, load_ensemble, sensing_controller,
+};
 pub use sl::{
     SlConfig, SlController, SlOutcome, SlScales, demo_episodes, odometry_features, sl_features,
     sl_input_width, sl_width, train_sl, train_sl_episodes, train_sl_from,
 };
 pub use sl_ensemble::SlEnsemble;
+pub use summary::{Summary, evaluate};

@@ -180,10 +180,28 @@ pub struct Demos {
 }
 
 /// Appends frames to a demonstration file, line by line (flushed per episode).
+/// [`DemoWriter::create_atomic`] writes through a hidden temporary file (`.NAME.PID.tmp`
+/// beside it) that [`DemoWriter::finish`] renames, so the file appears whole or not at all.
 #[derive(Debug)]
 pub struct DemoWriter {
     out: std::io::BufWriter<std::fs::File>,
     path: std::path::PathBuf,
+    /// The temporary file while an atomic write is open.
+    temp: Option<std::path::PathBuf>,
+}
+
+/// The hidden temporary file beside `path` an atomic write goes through (the naming of
+/// `socnav_records::atomic::temp_path`, so its clean-up recognises it).
+fn temp_path(path: &Path) -> std::path::PathBuf {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    dir.join(format!(".{name}.{}.tmp", std::process::id()))
 }
 
 impl DemoWriter {
@@ -193,9 +211,36 @@ impl DemoWriter {
         let mut w = Self {
             out: std::io::BufWriter::new(file),
             path: path.to_path_buf(),
+            temp: None,
         };
         w.line(header)?;
         Ok(w)
+    }
+
+    /// Like [`DemoWriter::create`], but nothing appears at `path` (an older file stays)
+    /// until [`DemoWriter::finish`]; dropped unfinished, the temporary file is removed.
+    pub fn create_atomic(path: &Path, header: &DemoHeader) -> Result<Self, GoalError> {
+        let temp = temp_path(path);
+        let file = std::fs::File::create(&temp).map_err(|e| GoalError::io(path, e))?;
+        let mut w = Self {
+            out: std::io::BufWriter::new(file),
+            path: path.to_path_buf(),
+            temp: Some(temp),
+        };
+        w.line(header)?;
+        Ok(w)
+    }
+
+    /// Flushes and, for an atomic write, syncs and renames the file into place (later
+    /// calls only flush).
+    pub fn finish(&mut self) -> Result<(), GoalError> {
+        self.flush()?;
+        if let Some(temp) = self.temp.take() {
+            let io = |e| GoalError::io(&self.path, e);
+            self.out.get_ref().sync_all().map_err(io)?;
+            std::fs::rename(&temp, &self.path).map_err(io)?;
+        }
+        Ok(())
     }
 
     fn line(&mut self, v: &impl Serialize) -> Result<(), GoalError> {
@@ -214,6 +259,14 @@ impl DemoWriter {
     /// Flushes to disk.
     pub fn flush(&mut self) -> Result<(), GoalError> {
         self.out.flush().map_err(|e| GoalError::io(&self.path, e))
+    }
+}
+
+impl Drop for DemoWriter {
+    fn drop(&mut self) {
+        if let Some(temp) = &self.temp {
+            let _ = std::fs::remove_file(temp);
+        }
     }
 }
 
@@ -288,6 +341,35 @@ impl Demos {
 mod tests {
     use super::*;
     use crate::{Command, Observation};
+
+    #[test]
+    fn an_atomic_demo_file_appears_only_when_finished() {
+        let dir = std::env::temp_dir().join(format!("socnav-demos-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("d.jsonl");
+        let header = DemoHeader {
+            format: DEMO_FORMAT.into(),
+            version: 1,
+            map: "m".into(),
+            layout: SensorLayout::front3(),
+            distance_scale: 10.0,
+            v_max: 1.0,
+            omega_max: 2.0,
+            source: "human".into(),
+        };
+        let mut w = DemoWriter::create_atomic(&path, &header).unwrap();
+        w.flush().unwrap();
+        assert!(!path.exists());
+        w.finish().unwrap();
+        assert_eq!(Demos::load(&path).unwrap().header, header);
+        drop(w);
+        assert!(path.exists());
+        // Dropped unfinished: no file, no temporary left behind.
+        let other = dir.join("e.jsonl");
+        drop(DemoWriter::create_atomic(&other, &header).unwrap());
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn executed_command_falls_back_to_the_label_and_is_left_out_of_files_when_absent() {

@@ -5,7 +5,11 @@
 //! [`GoalWorld::new`] draws an episode (start pose, goal, dynamic obstacles) from a seed;
 //! [`GoalWorld::step`] drives the differential-drive robot and decides the
 //! [`GoalOutcome`]; [`GoalWorld::observe`] casts the [`SensorLayout`]'s rays. The
-//! [`Expert`] writes demonstrations ([`demos`]) without a person. No learning code here.
+//! [`Expert`] writes demonstrations ([`demos`], [`recording`]) without a person; the
+//! [`game`] records a person's. Every driver implements [`GoalController`] (and the
+//! sensor-only ones [`SensingController`]); [`episode`] is the one episode loop, and
+//! [`bridge_driver`] / [`bridge_run`] the runtime that drives a real robot through
+//! rosbridge ([`bridge`]). No learning code here.
 //!
 //! ```
 //! use socnav_goal::{GoalMap, GoalWorld, SensorLayout, Command};
@@ -18,25 +22,37 @@
 //! ```
 
 pub mod bridge;
+pub mod bridge_driver;
+pub mod bridge_run;
+pub mod controller;
 pub mod demos;
 pub mod diff_drive;
 pub mod dynamic;
+pub mod episode;
 pub mod error;
 pub mod expert;
+pub mod game;
 pub mod grid;
 pub mod map;
 pub mod raycast;
+pub mod recording;
 pub mod reward;
 pub mod ros_map;
 pub mod sensors;
 pub mod world;
 
 pub use bridge::{Bridge, BridgeConfig, BridgeError};
+pub use bridge_driver::{BridgeDriver, Bridges, DriverError, DriverSettings};
+pub use bridge_run::{BridgeRunError, loopback_episode};
+pub use controller::{GoalController, SensingController, observe_all};
 pub use demos::{DemoFrame, DemoHeader, DemoWriter, Demos};
 pub use diff_drive::{Command, DriveLimits, Pose};
+pub use episode::{EpisodeResult, TracePose, episode_seed, run_episode, run_episodes};
 pub use error::GoalError;
 pub use expert::{Expert, ExpertParams, MotionPrediction};
+pub use game::{Game, GameError, Key};
 pub use map::{GoalMap, MapFile};
+pub use recording::{ExpertRecording, Recorded, demo_header, expert_source, record_expert};
 pub use reward::RewardParams;
 pub use ros_map::{Pgm, RosMap};
 pub use sensors::{SensorLayout, SensorProfile};

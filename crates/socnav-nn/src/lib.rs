@@ -3,9 +3,11 @@
 //! Value networks here are a few fixed MLPs, an attention pooling and an LSTM, evaluated
 //! on a few hundred rows at a time. [`Matrix`] + [`gemm`](fn@gemm) (SIMD sgemm) carry the FLOPs;
 //! [`Tape`] records a forward pass and back-propagates through it; [`layers`] has Linear /
-//! MLP / LSTM with PyTorch names and initialisation; [`Sgd`] is PyTorch's momentum SGD;
+//! MLP / LSTM with PyTorch names and initialisation; [`Sgd`] is PyTorch's momentum SGD,
+//! [`Adam`] PyTorch's Adam with its defaults;
 //! [`TensorFile`] reads and writes safetensors atomically.
 
+pub mod adam;
 pub mod layers;
 pub mod matrix;
 pub mod optim;
@@ -14,6 +16,7 @@ pub mod sgemm;
 pub mod tape;
 pub mod tensor_file;
 
+pub use adam::Adam;
 pub use layers::{Linear, Lstm, Mlp};
 pub use matrix::{Matrix, gemm};
 pub use optim::Sgd;

@@ -8,6 +8,7 @@
 //!   ([`eval_plot`]), drawn on a small chart kit ([`chart`]).
 //! - The reward-predictor monitor from `predictor.csv` ([`probes_plot`]).
 //! - Markdown reports over result directories ([`report`]).
+//! - The goal-seeking figures as plain SVG from plain data ([`goal_charts`]).
 //!
 //! Text uses an embedded font ([`text`]); no system font, display or GPU is needed.
 //! Drawing is `tiny-skia`, GIF encoding `gif`, glyphs `ab_glyph`.
@@ -19,6 +20,7 @@ pub mod episodes;
 pub mod error;
 pub mod eval_plot;
 pub mod gif_out;
+pub mod goal_charts;
 pub mod learning_trend;
 pub mod probes_plot;
 pub mod replay;

@@ -1,8 +1,11 @@
-//! Adam (Kingma & Ba, 2015) over a `socnav-nn` parameter set, with PyTorch's defaults
-//! (beta1 0.9, beta2 0.999, eps 1e-8, bias correction). Both goal-seeking learners use it:
-//! plain SGD needs far more steps on these small regression and Q-learning problems.
+//! Adam (Kingma & Ba, 2015) over a parameter set, with PyTorch's defaults (beta1 0.9,
+//! beta2 0.999, eps 1e-8, bias correction), in `f32` with the bias corrections computed
+//! per step as `1 - beta^t`. Both goal-seeking learners (`socnav-goal-learn`) use it:
+//! plain SGD needs far more steps on these small regression and Q-learning problems. The
+//! committed goal models were trained with exactly this arithmetic; keep it bit-identical.
 
-use socnav_nn::{Grads, Matrix, ParamSet};
+use crate::matrix::Matrix;
+use crate::params::{Grads, ParamSet};
 
 /// Adam's moment buffers and step count.
 #[derive(Clone, Debug)]

@@ -1,0 +1,198 @@
+//! DAgger's training recipe as a settings file ([`DaggerSettings`], the
+//! `configs/goal/dagger.toml` format): rounds, episodes per map and round, keeping the best
+//! round, consequence weighting ([`Consequences`]) and members trained together. Every
+//! field is optional, defaulting to the `socnav goal train` flag of the same name
+//! (`dagger_rounds` is `--dagger-rounds`), and the flags override the file. Checked once
+//! by [`DaggerSettings::validate`], whose errors name the field.
+
+use crate::consequence::Consequences;
+use crate::dagger::{DaggerConfig, MAX_MEMBERS};
+use crate::error::{LearnError, check};
+use serde::{Deserialize, Serialize};
+use socnav_goal::ExpertParams;
+
+/// DAgger settings of the supervised regressor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DaggerSettings {
+    /// DAgger rounds after the first fit (0: plain behaviour cloning). Default 0.
+    pub dagger_rounds: usize,
+    /// Episodes per map and round, at least 1 with rounds. Default 40.
+    pub dagger_episodes: usize,
+    /// Return the round's regressor that drove best instead of the last. Default false.
+    pub dagger_keep_best: bool,
+    /// Extra loss weight of consequential frames, in [0, 100] (0: off). Default 0.
+    pub dagger_consequence_weight: f64,
+    /// How long the tried command is held, seconds, in (0, 5]. Default 0.6.
+    pub dagger_consequence_hold: f64,
+    /// How long the expert drives on after it, seconds, in (0, 10]. Default 1.6.
+    pub dagger_consequence_horizon: f64,
+    /// Relabel where the expert's own label collides. Default false.
+    pub dagger_consequence_relabel: bool,
+    /// The regressor, not the expert, drives on after the held command. Default false.
+    pub dagger_consequence_learner: bool,
+    /// Regressors trained together, in 1..=32 (more than 1 needs rounds). Default 1.
+    pub dagger_members: usize,
+    /// Rounds each member drives alone first, in 0..=rounds (needs members > 1). Default 0.
+    pub dagger_solo_rounds: usize,
+}
+
+impl Default for DaggerSettings {
+    fn default() -> Self {
+        Self {
+            dagger_rounds: 0,
+            dagger_episodes: 40,
+            dagger_keep_best: false,
+            dagger_consequence_weight: 0.0,
+            dagger_consequence_hold: 0.6,
+            dagger_consequence_horizon: 1.6,
+            dagger_consequence_relabel: false,
+            dagger_consequence_learner: false,
+            dagger_members: 1,
+            dagger_solo_rounds: 0,
+        }
+    }
+}
+
+impl DaggerSettings {
+    /// The consequence weighting, when `dagger_consequence_weight` is not 0.
+    pub fn consequences(&self) -> Option<Consequences> {
+        (self.dagger_consequence_weight != 0.0).then_some(Consequences {
+            weight: self.dagger_consequence_weight,
+            hold: self.dagger_consequence_hold,
+            horizon: self.dagger_consequence_horizon,
+            relabel: self.dagger_consequence_relabel,
+            learner_continues: self.dagger_consequence_learner,
+        })
+    }
+
+    /// Checks the settings; the error names the field. In order: episodes with rounds,
+    /// members without rounds, solo rounds of a single member; then, with rounds, the
+    /// consequence weighting, the member count and the solo rounds against the rounds.
+    pub fn validate(&self) -> Result<(), LearnError> {
+        let rounds = self.dagger_rounds;
+        check(
+            rounds == 0 || self.dagger_episodes > 0,
+            "dagger_episodes",
+            self.dagger_episodes,
+            "at least 1 with dagger_rounds",
+        )?;
+        check(
+            self.dagger_members == 1 || rounds > 0,
+            "dagger_members",
+            self.dagger_members,
+            "1 without dagger_rounds (to combine models trained apart, use an ensemble)",
+        )?;
+        check(
+            self.dagger_solo_rounds == 0 || self.dagger_members > 1,
+            "dagger_solo_rounds",
+            self.dagger_solo_rounds,
+            "0 with a single member (it always drives alone)",
+        )?;
+        if rounds == 0 {
+            return Ok(());
+        }
+        if let Some(c) = self.consequences() {
+            c.validate()?;
+        }
+        check(
+            (1..=MAX_MEMBERS).contains(&self.dagger_members),
+            "dagger_members",
+            self.dagger_members,
+            "1 to 32 regressors",
+        )?;
+        check(
+            self.dagger_solo_rounds <= rounds,
+            "dagger_solo_rounds",
+            self.dagger_solo_rounds,
+            "0 to the number of DAgger rounds",
+        )
+    }
+
+    /// The rounds' configuration with `expert` labelling.
+    pub fn to_config(&self, expert: ExpertParams) -> DaggerConfig {
+        DaggerConfig {
+            rounds: self.dagger_rounds,
+            episodes: self.dagger_episodes,
+            expert,
+            keep_best: self.dagger_keep_best,
+            consequences: self.consequences(),
+            members: self.dagger_members,
+            solo_rounds: self.dagger_solo_rounds,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn preset() -> String {
+        let p =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/goal/dagger.toml");
+        std::fs::read_to_string(p).unwrap()
+    }
+
+    #[test]
+    fn the_preset_loads_and_equals_the_defaults() {
+        let s: DaggerSettings = toml::from_str(&preset()).unwrap();
+        assert_eq!(s, DaggerSettings::default());
+        s.validate().unwrap();
+        assert_eq!(s.consequences(), None);
+        let empty: DaggerSettings = toml::from_str("").unwrap();
+        assert_eq!(empty, s);
+    }
+
+    #[test]
+    fn unknown_fields_are_refused_and_ranges_name_the_field() {
+        let e = toml::from_str::<DaggerSettings>("dagger_round = 3").unwrap_err();
+        assert!(
+            e.to_string().contains("unknown field `dagger_round`"),
+            "{e}"
+        );
+        let bad = |s: DaggerSettings| s.validate().unwrap_err().to_string();
+        let d = DaggerSettings {
+            dagger_rounds: 2,
+            ..DaggerSettings::default()
+        };
+        let e = bad(DaggerSettings {
+            dagger_episodes: 0,
+            ..d.clone()
+        });
+        assert!(e.starts_with("`dagger_episodes` = 0"), "{e}");
+        let e = bad(DaggerSettings {
+            dagger_consequence_weight: 200.0,
+            ..d.clone()
+        });
+        assert!(e.starts_with("`dagger_consequence_weight` = 200"), "{e}");
+        let e = bad(DaggerSettings {
+            dagger_members: 33,
+            ..d.clone()
+        });
+        assert!(e.contains("1 to 32 regressors"), "{e}");
+        let e = bad(DaggerSettings {
+            dagger_members: 2,
+            dagger_solo_rounds: 3,
+            ..d.clone()
+        });
+        assert!(e.starts_with("`dagger_solo_rounds` = 3"), "{e}");
+        let e = bad(DaggerSettings {
+            dagger_members: 2,
+            ..DaggerSettings::default()
+        });
+        assert!(e.starts_with("`dagger_members` = 2"), "{e}");
+        // Without rounds the weighting is not used, so not checked (as before).
+        DaggerSettings {
+            dagger_consequence_weight: 500.0,
+            ..DaggerSettings::default()
+        }
+        .validate()
+        .unwrap();
+        let c = DaggerSettings {
+            dagger_consequence_weight: 20.0,
+            ..d
+        }
+        .to_config(ExpertParams::default());
+        assert_eq!(c.consequences.map(|c| c.hold), Some(0.6));
+    }
+}

@@ -1,0 +1,112 @@
+//! Goal-seeking summaries: success, collision and timeout rates with 95 % Wilson
+//! intervals (socnav-eval's [`socnav_eval::stats::wilson`], as the crowd metrics) and the
+//! distance of successful runs ([`Summary`]), and [`evaluate`], the evaluation of one
+//! controller on consecutive seeds of a map.
+
+use serde::Serialize;
+use socnav_goal::{EpisodeResult, GoalController, GoalMap, GoalOutcome, run_episodes};
+use std::sync::Arc;
+
+/// Success, collision and timeout rates with their 95 % Wilson intervals (socnav-eval's,
+/// as the crowd metrics), and the distance of successful runs.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// Episodes run.
+    pub episodes: usize,
+    /// Share that reached the goal.
+    pub success_rate: f64,
+    /// 95 % Wilson interval of `success_rate`.
+    pub success_rate_ci: [f64; 2],
+    /// Share that collided.
+    pub collision_rate: f64,
+    /// 95 % Wilson interval of `collision_rate`.
+    pub collision_rate_ci: [f64; 2],
+    /// Share that timed out.
+    pub timeout_rate: f64,
+    /// 95 % Wilson interval of `timeout_rate`.
+    pub timeout_rate_ci: [f64; 2],
+    /// Mean path length of successful runs, metres.
+    pub distance_mean: f64,
+    /// Standard deviation of the path length of successful runs, metres.
+    pub distance_std: f64,
+    /// Mean path length before the first collision, all runs, metres.
+    pub collision_free_distance_mean: f64,
+}
+
+impl Summary {
+    /// Summarises a set of episodes.
+    pub fn of(results: &[EpisodeResult]) -> Self {
+        let n = results.len().max(1) as f64;
+        let count = |o: GoalOutcome| results.iter().filter(|r| r.outcome == o).count();
+        let rate = |o: GoalOutcome| count(o) as f64 / n;
+        let ci = |o: GoalOutcome| socnav_eval::stats::wilson(count(o), results.len());
+        let d: Vec<f64> = results
+            .iter()
+            .filter(|r| r.outcome == GoalOutcome::Reached)
+            .map(|r| r.distance)
+            .collect();
+        let mean = if d.is_empty() {
+            f64::NAN
+        } else {
+            d.iter().sum::<f64>() / d.len() as f64
+        };
+        let std = if d.len() < 2 {
+            0.0
+        } else {
+            (d.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (d.len() - 1) as f64).sqrt()
+        };
+        Self {
+            episodes: results.len(),
+            success_rate: rate(GoalOutcome::Reached),
+            success_rate_ci: ci(GoalOutcome::Reached),
+            collision_rate: rate(GoalOutcome::Collision),
+            collision_rate_ci: ci(GoalOutcome::Collision),
+            timeout_rate: rate(GoalOutcome::Timeout),
+            timeout_rate_ci: ci(GoalOutcome::Timeout),
+            distance_mean: mean,
+            distance_std: std,
+            collision_free_distance_mean: results
+                .iter()
+                .map(|r| r.collision_free_distance)
+                .sum::<f64>()
+                / n,
+        }
+    }
+}
+
+/// Runs `episodes` episodes of `controller` on `map` from seed `first` (episode k on
+/// [`socnav_goal::episode_seed`]`(first, k)`); `before_each` is called before each one.
+pub fn evaluate(
+    map: &Arc<GoalMap>,
+    first: u64,
+    episodes: u64,
+    controller: &mut dyn GoalController,
+    before_each: impl FnMut(u64),
+) -> (Vec<EpisodeResult>, Summary) {
+    let results = run_episodes(map, first, episodes, controller, before_each);
+    let summary = Summary::of(&results);
+    (results, summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use socnav_goal::{Expert, ExpertParams};
+
+    #[test]
+    fn rates_carry_wilson_intervals_and_distances_count_successes_only() {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps/open.toml");
+        let map = Arc::new(GoalMap::load(&p).unwrap());
+        let mut expert = Expert::new(&map, ExpertParams::default());
+        let (results, s) = evaluate(&map, u64::MAX, 4, &mut expert, |_| {});
+        assert_eq!(results[1].seed, 0);
+        assert_eq!(s.episodes, 4);
+        let reached = results
+            .iter()
+            .filter(|r| r.outcome == GoalOutcome::Reached)
+            .count();
+        assert_eq!(s.success_rate, reached as f64 / 4.0);
+        assert_eq!(s.success_rate_ci, socnav_eval::stats::wilson(reached, 4));
+        assert!(s.success_rate_ci[0] <= s.success_rate && s.success_rate <= s.success_rate_ci[1]);
+    }
+}

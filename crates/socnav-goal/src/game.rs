@@ -1,0 +1,345 @@
+//! The demonstrations game without a screen: [`Key`]s change the command, each
+//! [`Game::tick`] steps the world and appends the frame (observation, v, omega, outcome)
+//! to the demonstration file, episodes follow one another (episode k on
+//! [`episode_seed`]`(seed, k)`), and [`Game::finish`] puts the file in place atomically.
+//! The terminal game (`socnav play`) draws this state; a browser page can drive the same.
+
+use crate::demos::{DemoFrame, DemoWriter};
+use crate::diff_drive::Command;
+use crate::episode::episode_seed;
+use crate::error::GoalError;
+use crate::map::GoalMap;
+use crate::recording::demo_header;
+use crate::sensors::SensorLayout;
+use crate::world::{GoalOutcome, GoalWorld};
+use std::path::Path;
+use std::sync::Arc;
+
+/// A player's input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Key {
+    /// Faster (v + 0.25 m/s).
+    Up,
+    /// Slower (v - 0.25 m/s).
+    Down,
+    /// Turn left this frame.
+    Left,
+    /// Turn right this frame.
+    Right,
+    /// Stop (v = 0).
+    Stop,
+    /// End the session.
+    Quit,
+}
+
+impl Key {
+    /// Keys of a script: `u` `d` `l` `r` `s` `q`; `.` (or any other character) is a
+    /// frame without a key. [`parse_script`] refuses the other characters.
+    pub fn from_script(c: char) -> Option<Key> {
+        match c {
+            'u' => Some(Key::Up),
+            'd' => Some(Key::Down),
+            'l' => Some(Key::Left),
+            'r' => Some(Key::Right),
+            's' => Some(Key::Stop),
+            'q' => Some(Key::Quit),
+            _ => None,
+        }
+    }
+}
+
+/// The keys a script may hold.
+pub const SCRIPT_KEYS: &str =
+    "u (up), d (down), l (left), r (right), s (stop), q (quit), . (a frame without a key)";
+
+/// Why a game cannot start or a script cannot be played.
+#[derive(Debug, thiserror::Error)]
+pub enum GameError {
+    /// A session of no episodes.
+    #[error("episodes must be at least 1")]
+    NoEpisodes,
+    /// A script character that is no key.
+    #[error("unknown key {key:?} at position {position}: allowed {SCRIPT_KEYS}")]
+    UnknownKey {
+        /// The character.
+        key: char,
+        /// Its position in the script, 1-based.
+        position: usize,
+    },
+    /// The demonstration file could not be written.
+    #[error(transparent)]
+    Demos(#[from] GoalError),
+}
+
+/// A script, one frame per character: `Some(key)` or `None` for `.`; any other
+/// character is refused naming it and its position (1-based).
+pub fn parse_script(script: &str) -> Result<Vec<Option<Key>>, GameError> {
+    script
+        .chars()
+        .enumerate()
+        .map(|(i, c)| match (c, Key::from_script(c)) {
+            (_, Some(k)) => Ok(Some(k)),
+            ('.', None) => Ok(None),
+            (key, None) => Err(GameError::UnknownKey {
+                key,
+                position: i + 1,
+            }),
+        })
+        .collect()
+}
+
+/// One playing session.
+pub struct Game {
+    map: Arc<GoalMap>,
+    /// The current episode's world.
+    pub world: GoalWorld,
+    layout: SensorLayout,
+    writer: DemoWriter,
+    /// Episode being played (0-based).
+    pub episode: u32,
+    episodes: u32,
+    seed: u64,
+    v: f64,
+    turn: f64,
+    step: u32,
+    /// Outcomes of finished episodes.
+    pub outcomes: Vec<GoalOutcome>,
+    /// True when the session is over (all episodes played, or quit).
+    pub finished: bool,
+}
+
+impl Game {
+    /// Starts a session of `episodes` (at least 1) from `seed`, recording to `output`
+    /// (which appears at [`Game::finish`]).
+    pub fn new(
+        map: Arc<GoalMap>,
+        layout: SensorLayout,
+        episodes: u32,
+        seed: u64,
+        output: &Path,
+    ) -> Result<Self, GameError> {
+        if episodes == 0 {
+            return Err(GameError::NoEpisodes);
+        }
+        let writer = DemoWriter::create_atomic(output, &demo_header(&map, &layout, "human"))?;
+        let world = GoalWorld::new(Arc::clone(&map), seed);
+        Ok(Self {
+            map,
+            world,
+            layout,
+            writer,
+            episode: 0,
+            episodes,
+            seed,
+            v: 0.0,
+            turn: 0.0,
+            step: 0,
+            outcomes: Vec::new(),
+            finished: false,
+        })
+    }
+
+    /// The map played on.
+    pub fn map(&self) -> &Arc<GoalMap> {
+        &self.map
+    }
+
+    /// The sensors recorded (and drawn).
+    pub fn layout(&self) -> &SensorLayout {
+        &self.layout
+    }
+
+    /// Applies a key to the command of the next tick.
+    pub fn key(&mut self, k: Key) {
+        let l = self.map.robot.limits();
+        match k {
+            Key::Up => self.v = (self.v + 0.25).min(l.v_max),
+            Key::Down => self.v = (self.v - 0.25).max(l.v_min),
+            Key::Left => self.turn = 1.0,
+            Key::Right => self.turn = -1.0,
+            Key::Stop => self.v = 0.0,
+            Key::Quit => self.finished = true,
+        }
+    }
+
+    /// The command the next tick will send.
+    pub fn command(&self) -> Command {
+        Command {
+            v: self.v,
+            omega: self.turn * self.map.robot.omega_max * 0.5,
+        }
+    }
+
+    /// One frame: step with the current command, record it, start the next episode after
+    /// a terminal outcome. Turning lasts one frame (terminals send no key releases).
+    pub fn tick(&mut self) -> Result<(), GameError> {
+        if self.finished {
+            return Ok(());
+        }
+        let observation = self.world.observe(&self.layout);
+        let info = self.world.step(self.command());
+        self.writer.frame(&DemoFrame {
+            episode: self.episode,
+            step: self.step,
+            observation,
+            v: info.command.v,
+            omega: info.command.omega,
+            outcome: info.outcome,
+            executed: None,
+            weight: None,
+        })?;
+        self.step += 1;
+        self.turn = 0.0;
+        if info.outcome.is_terminal() {
+            self.writer.flush()?;
+            self.outcomes.push(info.outcome);
+            self.episode += 1;
+            self.step = 0;
+            self.v = 0.0;
+            if self.episode >= self.episodes {
+                self.finished = true;
+            } else {
+                let seed = episode_seed(self.seed, u64::from(self.episode));
+                self.world = GoalWorld::new(Arc::clone(&self.map), seed);
+            }
+        }
+        Ok(())
+    }
+
+    /// Plays a parsed script: each entry is one frame (its key first), until the script
+    /// or the session ends.
+    pub fn play_script(&mut self, script: &[Option<Key>]) -> Result<(), GameError> {
+        for k in script {
+            if self.finished {
+                break;
+            }
+            if let Some(k) = k {
+                self.key(*k);
+            }
+            self.tick()?;
+        }
+        Ok(())
+    }
+
+    /// Flushes the demonstration file and puts it in place.
+    pub fn finish(&mut self) -> Result<(), GameError> {
+        Ok(self.writer.finish()?)
+    }
+
+    /// One status line.
+    pub fn status(&self) -> String {
+        let c = self.command();
+        format!(
+            "episode {}/{}  t {:.1} s  v {:.2} m/s  omega {:+.2} rad/s  goal {:.2} m  done: {} reached / {}",
+            (self.episode + 1).min(self.episodes),
+            self.episodes,
+            self.world.time,
+            c.v,
+            c.omega,
+            self.world.goal_distance(),
+            self.outcomes
+                .iter()
+                .filter(|o| **o == GoalOutcome::Reached)
+                .count(),
+            self.outcomes.len()
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Demos;
+
+    fn map() -> Arc<GoalMap> {
+        Arc::new(
+            GoalMap::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps/open.toml"))
+                .unwrap(),
+        )
+    }
+
+    fn temp(name: &str) -> std::path::PathBuf {
+        std::env::temp_dir().join(format!("socnav-game-{name}-{}.jsonl", std::process::id()))
+    }
+
+    #[test]
+    fn scripted_keys_record_episodes_whose_demo_file_reloads() {
+        let path = temp("auto");
+        let mut game = Game::new(map(), SensorLayout::fan6(), 2, 5, &path).unwrap();
+        // An autopilot pressing keys: accelerate to 0.75 m/s, steer towards the goal.
+        let mut frames = 0;
+        while !game.finished && frames < 2000 {
+            let err = game.world.heading_error();
+            if game.command().v < 0.75 {
+                game.key(Key::Up);
+            }
+            if err > 0.15 {
+                game.key(Key::Left);
+            } else if err < -0.15 {
+                game.key(Key::Right);
+            }
+            game.tick().unwrap();
+            frames += 1;
+        }
+        assert!(!path.exists(), "the file appears when the session finishes");
+        game.finish().unwrap();
+        assert!(
+            game.finished && game.outcomes.len() == 2,
+            "{:?}",
+            game.outcomes
+        );
+        let demos = Demos::load(&path).unwrap();
+        assert_eq!(demos.header.source, "human");
+        assert_eq!(demos.episodes(), 2);
+        assert_eq!(demos.frames.len(), frames);
+        assert!(demos.frames.last().unwrap().outcome.is_terminal());
+        assert!(
+            demos.frames.iter().any(|f| f.omega != 0.0) && demos.frames.iter().any(|f| f.v > 0.5)
+        );
+        let _ = std::fs::remove_file(&path);
+    }
+
+    #[test]
+    fn scripts_with_unknown_keys_are_refused_naming_key_position_and_allowed_keys() {
+        assert_eq!(
+            parse_script("u.q").unwrap(),
+            [Some(Key::Up), None, Some(Key::Quit)]
+        );
+        let e = parse_script("uuxq").unwrap_err().to_string();
+        assert!(
+            e.contains("unknown key 'x' at position 3") && e.contains("u (up)"),
+            "{e}"
+        );
+        assert!(
+            parse_script("u u")
+                .unwrap_err()
+                .to_string()
+                .contains("' ' at position 2")
+        );
+        let path = temp("zero");
+        let e = Game::new(map(), SensorLayout::front3(), 0, 0, &path)
+            .err()
+            .unwrap();
+        assert!(matches!(e, GameError::NoEpisodes), "{e}");
+        assert!(!path.exists());
+    }
+
+    #[test]
+    fn quit_key_ends_the_session_and_episode_seeds_wrap() {
+        let path = temp("q");
+        let mut game = Game::new(map(), SensorLayout::front3(), 3, 0, &path).unwrap();
+        game.play_script(&parse_script("uu.l.q.").unwrap()).unwrap();
+        assert!(game.finished);
+        game.finish().unwrap();
+        assert_eq!(Demos::load(&path).unwrap().frames.len(), 5);
+        // A session starting at the largest seed goes on with seed 0 (no overflow).
+        let mut game = Game::new(map(), SensorLayout::front3(), 2, u64::MAX, &path).unwrap();
+        game.key(Key::Up);
+        while game.episode == 0 {
+            game.tick().unwrap();
+        }
+        let fresh = GoalWorld::new(map(), 0);
+        assert_eq!(game.world.goal, fresh.goal);
+        let _ = std::fs::remove_file(&path);
+    }
+}
