@@ -45,4 +45,4 @@ pub use trainer::{
     ControlFlow, Silent, TrainError, TrainEvent, TrainObserver, TrainRow, TrainRun, TrainStage,
     TrainSummary,
 };
-pub use value_policy::{Mode, ValuePolicy};
+pub use value_policy::{LookaheadOrder, Mode, ValuePolicy};

@@ -23,6 +23,35 @@ pub enum Mode {
     Greedy,
 }
 
+/// The order in which the look-ahead feeds the humans' next states to the network. Only
+/// LSTM-RL, whose LSTM reads the humans in sequence, depends on it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LookaheadOrder {
+    /// The network's own encoding: LSTM-RL by decreasing distance to the robot, as the
+    /// LSTM-RL paper says and as socnav trains it.
+    #[default]
+    Network,
+    /// The simulator's human order, unsorted: what CrowdNav's `MultiHumanRL.predict`
+    /// scores (its `query_env` look-ahead returns the humans in the environment's order,
+    /// so the distance sort of `LstmRL.predict` never reaches them). Use it to evaluate
+    /// LSTM-RL weights trained by CrowdNav as CrowdNav does.
+    Crowdnav,
+}
+
+impl LookaheadOrder {
+    /// Every order.
+    pub const ALL: [LookaheadOrder; 2] = [LookaheadOrder::Network, LookaheadOrder::Crowdnav];
+
+    /// The name (`network`, `crowdnav`).
+    pub fn name(self) -> &'static str {
+        match self {
+            LookaheadOrder::Network => "network",
+            LookaheadOrder::Crowdnav => "crowdnav",
+        }
+    }
+}
+socnav_sim::impl_from_name!(LookaheadOrder, "look-ahead order");
+
 /// A robot policy driven by a value network.
 #[derive(Debug, Clone)]
 pub struct ValuePolicy {
@@ -36,6 +65,8 @@ pub struct ValuePolicy {
     pub epsilon: f64,
     /// Explore or act greedily.
     pub mode: Mode,
+    /// The order of the humans in the look-ahead (see [`LookaheadOrder`]).
+    pub lookahead_order: LookaheadOrder,
     rows: Vec<f32>,
     maps: Vec<f32>,
     rewards: Vec<f64>,
@@ -74,6 +105,7 @@ impl ValuePolicy {
             actions: Vec::new(),
             epsilon: 0.0,
             mode: Mode::Greedy,
+            lookahead_order: LookaheadOrder::Network,
             rows: Vec::new(),
             maps: Vec::new(),
             rewards: Vec::new(),
@@ -165,7 +197,10 @@ impl ValuePolicy {
     ) -> (Vec<f32>, Option<Vec<f32>>) {
         let robot = *world.robot();
         self.ensure_actions(robot.v_pref);
-        let enc = *self.net.encoding();
+        let mut enc = *self.net.encoding();
+        if self.lookahead_order == LookaheadOrder::Crowdnav {
+            enc.sort_by_distance = false;
+        }
         let phantom;
         let humans: &[ObservableState] = if next_humans.is_empty() {
             phantom = [phantom_human(world)];
@@ -228,5 +263,59 @@ impl RobotPolicy for ValuePolicy {
                 value: Some(value),
             }),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::NetKind;
+    use crate::reward_source::CrowdNavReward;
+    use socnav_sim::{CrowdEnv, EnvConfig, Phase, ResetOptions};
+
+    /// The scores of every action on test case 0's first step, with the humans' planned
+    /// next states, under `order`.
+    fn scores(kind: NetKind, order: LookaheadOrder) -> Vec<(Action, f64, f64)> {
+        let mut env = CrowdEnv::new(EnvConfig::default()).unwrap();
+        env.reset(ResetOptions {
+            phase: Phase::Test,
+            case: Some(0),
+            multiagent: true,
+        })
+        .unwrap();
+        let world = env.world_mut();
+        let plan = world.plan();
+        let net = ValueNetwork::new(kind, Kinematics::Holonomic, 3);
+        let mut policy = ValuePolicy::new(
+            Arc::new(net),
+            Arc::new(CrowdNavReward),
+            0.9,
+            Kinematics::Holonomic,
+            std::f64::consts::FRAC_PI_4,
+        );
+        policy.lookahead_order = order;
+        policy.action_scores(world, &plan.next_states)
+    }
+
+    #[test]
+    fn the_crowdnav_look_ahead_order_changes_lstm_rl_values_and_nothing_else() {
+        let lstm = |o| scores(NetKind::LstmRl, o);
+        assert_ne!(
+            lstm(LookaheadOrder::Network),
+            lstm(LookaheadOrder::Crowdnav),
+            "LSTM-RL reads the humans in sequence"
+        );
+        for kind in [NetKind::Cadrl, NetKind::Sarl] {
+            assert_eq!(
+                scores(kind, LookaheadOrder::Network),
+                scores(kind, LookaheadOrder::Crowdnav),
+                "{}",
+                kind.name()
+            );
+        }
+        for o in LookaheadOrder::ALL {
+            assert_eq!(o.name().parse::<LookaheadOrder>().unwrap(), o);
+        }
+        assert!("sorted".parse::<LookaheadOrder>().is_err());
     }
 }
