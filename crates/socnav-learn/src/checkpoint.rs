@@ -6,7 +6,7 @@
 
 use crate::learner::Learner;
 use crate::memory::{ReplayMemory, Sample};
-use crate::network::{NetKind, ValueNetwork};
+use crate::network::NetKind;
 use serde::{Deserialize, Serialize};
 use socnav_nn::{Matrix, SplitMix64, TensorFile, TensorFileError};
 use socnav_sim::Kinematics;
@@ -272,149 +272,8 @@ pub fn load(path: &Path, learner: &mut Learner, reward: &str) -> Result<Progress
     Ok(progress)
 }
 
-/// The reward a value network was trained on, as its model file records it: the greedy
-/// look-ahead adds the reward of each candidate step, so a model plans as trained only
-/// with the same reward (for the predictor, its `reward_model.safetensors`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "source", rename_all = "snake_case")]
-pub enum TrainingReward {
-    /// CrowdNav's scalar reward.
-    Crowdnav,
-    /// A weighted sum of the reward vector (`[reward] weights` syntax).
-    Weighted {
-        /// The weights, e.g. `collision=1,discomfort=2,goal=1`.
-        weights: String,
-    },
-    /// The learned reward predictor, saved beside the model.
-    Predictor,
-}
-
-/// How a network was trained, as far as using it needs to know.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TrainedWith {
-    /// The robot's kinematics (the action set).
-    pub kinematics: Kinematics,
-    /// The discount of the look-ahead's next-state value.
-    pub gamma: f64,
-    /// The reward of the look-ahead.
-    pub reward: TrainingReward,
-    /// For [`TrainingReward::Predictor`]: the [fingerprint] of the reward model the
-    /// weights were trained with (the `reward_model.safetensors` saved beside them).
-    ///
-    /// [fingerprint]: crate::reward_predictor::RewardPredictor::fingerprint
-    pub reward_model: Option<String>,
-}
-
-/// Writes network weights alone (PyTorch names), with the family and [`TrainedWith`] in
-/// the metadata, so a model is only used as it was trained.
-pub fn save_model(
-    path: &Path,
-    net: &ValueNetwork,
-    trained: &TrainedWith,
-) -> Result<(), TensorFileError> {
-    let mut f = TensorFile::default();
-    f.insert_params("", &net.params);
-    f.metadata.insert("policy".into(), net.kind().name().into());
-    f.metadata.insert(
-        "kinematics".into(),
-        serde_json::to_string(&trained.kinematics).expect("serialises"),
-    );
-    f.metadata
-        .insert("gamma".into(), format!("{}", trained.gamma));
-    f.metadata.insert(
-        "reward".into(),
-        serde_json::to_string(&trained.reward).expect("serialises"),
-    );
-    if let Some(fp) = &trained.reward_model {
-        f.metadata.insert("reward_model".into(), fp.clone());
-    }
-    f.save(path)
-}
-
-/// A model file as [`save_model`] wrote it.
-#[derive(Clone, Debug)]
-pub struct SavedModel {
-    /// The value network.
-    pub net: ValueNetwork,
-    /// The training discount; `None` for files written before it was recorded (every
-    /// such model in this project was trained with CrowdNav's 0.9).
-    pub gamma: Option<f64>,
-    /// The training reward; `None` for files written before it was recorded.
-    pub reward: Option<TrainingReward>,
-    /// The fingerprint of the reward model it was trained with (predictor runs); `None`
-    /// for other rewards and for files written before it was recorded.
-    pub reward_model: Option<String>,
-}
-
-/// Loads weights saved by [`save_model`]; `expected` (if given) must match the file's family.
-pub fn load_model(path: &Path, expected: Option<NetKind>) -> Result<ValueNetwork, CheckpointError> {
-    load_saved_model(path, expected).map(|m| m.net)
-}
-
-/// [`load_model`] with what the file records of the training (discount, reward).
-pub fn load_saved_model(
-    path: &Path,
-    expected: Option<NetKind>,
-) -> Result<SavedModel, CheckpointError> {
-    let p = path.display().to_string();
-    let f = TensorFile::load(path)?;
-    let meta = |message: String| CheckpointError::Metadata {
-        path: p.clone(),
-        message,
-    };
-    let kind: NetKind = f
-        .metadata
-        .get("policy")
-        .map(|s| serde_json::from_value(serde_json::Value::String(s.clone())))
-        .ok_or_else(|| meta("no `policy` entry: not a socnav model file".into()))?
-        .map_err(|e| meta(format!("unknown policy: {e}")))?;
-    if let Some(e) = expected.filter(|e| *e != kind) {
-        return Err(meta(format!(
-            "the file holds a {} network, but --policy {} was asked for",
-            kind.name(),
-            e.name()
-        )));
-    }
-    let kinematics: Kinematics = f
-        .metadata
-        .get("kinematics")
-        .map(|s| serde_json::from_str(s))
-        .transpose()
-        .map_err(|e| meta(format!("bad kinematics: {e}")))?
-        .unwrap_or(Kinematics::Holonomic);
-    let gamma = f
-        .metadata
-        .get("gamma")
-        .map(|s| match s.parse::<f64>() {
-            Ok(g) if g > 0.0 && g <= 1.0 => Ok(g),
-            _ => Err(meta(format!("gamma must be a number in (0, 1], got {s:?}"))),
-        })
-        .transpose()?;
-    let reward: Option<TrainingReward> = f
-        .metadata
-        .get("reward")
-        .map(|s| serde_json::from_str(s))
-        .transpose()
-        .map_err(|e| meta(format!("bad reward: {e}")))?;
-    let reward_model = f
-        .metadata
-        .get("reward_model")
-        .map(|s| {
-            if s.len() == 16 && s.bytes().all(|b| b.is_ascii_hexdigit()) {
-                Ok(s.clone())
-            } else {
-                Err(meta(format!(
-                    "reward_model must be a fingerprint of 16 hex digits, got {s:?}"
-                )))
-            }
-        })
-        .transpose()?;
-    let mut net = ValueNetwork::new(kind, kinematics, 0);
-    f.read_params("", &mut net.params, &p)?;
-    Ok(SavedModel {
-        net,
-        gamma,
-        reward,
-        reward_model,
-    })
-}
+// The model file's schema lives in `model_file`; re-exported here for the callers that
+// know it as part of the run's state on disk.
+pub use crate::model_file::{
+    SavedModel, TrainedWith, TrainingReward, load_model, load_saved_model, save_model,
+};

@@ -8,7 +8,8 @@
 //! and TD reinforcement learning with CrowdNav's schedule (its typed events and the
 //! observer that can stop a run in [`train_events`], its error in [`train_error`]),
 //! [`checkpoint`] atomic,
-//! resumable run state in safetensors, [`checkpoint_rebuild`] CrowdNav-style resumption
+//! resumable run state in safetensors, [`model_file`] the model file's metadata schema,
+//! [`checkpoint_rebuild`] CrowdNav-style resumption
 //! from a model file when that state is lost, [`run_guard`] the run directory's identity,
 //! writer's lock and temporary-file clean-up, [`policy_loader`] a trained policy from its
 //! model file with every check that makes it plan as trained.
@@ -17,6 +18,7 @@ pub mod checkpoint;
 pub mod checkpoint_rebuild;
 pub mod learner;
 pub mod memory;
+pub mod model_file;
 pub mod network;
 pub mod policy_loader;
 pub mod predictor_run;

@@ -168,11 +168,14 @@ fn model_files_keep_their_training_gamma_and_reward_and_refuse_an_invalid_gamma(
     let saved = load_saved_model(&path, None).unwrap();
     assert_eq!(saved.gamma, Some(0.95));
     assert_eq!(saved.reward, Some(trained.reward));
-    // A file without the entry (written before it was recorded) loads with `None`, and a
-    // committed model of that age still loads.
+    // A file written before the schema and before gamma and the reward were recorded
+    // (`policy` and a JSON-quoted kinematics only) loads with `None`, and a committed
+    // model of that age still loads.
     let mut f = socnav_nn::TensorFile::load(&path).unwrap();
-    f.metadata.remove("gamma");
-    f.metadata.remove("reward");
+    f.metadata.clear();
+    f.metadata.insert("policy".into(), "sarl".into());
+    f.metadata
+        .insert("kinematics".into(), "\"holonomic\"".into());
     f.save(&path).unwrap();
     let saved = load_saved_model(&path, None).unwrap();
     assert_eq!((saved.gamma, saved.reward), (None, None));
