@@ -1,6 +1,7 @@
-//! `socnav demos`, `socnav goal eval|check-map` and the `socnav goal` dispatch: scripted
-//! demonstrations, controllers by name, evaluating a controller on a map. Training
-//! (`socnav goal train`) is in [`crate::cmd_goal_train`].
+//! `socnav demos`, `socnav goal eval|check-map|ensemble` and the `socnav goal` dispatch:
+//! flags to library calls (`socnav_goal::record_expert`, `socnav_goal_learn::policy`,
+//! `socnav_goal_learn::evaluate`), progress bars and printing. Training (`socnav goal
+//! train`) is in [`crate::cmd_goal_train`].
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal_args::{
@@ -9,11 +10,8 @@ use crate::cmd_goal_args::{
 use crate::progress::bar;
 use anyhow::{Context, bail};
 use socnav_eval::report::write_atomic;
-use socnav_goal::{
-    DemoFrame, DemoHeader, DemoWriter, Expert, ExpertParams, GoalMap, GoalOutcome, GoalWorld,
-    MotionPrediction, SensorLayout,
-};
-use socnav_goal_learn::{DqnController, GoalController, SlEnsemble, Summary, run_episode};
+use socnav_goal::{ExpertParams, ExpertRecording, GoalMap, GoalOutcome, SensorLayout};
+use socnav_goal_learn::{PolicyError, PolicyKind, evaluate};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -28,104 +26,39 @@ pub fn layout(name: LayoutName) -> SensorLayout {
     }
 }
 
+impl From<GoalPolicy> for PolicyKind {
+    fn from(p: GoalPolicy) -> Self {
+        match p {
+            GoalPolicy::Sl => PolicyKind::Sl,
+            GoalPolicy::Dqn => PolicyKind::Dqn,
+            GoalPolicy::Expert => PolicyKind::Expert,
+        }
+    }
+}
+
+/// A controller error in the words of the command line (naming the flags).
+pub(crate) fn policy_error(e: PolicyError) -> anyhow::Error {
+    match e {
+        PolicyError::MissingModel { policy } => {
+            anyhow::anyhow!("--policy {policy} needs --model FILE")
+        }
+        PolicyError::EnsembleOfSlOnly => {
+            anyhow::anyhow!("several --model files make an ensemble of sl models only")
+        }
+        PolicyError::ExpertCannotSense => anyhow::anyhow!(
+            "--policy expert plans on the map and cannot drive from sensors; use sl or dqn"
+        ),
+        PolicyError::Model(e) => e.into(),
+        PolicyError::Member { path, source } => {
+            anyhow::Error::new(source).context(format!("--model {}", path.display()))
+        }
+        PolicyError::Ensemble(e) => anyhow::Error::new(e).context("--model (ensemble)"),
+    }
+}
+
 /// Loads and validates a map.
 pub fn load_map(path: &Path) -> anyhow::Result<Arc<GoalMap>> {
     Ok(Arc::new(GoalMap::load(path)?))
-}
-
-/// The demonstration header for a map and layout.
-pub fn demo_header(map: &GoalMap, layout: &SensorLayout, source: &str) -> DemoHeader {
-    DemoHeader {
-        format: socnav_goal::demos::DEMO_FORMAT.into(),
-        version: 1,
-        map: map.name.clone(),
-        layout: layout.clone(),
-        distance_scale: socnav_goal::distance_scale(map),
-        v_max: map.robot.v_max,
-        omega_max: map.robot.omega_max,
-        source: source.into(),
-    }
-}
-
-/// Records expert episodes; returns (episodes written, episodes reached).
-pub fn record_expert(
-    map: &Arc<GoalMap>,
-    episodes: u32,
-    seed: u64,
-    layout: &SensorLayout,
-    keep_failures: bool,
-    params: ExpertParams,
-    output: &Path,
-) -> anyhow::Result<(u32, u32)> {
-    let kind = if params.sensed {
-        "expert-sensed"
-    } else if params.local {
-        "expert-local"
-    } else {
-        "expert"
-    };
-    let d = ExpertParams::default();
-    let mut source = if (params.margin, params.static_gap, params.dynamic_gap)
-        == (d.margin, d.static_gap, d.dynamic_gap)
-    {
-        kind.to_string()
-    } else {
-        format!(
-            "{kind} (margin {} m, static gap {} m, dynamic gap {} m)",
-            params.margin, params.static_gap, params.dynamic_gap
-        )
-    };
-    match params.prediction {
-        MotionPrediction::Full => {}
-        MotionPrediction::RangeRate => source.push_str(", predicts only the range rate"),
-        MotionPrediction::Still => source.push_str(", holds moving obstacles still"),
-        MotionPrediction::Simulated => source.push_str(", simulates moving obstacles forward"),
-    }
-    if params.dynamic_horizon != d.dynamic_horizon {
-        source.push_str(&format!(
-            ", keeps its gap to moving obstacles for {} s",
-            params.dynamic_horizon
-        ));
-    }
-    if params.min_speed != d.min_speed {
-        source.push_str(&format!(", never slower than {} m/s", params.min_speed));
-    }
-    let mut w = DemoWriter::create(output, &demo_header(map, layout, &source))?;
-    let mut expert = Expert::new(map, params);
-    let pb = bar(episodes as u64, "episodes");
-    let (mut written, mut reached) = (0, 0);
-    for k in 0..episodes {
-        let mut world = GoalWorld::new(Arc::clone(map), seed.wrapping_add(k as u64));
-        expert.reset(&world);
-        let mut frames = Vec::new();
-        while !world.outcome.is_terminal() {
-            let observation = world.observe(layout);
-            let cmd = expert.act(&world);
-            let info = world.step(cmd);
-            frames.push(DemoFrame {
-                episode: written,
-                step: frames.len() as u32,
-                observation,
-                v: info.command.v,
-                omega: info.command.omega,
-                outcome: info.outcome,
-                executed: None,
-                weight: None,
-            });
-        }
-        let ok = world.outcome == GoalOutcome::Reached;
-        reached += u32::from(ok);
-        if ok || keep_failures {
-            for f in &frames {
-                w.frame(f)?;
-            }
-            written += 1;
-        }
-        pb.inc(1);
-    }
-    w.flush()?;
-    pb.finish_and_clear();
-    Ok((written, reached))
 }
 
 /// The expert settings of the command line, checked.
@@ -157,21 +90,23 @@ pub fn demos(args: DemosArgs) -> anyhow::Result<()> {
         bail!("--episodes must be at least 1");
     }
     let map = load_map(&args.map)?;
-    let l = layout(args.layout);
-    let params = expert_params(&args.expert)?;
-    let (written, reached) = record_expert(
-        &map,
-        args.episodes,
-        args.seed,
-        &l,
-        args.keep_failures,
-        params,
-        &args.output,
-    )?;
+    let recording = ExpertRecording {
+        map: &map,
+        episodes: args.episodes,
+        seed: args.seed,
+        layout: &layout(args.layout),
+        keep_failures: args.keep_failures,
+        params: expert_params(&args.expert)?,
+    };
+    let pb = bar(u64::from(args.episodes), "episodes");
+    let r = socnav_goal::record_expert(&recording, &args.output, || pb.inc(1))?;
+    pb.finish_and_clear();
     println!(
-        "expert on `{}`: reached the goal in {reached}/{} episodes; wrote {written} episodes to {}",
+        "expert on `{}`: reached the goal in {}/{} episodes; wrote {} episodes to {}",
         map.name,
+        r.reached,
         args.episodes,
+        r.written,
         args.output.display()
     );
     Ok(())
@@ -184,7 +119,7 @@ pub fn goal(cmd: GoalCommand) -> anyhow::Result<std::process::ExitCode> {
         GoalCommand::Eval(a) => eval(a)?,
         GoalCommand::Bridge(a) => crate::cmd_goal_bridge::bridge(a)?,
         GoalCommand::Ensemble { models, output } => {
-            let e = load_ensemble(&models)?;
+            let e = socnav_goal_learn::load_ensemble(&models).map_err(policy_error)?;
             e.save(&output)
                 .with_context(|| format!("writing {}", output.display()))?;
             println!("wrote {} ({} members)", output.display(), e.len());
@@ -220,71 +155,22 @@ pub(crate) fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", path.display()))
 }
 
-/// A controller by policy name (the expert with its default settings).
-pub fn controller(
-    policy: GoalPolicy,
-    model: Option<&Path>,
-    map: &GoalMap,
-) -> anyhow::Result<Box<dyn GoalController>> {
-    controller_with(policy, model, map, ExpertParams::default())
-}
-
-/// A controller by policy name; `expert` sets how `GoalPolicy::Expert` drives.
-fn controller_with(
-    policy: GoalPolicy,
-    model: Option<&Path>,
-    map: &GoalMap,
-    expert: ExpertParams,
-) -> anyhow::Result<Box<dyn GoalController>> {
-    Ok(match policy {
-        GoalPolicy::Expert => Box::new(Expert::new(map, expert)),
-        // A single model or an ensemble file (`socnav goal ensemble`).
-        GoalPolicy::Sl => Box::new(SlEnsemble::load(
-            model.context("--policy sl needs --model FILE")?,
-        )?),
-        GoalPolicy::Dqn => Box::new(DqnController::load(
-            model.context("--policy dqn needs --model FILE")?,
-        )?),
-    })
-}
-
-/// One ensemble of every member of the model files `models` (each a single model or an
-/// ensemble file).
-pub(crate) fn load_ensemble(models: &[std::path::PathBuf]) -> anyhow::Result<SlEnsemble> {
-    let mut members = Vec::new();
-    for m in models {
-        let e = SlEnsemble::load(m).with_context(|| format!("--model {}", m.display()))?;
-        members.extend(e.into_members());
-    }
-    SlEnsemble::new(members).context("--model (ensemble)")
-}
-
 fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     if a.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
     let map = load_map(&a.map)?;
-    let mut c: Box<dyn GoalController> = match (a.policy, a.model.as_slice()) {
-        (GoalPolicy::Sl, models) if models.len() > 1 => Box::new(load_ensemble(models)?),
-        (GoalPolicy::Dqn | GoalPolicy::Expert, models) if models.len() > 1 => {
-            bail!("several --model files make an ensemble of sl models only")
-        }
-        (policy, models) => controller_with(
-            policy,
-            models.first().map(|m| m.as_path()),
-            &map,
-            expert_params(&a.expert)?,
-        )?,
+    // Several models make an ensemble (or are refused) before the expert flags are read.
+    let expert = if a.model.len() > 1 {
+        ExpertParams::default()
+    } else {
+        expert_params(&a.expert)?
     };
+    let mut c = socnav_goal_learn::controller_of_models(a.policy.into(), &a.model, &map, expert)
+        .map_err(policy_error)?;
     let pb = bar(a.episodes, "episodes");
-    let results: Vec<_> = (0..a.episodes)
-        .map(|k| {
-            pb.inc(1);
-            run_episode(&map, a.seed.wrapping_add(k), c.as_mut(), None)
-        })
-        .collect();
+    let (results, s) = evaluate(&map, a.seed, a.episodes, c.as_mut(), |_| pb.inc(1));
     pb.finish_and_clear();
-    let s = Summary::of(&results);
     for r in results
         .iter()
         .filter(|r| r.outcome != GoalOutcome::Reached)
@@ -297,25 +183,27 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&s)?);
-    } else {
-        println!(
-            "{:?} on `{}`, {} episodes: success {:.1}% [{:.1}, {:.1}], collision {:.1}% [{:.1}, {:.1}], timeout {:.1}% [{:.1}, {:.1}] (95 % Wilson intervals), distance {:.2} +/- {:.2} m",
-            a.policy,
-            map.name,
-            s.episodes,
-            100.0 * s.success_rate,
-            100.0 * s.success_rate_ci[0],
-            100.0 * s.success_rate_ci[1],
-            100.0 * s.collision_rate,
-            100.0 * s.collision_rate_ci[0],
-            100.0 * s.collision_rate_ci[1],
-            100.0 * s.timeout_rate,
-            100.0 * s.timeout_rate_ci[0],
-            100.0 * s.timeout_rate_ci[1],
-            s.distance_mean,
-            s.distance_std
-        );
+        return Ok(());
     }
+    let pct = |r: f64, ci: [f64; 2]| {
+        format!(
+            "{:.1}% [{:.1}, {:.1}]",
+            100.0 * r,
+            100.0 * ci[0],
+            100.0 * ci[1]
+        )
+    };
+    println!(
+        "{:?} on `{}`, {} episodes: success {}, collision {}, timeout {} (95 % Wilson intervals), distance {:.2} +/- {:.2} m",
+        a.policy,
+        map.name,
+        s.episodes,
+        pct(s.success_rate, s.success_rate_ci),
+        pct(s.collision_rate, s.collision_rate_ci),
+        pct(s.timeout_rate, s.timeout_rate_ci),
+        s.distance_mean,
+        s.distance_std
+    );
     Ok(())
 }
 
@@ -352,16 +240,17 @@ mod tests {
             policy,
             demos: vec![demo.clone()],
             map: vec![map.clone()],
-            dagger_rounds: 0,
-            dagger_episodes: 1,
+            dagger_config: None,
+            dagger_rounds: Some(0),
+            dagger_episodes: Some(1),
             dagger_keep_best: false,
-            dagger_consequence_weight: 0.0,
-            dagger_consequence_hold: 0.6,
-            dagger_consequence_horizon: 1.6,
+            dagger_consequence_weight: None,
+            dagger_consequence_hold: None,
+            dagger_consequence_horizon: None,
             dagger_consequence_relabel: false,
             dagger_consequence_learner: false,
-            dagger_members: 1,
-            dagger_solo_rounds: 0,
+            dagger_members: None,
+            dagger_solo_rounds: None,
             expert: ExpertArgs::default(),
             output: dir.join(output),
             config: None,
@@ -395,7 +284,7 @@ mod tests {
         // without DAgger rounds the flag is refused.
         let refusal = |a: GoalTrainArgs| train(a).unwrap_err().to_string();
         let e = refusal(GoalTrainArgs {
-            dagger_members: 2,
+            dagger_members: Some(2),
             ..train_args(GoalPolicy::Sl, "sl2")
         });
         assert!(
@@ -403,8 +292,8 @@ mod tests {
             "{e}"
         );
         let e = refusal(GoalTrainArgs {
-            dagger_solo_rounds: 1,
-            dagger_rounds: 1,
+            dagger_solo_rounds: Some(1),
+            dagger_rounds: Some(1),
             ..train_args(GoalPolicy::Sl, "sl2")
         });
         assert!(
@@ -412,9 +301,9 @@ mod tests {
             "{e}"
         );
         train(GoalTrainArgs {
-            dagger_members: 2,
-            dagger_rounds: 1,
-            dagger_consequence_weight: 20.0,
+            dagger_members: Some(2),
+            dagger_rounds: Some(1),
+            dagger_consequence_weight: Some(20.0),
             dagger_consequence_learner: true,
             force: true,
             ..train_args(GoalPolicy::Sl, "sl2")

@@ -257,13 +257,19 @@ pub struct GoalTrainArgs {
     /// Training maps (dqn: episodes cycle through them; sl: the maps of the DAgger rounds).
     #[arg(long, value_name = "FILE", num_args = 1..)]
     pub map: Vec<PathBuf>,
+    /// sl: DAgger settings file (TOML or JSON of DaggerSettings, e.g.
+    /// configs/goal/dagger.toml; every field optional, named like the --dagger-* flags,
+    /// which override it).
+    #[arg(long, value_name = "FILE")]
+    pub dagger_config: Option<PathBuf>,
     /// sl: DAgger rounds after the first fit — the regressor drives, the expert labels the
     /// states it visits, the frames join the training set (0: plain behaviour cloning).
-    #[arg(long, default_value_t = 0)]
-    pub dagger_rounds: usize,
-    /// sl: episodes per map and DAgger round.
-    #[arg(long, default_value_t = 40)]
-    pub dagger_episodes: usize,
+    /// Default 0.
+    #[arg(long)]
+    pub dagger_rounds: Option<usize>,
+    /// sl: episodes per map and DAgger round. Default 40.
+    #[arg(long)]
+    pub dagger_episodes: Option<usize>,
     /// sl: return the DAgger round's regressor that drove best (each scored on the
     /// episodes it drove; the last one on one more set) instead of the last one.
     #[arg(long)]
@@ -271,14 +277,16 @@ pub struct GoalTrainArgs {
     /// sl: extra loss weight of DAgger frames where the regressor's command, held for
     /// --dagger-consequence-hold and followed by the expert, collides while the expert's
     /// own label does not (consequence weighting after AggreVaTe; 0: off), in [0, 100].
-    #[arg(long, default_value_t = 0.0, value_name = "W")]
-    pub dagger_consequence_weight: f64,
-    /// sl: how long the tried command is held for --dagger-consequence-weight, seconds, in (0, 5].
-    #[arg(long, default_value_t = 0.6, value_name = "S")]
-    pub dagger_consequence_hold: f64,
-    /// sl: how long the expert drives on after it, seconds, in (0, 10].
-    #[arg(long, default_value_t = 1.6, value_name = "S")]
-    pub dagger_consequence_horizon: f64,
+    /// Default 0.
+    #[arg(long, value_name = "W")]
+    pub dagger_consequence_weight: Option<f64>,
+    /// sl: how long the tried command is held for --dagger-consequence-weight, seconds, in
+    /// (0, 5]. Default 0.6.
+    #[arg(long, value_name = "S")]
+    pub dagger_consequence_hold: Option<f64>,
+    /// sl: how long the expert drives on after it, seconds, in (0, 10]. Default 1.6.
+    #[arg(long, value_name = "S")]
+    pub dagger_consequence_horizon: Option<f64>,
     /// sl: with --dagger-consequence-weight, where the expert's own label collides within
     /// the hold and horizon, train on the closest command of its 6x11 search grid that does
     /// not (weighed up) instead.
@@ -293,15 +301,15 @@ pub struct GoalTrainArgs {
     /// aggregated data, their ensemble driving every DAgger round, so the states labelled
     /// are those the deployed ensemble visits; model.safetensors holds all K. In 1..=32.
     /// Measured worse than training the members apart and combining them with `socnav goal
-    /// ensemble` (docs/goal-seeking.md).
-    #[arg(long, default_value_t = 1, value_name = "K")]
-    pub dagger_members: usize,
+    /// ensemble` (docs/goal-seeking.md). Default 1.
+    #[arg(long, value_name = "K")]
+    pub dagger_members: Option<usize>,
     /// sl: with --dagger-members K, the first N rounds each member drives alone and keeps
     /// the frames it gathers (as if trained apart: member k is exactly the model of seed
     /// --seed + k), the rounds after them the ensemble drives and every member learns its
     /// frames. 0 (default): the ensemble drives from the first round. In 0..=--dagger-rounds.
-    #[arg(long, default_value_t = 0, value_name = "N")]
-    pub dagger_solo_rounds: usize,
+    #[arg(long, value_name = "N")]
+    pub dagger_solo_rounds: Option<usize>,
     /// sl: the expert that labels the DAgger rounds (use the settings the demonstrations
     /// were recorded with).
     #[command(flatten)]

@@ -1,18 +1,29 @@
 //! `socnav play`: the demonstrations game in the terminal (ratatui + crossterm; works over
 //! SSH and in tmux). Arrow keys drive (up/down change speed, left/right turn while held),
-//! space stops, q quits; every frame is appended to the demonstration file. `--script`
-//! plays a key string without a terminal (for tests and batch recording).
+//! space stops, q quits; every frame is recorded by `socnav_goal::Game`, whose file
+//! appears when the session ends. `--script` plays a key string without a terminal (for
+//! tests and batch recording).
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal::{layout, load_map};
 use crate::cmd_goal_args::PlayArgs;
-use crate::cmd_goal_game::{Game, Key, parse_script};
+use crate::cmd_goal_game::scene;
 use anyhow::Context;
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind};
 use ratatui::layout::{Constraint, Layout};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Borders, Paragraph};
+use socnav_goal::game::{Game, GameError, Key, parse_script};
 use std::time::{Duration, Instant};
+
+/// A game error in the words of the command line.
+fn game_error(e: GameError) -> anyhow::Error {
+    match e {
+        GameError::NoEpisodes => anyhow::anyhow!("--episodes must be at least 1"),
+        GameError::UnknownKey { .. } => anyhow::anyhow!("--script: {e}"),
+        GameError::Demos(e) => e.into(),
+    }
+}
 
 /// Runs the game.
 pub fn run(a: PlayArgs) -> anyhow::Result<()> {
@@ -21,33 +32,21 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
         .as_deref()
         .map(parse_script)
         .transpose()
-        .map_err(anyhow::Error::msg)?;
+        .map_err(game_error)?;
     let map = load_map(&a.map)?;
-    let mut game = Game::new(map, layout(a.layout), a.episodes, a.seed, &a.output)?;
+    let mut game =
+        Game::new(map, layout(a.layout), a.episodes, a.seed, &a.output).map_err(game_error)?;
     if let Some(script) = script {
-        for k in script {
-            if game.finished {
-                break;
-            }
-            if let Some(k) = k {
-                game.key(k);
-            }
-            game.tick()?;
-        }
-        game.finish()?;
-        println!("{}; wrote {}", game.status(), a.output.display());
-        return Ok(());
+        game.play_script(&script).map_err(game_error)?;
+    } else {
+        let mut terminal =
+            ratatui::try_init().context("opening the terminal (use --script KEYS without one)")?;
+        let frame = Duration::from_millis(a.frame_ms.max(10));
+        let result = play(&mut terminal, &mut game, frame);
+        ratatui::restore();
+        result?;
     }
-    let mut terminal =
-        ratatui::try_init().context("opening the terminal (use --script KEYS without one)")?;
-    let result = play(
-        &mut terminal,
-        &mut game,
-        Duration::from_millis(a.frame_ms.max(10)),
-    );
-    ratatui::restore();
-    result?;
-    game.finish()?;
+    game.finish().map_err(game_error)?;
     println!("{}; wrote {}", game.status(), a.output.display());
     Ok(())
 }
@@ -71,7 +70,7 @@ fn play(
                 .title(" socnav play ");
             let w = top.width.saturating_sub(2) as usize;
             let h = top.height.saturating_sub(2) as usize;
-            let lines: Vec<Line> = game.render(w, h).into_iter().map(Line::from).collect();
+            let lines: Vec<Line> = scene(game, w, h).into_iter().map(Line::from).collect();
             f.render_widget(Paragraph::new(lines).block(inner), top);
             f.render_widget(Paragraph::new(game.status()), status);
             f.render_widget(
@@ -98,7 +97,7 @@ fn play(
                 }
             }
         } else {
-            game.tick()?;
+            game.tick().map_err(game_error)?;
             next = Instant::now() + frame;
         }
     }

@@ -1,29 +1,27 @@
 //! `socnav goal train --policy sl|dqn`: the supervised regressor (demonstrations, DAgger
 //! rounds, RMSE, the paper's figs. 3-4 on a held-out demonstration and on a run it drives)
 //! and the DQN (learning curves, the paper's fig. 5); both write a run directory and
-//! optionally the model to `--save-model`.
+//! optionally the model to `--save-model`. The recipes (SlConfig, DaggerSettings,
+//! DqnConfig), training and the outputs' text are `socnav_goal_learn`'s, the charts
+//! `socnav_render::goal_charts`'; this module merges flags into settings, shows progress
+//! and writes the files.
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal::{expert_params, load_map, write_text};
 use crate::cmd_goal_args::{GoalPolicy, GoalTrainArgs};
-use crate::cmd_goal_sl_figs::{
-    driven_csv, driven_pairs, test_episode_pairs, write_command_figures,
-};
-use crate::cmd_goal_svg::{Series, line_chart};
+use crate::cmd_goal_sl_figs::write_command_figures;
 use crate::progress::bar;
 use anyhow::{Context, bail};
 use socnav_eval::report::write_json;
-use socnav_goal::{Demos, Expert, GoalMap, GoalOutcome};
+use socnav_goal::{Demos, GoalMap};
+use socnav_goal_learn::train_outputs as to;
 use socnav_goal_learn::{
-    Consequences, DaggerConfig, DaggerLog, DqnConfig, SlConfig, SlEnsemble, Summary, dagger,
-    demo_episodes, drive_and_label, train_dqn, train_sl,
+    DaggerLog, DaggerSettings, DqnConfig, LearnError, SlConfig, SlEnsemble, Summary, dagger,
+    demo_episodes, train_dqn, train_sl,
 };
+use socnav_render::goal_charts::{Series, line_chart};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-
-/// Scenarios tried for the run the regressor drives after training: the first evaluation
-/// seeds, in order; the figure shows the first one it finishes (or the last tried).
-const DRIVEN_RUN_SEEDS: std::ops::Range<u64> = 1_000_000..1_000_010;
 
 fn prepare_output(dir: &Path, force: bool) -> anyhow::Result<()> {
     if dir.exists() {
@@ -68,27 +66,56 @@ pub(crate) fn train(a: GoalTrainArgs) -> anyhow::Result<()> {
     }
 }
 
+/// The DAgger settings: `--dagger-config` (or the defaults) with the `--dagger-*` flags
+/// over it, checked; the errors name the flags.
+fn dagger_settings(a: &GoalTrainArgs) -> anyhow::Result<DaggerSettings> {
+    let mut d: DaggerSettings = read_config(a.dagger_config.as_ref())?;
+    let set = |field: &mut usize, v: Option<usize>| *field = v.unwrap_or(*field);
+    set(&mut d.dagger_rounds, a.dagger_rounds);
+    set(&mut d.dagger_episodes, a.dagger_episodes);
+    set(&mut d.dagger_members, a.dagger_members);
+    set(&mut d.dagger_solo_rounds, a.dagger_solo_rounds);
+    let setf = |field: &mut f64, v: Option<f64>| *field = v.unwrap_or(*field);
+    setf(
+        &mut d.dagger_consequence_weight,
+        a.dagger_consequence_weight,
+    );
+    setf(&mut d.dagger_consequence_hold, a.dagger_consequence_hold);
+    setf(
+        &mut d.dagger_consequence_horizon,
+        a.dagger_consequence_horizon,
+    );
+    d.dagger_keep_best |= a.dagger_keep_best;
+    d.dagger_consequence_relabel |= a.dagger_consequence_relabel;
+    d.dagger_consequence_learner |= a.dagger_consequence_learner;
+    d.validate().map_err(|e| match e {
+        LearnError::Config { field: "dagger_episodes", .. } => {
+            anyhow::anyhow!("--dagger-episodes must be at least 1 with --dagger-rounds")
+        }
+        LearnError::Config { field: "dagger_members", .. } if d.dagger_rounds == 0 => {
+            anyhow::anyhow!(
+                "--dagger-members {} needs --dagger-rounds > 0 (to combine models trained apart, use `socnav goal ensemble`)",
+                d.dagger_members
+            )
+        }
+        LearnError::Config { field: "dagger_solo_rounds", .. } if d.dagger_members == 1 => {
+            anyhow::anyhow!(
+                "--dagger-solo-rounds {} needs --dagger-members > 1 (a single regressor always drives alone)",
+                d.dagger_solo_rounds
+            )
+        }
+        e => e.into(),
+    })?;
+    Ok(d)
+}
+
 fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
     if a.demos.is_empty() {
         bail!(
             "--policy sl needs --demos FILE... (record them with `socnav demos` or `socnav play`)"
         );
     }
-    if a.dagger_rounds > 0 && a.dagger_episodes == 0 {
-        bail!("--dagger-episodes must be at least 1 with --dagger-rounds");
-    }
-    if a.dagger_members != 1 && a.dagger_rounds == 0 {
-        bail!(
-            "--dagger-members {} needs --dagger-rounds > 0 (to combine models trained apart, use `socnav goal ensemble`)",
-            a.dagger_members
-        );
-    }
-    if a.dagger_solo_rounds > 0 && a.dagger_members == 1 {
-        bail!(
-            "--dagger-solo-rounds {} needs --dagger-members > 1 (a single regressor always drives alone)",
-            a.dagger_solo_rounds
-        );
-    }
+    let d = dagger_settings(&a)?;
     let mut cfg: SlConfig = read_config(a.config.as_ref())?;
     if let Some(s) = a.seed {
         cfg.seed = s;
@@ -110,7 +137,7 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         last_success: None,
         kept: 0,
     };
-    let outs = if a.dagger_rounds == 0 {
+    let outs = if d.dagger_rounds == 0 {
         let pb = bar(cfg.epochs as u64, "epochs");
         let out = train_sl(&demos, &cfg, |_, loss| {
             pb.set_message(format!("loss {loss:.4}"));
@@ -128,27 +155,12 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
             .map(|p| load_map(p))
             .collect::<Result<_, _>>()?;
         let (episodes, scales) = demo_episodes(&demos)?;
-        let pb = bar(a.dagger_rounds as u64, "DAgger rounds");
-        let params = expert_params(&a.expert)?;
+        let pb = bar(d.dagger_rounds as u64, "DAgger rounds");
         let (outs, log) = dagger(
             episodes,
             &scales,
             &maps,
-            DaggerConfig {
-                rounds: a.dagger_rounds,
-                episodes: a.dagger_episodes,
-                expert: params,
-                keep_best: a.dagger_keep_best,
-                consequences: (a.dagger_consequence_weight != 0.0).then_some(Consequences {
-                    weight: a.dagger_consequence_weight,
-                    hold: a.dagger_consequence_hold,
-                    horizon: a.dagger_consequence_horizon,
-                    relabel: a.dagger_consequence_relabel,
-                    learner_continues: a.dagger_consequence_learner,
-                }),
-                members: a.dagger_members,
-                solo_rounds: a.dagger_solo_rounds,
-            },
+            d.to_config(expert_params(&a.expert)?),
             &cfg,
             |r| {
                 pb.set_message(format!(
@@ -174,25 +186,19 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
     let out = &outs[0];
     // The regressor drives evaluation scenarios on the first map, the expert labels;
     // the first run it finishes is drawn (every run tried is listed in metrics.json).
-    let mut driven = None;
-    let mut tried = Vec::new();
-    if let Some(path) = a.map.first() {
-        let map = load_map(path)?;
-        let mut learner = model.clone();
-        let mut expert = Expert::new(&map, expert_params(&a.expert)?);
-        for seed in DRIVEN_RUN_SEEDS {
-            let (frames, outcome) = drive_and_label(&mut learner, &mut expert, &map, seed);
-            tried.push(serde_json::json!({"seed": seed, "outcome": format!("{outcome:?}")}));
-            driven = Some((seed, outcome, driven_pairs(&frames)));
-            if outcome == GoalOutcome::Reached {
-                break;
-            }
-        }
-    }
+    let driven = match a.map.first() {
+        Some(path) => Some(to::driven_run(
+            &model,
+            &load_map(path)?,
+            expert_params(&a.expert)?,
+        )),
+        None => None,
+    };
     let metrics = serde_json::json!({
-        "driven_run": driven.as_ref().map(|(seed, outcome, pairs)| serde_json::json!({
-            "map": a.map[0].display().to_string(), "seed": seed,
-            "outcome": format!("{outcome:?}"), "steps": pairs.len(), "tried": tried,
+        "driven_run": driven.as_ref().map(|r| serde_json::json!({
+            "map": a.map[0].display().to_string(), "seed": r.seed,
+            "outcome": format!("{:?}", r.outcome), "steps": r.pairs.len(),
+            "tried": r.tried.iter().map(|(seed, outcome)| serde_json::json!({"seed": seed, "outcome": format!("{outcome:?}")})).collect::<Vec<_>>(),
         })),
         "policy": "sl",
         "rmse_v": out.rmse_v, "rmse_omega": out.rmse_omega,
@@ -200,19 +206,19 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         "train_frames": out.frames.0, "test_frames": out.frames.1,
         "demo_files": a.demos.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
         "dagger_maps": a.map.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-        "dagger_episodes_per_map": a.dagger_episodes,
-        "dagger_consequences": (a.dagger_consequence_weight != 0.0).then(|| serde_json::json!({
-            "weight": a.dagger_consequence_weight,
-            "hold_seconds": a.dagger_consequence_hold,
-            "horizon_seconds": a.dagger_consequence_horizon,
-            "relabel": a.dagger_consequence_relabel,
-            "learner_continues": a.dagger_consequence_learner,
+        "dagger_episodes_per_map": d.dagger_episodes,
+        "dagger_consequences": d.consequences().map(|c| serde_json::json!({
+            "weight": c.weight,
+            "hold_seconds": c.hold,
+            "horizon_seconds": c.horizon,
+            "relabel": c.relabel,
+            "learner_continues": c.learner_continues,
         })),
         "dagger_rounds": rounds.rounds,
         "dagger_last_success": rounds.last_success,
         "dagger_kept": rounds.kept,
-        "dagger_members": a.dagger_members,
-        "dagger_solo_rounds": a.dagger_solo_rounds,
+        "dagger_members": d.dagger_members,
+        "dagger_solo_rounds": d.dagger_solo_rounds,
         "members": outs.iter().enumerate().map(|(k, o)| serde_json::json!({
             "seed": cfg.seed.wrapping_add(k as u64), "rmse_v": o.rmse_v, "rmse_omega": o.rmse_omega,
         })).collect::<Vec<_>>(),
@@ -222,26 +228,14 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
         &a.output.join(socnav_records::names::eval::METRICS_JSON),
         &metrics,
     )?;
-    let mut csv = String::from("episode,step,v,v_pred,omega,omega_pred\n");
-    for r in &out.test_predictions {
-        csv.push_str(&format!(
-            "{},{},{},{},{},{}\n",
-            r.episode, r.step, r.v, r.v_pred, r.omega, r.omega_pred
-        ));
-    }
-    write_text(&a.output.join("test_predictions.csv"), &csv)?;
-    let losses: String = std::iter::once("epoch,loss\n".to_string())
-        .chain(
-            out.losses
-                .iter()
-                .enumerate()
-                .map(|(i, l)| format!("{i},{l}\n")),
-        )
-        .collect();
-    write_text(&a.output.join("losses.csv"), &losses)?;
+    write_text(
+        &a.output.join("test_predictions.csv"),
+        &to::test_predictions_csv(&out.test_predictions),
+    )?;
+    write_text(&a.output.join("losses.csv"), &to::losses_csv(&out.losses))?;
     // Paper figs. 3-4: a held-out demonstration (the expert drove) and a run the
     // regressor drives itself (the expert labels the states it visits).
-    let test_pairs = test_episode_pairs(&out.test_predictions);
+    let test_pairs = to::test_episode_pairs(&out.test_predictions);
     if !test_pairs.is_empty() {
         write_command_figures(
             &a.output,
@@ -251,15 +245,18 @@ fn train_supervised(a: GoalTrainArgs) -> anyhow::Result<()> {
             &test_pairs,
         )?;
     }
-    if let Some((seed, outcome, pairs)) = &driven {
+    if let Some(r) = &driven {
         write_command_figures(
             &a.output,
             "fig_driven",
-            &format!("on a run the regressor drives (seed {seed}, {outcome:?})"),
+            &format!(
+                "on a run the regressor drives (seed {}, {:?})",
+                r.seed, r.outcome
+            ),
             ("expert (label)", "regressor (executed)"),
-            pairs,
+            &r.pairs,
         )?;
-        write_text(&a.output.join("driven_run.csv"), &driven_csv(pairs))?;
+        write_text(&a.output.join("driven_run.csv"), &to::driven_csv(&r.pairs))?;
     }
     println!(
         "supervised regressor: {} train / {} test frames, test RMSE v {:.3} m/s, omega {:.3} rad/s (train {:.3} / {:.3}); {:.1} s; wrote {}",
@@ -318,35 +315,10 @@ fn train_q(a: GoalTrainArgs) -> anyhow::Result<()> {
     if let Some(m) = &a.save_model {
         out.best.1.save(m)?;
     }
-    let mut csv = String::from(
-        "steps,episodes,epsilon,success_rate,collision_rate,timeout_rate,distance_mean,distance_std,collision_free_distance_mean\n",
-    );
-    for p in &out.curve {
-        let s = &p.summary;
-        csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
-            p.steps,
-            p.episodes,
-            p.epsilon,
-            s.success_rate,
-            s.collision_rate,
-            s.timeout_rate,
-            s.distance_mean,
-            s.distance_std,
-            s.collision_free_distance_mean
-        ));
-    }
-    write_text(&a.output.join("curve.csv"), &csv)?;
-    let mut eps = String::from("episode,steps,map,outcome,distance,return\n");
-    for e in &out.episodes {
-        eps.push_str(&format!(
-            "{},{},{},{:?},{},{}\n",
-            e.episode, e.steps, e.map, e.outcome, e.distance, e.return_
-        ));
-    }
+    write_text(&a.output.join("curve.csv"), &to::curve_csv(&out.curve))?;
     write_text(
         &a.output.join(socnav_records::names::eval::EPISODES_CSV),
-        &eps,
+        &to::train_episodes_csv(&out.episodes),
     )?;
     let pts = |f: fn(&Summary) -> f64| {
         out.curve
@@ -369,20 +341,7 @@ fn train_q(a: GoalTrainArgs) -> anyhow::Result<()> {
     )?;
     // Collision-free distance smoothed over the last 5 points (the paper's "smoothened").
     let raw = pts(|s| s.collision_free_distance_mean);
-    let smooth: Vec<(f64, f64)> = raw
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            (
-                p.0,
-                raw[i.saturating_sub(4)..=i]
-                    .iter()
-                    .map(|q| q.1)
-                    .sum::<f64>()
-                    / (i - i.saturating_sub(4) + 1) as f64,
-            )
-        })
-        .collect();
+    let smooth = to::trailing_mean(&raw, 5);
     write_text(
         &a.output.join("fig5b_collision_free_distance.svg"),
         &line_chart(
