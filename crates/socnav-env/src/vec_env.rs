@@ -164,6 +164,13 @@ impl<E: Env> VecEnv<E> {
             return Err(EnvError::option("threads", options.threads, "1..=256"));
         }
         let obs_len = env.obs_len();
+        if obs_len == 0 {
+            return Err(EnvError::option(
+                "observation_space",
+                "0 values",
+                "at least one value per observation",
+            ));
+        }
         let slot = Slot {
             env,
             pending_reset: false,
