@@ -49,7 +49,7 @@ pub fn scene(game: &Game, cols: usize, rows: usize) -> Vec<String> {
     }
     let pose = game.world.pose;
     let offsets = game.layout().sweep_offsets();
-    let obs = game.world.observe(&game.layout());
+    let obs = game.world.observe(game.layout());
     for (a, reading) in game.layout().angles.iter().zip(&obs.readings) {
         let mid = offsets[offsets.len() / 2];
         let th = pose.heading + a + mid;

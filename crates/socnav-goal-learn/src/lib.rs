@@ -1,7 +1,7 @@
 //! socnav-goal-learn: the learned goal-seeking controllers of Khare et al. (ACIRS 2018) —
 //! a supervised regressor observation -> (v, omega) trained on demonstrations ([`sl`]),
 //! and a DQN over discrete (v, omega) commands trained on the maps ([`dqn`]) — plus the
-//! shared controller interface and episode runner ([`controller`], from `socnav-goal`), the
+//! shared controller interface and episode runner ([`mod@controller`], from `socnav-goal`), the
 //! summaries with Wilson intervals ([`summary`]), controllers by kind ([`policy`]), the
 //! paper's comparison ([`experiment`]) and the inputs both learned controllers see
 //! ([`features`]). DAgger's recipe as a settings file is [`dagger_settings`]. The regressor's settings are in [`sl_config`],
