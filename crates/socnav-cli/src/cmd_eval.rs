@@ -6,8 +6,8 @@ use crate::learned;
 use crate::progress::bar;
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
-use socnav_eval::report::{table, write_episodes_csv, write_episodes_jsonl, write_json};
-use socnav_eval::{EpisodeStats, Suite, aggregate, run_suite};
+use socnav_eval::report::{table, write_json};
+use socnav_eval::{Policies, Suite};
 use socnav_policy::{LinearRobot, OrcaRobot, RobotPolicy};
 use socnav_sim::EnvConfig;
 use std::time::Instant;
@@ -26,11 +26,10 @@ struct RunInfo<'a> {
     wall_seconds: f64,
 }
 
-/// Makes one policy per worker thread, with the discount of the discounted-reward metric
-/// (a learned model's training gamma, see [`socnav_learn::policy_loader::load_policy`]).
-type PolicyFactory = Box<dyn Fn() -> Box<dyn RobotPolicy> + Sync>;
-
-fn policy_factory(args: &EvalArgs, config: &EnvConfig) -> Result<(PolicyFactory, f64)> {
+/// The evaluated policy (one per worker thread) with the discount of the discounted-reward
+/// metric (a learned model's training gamma, see
+/// [`socnav_learn::policy_loader::load_policy`]).
+fn policies(args: &EvalArgs, config: &EnvConfig) -> Result<Policies<'static>> {
     if !(args.safety_space.is_finite() && args.safety_space >= 0.0) {
         bail!(
             "--safety-space must be a finite number >= 0 metres, got {}",
@@ -52,9 +51,7 @@ fn policy_factory(args: &EvalArgs, config: &EnvConfig) -> Result<(PolicyFactory,
             config,
             args.gamma,
         )?;
-        let make: PolicyFactory =
-            Box::new(move || Box::new(policy.clone()) as Box<dyn RobotPolicy>);
-        return Ok((make, gamma));
+        return Ok(Policies::cloned(policy, gamma));
     }
     if args.model.is_some() {
         bail!("--model is only used by learned policies (cadrl, lstm_rl, sarl, lm_sarl)");
@@ -62,15 +59,16 @@ fn policy_factory(args: &EvalArgs, config: &EnvConfig) -> Result<(PolicyFactory,
     let gamma = args
         .gamma
         .unwrap_or(socnav_learn::policy_loader::CROWDNAV_GAMMA);
-    let make: PolicyFactory = match args.policy {
+    Ok(match args.policy {
         PolicyName::Orca => {
             let (ss, orca, dt) = (args.safety_space, config.orca.clone(), config.env.time_step);
-            Box::new(move || Box::new(OrcaRobot::new(ss, orca.clone(), dt)) as Box<dyn RobotPolicy>)
+            Policies::new(gamma, move || {
+                Box::new(OrcaRobot::new(ss, orca.clone(), dt)) as Box<dyn RobotPolicy>
+            })
         }
-        PolicyName::Linear => Box::new(|| Box::new(LinearRobot) as Box<dyn RobotPolicy>),
+        PolicyName::Linear => Policies::cloned(LinearRobot, gamma),
         _ => unreachable!("learned policies handled above"),
-    };
-    Ok((make, gamma))
+    })
 }
 
 /// `--render N` / `--render-failures`: GIFs of the first N episodes and of every episode
@@ -124,94 +122,54 @@ pub fn run(args: EvalArgs) -> Result<()> {
     }
     let phase = env_args::phase(args.phase);
     let config = env_args::resolve(&args.env, phase)?;
-    let (make, gamma) = policy_factory(&args, &config)?;
-    if phase != socnav_sim::Phase::Test && !make().multiagent() {
+    let policies = policies(&args, &config)?;
+    if phase != socnav_sim::Phase::Test && !policies.make().multiagent() {
         eprintln!(
             "note: as in CrowdNav, the single-agent policy `{}` gets 1 human and circle crossing in {} episodes",
-            make().name(),
+            policies.name(),
             phase.name()
         );
     }
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if !(1..=1024).contains(&threads) {
+    if let Some(threads) = args.threads
+        && !(1..=1024).contains(&threads)
+    {
         bail!("--threads {threads}: allowed 1..=1024");
     }
-    // One worker per episode at most: what is reported is what ran.
-    let threads = threads.min(args.episodes);
     crate::output_dir::prepare(&args.output, args.force)?;
 
     let suite = Suite {
-        config: config.clone(),
+        config,
         phase,
         episodes: args.episodes,
     };
     let pb = bar(args.episodes as u64, "episodes");
-    let start = Instant::now();
-    let logs = run_suite(&suite, &*make, threads, &|done| {
+    let ev = socnav_eval::evaluate(&suite, &policies, args.threads, &|done| {
         pb.set_position(done as u64)
     })?;
     pb.finish_and_clear();
-    let wall = start.elapsed().as_secs_f64();
-
-    let stats: Vec<EpisodeStats> = logs.iter().map(|l| EpisodeStats::of(l, gamma)).collect();
-    let metrics = aggregate(&stats, config.env.time_limit, config.env.time_step);
-    let name = make().name().to_string();
-    let title = format!(
-        "{} | {} | {} humans | {} | robot {}",
-        name,
-        phase.name().to_uppercase(),
-        config.sim.human_num,
-        match phase {
-            socnav_sim::Phase::Test => config.sim.test_sim.name(),
-            _ => config.sim.train_val_sim.name(),
-        },
-        if config.robot.visible {
-            "visible"
-        } else {
-            "invisible"
-        }
-    );
-    print!("{}", table(&title, &metrics));
+    print!("{}", table(&ev.title(), &ev.metrics));
 
     let out = &args.output;
-    let io = |what: &str| format!("writing {}", out.join(what).display());
-    write_json(
-        &out.join(socnav_records::names::eval::METRICS_JSON),
-        &metrics,
-    )
-    .with_context(|| io("metrics.json"))?;
-    write_episodes_csv(&out.join(socnav_records::names::eval::EPISODES_CSV), &stats)
-        .with_context(|| io("episodes.csv"))?;
-    write_episodes_jsonl(
-        &out.join(socnav_records::names::eval::EPISODES_JSONL),
-        &logs,
-    )
-    .with_context(|| io("episodes.jsonl"))?;
-    socnav_eval::report::write_atomic(&out.join(socnav_records::names::eval::CONFIG_TOML), |w| {
-        w.write_all(config.to_toml_string().as_bytes())
-    })
-    .with_context(|| io("config.toml"))?;
+    ev.write(out)?;
     let info = RunInfo {
         socnav_version: env!("CARGO_PKG_VERSION"),
         command: std::env::args().collect(),
-        policy: &name,
+        policy: &ev.policy,
         phase: phase.name(),
         episodes: args.episodes,
-        gamma,
-        threads,
-        wall_seconds: wall,
+        gamma: ev.gamma,
+        threads: ev.threads,
+        wall_seconds: ev.wall_seconds,
     };
-    write_json(&out.join(socnav_records::names::eval::RUN_JSON), &info)
-        .with_context(|| io("run.json"))?;
-    render_episodes(&args, &logs)?;
+    let run_json = out.join(socnav_records::names::eval::RUN_JSON);
+    write_json(&run_json, &info).with_context(|| format!("writing {}", run_json.display()))?;
+    render_episodes(&args, &ev.logs)?;
     eprintln!(
         "wrote {} ({} episodes in {:.2} s on {} threads)",
         out.display(),
         args.episodes,
-        wall,
-        threads
+        ev.wall_seconds,
+        ev.threads
     );
     Ok(())
 }

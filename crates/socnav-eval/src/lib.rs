@@ -1,16 +1,23 @@
 //! socnav-eval: evaluation of robot policies on named suites.
 //!
+//! [`evaluate`] is the one pipeline every front end calls: a [`Suite`] and [`Policies`]
+//! in, an [`Evaluation`] out, written by [`Evaluation::write`]; its thread rule is
+//! [`worker_threads`] (results never depend on the thread count). Underneath,
 //! [`suite::run_suite`] runs a phase's cases in parallel (deterministically),
 //! [`episode_stats`] turns each episode log into figures, [`metrics::aggregate`] combines
 //! them into the metric set of `spec/metrics.md` with 95 % intervals, and [`report`] writes
 //! `metrics.json`, `episodes.csv`, `episodes.jsonl` and a readable table.
 
 pub mod episode_stats;
+mod evaluation;
 pub mod metrics;
 pub mod report;
 pub mod stats;
 pub mod suite;
 
 pub use episode_stats::EpisodeStats;
+pub use evaluation::{
+    EvalFiles, Evaluation, Policies, WriteError, evaluate, read_metrics, worker_threads,
+};
 pub use metrics::{Metrics, aggregate};
 pub use suite::{Suite, SuiteError, run_suite};
