@@ -3,10 +3,11 @@
 //! `socnav-orca`) that walk between random points and avoid each other, the static
 //! obstacles and the robot. Every episode re-samples them from the episode's seed.
 
-use crate::map::{Aabb, DynamicSpec, GoalMap};
+use crate::aabb::Aabb;
+use crate::free_space::clear_of_static;
+use crate::map::{DynamicSpec, GoalMap};
 use crate::raycast::disc_overlaps_polygon;
 use socnav_orca::{AgentParams, AgentState, Simulator, Vector2};
-use socnav_sim::geometry::point_in_polygon;
 use socnav_sim::{NumpyRandom, Vec2};
 
 /// How one disc moves.
@@ -71,26 +72,10 @@ fn sample_free_spot(
     roomiest_spot(map, region, radius, keep_clear, discs).unwrap_or(p)
 }
 
-/// The points of `region` on a lattice of at most about a million points (0.05 m apart
-/// where the box allows), row by row.
-fn lattice(region: Aabb) -> impl Iterator<Item = Vec2> {
-    let (w, h) = (region.max.x - region.min.x, region.max.y - region.min.y);
-    let step = crate::map::GRID_CELL.max((w * h / 1e6).sqrt());
-    let (nx, ny) = ((w / step) as usize, (h / step) as usize);
-    (0..=ny).flat_map(move |j| {
-        (0..=nx).map(move |i| {
-            Vec2::new(
-                region.min.x + (i as f64 * step).min(w),
-                region.min.y + (j as f64 * step).min(h),
-            )
-        })
-    })
-}
-
 /// The lattice point of `region` clear of the walls and static obstacles with the most
 /// room to the keep-clear zones and the discs placed so far (the largest of the smallest
 /// gaps; the first such point on ties), `None` when no point is clear of the static
-/// obstacles (a loaded map always has one: [`region_has_room`]). Deterministic, so it
+/// obstacles (a loaded map always has one: [`crate::free_space::region_has_room`]). Deterministic, so it
 /// draws nothing from the episode's generator.
 fn roomiest_spot(
     map: &GoalMap,
@@ -105,76 +90,15 @@ fn roomiest_spot(
         zones.chain(discs).fold(f64::INFINITY, f64::min)
     };
     let mut best: Option<(Vec2, f64)> = None;
-    for p in lattice(region).filter(|p| clear_of_static(map.bounds, &map.polygons, *p, r)) {
+    for p in crate::free_space::lattice(region)
+        .filter(|p| clear_of_static(map.bounds, &map.polygons, *p, r))
+    {
         let g = gap(p);
         if best.is_none_or(|(_, b)| g > b) {
             best = Some((p, g));
         }
     }
     best.map(|(p, _)| p)
-}
-
-/// Whether a disc of radius `r` at `p` is inside `bounds` and off every polygon.
-fn clear_of_static(bounds: Aabb, polygons: &[Vec<Vec2>], p: Vec2, r: f64) -> bool {
-    p.x - r >= bounds.min.x
-        && p.y - r >= bounds.min.y
-        && p.x + r <= bounds.max.x
-        && p.y + r <= bounds.max.y
-        && !polygons
-            .iter()
-            .any(|poly| disc_overlaps_polygon(p, r, poly))
-}
-
-/// Whether `region` holds a spot where a disc of radius `r` is clear of the walls and
-/// the static obstacles, searched on [`lattice`]: the map loader's check that a dynamic
-/// group's box can place its discs at all, so that [`roomiest_spot`] always finds one.
-pub(crate) fn region_has_room(region: Aabb, r: f64, bounds: Aabb, polygons: &[Vec<Vec2>]) -> bool {
-    lattice(region).any(|p| clear_of_static(bounds, polygons, p, r))
-}
-
-/// The area, m², of `region` widened by `r` (and cut to `bounds`) that lies outside the
-/// static polygons: the most a group of discs starting in `region` can cover. Counted
-/// on a grid of at most about 1e5 cells.
-pub(crate) fn free_area_around(region: Aabb, r: f64, bounds: Aabb, polygons: &[Vec<Vec2>]) -> f64 {
-    let grown = Aabb {
-        min: Vec2::new(
-            (region.min.x - r).max(bounds.min.x),
-            (region.min.y - r).max(bounds.min.y),
-        ),
-        max: Vec2::new(
-            (region.max.x + r).min(bounds.max.x),
-            (region.max.y + r).min(bounds.max.y),
-        ),
-    };
-    let area = (grown.max.x - grown.min.x) * (grown.max.y - grown.min.y);
-    if area.is_nan() || area <= 0.0 {
-        return 0.0;
-    }
-    let near: Vec<&Vec<Vec2>> = polygons
-        .iter()
-        .filter(|p| {
-            p.iter().any(|v| v.x >= grown.min.x)
-                && p.iter().any(|v| v.x <= grown.max.x)
-                && p.iter().any(|v| v.y >= grown.min.y)
-                && p.iter().any(|v| v.y <= grown.max.y)
-        })
-        .collect();
-    // Cell centres of at most about 1e5 cells, 0.05 m where the box allows.
-    let (w, h) = (grown.max.x - grown.min.x, grown.max.y - grown.min.y);
-    let step = crate::map::GRID_CELL.max((area / 1e5).sqrt());
-    let (nx, ny) = ((w / step).ceil().max(1.0), (h / step).ceil().max(1.0));
-    let (sx, sy) = (w / nx, h / ny);
-    let mut free = 0usize;
-    for j in 0..ny as usize {
-        for i in 0..nx as usize {
-            let p = Vec2::new(
-                grown.min.x + (i as f64 + 0.5) * sx,
-                grown.min.y + (j as f64 + 0.5) * sy,
-            );
-            free += usize::from(!near.iter().any(|poly| point_in_polygon(p, poly)));
-        }
-    }
-    area * free as f64 / (nx * ny)
 }
 
 fn free_spot(

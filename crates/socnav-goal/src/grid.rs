@@ -2,7 +2,7 @@
 //! polygons and walls inflated by the robot radius): reachability checks for map
 //! validation and shortest paths (8-connected Dijkstra) for the scripted expert.
 
-use crate::map::Aabb;
+use crate::aabb::Aabb;
 use crate::raycast::disc_overlaps_polygon;
 use socnav_sim::Vec2;
 use std::cmp::Reverse;

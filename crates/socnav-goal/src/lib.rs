@@ -21,6 +21,7 @@
 //! world.step(Command { v: 0.5, omega: 0.0 });
 //! ```
 
+pub mod aabb;
 pub mod bridge;
 pub mod bridge_driver;
 pub mod bridge_run;
@@ -31,6 +32,7 @@ pub mod dynamic;
 pub mod episode;
 pub mod error;
 pub mod expert;
+pub mod free_space;
 pub mod game;
 pub mod grid;
 pub mod map;

@@ -46,6 +46,7 @@
 //! counter-clockwise order, and proves on an occupancy grid that the start region has free
 //! room and that the goal region is reachable from it.
 
+pub use crate::aabb::{Aabb, GRID_CELL, MAX_COORDINATE};
 use crate::diff_drive::DriveLimits;
 use crate::error::GoalError;
 use crate::grid::OccupancyGrid;
@@ -232,35 +233,6 @@ pub struct MapFile {
     pub dynamic: Vec<DynamicSpec>,
 }
 
-/// An axis-aligned box.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Aabb {
-    /// Lower-left corner.
-    pub min: Vec2,
-    /// Upper-right corner.
-    pub max: Vec2,
-}
-
-impl Aabb {
-    /// From a `[x, y]` pair of corners.
-    pub fn from_spec(min: [f64; 2], max: [f64; 2]) -> Self {
-        Self {
-            min: Vec2::new(min[0], min[1]),
-            max: Vec2::new(max[0], max[1]),
-        }
-    }
-
-    /// True when `p` is inside (closed).
-    pub fn contains(&self, p: Vec2) -> bool {
-        p.x >= self.min.x && p.y >= self.min.y && p.x <= self.max.x && p.y <= self.max.y
-    }
-
-    /// Centre point.
-    pub fn center(&self) -> Vec2 {
-        (self.min + self.max) * 0.5
-    }
-}
-
 /// A validated map, ready to sample episodes from.
 #[derive(Clone, Debug)]
 pub struct GoalMap {
@@ -290,17 +262,10 @@ pub struct GoalMap {
     pub reachable: Vec<bool>,
 }
 
-/// Grid cell size used to check reachability and plan the expert's paths, metres.
-pub const GRID_CELL: f64 = 0.05;
-
 /// Most cells the occupancy grid of a map may have (50 MB of flags; 125,000 m², e.g. a
 /// 350 m square, at [`GRID_CELL`]): a larger map is refused at load instead of
 /// exhausting memory or overflowing the cell count.
 pub const MAX_GRID_CELLS: f64 = 5e7;
-
-/// Largest `|x|`, `|y|` of any point of a map (bounds, and so everything inside them),
-/// metres: far beyond any room, small enough that 0.05 m still counts in an `f64`.
-pub const MAX_COORDINATE: f64 = 1e6;
 
 /// Most steps of an episode (`robot.time_limit / robot.time_step`).
 pub const MAX_EPISODE_STEPS: f64 = 1e6;
@@ -579,7 +544,7 @@ impl GoalMap {
             | DynamicSpec::Orca {
                 radius, min, max, ..
             } = d
-                && !crate::dynamic::region_has_room(
+                && !crate::free_space::region_has_room(
                     Aabb::from_spec(*min, *max),
                     *radius,
                     bounds,
@@ -614,7 +579,7 @@ impl GoalMap {
                 // radius at most, less the walls and obstacles: more disc area than that
                 // cannot be placed without overlaps.
                 let region = Aabb::from_spec(*min, *max);
-                let free = crate::dynamic::free_area_around(region, *radius, bounds, &polygons);
+                let free = crate::free_space::free_area_around(region, *radius, bounds, &polygons);
                 let need = *count as f64 * std::f64::consts::PI * radius * radius;
                 if need > free {
                     return Err(GoalError::field(

@@ -8,8 +8,8 @@
 //! `value / 255` with `negate: 1`), occupied when `p > occupied_thresh`. Unknown cells are
 //! treated as free. Image row 0 is the top of the map (largest y).
 
+use crate::aabb::Aabb;
 use crate::error::GoalError;
-use crate::map::Aabb;
 use socnav_sim::Vec2;
 use std::path::Path;
 
@@ -225,7 +225,7 @@ impl RosMap {
             || parts.iter().any(|v| !v.is_finite())
             || parts[..2]
                 .iter()
-                .any(|v| v.abs() > crate::map::MAX_COORDINATE)
+                .any(|v| v.abs() > crate::aabb::MAX_COORDINATE)
         {
             return Err(yaml_err(
                 &p,
