@@ -232,34 +232,65 @@ fn read_schema(
 /// Rewrites the model file at `path` in [`MODEL_SCHEMA`], tensors untouched. A file
 /// that does not record its gamma or reward was trained with CrowdNav's 0.9 and, unless
 /// `reward` says otherwise, CrowdNav's reward (true of every model committed here before
-/// the schema; give `reward` for a SARL_f or weighted-sum file). Returns `false` (and
-/// writes nothing) when the file is in the schema already.
+/// the schema). For a SARL_f file give its `reward_model`: its fingerprint is recorded (and
+/// the reward becomes the predictor), so evaluation refuses any other reward model.
+/// Returns `false` (and writes nothing) when the file is in the schema already.
 pub fn upgrade_model_file(
     path: &Path,
     reward: Option<TrainingReward>,
+    reward_model: Option<&Path>,
 ) -> Result<bool, CheckpointError> {
     let mut f = TensorFile::load(path)?;
     if f.metadata.get("schema").map(String::as_str) == Some(MODEL_SCHEMA) {
         return Ok(false);
     }
     let saved = load_saved_model(path, None)?;
+    let refuse = |message: String| CheckpointError::Metadata {
+        path: path.display().to_string(),
+        message,
+    };
+    // The fingerprint of the paired reward model, so that evaluation can check the pairing
+    // (files written before the fingerprint was recorded cannot be checked otherwise).
+    let paired = match reward_model {
+        Some(r) => Some(
+            crate::reward_predictor::RewardPredictor::load_model(r)
+                .map_err(|e| refuse(format!("reward model {}: {e}", r.display())))?
+                .fingerprint(),
+        ),
+        None => None,
+    };
+    let reward_model = match (saved.reward_model, paired) {
+        (Some(recorded), Some(given)) if recorded != given => {
+            return Err(refuse(format!(
+                "the file records reward model {recorded}, the one given is {given}"
+            )));
+        }
+        (recorded, given) => recorded.or(given),
+    };
+    let reward = match reward {
+        None if reward_model.is_some() => Some(TrainingReward::Predictor),
+        r => r,
+    };
     let trained = TrainedWith {
         kinematics: saved.net.encoding().kinematics,
         gamma: saved.gamma.unwrap_or(crate::policy_loader::CROWDNAV_GAMMA),
         reward: match (saved.reward, reward) {
             (Some(recorded), Some(given)) if recorded != given => {
-                return Err(CheckpointError::Metadata {
-                    path: path.display().to_string(),
-                    message: format!(
-                        "the file records reward {recorded:?}, not the {given:?} given"
-                    ),
-                });
+                return Err(refuse(format!(
+                    "the file records reward {recorded:?}, not the {given:?} given"
+                )));
             }
             (Some(r), _) | (None, Some(r)) => r,
             (None, None) => TrainingReward::Crowdnav,
         },
-        reward_model: saved.reward_model,
+        reward_model,
     };
+    if trained.reward_model.is_some() && trained.reward != TrainingReward::Predictor {
+        return Err(refuse(format!(
+            "a reward model was given, but the file was trained on {:?}",
+            trained.reward
+        )));
+    }
     f.metadata.clear();
     write_metadata(&mut f, saved.net.kind(), &trained);
     f.save(path)?;
@@ -432,9 +463,9 @@ mod tests {
         f.save(&path).unwrap();
         let before = load_saved_model(&path, None).unwrap();
         assert_eq!((before.gamma, before.reward.clone()), (None, None));
-        assert!(upgrade_model_file(&path, None).unwrap());
+        assert!(upgrade_model_file(&path, None, None).unwrap());
         assert!(
-            !upgrade_model_file(&path, None).unwrap(),
+            !upgrade_model_file(&path, None, None).unwrap(),
             "already in the schema"
         );
         let after = load_saved_model(&path, Some(NetKind::LstmRl)).unwrap();
