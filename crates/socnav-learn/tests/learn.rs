@@ -179,10 +179,12 @@ fn model_files_keep_their_training_gamma_and_reward_and_refuse_an_invalid_gamma(
     f.save(&path).unwrap();
     let saved = load_saved_model(&path, None).unwrap();
     assert_eq!((saved.gamma, saved.reward), (None, None));
-    let old = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/sarl.safetensors");
+    // The committed models are in the schema (rewritten from that age, tensors untouched).
+    let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/sarl.safetensors");
+    let saved = load_saved_model(&shipped, Some(NetKind::Sarl)).unwrap();
     assert_eq!(
-        load_saved_model(&old, Some(NetKind::Sarl)).unwrap().gamma,
-        None
+        (saved.gamma, saved.reward),
+        (Some(0.9), Some(TrainingReward::Crowdnav))
     );
     for bad in ["1.5", "0", "NaN", "x"] {
         f.metadata.insert("gamma".into(), bad.into());
