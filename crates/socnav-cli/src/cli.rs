@@ -100,40 +100,7 @@ pub enum ExperimentCommand {
     ///   socnav experiment sarl-f --config configs/train/sarl-f-short.toml --output runs/sarl-f   a schedule that fits a few hours
     ///   socnav experiment sarl-f --quick --humans 5,10 --test-episodes 100 --output /tmp/sarl-f
     #[command(verbatim_doc_comment)]
-    SarlF {
-        /// Human counts to train and test at, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "5,10,15,20")]
-        humans: Vec<u32>,
-        /// RL episodes per training (default: the slides' 20,000; with --quick, 500; with
-        /// --config, the file's).
-        #[arg(long)]
-        episodes: Option<usize>,
-        /// Start from the few-minute schedule (CI, smoke runs).
-        #[arg(long, conflicts_with = "config")]
-        quick: bool,
-        /// Start from this training config (imitation, RL schedule, [reward.predictor],
-        /// batch_parts); policy, seed and reward source are set per training.
-        #[arg(long, value_name = "FILE")]
-        config: Option<PathBuf>,
-        /// CrowdNav test cases per evaluation (>= 500 separates the methods; 100 gives
-        /// +/- 0.06 on a success rate near 0.9).
-        #[arg(long, default_value_t = 500)]
-        test_episodes: usize,
-        /// SARL_f's objective order, highest priority first.
-        #[arg(long, value_name = "LIST")]
-        order: Option<String>,
-        /// Methods to train in this call (e.g. `--methods sarl` trains the baselines first;
-        /// the evaluations and the report run once both are trained at every density).
-        #[arg(long, value_delimiter = ',', default_value = "sarl,sarl_f",
-              value_parser = ["sarl", "sarl_f"])]
-        methods: Vec<String>,
-        /// Seed of every training.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Output directory (train/, eval/, plots/, renders/, results.json, report.md).
-        #[arg(long, value_name = "DIR")]
-        output: PathBuf,
-    },
+    SarlF(SarlFArgs),
     /// The effect of the objective order (the slides' future work): SARL_f trained with
     /// every permutation of --objectives at one density, tabulated.
     ///
@@ -145,37 +112,7 @@ pub enum ExperimentCommand {
     /// --methods sarl_f --order A,B,C --output DIR/A-B-C` would, so orders can be trained
     /// in parallel processes that way; a last `experiment orders` call picks them all up.
     #[command(verbatim_doc_comment)]
-    Orders {
-        /// Objectives to permute (1 to 4; 3 give 6 trainings, 4 give 24), comma-separated.
-        #[arg(
-            long,
-            value_delimiter = ',',
-            default_value = "collision,discomfort,goal"
-        )]
-        objectives: Vec<String>,
-        /// Human count.
-        #[arg(long, default_value_t = 5)]
-        humans: u32,
-        /// RL episodes per training (default 10,000; with --quick, 500; with --config, the
-        /// file's).
-        #[arg(long)]
-        episodes: Option<usize>,
-        /// Start from the few-minute schedule.
-        #[arg(long, conflicts_with = "config")]
-        quick: bool,
-        /// Start from this training config (see `experiment sarl-f --config`).
-        #[arg(long, value_name = "FILE")]
-        config: Option<PathBuf>,
-        /// CrowdNav test cases per evaluation.
-        #[arg(long, default_value_t = 500)]
-        test_episodes: usize,
-        /// Seed of every training.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Output directory (one sub-directory per order, results.json, report.md).
-        #[arg(long, value_name = "DIR")]
-        output: PathBuf,
-    },
+    Orders(OrdersArgs),
     /// Supervised learning vs DQN for goal seeking (Khare et al. 2018, III.C): both
     /// controllers on the same maps and seeds, dynamic obstacles re-sampled per episode;
     /// results.json, episodes.csv, report.md, a bar chart with error bars, renders.
@@ -184,6 +121,77 @@ pub enum ExperimentCommand {
     ///   socnav experiment goal-seeking --episodes 1000 --with-expert --output runs/goal
     #[command(verbatim_doc_comment)]
     GoalSeeking(crate::cmd_goal_args::GoalExperimentArgs),
+}
+
+/// `socnav experiment sarl-f` (its help text is on [`ExperimentCommand::SarlF`]).
+#[derive(Debug, Args)]
+pub struct SarlFArgs {
+    /// Human counts to train and test at, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "5,10,15,20")]
+    pub humans: Vec<u32>,
+    /// RL episodes per training (default: the slides' 20,000; with --quick, 500; with
+    /// --config, the file's).
+    #[arg(long)]
+    pub episodes: Option<usize>,
+    /// Start from the few-minute schedule (CI, smoke runs).
+    #[arg(long, conflicts_with = "config")]
+    pub quick: bool,
+    /// Start from this training config (imitation, RL schedule, [reward.predictor],
+    /// batch_parts); policy, seed and reward source are set per training.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// CrowdNav test cases per evaluation (>= 500 separates the methods; 100 gives
+    /// +/- 0.06 on a success rate near 0.9).
+    #[arg(long, default_value_t = 500)]
+    pub test_episodes: usize,
+    /// SARL_f's objective order, highest priority first.
+    #[arg(long, value_name = "LIST")]
+    pub order: Option<String>,
+    /// Methods to train in this call (e.g. `--methods sarl` trains the baselines first;
+    /// the evaluations and the report run once both are trained at every density).
+    #[arg(long, value_delimiter = ',', default_value = "sarl,sarl_f",
+          value_parser = ["sarl", "sarl_f"])]
+    pub methods: Vec<String>,
+    /// Seed of every training.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output directory (train/, eval/, plots/, renders/, results.json, report.md).
+    #[arg(long, value_name = "DIR")]
+    pub output: PathBuf,
+}
+
+/// `socnav experiment orders` (its help text is on [`ExperimentCommand::Orders`]).
+#[derive(Debug, Args)]
+pub struct OrdersArgs {
+    /// Objectives to permute (1 to 4; 3 give 6 trainings, 4 give 24), comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "collision,discomfort,goal"
+    )]
+    pub objectives: Vec<String>,
+    /// Human count.
+    #[arg(long, default_value_t = 5)]
+    pub humans: u32,
+    /// RL episodes per training (default 10,000; with --quick, 500; with --config, the
+    /// file's).
+    #[arg(long)]
+    pub episodes: Option<usize>,
+    /// Start from the few-minute schedule.
+    #[arg(long, conflicts_with = "config")]
+    pub quick: bool,
+    /// Start from this training config (see `experiment sarl-f --config`).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// CrowdNav test cases per evaluation.
+    #[arg(long, default_value_t = 500)]
+    pub test_episodes: usize,
+    /// Seed of every training.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output directory (one sub-directory per order, results.json, report.md).
+    #[arg(long, value_name = "DIR")]
+    pub output: PathBuf,
 }
 
 /// `socnav render` (its help text is on [`Command::Render`]).

@@ -9,7 +9,6 @@ mod cmd_config;
 mod cmd_eval;
 mod cmd_experiment;
 mod cmd_experiment_orders;
-mod cmd_experiment_report;
 mod cmd_goal;
 mod cmd_goal_args;
 mod cmd_goal_bridge;
@@ -27,7 +26,6 @@ mod env_args;
 mod learned;
 mod output_dir;
 mod progress;
-mod run_reuse;
 
 use clap::Parser;
 use cli::{
@@ -73,53 +71,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             output,
         }) => cmd_plot::eval(&dirs, &labels, &output)?,
         Command::Plot(PlotCommand::Probes { dir, output }) => cmd_plot::probes(&dir, output)?,
-        Command::Experiment(ExperimentCommand::SarlF {
-            humans,
-            episodes,
-            quick,
-            config,
-            test_episodes,
-            order,
-            methods,
-            seed,
-            output,
-        }) => {
-            let (base, base_name) =
-                cmd_experiment::base_schedule(quick, config.as_deref(), episodes, 20_000)?;
-            let plan = cmd_experiment::SarlFPlan {
-                humans,
-                base,
-                base_name,
-                test_episodes,
-                order,
-                methods,
-                output,
-                seed,
-            };
-            cmd_experiment::sarl_f(&plan, &invocation())?
+        Command::Experiment(ExperimentCommand::SarlF(args)) => {
+            cmd_experiment::sarl_f(args, &invocation())?
         }
-        Command::Experiment(ExperimentCommand::Orders {
-            objectives,
-            humans,
-            episodes,
-            quick,
-            config,
-            test_episodes,
-            seed,
-            output,
-        }) => {
-            let (base, base_name) =
-                cmd_experiment::base_schedule(quick, config.as_deref(), episodes, 10_000)?;
-            let plan = cmd_experiment_orders::OrdersPlan {
-                objectives,
-                humans,
-                base,
-                base_name,
-                test_episodes,
-                output,
-                seed,
-            };
-            cmd_experiment_orders::orders(&plan, &invocation())?
+        Command::Experiment(ExperimentCommand::Orders(args)) => {
+            cmd_experiment_orders::orders(args, &invocation())?
         }
         Command::Report(args) => cmd_report::run(args)?,
         Command::Experiment(ExperimentCommand::GoalSeeking(args)) => {

@@ -1,5 +1,6 @@
-//! Whether an experiment may reuse (or continue) a training directory: only when the
-//! directory was trained with the very settings the experiment would train with now.
+//! Stage reuse: whether an experiment may reuse (or continue) a training directory, only
+//! when the directory was trained with the very settings the experiment would train with
+//! now, and whether a training is finished ([`trained`]).
 //!
 //! `socnav experiment` resumes whatever a previous call finished. Without this check a
 //! second call with another `--config` (or `--episodes`, seed, order) into the same
@@ -15,20 +16,31 @@
 //! reward is the same run whatever the predictor settings say), so an experiment with a
 //! new predictor setting reuses the SARL runs of another.
 
-use anyhow::{Result, bail};
+use crate::error::{ExperimentError, Result};
+use crate::plan::Method;
 use socnav_learn::TrainConfig;
 use socnav_learn::reward_config::RewardKind;
+use socnav_records::names::run;
 use socnav_sim::EnvConfig;
 use std::path::Path;
 
-/// Fails when `dir` holds a run whose saved settings differ from `config` / `env`; a
+/// The marker file of a finished training.
+pub(crate) const DONE: &str = "done";
+
+/// Whether `dir` holds a finished training of `method`: its model, its `done` marker and,
+/// for SARL_f, its reward model.
+pub fn trained(dir: &Path, method: Method) -> bool {
+    dir.join(run::MODEL).exists()
+        && dir.join(DONE).exists()
+        && (method.reward() != RewardKind::Predictor || dir.join(run::REWARD_MODEL).exists())
+}
+
+/// Fails when `dir` holds a run whose saved settings differ from `config` / `env`
+/// ([`ExperimentError::SettingsDiffer`], naming every differing field with both values); a
 /// directory without saved settings (nothing trained yet) passes.
 pub fn check_same_settings(dir: &Path, config: &TrainConfig, env: &EnvConfig) -> Result<()> {
-    let mut diffs = Vec::new();
-    let (config_path, env_path) = (
-        dir.join(socnav_records::names::run::CONFIG_TOML),
-        dir.join(socnav_records::names::run::ENV_TOML),
-    );
+    let mut differences = Vec::new();
+    let (config_path, env_path) = (dir.join(run::CONFIG_TOML), dir.join(run::ENV_TOML));
     if config_path.exists() {
         let saved = TrainConfig::load(&config_path)?;
         // The fields that cannot change the weights take the saved run's values.
@@ -43,33 +55,27 @@ pub fn check_same_settings(dir: &Path, config: &TrainConfig, env: &EnvConfig) ->
             &saved.to_toml_string(),
             &planned.to_toml_string(),
             "",
-            &mut diffs,
+            &mut differences,
         )?;
     }
     if env_path.exists() {
         let saved = EnvConfig::load(&env_path)?.to_toml_string();
-        compare(&saved, &env.to_toml_string(), "env", &mut diffs)?;
+        compare(&saved, &env.to_toml_string(), "env", &mut differences)?;
     }
-    if diffs.is_empty() {
+    if differences.is_empty() {
         return Ok(());
     }
-    let shown: Vec<&str> = diffs.iter().take(6).map(String::as_str).collect();
-    bail!(
-        "{} was trained with other settings than this call asks for ({}{}); \
-         use another --output, or delete that directory to train it again",
-        dir.display(),
-        shown.join("; "),
-        if diffs.len() > shown.len() {
-            format!("; and {} more", diffs.len() - shown.len())
-        } else {
-            String::new()
-        }
-    )
+    Err(ExperimentError::SettingsDiffer {
+        dir: dir.to_path_buf(),
+        differences,
+    })
 }
 
 fn compare(saved: &str, planned: &str, prefix: &str, diffs: &mut Vec<String>) -> Result<()> {
     let parse = |text: &str| -> Result<toml::Value> {
-        toml::from_str(text).map_err(|e| anyhow::anyhow!("settings do not parse back: {e}"))
+        toml::from_str(text).map_err(|e| ExperimentError::Unparsable {
+            message: e.to_string(),
+        })
     };
     differences(&parse(saved)?, &parse(planned)?, prefix, diffs);
     Ok(())
@@ -116,16 +122,8 @@ mod tests {
 
     fn saved_run(name: &str, config: &TrainConfig, env: &EnvConfig) -> std::path::PathBuf {
         let dir = scratch(name);
-        std::fs::write(
-            dir.join(socnav_records::names::run::CONFIG_TOML),
-            config.to_toml_string(),
-        )
-        .unwrap();
-        std::fs::write(
-            dir.join(socnav_records::names::run::ENV_TOML),
-            env.to_toml_string(),
-        )
-        .unwrap();
+        std::fs::write(dir.join(run::CONFIG_TOML), config.to_toml_string()).unwrap();
+        std::fs::write(dir.join(run::ENV_TOML), env.to_toml_string()).unwrap();
         dir
     }
 
@@ -188,15 +186,10 @@ mod tests {
     fn a_field_missing_from_an_older_run_counts_as_its_default() {
         let (config, env) = (TrainConfig::default(), EnvConfig::default());
         let dir = saved_run("older", &config, &env);
-        let text =
-            std::fs::read_to_string(dir.join(socnav_records::names::run::CONFIG_TOML)).unwrap();
+        let text = std::fs::read_to_string(dir.join(run::CONFIG_TOML)).unwrap();
         let key = "normalisation = \"anchored\"\n";
         assert!(text.contains(key), "{text}");
-        std::fs::write(
-            dir.join(socnav_records::names::run::CONFIG_TOML),
-            text.replace(key, ""),
-        )
-        .unwrap();
+        std::fs::write(dir.join(run::CONFIG_TOML), text.replace(key, "")).unwrap();
         check_same_settings(&dir, &config, &env).unwrap();
     }
 }
