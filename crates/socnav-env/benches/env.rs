@@ -1,8 +1,10 @@
 //! Criterion benches of the environments, side by side with the simulator's own step
 //! (`socnav-sim/benches/env_step.rs`, repeated here so both run on the same machine
 //! state): one `CrowdNavEnv` step (Dict and Rotated observations), the 81-action
-//! look-ahead batch, and a `VecEnv` of 16 worlds on 1 and 2 threads, at 5 / 10 / 20
-//! humans on CrowdNav test case 0.
+//! look-ahead batch, and a `VecEnv` of 16 worlds on 1 and 2 threads beside a plain loop
+//! over 16 single envs, at 5 / 10 / 20 humans on CrowdNav test case 0 (the vector env's
+//! worlds run whole episodes with resets, so compare them with the loop, not with the
+//! single step).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use socnav_env::{
@@ -97,6 +99,32 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("vec_env_16");
     g.throughput(Throughput::Elements(16));
     for humans in [5u32, 10, 20] {
+        // The baseline: 16 single envs stepped in a loop, reset by hand as next-step does.
+        let options = CrowdNavOptions {
+            phase: Phase::Test,
+            ..Default::default()
+        };
+        let one = CrowdNavEnv::new(config(humans), options).unwrap();
+        let mut envs: Vec<_> = (0..16)
+            .map(|i| {
+                let mut e = one.clone();
+                e.reset_seeded(Some(socnav_env::world_seed(0, i))).unwrap();
+                e
+            })
+            .collect();
+        let mut obs = vec![0.0; one.obs_len()];
+        g.bench_function(BenchmarkId::new("loop_of_single_envs", humans), |b| {
+            b.iter(|| {
+                for (i, e) in envs.iter_mut().enumerate() {
+                    if e.is_running() {
+                        let a = EnvAction::Discrete(1 + (i * 5) % 80);
+                        black_box(e.step_into(a, &mut obs).unwrap());
+                    } else {
+                        e.reset_seeded_into(None, &mut obs).unwrap();
+                    }
+                }
+            })
+        });
         for threads in [1usize, 2] {
             let options = CrowdNavOptions {
                 phase: Phase::Test,
