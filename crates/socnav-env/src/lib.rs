@@ -20,6 +20,7 @@
 //!   one-step look-ahead ([`Lookahead`]);
 //! - `goal`: [`GoalSeekingEnv`] over `socnav_goal::GoalWorld`;
 //! - `vec_env`: [`VecEnv`], N worlds on threads with Gymnasium's autoreset modes;
+//!   `vec_buffers`: its options, seeds ([`world_seed`]) and buffers ([`VecBuffers`]);
 //!   `vec_lanes`: its per-world buffer lanes and threads;
 //! - `error`: [`EnvError`].
 //!
@@ -49,6 +50,7 @@ pub mod joint_state;
 mod lookahead;
 mod observation;
 mod space;
+mod vec_buffers;
 mod vec_env;
 mod vec_lanes;
 

@@ -19,129 +19,8 @@
 use crate::action::ActionBatch;
 use crate::env::{Env, RewardComponents};
 use crate::error::{EnvError, check_len};
-use serde::{Deserialize, Serialize};
-
-/// When a finished world starts its next episode.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AutoresetMode {
-    /// On the step after the one that ended it (Gymnasium 1.x default, RLlib).
-    #[default]
-    NextStep,
-    /// On the step that ended it, keeping the final observation and info (SB3).
-    SameStep,
-}
-
-/// How a [`VecEnv`] runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct VecEnvOptions {
-    /// Worker threads, `1..=256` (more than the worlds are not used). Default 1.
-    pub threads: usize,
-    /// Autoreset mode. Default [`AutoresetMode::NextStep`].
-    pub autoreset: AutoresetMode,
-}
-
-impl Default for VecEnvOptions {
-    fn default() -> Self {
-        Self {
-            threads: 1,
-            autoreset: AutoresetMode::NextStep,
-        }
-    }
-}
-
-/// The seed of world `i` of a vector env seeded with `seed`: the `(i + 1)`-th output of a
-/// splitmix64 stream started at `seed` (wrapping arithmetic, no overflow).
-pub fn world_seed(seed: u64, i: usize) -> u64 {
-    let mut z = seed.wrapping_add(
-        (i as u64)
-            .wrapping_add(1)
-            .wrapping_mul(0x9e37_79b9_7f4a_7c15),
-    );
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// A vector env's output buffers, owned (see [`VecSlices`] for caller-owned ones).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct VecBuffers {
-    /// `n x obs_len` observations, world-major.
-    pub observations: Vec<f32>,
-    /// `n` scalar rewards.
-    pub rewards: Vec<f64>,
-    /// `n x reward_dim` reward components, world-major.
-    pub reward_vectors: Vec<f64>,
-    /// `n` terminated flags.
-    pub terminated: Vec<bool>,
-    /// `n` truncated flags.
-    pub truncated: Vec<bool>,
-    /// `n x obs_len` final observations (same-step autoreset; valid where `has_final`).
-    pub final_observations: Vec<f32>,
-    /// `n` flags: the world ended an episode on this step and was reset (same-step).
-    pub has_final: Vec<bool>,
-}
-
-impl VecBuffers {
-    /// Buffers sized for `env`.
-    pub fn for_env<E: Env>(env: &VecEnv<E>) -> Self {
-        let (n, w, r) = (env.len(), env.obs_len(), env.reward_dim());
-        Self {
-            observations: vec![0.0; n * w],
-            rewards: vec![0.0; n],
-            reward_vectors: vec![0.0; n * r],
-            terminated: vec![false; n],
-            truncated: vec![false; n],
-            final_observations: vec![0.0; n * w],
-            has_final: vec![false; n],
-        }
-    }
-
-    /// The buffers as slices.
-    pub fn slices(&mut self) -> VecSlices<'_> {
-        VecSlices {
-            observations: &mut self.observations,
-            rewards: &mut self.rewards,
-            reward_vectors: &mut self.reward_vectors,
-            terminated: &mut self.terminated,
-            truncated: &mut self.truncated,
-            final_observations: &mut self.final_observations,
-            has_final: &mut self.has_final,
-        }
-    }
-}
-
-/// A vector env's output buffers, borrowed from the caller (NumPy arrays in a binding);
-/// lengths as in [`VecBuffers`].
-#[derive(Debug)]
-pub struct VecSlices<'a> {
-    /// See [`VecBuffers::observations`].
-    pub observations: &'a mut [f32],
-    /// See [`VecBuffers::rewards`].
-    pub rewards: &'a mut [f64],
-    /// See [`VecBuffers::reward_vectors`].
-    pub reward_vectors: &'a mut [f64],
-    /// See [`VecBuffers::terminated`].
-    pub terminated: &'a mut [bool],
-    /// See [`VecBuffers::truncated`].
-    pub truncated: &'a mut [bool],
-    /// See [`VecBuffers::final_observations`].
-    pub final_observations: &'a mut [f32],
-    /// See [`VecBuffers::has_final`].
-    pub has_final: &'a mut [bool],
-}
-
-/// One world and its bookkeeping.
-#[derive(Clone, Debug)]
-pub(crate) struct Slot<E: Env> {
-    pub(crate) env: E,
-    /// Next-step mode: the last step ended the episode.
-    pub(crate) pending_reset: bool,
-    pub(crate) info: Option<E::Info>,
-    pub(crate) final_info: Option<E::Info>,
-    pub(crate) reset_info: Option<E::ResetInfo>,
-}
+use crate::vec_buffers::Slot;
+pub use crate::vec_buffers::{AutoresetMode, VecBuffers, VecEnvOptions, VecSlices, world_seed};
 
 /// N worlds of one environment, stepped together.
 #[derive(Clone, Debug)]
@@ -285,5 +164,21 @@ impl<E: Env> VecEnv<E> {
     /// [`VecEnv::step_into`] into owned buffers.
     pub fn step(&mut self, actions: ActionBatch<'_>, out: &mut VecBuffers) -> Result<(), EnvError> {
         self.step_into(actions, out.slices())
+    }
+}
+
+impl VecBuffers {
+    /// Buffers sized for `env`.
+    pub fn for_env<E: Env>(env: &VecEnv<E>) -> Self {
+        let (n, w, r) = (env.len(), env.obs_len(), env.reward_dim());
+        Self {
+            observations: vec![0.0; n * w],
+            rewards: vec![0.0; n],
+            reward_vectors: vec![0.0; n * r],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+            final_observations: vec![0.0; n * w],
+            has_final: vec![false; n],
+        }
     }
 }

@@ -7,7 +7,7 @@
 use crate::action::EnvAction;
 use crate::env::{Env, RewardComponents, StepResult};
 use crate::error::EnvError;
-use crate::vec_env::{AutoresetMode, Slot, VecSlices};
+use crate::vec_buffers::{AutoresetMode, Slot, VecSlices};
 
 /// One world's part of the output buffers.
 pub(crate) struct Lane<'a> {

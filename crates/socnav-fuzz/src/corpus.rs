@@ -5,14 +5,12 @@
 //! writers (a checkpoint, a model file, a reward model, predictor state, an episode log, a
 //! demonstration file, rosbridge messages) and a few hand-written ones.
 
+pub use crate::fixtures::{LAB_YAML, lab_pgm, workspace_root};
 use crate::targets::Target;
 use std::path::{Path, PathBuf};
 
 /// Repository files larger than this are not used as seeds.
 pub const MAX_SEED_BYTES: u64 = 2 * 1024 * 1024;
-
-/// `maps/ros/lab.yaml`, also written beside fuzzed maps so `static_map` can name it.
-pub const LAB_YAML: &str = "image: lab.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
 
 /// One seed input.
 #[derive(Clone, Debug)]
@@ -21,29 +19,6 @@ pub struct Seed {
     pub name: String,
     /// The bytes.
     pub bytes: Vec<u8>,
-}
-
-/// The workspace root: `SOCNAV_FUZZ_ROOT` if set, else the folder two levels above this
-/// crate's manifest (where it was built).
-pub fn workspace_root() -> PathBuf {
-    std::env::var_os("SOCNAV_FUZZ_ROOT")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
-}
-
-/// `maps/ros/lab.pgm`, or a small hand-made P5 map (a walled 8 x 6 room) without it.
-pub fn lab_pgm() -> Vec<u8> {
-    std::fs::read(workspace_root().join("maps/ros/lab.pgm")).unwrap_or_else(|_| {
-        let (w, h) = (8usize, 6usize);
-        let mut out = format!("P5\n{w} {h}\n255\n").into_bytes();
-        for y in 0..h {
-            for x in 0..w {
-                let wall = x == 0 || y == 0 || x == w - 1 || y == h - 1;
-                out.push(if wall { 0 } else { 254 });
-            }
-        }
-        out
-    })
 }
 
 /// A repository file as a seed (None when missing or too large).

@@ -9,6 +9,7 @@
 //! input that takes longer than the bound (default 2 s) is a finding.
 
 pub mod corpus;
+pub mod fixtures;
 pub mod harness;
 pub mod mutate;
 pub mod rng;

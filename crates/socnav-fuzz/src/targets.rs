@@ -481,8 +481,8 @@ fn ros_files() {
     if DONE.with(|d| d.replace(true)) {
         return;
     }
-    crate::scratch::write("ros/lab.yaml", crate::corpus::LAB_YAML.as_bytes());
-    crate::scratch::write("ros/lab.pgm", &crate::corpus::lab_pgm());
+    crate::scratch::write("ros/lab.yaml", crate::fixtures::LAB_YAML.as_bytes());
+    crate::scratch::write("ros/lab.pgm", &crate::fixtures::lab_pgm());
 }
 
 fn goal_map_toml(b: &[u8]) -> Parsed {
@@ -514,7 +514,7 @@ fn goal_ros_map_yaml(b: &[u8]) -> Parsed {
 }
 
 fn goal_ros_map_pgm(b: &[u8]) -> Parsed {
-    let path = crate::scratch::write("rospgm/map.yaml", crate::corpus::LAB_YAML.as_bytes());
+    let path = crate::scratch::write("rospgm/map.yaml", crate::fixtures::LAB_YAML.as_bytes());
     crate::scratch::write("rospgm/lab.pgm", b);
     ros_map_used(RosMap::load(&path))
 }

@@ -72,21 +72,7 @@ pub struct Progress {
     pub imitation_epoch: Option<usize>,
 }
 
-/// A checkpoint that cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum CheckpointError {
-    /// The tensor file is unreadable or mismatched.
-    #[error(transparent)]
-    File(#[from] TensorFileError),
-    /// The metadata is missing or malformed.
-    #[error("{path}: bad checkpoint metadata: {message}")]
-    Metadata {
-        /// The file.
-        path: String,
-        /// What is wrong.
-        message: String,
-    },
-}
+pub use crate::checkpoint_error::CheckpointError;
 
 const META_KEY: &str = "socnav_checkpoint";
 

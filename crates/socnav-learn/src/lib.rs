@@ -15,6 +15,7 @@
 //! model file with every check that makes it plan as trained.
 
 pub mod checkpoint;
+mod checkpoint_error;
 pub mod checkpoint_rebuild;
 pub mod learner;
 pub mod memory;
@@ -31,6 +32,7 @@ pub mod rollout;
 pub mod run_guard;
 pub mod state;
 pub mod train_config;
+mod train_config_error;
 pub mod train_error;
 pub mod train_events;
 pub mod train_log;

@@ -19,12 +19,16 @@
 //! or no entry for them) are still read, as before; [`upgrade_model_file`] rewrites one in
 //! the schema without touching its tensors.
 
-use crate::checkpoint::CheckpointError;
+use crate::checkpoint_error::CheckpointError;
 use crate::network::{NetKind, ValueNetwork};
 use serde::{Deserialize, Serialize};
 use socnav_nn::{TensorFile, TensorFileError};
 use socnav_sim::Kinematics;
 use std::path::Path;
+
+/// The discount of a model file that does not record one: every model written before the
+/// discount was recorded was trained with CrowdNav's 0.9.
+pub const CROWDNAV_GAMMA: f64 = 0.9;
 
 /// The schema name a model file records under `schema`.
 pub const MODEL_SCHEMA: &str = "socnav-model/1";
@@ -273,7 +277,7 @@ pub fn upgrade_model_file(
     };
     let trained = TrainedWith {
         kinematics: saved.net.encoding().kinematics,
-        gamma: saved.gamma.unwrap_or(crate::policy_loader::CROWDNAV_GAMMA),
+        gamma: saved.gamma.unwrap_or(CROWDNAV_GAMMA),
         reward: match (saved.reward, reward) {
             (Some(recorded), Some(given)) if recorded != given => {
                 return Err(refuse(format!(

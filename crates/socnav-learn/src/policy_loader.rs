@@ -5,16 +5,15 @@
 //! (a value network needs at least one human). Every front end (the CLI's `eval` and
 //! experiments, the examples, bindings) loads policies here.
 
-use crate::checkpoint::{CheckpointError, TrainingReward, load_saved_model};
+use crate::checkpoint_error::CheckpointError;
+use crate::model_file::{TrainingReward, load_saved_model};
 use crate::reward_predictor::{PredictorReward, RewardPredictor};
 use crate::{CrowdNavReward, NetKind, RewardSource, ValuePolicy, WeightedSum};
 use socnav_sim::EnvConfig;
 use std::path::Path;
 use std::sync::{Arc, RwLock};
 
-/// CrowdNav's discount, the one every model saved before the training gamma was recorded
-/// in its file was trained with.
-pub const CROWDNAV_GAMMA: f64 = 0.9;
+pub use crate::model_file::CROWDNAV_GAMMA;
 
 /// A model that cannot be used as asked.
 #[derive(Debug, thiserror::Error)]

@@ -7,7 +7,7 @@ use crate::network::SarlSizes;
 use crate::reward_calibration::{AnchorLevels, Normalisation, REWARD_CLIP};
 use crate::reward_predictor::FitConfig;
 use crate::reward_source::{CrowdNavReward, RewardSource, WeightedSum};
-use crate::train_config::TrainConfigError;
+use crate::train_config_error::TrainConfigError;
 use serde::{Deserialize, Serialize};
 use socnav_mo::ObjectiveOrder;
 use std::sync::Arc;
@@ -215,8 +215,8 @@ impl RewardConfig {
     }
 
     /// What a model file records of this reward ([`crate::checkpoint::TrainingReward`]).
-    pub fn training_reward(&self) -> crate::checkpoint::TrainingReward {
-        use crate::checkpoint::TrainingReward;
+    pub fn training_reward(&self) -> crate::model_file::TrainingReward {
+        use crate::model_file::TrainingReward;
         match self.source {
             RewardKind::Crowdnav => TrainingReward::Crowdnav,
             RewardKind::Weighted => TrainingReward::Weighted {

@@ -7,47 +7,7 @@ use crate::reward_config::RewardConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// A configuration that cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum TrainConfigError {
-    /// The file could not be read.
-    #[error("cannot read train config {path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The error.
-        source: std::io::Error,
-    },
-    /// Not valid TOML for the schema (unknown key, wrong type).
-    #[error("not a valid train config: {0}")]
-    Parse(String),
-    /// The file is larger than any configuration (1 MiB).
-    #[error("train config {path} is {bytes} bytes; a config file is at most {max} bytes", max = socnav_sim::MAX_CONFIG_BYTES)]
-    TooLarge {
-        /// The file.
-        path: String,
-        /// Its size.
-        bytes: u64,
-    },
-    /// An error inside a named file.
-    #[error("{path}: {inner}")]
-    InFile {
-        /// The file.
-        path: String,
-        /// What is wrong in it.
-        inner: Box<TrainConfigError>,
-    },
-    /// A value out of range.
-    #[error("invalid train config value for `{field}`: {value} (allowed: {allowed})")]
-    OutOfRange {
-        /// Dotted field name.
-        field: String,
-        /// The value.
-        value: String,
-        /// The allowed range.
-        allowed: String,
-    },
-}
+pub use crate::train_config_error::TrainConfigError;
 
 /// The whole training configuration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -3,8 +3,8 @@
 //! module so that the run's parts (records, guard, predictor, stages) depend on it rather
 //! than on the trainer.
 
-use crate::checkpoint::CheckpointError;
-use crate::train_config::TrainConfigError;
+use crate::checkpoint_error::CheckpointError;
+use crate::train_config_error::TrainConfigError;
 use socnav_eval::SuiteError;
 use socnav_nn::TensorFileError;
 use socnav_sim::{ConfigError, ScenarioError};

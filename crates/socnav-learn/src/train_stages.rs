@@ -17,9 +17,7 @@ use crate::train_events::{RowStage, TrainEvent, TrainObserver, TrainRow, TrainSt
 use crate::train_log::Files;
 use crate::train_run::{TRAINING_CASE, TrainRun, store_demo, store_rl_episode};
 use crate::value_policy::ValuePolicy;
-use socnav_eval::report::{write_episodes_csv, write_json};
-use socnav_eval::{EpisodeStats, Metrics, Suite, aggregate, run_suite};
-use socnav_policy::RobotPolicy;
+use socnav_eval::{EvalFiles, Evaluation, Metrics, Policies, Suite, evaluate};
 use socnav_records::names::run;
 use socnav_sim::{CrowdEnv, Phase};
 use std::sync::Arc;
@@ -351,12 +349,14 @@ impl TrainRun {
 
     /// A validation on the `val` cases, logged and written as a `val` row.
     fn validate(&self, s: &mut Session<'_>, episode: usize) -> Result<(), TrainError> {
-        let (m, _) = self.evaluate(
-            &s.learner.net,
-            &s.reward,
-            Phase::Val,
-            self.env.env.val_size as usize,
-        )?;
+        let m = self
+            .evaluate(
+                &s.learner.net,
+                &s.reward,
+                Phase::Val,
+                self.env.env.val_size as usize,
+            )?
+            .metrics;
         s.log(&format!(
             "episode {episode}: validation success {:.3}, collision {:.3}, nav time {:.2}, reward {:.4}",
             m.success_rate, m.collision_rate, m.nav_time, m.discounted_reward
@@ -391,17 +391,15 @@ impl TrainRun {
         if cfg.test_episodes == 0 {
             return Ok(None);
         }
-        let (m, logs) = self.evaluate(&s.learner.net, &s.reward, Phase::Test, cfg.test_episodes)?;
-        let dir = self.dir.join(run::TEST_DIR);
-        std::fs::create_dir_all(&dir).map_err(io("creating test/"))?;
-        write_json(&dir.join(socnav_records::names::eval::METRICS_JSON), &m)
-            .map_err(io("writing test/metrics.json"))?;
-        let stats: Vec<EpisodeStats> = logs
-            .iter()
-            .map(|l| EpisodeStats::of(l, cfg.gamma))
-            .collect();
-        write_episodes_csv(&dir.join(socnav_records::names::eval::EPISODES_CSV), &stats)
-            .map_err(io("writing test/episodes.csv"))?;
+        let evaluation =
+            self.evaluate(&s.learner.net, &s.reward, Phase::Test, cfg.test_episodes)?;
+        evaluation
+            .write_files(&self.dir.join(run::TEST_DIR), EvalFiles::SUMMARY)
+            .map_err(|e| TrainError::Io {
+                what: format!("writing {}", e.path.display()),
+                source: e.source,
+            })?;
+        let m = evaluation.metrics;
         s.log(&format!(
             "test ({} cases): success {:.3}, collision {:.3}, nav time {:.2}, reward {:.4}",
             cfg.test_episodes, m.success_rate, m.collision_rate, m.nav_time, m.discounted_reward
@@ -424,7 +422,7 @@ impl TrainRun {
         reward: &Arc<dyn RewardSource>,
         phase: Phase,
         episodes: usize,
-    ) -> Result<(Metrics, Vec<socnav_sim::EpisodeLog>), TrainError> {
+    ) -> Result<Evaluation, TrainError> {
         let policy = ValuePolicy::new(
             Arc::new(net.clone()),
             reward.clone(),
@@ -437,20 +435,15 @@ impl TrainRun {
             phase,
             episodes,
         };
-        let logs = run_suite(
+        // socnav-eval's one pipeline, on the training's thread count (results do not
+        // depend on it).
+        let policies = Policies::cloned(policy, self.config.gamma);
+        Ok(evaluate(
             &suite,
-            &|| Box::new(policy.clone()) as Box<dyn RobotPolicy>,
-            self.config.batch_parts.max(1),
+            &policies,
+            Some(self.config.batch_parts.max(1)),
             &|_| {},
-        )?;
-        let stats: Vec<EpisodeStats> = logs
-            .iter()
-            .map(|l| EpisodeStats::of(l, self.config.gamma))
-            .collect();
-        Ok((
-            aggregate(&stats, self.env.env.time_limit, self.env.env.time_step),
-            logs,
-        ))
+        )?)
     }
 
     /// Writes `reward_model.safetensors` (predictor runs) and then `model.safetensors`,

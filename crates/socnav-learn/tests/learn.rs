@@ -653,7 +653,7 @@ fn a_checkpoint_rebuild_refuses_a_gapped_log_and_a_model_of_another_policy() {
     std::fs::write(dir.join("train.csv"), gapped).unwrap();
     let e = rebuild(tiny(NetKind::Sarl));
     assert!(
-        e.contains("RL episode \"5\" where episode 4 was expected"),
+        e.contains("RL episode 5 where episode 4 was expected"),
         "{e}"
     );
     std::fs::remove_dir_all(dir).ok();

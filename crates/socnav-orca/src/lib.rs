@@ -12,7 +12,7 @@
 //! Module map:
 //! - [`vector`]: [`Vector2`] and RVO2's scalar helpers;
 //! - `params`: [`AgentParams`], [`AgentState`];
-//! - `obstacle`, `obstacle_tree`: polygons and the obstacle kd-tree;
+//! - `obstacle_vertex`, `obstacle`, `obstacle_tree`: one vertex of a polygon ring, the polygons and the obstacle kd-tree;
 //! - `kdtree`: the agent kd-tree; `neighbors`: sorted neighbour lists;
 //! - `lines`: ORCA half-planes ([`Line`]); `linear_program`: LP 1/2/3;
 //! - `simulator`: [`Simulator`], RVO2's `RVOSimulator`;
@@ -38,6 +38,7 @@ mod lines;
 mod neighbors;
 mod obstacle;
 mod obstacle_tree;
+mod obstacle_vertex;
 mod params;
 mod pref;
 mod simulator;

@@ -9,7 +9,7 @@
 //! and every `vector / scalar` goes through a rounded reciprocal.
 
 use crate::neighbors::NeighborList;
-use crate::obstacle::ObstacleVertex;
+use crate::obstacle_vertex::ObstacleVertex;
 use crate::params::AgentState;
 use crate::vector::{RVO_EPSILON, Vector2, det, sqr};
 

@@ -16,22 +16,8 @@
 use crate::error::OrcaError;
 use crate::neighbors::NeighborList;
 use crate::obstacle_tree::ObstacleTree;
+pub(crate) use crate::obstacle_vertex::ObstacleVertex;
 use crate::vector::{Vector2, left_of};
-
-/// One obstacle vertex, standing for the edge from `point` to `vertices[next].point`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct ObstacleVertex {
-    /// The vertex position.
-    pub point: Vector2,
-    /// Index of the next vertex of the polygon (counter-clockwise).
-    pub next: usize,
-    /// Index of the previous vertex of the polygon.
-    pub prev: usize,
-    /// Unit direction of the original edge leaving this vertex.
-    pub unit_dir: Vector2,
-    /// Whether the polygon is convex at this vertex.
-    pub is_convex: bool,
-}
 
 /// All obstacle vertices of a simulator and, once processed, their kd-tree.
 #[derive(Clone, Debug, Default)]

@@ -14,7 +14,7 @@
 //! when the squared distance to the infinite line is below the range.
 
 use crate::neighbors::{NeighborList, insert_obstacle};
-use crate::obstacle::ObstacleVertex;
+use crate::obstacle_vertex::ObstacleVertex;
 use crate::vector::{RVO_EPSILON, Vector2, det, dist_sq_point_segment, left_of, sqr};
 
 #[derive(Clone, Copy, Debug)]

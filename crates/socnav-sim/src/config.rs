@@ -358,15 +358,7 @@ fn check(
     }
 }
 
-/// The largest length a config may hold, metres: far beyond any scene, small enough that
-/// squared distances and sums of positions stay finite and exact enough in `f32` ORCA.
-pub const MAX_LENGTH: f64 = 1e4;
-/// The largest speed a config may hold, m/s.
-pub const MAX_SPEED: f64 = 100.0;
-/// The largest magnitude of a reward term: episode sums of it stay finite.
-pub const MAX_REWARD: f64 = 1e6;
-/// The largest ORCA time horizon, seconds.
-pub const MAX_HORIZON: f64 = 1e4;
+pub use crate::limits::{MAX_HORIZON, MAX_LENGTH, MAX_REWARD, MAX_SPEED};
 
 /// A length in `[0, MAX_LENGTH]` (`(0, MAX_LENGTH]` when `strict`).
 fn length(v: f64, field: &str, strict: bool) -> Result<(), ConfigError> {

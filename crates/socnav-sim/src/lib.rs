@@ -24,6 +24,7 @@ pub mod env;
 pub mod episode;
 pub mod error;
 pub mod geometry;
+pub mod limits;
 pub mod names;
 pub mod obstacles;
 pub mod outcome;

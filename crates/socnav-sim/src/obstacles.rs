@@ -57,7 +57,7 @@ impl Obstacles {
             if !poly.iter().all(|v| v.is_finite()) {
                 return Err(invalid(i, "a non-finite coordinate", "finite coordinates"));
             }
-            let limit = crate::config::MAX_LENGTH;
+            let limit = crate::limits::MAX_LENGTH;
             if let Some(v) = poly.iter().find(|v| v.x.abs() > limit || v.y.abs() > limit) {
                 return Err(invalid(
                     i,
