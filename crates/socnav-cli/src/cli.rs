@@ -500,6 +500,12 @@ pub struct EvalArgs {
     /// linear the default is 0.9.
     #[arg(long)]
     pub gamma: Option<f64>,
+    /// Order of the humans in a value network's look-ahead (only LSTM-RL depends on it):
+    /// `network` (default: by decreasing distance, as the LSTM-RL paper says and socnav
+    /// trains) or `crowdnav` (the simulator's order, what CrowdNav's code scores; use it to
+    /// evaluate LSTM-RL weights trained by CrowdNav as CrowdNav does).
+    #[arg(long, value_name = "ORDER")]
+    pub lookahead_order: Option<socnav_learn::LookaheadOrder>,
     /// Render the first N episodes as GIFs into DIR/renders/ (case-K.gif).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub render: usize,

@@ -44,17 +44,21 @@ fn policies(args: &EvalArgs, config: &EnvConfig) -> Result<Policies<'static>> {
                 kind.name()
             );
         };
-        let (policy, gamma) = socnav_learn::policy_loader::load_policy(
+        let (mut policy, gamma) = socnav_learn::policy_loader::load_policy(
             path,
             args.reward_model.as_deref(),
             Some(kind),
             config,
             args.gamma,
         )?;
+        policy.lookahead_order = args.lookahead_order.unwrap_or_default();
         return Ok(Policies::cloned(policy, gamma));
     }
     if args.model.is_some() {
         bail!("--model is only used by learned policies (cadrl, lstm_rl, sarl, lm_sarl)");
+    }
+    if args.lookahead_order.is_some() {
+        bail!("--lookahead-order is only used by learned policies (cadrl, lstm_rl, sarl, lm_sarl)");
     }
     let gamma = args
         .gamma

@@ -7,8 +7,8 @@
 //! settings, plugs in stdin/stdout and prints every stop's reason on stderr.
 #![allow(clippy::print_stdout)]
 
-use crate::cmd_goal::{load_map, policy_error};
 use crate::cmd_goal_args::GoalBridgeArgs;
+use crate::goal_common::{load_map, policy_error};
 use anyhow::bail;
 use socnav_goal::bridge_run::{BridgeRunError, loopback_episode, run};
 use socnav_goal::episode_seed;

@@ -5,9 +5,9 @@
 //! of every controller on the first case and `report.md`.
 #![allow(clippy::print_stdout)]
 
-use crate::cmd_goal::{load_map, policy_error, write_text};
 use crate::cmd_goal_args::GoalExperimentArgs;
 use crate::cmd_goal_svg::{distance_bars, outline};
+use crate::goal_common::{load_map, policy_error, write_text};
 use crate::progress::bar;
 use anyhow::Context;
 use socnav_eval::report::write_json;

@@ -5,9 +5,9 @@
 //! tests and batch recording).
 #![allow(clippy::print_stdout)]
 
-use crate::cmd_goal::{layout, load_map};
 use crate::cmd_goal_args::PlayArgs;
 use crate::cmd_goal_game::scene;
+use crate::goal_common::{layout, load_map};
 use anyhow::Context;
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind};
 use ratatui::layout::{Constraint, Layout};

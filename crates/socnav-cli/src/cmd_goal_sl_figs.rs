@@ -3,7 +3,7 @@
 //! `socnav_render::goal_charts::command_chart` from `socnav_goal_learn::train_outputs`'
 //! command pairs (a held-out demonstration, and the run it drives after training).
 
-use crate::cmd_goal::write_text;
+use crate::goal_common::write_text;
 use socnav_goal_learn::train_outputs::CommandPair;
 use socnav_render::goal_charts::command_chart;
 use std::path::Path;

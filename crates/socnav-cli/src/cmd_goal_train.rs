@@ -7,9 +7,9 @@
 //! and writes the files.
 #![allow(clippy::print_stdout)]
 
-use crate::cmd_goal::{expert_params, load_map, write_text};
 use crate::cmd_goal_args::{GoalPolicy, GoalTrainArgs};
 use crate::cmd_goal_sl_figs::write_command_figures;
+use crate::goal_common::{expert_params, load_map, write_text};
 use crate::progress::bar;
 use anyhow::{Context, bail};
 use socnav_eval::report::write_json;

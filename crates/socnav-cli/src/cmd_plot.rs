@@ -20,7 +20,9 @@ pub fn labels(dirs: &[PathBuf], given: &[String]) -> Result<Vec<String>> {
         .enumerate()
         .map(|(i, d)| {
             given.get(i).cloned().unwrap_or_else(|| {
-                let d = if d.ends_with("train.csv") || d.ends_with("metrics.json") {
+                let d = if d.ends_with(socnav_records::names::run::TRAIN_CSV)
+                    || d.ends_with(socnav_records::names::eval::METRICS_JSON)
+                {
                     d.parent().unwrap_or(d)
                 } else {
                     d.as_path()

@@ -23,6 +23,7 @@ mod cmd_render;
 mod cmd_report;
 mod cmd_train;
 mod env_args;
+mod goal_common;
 mod learned;
 mod output_dir;
 mod progress;

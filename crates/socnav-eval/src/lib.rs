@@ -5,13 +5,15 @@
 //! [`worker_threads`] (results never depend on the thread count). Underneath,
 //! [`suite::run_suite`] runs a phase's cases in parallel (deterministically),
 //! [`episode_stats`] turns each episode log into figures, [`metrics::aggregate`] combines
-//! them into the metric set of `spec/metrics.md` with 95 % intervals, and [`report`] writes
-//! `metrics.json`, `episodes.csv`, `episodes.jsonl` and a readable table.
+//! them into the metric set (`docs/file-formats.md`) with 95 % intervals, and [`report`] writes
+//! `metrics.json`, `episodes.csv`, `episodes.jsonl` and a readable table. [`speed`]
+//! measures the simulator's whole episode loop (`socnav bench sim`).
 
 pub mod episode_stats;
 mod evaluation;
 pub mod metrics;
 pub mod report;
+pub mod speed;
 pub mod stats;
 pub mod suite;
 

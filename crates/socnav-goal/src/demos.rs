@@ -180,28 +180,24 @@ pub struct Demos {
 }
 
 /// Appends frames to a demonstration file, line by line (flushed per episode).
-/// [`DemoWriter::create_atomic`] writes through a hidden temporary file (`.NAME.PID.tmp`
-/// beside it) that [`DemoWriter::finish`] renames, so the file appears whole or not at all.
+/// [`DemoWriter::create_atomic`] writes through the records' [`socnav_records::AtomicFile`]
+/// (a hidden `.NAME.PID.tmp` beside it) that [`DemoWriter::finish`] commits, so the file
+/// appears whole or not at all.
 #[derive(Debug)]
 pub struct DemoWriter {
-    out: std::io::BufWriter<std::fs::File>,
+    sink: Sink,
     path: std::path::PathBuf,
-    /// The temporary file while an atomic write is open.
-    temp: Option<std::path::PathBuf>,
 }
 
-/// The hidden temporary file beside `path` an atomic write goes through (the naming of
-/// `socnav_records::atomic::temp_path`, so its clean-up recognises it).
-fn temp_path(path: &Path) -> std::path::PathBuf {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    dir.join(format!(".{name}.{}.tmp", std::process::id()))
+/// Where a [`DemoWriter`] writes.
+#[derive(Debug)]
+enum Sink {
+    /// Straight into the file.
+    Plain(std::io::BufWriter<std::fs::File>),
+    /// Through a temporary file (`None` once committed).
+    Atomic(Option<socnav_records::AtomicFile>),
+    /// Committed: nothing more may be written.
+    Done,
 }
 
 impl DemoWriter {
@@ -209,9 +205,8 @@ impl DemoWriter {
     pub fn create(path: &Path, header: &DemoHeader) -> Result<Self, GoalError> {
         let file = std::fs::File::create(path).map_err(|e| GoalError::io(path, e))?;
         let mut w = Self {
-            out: std::io::BufWriter::new(file),
+            sink: Sink::Plain(std::io::BufWriter::new(file)),
             path: path.to_path_buf(),
-            temp: None,
         };
         w.line(header)?;
         Ok(w)
@@ -220,12 +215,10 @@ impl DemoWriter {
     /// Like [`DemoWriter::create`], but nothing appears at `path` (an older file stays)
     /// until [`DemoWriter::finish`]; dropped unfinished, the temporary file is removed.
     pub fn create_atomic(path: &Path, header: &DemoHeader) -> Result<Self, GoalError> {
-        let temp = temp_path(path);
-        let file = std::fs::File::create(&temp).map_err(|e| GoalError::io(path, e))?;
+        let file = socnav_records::AtomicFile::create(path).map_err(|e| GoalError::io(path, e))?;
         let mut w = Self {
-            out: std::io::BufWriter::new(file),
+            sink: Sink::Atomic(Some(file)),
             path: path.to_path_buf(),
-            temp: Some(temp),
         };
         w.line(header)?;
         Ok(w)
@@ -235,12 +228,24 @@ impl DemoWriter {
     /// calls only flush).
     pub fn finish(&mut self) -> Result<(), GoalError> {
         self.flush()?;
-        if let Some(temp) = self.temp.take() {
-            let io = |e| GoalError::io(&self.path, e);
-            self.out.get_ref().sync_all().map_err(io)?;
-            std::fs::rename(&temp, &self.path).map_err(io)?;
+        if let Sink::Atomic(file) = &mut self.sink
+            && let Some(file) = file.take()
+        {
+            self.sink = Sink::Done;
+            file.commit().map_err(|e| GoalError::io(&self.path, e))?;
         }
         Ok(())
+    }
+
+    fn out(&mut self) -> Result<&mut dyn Write, GoalError> {
+        match &mut self.sink {
+            Sink::Plain(w) => Ok(w),
+            Sink::Atomic(Some(f)) => Ok(f),
+            Sink::Atomic(None) | Sink::Done => Err(GoalError::io(
+                &self.path,
+                std::io::Error::other("the demonstration file is already finished"),
+            )),
+        }
     }
 
     fn line(&mut self, v: &impl Serialize) -> Result<(), GoalError> {
@@ -248,7 +253,8 @@ impl DemoWriter {
             path: self.path.display().to_string(),
             message: e.to_string(),
         })?;
-        writeln!(self.out, "{s}").map_err(|e| GoalError::io(&self.path, e))
+        let path = self.path.clone();
+        writeln!(self.out()?, "{s}").map_err(|e| GoalError::io(&path, e))
     }
 
     /// Appends one frame.
@@ -258,15 +264,11 @@ impl DemoWriter {
 
     /// Flushes to disk.
     pub fn flush(&mut self) -> Result<(), GoalError> {
-        self.out.flush().map_err(|e| GoalError::io(&self.path, e))
-    }
-}
-
-impl Drop for DemoWriter {
-    fn drop(&mut self) {
-        if let Some(temp) = &self.temp {
-            let _ = std::fs::remove_file(temp);
+        if matches!(self.sink, Sink::Done) {
+            return Ok(());
         }
+        let path = self.path.clone();
+        self.out()?.flush().map_err(|e| GoalError::io(&path, e))
     }
 }
 

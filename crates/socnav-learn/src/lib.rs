@@ -12,7 +12,8 @@
 //! [`checkpoint_rebuild`] CrowdNav-style resumption
 //! from a model file when that state is lost, [`run_guard`] the run directory's identity,
 //! writer's lock and temporary-file clean-up, [`policy_loader`] a trained policy from its
-//! model file with every check that makes it plan as trained.
+//! model file with every check that makes it plan as trained, [`speed`] the timings of
+//! `socnav bench policy`.
 
 pub mod checkpoint;
 mod checkpoint_error;
@@ -30,6 +31,7 @@ pub mod reward_predictor;
 pub mod reward_source;
 pub mod rollout;
 pub mod run_guard;
+pub mod speed;
 pub mod state;
 pub mod train_config;
 mod train_config_error;

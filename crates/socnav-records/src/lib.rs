@@ -28,5 +28,5 @@ pub mod names;
 pub mod read;
 pub mod train_csv;
 
-pub use atomic::{is_temp_file_name, remove_temp_files, temp_path, write_atomic};
+pub use atomic::{AtomicFile, is_temp_file_name, remove_temp_files, temp_path, write_atomic};
 pub use read::{open_regular, read_bounded, read_regular, read_regular_text, utf8};

@@ -53,7 +53,8 @@ pub fn read_run(label: &str, dir: &Path) -> Result<RunRecord> {
         )));
     }
     let mut configs = Vec::new();
-    for name in ["config.toml", "env.toml"] {
+    use socnav_records::names::run;
+    for name in [run::CONFIG_TOML, run::ENV_TOML] {
         let p = dir.join(name);
         if p.is_file() {
             let bytes = read_capped(&p, MAX_TEXT_BYTES)?;

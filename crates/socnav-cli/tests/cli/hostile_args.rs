@@ -114,7 +114,33 @@ fn bad_crowd_arguments_and_files_fail_naming_the_flag_or_field() {
                 "--episodes",
                 "1",
             ],
-            "does not record its training discount",
+            "was trained with gamma 0.9, and its look-ahead must discount as in training",
+        ),
+        (
+            vec![
+                "eval",
+                "--policy",
+                "orca",
+                "--lookahead-order",
+                "crowdnav",
+                "--episodes",
+                "1",
+            ],
+            "--lookahead-order is only used by learned policies",
+        ),
+        (
+            vec![
+                "eval",
+                "--policy",
+                "lstm_rl",
+                "--model",
+                &sarl,
+                "--lookahead-order",
+                "sorted",
+                "--episodes",
+                "1",
+            ],
+            "unknown look-ahead order `sorted`",
         ),
         (
             vec![

@@ -1,0 +1,87 @@
+//! What every goal-seeking command shares: command-line names into the libraries' types
+//! (sensor layouts, policy kinds, expert settings), library errors back into the words of
+//! the flags, map loading and atomic text output. Its own module so that the `socnav goal`
+//! dispatch and the subcommands it calls do not import each other.
+
+use crate::cmd_goal_args::{ExpertArgs, GoalPolicy, LayoutName};
+use anyhow::Context;
+use socnav_eval::report::write_atomic;
+use socnav_goal::{ExpertParams, GoalMap, SensorLayout};
+use socnav_goal_learn::{PolicyError, PolicyKind};
+use std::path::Path;
+use std::sync::Arc;
+
+/// The layout of a name.
+pub fn layout(name: LayoutName) -> SensorLayout {
+    match name {
+        LayoutName::Front3 => SensorLayout::front3(),
+        LayoutName::Around6 => SensorLayout::around6(),
+        LayoutName::Fan6 => SensorLayout::fan6(),
+        LayoutName::Fan12 => SensorLayout::fan12(),
+        LayoutName::Ring12 => SensorLayout::ring12(),
+    }
+}
+
+impl From<GoalPolicy> for PolicyKind {
+    fn from(p: GoalPolicy) -> Self {
+        match p {
+            GoalPolicy::Sl => PolicyKind::Sl,
+            GoalPolicy::Dqn => PolicyKind::Dqn,
+            GoalPolicy::Expert => PolicyKind::Expert,
+        }
+    }
+}
+
+/// A controller error in the words of the command line (naming the flags).
+pub(crate) fn policy_error(e: PolicyError) -> anyhow::Error {
+    match e {
+        PolicyError::MissingModel { policy } => {
+            anyhow::anyhow!("--policy {policy} needs --model FILE")
+        }
+        PolicyError::EnsembleOfSlOnly => {
+            anyhow::anyhow!("several --model files make an ensemble of sl models only")
+        }
+        PolicyError::ExpertCannotSense => anyhow::anyhow!(
+            "--policy expert plans on the map and cannot drive from sensors; use sl or dqn"
+        ),
+        PolicyError::Model(e) => e.into(),
+        PolicyError::Member { path, source } => {
+            anyhow::Error::new(source).context(format!("--model {}", path.display()))
+        }
+        PolicyError::Ensemble(e) => anyhow::Error::new(e).context("--model (ensemble)"),
+    }
+}
+
+/// Loads and validates a map.
+pub fn load_map(path: &Path) -> anyhow::Result<Arc<GoalMap>> {
+    Ok(Arc::new(GoalMap::load(path)?))
+}
+
+/// The expert settings of the command line, checked.
+pub(crate) fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
+    let p = ExpertParams {
+        local: a.local_expert,
+        sensed: a.sensed_expert,
+        margin: a.expert_margin,
+        static_gap: a.expert_static_gap,
+        dynamic_gap: a.expert_dynamic_gap,
+        min_speed: a.expert_min_speed,
+        prediction: a.expert_prediction.into(),
+        horizon: a.expert_horizon,
+        dynamic_horizon: a.expert_dynamic_horizon,
+        v_samples: a.expert_samples.0,
+        omega_samples: a.expert_samples.1,
+    };
+    p.validate().map_err(|(field, e)| match field {
+        "v_samples" => anyhow::anyhow!("--expert-samples: v samples {e}"),
+        "omega_samples" => anyhow::anyhow!("--expert-samples: omega samples {e}"),
+        _ => anyhow::anyhow!("--expert-{} {e}", field.replace('_', "-")),
+    })?;
+    Ok(p)
+}
+
+/// Writes `text` to `path` atomically.
+pub(crate) fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
+    write_atomic(path, |o| o.write_all(text.as_bytes()))
+        .with_context(|| format!("writing {}", path.display()))
+}
