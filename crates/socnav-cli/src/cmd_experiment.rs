@@ -4,72 +4,37 @@
 //! and per evaluation, the report on standard output.
 
 use crate::cli::SarlFArgs;
+use crate::train_bar::TrainBar;
 use anyhow::Result;
-use indicatif::{ProgressBar, ProgressStyle};
 use socnav_experiment::{Event, ExperimentObserver, Outcome, SarlFPlan, Schedule};
-use socnav_learn::train_log::Stage as RowStage;
 use socnav_learn::{TrainObserver, TrainRow};
-use std::collections::VecDeque;
 
-/// Draws an experiment on the terminal: the training bar (stage, recent success and
-/// collision rates, speed) and the stage lines.
+/// Draws an experiment on the terminal: the training bar ([`TrainBar`]) and the stage
+/// lines.
 pub struct Terminal {
-    pb: ProgressBar,
-    recent: VecDeque<&'static str>,
+    bar: TrainBar,
 }
 
 impl Default for Terminal {
     fn default() -> Self {
-        Self {
-            pb: ProgressBar::hidden(),
-            recent: VecDeque::new(),
-        }
+        let bar = TrainBar::new();
+        bar.pb
+            .set_draw_target(indicatif::ProgressDrawTarget::hidden());
+        Self { bar }
     }
 }
 
 impl TrainObserver for Terminal {
     fn stage(&mut self, name: &str, total: usize, done: usize) {
-        self.pb.set_length(total as u64);
-        self.pb.set_position(done as u64);
-        self.pb.set_prefix(name.to_string());
-        self.recent.clear();
+        self.bar.stage(name, total, done);
     }
 
     fn row(&mut self, row: &TrainRow) {
-        match row.stage {
-            RowStage::Il | RowStage::Rl => {
-                if let Some(o) = row.outcome {
-                    self.recent.push_back(o);
-                    if self.recent.len() > 100 {
-                        self.recent.pop_front();
-                    }
-                }
-                let n = self.recent.len().max(1) as f64;
-                let rate = |o: &str| self.recent.iter().filter(|x| **x == o).count() as f64 / n;
-                let eps = row
-                    .epsilon
-                    .map(|e| format!("eps {e:.3} "))
-                    .unwrap_or_default();
-                self.pb.set_message(format!(
-                    "{eps}success {:.2} collision {:.2} (last {}) | {:.0} steps/s",
-                    rate("reach_goal"),
-                    rate("collision"),
-                    self.recent.len(),
-                    row.steps_per_second.unwrap_or(0.0)
-                ));
-                self.pb.set_position(row.episode as u64 + 1);
-            }
-            RowStage::IlEpoch => {
-                self.pb
-                    .set_message(format!("loss {:.5}", row.loss.unwrap_or(0.0)));
-                self.pb.set_position(row.episode as u64 + 1);
-            }
-            _ => {}
-        }
+        self.bar.row(row);
     }
 
     fn log(&mut self, line: &str) {
-        self.pb.println(line);
+        self.bar.log(line);
     }
 }
 
@@ -82,13 +47,7 @@ impl ExperimentObserver for Terminal {
                 dir,
             } => eprintln!("{method} at {humans} humans: trained ({})", dir.display()),
             Event::TrainingStarted { run, .. } => {
-                self.pb = ProgressBar::new(1);
-                if let Ok(style) = ProgressStyle::with_template(
-                    "{prefix:>18} [{bar:30}] {pos}/{len} {elapsed_precise} eta {eta} {msg}",
-                ) {
-                    self.pb.set_style(style.progress_chars("=> "));
-                }
-                self.recent.clear();
+                self.bar = TrainBar::new();
                 eprintln!(
                     "training {} into {} ({} IL episodes, {} RL episodes, seed {})",
                     run.config.policy.name(),
@@ -99,7 +58,7 @@ impl ExperimentObserver for Terminal {
                 );
             }
             Event::TrainingFinished { run, summary } => {
-                self.pb.finish_and_clear();
+                self.bar.pb.finish_and_clear();
                 if let Some(m) = &summary.test {
                     let title = format!("{} | TEST", run.config.policy.name());
                     println!("{}", socnav_eval::report::table(&title, m));

@@ -4,65 +4,13 @@
 use crate::cli::{RewardArg, TrainArgs};
 use crate::env_args;
 use crate::learned;
+use crate::train_bar::TrainBar;
 use anyhow::{Context, Result, bail};
-use indicatif::{ProgressBar, ProgressStyle};
 use socnav_learn::reward_config::RewardKind;
-use socnav_learn::train_log::Stage as RowStage;
-use socnav_learn::{TrainConfig, TrainObserver, TrainRow, TrainRun};
+use socnav_learn::train_config::TrainConfigError;
+use socnav_learn::{TrainConfig, TrainOverrides, TrainRun};
 use socnav_sim::Phase;
-use std::collections::VecDeque;
 use std::path::Path;
-
-struct Bar {
-    pb: ProgressBar,
-    recent: VecDeque<&'static str>,
-}
-
-impl TrainObserver for Bar {
-    fn stage(&mut self, name: &str, total: usize, done: usize) {
-        self.pb.set_length(total as u64);
-        self.pb.set_position(done as u64);
-        self.pb.set_prefix(name.to_string());
-        self.recent.clear();
-    }
-
-    fn row(&mut self, row: &TrainRow) {
-        match row.stage {
-            RowStage::Il | RowStage::Rl => {
-                if let Some(o) = row.outcome {
-                    self.recent.push_back(o);
-                    if self.recent.len() > 100 {
-                        self.recent.pop_front();
-                    }
-                }
-                let n = self.recent.len().max(1) as f64;
-                let rate = |o: &str| self.recent.iter().filter(|x| **x == o).count() as f64 / n;
-                let eps = row
-                    .epsilon
-                    .map(|e| format!("eps {e:.3} "))
-                    .unwrap_or_default();
-                self.pb.set_message(format!(
-                    "{eps}success {:.2} collision {:.2} (last {}) | {:.0} steps/s",
-                    rate("reach_goal"),
-                    rate("collision"),
-                    self.recent.len(),
-                    row.steps_per_second.unwrap_or(0.0)
-                ));
-                self.pb.set_position(row.episode as u64 + 1);
-            }
-            RowStage::IlEpoch => {
-                self.pb
-                    .set_message(format!("loss {:.5}", row.loss.unwrap_or(0.0)));
-                self.pb.set_position(row.episode as u64 + 1);
-            }
-            _ => {}
-        }
-    }
-
-    fn log(&mut self, line: &str) {
-        self.pb.println(line);
-    }
-}
 
 /// The flags `--resume` would ignore: a resumed run trains on its own `config.toml` and
 /// `env.toml`, so any of these given with it is refused rather than silently dropped.
@@ -86,24 +34,26 @@ fn flags_ignored_by_resume(args: &TrainArgs) -> Vec<&'static str> {
         .collect()
 }
 
-/// `--weights` and `--order` only configure their own reward source; given with another
-/// (the flag's or the config's) they would change nothing, so that is refused.
-fn check_reward_flags(args: &TrainArgs, source: RewardKind) -> Result<()> {
-    if args.weights.is_some() && source != RewardKind::Weighted {
-        bail!(
-            "--weights is used by the weighted reward only, and this run trains on {}: \
-             add --reward weighted (or set [reward] source = \"weighted\"), or drop --weights",
-            source.name()
-        );
+/// The library's refusal of an unused `--weights` / `--order` in the words of the flags.
+fn reward_flag_error(e: TrainConfigError) -> anyhow::Error {
+    match e {
+        TrainConfigError::UnusedOverride {
+            field,
+            trains_on: source,
+            needs,
+        } => {
+            let flag = if field == "reward.weights" {
+                "--weights"
+            } else {
+                "--order"
+            };
+            anyhow::anyhow!(
+                "{flag} is used by the {needs} reward only, and this run trains on {source}: \
+                 add --reward {needs} (or set [reward] source = \"{needs}\"), or drop {flag}"
+            )
+        }
+        other => other.into(),
     }
-    if args.order.is_some() && source != RewardKind::Predictor {
-        bail!(
-            "--order is used by the reward predictor only, and this run trains on {}: \
-             add --reward predictor (or set [reward] source = \"predictor\"), or drop --order",
-            source.name()
-        );
-    }
-    Ok(())
 }
 
 /// Runs `socnav train`.
@@ -125,32 +75,19 @@ pub fn run(args: TrainArgs) -> Result<()> {
         (None, true) => TrainConfig::quick(),
         (None, false) => TrainConfig::default(),
     };
-    if let Some(p) = args.policy {
-        config.policy = learned::kind(p);
-    }
-    if let Some(s) = args.seed {
-        config.seed = s;
-    }
-    if let Some(r) = args.reward {
-        config.reward.source = match r {
+    TrainOverrides {
+        policy: args.policy.map(learned::kind),
+        seed: args.seed,
+        reward: args.reward.map(|r| match r {
             RewardArg::Crowdnav => RewardKind::Crowdnav,
             RewardArg::Weighted => RewardKind::Weighted,
             RewardArg::Predictor => RewardKind::Predictor,
-        };
+        }),
+        order: args.order.clone(),
+        weights: args.weights.clone(),
     }
-    if let Some(order) = &args.order {
-        config.reward.order = order
-            .split(',')
-            .map(|s| s.trim().to_string())
-            .filter(|s| !s.is_empty())
-            .collect();
-        config.reward.tolerances.clear();
-    }
-    if let Some(w) = &args.weights {
-        config.reward.weights = w.clone();
-    }
-    check_reward_flags(&args, config.reward.source)?;
-    config.validate()?;
+    .apply(&mut config)
+    .map_err(reward_flag_error)?;
     let env = env_args::resolve(&args.env, Phase::Train)?;
     let dir = &args.output;
     let non_empty = dir.is_dir()
@@ -167,8 +104,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 dir.display()
             );
         }
-        config = resumed_config(dir, args.extend_to)?;
-        return train(resumed_run(dir, config)?, true);
+        return train(existing(dir, args.extend_to)?, true);
     }
     if non_empty {
         if !args.force {
@@ -177,10 +113,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 dir.display()
             );
         }
-        // Never clear a directory another run is writing into.
-        let lock = socnav_learn::run_guard::RunLock::acquire(dir)?;
-        std::fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
-        drop(lock);
+        // Never clears a directory another run is writing into.
+        TrainRun::clear_dir(dir)?;
     }
     train(
         TrainRun {
@@ -192,33 +126,15 @@ pub fn run(args: TrainArgs) -> Result<()> {
     )
 }
 
-/// The run's own config.toml (authoritative when resuming), raised to `extend_to` RL
-/// episodes if given; the trainer saves the extended file once the checkpoint has loaded.
-fn resumed_config(dir: &Path, extend_to: Option<usize>) -> Result<TrainConfig> {
-    let mut config = TrainConfig::load(&dir.join(socnav_records::names::run::CONFIG_TOML))
-        .context("reading the run's config.toml")?;
-    if let Some(n) = extend_to {
-        if n <= config.rl.episodes {
-            bail!(
-                "--extend-to {n}: must be above the run's rl.episodes ({}) in {}",
-                config.rl.episodes,
-                dir.join(socnav_records::names::run::CONFIG_TOML).display()
-            );
-        }
-        config.rl.episodes = n;
-        config.validate()?;
-    }
-    Ok(config)
-}
-
-/// The run in `dir` with `config` and its own env.toml.
-fn resumed_run(dir: &Path, config: TrainConfig) -> Result<TrainRun> {
-    let env = socnav_sim::EnvConfig::load(&dir.join(socnav_records::names::run::ENV_TOML))
-        .context("reading the run's env.toml")?;
-    Ok(TrainRun {
-        dir: dir.to_path_buf(),
-        config,
-        env,
+/// The run in `dir` from its own configs ([`TrainRun::existing`]), `--extend-to` naming
+/// the flag in its errors.
+fn existing(dir: &Path, extend_to: Option<usize>) -> Result<TrainRun> {
+    TrainRun::existing(dir, extend_to).with_context(|| match extend_to {
+        Some(n) => format!("--extend-to {n}"),
+        None => format!(
+            "reading the run's config.toml and env.toml in {}",
+            dir.display()
+        ),
     })
 }
 
@@ -232,8 +148,8 @@ fn resume_from_model(args: &TrainArgs) -> Result<()> {
             dir.display()
         );
     }
-    let run = resumed_run(dir, resumed_config(dir, args.extend_to)?)?;
-    let mut bar = Bar::new();
+    let run = existing(dir, args.extend_to)?;
+    let mut bar = TrainBar::new();
     let summary = run
         .rebuild_checkpoint(args.refill_episodes, &mut bar)
         .with_context(|| format!("rebuilding the checkpoint of {}", dir.display()))?;
@@ -247,24 +163,9 @@ fn resume_from_model(args: &TrainArgs) -> Result<()> {
     train(run, true)
 }
 
-impl Bar {
-    fn new() -> Self {
-        let pb = ProgressBar::new(1);
-        if let Ok(style) = ProgressStyle::with_template(
-            "{prefix:>18} [{bar:30}] {pos}/{len} {elapsed_precise} eta {eta} {msg}",
-        ) {
-            pb.set_style(style.progress_chars("=> "));
-        }
-        Self {
-            pb,
-            recent: VecDeque::new(),
-        }
-    }
-}
-
 /// Trains `run` with a progress bar and prints the summary.
 pub fn train(run: TrainRun, resume: bool) -> Result<()> {
-    let mut bar = Bar::new();
+    let mut bar = TrainBar::new();
     eprintln!(
         "training {} into {} ({} IL episodes, {} RL episodes, seed {})",
         run.config.policy.name(),

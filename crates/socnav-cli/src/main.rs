@@ -27,6 +27,7 @@ mod goal_common;
 mod learned;
 mod output_dir;
 mod progress;
+mod train_bar;
 
 use clap::Parser;
 use cli::{

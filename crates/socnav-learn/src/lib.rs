@@ -46,7 +46,7 @@ pub mod value_policy;
 pub use network::{NetKind, SarlSizes, ValueNetwork};
 pub use reward_source::{CrowdNavReward, RewardSource, WeightedSum};
 pub use state::{StateBatch, StateEncoding};
-pub use train_config::TrainConfig;
+pub use train_config::{TrainConfig, TrainOverrides};
 pub use trainer::{
     ControlFlow, Silent, TrainError, TrainEvent, TrainObserver, TrainRow, TrainRun, TrainStage,
     TrainSummary,

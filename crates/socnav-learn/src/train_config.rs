@@ -9,6 +9,65 @@ use std::path::Path;
 
 pub use crate::train_config_error::TrainConfigError;
 
+/// What a front end may change of a loaded [`TrainConfig`] (the `socnav train` flags, a
+/// Python keyword, a Ray trial's parameters); `None` keeps the file's value.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrainOverrides {
+    /// The value network.
+    pub policy: Option<NetKind>,
+    /// The seed.
+    pub seed: Option<u64>,
+    /// The reward source.
+    pub reward: Option<crate::reward_config::RewardKind>,
+    /// The objective order, comma-separated (`collision,discomfort,goal`); replaces the
+    /// order and clears its tolerances.
+    pub order: Option<String>,
+    /// The weighted-sum weights (`collision=1,discomfort=2,goal=1`).
+    pub weights: Option<String>,
+}
+
+impl TrainOverrides {
+    /// Applies the overrides and validates the result. `--weights` and `--order` configure
+    /// their own reward source only: given with another, they would change nothing, so that
+    /// is refused (naming the source the run trains on).
+    pub fn apply(&self, config: &mut TrainConfig) -> Result<(), TrainConfigError> {
+        use crate::reward_config::RewardKind;
+        if let Some(p) = self.policy {
+            config.policy = p;
+        }
+        if let Some(s) = self.seed {
+            config.seed = s;
+        }
+        if let Some(r) = self.reward {
+            config.reward.source = r;
+        }
+        if let Some(order) = &self.order {
+            config.reward.order = order
+                .split(',')
+                .map(|s| s.trim().to_string())
+                .filter(|s| !s.is_empty())
+                .collect();
+            config.reward.tolerances.clear();
+        }
+        if let Some(w) = &self.weights {
+            config.reward.weights = w.clone();
+        }
+        let source = config.reward.source;
+        let unused = |field: &'static str, needs: RewardKind| TrainConfigError::UnusedOverride {
+            field,
+            trains_on: source.name(),
+            needs: needs.name(),
+        };
+        if self.weights.is_some() && source != RewardKind::Weighted {
+            return Err(unused("reward.weights", RewardKind::Weighted));
+        }
+        if self.order.is_some() && source != RewardKind::Predictor {
+            return Err(unused("reward.order", RewardKind::Predictor));
+        }
+        config.validate()
+    }
+}
+
 /// The whole training configuration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -32,6 +32,20 @@ pub enum TrainConfigError {
         /// What is wrong in it.
         inner: Box<TrainConfigError>,
     },
+    /// An override that the run's reward source would not use (weights without the
+    /// weighted reward, an order without the predictor).
+    #[error(
+        "{field} is used by the {needs} reward only, and this run trains on {trains_on}: set \
+         reward.source = \"{needs}\", or drop {field}"
+    )]
+    UnusedOverride {
+        /// The overridden field (`reward.weights`, `reward.order`).
+        field: &'static str,
+        /// The reward source the run trains on.
+        trains_on: &'static str,
+        /// The source that would use it.
+        needs: &'static str,
+    },
     /// A value out of range.
     #[error("invalid train config value for `{field}`: {value} (allowed: {allowed})")]
     OutOfRange {

@@ -17,7 +17,7 @@ use crate::train_events::{RowStage, TrainRow};
 use crate::value_policy::{Mode, ValuePolicy};
 use socnav_policy::OrcaRobot;
 use socnav_sim::{EnvConfig, Outcome, Phase, ResetOptions};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// The reset of every training episode: the next training case, against the crowd (a
@@ -39,6 +39,45 @@ pub struct TrainRun {
 }
 
 impl TrainRun {
+    /// The run in `dir` as its own `config.toml` and `env.toml` describe it (what a resume
+    /// trains on: flags cannot change a run), with `rl.episodes` raised to `extend_to` if
+    /// given (which must be above it). The trainer saves the extended `config.toml` only
+    /// once the checkpoint has loaded.
+    pub fn existing(dir: &Path, extend_to: Option<usize>) -> Result<TrainRun, TrainError> {
+        use socnav_records::names::run;
+        let config_path = dir.join(run::CONFIG_TOML);
+        let mut config = TrainConfig::load(&config_path)?;
+        if let Some(n) = extend_to {
+            if n <= config.rl.episodes {
+                return Err(TrainError::Resume(format!(
+                    "extending to {n} RL episodes: must be above the run's rl.episodes ({}) in {}",
+                    config.rl.episodes,
+                    config_path.display()
+                )));
+            }
+            config.rl.episodes = n;
+            config.validate()?;
+        }
+        let env = EnvConfig::load(&dir.join(run::ENV_TOML))?;
+        Ok(TrainRun {
+            dir: dir.to_path_buf(),
+            config,
+            env,
+        })
+    }
+
+    /// Empties the run directory `dir` for a new run, refusing while another process holds
+    /// its lock (a directory some run is writing into is never cleared).
+    pub fn clear_dir(dir: &Path) -> Result<(), TrainError> {
+        let lock = crate::run_guard::RunLock::acquire(dir)?;
+        std::fs::remove_dir_all(dir).map_err(|source| TrainError::Io {
+            what: format!("clearing {}", dir.display()),
+            source,
+        })?;
+        drop(lock);
+        Ok(())
+    }
+
     /// The name recorded in checkpoints for the configured reward.
     pub fn reward_name(&self) -> Result<String, TrainError> {
         let r = &self.config.reward;
