@@ -73,7 +73,6 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-
 /// Measures `kinds` at each of `humans`, `repeats` times each (the median is kept; at
 /// least 1), with SARL_f's reward predictor in the look-ahead too if `with_predictor`.
 pub fn bench_policies(
