@@ -47,30 +47,6 @@ pub struct RebuildSummary {
     pub probes: Option<([f64; 4], [f64; 4])>,
 }
 
-/// The rows of a CSV file as (header, rows of fields).
-fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), TrainError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| TrainError::Resume(format!("reading {}: {e}", path.display())))?;
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .ok_or_else(|| TrainError::Resume(format!("{} is empty", path.display())))?
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(str::to_string).collect())
-        .collect();
-    Ok((header, rows))
-}
-
-fn column(header: &[String], name: &str, path: &Path) -> Result<usize, TrainError> {
-    header
-        .iter()
-        .position(|c| c == name)
-        .ok_or_else(|| TrainError::Resume(format!("{} has no `{name}` column", path.display())))
-}
-
 /// What `train.csv` says of the run: IL and RL episodes done (the RL rows must be
 /// episodes 0, 1, ... in order) and the bytes to keep, which end before a final test's row
 /// (the resumed run tests again at its end). Read by the records' one reader.
@@ -98,29 +74,20 @@ fn episodes_done(path: &Path) -> Result<CsvProgress, TrainError> {
     })
 }
 
-/// The cumulative fit steps and the probe rewards of the last row of `predictor.csv`.
+/// The cumulative fit steps and the probe rewards of the last row of `predictor.csv` (read
+/// by the records' one reader).
 fn last_predictor_row(path: &Path) -> Result<(usize, [f64; 4]), TrainError> {
-    let (header, rows) = read_csv(path)?;
-    let last = rows
-        .last()
-        .ok_or_else(|| TrainError::Resume(format!("{} has no fit recorded", path.display())))?;
-    let get = |name: &str| -> Result<String, TrainError> {
-        Ok(last
-            .get(column(&header, name, path)?)
-            .cloned()
-            .unwrap_or_default())
-    };
-    let fit_steps = get("fit_steps")?.parse::<usize>().map_err(|_| {
-        TrainError::Resume(format!(
+    let fits =
+        socnav_records::predictor_csv::read(path).map_err(|e| TrainError::Resume(e.to_string()))?;
+    let last = fits.last().expect("the reader refuses a file without fits");
+    let steps = last.fit_steps;
+    if !(steps.is_finite() && steps >= 0.0 && steps.fract() == 0.0) {
+        return Err(TrainError::Resume(format!(
             "{}: last fit_steps is not a whole number",
             path.display()
-        ))
-    })?;
-    let mut probes = [f64::NAN; 4];
-    for (p, name) in probes.iter_mut().zip(PROBE_NAMES) {
-        *p = get(&format!("probe_{name}"))?.parse().unwrap_or(f64::NAN);
+        )));
     }
-    Ok((fit_steps, probes))
+    Ok((steps as usize, last.probes))
 }
 
 fn file_len(path: &Path) -> Result<u64, TrainError> {

@@ -19,11 +19,11 @@ use std::io::Write;
 use std::path::Path;
 use std::sync::{Arc, RwLock};
 
-/// Header of `predictor.csv`.
-pub const PREDICTOR_CSV_HEADER: &str = "stage,episode,fit_steps,stored_steps,loss,state_accuracy,state_accuracy_balanced,segment_accuracy,probe_success,probe_other,probe_discomfort,probe_collision,shift,scale\n";
+/// Header of `predictor.csv` (the records' schema).
+pub const PREDICTOR_CSV_HEADER: &str = socnav_records::predictor_csv::HEADER;
 
 /// The probe classes, in `predictor.csv` column order.
-pub const PROBE_NAMES: [&str; 4] = ["success", "other", "discomfort", "collision"];
+pub const PROBE_NAMES: [&str; 4] = socnav_records::predictor_csv::PROBES;
 
 /// The predictor, its data, its probes and its log.
 pub struct PredictorRun {

@@ -8,6 +8,7 @@
 //! - [`train_csv`]: the `train.csv` schema (header, [`train_csv::Row`]) and its one reader
 //!   ([`train_csv::read`] -> [`train_csv::TrainLog`]), used by the trainer, plots, reports
 //!   and experiments.
+//! - [`predictor_csv`]: the `predictor.csv` header and its one reader (SARL_f runs).
 //! - [`lines`]: the bounded line reader of the record files (long lines and NUL bytes are
 //!   refused at once).
 //! - [`atomic`]: the one atomic writer (a temporary file in the same folder, synced, then
@@ -25,6 +26,7 @@
 pub mod atomic;
 pub mod lines;
 pub mod names;
+pub mod predictor_csv;
 pub mod read;
 pub mod train_csv;
 

@@ -9,112 +9,36 @@ use crate::chart::{legend, panel, range_of};
 use crate::error::{RenderError, Result};
 use std::path::Path;
 
-/// One fit of the predictor.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Fit {
-    /// RL episode of the fit (0: warm-up).
-    pub episode: f64,
-    /// Probe rewards: success, other, discomfort, collision (NaN when absent).
-    pub probes: [f64; 4],
-    /// Held-out accuracy: state (uniform pairs), state (balanced pairs), segment.
-    pub accuracy: [f64; 3],
-}
+pub use socnav_records::predictor_csv::{Fit, MAX_PREDICTOR_BYTES, PROBES};
 
-/// The probe names, in column order.
-pub const PROBES: [&str; 4] = ["success", "other", "discomfort", "collision"];
-
-/// Largest accepted `predictor.csv`, bytes (a fit is a row of about 100 bytes).
-pub const MAX_PREDICTOR_BYTES: u64 = 256 << 20;
-
-/// Reads `predictor.csv`; columns are found by header name.
+/// Reads `predictor.csv` (the records' one reader, [`socnav_records::predictor_csv`]).
 pub fn read(path: &Path) -> Result<Vec<Fit>> {
-    let bytes = crate::error::read_capped(path, MAX_PREDICTOR_BYTES)?;
-    let name = path.display().to_string();
-    parse(crate::error::text_of(&bytes, &name)?, &name)
+    socnav_records::predictor_csv::read(path).map_err(render_error)
 }
 
 /// Parses the text of `predictor.csv` (`name` is used in errors).
 pub fn parse(text: &str, name: &str) -> Result<Vec<Fit>> {
-    let err = |line: usize, message: String| RenderError::Csv {
-        path: name.to_string(),
-        line,
-        message,
-    };
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .ok_or_else(|| err(1, "empty file (no header)".into()))?;
-    if header.len() > crate::train_csv::MAX_CSV_LINE_BYTES {
-        return Err(err(
-            1,
-            "the header line is too long (not a predictor.csv?)".into(),
-        ));
+    socnav_records::predictor_csv::parse(text, name).map_err(render_error)
+}
+
+fn render_error(e: socnav_records::predictor_csv::PredictorCsvError) -> RenderError {
+    use socnav_records::predictor_csv::PredictorCsvError;
+    match e {
+        PredictorCsvError::Io { path, source } => RenderError::Io {
+            what: "reading",
+            path,
+            cause: source,
+        },
+        PredictorCsvError::Bad {
+            path,
+            line,
+            message,
+        } => RenderError::Csv {
+            path,
+            line,
+            message,
+        },
     }
-    let header: Vec<&str> = header.split(',').collect();
-    let col = |n: &str| {
-        header
-            .iter()
-            .position(|h| *h == n)
-            .ok_or_else(|| err(1, format!("no `{n}` column")))
-    };
-    let episode = col("episode")?;
-    let probe_cols: Vec<usize> = PROBES
-        .iter()
-        .map(|p| col(&format!("probe_{p}")))
-        .collect::<Result<_>>()?;
-    let acc_cols = [
-        col("state_accuracy")?,
-        col("state_accuracy_balanced")?,
-        col("segment_accuracy")?,
-    ];
-    let mut out = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let n = i + 2;
-        if line.trim().is_empty() {
-            continue;
-        }
-        if line.len() > crate::train_csv::MAX_CSV_LINE_BYTES {
-            return Err(err(
-                n,
-                format!(
-                    "the line is longer than {} KiB (not a file this program wrote?)",
-                    crate::train_csv::MAX_CSV_LINE_BYTES >> 10
-                ),
-            ));
-        }
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != header.len() {
-            return Err(err(
-                n,
-                format!("{} fields, the header has {}", f.len(), header.len()),
-            ));
-        }
-        let num = |c: usize| -> Result<f64> {
-            if f[c].is_empty() {
-                return Ok(f64::NAN);
-            }
-            f[c].parse().map_err(|_| {
-                err(
-                    n,
-                    format!("column `{}`: `{}` is not a number", header[c], f[c]),
-                )
-            })
-        };
-        out.push(Fit {
-            episode: num(episode)?,
-            probes: [
-                num(probe_cols[0])?,
-                num(probe_cols[1])?,
-                num(probe_cols[2])?,
-                num(probe_cols[3])?,
-            ],
-            accuracy: [num(acc_cols[0])?, num(acc_cols[1])?, num(acc_cols[2])?],
-        });
-    }
-    if out.is_empty() {
-        return Err(err(2, "no fits recorded yet".into()));
-    }
-    Ok(out)
 }
 
 /// Probe colours: success green, other grey, discomfort orange, collision red.
