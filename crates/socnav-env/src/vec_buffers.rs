@@ -1,4 +1,4 @@
-//! What a [`VecEnv`](crate::VecEnv) is built from and writes into: its options (autoreset
+//! What a [`VecEnv`](crate::VecEnv)(crate::VecEnv) is built from and writes into: its options (autoreset
 //! mode, threads, seed), the per-world seed rule, the preallocated flat output buffers and
 //! their borrowed view, and one world's slot. Shared by the vector env and the lanes that
 //! run it, so neither imports the other.
@@ -17,7 +17,7 @@ pub enum AutoresetMode {
     SameStep,
 }
 
-/// How a [`VecEnv`] runs.
+/// How a [`VecEnv`](crate::VecEnv) runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VecEnvOptions {

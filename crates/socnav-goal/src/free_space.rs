@@ -1,7 +1,7 @@
 //! Free space around the static obstacles, on a lattice: whether a disc fits in a region
-//! ([`region_has_room`], the map loader's check of a dynamic group's box) and how much
-//! area a group can cover ([`free_area_around`]); the dynamic obstacles place their discs
-//! with the same lattice ([`lattice`], [`clear_of_static`]).
+//! (`region_has_room`, the map loader's check of a dynamic group's box) and how much
+//! area a group can cover (`free_area_around`); the dynamic obstacles place their discs
+//! with the same lattice (`lattice`, `clear_of_static`).
 
 use crate::aabb::{Aabb, GRID_CELL};
 use crate::raycast::disc_overlaps_polygon;

@@ -9,7 +9,7 @@
 //! rewards are recomputed with it, then imitation and RL proceed on the predicted reward
 //! with refits every `refit_interval` episodes (see [`crate::predictor_run`]).
 //!
-//! The parts: [`crate::train_run`] defines the run, [`crate::train_stages`] holds the
+//! The parts: `train_run` defines the run, `train_stages` holds the
 //! stages, [`crate::train_events`] what the observer sees and how it stops a run, and
 //! [`crate::train_error`] the error. This module opens (or resumes) a run and calls the
 //! stages in order.
