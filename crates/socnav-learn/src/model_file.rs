@@ -165,6 +165,14 @@ fn fingerprint(s: &str) -> Result<String, String> {
     }
 }
 
+/// A training discount in (0, 1], or the error naming it.
+fn gamma_of(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(g) if g > 0.0 && g <= 1.0 => Ok(g),
+        _ => Err(format!("gamma must be a number in (0, 1], got {s:?}")),
+    }
+}
+
 /// Reads a file in [`MODEL_SCHEMA`].
 fn read_schema(
     f: &TensorFile,
@@ -200,11 +208,7 @@ fn read_schema(
             }
         )));
     }
-    let g = get("gamma")?;
-    let gamma = match g.parse::<f64>() {
-        Ok(v) if v > 0.0 && v <= 1.0 => v,
-        _ => return Err(meta(format!("gamma must be a number in (0, 1], got {g:?}"))),
-    };
+    let gamma = gamma_of(get("gamma")?).map_err(&meta)?;
     let reward = match get("reward")? {
         "crowdnav" => TrainingReward::Crowdnav,
         "weighted" => TrainingReward::Weighted {
@@ -329,11 +333,9 @@ fn read_legacy(
     let gamma = f
         .metadata
         .get("gamma")
-        .map(|s| match s.parse::<f64>() {
-            Ok(g) if g > 0.0 && g <= 1.0 => Ok(g),
-            _ => Err(meta(format!("gamma must be a number in (0, 1], got {s:?}"))),
-        })
-        .transpose()?;
+        .map(|s| gamma_of(s))
+        .transpose()
+        .map_err(meta)?;
     let reward: Option<TrainingReward> = f
         .metadata
         .get("reward")
@@ -343,16 +345,9 @@ fn read_legacy(
     let reward_model = f
         .metadata
         .get("reward_model")
-        .map(|s| {
-            if s.len() == 16 && s.bytes().all(|b| b.is_ascii_hexdigit()) {
-                Ok(s.clone())
-            } else {
-                Err(meta(format!(
-                    "reward_model must be a fingerprint of 16 hex digits, got {s:?}"
-                )))
-            }
-        })
-        .transpose()?;
+        .map(|s| fingerprint(s))
+        .transpose()
+        .map_err(meta)?;
     let mut net = ValueNetwork::new(kind, kinematics, 0);
     f.read_params("", &mut net.params, p)?;
     Ok(SavedModel {

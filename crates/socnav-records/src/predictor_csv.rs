@@ -3,6 +3,7 @@
 //! checkpoint rebuild. Columns are found by header name; an empty field reads as NaN (a
 //! probe class that never occurred).
 
+pub use crate::train_csv::CsvError;
 use std::path::Path;
 
 /// The header line a training run writes (`stage,episode,fit_steps,...`).
@@ -31,39 +32,16 @@ pub struct Fit {
     pub accuracy: [f64; 3],
 }
 
-/// Why a `predictor.csv` could not be read.
-#[derive(Debug, thiserror::Error)]
-pub enum PredictorCsvError {
-    /// The file could not be read, or is larger than [`MAX_PREDICTOR_BYTES`].
-    #[error("reading {path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The underlying error.
-        source: std::io::Error,
-    },
-    /// No header, no fits, a bad line or field.
-    #[error("{path}:{line}: {message}")]
-    Bad {
-        /// The file (or the label given to [`parse`]).
-        path: String,
-        /// 1-based line number (1 = header).
-        line: usize,
-        /// What is wrong, naming the column.
-        message: String,
-    },
-}
-
 /// Reads `predictor.csv` at `path` (a regular file of at most [`MAX_PREDICTOR_BYTES`]).
-pub fn read(path: &Path) -> Result<Vec<Fit>, PredictorCsvError> {
+pub fn read(path: &Path) -> Result<Vec<Fit>, CsvError> {
     let name = path.display().to_string();
-    let io = |source| PredictorCsvError::Io {
+    let io = |source| CsvError::Io {
         path: name.clone(),
         source,
     };
     let bytes = crate::read::read_regular(path, MAX_PREDICTOR_BYTES).map_err(io)?;
     let line_of = |i: usize| bytes[..i].iter().filter(|&&b| b == b'\n').count() + 1;
-    let bad = |line, message: &str| PredictorCsvError::Bad {
+    let bad = |line, message: &str| CsvError::Bad {
         path: name.clone(),
         line,
         message: message.into(),
@@ -80,8 +58,8 @@ pub fn read(path: &Path) -> Result<Vec<Fit>, PredictorCsvError> {
 }
 
 /// Parses the text of a `predictor.csv`; `name` labels errors.
-pub fn parse(text: &str, name: &str) -> Result<Vec<Fit>, PredictorCsvError> {
-    let err = |line: usize, message: String| PredictorCsvError::Bad {
+pub fn parse(text: &str, name: &str) -> Result<Vec<Fit>, CsvError> {
+    let err = |line: usize, message: String| CsvError::Bad {
         path: name.to_string(),
         line,
         message,
@@ -132,7 +110,7 @@ pub fn parse(text: &str, name: &str) -> Result<Vec<Fit>, PredictorCsvError> {
                 format!("{} fields, the header has {}", f.len(), header.len()),
             ));
         }
-        let num = |c: usize| -> Result<f64, PredictorCsvError> {
+        let num = |c: usize| -> Result<f64, CsvError> {
             if f[c].is_empty() {
                 return Ok(f64::NAN);
             }

@@ -16,7 +16,7 @@
 use crate::lines::LineError;
 use std::path::Path;
 
-/// Why a `train.csv` could not be read.
+/// Why a record CSV (`train.csv`, `predictor.csv`) could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum CsvError {
     /// The file could not be opened or read.

@@ -13,32 +13,12 @@ pub use socnav_records::predictor_csv::{Fit, MAX_PREDICTOR_BYTES, PROBES};
 
 /// Reads `predictor.csv` (the records' one reader, [`socnav_records::predictor_csv`]).
 pub fn read(path: &Path) -> Result<Vec<Fit>> {
-    socnav_records::predictor_csv::read(path).map_err(render_error)
+    Ok(socnav_records::predictor_csv::read(path)?)
 }
 
 /// Parses the text of `predictor.csv` (`name` is used in errors).
 pub fn parse(text: &str, name: &str) -> Result<Vec<Fit>> {
-    socnav_records::predictor_csv::parse(text, name).map_err(render_error)
-}
-
-fn render_error(e: socnav_records::predictor_csv::PredictorCsvError) -> RenderError {
-    use socnav_records::predictor_csv::PredictorCsvError;
-    match e {
-        PredictorCsvError::Io { path, source } => RenderError::Io {
-            what: "reading",
-            path,
-            cause: source,
-        },
-        PredictorCsvError::Bad {
-            path,
-            line,
-            message,
-        } => RenderError::Csv {
-            path,
-            line,
-            message,
-        },
-    }
+    Ok(socnav_records::predictor_csv::parse(text, name)?)
 }
 
 /// Probe colours: success green, other grey, discomfort orange, collision red.
