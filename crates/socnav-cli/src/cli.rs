@@ -1,7 +1,12 @@
 //! Command-line definitions (clap). Raw arguments only; `commands::*` turn them into
 //! validated configurations.
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use crate::named_arg::named;
+use clap::{Args, Parser, Subcommand};
+use socnav_learn::reward_config::RewardKind;
+use socnav_learn::robot_policies::RobotPolicyKind;
+use socnav_learn::{LookaheadOrder, NetKind};
+use socnav_sim::{Phase, ScenarioKind};
 use std::path::PathBuf;
 
 /// socnav: socially aware robot navigation — a CrowdNav-compatible crowd simulator,
@@ -310,8 +315,8 @@ pub struct ReportArgs {
 #[derive(Debug, Args)]
 pub struct TrainArgs {
     /// Value network to train (overrides `policy` in the train config).
-    #[arg(long, value_enum)]
-    pub policy: Option<LearnedPolicy>,
+    #[arg(long, value_parser = named::<NetKind>())]
+    pub policy: Option<NetKind>,
     /// Output directory (refused if it exists and is not empty, unless --resume or --force).
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,
@@ -327,8 +332,8 @@ pub struct TrainArgs {
     /// Training reward (overrides `[reward] source`): CrowdNav's scalar, a weighted sum of
     /// the reward vector (--weights), or the learned predictor fitted to --order
     /// (`--policy sarl --reward predictor` trains SARL_f).
-    #[arg(long, value_enum)]
-    pub reward: Option<RewardArg>,
+    #[arg(long, value_parser = named::<RewardKind>())]
+    pub reward: Option<RewardKind>,
     /// Objective order for the predictor, highest priority first, e.g.
     /// `collision,discomfort,goal` (overrides `[reward] order`).
     #[arg(long, value_name = "LIST")]
@@ -366,72 +371,6 @@ pub struct TrainArgs {
     pub force: bool,
 }
 
-/// Training rewards (`socnav train --reward`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum RewardArg {
-    /// CrowdNav's hand-crafted scalar reward (success 1, collision -0.25, discomfort penalty).
-    Crowdnav,
-    /// A fixed weighted sum of the reward vector (--weights).
-    Weighted,
-    /// The learned reward predictor of the priority-based framework (--order).
-    Predictor,
-}
-
-/// Robot policies available to `eval`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-#[value(rename_all = "snake_case")]
-pub enum PolicyName {
-    /// CrowdNav's ORCA robot (RVO2 semantics; see --safety-space).
-    Orca,
-    /// Straight to the goal at v_pref, ignoring humans.
-    Linear,
-    /// CADRL value network (needs --model).
-    Cadrl,
-    /// LSTM-RL value network (needs --model).
-    LstmRl,
-    /// SARL value network (needs --model).
-    Sarl,
-    /// LM-SARL value network (needs --model).
-    LmSarl,
-}
-
-/// Learnable policies (`socnav train`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-#[value(rename_all = "snake_case")]
-pub enum LearnedPolicy {
-    /// CADRL (trains against one human, as in CrowdNav).
-    Cadrl,
-    /// LSTM-RL.
-    LstmRl,
-    /// SARL (attention over humans).
-    Sarl,
-    /// SARL with local maps.
-    LmSarl,
-}
-
-/// Scenario names (as in CrowdNav's config).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-#[value(rename_all = "snake_case")]
-pub enum ScenarioName {
-    /// Humans on a circle, crossing to the opposite side.
-    CircleCrossing,
-    /// Humans crossing a square from side to side.
-    SquareCrossing,
-    /// CrowdNav's mixture of static and moving crowds.
-    Mixed,
-}
-
-/// Case sets.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum PhaseName {
-    /// Training cases (seeds 2000...).
-    Train,
-    /// Validation cases (seeds 0..val_size).
-    Val,
-    /// Test cases (seeds 1000..1000+test_size), CrowdNav's benchmark.
-    Test,
-}
-
 /// Environment selection shared by several commands.
 #[derive(Debug, Args, Clone)]
 pub struct EnvArgs {
@@ -444,8 +383,8 @@ pub struct EnvArgs {
     pub humans: Option<u32>,
     /// Scenario of the evaluated phase (overrides sim.test_sim, or sim.train_val_sim for
     /// train/val).
-    #[arg(long, value_enum)]
-    pub scenario: Option<ScenarioName>,
+    #[arg(long, value_parser = named::<ScenarioKind>())]
+    pub scenario: Option<ScenarioKind>,
     /// Make the robot visible to humans (overrides robot.visible).
     #[arg(long)]
     pub visible_robot: bool,
@@ -457,15 +396,17 @@ pub struct EnvArgs {
 /// `socnav eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Robot policy.
-    #[arg(long, value_enum, default_value = "orca")]
-    pub policy: PolicyName,
+    /// Robot policy: orca (CrowdNav's ORCA robot, see --safety-space), linear (straight to
+    /// the goal) or a value network from --model (cadrl, lstm_rl, sarl, lm_sarl).
+    #[arg(long, value_parser = named::<RobotPolicyKind>(), default_value = "orca")]
+    pub policy: RobotPolicyKind,
     /// Environment.
     #[command(flatten)]
     pub env: EnvArgs,
-    /// Case set.
-    #[arg(long, value_enum, default_value = "test")]
-    pub phase: PhaseName,
+    /// Case set: train (seeds from 2000), val (seeds 0..val_size) or test (seeds
+    /// 1000..1000+test_size, CrowdNav's benchmark).
+    #[arg(long, value_parser = named::<Phase>(), default_value = "test")]
+    pub phase: Phase,
     /// Number of cases, from case 0 (CrowdNav's test set has 500).
     #[arg(long, default_value_t = 500)]
     pub episodes: usize,
@@ -504,8 +445,8 @@ pub struct EvalArgs {
     /// `network` (default: by decreasing distance, as the LSTM-RL paper says and socnav
     /// trains) or `crowdnav` (the simulator's order, what CrowdNav's code scores; use it to
     /// evaluate LSTM-RL weights trained by CrowdNav as CrowdNav does).
-    #[arg(long, value_name = "ORDER")]
-    pub lookahead_order: Option<socnav_learn::LookaheadOrder>,
+    #[arg(long, value_name = "ORDER", value_parser = named::<LookaheadOrder>())]
+    pub lookahead_order: Option<LookaheadOrder>,
     /// Render the first N episodes as GIFs into DIR/renders/ (case-K.gif).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub render: usize,
@@ -554,11 +495,11 @@ pub enum BenchCommand {
         /// Networks to measure, comma-separated.
         #[arg(
             long,
-            value_enum,
+            value_parser = named::<NetKind>(),
             value_delimiter = ',',
             default_value = "sarl,cadrl,lstm_rl,lm_sarl"
         )]
-        policies: Vec<LearnedPolicy>,
+        policies: Vec<NetKind>,
         /// Crowd sizes for action selection.
         #[arg(long, value_delimiter = ',', default_value = "5,10,20")]
         humans: Vec<u32>,

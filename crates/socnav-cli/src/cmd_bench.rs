@@ -38,7 +38,7 @@ pub fn run(humans: &[u32], seconds: f64, json: bool) -> Result<()> {
 
 /// Runs `socnav bench policy`.
 pub fn policy(
-    policies: &[crate::cli::LearnedPolicy],
+    policies: &[socnav_learn::NetKind],
     humans: &[u32],
     repeats: usize,
     json: bool,
@@ -47,8 +47,7 @@ pub fn policy(
     if repeats == 0 {
         bail!("--repeats must be at least 1");
     }
-    let kinds: Vec<_> = policies.iter().map(|&p| crate::learned::kind(p)).collect();
-    let out = socnav_learn::speed::bench_policies(&kinds, humans, repeats, with_predictor)?;
+    let out = socnav_learn::speed::bench_policies(policies, humans, repeats, with_predictor)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());

@@ -1,14 +1,13 @@
 //! `socnav eval`: run a suite with a policy, print the table, write the result files.
 
-use crate::cli::{EvalArgs, PolicyName};
+use crate::cli::EvalArgs;
 use crate::env_args;
-use crate::learned;
 use crate::progress::bar;
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use socnav_eval::report::{table, write_json};
 use socnav_eval::{Policies, Suite};
-use socnav_policy::{LinearRobot, OrcaRobot, RobotPolicy};
+use socnav_learn::robot_policies::{RobotPolicyError, RobotPolicySpec};
 use socnav_sim::EnvConfig;
 use std::time::Instant;
 
@@ -27,51 +26,22 @@ struct RunInfo<'a> {
 }
 
 /// The evaluated policy (one per worker thread) with the discount of the discounted-reward
-/// metric (a learned model's training gamma, see
-/// [`socnav_learn::policy_loader::load_policy`]).
+/// metric, from the flags through [`RobotPolicySpec::policies`]; its field errors are
+/// worded with the flag names.
 fn policies(args: &EvalArgs, config: &EnvConfig) -> Result<Policies<'static>> {
-    if !(args.safety_space.is_finite() && args.safety_space >= 0.0) {
-        bail!(
-            "--safety-space must be a finite number >= 0 metres, got {}",
-            args.safety_space
-        );
-    }
-    if let Some(kind) = learned::eval_kind(args.policy) {
-        let Some(path) = &args.model else {
-            bail!(
-                "--policy {} needs --model FILE (weights from `socnav train`, e.g. models/{}.safetensors)",
-                kind.name(),
-                kind.name()
-            );
-        };
-        let (mut policy, gamma) = socnav_learn::policy_loader::load_policy(
-            path,
-            args.reward_model.as_deref(),
-            Some(kind),
-            config,
-            args.gamma,
-        )?;
-        policy.lookahead_order = args.lookahead_order.unwrap_or_default();
-        return Ok(Policies::cloned(policy, gamma));
-    }
-    if args.model.is_some() {
-        bail!("--model is only used by learned policies (cadrl, lstm_rl, sarl, lm_sarl)");
-    }
-    if args.lookahead_order.is_some() {
-        bail!("--lookahead-order is only used by learned policies (cadrl, lstm_rl, sarl, lm_sarl)");
-    }
-    let gamma = args
-        .gamma
-        .unwrap_or(socnav_learn::policy_loader::CROWDNAV_GAMMA);
-    Ok(match args.policy {
-        PolicyName::Orca => {
-            let (ss, orca, dt) = (args.safety_space, config.orca.clone(), config.env.time_step);
-            Policies::new(gamma, move || {
-                Box::new(OrcaRobot::new(ss, orca.clone(), dt)) as Box<dyn RobotPolicy>
-            })
+    let spec = RobotPolicySpec {
+        kind: args.policy,
+        model: args.model.clone(),
+        reward_model: args.reward_model.clone(),
+        gamma: args.gamma,
+        safety_space: args.safety_space,
+        lookahead_order: args.lookahead_order,
+    };
+    spec.policies(config).map_err(|e| match e {
+        RobotPolicyError::Field { field, message } => {
+            anyhow::anyhow!("--{}: {message}", field.replace('_', "-"))
         }
-        PolicyName::Linear => Policies::cloned(LinearRobot, gamma),
-        _ => unreachable!("learned policies handled above"),
+        other => other.into(),
     })
 }
 
@@ -110,21 +80,10 @@ fn render_episodes(args: &EvalArgs, logs: &[socnav_sim::EpisodeLog]) -> Result<(
 
 /// Runs `socnav eval`.
 pub fn run(args: EvalArgs) -> Result<()> {
-    if let Some(g) = args.gamma
-        && !(g > 0.0 && g <= 1.0)
-    {
-        bail!("--gamma must be in (0, 1], got {g}");
-    }
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    if !(args.safety_space.is_finite() && (0.0..=10.0).contains(&args.safety_space)) {
-        bail!(
-            "--safety-space {}: allowed a number in [0, 10] m",
-            args.safety_space
-        );
-    }
-    let phase = env_args::phase(args.phase);
+    let phase = args.phase;
     let config = env_args::resolve(&args.env, phase)?;
     let policies = policies(&args, &config)?;
     if phase != socnav_sim::Phase::Test && !policies.make().multiagent() {

@@ -1,12 +1,10 @@
 //! `socnav train`: resolve the configs, guard the output directory, run the trainer with a
 //! progress bar.
 
-use crate::cli::{RewardArg, TrainArgs};
+use crate::cli::TrainArgs;
 use crate::env_args;
-use crate::learned;
 use crate::train_bar::TrainBar;
 use anyhow::{Context, Result, bail};
-use socnav_learn::reward_config::RewardKind;
 use socnav_learn::train_config::TrainConfigError;
 use socnav_learn::{TrainConfig, TrainOverrides, TrainRun};
 use socnav_sim::Phase;
@@ -76,13 +74,9 @@ pub fn run(args: TrainArgs) -> Result<()> {
         (None, false) => TrainConfig::default(),
     };
     TrainOverrides {
-        policy: args.policy.map(learned::kind),
+        policy: args.policy,
         seed: args.seed,
-        reward: args.reward.map(|r| match r {
-            RewardArg::Crowdnav => RewardKind::Crowdnav,
-            RewardArg::Weighted => RewardKind::Weighted,
-            RewardArg::Predictor => RewardKind::Predictor,
-        }),
+        reward: args.reward,
         order: args.order.clone(),
         weights: args.weights.clone(),
     }

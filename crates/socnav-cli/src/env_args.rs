@@ -1,25 +1,8 @@
 //! Turning `EnvArgs` (file + flag overrides) into one validated environment configuration.
 
-use crate::cli::{EnvArgs, PhaseName, ScenarioName};
+use crate::cli::EnvArgs;
 use anyhow::{Context, Result};
-use socnav_sim::{EnvConfig, Phase, ScenarioKind};
-
-/// Maps the CLI phase name.
-pub fn phase(p: PhaseName) -> Phase {
-    match p {
-        PhaseName::Train => Phase::Train,
-        PhaseName::Val => Phase::Val,
-        PhaseName::Test => Phase::Test,
-    }
-}
-
-fn scenario(s: ScenarioName) -> ScenarioKind {
-    match s {
-        ScenarioName::CircleCrossing => ScenarioKind::CircleCrossing,
-        ScenarioName::SquareCrossing => ScenarioKind::SquareCrossing,
-        ScenarioName::Mixed => ScenarioKind::Mixed,
-    }
-}
+use socnav_sim::{EnvConfig, Phase};
 
 /// Loads the config file (or CrowdNav's defaults), applies the flags, validates once.
 pub fn resolve(args: &EnvArgs, phase: Phase) -> Result<EnvConfig> {
@@ -32,8 +15,8 @@ pub fn resolve(args: &EnvArgs, phase: Phase) -> Result<EnvConfig> {
     }
     if let Some(s) = args.scenario {
         match phase {
-            Phase::Test => config.sim.test_sim = scenario(s),
-            Phase::Train | Phase::Val => config.sim.train_val_sim = scenario(s),
+            Phase::Test => config.sim.test_sim = s,
+            Phase::Train | Phase::Val => config.sim.train_val_sim = s,
         }
     }
     if args.visible_robot {

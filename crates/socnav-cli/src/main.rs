@@ -24,7 +24,7 @@ mod cmd_report;
 mod cmd_train;
 mod env_args;
 mod goal_common;
-mod learned;
+mod named_arg;
 mod output_dir;
 mod progress;
 mod train_bar;

@@ -212,10 +212,9 @@ impl Evaluation {
 }
 
 /// The metrics of a finished evaluation in `dir` (its `metrics.json`), if there is one that
-/// parses.
+/// parses and checks ([`socnav_records::metrics_json::read`]).
 pub fn read_metrics(dir: &Path) -> Option<Metrics> {
-    let text = std::fs::read_to_string(dir.join(names::METRICS_JSON)).ok()?;
-    serde_json::from_str(&text).ok()
+    socnav_records::metrics_json::read(&dir.join(names::METRICS_JSON)).ok()
 }
 
 #[cfg(test)]
@@ -265,7 +264,8 @@ mod tests {
                 .map(|f| std::fs::read(dir.join(f)).unwrap()),
             );
         }
-        assert_eq!(read_metrics(&root.join("1")).unwrap().episodes, 6);
+        let m = socnav_records::metrics_json::read(&root.join("1").join(names::METRICS_JSON));
+        assert_eq!(m.unwrap().episodes, 6);
         let _ = std::fs::remove_dir_all(&root);
         assert!(files[0] == files[1]);
     }

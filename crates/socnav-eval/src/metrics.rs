@@ -1,74 +1,12 @@
-//! Aggregate metrics of a suite (`spec/metrics.md`), with 95 % intervals, plus CrowdNav's
+//! Aggregate metrics of a suite (the definitions are in `docs/file-formats.md`), with 95 % intervals, plus CrowdNav's
 //! own figures for comparison with published tables.
 
 use crate::episode_stats::EpisodeStats;
 use crate::stats::{mean_ci, ratio_bootstrap, wilson};
-use serde::{Deserialize, Serialize};
 
-/// The metrics of one evaluated suite. Every `*_ci` is a 95 % interval `[low, high]`;
-/// figures without data (e.g. nav time with no success) are `null` in JSON, except
-/// `nav_time`, which is CrowdNav's time limit then (as CrowdNav prints it).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Metrics {
-    /// Episodes evaluated.
-    pub episodes: usize,
-    /// Episodes reaching the goal / episodes.
-    pub success_rate: f64,
-    /// Wilson interval.
-    pub success_rate_ci: [f64; 2],
-    /// Episodes ending in collision / episodes.
-    pub collision_rate: f64,
-    /// Wilson interval.
-    pub collision_rate_ci: [f64; 2],
-    /// Episodes ending at the time limit / episodes.
-    pub timeout_rate: f64,
-    /// Wilson interval.
-    pub timeout_rate_ci: [f64; 2],
-    /// Mean time of successful episodes, seconds (the time limit when none succeeded).
-    pub nav_time: f64,
-    /// Normal interval (`null` when fewer than one success).
-    pub nav_time_ci: Option<[f64; 2]>,
-    /// Mean discounted return (CrowdNav's "total reward").
-    pub discounted_reward: f64,
-    /// Normal interval.
-    pub discounted_reward_ci: [f64; 2],
-    /// Danger steps / all steps.
-    pub discomfort_frequency: f64,
-    /// Cluster-bootstrap interval over episodes.
-    pub discomfort_frequency_ci: Option<[f64; 2]>,
-    /// Mean closest gap over Danger steps, metres.
-    pub min_separation_in_danger: Option<f64>,
-    /// Cluster-bootstrap interval over episodes.
-    pub min_separation_in_danger_ci: Option<[f64; 2]>,
-    /// Mean path length of successful episodes, metres.
-    pub path_length: Option<f64>,
-    /// Normal interval.
-    pub path_length_ci: Option<[f64; 2]>,
-    /// Success weighted by straight / max(path, straight).
-    pub spl: f64,
-    /// Normal interval.
-    pub spl_ci: [f64; 2],
-    /// Mean over episodes of the smallest robot–human gap, metres.
-    pub min_distance: Option<f64>,
-    /// Normal interval.
-    pub min_distance_ci: Option<[f64; 2]>,
-    /// Mean absolute jerk, m/s^3.
-    pub jerk: Option<f64>,
-    /// Normal interval.
-    pub jerk_ci: Option<[f64; 2]>,
-    /// Mean share of time with a human centre within 0.45 m.
-    pub intimate_intrusion: f64,
-    /// Mean share of time with a human centre within 1.2 m.
-    pub personal_intrusion: f64,
-    /// Mean over episodes of the smallest time to collision, seconds.
-    pub min_time_to_collision: Option<f64>,
-    /// Share of humans that never reach their goal, over timed-out episodes only (where
-    /// the humans had the whole time limit).
-    pub humans_stuck: Option<f64>,
-    /// CrowdNav's "frequency of being in danger": Danger steps / (sum of episode times,
-    /// timeouts counted as the time limit, divided by the time step).
-    pub crowdnav_danger_frequency: f64,
-}
+/// The metrics of one evaluated suite: `metrics.json`'s schema, owned by
+/// [`socnav_records::metrics_json`] (which also reads the file back).
+pub use socnav_records::metrics_json::Metrics;
 
 /// Aggregates per-episode figures. `time_limit` and `time_step` reproduce CrowdNav's
 /// conventions.

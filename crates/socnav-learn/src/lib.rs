@@ -30,6 +30,7 @@ pub mod reward_config;
 pub mod reward_predictor;
 pub mod reward_source;
 pub mod rollout;
+pub mod robot_policies;
 pub mod run_guard;
 pub mod speed;
 pub mod state;

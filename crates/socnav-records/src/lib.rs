@@ -9,6 +9,9 @@
 //!   ([`train_csv::read`] -> [`train_csv::TrainLog`]), used by the trainer, plots, reports
 //!   and experiments.
 //! - [`predictor_csv`]: the `predictor.csv` header and its one reader (SARL_f runs).
+//! - [`metrics_json`]: the `metrics.json` schema ([`metrics_json::Metrics`]) and its one
+//!   reader, which checks every value.
+//! - [`json_error`]: the error text of the JSON readers (the JSON path of the bad value).
 //! - [`lines`]: the bounded line reader of the record files (long lines and NUL bytes are
 //!   refused at once).
 //! - [`atomic`]: the one atomic writer (a temporary file in the same folder, synced, then
@@ -24,7 +27,9 @@
 //! ```
 
 pub mod atomic;
+pub mod json_error;
 pub mod lines;
+pub mod metrics_json;
 pub mod names;
 pub mod predictor_csv;
 pub mod read;

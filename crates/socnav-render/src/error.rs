@@ -123,6 +123,29 @@ pub enum RenderError {
     },
 }
 
+impl From<socnav_records::metrics_json::MetricsError> for RenderError {
+    fn from(e: socnav_records::metrics_json::MetricsError) -> Self {
+        use socnav_records::metrics_json::MetricsError as M;
+        match e {
+            M::Io { path, source } => RenderError::Io {
+                what: "reading",
+                path,
+                cause: source,
+            },
+            M::Json { path, message } => RenderError::Json { path, message },
+            M::Field {
+                path,
+                field,
+                message,
+            } => RenderError::JsonField {
+                path,
+                field,
+                message,
+            },
+        }
+    }
+}
+
 impl RenderError {
     /// An I/O error while reading `path`.
     pub fn read(path: &Path) -> impl FnOnce(std::io::Error) -> RenderError + '_ {

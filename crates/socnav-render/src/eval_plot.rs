@@ -6,220 +6,28 @@ use crate::canvas::{Canvas, theme};
 use crate::chart::{nice_ticks, panel};
 use crate::error::{RenderError, Result};
 use crate::text::{Align, text_width};
-use serde::Deserialize;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// The fields of `metrics.json` the plots and reports use (others are ignored).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-pub struct EvalMetrics {
-    /// Episodes evaluated.
-    pub episodes: usize,
-    /// Success rate and Wilson interval.
-    pub success_rate: f64,
-    /// 95 % interval.
-    pub success_rate_ci: [f64; 2],
-    /// Collision rate.
-    pub collision_rate: f64,
-    /// 95 % interval.
-    pub collision_rate_ci: [f64; 2],
-    /// Timeout rate.
-    pub timeout_rate: f64,
-    /// 95 % interval.
-    pub timeout_rate_ci: [f64; 2],
-    /// Mean navigation time of successes, seconds.
-    pub nav_time: f64,
-    /// 95 % interval.
-    #[serde(default)]
-    pub nav_time_ci: Option<[f64; 2]>,
-    /// Mean discounted return.
-    pub discounted_reward: f64,
-    /// 95 % interval.
-    #[serde(default)]
-    pub discounted_reward_ci: Option<[f64; 2]>,
-    /// Danger steps / all steps.
-    pub discomfort_frequency: f64,
-    /// 95 % interval.
-    #[serde(default)]
-    pub discomfort_frequency_ci: Option<[f64; 2]>,
-    /// Mean closest gap in danger, metres.
-    #[serde(default)]
-    pub min_separation_in_danger: Option<f64>,
-    /// Mean path length of successes, metres.
-    #[serde(default)]
-    pub path_length: Option<f64>,
-    /// Success weighted by path length.
-    #[serde(default)]
-    pub spl: Option<f64>,
-    /// Mean absolute jerk.
-    #[serde(default)]
-    pub jerk: Option<f64>,
-}
+/// The metrics of one evaluation (`metrics.json`'s schema, [`socnav_records::metrics_json`]).
+pub use socnav_records::metrics_json::Metrics as EvalMetrics;
+pub use socnav_records::metrics_json::{
+    MAX_METRICS_BYTES, check as check_metrics, find as metrics_path,
+};
 
-/// `DIR/metrics.json`, else `DIR/test/metrics.json` (training runs), else `DIR` itself
-/// when it is a file.
-pub fn metrics_path(dir: &Path) -> Option<PathBuf> {
-    if dir.is_file() {
-        return Some(dir.to_path_buf());
-    }
-    [
-        dir.join(socnav_records::names::eval::METRICS_JSON),
-        dir.join("test")
-            .join(socnav_records::names::eval::METRICS_JSON),
-    ]
-    .into_iter()
-    .find(|p| p.is_file())
-}
-
-/// Largest accepted `metrics.json`, bytes (the file `socnav eval` writes is about 2 KB).
-pub const MAX_METRICS_BYTES: u64 = 16 << 20;
-
-/// Reads a `metrics.json` and checks every value the plots and reports use (see
-/// [`check_metrics`]).
+/// Reads and checks a `metrics.json` ([`socnav_records::metrics_json::read`]).
 pub fn read_metrics(path: &Path) -> Result<EvalMetrics> {
-    use std::io::Read;
-    let file = std::fs::File::open(path).map_err(RenderError::read(path))?;
-    let mut bytes = Vec::new();
-    file.take(MAX_METRICS_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(RenderError::read(path))?;
-    if bytes.len() as u64 > MAX_METRICS_BYTES {
-        return Err(RenderError::Json {
-            path: path.display().to_string(),
-            message: format!(
-                "larger than {} MiB, the most accepted for a metrics file (not a file `socnav eval` wrote?)",
-                MAX_METRICS_BYTES >> 20
-            ),
-        });
-    }
-    parse_metrics(&bytes, &path.display().to_string())
+    socnav_records::metrics_json::read(path).map_err(RenderError::from)
 }
 
 /// Parses and checks the bytes of a `metrics.json`; `name` labels errors. For tests and
 /// fuzzing.
 pub fn parse_metrics(bytes: &[u8], name: &str) -> Result<EvalMetrics> {
-    let json = |message: String| RenderError::Json {
-        path: name.to_string(),
-        message,
-    };
-    if let Some(i) = bytes.iter().position(|&b| b == 0) {
-        return Err(json(format!(
-            "NUL byte at byte {} (a file cut short while being written, or not a text file)",
-            i + 1
-        )));
-    }
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        json(format!(
-            "not UTF-8 text (invalid byte at byte {})",
-            e.valid_up_to() + 1
-        ))
-    })?;
-    let m: EvalMetrics = serde_json::from_str(text)
-        .map_err(|e| json(crate::episodes::json_error(text, &e, "metrics file")))?;
-    check_metrics(&m).map_err(|(field, message)| RenderError::JsonField {
-        path: name.to_string(),
-        field,
-        message,
-    })?;
-    Ok(m)
-}
-
-/// Checks the values of `m`: at least one episode; rates, their intervals and SPL in
-/// [0, 1]; times, lengths and jerk finite and >= 0; the return finite; every interval
-/// `[lo, hi]` with `lo <= hi`. The error is `(field, message)`.
-pub fn check_metrics(m: &EvalMetrics) -> std::result::Result<(), (String, String)> {
-    let bad = |field: &str, v: f64, range: &str| {
-        Err((
-            field.to_string(),
-            format!("`{field}` = {v} is outside its range (must be {range})"),
-        ))
-    };
-    if m.episodes == 0 {
-        return Err((
-            "episodes".into(),
-            "`episodes` = 0: no episodes were evaluated".into(),
-        ));
-    }
-    let unit = |field: &str, v: f64| {
-        if v.is_finite() && (0.0..=1.0).contains(&v) {
-            Ok(())
-        } else {
-            bad(field, v, "in [0, 1]")
-        }
-    };
-    let non_neg = |field: &str, v: f64| {
-        if v.is_finite() && v >= 0.0 {
-            Ok(())
-        } else {
-            bad(field, v, "a finite number >= 0")
-        }
-    };
-    let finite = |field: &str, v: f64| {
-        if v.is_finite() {
-            Ok(())
-        } else {
-            bad(field, v, "a finite number")
-        }
-    };
-    type Check<'a> = &'a dyn Fn(&str, f64) -> std::result::Result<(), (String, String)>;
-    let interval = |field: &str, ci: Option<[f64; 2]>, each: Check| {
-        let Some([lo, hi]) = ci else {
-            return Ok(());
-        };
-        each(&format!("{field}[0]"), lo)?;
-        each(&format!("{field}[1]"), hi)?;
-        if lo > hi {
-            return Err((
-                field.to_string(),
-                format!("`{field}` = [{lo}, {hi}] has its lower end above its upper end"),
-            ));
-        }
-        Ok(())
-    };
-    for (f, v, ci) in [
-        ("success_rate", m.success_rate, m.success_rate_ci),
-        ("collision_rate", m.collision_rate, m.collision_rate_ci),
-        ("timeout_rate", m.timeout_rate, m.timeout_rate_ci),
-    ] {
-        unit(f, v)?;
-        interval(&format!("{f}_ci"), Some(ci), &unit)?;
-    }
-    unit("discomfort_frequency", m.discomfort_frequency)?;
-    interval("discomfort_frequency_ci", m.discomfort_frequency_ci, &unit)?;
-    non_neg("nav_time", m.nav_time)?;
-    interval("nav_time_ci", m.nav_time_ci, &non_neg)?;
-    finite("discounted_reward", m.discounted_reward)?;
-    interval("discounted_reward_ci", m.discounted_reward_ci, &finite)?;
-    for (f, v) in [
-        ("min_separation_in_danger", m.min_separation_in_danger),
-        ("path_length", m.path_length),
-        ("jerk", m.jerk),
-    ] {
-        if let Some(v) = v {
-            non_neg(f, v)?;
-        }
-    }
-    if let Some(v) = m.spl {
-        unit("spl", v)?;
-    }
-    Ok(())
+    socnav_records::metrics_json::parse(bytes, name).map_err(RenderError::from)
 }
 
 /// Reads the metrics of an evaluation (or training) directory.
 pub fn read_dir_metrics(dir: &Path) -> Result<EvalMetrics> {
-    let Some(p) = metrics_path(dir) else {
-        return Err(RenderError::Io {
-            what: "reading",
-            path: dir
-                .join(socnav_records::names::eval::METRICS_JSON)
-                .display()
-                .to_string(),
-            cause: std::io::Error::new(
-                std::io::ErrorKind::NotFound,
-                "no metrics.json (nor test/metrics.json) in this directory",
-            ),
-        });
-    };
-    read_metrics(&p)
+    socnav_records::metrics_json::read_dir(dir).map_err(RenderError::from)
 }
 
 /// One bar: value and optional interval.

@@ -68,7 +68,7 @@ pub fn read_run(label: &str, dir: &Path) -> Result<RunRecord> {
         let text = text_of(&bytes, &run_json.display().to_string())?;
         let v: serde_json::Value = serde_json::from_str(text).map_err(|e| RenderError::Json {
             path: run_json.display().to_string(),
-            message: crate::episodes::json_error(text, &e, "run record"),
+            message: socnav_records::json_error::describe(text, &e, "run record"),
         })?;
         v.get("command").and_then(|c| c.as_array()).map(|a| {
             let words: Vec<String> = a
@@ -177,11 +177,11 @@ pub fn write_report(
                 ci(m.collision_rate, Some(m.collision_rate_ci), 3),
                 ci(m.timeout_rate, Some(m.timeout_rate_ci), 3),
                 ci(m.nav_time, m.nav_time_ci, 2),
-                ci(m.discounted_reward, m.discounted_reward_ci, 3),
+                ci(m.discounted_reward, Some(m.discounted_reward_ci), 3),
                 ci(m.discomfort_frequency, m.discomfort_frequency_ci, 3),
                 opt(m.min_separation_in_danger, 3),
                 opt(m.path_length, 2),
-                opt(m.spl, 3),
+                opt(Some(m.spl), 3),
             );
         }
         let png = out.join("eval.png");

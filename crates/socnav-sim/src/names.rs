@@ -14,8 +14,18 @@ pub struct UnknownName {
     pub allowed: Vec<&'static str>,
 }
 
-/// Implements `FromStr` (error [`UnknownName`]) for an enum with `ALL: [Self; N]` and
-/// `fn name(self) -> &'static str`.
+/// An enum whose values have names: what a front end needs to list the allowed values
+/// (clap's possible values, a Python `Literal`) and parse them. Implemented by
+/// [`impl_from_name!`](crate::impl_from_name).
+pub trait Named: Sized + Copy + std::str::FromStr<Err = UnknownName> + 'static {
+    /// Every value, in the order the allowed names are listed.
+    fn all() -> &'static [Self];
+    /// The value's name.
+    fn name_of(self) -> &'static str;
+}
+
+/// Implements `FromStr` (error [`UnknownName`]) and [`Named`] for an enum with
+/// `ALL: [Self; N]` and `fn name(self) -> &'static str`.
 #[macro_export]
 macro_rules! impl_from_name {
     ($ty:ty, $what:expr) => {
@@ -31,6 +41,14 @@ macro_rules! impl_from_name {
                         got: s.to_string(),
                         allowed: <$ty>::ALL.iter().map(|v| v.name()).collect(),
                     })
+            }
+        }
+        impl $crate::names::Named for $ty {
+            fn all() -> &'static [Self] {
+                &<$ty>::ALL
+            }
+            fn name_of(self) -> &'static str {
+                <$ty>::name(self)
             }
         }
     };

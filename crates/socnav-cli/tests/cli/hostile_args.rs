@@ -100,7 +100,7 @@ fn bad_crowd_arguments_and_files_fail_naming_the_flag_or_field() {
                 "--episodes",
                 "1",
             ],
-            "--safety-space NaN",
+            "--safety-space: NaN: allowed a number in [0, 10] m",
         ),
         (
             vec![
@@ -126,7 +126,7 @@ fn bad_crowd_arguments_and_files_fail_naming_the_flag_or_field() {
                 "--episodes",
                 "1",
             ],
-            "--lookahead-order is only used by learned policies",
+            "--lookahead-order: only used by learned policies",
         ),
         (
             vec![
@@ -140,7 +140,7 @@ fn bad_crowd_arguments_and_files_fail_naming_the_flag_or_field() {
                 "--episodes",
                 "1",
             ],
-            "unknown look-ahead order `sorted`",
+            "invalid value 'sorted' for '--lookahead-order <ORDER>'",
         ),
         (
             vec![

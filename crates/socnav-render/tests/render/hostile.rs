@@ -433,7 +433,9 @@ fn metrics() -> Value {
         "timeout_rate_ci": [0.0, 0.04], "nav_time": 10.5, "nav_time_ci": [10.0, 11.0],
         "discounted_reward": 0.3, "discounted_reward_ci": [0.29, 0.31],
         "discomfort_frequency": 0.01, "discomfort_frequency_ci": [0.005, 0.02],
-        "min_separation_in_danger": 0.15, "path_length": 9.7, "spl": 0.8, "jerk": 1.0})
+        "min_separation_in_danger": 0.15, "path_length": 9.7, "spl": 0.8, "spl_ci": [0.75, 0.85],
+        "jerk": 1.0, "intimate_intrusion": 0.0, "personal_intrusion": 0.02,
+        "crowdnav_danger_frequency": 0.01})
 }
 
 #[test]
