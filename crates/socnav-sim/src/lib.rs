@@ -19,6 +19,7 @@
 
 pub mod agent;
 pub mod config;
+pub mod config_overrides;
 pub mod crowd;
 pub mod env;
 pub mod episode;
