@@ -94,6 +94,21 @@ pub enum ActionKind {
     Continuous,
 }
 
+socnav_sim::impl_from_name!(ActionKind, "action");
+
+impl ActionKind {
+    /// Both action spaces.
+    pub const ALL: [ActionKind; 2] = [ActionKind::Discrete, ActionKind::Continuous];
+
+    /// Lower-case name (`discrete`, `continuous`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ActionKind::Discrete => "discrete",
+            ActionKind::Continuous => "continuous",
+        }
+    }
+}
+
 /// CrowdNav's robot actions for one configuration: the discrete set and the clipping of
 /// continuous commands.
 #[derive(Clone, Debug)]

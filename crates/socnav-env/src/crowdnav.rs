@@ -13,8 +13,10 @@ use crate::env::{Env, StepResult};
 use crate::error::{EnvError, check_len};
 use crate::observation::ObservationLayout;
 use crate::space::Space;
+use socnav_policy::{ActContext, Decision, RobotPolicy};
 use socnav_sim::{
-    CaseId, CrowdEnv, EnvConfig, HumanPlan, Outcome, Phase, ResetOptions, RewardVector, World,
+    Action, CaseId, CrowdEnv, EnvConfig, HumanPlan, NumpyRandom, Outcome, Phase, ResetOptions,
+    RewardVector, World,
 };
 
 /// What a step ended in, in CrowdNav's `info` vocabulary.
@@ -206,12 +208,93 @@ impl CrowdNavEnv {
             .write(world.robot(), world.human_observations(), obs);
     }
 
+    /// What `policy` (a scripted robot or a trained value network) does in the coming
+    /// step, deciding on the humans' plan that the step will use (computed once and shared
+    /// with [`CrowdNavEnv::lookahead`] and the step). Its `reset` is called on every
+    /// decision at time 0 (once per episode when a driver decides once per step). `rng` is the stream an exploring policy draws from.
+    pub fn decide(
+        &mut self,
+        policy: &mut dyn RobotPolicy,
+        rng: &mut NumpyRandom,
+    ) -> Result<Decision, EnvError> {
+        if !self.running {
+            return Err(EnvError::NeedsReset);
+        }
+        if self.env.world().time() == 0.0 {
+            policy.reset(self.env.world());
+        }
+        self.ensure_plan();
+        Ok(policy.act(&mut ActContext {
+            world: self.env.world(),
+            plan: &self.plan,
+            rng,
+        }))
+    }
+
+    /// Steps with a simulator command outside the declared action space (a scripted
+    /// robot's velocity, e.g. ORCA's, in a discrete-action env); otherwise as
+    /// [`Env::step_into`].
+    pub fn step_command_into(
+        &mut self,
+        command: Action,
+        obs: &mut [f32],
+    ) -> Result<CrowdStep, EnvError> {
+        if !self.running {
+            return Err(EnvError::NeedsReset);
+        }
+        check_len("observation", self.layout.len(), obs.len())?;
+        let values = components(command);
+        if !values.iter().all(|v| v.is_finite()) {
+            return Err(EnvError::ActionNotFinite { values });
+        }
+        let holonomic = matches!(command, Action::Holonomic { .. });
+        if holonomic != (self.env.config().robot.kinematics == socnav_sim::Kinematics::Holonomic) {
+            return Err(EnvError::ActionKind {
+                expected: self.env.config().robot.kinematics.name(),
+                got: if holonomic { "holonomic" } else { "unicycle" },
+            });
+        }
+        self.ensure_plan();
+        let t = self.env.world_mut().apply(&self.plan, command);
+        self.plan_fresh = false;
+        let step = crowd_step(&t);
+        self.running = !step.done();
+        self.write_observation(obs);
+        Ok(step)
+    }
+
+    /// The action of the declared space closest in meaning to `command`: its index when
+    /// the space is discrete and `command` is one of its actions, else the continuous
+    /// pair (`None` for a discrete space without it: step it with
+    /// [`CrowdNavEnv::step_command_into`]).
+    pub fn env_action_of(&self, command: Action) -> Option<EnvAction> {
+        match self.options.action {
+            crate::action::ActionKind::Discrete => self
+                .actions
+                .discrete_set()
+                .iter()
+                .position(|a| *a == command)
+                .map(EnvAction::Discrete),
+            crate::action::ActionKind::Continuous => {
+                Some(EnvAction::Continuous(components(command)))
+            }
+        }
+    }
+
     /// Makes sure the plan of the coming step is computed (once per step).
     pub(crate) fn ensure_plan(&mut self) {
         if !self.plan_fresh {
             self.env.world_mut().plan_into(&mut self.plan);
             self.plan_fresh = true;
         }
+    }
+}
+
+/// A command's two numbers: holonomic `(vx, vy)`, unicycle `(v, r)`.
+fn components(command: Action) -> [f64; 2] {
+    match command {
+        Action::Holonomic { vx, vy } => [vx, vy],
+        Action::Unicycle { v, r } => [v, r],
     }
 }
 

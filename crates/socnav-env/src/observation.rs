@@ -30,7 +30,16 @@ pub enum ObservationKind {
     Flat,
 }
 
+socnav_sim::impl_from_name!(ObservationKind, "observation");
+
 impl ObservationKind {
+    /// Every layout.
+    pub const ALL: [ObservationKind; 3] = [
+        ObservationKind::Dict,
+        ObservationKind::Rotated,
+        ObservationKind::Flat,
+    ];
+
     /// Lower-case name.
     pub fn name(self) -> &'static str {
         match self {
