@@ -6,7 +6,6 @@
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal_args::PlayArgs;
-use crate::cmd_goal_game::scene;
 use crate::goal_common::{layout, load_map};
 use anyhow::Context;
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind};
@@ -14,6 +13,7 @@ use ratatui::layout::{Constraint, Layout};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Borders, Paragraph};
 use socnav_goal::game::{Game, GameError, Key, parse_script};
+use socnav_goal::game_scene::scene;
 use std::time::{Duration, Instant};
 
 /// A game error in the words of the command line.

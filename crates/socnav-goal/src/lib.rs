@@ -6,10 +6,10 @@
 //! [`GoalWorld::step`] drives the differential-drive robot and decides the
 //! [`GoalOutcome`]; [`GoalWorld::observe`] casts the [`SensorLayout`]'s rays. The
 //! [`Expert`] writes demonstrations ([`demos`], [`recording`]) without a person; the
-//! [`game`] records a person's. Every driver implements [`GoalController`] (and the
-//! sensor-only ones [`SensingController`]); [`episode`] is the one episode loop, and
-//! [`bridge_driver`] / [`bridge_run`] the runtime that drives a real robot through
-//! rosbridge ([`bridge`]). No learning code here.
+//! [`game`] records a person's (drawn as text by [`game_scene`]). Every driver implements
+//! [`GoalController`] (and the sensor-only ones [`SensingController`]); [`episode`] is the
+//! one episode loop, and [`bridge_driver`] / [`bridge_run`] the runtime that drives a real
+//! robot through rosbridge ([`bridge`]). No learning code here.
 //!
 //! ```
 //! use socnav_goal::{GoalMap, GoalWorld, SensorLayout, Command};
@@ -34,6 +34,7 @@ pub mod error;
 pub mod expert;
 pub mod free_space;
 pub mod game;
+pub mod game_scene;
 pub mod grid;
 pub mod map;
 pub mod raycast;
