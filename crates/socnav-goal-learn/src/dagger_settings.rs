@@ -3,7 +3,8 @@
 //! round, consequence weighting ([`Consequences`]) and members trained together. Every
 //! field is optional, defaulting to the `socnav goal train` flag of the same name
 //! (`dagger_rounds` is `--dagger-rounds`), and the flags override the file. Checked once
-//! by [`DaggerSettings::validate`], whose errors name the field.
+//! by [`DaggerSettings::validate`], whose errors name the field. A front end's flags
+//! over the file are [`DaggerOverrides`].
 
 use crate::consequence::Consequences;
 use crate::dagger::{DaggerConfig, MAX_MEMBERS};
@@ -123,6 +124,75 @@ impl DaggerSettings {
     }
 }
 
+/// Values that override a [`DaggerSettings`] file (a front end's flags): each `Some`
+/// replaces its field, each `true` switches its field on.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DaggerOverrides {
+    /// `dagger_rounds`.
+    pub rounds: Option<usize>,
+    /// `dagger_episodes`.
+    pub episodes: Option<usize>,
+    /// `dagger_members`.
+    pub members: Option<usize>,
+    /// `dagger_solo_rounds`.
+    pub solo_rounds: Option<usize>,
+    /// `dagger_consequence_weight`.
+    pub consequence_weight: Option<f64>,
+    /// `dagger_consequence_hold`.
+    pub consequence_hold: Option<f64>,
+    /// `dagger_consequence_horizon`.
+    pub consequence_horizon: Option<f64>,
+    /// Switches `dagger_keep_best` on.
+    pub keep_best: bool,
+    /// Switches `dagger_consequence_relabel` on.
+    pub consequence_relabel: bool,
+    /// Switches `dagger_consequence_learner` on.
+    pub consequence_learner: bool,
+}
+
+impl DaggerOverrides {
+    /// `d` with these overrides applied (not checked).
+    pub fn apply(&self, d: &mut DaggerSettings) {
+        let set = |field: &mut usize, v: Option<usize>| *field = v.unwrap_or(*field);
+        set(&mut d.dagger_rounds, self.rounds);
+        set(&mut d.dagger_episodes, self.episodes);
+        set(&mut d.dagger_members, self.members);
+        set(&mut d.dagger_solo_rounds, self.solo_rounds);
+        let setf = |field: &mut f64, v: Option<f64>| *field = v.unwrap_or(*field);
+        setf(&mut d.dagger_consequence_weight, self.consequence_weight);
+        setf(&mut d.dagger_consequence_hold, self.consequence_hold);
+        setf(&mut d.dagger_consequence_horizon, self.consequence_horizon);
+        d.dagger_keep_best |= self.keep_best;
+        d.dagger_consequence_relabel |= self.consequence_relabel;
+        d.dagger_consequence_learner |= self.consequence_learner;
+    }
+
+    /// The [`DaggerSettings`] fields these overrides set.
+    pub fn fields(&self) -> Vec<&'static str> {
+        [
+            ("dagger_rounds", self.rounds.is_some()),
+            ("dagger_episodes", self.episodes.is_some()),
+            ("dagger_members", self.members.is_some()),
+            ("dagger_solo_rounds", self.solo_rounds.is_some()),
+            (
+                "dagger_consequence_weight",
+                self.consequence_weight.is_some(),
+            ),
+            ("dagger_consequence_hold", self.consequence_hold.is_some()),
+            (
+                "dagger_consequence_horizon",
+                self.consequence_horizon.is_some(),
+            ),
+            ("dagger_keep_best", self.keep_best),
+            ("dagger_consequence_relabel", self.consequence_relabel),
+            ("dagger_consequence_learner", self.consequence_learner),
+        ]
+        .into_iter()
+        .filter_map(|(f, set)| set.then_some(f))
+        .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -194,5 +264,36 @@ mod tests {
         }
         .to_config(ExpertParams::default());
         assert_eq!(c.consequences.map(|c| c.hold), Some(0.6));
+    }
+
+    #[test]
+    fn overrides_replace_and_switch_on_and_name_their_fields() {
+        let mut d = DaggerSettings {
+            dagger_keep_best: true,
+            dagger_episodes: 7,
+            ..DaggerSettings::default()
+        };
+        let o = DaggerOverrides {
+            rounds: Some(3),
+            consequence_weight: Some(20.0),
+            consequence_learner: true,
+            ..DaggerOverrides::default()
+        };
+        o.apply(&mut d);
+        assert_eq!(
+            (d.dagger_rounds, d.dagger_episodes, d.dagger_keep_best),
+            (3, 7, true)
+        );
+        assert_eq!(d.dagger_consequence_weight, 20.0);
+        assert!(d.dagger_consequence_learner && !d.dagger_consequence_relabel);
+        assert_eq!(
+            o.fields(),
+            [
+                "dagger_rounds",
+                "dagger_consequence_weight",
+                "dagger_consequence_learner"
+            ]
+        );
+        assert!(DaggerOverrides::default().fields().is_empty());
     }
 }

@@ -8,6 +8,12 @@
 //! the trained regressor as a controller in [`sl_controller`]; likewise the DQN's in
 //! [`dqn_config`] and [`dqn_controller`].
 //!
+//! Front ends (the CLI, later Python and ROS) call one function per job: a training run
+//! from request to run directory is [`train_goal`] ([`train_request`] says what it is asked
+//! and reports, [`train_error`] why it refused, [`train_charts`] draws its figures; settings
+//! files are read by [`settings_file`]), the comparison with its files is
+//! [`run_goal_experiment`] ([`experiment_run`]); both write through [`run_files`].
+//!
 //! Networks are `socnav-nn` MLPs trained with [`adam::Adam`]; models are safetensors with
 //! the sensor layout, scales and action set in the metadata.
 
@@ -23,16 +29,23 @@ pub mod dqn_config;
 pub mod dqn_controller;
 pub mod error;
 pub mod experiment;
+pub mod experiment_run;
 pub mod features;
 pub mod model_meta;
 pub mod net;
 pub mod policy;
+pub mod run_files;
+pub mod settings_file;
 pub mod sl;
 pub mod sl_config;
 pub mod sl_controller;
 pub mod sl_ensemble;
 pub mod summary;
+pub mod train_charts;
+pub mod train_error;
 pub mod train_outputs;
+pub mod train_request;
+pub mod train_run;
 
 pub use consequence::Consequences;
 pub use controller::{
@@ -41,16 +54,25 @@ pub use controller::{
 pub use dagger::{
     DaggerConfig, DaggerLog, DaggerRound, dagger, drive_and_label, drive_label_and_weigh,
 };
-pub use dagger_settings::DaggerSettings;
+pub use dagger_settings::{DaggerOverrides, DaggerSettings};
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
 pub use experiment::{Contender, ExperimentResults, run_experiment};
+pub use experiment_run::{ExperimentRequest, ExperimentRunError, run_goal_experiment};
 pub use policy::{
     PolicyError, PolicyKind, controller, controller_of_models, load_ensemble, sensing_controller,
 };
+pub use run_files::RunFileError;
+pub use settings_file::{SettingsError, read_settings};
 pub use sl::{
     SlConfig, SlController, SlOutcome, SlScales, demo_episodes, odometry_features, sl_features,
     sl_input_width, sl_width, train_sl, train_sl_episodes, train_sl_from,
 };
 pub use sl_ensemble::SlEnsemble;
 pub use summary::{Summary, evaluate};
+pub use train_error::GoalTrainError;
+pub use train_request::{
+    DqnRecipe, DqnRunSummary, GoalTrainRequest, GoalTrainSummary, SlRecipe, SlRunSummary,
+    TrainEvent, TrainRecipe, TrainStage,
+};
+pub use train_run::train_goal;

@@ -807,3 +807,5 @@ fn an_ensemble_file_round_trips_and_a_one_member_file_is_the_single_model_file()
 
 #[path = "learn/hostile.rs"]
 mod hostile;
+#[path = "learn/train_run.rs"]
+mod train_run;

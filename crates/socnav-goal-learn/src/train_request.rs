@@ -1,0 +1,158 @@
+//! What a goal-seeking training run is asked to do ([`GoalTrainRequest`]: the supervised
+//! regressor's [`SlRecipe`] or the DQN's [`DqnRecipe`], the output directory), what it
+//! reports while it runs ([`TrainEvent`]) and what it returns ([`GoalTrainSummary`]).
+//! Plain data, filled in by a front end from its inputs (the CLI from its flags) and run
+//! by [`train_goal`](crate::train_goal); the settings files are read there.
+
+use crate::dagger::DaggerRound;
+use crate::dagger_settings::DaggerOverrides;
+use crate::dqn::CurvePoint;
+use crate::summary::Summary;
+use socnav_goal::ExpertParams;
+use std::path::PathBuf;
+
+/// One training run: what to train and where its files go.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GoalTrainRequest {
+    /// The controller and its inputs.
+    pub recipe: TrainRecipe,
+    /// The run directory (model, metrics, curves, figures); refused when not empty
+    /// unless `force`.
+    pub output: PathBuf,
+    /// Also write the model to this file (e.g. `models/goal-dqn.safetensors`).
+    pub save_model: Option<PathBuf>,
+    /// Delete the output directory's contents first.
+    pub force: bool,
+}
+
+/// Which controller a run trains, with its inputs.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TrainRecipe {
+    /// The supervised regressor on demonstrations (optionally with DAgger rounds); boxed,
+    /// being four times the DQN's size.
+    Sl(Box<SlRecipe>),
+    /// The DQN on maps.
+    Dqn(DqnRecipe),
+}
+
+/// The supervised regressor's inputs: demonstrations, maps, settings files and the
+/// values that override them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SlRecipe {
+    /// Demonstration files (at least one).
+    pub demos: Vec<PathBuf>,
+    /// The maps of the DAgger rounds (needed with rounds); the first also hosts the run
+    /// the regressor drives after training (none without maps).
+    pub maps: Vec<PathBuf>,
+    /// `SlConfig` file (TOML or JSON); none: the defaults.
+    pub config: Option<PathBuf>,
+    /// Overrides the file's seed.
+    pub seed: Option<u64>,
+    /// Overrides the file's epochs.
+    pub epochs: Option<usize>,
+    /// `DaggerSettings` file (TOML or JSON, e.g. `configs/goal/dagger.toml`); none: the
+    /// defaults.
+    pub dagger_config: Option<PathBuf>,
+    /// Overrides of the DAgger settings.
+    pub dagger: DaggerOverrides,
+    /// The expert that labels the DAgger rounds and the driven run (checked when used).
+    pub expert: ExpertParams,
+}
+
+/// The DQN's inputs: training maps, the settings file and its overrides.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DqnRecipe {
+    /// Training maps (at least one; episodes cycle through them).
+    pub maps: Vec<PathBuf>,
+    /// `DqnConfig` file (TOML or JSON); none: the defaults.
+    pub config: Option<PathBuf>,
+    /// Overrides the file's seed.
+    pub seed: Option<u64>,
+    /// Overrides the file's environment steps.
+    pub steps: Option<usize>,
+}
+
+/// What a training run counts while it trains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrainStage {
+    /// Supervised epochs (plain behaviour cloning).
+    Epochs,
+    /// DAgger rounds.
+    DaggerRounds,
+    /// DQN environment steps.
+    Steps,
+}
+
+/// Progress of a training run, in order: one `Started`, then `Epoch`s, `Round`s or
+/// `Steps` and `Evaluation`s, then `Trained` before the files are written.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TrainEvent<'a> {
+    /// Training starts: `total` units of `stage` to go.
+    Started {
+        /// What is counted.
+        stage: TrainStage,
+        /// How many.
+        total: u64,
+    },
+    /// A supervised epoch ended with this training loss.
+    Epoch {
+        /// The epoch's loss.
+        loss: f32,
+    },
+    /// A DAgger round ended.
+    Round(&'a DaggerRound),
+    /// DQN: environment steps done so far.
+    Steps(usize),
+    /// DQN: a greedy evaluation point.
+    Evaluation(&'a CurvePoint),
+    /// Training is over; the run's files are written next.
+    Trained,
+}
+
+/// What a finished run reports (its files are in the run directory).
+#[derive(Clone, Debug, PartialEq)]
+pub enum GoalTrainSummary {
+    /// The supervised regressor.
+    Sl(SlRunSummary),
+    /// The DQN.
+    Dqn(DqnRunSummary),
+}
+
+/// The supervised regressor's run: its first member's frames and errors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlRunSummary {
+    /// Training frames.
+    pub train_frames: usize,
+    /// Held-out test frames.
+    pub test_frames: usize,
+    /// Test RMSE of v, m/s.
+    pub rmse_v: f64,
+    /// Test RMSE of omega, rad/s.
+    pub rmse_omega: f64,
+    /// Training-set RMSE of v and omega.
+    pub train_rmse: (f64, f64),
+    /// Members in the model file.
+    pub members: usize,
+    /// Wall-clock seconds of the whole run.
+    pub seconds: f64,
+}
+
+/// The DQN's run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DqnRunSummary {
+    /// Environment steps trained.
+    pub steps: usize,
+    /// Training episodes.
+    pub episodes: usize,
+    /// Wall-clock seconds of training.
+    pub seconds: f64,
+    /// The last greedy evaluation, if any.
+    pub final_eval: Option<Summary>,
+}
+
+impl DqnRunSummary {
+    /// Environment steps per wall-clock second of training.
+    pub fn steps_per_second(&self) -> f64 {
+        self.steps as f64 / self.seconds.max(1e-9)
+    }
+}
