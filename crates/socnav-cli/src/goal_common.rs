@@ -1,11 +1,9 @@
 //! What every goal-seeking command shares: command-line names into the libraries' types
 //! (sensor layouts, policy kinds, expert settings), library errors back into the words of
-//! the flags, map loading and atomic text output. Its own module so that the `socnav goal`
+//! the flags, and map loading. Its own module so that the `socnav goal`
 //! dispatch and the subcommands it calls do not import each other.
 
 use crate::cmd_goal_args::{ExpertArgs, GoalPolicy, LayoutName};
-use anyhow::Context;
-use socnav_eval::report::write_atomic;
 use socnav_goal::{ExpertParams, GoalMap, SensorLayout};
 use socnav_goal_learn::{PolicyError, PolicyKind};
 use std::path::Path;
@@ -57,9 +55,9 @@ pub fn load_map(path: &Path) -> anyhow::Result<Arc<GoalMap>> {
     Ok(Arc::new(GoalMap::load(path)?))
 }
 
-/// The expert settings of the command line, checked.
-pub(crate) fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
-    let p = ExpertParams {
+/// The expert settings of the command line, unchecked.
+pub(crate) fn expert_settings(a: &ExpertArgs) -> ExpertParams {
+    ExpertParams {
         local: a.local_expert,
         sensed: a.sensed_expert,
         margin: a.expert_margin,
@@ -71,17 +69,22 @@ pub(crate) fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
         dynamic_horizon: a.expert_dynamic_horizon,
         v_samples: a.expert_samples.0,
         omega_samples: a.expert_samples.1,
-    };
-    p.validate().map_err(|(field, e)| match field {
-        "v_samples" => anyhow::anyhow!("--expert-samples: v samples {e}"),
-        "omega_samples" => anyhow::anyhow!("--expert-samples: omega samples {e}"),
-        _ => anyhow::anyhow!("--expert-{} {e}", field.replace('_', "-")),
-    })?;
-    Ok(p)
+    }
 }
 
-/// Writes `text` to `path` atomically.
-pub(crate) fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
-    write_atomic(path, |o| o.write_all(text.as_bytes()))
-        .with_context(|| format!("writing {}", path.display()))
+/// An expert setting out of range (`ExpertParams` field, value and range) in the words
+/// of its flag.
+pub(crate) fn expert_error(field: &str, problem: &str) -> anyhow::Error {
+    match field {
+        "v_samples" => anyhow::anyhow!("--expert-samples: v samples {problem}"),
+        "omega_samples" => anyhow::anyhow!("--expert-samples: omega samples {problem}"),
+        _ => anyhow::anyhow!("--expert-{} {problem}", field.replace('_', "-")),
+    }
+}
+
+/// The expert settings of the command line, checked.
+pub(crate) fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
+    let p = expert_settings(a);
+    p.validate().map_err(|(field, e)| expert_error(field, &e))?;
+    Ok(p)
 }
