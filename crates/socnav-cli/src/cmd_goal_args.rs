@@ -457,38 +457,3 @@ pub struct GoalBridgeArgs {
     #[arg(long, default_value_t = 1_000_000)]
     pub seed: u64,
 }
-
-#[cfg(test)]
-mod tests {
-    use super::parse_samples;
-
-    #[test]
-    fn expert_samples_parse_as_v_by_omega_and_name_the_bad_part() {
-        assert_eq!(parse_samples("6x11"), Ok((6, 11)));
-        assert_eq!(parse_samples(" 8 x 21 "), Ok((8, 21)));
-        assert!(parse_samples("611").unwrap_err().contains("expected VxW"));
-        assert_eq!(super::parse_xy("5,0"), Ok((5.0, 0.0)));
-        assert_eq!(super::parse_xy("-1, 2.5"), Ok((-1.0, 2.5)));
-        assert!(super::parse_xy("5").unwrap_err().contains("expected X,Y"));
-        assert!(
-            super::parse_xy("1e308,0")
-                .unwrap_err()
-                .contains("out of range")
-        );
-        assert!(
-            super::parse_xy("nan,0")
-                .unwrap_err()
-                .contains("out of range")
-        );
-        assert!(
-            super::parse_xy("1,2,3")
-                .unwrap_err()
-                .contains("not a number")
-        );
-        assert!(
-            parse_samples("6xq")
-                .unwrap_err()
-                .contains("\"q\" is not a count")
-        );
-    }
-}

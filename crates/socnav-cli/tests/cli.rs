@@ -926,6 +926,10 @@ fn experiment_orders_trains_each_permutation_once_and_reuses_one_trained_by_sarl
 }
 #[path = "cli/faults.rs"]
 mod faults;
+#[path = "cli/goal_flags.rs"]
+mod goal_flags;
+#[path = "cli/goal_train.rs"]
+mod goal_train;
 #[path = "cli/hostile_args.rs"]
 mod hostile_args;
 #[path = "cli/hostile_goal.rs"]

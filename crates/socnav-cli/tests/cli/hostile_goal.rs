@@ -118,6 +118,7 @@ fn hostile_goal_bridge_accepts_the_documented_goal_forms_and_refuses_bad_ones() 
         &["--goal", "-1,2"],
         &["--goal=-1.5,2"],
         &["--goal", " 3 , -4 "],
+        &["--goal", "-1, 2.5"],
     ] {
         let (_, err, ok) = bridge(form, b"");
         assert!(ok, "{form:?}: {err}");
@@ -127,6 +128,7 @@ fn hostile_goal_bridge_accepts_the_documented_goal_forms_and_refuses_bad_ones() 
         (&["--goal", "1e308,0"], "out of range"),
         (&["--goal", "nan,0"], "out of range"),
         (&["--goal", "a,b"], "is not a number"),
+        (&["--goal", "1,2,3"], "is not a number"),
     ] {
         let (_, err, ok) = bridge(form, b"");
         assert!(
