@@ -1,0 +1,339 @@
+//! `CrowdNavCore`: one CrowdNav world ([`socnav_env::CrowdNavEnv`]) for the Python
+//! `socnav/CrowdNav-v0` and `socnav/mo-crowdnav-v0` envs. Observations come back as flat
+//! `float32` NumPy arrays (the Python side cuts a dict observation into views); the step's
+//! info carries CrowdNav's event, `dmin` and the named reward vector. When asked to, it
+//! keeps the episode's log so `render()` can draw frames with socnav-render.
+
+use crate::errors::{env_error, value_error};
+use crate::kwargs::{env_config, named};
+use crate::spaces::space_spec;
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use socnav_env::{
+    ActionKind, CrowdInfo, CrowdNavEnv, CrowdNavOptions, EnvAction, OBJECTIVE_NAMES,
+    ObservationKind, ResetRequest,
+};
+use socnav_sim::{Action, CaseId, EpisodeLog, Phase, RewardVector, Transition, Vec2};
+use std::path::PathBuf;
+
+/// One CrowdNav world.
+#[pyclass(module = "socnav._socnav")]
+pub struct CrowdNavCore {
+    env: CrowdNavEnv,
+    obs: Vec<f32>,
+    log: Option<EpisodeLog>,
+    record: bool,
+}
+
+/// An action from Python: an index for a discrete space, two numbers for a continuous one.
+pub fn env_action(kind: ActionKind, action: &Bound<'_, PyAny>) -> PyResult<EnvAction> {
+    match kind {
+        ActionKind::Discrete => {
+            let i: i64 = action
+                .call_method0("__index__")
+                .and_then(|i| i.extract())
+                .map_err(|_| value_error(format!("action: {action} is not an integer index")))?;
+            usize::try_from(i).map(EnvAction::Discrete).map_err(|_| {
+                value_error(format!("action: {i} is outside the discrete action space"))
+            })
+        }
+        ActionKind::Continuous => {
+            let v: Vec<f64> = action
+                .call_method0("tolist")
+                .unwrap_or_else(|_| action.clone())
+                .extract()
+                .map_err(|_| value_error(format!("action: {action} is not two numbers")))?;
+            match v.as_slice() {
+                [a, b] => Ok(EnvAction::Continuous([*a, *b])),
+                _ => Err(value_error(format!(
+                    "action: {} values given, a continuous action has 2",
+                    v.len()
+                ))),
+            }
+        }
+    }
+}
+
+/// The reward vector as a dict by objective name.
+pub fn reward_dict<'py>(py: Python<'py>, v: &RewardVector) -> PyResult<Bound<'py, PyDict>> {
+    use socnav_env::RewardComponents;
+    let mut values = [0.0; 5];
+    v.write(&mut values);
+    let d = PyDict::new(py);
+    for (name, value) in OBJECTIVE_NAMES.iter().zip(values) {
+        d.set_item(*name, value)?;
+    }
+    Ok(d)
+}
+
+/// The info dict of a step.
+pub fn step_info<'py>(
+    py: Python<'py>,
+    info: &CrowdInfo,
+    reward_vector: &RewardVector,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("event", info.event.name())?;
+    d.set_item("dmin", info.dmin)?;
+    d.set_item("reward_vector", reward_dict(py, reward_vector)?)?;
+    d.set_item("outcome", info.outcome.name())?;
+    Ok(d)
+}
+
+/// The info dict of a reset.
+pub fn reset_info<'py>(py: Python<'py>, case: &CaseId) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("phase", case.phase.name())?;
+    d.set_item("case", case.case)?;
+    d.set_item("case_seed", case.seed)?;
+    d.set_item("scenario", case.scenario.name())?;
+    Ok(d)
+}
+
+/// The options from keyword values.
+pub fn crowd_options(
+    observation: &str,
+    action: &str,
+    max_humans: Option<usize>,
+    phase: &str,
+    multiagent: bool,
+) -> PyResult<CrowdNavOptions> {
+    Ok(CrowdNavOptions {
+        observation: named::<ObservationKind>("observation", observation)?,
+        action: named::<ActionKind>("action", action)?,
+        max_humans,
+        phase: named::<Phase>("phase", phase)?,
+        multiagent,
+    })
+}
+
+impl CrowdNavCore {
+    /// The wrapped env.
+    pub fn env(&self) -> &CrowdNavEnv {
+        &self.env
+    }
+
+    /// The wrapped env, mutably (a policy's decision computes the step's plan).
+    pub fn env_mut(&mut self) -> &mut CrowdNavEnv {
+        &mut self.env
+    }
+}
+
+/// A scripted robot's command `(a, b)`: `(vx, vy)` for a holonomic robot, `(v, rotation)`
+/// for a unicycle.
+fn command_of(env: &CrowdNavEnv, action: &Bound<'_, PyAny>) -> Option<Action> {
+    let (a, b): (f64, f64) = action.extract().ok()?;
+    Some(match env.config().robot.kinematics {
+        socnav_sim::Kinematics::Holonomic => Action::Holonomic { vx: a, vy: b },
+        socnav_sim::Kinematics::Unicycle => Action::Unicycle { v: a, r: b },
+    })
+}
+
+#[pymethods]
+impl CrowdNavCore {
+    #[new]
+    #[pyo3(signature = (config=None, overrides=None, observation="dict", action="discrete",
+                        max_humans=None, phase="train", multiagent=true, record=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        config: Option<PathBuf>,
+        overrides: Option<&Bound<'_, PyDict>>,
+        observation: &str,
+        action: &str,
+        max_humans: Option<usize>,
+        phase: &str,
+        multiagent: bool,
+        record: bool,
+    ) -> PyResult<Self> {
+        let config = env_config(config, overrides)?;
+        let options = crowd_options(observation, action, max_humans, phase, multiagent)?;
+        let env = CrowdNavEnv::new(config, options).map_err(env_error)?;
+        let obs = vec![0.0; socnav_env::Env::obs_len(&env)];
+        Ok(Self {
+            env,
+            obs,
+            log: None,
+            record,
+        })
+    }
+
+    /// The observation space spec (see `socnav._spaces`).
+    fn observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        space_spec(py, socnav_env::Env::observation_space(&self.env))
+    }
+
+    /// The action space spec.
+    fn action_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        space_spec(py, socnav_env::Env::action_space(&self.env))
+    }
+
+    /// The objective names of the reward vector, in order.
+    #[staticmethod]
+    fn reward_names() -> Vec<&'static str> {
+        OBJECTIVE_NAMES.to_vec()
+    }
+
+    /// The validated configuration as TOML (every key, defaults included).
+    fn config_toml(&self) -> String {
+        self.env.config().to_toml_string()
+    }
+
+    /// The number of cases of `phase`.
+    fn case_count(&self, phase: &str) -> PyResult<u64> {
+        Ok(self.env.case_count(named::<Phase>("phase", phase)?))
+    }
+
+    /// Starts an episode: case `case` of `phase` exactly, else the case `seed` picks
+    /// (`seed mod case_count`, later resets continuing from it), else the next case.
+    #[pyo3(signature = (seed=None, phase=None, case=None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        phase: Option<&str>,
+        case: Option<u64>,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+        let phase = match phase {
+            Some(p) => named::<Phase>("phase", p)?,
+            None => self.env.options().phase,
+        };
+        let id = self
+            .env
+            .reset_into(ResetRequest { seed, phase, case }, &mut self.obs)
+            .map_err(env_error)?;
+        self.log = self
+            .record
+            .then(|| EpisodeLog::begin(id, "python", self.env.world()));
+        Ok((PyArray1::from_slice(py, &self.obs), reset_info(py, &id)?))
+    }
+
+    /// One step: (observation, reward, terminated, truncated, info).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: &Bound<'py, PyAny>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
+        let discrete = self.env.options().action == ActionKind::Discrete;
+        let (command, step) = match command_of(&self.env, action).filter(|_| discrete) {
+            // A scripted robot's command (e.g. from an ORCA policy) in a discrete env.
+            Some(command) => (
+                command,
+                self.env
+                    .step_command_into(command, &mut self.obs)
+                    .map_err(env_error)?,
+            ),
+            None => {
+                let a = env_action(self.env.options().action, action)?;
+                let step = socnav_env::Env::step_into(&mut self.env, a, &mut self.obs)
+                    .map_err(env_error)?;
+                (self.env.actions().resolve(a), step)
+            }
+        };
+        if let Some(log) = &mut self.log {
+            let world = self.env.world();
+            let robot = world.robot();
+            let t = Transition {
+                outcome: step.info.outcome,
+                reward: step.reward,
+                reward_vector: step.reward_vector,
+                d_min: step.info.dmin,
+                robot_velocity: Vec2::new(robot.vx, robot.vy),
+                robot_position: Vec2::new(robot.px, robot.py),
+                robot_theta: robot.theta,
+            };
+            log.record(command, &t, None, world);
+        }
+        Ok((
+            PyArray1::from_slice(py, &self.obs),
+            step.reward,
+            step.terminated,
+            step.truncated,
+            step_info(py, &step.info, &step.reward_vector)?,
+        ))
+    }
+
+    /// The observation after each of the 81 discrete actions, `(81, obs_len)`, with the
+    /// humans' next states from the simulator's plan for this step, and each action's
+    /// (reward, terminated, truncated) as three arrays. The world does not change.
+    #[allow(clippy::type_complexity)]
+    fn lookahead<'py>(
+        &mut self,
+        py: Python<'py>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+    )> {
+        let l = self.env.lookahead().map_err(env_error)?;
+        let n = l.len();
+        let obs = PyArray1::from_vec(py, l.observations).reshape([n, l.obs_len])?;
+        let rewards: Vec<f64> = l.steps.iter().map(|s| s.reward).collect();
+        let term: Vec<bool> = l.steps.iter().map(|s| s.terminated).collect();
+        let trunc: Vec<bool> = l.steps.iter().map(|s| s.truncated).collect();
+        Ok((
+            obs,
+            PyArray1::from_vec(py, rewards),
+            PyArray1::from_vec(py, term),
+            PyArray1::from_vec(py, trunc),
+        ))
+    }
+
+    /// The current frame as an `(height, width, 3)` `uint8` RGB array (needs
+    /// `record=True`, which `render_mode="rgb_array"` sets).
+    #[pyo3(signature = (width=480))]
+    fn render_rgb<'py>(&self, py: Python<'py>, width: u32) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let Some(log) = &self.log else {
+            return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                "render needs an episode recorded from its reset: make the env with \
+                 render_mode=\"rgb_array\" and call reset first",
+            ));
+        };
+        if !(64..=4096).contains(&width) {
+            return Err(value_error(format!("width: {width} (allowed: 64..=4096)")));
+        }
+        let style = socnav_render::FrameStyle {
+            width,
+            ..Default::default()
+        };
+        let scene = socnav_render::Scene::new(log, style).map_err(value_error)?;
+        let canvas = scene.draw(scene.frames() - 1);
+        let (w, h) = (canvas.width() as usize, canvas.height() as usize);
+        let rgb: Vec<u8> = canvas
+            .pixmap
+            .data()
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
+        PyArray1::from_vec(py, rgb).reshape([h, w, 3])
+    }
+
+    /// The robot's full state and the humans' observable states as a dict of lists (for
+    /// inspection and tests).
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let world = self.env.world();
+        let r = world.robot();
+        let d = PyDict::new(py);
+        d.set_item(
+            "robot",
+            vec![
+                r.px, r.py, r.vx, r.vy, r.radius, r.gx, r.gy, r.v_pref, r.theta,
+            ],
+        )?;
+        let humans: Vec<Vec<f64>> = world
+            .human_observations()
+            .map(|h| vec![h.px, h.py, h.vx, h.vy, h.radius])
+            .collect();
+        d.set_item("humans", humans)?;
+        d.set_item("time", world.time())?;
+        Ok(d)
+    }
+}
