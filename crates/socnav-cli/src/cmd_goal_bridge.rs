@@ -2,17 +2,16 @@
 //!
 //! rosbridge v2 JSON lines come in on stdin, `Twist` commands go out on stdout. The
 //! runtime — message handling (`socnav_goal::bridge`), the checked driver
-//! (`socnav_goal::bridge_driver`) and the loop with its safety rule and the loopback
-//! (`socnav_goal::bridge_run`) — is the library's; this module turns the flags into
-//! settings, plugs in stdin/stdout and prints every stop's reason on stderr.
+//! (`socnav_goal::bridge_driver`), the loop with its safety rule, the loopback
+//! and the loopback run (`socnav_goal::bridge_run`) — is the library's; this module turns
+//! the flags into settings, plugs in stdin/stdout and prints every stop's reason on stderr
+//! and every loopback episode's outcome.
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal_args::GoalBridgeArgs;
 use crate::goal_common::{load_map, policy_error};
-use anyhow::bail;
-use socnav_goal::bridge_run::{BridgeRunError, loopback_episode, run};
-use socnav_goal::episode_seed;
-use socnav_goal::{BridgeDriver, DriverError, DriverSettings, GoalOutcome, SensorProfile};
+use socnav_goal::bridge_run::{BridgeRunError, loopback_run, run};
+use socnav_goal::{BridgeDriver, DriverError, DriverSettings, SensorProfile};
 
 /// The flags as driver settings.
 fn settings(a: &GoalBridgeArgs) -> DriverSettings {
@@ -49,41 +48,30 @@ fn driver_error(e: DriverError) -> anyhow::Error {
 fn run_error(e: BridgeRunError) -> anyhow::Error {
     match e {
         BridgeRunError::Read(e) => anyhow::Error::new(e).context("reading stdin"),
+        BridgeRunError::NoEpisodes => anyhow::anyhow!("--episodes must be at least 1"),
+        BridgeRunError::LoopbackRangeTopics => {
+            anyhow::anyhow!("--loopback publishes a LaserScan; leave out --range-topics")
+        }
         e => e.into(),
     }
 }
 
-fn driver(a: &GoalBridgeArgs) -> anyhow::Result<BridgeDriver> {
-    let controller =
-        socnav_goal_learn::sensing_controller(a.policy.into(), &a.model).map_err(policy_error)?;
-    let d = BridgeDriver::new(controller, &settings(a)).map_err(driver_error)?;
-    if a.loopback.is_some() && a.episodes == 0 {
-        bail!("--episodes must be at least 1");
-    }
-    Ok(d)
-}
-
 /// `socnav goal bridge`.
 pub fn bridge(a: GoalBridgeArgs) -> anyhow::Result<()> {
-    let mut d = driver(&a)?;
+    let controller =
+        socnav_goal_learn::sensing_controller(a.policy.into(), &a.model).map_err(policy_error)?;
+    let mut d = BridgeDriver::new(controller, &settings(&a)).map_err(driver_error)?;
     let Some(path) = &a.loopback else {
         let (input, output) = (std::io::stdin().lock(), std::io::stdout().lock());
         let sent = run(&mut d, input, output, |why| eprintln!("{why}")).map_err(run_error)?;
         eprintln!("input ended after {sent} commands");
         return Ok(());
     };
-    if !d.config.range_topics.is_empty() {
-        bail!("--loopback publishes a LaserScan; leave out --range-topics");
-    }
     let map = load_map(path)?;
-    d.for_map(&map);
-    let mut reached = 0;
-    for k in 0..a.episodes {
-        let seed = episode_seed(a.seed, k);
-        let (outcome, steps) = loopback_episode(&mut d, &map, seed).map_err(run_error)?;
-        reached += u64::from(outcome == GoalOutcome::Reached);
-        println!("seed {seed}: {outcome:?} after {steps} commands");
-    }
+    let reached = loopback_run(&mut d, &map, a.seed, a.episodes, |seed, outcome, steps| {
+        println!("seed {seed}: {outcome:?} after {steps} commands")
+    })
+    .map_err(run_error)?;
     println!(
         "{:?} through the bridge on `{}`: {reached}/{} episodes reached the goal",
         a.policy, map.name, a.episodes

@@ -1,7 +1,7 @@
 //! The bridge runtime's message loop (paper IV): [`run`] reads rosbridge v2 JSON lines
 //! (at most [`MAX_LINE_BYTES`] each, [`read_line_limited`]) and answers one `Twist` per
 //! completed sensor frame, the subscriptions first; [`loopback_episode`] drives a
-//! simulated robot through the very same messages.
+//! simulated robot through the very same messages, [`loopback_run`] a run of episodes.
 //!
 //! Safety: every input line the bridge cannot drive from (too long, not UTF-8, not JSON,
 //! wrong fields, a scan or range without a usable reading, a missing or stale pose, no
@@ -12,6 +12,7 @@
 use crate::bridge::{BridgeError, MAX_LINE_BYTES, loopback, twist_line};
 use crate::bridge_driver::{BridgeDriver, Bridges};
 use crate::diff_drive::Command;
+use crate::episode::episode_seed;
 use crate::map::GoalMap;
 use crate::world::{GoalOutcome, GoalWorld};
 use std::io::{BufRead, Write};
@@ -32,6 +33,12 @@ pub enum BridgeRunError {
     /// The bridge answered a loopback frame without a command.
     #[error("the bridge answered no scan")]
     NoCommand,
+    /// A loopback run of no episodes.
+    #[error("a loopback run needs at least 1 episode")]
+    NoEpisodes,
+    /// Range topics for a loopback run, which publishes a `LaserScan`.
+    #[error("the loopback publishes a LaserScan: range topics are not used")]
+    LoopbackRangeTopics,
     /// A `Twist` line that does not parse back (loopback).
     #[error("twist without {field}: {line}")]
     Twist {
@@ -205,6 +212,34 @@ pub fn loopback_episode(
     Ok((world.outcome, steps))
 }
 
+/// `episodes` loopback episodes on `map` (episode k on [`episode_seed`]`(first_seed, k)`),
+/// `on_episode(seed, outcome, commands)` after each; returns how many reached the goal.
+/// Sets `d` up for the map ([`BridgeDriver::for_map`]). Refused without episodes and with
+/// range topics (the loopback publishes a scan).
+pub fn loopback_run(
+    d: &mut BridgeDriver,
+    map: &Arc<GoalMap>,
+    first_seed: u64,
+    episodes: u64,
+    mut on_episode: impl FnMut(u64, GoalOutcome, u64),
+) -> Result<u64, BridgeRunError> {
+    if episodes == 0 {
+        return Err(BridgeRunError::NoEpisodes);
+    }
+    if !d.config.range_topics.is_empty() {
+        return Err(BridgeRunError::LoopbackRangeTopics);
+    }
+    d.for_map(map);
+    let mut reached = 0;
+    for k in 0..episodes {
+        let seed = episode_seed(first_seed, k);
+        let (outcome, steps) = loopback_episode(d, map, seed)?;
+        reached += u64::from(outcome == GoalOutcome::Reached);
+        on_episode(seed, outcome, steps);
+    }
+    Ok(reached)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -326,5 +361,22 @@ mod tests {
         assert_eq!(d.config.sensor_offset, map.robot.radius);
         let (outcome, steps) = loopback_episode(&mut d, &map, 1_000_000).unwrap();
         assert!(outcome.is_terminal() && steps > 0);
+        let mut seen = Vec::new();
+        let reached = loopback_run(&mut d, &map, u64::MAX, 2, |seed, outcome, _| {
+            seen.push((seed, outcome))
+        })
+        .unwrap();
+        assert_eq!(seen.iter().map(|s| s.0).collect::<Vec<_>>(), [u64::MAX, 0]);
+        let reached_seen = seen.iter().filter(|s| s.1 == GoalOutcome::Reached).count();
+        assert_eq!(reached, reached_seen as u64);
+        let e = loopback_run(&mut d, &map, 0, 0, |_, _, _| {}).unwrap_err();
+        assert!(matches!(e, BridgeRunError::NoEpisodes), "{e}");
+        let topics = DriverSettings {
+            range_topics: (0..3).map(|k| format!("/s{k}")).collect(),
+            ..DriverSettings::default()
+        };
+        let mut d = driver(&topics).unwrap();
+        let e = loopback_run(&mut d, &map, 0, 1, |_, _, _| {}).unwrap_err();
+        assert!(matches!(e, BridgeRunError::LoopbackRangeTopics), "{e}");
     }
 }

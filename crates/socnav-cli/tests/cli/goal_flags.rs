@@ -1,7 +1,8 @@
 //! The goal-seeking commands' flags through the binary: `socnav demos` records what its
 //! expert flags say (and refuses out-of-range ones naming the flag, `--expert-samples VxW`
 //! included), its seeds wrap past the largest, `socnav goal check-map` exits 1 on a bad
-//! file, and `socnav goal bridge` refuses bad settings naming the flag.
+//! file, and `socnav goal bridge` refuses bad settings naming the flag (and range topics
+//! for its loopback, which publishes a scan).
 
 use super::{TempDir, socnav, text};
 use socnav_goal::{Demos, SensorLayout};
@@ -160,5 +161,13 @@ fn goal_bad_bridge_arguments_name_the_flag() {
     assert_eq!(
         bridge("dqn", dqn, &["--loopback", &map, "--episodes", "0"]),
         "--episodes must be at least 1"
+    );
+    assert_eq!(
+        bridge(
+            "dqn",
+            dqn,
+            &["--loopback", &map, "--range-topics", "/s0,/s1,/s2"]
+        ),
+        "--loopback publishes a LaserScan; leave out --range-topics"
     );
 }
