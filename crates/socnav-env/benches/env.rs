@@ -1,10 +1,11 @@
 //! Criterion benches of the environments, side by side with the simulator's own step
 //! (`socnav-sim/benches/env_step.rs`, repeated here so both run on the same machine
 //! state): one `CrowdNavEnv` step (Dict and Rotated observations), the 81-action
-//! look-ahead batch, and a `VecEnv` of 16 worlds on 1 and 2 threads beside a plain loop
-//! over 16 single envs, at 5 / 10 / 20 humans on CrowdNav test case 0 (the vector env's
-//! worlds run whole episodes with resets, so compare them with the loop, not with the
-//! single step).
+//! look-ahead batch, and a `VecEnv` of 16, 64 and 256 worlds on 1 and 2 threads beside a
+//! plain loop over as many single envs, at 5 / 10 / 20 humans on CrowdNav test case 0 (the
+//! vector env's worlds run whole episodes with resets, so compare them with the loop, not
+//! with the single step). The vector groups report env steps per second (one element per
+//! world per step).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use socnav_env::{
@@ -96,16 +97,25 @@ fn bench(c: &mut Criterion) {
     }
     g.finish();
 
-    let mut g = c.benchmark_group("vec_env_16");
-    g.throughput(Throughput::Elements(16));
+    for n in [16usize, 64, 256] {
+        vec_env_group(c, n);
+    }
+}
+
+/// Group `vec_env_{n}`: `n` worlds on 1 and 2 threads at 5 / 10 / 20 humans, in env steps
+/// per second (throughput `n` elements per iteration), beside a plain loop over `n` single
+/// envs.
+fn vec_env_group(c: &mut Criterion, n: usize) {
+    let mut g = c.benchmark_group(format!("vec_env_{n}"));
+    g.throughput(Throughput::Elements(n as u64));
     for humans in [5u32, 10, 20] {
-        // The baseline: 16 single envs stepped in a loop, reset by hand as next-step does.
+        // The baseline: n single envs stepped in a loop, reset by hand as next-step does.
         let options = CrowdNavOptions {
             phase: Phase::Test,
             ..Default::default()
         };
         let one = CrowdNavEnv::new(config(humans), options).unwrap();
-        let mut envs: Vec<_> = (0..16)
+        let mut envs: Vec<_> = (0..n)
             .map(|i| {
                 let mut e = one.clone();
                 e.reset_seeded(Some(socnav_env::world_seed(0, i))).unwrap();
@@ -135,10 +145,10 @@ fn bench(c: &mut Criterion) {
                 threads,
                 ..Default::default()
             };
-            let mut v = VecEnv::new(env, 16, vec_options).unwrap();
+            let mut v = VecEnv::new(env, n, vec_options).unwrap();
             let mut buf = VecBuffers::for_env(&v);
             v.reset(Some(0), &mut buf).unwrap();
-            let actions: Vec<i64> = (0..16).map(|i| 1 + (i * 5) % 80).collect();
+            let actions: Vec<i64> = (0..n as i64).map(|i| 1 + (i * 5) % 80).collect();
             let id = BenchmarkId::new(format!("step_{threads}_threads"), humans);
             g.bench_function(id, |b| {
                 b.iter(|| {

@@ -2,7 +2,7 @@
 //! configuration, each naming its field and allowed range), at reset (a scene that cannot
 //! be sampled) and at the boundary of a step (an action outside the action space, a
 //! buffer of the wrong length, a step after the episode ended); the simulation inside a
-//! step never fails.
+//! step never fails. A vector env can also fail at construction to start its threads.
 
 use socnav_sim::{ConfigError, ScenarioError};
 
@@ -63,6 +63,14 @@ pub enum EnvError {
     /// `step` before the first `reset` or after the episode ended.
     #[error("the episode has ended (or never started): call reset before step")]
     NeedsReset,
+    /// A vector env's worker threads could not be started.
+    #[error("could not start the vector env's {workers} worker threads: {source}")]
+    Threads {
+        /// Worker threads asked for (the calling thread is the first of `threads`).
+        workers: usize,
+        /// The operating system's refusal.
+        source: std::io::Error,
+    },
 }
 
 impl EnvError {

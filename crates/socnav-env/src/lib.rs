@@ -19,9 +19,12 @@
 //! - `crowdnav`: [`CrowdNavEnv`] over `socnav_sim::CrowdEnv`; `lookahead`: its batched
 //!   one-step look-ahead ([`Lookahead`]);
 //! - `goal`: [`GoalSeekingEnv`] over `socnav_goal::GoalWorld`;
-//! - `vec_env`: [`VecEnv`], N worlds on threads with Gymnasium's autoreset modes;
-//!   `vec_buffers`: its options, seeds ([`world_seed`]) and buffers ([`VecBuffers`]);
-//!   `vec_lanes`: its per-world buffer lanes and threads;
+//! - `vec_env`: [`VecEnv`], N worlds on a persistent thread pool with Gymnasium's
+//!   autoreset modes; `vec_buffers`: its options and thread rule ([`VecEnvOptions`]),
+//!   seeds ([`world_seed`]) and buffers ([`VecBuffers`]); `vec_lanes`: the per-world step
+//!   and the loop over a lane of worlds; `vec_shards`: the caller's buffers cut into one
+//!   disjoint chunk per lane; `vec_pool`: the worker threads (the crate's only `unsafe`
+//!   code is in these last two);
 //! - `error`: [`EnvError`].
 //!
 //! ```
@@ -53,6 +56,8 @@ mod space;
 mod vec_buffers;
 mod vec_env;
 mod vec_lanes;
+mod vec_pool;
+mod vec_shards;
 
 pub use action::{ActionBatch, ActionKind, CrowdActions, EnvAction};
 pub use crowdnav::{CrowdInfo, CrowdNavEnv, CrowdStep, Event};
@@ -65,5 +70,6 @@ pub use lookahead::Lookahead;
 pub use observation::{HUMAN_DIM, ObservationKind, ObservationLayout, ROBOT_DIM};
 pub use space::{BoxSpace, Space};
 pub use vec_env::{
-    AutoresetMode, MAX_WORLDS, VecBuffers, VecEnv, VecEnvOptions, VecSlices, world_seed,
+    AutoresetMode, MAX_THREADS, MAX_WORLDS, MIN_WORLDS_PER_THREAD, VecBuffers, VecEnv,
+    VecEnvOptions, VecSlices, world_seed,
 };

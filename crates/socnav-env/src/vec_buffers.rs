@@ -1,5 +1,5 @@
-//! What a [`VecEnv`](crate::VecEnv)(crate::VecEnv) is built from and writes into: its options (autoreset
-//! mode, threads, seed), the per-world seed rule, the preallocated flat output buffers and
+//! What a [`VecEnv`](crate::VecEnv) is built from and writes into: its options (autoreset
+//! mode, threads and the default thread rule), the per-world seed rule, the preallocated flat output buffers and
 //! their borrowed view, and one world's slot. Shared by the vector env and the lanes that
 //! run it, so neither imports the other.
 
@@ -21,7 +21,10 @@ pub enum AutoresetMode {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VecEnvOptions {
-    /// Worker threads, `1..=256` (more than the worlds are not used). Default 1.
+    /// Threads stepping the worlds, the calling one included: `0` (the default) picks
+    /// them by [`VecEnvOptions::threads_for`]'s rule, `1..=256` asks for exactly that
+    /// many (at most one per world). `1` runs every world on the calling thread and
+    /// starts none. The results do not depend on it.
     pub threads: usize,
     /// Autoreset mode. Default [`AutoresetMode::NextStep`].
     pub autoreset: AutoresetMode,
@@ -30,9 +33,34 @@ pub struct VecEnvOptions {
 impl Default for VecEnvOptions {
     fn default() -> Self {
         Self {
-            threads: 1,
+            threads: 0,
             autoreset: AutoresetMode::NextStep,
         }
+    }
+}
+
+/// Fewest worlds per thread of the default thread rule: below it, waking a second thread
+/// costs more than the worlds it would step (a 5-human CrowdNav world steps in about a
+/// microsecond; a hand-off to a spinning worker and back costs about as much as a few).
+pub const MIN_WORLDS_PER_THREAD: usize = 32;
+
+/// Most threads of one vector env.
+pub const MAX_THREADS: usize = 256;
+
+impl VecEnvOptions {
+    /// The threads a vector env of `n` worlds uses: `threads` when set (at most `n`),
+    /// else `min(available cores, n / MIN_WORLDS_PER_THREAD)`, at least 1 and at most
+    /// [`MAX_THREADS`] (the cores as `std::thread::available_parallelism` reports
+    /// them, 1 when unknown).
+    pub fn threads_for(&self, n: usize) -> usize {
+        let wanted = match self.threads {
+            0 => {
+                let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+                cores.min(n / MIN_WORLDS_PER_THREAD)
+            }
+            t => t,
+        };
+        wanted.min(n).clamp(1, MAX_THREADS)
     }
 }
 

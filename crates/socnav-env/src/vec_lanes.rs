@@ -1,16 +1,19 @@
-//! The engine under [`VecEnv`](crate::VecEnv): the output buffers cut into one lane per
-//! world (its observation, reward, flags, ...), worlds grouped into contiguous chunks,
-//! one chunk per `std::thread::scope` thread (the first on the calling thread), and the
-//! per-world step with autoreset. Every lane is written by exactly one thread, so the
-//! buffers come out the same for any thread count.
+//! The engine under [`VecEnv`](crate::VecEnv): one world's part of the output buffers
+//! (its observation, reward, flags, ...: a [`Row`]), the per-world step with autoreset,
+//! and the loop over a chunk of consecutive worlds, run inline for one thread or once per
+//! pool lane (the chunks cut by `vec_shards`, the threads kept by `vec_pool`). Every world
+//! is written by exactly one thread, in the same order within its chunk, so the buffers
+//! come out the same for any thread count.
 
 use crate::action::EnvAction;
 use crate::env::{Env, RewardComponents, StepResult};
 use crate::error::EnvError;
 use crate::vec_buffers::{AutoresetMode, Slot, VecSlices};
+use crate::vec_pool::Pool;
+use crate::vec_shards::{Chunk, Shards};
 
-/// One world's part of the output buffers.
-pub(crate) struct Lane<'a> {
+/// One world's row of the (world-major) output buffers.
+pub(crate) struct Row<'a> {
     pub(crate) obs: &'a mut [f32],
     reward: &'a mut f64,
     vector: &'a mut [f64],
@@ -20,7 +23,7 @@ pub(crate) struct Lane<'a> {
     has_final: &'a mut bool,
 }
 
-impl Lane<'_> {
+impl Row<'_> {
     /// Zero reward and components, both flags and `has_final` false.
     pub(crate) fn clear_step(&mut self) {
         *self.reward = 0.0;
@@ -71,110 +74,71 @@ impl Lane<'_> {
     }
 }
 
-/// A run of consecutive worlds and their parts of the buffers.
-struct Chunk<'a, E: Env> {
-    start: usize,
-    slots: &'a mut [Slot<E>],
-    out: VecSlices<'a>,
-}
-
-fn cut<'a, T>(rest: &mut &'a mut [T], n: usize) -> &'a mut [T] {
-    let (head, tail) = std::mem::take(rest).split_at_mut(n);
-    *rest = tail;
-    head
-}
-
-/// Calls `f(i, slot_i, lane_i)` for every world, in chunks over up to `threads` threads;
-/// returns the error of the lowest-numbered world that failed, if any (a failing world
-/// stops its chunk; the other chunks finish).
+/// Calls `f(i, slot_i, row_i)` for every world: inline when `pool` is `None`, else lane by
+/// lane on the pool (lane `k` owns the worlds [`lane_range`](crate::vec_shards::lane_range)
+/// gives it); returns the error of the lowest-numbered world that failed, if any (a
+/// failing world stops its lane; the other lanes finish). A panic in any world is resumed
+/// here once every lane has stopped.
 pub(crate) fn run<E, F>(
     slots: &mut [Slot<E>],
     out: VecSlices<'_>,
     obs_len: usize,
     reward_dim: usize,
-    threads: usize,
+    pool: Option<&mut Pool>,
     f: F,
 ) -> Result<(), EnvError>
 where
     E: Env,
-    F: Fn(usize, &mut Slot<E>, &mut Lane<'_>) -> Result<(), EnvError> + Sync,
+    F: Fn(usize, &mut Slot<E>, &mut Row<'_>) -> Result<(), EnvError> + Sync,
 {
-    let n = slots.len();
-    let per = n.div_ceil(threads.clamp(1, n.max(1))).max(1);
     let (w, r) = (obs_len, reward_dim);
-    let VecSlices {
-        mut observations,
-        mut rewards,
-        mut reward_vectors,
-        mut terminated,
-        mut truncated,
-        mut final_observations,
-        mut has_final,
-    } = out;
-    let mut rest = slots;
-    let mut chunks = Vec::new();
-    let mut start = 0;
-    while !rest.is_empty() {
-        let k = per.min(rest.len());
-        chunks.push(Chunk {
-            start,
-            slots: cut(&mut rest, k),
-            out: VecSlices {
-                observations: cut(&mut observations, k * w),
-                rewards: cut(&mut rewards, k),
-                reward_vectors: cut(&mut reward_vectors, k * r),
-                terminated: cut(&mut terminated, k),
-                truncated: cut(&mut truncated, k),
-                final_observations: cut(&mut final_observations, k * w),
-                has_final: cut(&mut has_final, k),
+    let Some(pool) = pool else {
+        return run_chunk(
+            Chunk {
+                start: 0,
+                slots,
+                out,
             },
-        });
-        start += k;
-    }
-    let run_chunk = |c: Chunk<'_, E>| -> Result<(), EnvError> {
-        let o = c.out;
-        let lanes = o
-            .observations
-            .chunks_exact_mut(w.max(1))
-            .zip(o.final_observations.chunks_exact_mut(w.max(1)))
-            .zip(
-                o.reward_vectors
-                    .chunks_mut(r.max(1))
-                    .chain(std::iter::repeat_with(|| &mut [][..])),
-            )
-            .zip(o.rewards.iter_mut().zip(o.terminated.iter_mut()))
-            .zip(o.truncated.iter_mut().zip(o.has_final.iter_mut()));
-        for (j, (slot, ((((obs, final_obs), vector), (reward, term)), (trunc, fin)))) in
-            c.slots.iter_mut().zip(lanes).enumerate()
-        {
-            let mut lane = Lane {
-                obs,
-                reward,
-                vector: &mut vector[..r],
-                terminated: term,
-                truncated: trunc,
-                final_obs,
-                has_final: fin,
-            };
-            f(c.start + j, slot, &mut lane)?;
-        }
-        Ok(())
+            w,
+            r,
+            &f,
+        );
     };
-    if chunks.len() <= 1 {
-        return chunks.pop().map_or(Ok(()), run_chunk);
+    let shards = Shards::new(slots, out, w, r, pool.lanes());
+    pool.run(&|k| run_chunk(shards.lane(k), w, r, &f))
+}
+
+/// Runs `f` over the worlds of one chunk, in order, stopping at the first error.
+fn run_chunk<E, F>(c: Chunk<'_, E>, w: usize, r: usize, f: &F) -> Result<(), EnvError>
+where
+    E: Env,
+    F: Fn(usize, &mut Slot<E>, &mut Row<'_>) -> Result<(), EnvError>,
+{
+    let o = c.out;
+    let rows = o
+        .observations
+        .chunks_exact_mut(w.max(1))
+        .zip(o.final_observations.chunks_exact_mut(w.max(1)))
+        .zip(
+            o.reward_vectors
+                .chunks_mut(r.max(1))
+                .chain(std::iter::repeat_with(|| &mut [][..])),
+        )
+        .zip(o.rewards.iter_mut().zip(o.terminated.iter_mut()))
+        .zip(o.truncated.iter_mut().zip(o.has_final.iter_mut()));
+    for (j, (slot, ((((obs, final_obs), vector), (reward, term)), (trunc, fin)))) in
+        c.slots.iter_mut().zip(rows).enumerate()
+    {
+        let mut row = Row {
+            obs,
+            reward,
+            vector: &mut vector[..r],
+            terminated: term,
+            truncated: trunc,
+            final_obs,
+            has_final: fin,
+        };
+        f(c.start + j, slot, &mut row)?;
     }
-    let run_chunk = &run_chunk;
-    std::thread::scope(|scope| {
-        let mut chunks = chunks.into_iter();
-        let first = chunks.next();
-        let handles: Vec<_> = chunks.map(|c| scope.spawn(move || run_chunk(c))).collect();
-        let mut result = first.map_or(Ok(()), run_chunk);
-        for h in handles {
-            let r = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
-            if result.is_ok() {
-                result = r;
-            }
-        }
-        result
-    })
+    Ok(())
 }

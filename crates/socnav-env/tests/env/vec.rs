@@ -6,7 +6,7 @@ use socnav_env::{
 };
 use socnav_sim::{EnvConfig, Phase};
 
-fn crowd(humans: u32) -> CrowdNavEnv {
+pub(crate) fn crowd(humans: u32) -> CrowdNavEnv {
     let mut config = EnvConfig::default();
     config.sim.human_num = humans;
     config.env.time_limit = 8.0; // short episodes: many autoresets
@@ -18,7 +18,7 @@ fn crowd(humans: u32) -> CrowdNavEnv {
 }
 
 /// Every buffer of every step of a run of `steps` steps.
-fn trajectory<E: Env>(
+pub(crate) fn trajectory<E: Env>(
     env: E,
     n: usize,
     threads: usize,
@@ -27,6 +27,7 @@ fn trajectory<E: Env>(
 ) -> Vec<VecBuffers> {
     let options = VecEnvOptions { threads, autoreset };
     let mut v = VecEnv::new(env, n, options).unwrap();
+    assert_eq!(v.threads(), threads.min(n));
     let mut buf = VecBuffers::for_env(&v);
     v.reset(Some(17), &mut buf).unwrap();
     let mut out = vec![buf.clone()];
@@ -57,6 +58,26 @@ fn vec_env_trajectories_are_identical_for_one_and_two_threads() {
     };
     let one = trajectory(goal(), 3, 1, AutoresetMode::NextStep, 80);
     assert_eq!(one, trajectory(goal(), 3, 2, AutoresetMode::NextStep, 80));
+}
+
+#[test]
+fn vec_env_trajectories_are_identical_for_one_three_and_four_threads_with_uneven_lanes() {
+    // 7 and 10 worlds split unevenly over 3 and 4 lanes (sizes 2/2/3, 1/2/2/2, 3/3/4,
+    // 2/3/2/3).
+    for mode in [AutoresetMode::NextStep, AutoresetMode::SameStep] {
+        for n in [7, 10] {
+            let one = trajectory(crowd(5), n, 1, mode, 50);
+            assert!(
+                one.iter()
+                    .any(|b| b.terminated.iter().chain(&b.truncated).any(|d| *d)),
+                "episodes end and autoreset"
+            );
+            for threads in [3, 4] {
+                let many = trajectory(crowd(5), n, threads, mode, 50);
+                assert_eq!(one, many, "{mode:?}, {n} worlds, {threads} threads");
+            }
+        }
+    }
 }
 
 #[test]
@@ -169,7 +190,7 @@ fn vec_env_refuses_bad_batches_before_any_world_moves_and_names_bad_options() {
             ..
         })
     ));
-    for (n, threads, field) in [(0, 1, "num_envs"), (2, 0, "threads"), (2, 257, "threads")] {
+    for (n, threads, field) in [(0, 1, "num_envs"), (2, 257, "threads")] {
         let options = VecEnvOptions {
             threads,
             ..Default::default()
