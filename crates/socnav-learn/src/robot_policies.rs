@@ -3,7 +3,7 @@
 //! front end parses its inputs into (the CLI's `socnav eval` flags, Python keywords), and
 //! [`RobotPolicySpec::policies`] checks it once and returns the per-thread policies that
 //! `socnav_eval::evaluate` runs, with the discount of the discounted-reward metric. A
-//! learned model goes through [`load_policy`](crate::policy_loader::load_policy), with every
+//! learned model goes through [`crate::policy_loader::load_policy`], with every
 //! check it makes.
 
 use crate::policy_loader::{CROWDNAV_GAMMA, LoadPolicyError, load_policy};

@@ -175,7 +175,8 @@ pub fn parse(bytes: &[u8], name: &str) -> Result<Metrics, MetricsError> {
 
 /// Checks the values of `m`: at least one episode; rates, shares, their intervals and SPL
 /// in [0, 1] (the rates' Wilson and bootstrap intervals too); times, distances, lengths
-/// and jerk finite and >= 0 (their normal intervals finite); the return finite; every interval
+/// and jerk finite and >= 0 (their normal intervals finite); the return and the smallest
+/// gap (negative after a collision) finite; every interval
 /// `[lo, hi]` with `lo <= hi`. The error is `(field, message)`.
 pub fn check(m: &Metrics) -> Result<(), (String, String)> {
     let bad = |field: &str, v: f64, range: &str| {
@@ -251,7 +252,6 @@ pub fn check(m: &Metrics) -> Result<(), (String, String)> {
             m.min_separation_in_danger_ci,
         ),
         ("path_length", m.path_length, m.path_length_ci),
-        ("min_distance", m.min_distance, m.min_distance_ci),
         ("jerk", m.jerk, m.jerk_ci),
         ("min_time_to_collision", m.min_time_to_collision, None),
     ] {
@@ -261,6 +261,11 @@ pub fn check(m: &Metrics) -> Result<(), (String, String)> {
         // Normal intervals of small samples may reach below 0.
         interval(&format!("{f}_ci"), ci, &finite)?;
     }
+    // The smallest gap is negative in an episode that ends in a collision.
+    if let Some(v) = m.min_distance {
+        finite("min_distance", v)?;
+    }
+    interval("min_distance_ci", m.min_distance_ci, &finite)?;
     unit("spl", m.spl)?;
     interval("spl_ci", Some(m.spl_ci), &finite)?;
     for (f, v) in [
