@@ -120,7 +120,7 @@ pub fn find(dir: &Path) -> Option<PathBuf> {
 pub const MAX_METRICS_BYTES: u64 = 16 << 20;
 
 /// Reads a `metrics.json` and checks every value the plots and reports use (see
-/// [`check_metrics`]).
+/// [`check`]).
 pub fn read(path: &Path) -> Result<Metrics, MetricsError> {
     use std::io::Read;
     let io = |source| MetricsError::Io {
