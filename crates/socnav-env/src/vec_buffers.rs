@@ -39,9 +39,11 @@ impl Default for VecEnvOptions {
     }
 }
 
-/// Fewest worlds per thread of the default thread rule: below it, waking a second thread
-/// costs more than the worlds it would step (a 5-human CrowdNav world steps in about a
-/// microsecond; a hand-off to a spinning worker and back costs about as much as a few).
+/// Fewest worlds per thread of the default thread rule. A 5-human CrowdNav world steps in
+/// about a microsecond and a step's hand-off to the workers and back costs about as much
+/// as one world, but a worker busy-waits for up to 50 µs after each step, a core the
+/// caller (a Python policy) may want. In the crate's bench (on a loaded 2-core machine)
+/// 2 threads were slower than 1 at 16 worlds, about as fast or faster from 64.
 pub const MIN_WORLDS_PER_THREAD: usize = 32;
 
 /// Most threads of one vector env.
