@@ -294,3 +294,37 @@ pub fn read_dir(dir: &Path) -> Result<Metrics, MetricsError> {
     };
     read(&p)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn metrics() -> serde_json::Value {
+        serde_json::json!({"episodes": 6, "success_rate": 0.5, "success_rate_ci": [0.2, 0.8],
+            "collision_rate": 0.5, "collision_rate_ci": [0.2, 0.8], "timeout_rate": 0.0,
+            "timeout_rate_ci": [0.0, 0.4], "nav_time": 10.0, "nav_time_ci": [9.0, 11.0],
+            "discounted_reward": 0.1, "discounted_reward_ci": [-0.2, 0.4],
+            "discomfort_frequency": 0.1, "discomfort_frequency_ci": [0.0, 0.2],
+            "min_separation_in_danger": 0.1, "min_separation_in_danger_ci": [0.05, 0.15],
+            "path_length": 8.0, "path_length_ci": [-1.0, 17.0], "spl": 0.4, "spl_ci": [-0.1, 0.9],
+            "min_distance": -0.17, "min_distance_ci": [-0.5, 0.2], "jerk": 1.0, "jerk_ci": [-0.5, 2.5],
+            "intimate_intrusion": 0.0, "personal_intrusion": 0.1, "min_time_to_collision": 0.5,
+            "humans_stuck": null, "crowdnav_danger_frequency": 0.1})
+    }
+
+    #[test]
+    fn collisions_negative_gaps_and_wide_small_sample_intervals_are_accepted() {
+        let m = parse(metrics().to_string().as_bytes(), "m.json").unwrap();
+        assert_eq!(m.min_distance, Some(-0.17));
+    }
+
+    #[test]
+    fn a_rate_outside_zero_one_is_refused_naming_the_field() {
+        let mut v = metrics();
+        v["personal_intrusion"] = serde_json::json!(1.5);
+        match parse(v.to_string().as_bytes(), "m.json") {
+            Err(MetricsError::Field { field, .. }) => assert_eq!(field, "personal_intrusion"),
+            other => panic!("{other:?}"),
+        }
+    }
+}
