@@ -128,6 +128,9 @@ impl SensorLayout {
             .collect()
     }
 
+    /// The names [`SensorLayout::preset`] knows, in the order errors list them.
+    pub const PRESET_NAMES: [&'static str; 5] = ["front3", "around6", "fan6", "fan12", "ring12"];
+
     /// A named preset: `front3`, `around6`, `fan6`, `fan12` or `ring12`.
     pub fn preset(name: &str) -> Option<Self> {
         match name {
@@ -258,6 +261,9 @@ mod tests {
         assert_eq!(SensorLayout::fan6().angles.len(), 6);
         assert_eq!(SensorLayout::ring12().angles.len(), 12);
         assert!(SensorLayout::preset("nope").is_none());
+        for name in SensorLayout::PRESET_NAMES {
+            assert!(SensorLayout::preset(name).is_some(), "{name}");
+        }
     }
 
     #[test]

@@ -33,11 +33,30 @@ pub enum GoalOutcome {
 }
 
 impl GoalOutcome {
+    /// Every outcome.
+    pub const ALL: [GoalOutcome; 4] = [
+        GoalOutcome::Running,
+        GoalOutcome::Reached,
+        GoalOutcome::Collision,
+        GoalOutcome::Timeout,
+    ];
+
+    /// The snake_case name (the serde name).
+    pub fn name(self) -> &'static str {
+        match self {
+            GoalOutcome::Running => "running",
+            GoalOutcome::Reached => "reached",
+            GoalOutcome::Collision => "collision",
+            GoalOutcome::Timeout => "timeout",
+        }
+    }
+
     /// True for every outcome but `Running`.
     pub fn is_terminal(self) -> bool {
         self != GoalOutcome::Running
     }
 }
+socnav_sim::impl_from_name!(GoalOutcome, "goal outcome");
 
 /// What the robot senses: goal distance, heading error and ray readings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -345,5 +364,24 @@ impl GoalWorld {
             outcome: self.outcome,
             travelled,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::GoalOutcome;
+
+    /// Every outcome's name parses back and is its serde name; others list the allowed.
+    #[test]
+    fn goal_outcome_names_round_trip_and_match_serde() {
+        for o in GoalOutcome::ALL {
+            assert_eq!(o.name().parse::<GoalOutcome>().unwrap(), o);
+            assert_eq!(
+                serde_json::to_string(&o).unwrap(),
+                format!("\"{}\"", o.name())
+            );
+        }
+        let e = "won".parse::<GoalOutcome>().unwrap_err();
+        assert_eq!(e.allowed, ["running", "reached", "collision", "timeout"]);
     }
 }

@@ -15,6 +15,7 @@ use pyo3::prelude::*;
 mod crowd;
 mod errors;
 mod eval;
+mod goal;
 mod kwargs;
 mod policy;
 mod spaces;
@@ -26,6 +27,7 @@ fn _socnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<crowd::CrowdNavCore>()?;
     m.add_class::<vector::CrowdNavVecCore>()?;
     m.add_class::<policy::PolicyCore>()?;
+    m.add_class::<goal::GoalSeekingCore>()?;
     m.add_function(wrap_pyfunction!(eval::evaluate_json, m)?)?;
     m.add_function(wrap_pyfunction!(vector::event_names, m)?)?;
     m.add_function(wrap_pyfunction!(policy::model_family, m)?)?;

@@ -4,7 +4,8 @@
 
 - ``socnav/CrowdNav-v0``: CrowdNav's crowd-navigation task (with a native vector env as
   its ``vector_entry_point``);
-- ``socnav/mo-crowdnav-v0``: the same world with MO-Gymnasium's vector reward.
+- ``socnav/mo-crowdnav-v0``: the same world with MO-Gymnasium's vector reward;
+- ``socnav/GoalSeeking-v0``: goal seeking on one map (``map="maps/open.toml"``).
 
 and provides :func:`load_policy`, :class:`Policy` and :func:`evaluate` (``socnav eval``).
 """
@@ -15,6 +16,7 @@ import gymnasium as gym
 
 from ._socnav import __version__
 from .envs import OBJECTIVES, CrowdNavEnv, MOCrowdNavEnv
+from .goal import GoalSeekingEnv
 from .policy import Policy, evaluate, load_policy
 from .vector import EVENT_NAMES, CrowdNavVectorEnv
 
@@ -24,6 +26,7 @@ __all__ = [
     "EVENT_NAMES",
     "CrowdNavEnv",
     "MOCrowdNavEnv",
+    "GoalSeekingEnv",
     "CrowdNavVectorEnv",
     "Policy",
     "load_policy",
@@ -44,6 +47,12 @@ def _register() -> None:
         gym.register(
             id="socnav/mo-crowdnav-v0",
             entry_point="socnav.envs:MOCrowdNavEnv",
+            disable_env_checker=True,
+        )
+    if "socnav/GoalSeeking-v0" not in ids:
+        gym.register(
+            id="socnav/GoalSeeking-v0",
+            entry_point="socnav.goal:GoalSeekingEnv",
             disable_env_checker=True,
         )
 
