@@ -5,13 +5,17 @@
 //!
 //! - `crowd`: `CrowdNavCore`, one CrowdNav world;
 //! - `vector`: `CrowdNavVecCore`, N worlds on threads with the GIL released;
+//! - `goal`: `GoalSeekingCore`, one goal-seeking world on a map;
 //! - `policy`: `PolicyCore`, a scripted or trained robot acting in a world;
 //! - `eval`: `evaluate_json`, `socnav eval`'s suite;
+//! - `train`: `socnav train` in-process, with a Python callback that can stop it;
+//! - `bench`: the native figures beside `python -m socnav.bench`'s;
 //! - `spaces`, `kwargs`, `errors`: spaces as plain data, keywords to library types,
 //!   library errors to Python exceptions.
 
 use pyo3::prelude::*;
 
+mod bench;
 mod crowd;
 mod errors;
 mod eval;
@@ -19,6 +23,7 @@ mod goal;
 mod kwargs;
 mod policy;
 mod spaces;
+mod train;
 mod vector;
 
 /// The extension module.
@@ -29,6 +34,9 @@ fn _socnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<policy::PolicyCore>()?;
     m.add_class::<goal::GoalSeekingCore>()?;
     m.add_function(wrap_pyfunction!(eval::evaluate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench_sim, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench_vec_native, m)?)?;
     m.add_function(wrap_pyfunction!(vector::event_names, m)?)?;
     m.add_function(wrap_pyfunction!(policy::model_family, m)?)?;
     m.add_function(wrap_pyfunction!(vector::world_seed, m)?)?;

@@ -7,7 +7,8 @@
 - ``socnav/mo-crowdnav-v0``: the same world with MO-Gymnasium's vector reward;
 - ``socnav/GoalSeeking-v0``: goal seeking on one map (``map="maps/open.toml"``).
 
-and provides :func:`load_policy`, :class:`Policy` and :func:`evaluate` (``socnav eval``).
+and provides :func:`load_policy`, :class:`Policy`, :func:`evaluate` (``socnav eval``) and
+:func:`train` (``socnav train``, with a callback that can stop it).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from ._socnav import __version__
 from .envs import OBJECTIVES, CrowdNavEnv, MOCrowdNavEnv
 from .goal import GoalSeekingEnv
 from .policy import Policy, evaluate, load_policy
+from .train import train
 from .vector import EVENT_NAMES, CrowdNavVectorEnv
 
 __all__ = [
@@ -31,6 +33,7 @@ __all__ = [
     "Policy",
     "load_policy",
     "evaluate",
+    "train",
 ]
 
 
