@@ -18,6 +18,7 @@
 pub mod checkpoint;
 mod checkpoint_error;
 pub mod checkpoint_rebuild;
+pub mod learned_reward;
 pub mod learner;
 pub mod memory;
 pub mod model_file;

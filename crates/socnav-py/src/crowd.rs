@@ -14,6 +14,7 @@ use socnav_env::{
     ActionKind, CrowdInfo, CrowdNavEnv, CrowdNavOptions, EnvAction, OBJECTIVE_NAMES,
     ObservationKind, ResetRequest,
 };
+use socnav_learn::learned_reward::LearnedReward;
 use socnav_sim::{Action, CaseId, EpisodeLog, Phase, RewardVector, Transition, Vec2};
 use std::path::PathBuf;
 
@@ -24,6 +25,7 @@ pub struct CrowdNavCore {
     obs: Vec<f32>,
     log: Option<EpisodeLog>,
     record: bool,
+    learned: Option<LearnedReward>,
 }
 
 /// An action from Python: an index for a discrete space, two numbers for a continuous one.
@@ -91,6 +93,39 @@ pub fn reset_info<'py>(py: Python<'py>, case: &CaseId) -> PyResult<Bound<'py, Py
     Ok(d)
 }
 
+/// SARL_f's learned reward, when a reward model is given (its order checked against
+/// `objective_order`, if given).
+fn learned_reward(
+    config: &socnav_sim::EnvConfig,
+    reward_model: Option<PathBuf>,
+    objective_order: Option<&str>,
+) -> PyResult<Option<LearnedReward>> {
+    let order = objective_order
+        .map(|o| {
+            socnav_mo::ObjectiveOrder::parse(o)
+                .map_err(|e| value_error(format!("objective_order: {e}")))
+        })
+        .transpose()?;
+    let Some(path) = reward_model else {
+        if order.is_some() {
+            return Err(value_error(
+                "objective_order: only used with reward_model (the trained reward model of a \
+                 SARL_f run, reward_model.safetensors)",
+            ));
+        }
+        return Ok(None);
+    };
+    if config.sim.human_num == 0 {
+        return Err(value_error(
+            "reward_model: the learned reward scores one row per human and the environment has \
+             none (humans = 0)",
+        ));
+    }
+    LearnedReward::load(&path, order.as_ref())
+        .map(Some)
+        .map_err(value_error)
+}
+
 /// The options from keyword values.
 pub fn crowd_options(
     observation: &str,
@@ -134,7 +169,8 @@ fn command_of(env: &CrowdNavEnv, action: &Bound<'_, PyAny>) -> Option<Action> {
 impl CrowdNavCore {
     #[new]
     #[pyo3(signature = (config=None, overrides=None, observation="dict", action="discrete",
-                        max_humans=None, phase="train", multiagent=true, record=false))]
+                        max_humans=None, phase="train", multiagent=true, record=false,
+                        reward_model=None, objective_order=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         config: Option<PathBuf>,
@@ -145,8 +181,11 @@ impl CrowdNavCore {
         phase: &str,
         multiagent: bool,
         record: bool,
+        reward_model: Option<PathBuf>,
+        objective_order: Option<&str>,
     ) -> PyResult<Self> {
         let config = env_config(config, overrides)?;
+        let learned = learned_reward(&config, reward_model, objective_order)?;
         let options = crowd_options(observation, action, max_humans, phase, multiagent)?;
         let env = CrowdNavEnv::new(config, options).map_err(env_error)?;
         let obs = vec![0.0; socnav_env::Env::obs_len(&env)];
@@ -155,6 +194,7 @@ impl CrowdNavCore {
             obs,
             log: None,
             record,
+            learned,
         })
     }
 
@@ -237,6 +277,12 @@ impl CrowdNavCore {
                 (self.env.actions().resolve(a), step)
             }
         };
+        let mut reward = step.reward;
+        if let Some(learned) = &self.learned {
+            let world = self.env.world();
+            let humans: Vec<_> = world.human_observations().collect();
+            reward = learned.step_reward(world.robot(), &humans, &step.info.outcome);
+        }
         if let Some(log) = &mut self.log {
             let world = self.env.world();
             let robot = world.robot();
@@ -251,12 +297,14 @@ impl CrowdNavCore {
             };
             log.record(command, &t, None, world);
         }
+        let info = step_info(py, &step.info, &step.reward_vector)?;
+        info.set_item("crowdnav_reward", step.reward)?;
         Ok((
             PyArray1::from_slice(py, &self.obs),
-            step.reward,
+            reward,
             step.terminated,
             step.truncated,
-            step_info(py, &step.info, &step.reward_vector)?,
+            info,
         ))
     }
 

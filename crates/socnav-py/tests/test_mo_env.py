@@ -38,3 +38,23 @@ def test_mo_record_episode_statistics_sums_the_vector():
         _, _, term, trunc, info = env.step(0)
         done = term or trunc
     assert info["episode"]["r"].shape == (5,)
+
+
+def test_a_sarl_f_reward_model_gives_the_learned_scalar_reward(root):
+    model = root / "models" / "sarl_f-10-reward.safetensors"
+    if not model.exists():
+        pytest.skip("models/sarl_f-10-reward.safetensors not in this checkout")
+    env = socnav.CrowdNavEnv(humans=10, reward_model=str(model), objective_order="collision,discomfort,goal")
+    env.reset(options={"phase": "test", "case": 0})
+    _, r, _, _, info = env.step(0)
+    assert isinstance(r, float) and r != info["crowdnav_reward"]
+    mo = socnav.MOCrowdNavEnv(humans=10, reward_model=str(model))
+    mo.reset(options={"phase": "test", "case": 0})
+    _, vec, _, _, info2 = mo.step(0)
+    assert info2["scalar_reward"] == r and vec.shape == (5,)
+    with pytest.raises(ValueError, match="objective_order"):
+        socnav.CrowdNavEnv(humans=10, reward_model=str(model), objective_order="goal,collision")
+    with pytest.raises(ValueError, match="only used with reward_model"):
+        socnav.CrowdNavEnv(objective_order="goal,collision")
+    with pytest.raises(ValueError, match="reward_model"):
+        socnav.CrowdNavEnv(reward_model=str(root / "README.md"))

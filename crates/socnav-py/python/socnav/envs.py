@@ -35,7 +35,10 @@ class CrowdNavEnv(gym.Env):
     ``observation`` (``"dict"``, ``"rotated"``, ``"flat"``), ``action`` (``"discrete"``:
     CrowdNav's 81 actions, or ``"continuous"``: a ``Box(2)``), ``max_humans`` (padding),
     ``phase`` (the case set of resets that name none; default ``"train"``),
-    ``multiagent`` and ``render_mode`` (``"rgb_array"``). A bad value raises
+    ``multiagent``, ``render_mode`` (``"rgb_array"``), and ``reward_model`` (a SARL_f run's
+    ``reward_model.safetensors``; optionally ``objective_order`` to check it was fitted to
+    that order) to make the learned scalar reward the env reward (CrowdNav's stays in
+    ``info["crowdnav_reward"]``). A bad value raises
     ``ValueError`` naming the keyword and the allowed range.
     """
 
@@ -50,6 +53,8 @@ class CrowdNavEnv(gym.Env):
         phase: str = "train",
         multiagent: bool = True,
         render_mode: Optional[str] = None,
+        reward_model: Optional[str] = None,
+        objective_order: Optional[str] = None,
         **overrides: Any,
     ):
         if render_mode not in (None, "rgb_array"):
@@ -64,6 +69,8 @@ class CrowdNavEnv(gym.Env):
             phase=phase,
             multiagent=multiagent,
             record=render_mode == "rgb_array",
+            reward_model=None if reward_model is None else str(reward_model),
+            objective_order=objective_order,
         )
         obs_spec = self._core.observation_space()
         self._layout = FlatLayout(obs_spec)
@@ -124,7 +131,8 @@ class CrowdNavEnv(gym.Env):
 class MOCrowdNavEnv(CrowdNavEnv):
     """:class:`CrowdNavEnv` with MO-Gymnasium's vector reward: ``reward_space`` is a
     ``Box`` over :data:`OBJECTIVES` (collision, discomfort, goal, progress, time) and
-    ``step`` returns that vector (CrowdNav's scalar reward stays in ``info["scalar_reward"]``).
+    ``step`` returns that vector (the scalar reward, CrowdNav's or with ``reward_model`` SARL_f's
+    learned one, stays in ``info["scalar_reward"]``).
     Use ``mo_gymnasium.LinearReward`` for a weighted sum."""
 
     def __init__(self, *args: Any, **kwargs: Any):
