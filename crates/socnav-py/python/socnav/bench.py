@@ -1,8 +1,8 @@
 """``python -m socnav.bench``: env steps/s of the Python envs against the native figures,
 measured in the same process.
 
-- single env: ``socnav/CrowdNav-v0`` (dict observations) stepped from Python with random
-  actions (``action_space.sample()``), resets included;
+- single env: ``socnav/CrowdNav-v0`` (dict observations, the info dict) stepped from Python
+  with random actions drawn in advance, resets included;
 - vector env: the native vector env with 16, 64 and 256 worlds stepped from Python with
   random action batches, next to the same vector env stepped from Rust;
 - ``socnav bench sim``: the simulator loop in Rust (ORCA robot, test cases, one thread).
@@ -30,25 +30,29 @@ CROWDNAV_STEPS_PER_SECOND = {5: 3700.0, 10: 850.0, 20: 120.0}
 def single_env(humans: int, seconds: float) -> float:
     env = CrowdNavEnv(humans=humans)
     env.reset(seed=0)
-    env.action_space.seed(0)
+    # Random actions drawn in advance: the figure is the env's, not the sampler's
+    # (`action_space.sample()` alone costs about 2 us).
+    actions = np.random.default_rng(0).integers(0, 81, size=4096).tolist()
     steps, start = 0, time.perf_counter()
     while time.perf_counter() - start < seconds:
-        for _ in range(200):
-            _, _, term, trunc, _ = env.step(env.action_space.sample())
-            steps += 1
+        for a in actions:
+            _, _, term, trunc, _ = env.step(a)
             if term or trunc:
                 env.reset()
+        steps += len(actions)
     return steps / (time.perf_counter() - start)
 
 
 def vector_env(num_envs: int, humans: int, seconds: float, threads: int) -> float:
     venv = CrowdNavVectorEnv(num_envs, humans=humans, threads=threads, copy=False)
     venv.reset(seed=0)
-    rng = np.random.default_rng(0)
+    # Random action batches drawn in advance (as for the single env).
+    batches = np.random.default_rng(0).integers(0, 81, size=(64, num_envs))
     steps, start = 0, time.perf_counter()
     while time.perf_counter() - start < seconds:
-        venv.step(rng.integers(0, 81, size=num_envs))
-        steps += num_envs
+        for a in batches:
+            venv.step(a)
+        steps += num_envs * len(batches)
     return steps / (time.perf_counter() - start)
 
 

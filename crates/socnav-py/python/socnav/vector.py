@@ -93,6 +93,9 @@ class CrowdNavVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._discrete = isinstance(self.single_action_space, gym.spaces.Discrete)
+        self._action_dtype = np.int64 if self._discrete else np.float32
+        self._action_shape = (self.num_envs,) if self._discrete else (self.num_envs, 2)
+        self._same_step = mode == "same_step"
         n, w, r = self.num_envs, self._core.obs_len, len(OBJECTIVES)
         self._out = {
             "observations": np.zeros((n, w), dtype=np.float32),
@@ -103,6 +106,7 @@ class CrowdNavVectorEnv(VectorEnv):
             "final_observations": np.zeros((n, w), dtype=np.float32),
             "has_final": np.zeros(n, dtype=np.bool_),
         }
+        self._views = None
 
     @property
     def threads(self) -> int:
@@ -110,7 +114,12 @@ class CrowdNavVectorEnv(VectorEnv):
         return self._core.threads
 
     def _obs(self, flat: np.ndarray):
-        return self._layout.batch(flat.copy() if self.copy else flat)
+        if self.copy:
+            return self._layout.batch(flat.copy())
+        # Views of the output buffer never change: build them once.
+        if self._views is None:
+            self._views = self._layout.batch(flat)
+        return self._views
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         if options:
@@ -126,10 +135,14 @@ class CrowdNavVectorEnv(VectorEnv):
         return self._obs(self._out["observations"]), info
 
     def step(self, actions):
-        if self._discrete:
-            a = np.ascontiguousarray(actions, dtype=np.int64).reshape(self.num_envs)
-        else:
-            a = np.ascontiguousarray(actions, dtype=np.float32).reshape(self.num_envs, 2)
+        a = actions
+        if not (
+            type(a) is np.ndarray
+            and a.dtype == self._action_dtype
+            and a.shape == self._action_shape
+            and a.flags.c_contiguous
+        ):
+            a = np.ascontiguousarray(actions, dtype=self._action_dtype).reshape(self._action_shape)
         self._core.step(a, self._out)
         o = self._out
         codes, dmin, final_codes, final_dmin = self._core.infos()
@@ -142,7 +155,7 @@ class CrowdNavVectorEnv(VectorEnv):
             "reward_vector": o["reward_vectors"].copy(),
             "_reward_vector": stepped,
         }
-        if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP:
+        if self._same_step:
             ended = o["has_final"].copy()
             if ended.any():
                 infos["final_obs"] = self._layout.batch(o["final_observations"].copy())
