@@ -84,40 +84,18 @@ pub fn run(args: TrainArgs) -> Result<()> {
     .map_err(reward_flag_error)?;
     let env = env_args::resolve(&args.env, Phase::Train)?;
     let dir = &args.output;
-    let non_empty = dir.is_dir()
-        && std::fs::read_dir(dir)
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(false);
     if args.resume {
         if args.from_model {
             return resume_from_model(&args);
         }
-        if !dir.join(socnav_records::names::run::CHECKPOINT).exists() {
-            bail!(
-                "--resume: {} has no checkpoint.safetensors to continue from",
-                dir.display()
-            );
-        }
-        return train(existing(dir, args.extend_to)?, true);
+        let run =
+            TrainRun::resumable(dir, args.extend_to).with_context(|| match args.extend_to {
+                Some(n) => format!("--resume --extend-to {n}"),
+                None => "--resume".to_string(),
+            })?;
+        return train(run, true);
     }
-    if non_empty {
-        if !args.force {
-            bail!(
-                "{} exists and is not empty: use --resume to continue its run or --force to start over",
-                dir.display()
-            );
-        }
-        // Never clears a directory another run is writing into.
-        TrainRun::clear_dir(dir)?;
-    }
-    train(
-        TrainRun {
-            dir: dir.clone(),
-            config,
-            env,
-        },
-        false,
-    )
+    train(TrainRun::start(dir, config, env, args.force)?, false)
 }
 
 /// The run in `dir` from its own configs ([`TrainRun::existing`]), `--extend-to` naming

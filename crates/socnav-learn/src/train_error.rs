@@ -69,6 +69,24 @@ pub enum TrainError {
         /// Why.
         reason: String,
     },
+    /// A new run's directory holds files (another run's, or anything else).
+    #[error(
+        "{dir} exists and is not empty: resume the run in it (--resume, resume=True) or \
+         start over (--force, force=True)"
+    )]
+    NotEmpty {
+        /// The run directory.
+        dir: String,
+    },
+    /// A resume was asked for in a directory without a checkpoint.
+    #[error(
+        "{dir} has no checkpoint.safetensors to resume from (a run record whose checkpoint is \
+         lost resumes with --from-model)"
+    )]
+    NoCheckpoint {
+        /// The run directory.
+        dir: String,
+    },
     /// Other I/O.
     #[error("{what}: {source}")]
     Io {

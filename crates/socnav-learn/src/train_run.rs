@@ -66,6 +66,44 @@ impl TrainRun {
         })
     }
 
+    /// A new run of `config` on `env` in `dir`: a directory with files in it is refused
+    /// ([`TrainError::NotEmpty`]) unless `force`, which empties it first (never while
+    /// another process writes into it). What every front end calls to start a run.
+    pub fn start(
+        dir: &Path,
+        config: TrainConfig,
+        env: EnvConfig,
+        force: bool,
+    ) -> Result<TrainRun, TrainError> {
+        let non_empty =
+            dir.is_dir() && std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
+        if non_empty {
+            if !force {
+                return Err(TrainError::NotEmpty {
+                    dir: dir.display().to_string(),
+                });
+            }
+            Self::clear_dir(dir)?;
+        }
+        Ok(TrainRun {
+            dir: dir.to_path_buf(),
+            config,
+            env,
+        })
+    }
+
+    /// The run in `dir` to resume from its checkpoint ([`TrainError::NoCheckpoint`]
+    /// without one), extended to `extend_to` RL episodes if given (see
+    /// [`TrainRun::existing`]).
+    pub fn resumable(dir: &Path, extend_to: Option<usize>) -> Result<TrainRun, TrainError> {
+        if !dir.join(socnav_records::names::run::CHECKPOINT).exists() {
+            return Err(TrainError::NoCheckpoint {
+                dir: dir.display().to_string(),
+            });
+        }
+        Self::existing(dir, extend_to)
+    }
+
     /// Empties the run directory `dir` for a new run, refusing while another process holds
     /// its lock (a directory some run is writing into is never cleared).
     pub fn clear_dir(dir: &Path) -> Result<(), TrainError> {

@@ -146,7 +146,7 @@ pub fn train<'py>(
                 ignored.join(", ")
             )));
         }
-        TrainRun::existing(&output, None).map_err(value_error)?
+        TrainRun::resumable(&output, None).map_err(value_error)?
     } else {
         if config.is_some() && quick {
             return Err(value_error(
