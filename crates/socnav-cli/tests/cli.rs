@@ -294,12 +294,17 @@ fn copy_dir(from: &Path, to: &Path) {
 
 const TINY_TRAIN: &str = "test_episodes = 5\n[imitation]\nepisodes = 10\nepochs = 2\n[rl]\nepisodes = 6\nbatches_per_episode = 3\nevaluation_interval = 3\ncheckpoint_interval = 3\n";
 
-/// [`TINY_TRAIN`] with a predictor that fits in a few dozen steps (SARL_f experiments).
-fn tiny_predictor_train() -> String {
-    format!(
-        "{TINY_TRAIN}[reward.predictor]\nwarmup_steps = 20\nrefit_interval = 3\nrefit_steps = 5\naccuracy_pairs = 50\n"
-    )
-}
+/// CrowdNav's environment with 3 validation and 5 test cases: a validation of an untrained
+/// robot (it stands still until the 25 s time limit) costs 3 episodes, not CrowdNav's 100.
+const SMALL_ENV: &str = "[env]\nval_size = 3\ntest_size = 5\n";
+
+/// The schedule of the experiment tests, which cannot shrink the validation (an experiment
+/// trains on CrowdNav's environment, 100 validation cases): [`TINY_TRAIN`]'s 6 RL episodes
+/// of 3 batches, validated once (at episode 0) rather than twice, after 20 demonstrations
+/// x 10 epochs of imitation, enough for the robot to walk to its goal (a robot that
+/// stands still plays every validation case to the time limit), and a predictor that fits
+/// in a few dozen steps.
+const EXPERIMENT_TRAIN: &str = "[imitation]\nepisodes = 20\nepochs = 10\n[rl]\nepisodes = 6\nbatches_per_episode = 3\nevaluation_interval = 6\ncheckpoint_interval = 3\n[reward.predictor]\nwarmup_steps = 20\nrefit_interval = 3\nrefit_steps = 5\naccuracy_pairs = 50\n";
 
 #[test]
 fn train_refuses_weights_or_order_that_its_reward_source_would_not_use() {
@@ -346,16 +351,23 @@ fn train_writes_a_run_directory_that_eval_can_load() {
     let cfg = dir.path("tiny.toml");
     // Not CrowdNav's 0.9, to show that eval takes the model's own discount.
     std::fs::write(&cfg, format!("gamma = 0.95\n{TINY_TRAIN}")).unwrap();
+    let env = dir.path("env.toml");
+    std::fs::write(&env, SMALL_ENV).unwrap();
     let run = dir.path("run");
-    let o = socnav(&[
-        "train",
-        "--policy",
-        "sarl",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--output",
-        run.to_str().unwrap(),
-    ]);
+    let train = |cfg: &Path, run: &Path| {
+        socnav(&[
+            "train",
+            "--policy",
+            "sarl",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--env-config",
+            env.to_str().unwrap(),
+            "--output",
+            run.to_str().unwrap(),
+        ])
+    };
+    let o = train(&cfg, &run);
     assert!(o.status.success(), "{}", text(&o));
     for f in [
         "model.safetensors",
@@ -374,15 +386,7 @@ fn train_writes_a_run_directory_that_eval_can_load() {
     assert_eq!(csv.lines().filter(|l| l.starts_with("val,")).count(), 2);
 
     // An existing run directory is refused without --resume / --force.
-    let again = socnav(&[
-        "train",
-        "--policy",
-        "sarl",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--output",
-        run.to_str().unwrap(),
-    ]);
+    let again = train(&cfg, &run);
     assert_eq!(again.status.code(), Some(2));
     assert!(
         text(&again).contains("--resume") && text(&again).contains("--force"),
@@ -509,15 +513,7 @@ fn train_writes_a_run_directory_that_eval_can_load() {
     )
     .unwrap();
     let direct = dir.path("direct");
-    let o = socnav(&[
-        "train",
-        "--policy",
-        "sarl",
-        "--config",
-        direct_cfg.to_str().unwrap(),
-        "--output",
-        direct.to_str().unwrap(),
-    ]);
+    let o = train(&direct_cfg, &direct);
     assert!(o.status.success(), "{}", text(&o));
     assert!(
         std::fs::read(direct.join("model.safetensors")).unwrap()
@@ -760,7 +756,7 @@ fn plot_train_reads_the_committed_run_and_rejects_an_empty_csv() {
 fn experiment_sarl_f_writes_matrix_report_renders_and_reuses_finished_stages() {
     let dir = TempDir::new("experiment");
     let cfg = dir.path("tiny.toml");
-    std::fs::write(&cfg, tiny_predictor_train()).unwrap();
+    std::fs::write(&cfg, EXPERIMENT_TRAIN).unwrap();
     let out = dir.path("exp");
     let args = [
         "experiment",
@@ -836,9 +832,10 @@ fn experiment_sarl_f_writes_matrix_report_renders_and_reuses_finished_stages() {
 fn experiment_orders_trains_each_permutation_once_and_reuses_one_trained_by_sarl_f() {
     let dir = TempDir::new("orders");
     let cfg = dir.path("tiny.toml");
-    std::fs::write(&cfg, tiny_predictor_train()).unwrap();
+    std::fs::write(&cfg, EXPERIMENT_TRAIN).unwrap();
     let out = dir.path("orders");
-    // One order trained beforehand the way a parallel process would train it.
+    // One order trained beforehand the way a parallel process would train it (on the
+    // same few test cases: it evaluates what it trained).
     let o = socnav(&[
         "experiment",
         "sarl-f",
@@ -850,6 +847,8 @@ fn experiment_orders_trains_each_permutation_once_and_reuses_one_trained_by_sarl
         "sarl_f",
         "--order",
         "goal,collision",
+        "--test-episodes",
+        "4",
         "--output",
         out.join("goal-collision").to_str().unwrap(),
     ]);

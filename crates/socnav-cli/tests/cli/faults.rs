@@ -3,16 +3,15 @@
 //! which must end with the very bytes of an uninterrupted run; and a run directory whose
 //! records no longer match its checkpoint, which a resume must refuse without touching it.
 
-use super::{TempDir, socnav, text};
+use super::{SMALL_ENV, TempDir, socnav, text};
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// A schedule of a second or two with checkpoints in every stage: 20 demonstrations and 8
+/// A schedule of a few seconds with checkpoints in every stage: 20 demonstrations and 8
 /// imitation epochs (a checkpoint after each), 8 RL episodes (one every 2).
 const CHAOS_TRAIN: &str = "test_episodes = 3\n[imitation]\nepisodes = 20\nepochs = 8\ncheckpoint_interval = 1\n[rl]\nepisodes = 8\nbatches_per_episode = 5\nevaluation_interval = 4\ncheckpoint_interval = 2\n";
 const CHAOS_PREDICTOR: &str = "[reward]\nsource = \"predictor\"\n[reward.predictor]\nwarmup_steps = 40\nrefit_interval = 4\nrefit_steps = 10\naccuracy_pairs = 50\n";
-const SMALL_ENV: &str = "[env]\nval_size = 3\ntest_size = 5\n";
 
 fn next(state: &mut u64) -> u64 {
     *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -20,6 +19,11 @@ fn next(state: &mut u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
+}
+
+/// A uniform draw from [0, 1).
+fn unit(state: &mut u64) -> f64 {
+    (next(state) >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// The stage of the last row of `train.csv` (`-` without one).
@@ -35,12 +39,163 @@ fn last_stage(run: &Path) -> String {
         .unwrap_or_else(|| "-".into())
 }
 
-/// Trains into `run`, killing the process after a random delay (growing, so the run always
-/// gets through) and resuming, until a process finishes on its own. Returns where each kill
-/// landed (the stage of the last row written).
-fn train_with_kills(run: &Path, args: &[&str], seed: u64) -> Vec<String> {
+/// Complete rows of `train.csv` (the header and a line still being written not counted).
+fn rows_written(run: &Path) -> usize {
+    std::fs::read(run.join("train.csv")).map_or(0, |t| {
+        t.iter().filter(|&&b| b == b'\n').count().saturating_sub(1)
+    })
+}
+
+/// Whether process `pid` is writing `run`'s checkpoint: its temporary file is there.
+fn writing_checkpoint(run: &Path, pid: u32) -> bool {
+    run.join(format!(".checkpoint.safetensors.{pid}.tmp"))
+        .exists()
+}
+
+/// When an uninterrupted run wrote each row of `train.csv` (`rows[i]`: row `i + 1`), and
+/// when it ended, from its process start.
+struct Timeline {
+    rows: Vec<Duration>,
+    end: Duration,
+}
+
+/// Runs `socnav ARGS --output RUN` to the end, noting when each row of `train.csv` appears.
+fn run_watched(run: &Path, args: &[&str]) -> Timeline {
+    let log = run.with_extension("stderr");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_socnav"))
+        .args(args)
+        .args(["--output", run.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .expect("socnav starts");
+    let start = Instant::now();
+    let mut rows = Vec::new();
+    let status = loop {
+        let n = rows_written(run);
+        while rows.len() < n {
+            rows.push(start.elapsed());
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    };
+    let end = start.elapsed();
+    assert!(
+        status.success(),
+        "{}",
+        std::fs::read_to_string(&log).unwrap_or_default()
+    );
+    rows.resize(rows_written(run), end);
+    Timeline { rows, end }
+}
+
+/// Where a kill lands, anchored to the run's progress (a resumed process skips what its
+/// checkpoint holds, so a kill at a fixed time after its start would land elsewhere).
+#[derive(Clone, Copy, Debug)]
+enum Moment {
+    /// `after` past the moment `row` rows of `train.csv` are written (0: the process
+    /// start), or the moment the next row is written, whichever comes first.
+    Between { row: usize, after: Duration },
+    /// As soon as the process starts writing a checkpoint with `row` rows written (its
+    /// temporary file appears): in the middle of the write.
+    CheckpointWrite { row: usize },
+}
+
+impl Moment {
+    fn row(self) -> usize {
+        match self {
+            Moment::Between { row, .. } | Moment::CheckpointWrite { row } => row,
+        }
+    }
+}
+
+/// Kill moments drawn over the uninterrupted run's timeline `t`: one at a random time in
+/// each fifth of its training up to its last RL row (demonstrations and the predictor's
+/// warm-up fit, imitation epochs, validation, RL episodes and predictor refits), the second
+/// and the fourth waiting from there for the next checkpoint write, and one after the last
+/// RL row (the final checkpoint, the model files and the test).
+fn kill_plan(t: &Timeline, seed: u64) -> Vec<Moment> {
+    const SLICES: u32 = 5;
     let mut rng = seed;
-    let mut kills = Vec::new();
+    let last_rl = t.rows.len() - 1; // rows before the test row
+    let row_time = |rows: usize| rows.checked_sub(1).map_or(0.0, |r| t.rows[r].as_secs_f64());
+    let span = row_time(last_rl) / f64::from(SLICES);
+    let mut plan: Vec<Moment> = (0..SLICES)
+        .map(|i| {
+            let at = span * (f64::from(i) + unit(&mut rng));
+            let row = t.rows.iter().filter(|r| r.as_secs_f64() <= at).count();
+            if i % 2 == 1 {
+                Moment::CheckpointWrite { row }
+            } else {
+                Moment::Between {
+                    row,
+                    after: Duration::from_secs_f64((at - row_time(row)).max(0.0)),
+                }
+            }
+        })
+        .collect();
+    // In the first half of that stretch, so that a resumed process a little faster than
+    // the uninterrupted one is still in it.
+    let last = row_time(last_rl + 1) - row_time(last_rl);
+    plan.push(Moment::Between {
+        row: last_rl,
+        after: Duration::from_secs_f64(0.5 * last * unit(&mut rng)),
+    });
+    plan
+}
+
+/// Waits until `moment` in `child`'s run; `false` if the process ended first.
+fn wait_for(child: &mut Child, run: &Path, moment: Moment) -> bool {
+    let pid = child.id();
+    let mut reached: Option<Instant> = None;
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            return false;
+        }
+        match moment {
+            Moment::Between { row, after } => {
+                let rows = rows_written(run);
+                if rows > row {
+                    return true;
+                }
+                if rows == row {
+                    let since = *reached.get_or_insert_with(Instant::now);
+                    if since.elapsed() >= after {
+                        return true;
+                    }
+                }
+                std::thread::sleep(Duration::from_millis(1));
+            }
+            Moment::CheckpointWrite { row } => {
+                if writing_checkpoint(run, pid) && rows_written(run) >= row {
+                    return true;
+                }
+                std::thread::sleep(Duration::from_micros(100));
+            }
+        }
+    }
+}
+
+/// Where a kill landed.
+#[derive(Debug)]
+struct Kill {
+    #[expect(dead_code, reason = "printed with the kills")]
+    moment: Moment,
+    /// Rows of `train.csv` written.
+    rows: usize,
+    /// The stage of the last of them (`-` without one).
+    stage: String,
+    /// Whether the process was writing a checkpoint (its temporary file is left).
+    in_checkpoint_write: bool,
+}
+
+/// Trains into `run`, killing the process at each moment of `plan` the run has not yet
+/// passed and resuming, then lets the last process finish. Returns where each kill landed.
+fn train_with_kills(run: &Path, args: &[&str], plan: &[Moment]) -> Vec<Kill> {
+    let mut kills: Vec<Kill> = Vec::new();
+    let mut plan = plan.iter().copied();
     loop {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_socnav"));
         if run.join("checkpoint.safetensors").exists() {
@@ -53,28 +208,31 @@ fn train_with_kills(run: &Path, args: &[&str], seed: u64) -> Vec<String> {
         cmd.stdout(Stdio::null())
             .stderr(std::fs::File::create(&log).unwrap());
         let mut child = cmd.spawn().expect("socnav starts");
-        let budget = 40.0 * 1.25f64.powi(kills.len() as i32);
-        let delay = Duration::from_millis(15 + next(&mut rng) % budget as u64);
-        let start = Instant::now();
-        loop {
-            if let Some(status) = child.try_wait().unwrap() {
-                assert!(
-                    status.success(),
-                    "run after {} kills failed: {}",
-                    kills.len(),
-                    std::fs::read_to_string(&log).unwrap_or_default()
-                );
-                return kills;
-            }
-            if start.elapsed() >= delay {
-                break;
-            }
-            std::thread::sleep(Duration::from_millis(1));
-        }
+        let pid = child.id();
+        // Only moments past the last kill: a resumed process first rewrites rows the
+        // killed one had written, and a moment among them would kill it near its start.
+        let frontier = kills.last().map(|k| k.rows);
+        let moment = plan
+            .by_ref()
+            .find(|m| frontier.is_none_or(|f| m.row() > f || m.row() == 0 && f == 0));
+        let Some(moment) = moment.filter(|&m| wait_for(&mut child, run, m)) else {
+            let status = child.wait().unwrap();
+            assert!(
+                status.success(),
+                "run after {} kills failed: {}",
+                kills.len(),
+                std::fs::read_to_string(&log).unwrap_or_default()
+            );
+            return kills;
+        };
         child.kill().unwrap();
         child.wait().unwrap();
-        kills.push(format!("{} ms: {}", delay.as_millis(), last_stage(run)));
-        assert!(kills.len() < 80, "never finished: {kills:?}");
+        kills.push(Kill {
+            moment,
+            rows: rows_written(run),
+            stage: last_stage(run),
+            in_checkpoint_write: writing_checkpoint(run, pid),
+        });
     }
 }
 
@@ -119,17 +277,38 @@ fn kills_then_resumes_end_with_the_bytes_of_an_uninterrupted_run(
         env.to_str().unwrap(),
     ];
     let reference = dir.path("reference");
-    let mut a = args.to_vec();
-    a.extend(["--output", reference.to_str().unwrap()]);
-    let o = socnav(&a);
-    assert!(o.status.success(), "{}", text(&o));
+    let timeline = run_watched(&reference, &args);
 
     let killed = dir.path("killed");
-    let kills = train_with_kills(&killed, &args, seed);
-    eprintln!("{name}: {} kills at {kills:?}", kills.len());
+    let kills = train_with_kills(&killed, &args, &kill_plan(&timeline, seed));
+    eprintln!(
+        "{name}: uninterrupted run {:?}, first row at {:?}; {} kills at {kills:#?}",
+        timeline.end,
+        timeline.rows.first(),
+        kills.len()
+    );
     assert!(
         kills.len() >= 3,
         "too few kills to prove anything: {kills:?}"
+    );
+    let landed = |stages: &[&str]| kills.iter().any(|k| stages.contains(&k.stage.as_str()));
+    assert!(
+        landed(&["-", "il", "il_epoch"]) && landed(&["val", "rl"]),
+        "no kill in imitation or none in RL: {kills:?}"
+    );
+    assert!(
+        kills.iter().any(|k| k.in_checkpoint_write),
+        "no kill in the middle of a checkpoint write: {kills:?}"
+    );
+    assert!(
+        kills.iter().any(|k| k.rows == timeline.rows.len() - 1),
+        "no kill after the last RL row (final checkpoint, model files, test): {kills:?}"
+    );
+    // SARL_f fits its predictor before it writes a row (the demonstrations before the fit
+    // take milliseconds): the kill drawn in the first fifth lands in that fit.
+    assert!(
+        extra.is_empty() || landed(&["-"]),
+        "no kill in the predictor's warm-up fit: {kills:?}"
     );
     let mut files = vec!["model.safetensors", "test/metrics.json"];
     if !extra.is_empty() {
