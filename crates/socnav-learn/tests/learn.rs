@@ -229,9 +229,11 @@ fn tiny(policy: NetKind) -> TrainConfig {
     c
 }
 
+/// CrowdNav's environment with 3 validation cases: an untrained robot stands still until
+/// the time limit, so each validation of a tiny run plays 3 x 100 steps.
 fn small_env() -> EnvConfig {
     let mut e = EnvConfig::default();
-    e.env.val_size = 10;
+    e.env.val_size = 3;
     e
 }
 
@@ -259,14 +261,10 @@ fn two_trainings_with_the_same_seed_give_identical_weights() {
         assert!(std::fs::read(a.join("train.csv")).unwrap().len() > 100);
         let mut other = tiny(kind);
         other.seed = 1;
-        let wc = run(
-            &temp_dir("det-c"),
-            other,
-            false,
-            &mut socnav_learn::trainer::Silent,
-        );
+        let c = temp_dir("det-c");
+        let wc = run(&c, other, false, &mut socnav_learn::trainer::Silent);
         assert_ne!(wa.params, wc.params);
-        for d in [a, b] {
+        for d in [a, b, c] {
             std::fs::remove_dir_all(d).ok();
         }
     }
@@ -418,15 +416,23 @@ fn an_observer_that_stops_a_run_leaves_a_checkpoint_that_resumes_to_the_uninterr
     }
 }
 
-/// Greedy evaluation of `net` on the first `episodes` cases of `phase`.
+/// Greedy evaluation of `net` on the first `episodes` cases of `phase` in CrowdNav's
+/// environment.
 fn evaluate(net: &ValueNetwork, phase: socnav_sim::Phase, episodes: usize) -> socnav_eval::Metrics {
-    evaluate_with(net, Arc::new(socnav_learn::CrowdNavReward), phase, episodes)
+    evaluate_with(
+        net,
+        Arc::new(socnav_learn::CrowdNavReward),
+        EnvConfig::default(),
+        phase,
+        episodes,
+    )
 }
 
-/// As [`evaluate`], with `reward` in the look-ahead.
+/// As [`evaluate`], with `reward` in the look-ahead, in `config`.
 fn evaluate_with(
     net: &ValueNetwork,
     reward: Arc<dyn socnav_learn::RewardSource>,
+    config: EnvConfig,
     phase: socnav_sim::Phase,
     episodes: usize,
 ) -> socnav_eval::Metrics {
@@ -440,7 +446,7 @@ fn evaluate_with(
         std::f64::consts::FRAC_PI_4,
     );
     let suite = Suite {
-        config: EnvConfig::default(),
+        config,
         phase,
         episodes,
     };
@@ -457,18 +463,38 @@ fn evaluate_with(
 
 #[test]
 fn smoke_training_beats_the_untrained_policy_on_validation_cases() {
+    // Among 2 humans, 30 demonstrations x 10 epochs of imitation (some 120 SGD steps) teach
+    // the robot to walk to its goal. Among CrowdNav's 5, 3,600 steps (100 demonstrations x
+    // 80 epochs, or 200 x 40) still leave the value function flat, the robot standing
+    // still; 200 x 80 (7,200 steps) learns, in about a minute on 2 cores.
     let mut c = TrainConfig::quick();
-    c.imitation.episodes = 200;
-    c.imitation.epochs = 80;
+    c.imitation.episodes = 30;
+    c.imitation.epochs = 10;
     c.rl.episodes = 10;
     c.rl.batches_per_episode = 10;
     c.rl.evaluation_interval = 1000;
     c.test_episodes = 0;
+    let mut two = EnvConfig::default();
+    two.sim.human_num = 2;
+    let val = |net: &ValueNetwork| {
+        let reward = Arc::new(socnav_learn::CrowdNavReward);
+        evaluate_with(net, reward, two.clone(), socnav_sim::Phase::Val, 20).success_rate
+    };
+    let mut env = small_env();
+    env.sim.human_num = 2;
     let untrained = ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, c.seed);
-    let before = evaluate(&untrained, socnav_sim::Phase::Val, 20).success_rate;
+    let before = val(&untrained);
     let dir = temp_dir("smoke");
-    let trained = run(&dir, c, false, &mut socnav_learn::trainer::Silent);
-    let after = evaluate(&trained, socnav_sim::Phase::Val, 20).success_rate;
+    let trained = TrainRun {
+        dir: dir.clone(),
+        config: c,
+        env,
+    }
+    .run(false, &mut socnav_learn::trainer::Silent)
+    .unwrap()
+    .net;
+    let after = val(&trained);
+    eprintln!("validation success {before} untrained, {after} trained");
     assert!(
         after >= 0.5 && after > before,
         "validation success {before} untrained, {after} trained"
@@ -611,7 +637,13 @@ fn committed_bounded_sarl_f_model_keeps_its_bound_and_reaches_the_goal_without_c
     let reward = Arc::new(PredictorReward::new(Arc::new(std::sync::RwLock::new(
         predictor,
     ))));
-    let m = evaluate_with(&net, reward, socnav_sim::Phase::Test, 60);
+    let m = evaluate_with(
+        &net,
+        reward,
+        EnvConfig::default(),
+        socnav_sim::Phase::Test,
+        60,
+    );
     // On all 500 test cases: success 0.912, collision 0.004, timeouts 0.084, discomfort
     // 0.003 (SARL on CrowdNav's reward: 0.996 / 0.004 / 0 / 0.021); on the first 60, 55
     // successes and 5 timeouts, none ending nearer the goal than 1.9 m.
