@@ -8,7 +8,6 @@ use crate::errors::{env_error, value_error};
 use crate::kwargs::{env_config, named};
 use crate::spaces::space_spec;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
-use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use socnav_env::{
@@ -60,29 +59,14 @@ pub fn env_action(kind: ActionKind, action: &Bound<'_, PyAny>) -> PyResult<EnvAc
 
 /// The reward vector as a dict by objective name.
 pub fn reward_dict<'py>(py: Python<'py>, v: &RewardVector) -> PyResult<Bound<'py, PyDict>> {
+    use socnav_env::RewardComponents;
+    let mut values = [0.0; 5];
+    v.write(&mut values);
     let d = PyDict::new(py);
-    // Interned keys: no string is allocated per step.
-    d.set_item(intern!(py, "collision"), v.collision)?;
-    d.set_item(intern!(py, "discomfort"), v.discomfort)?;
-    d.set_item(intern!(py, "goal"), v.goal)?;
-    d.set_item(intern!(py, "progress"), v.progress)?;
-    d.set_item(intern!(py, "time"), v.time)?;
-    Ok(d)
-}
-
-/// The interned name of an event (CrowdNav's `info` vocabulary).
-fn event_name<'py>(
-    py: Python<'py>,
-    e: socnav_env::Event,
-) -> &'py Bound<'py, pyo3::types::PyString> {
-    use socnav_env::Event;
-    match e {
-        Event::ReachGoal => intern!(py, "reach_goal"),
-        Event::Collision => intern!(py, "collision"),
-        Event::Timeout => intern!(py, "timeout"),
-        Event::Danger => intern!(py, "danger"),
-        Event::Nothing => intern!(py, "nothing"),
+    for (name, value) in OBJECTIVE_NAMES.iter().zip(values) {
+        d.set_item(*name, value)?;
     }
+    Ok(d)
 }
 
 /// The info dict of a step.
@@ -92,13 +76,10 @@ pub fn step_info<'py>(
     reward_vector: &RewardVector,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item(intern!(py, "event"), event_name(py, info.event))?;
-    d.set_item(intern!(py, "dmin"), info.dmin)?;
-    d.set_item(
-        intern!(py, "reward_vector"),
-        reward_dict(py, reward_vector)?,
-    )?;
-    d.set_item(intern!(py, "outcome"), info.outcome.name())?;
+    d.set_item("event", info.event.name())?;
+    d.set_item("dmin", info.dmin)?;
+    d.set_item("reward_vector", reward_dict(py, reward_vector)?)?;
+    d.set_item("outcome", info.outcome.name())?;
     Ok(d)
 }
 
@@ -317,7 +298,7 @@ impl CrowdNavCore {
             log.record(command, &t, None, world);
         }
         let info = step_info(py, &step.info, &step.reward_vector)?;
-        info.set_item(intern!(py, "crowdnav_reward"), step.reward)?;
+        info.set_item("crowdnav_reward", step.reward)?;
         Ok((
             PyArray1::from_slice(py, &self.obs),
             reward,
