@@ -67,6 +67,19 @@ impl TrainStage {
         TrainStage::RefillingMemory,
     ];
 
+    /// The stage's identifier for machine consumers (`demonstrations`,
+    /// `imitation_epochs`, `rl_episodes`, `replaying_demonstrations`, `refilling_memory`):
+    /// the `stage` of the Python callback's events.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrainStage::Demonstrations => "demonstrations",
+            TrainStage::ImitationEpochs => "imitation_epochs",
+            TrainStage::RlEpisodes => "rl_episodes",
+            TrainStage::ReplayingDemonstrations => "replaying_demonstrations",
+            TrainStage::RefillingMemory => "refilling_memory",
+        }
+    }
+
     /// A short label for progress displays.
     pub fn label(self) -> &'static str {
         match self {
@@ -185,5 +198,8 @@ mod tests {
         let labels: std::collections::HashSet<_> =
             TrainStage::ALL.iter().map(|s| s.label()).collect();
         assert_eq!(labels.len(), TrainStage::ALL.len());
+        let names: std::collections::HashSet<_> =
+            TrainStage::ALL.iter().map(|s| s.name()).collect();
+        assert_eq!(names.len(), TrainStage::ALL.len());
     }
 }

@@ -12,19 +12,8 @@ use pyo3::types::PyDict;
 use socnav_learn::reward_config::RewardKind;
 use socnav_learn::{
     ControlFlow, NetKind, TrainConfig, TrainEvent, TrainObserver, TrainOverrides, TrainRun,
-    TrainStage,
 };
 use std::path::PathBuf;
-
-fn stage_name(stage: TrainStage) -> &'static str {
-    match stage {
-        TrainStage::Demonstrations => "demonstrations",
-        TrainStage::ImitationEpochs => "imitation_epochs",
-        TrainStage::RlEpisodes => "rl_episodes",
-        TrainStage::ReplayingDemonstrations => "replaying_demonstrations",
-        TrainStage::RefillingMemory => "refilling_memory",
-    }
-}
 
 /// Forwards events to the Python callback.
 struct PyObserver {
@@ -38,7 +27,7 @@ impl PyObserver {
         match event {
             TrainEvent::StageStarted { stage, total, done } => {
                 d.set_item("kind", "stage")?;
-                d.set_item("stage", stage_name(*stage))?;
+                d.set_item("stage", stage.name())?;
                 d.set_item("total", *total)?;
                 d.set_item("done", *done)?;
             }
