@@ -25,6 +25,9 @@ pub enum EnvError {
     /// A goal-seeking map could not be loaded.
     #[error(transparent)]
     Map(#[from] socnav_goal::GoalError),
+    /// An observed scene with a value out of range.
+    #[error(transparent)]
+    Scene(#[from] socnav_policy::SceneError),
     /// A scene could not be sampled (or the case index is out of range).
     #[error(transparent)]
     Scenario(#[from] ScenarioError),

@@ -14,6 +14,8 @@
 //! - [`joint_state`]: CrowdNav's robot-centred state transform ([`rotate`], [`JOINT_DIM`],
 //!   local maps), shared with socnav-learn's networks;
 //! - `observation`: [`ObservationKind`] (`Dict`, `Rotated`, `Flat`) and its writer;
+//!   `observed_scene`: a `Dict` observation read back into a scene ([`scene_of_dict`]) for
+//!   a policy acting on observations alone;
 //! - `action`: [`EnvAction`], [`ActionBatch`], CrowdNav's [`CrowdActions`];
 //! - `crowdnav_options`: [`CrowdNavOptions`], [`ResetRequest`] (what a seed means);
 //! - `crowdnav`: [`CrowdNavEnv`] over `socnav_sim::CrowdEnv`; `lookahead`: its batched
@@ -52,6 +54,7 @@ mod goal;
 pub mod joint_state;
 mod lookahead;
 mod observation;
+mod observed_scene;
 mod space;
 mod vec_buffers;
 mod vec_env;
@@ -68,6 +71,7 @@ pub use goal::{GoalEnvOptions, GoalInfo, GoalResetInfo, GoalSeekingEnv, GoalStep
 pub use joint_state::{JOINT_DIM, LocalMap, SELF_DIM, StateEncoding, local_maps, rotate};
 pub use lookahead::Lookahead;
 pub use observation::{HUMAN_DIM, ObservationKind, ObservationLayout, ROBOT_DIM};
+pub use observed_scene::scene_of_dict;
 pub use space::{BoxSpace, Space};
 pub use vec_env::{
     AutoresetMode, MAX_THREADS, MAX_WORLDS, MIN_WORLDS_PER_THREAD, VecBuffers, VecEnv,

@@ -95,6 +95,32 @@ impl Observation {
         f
     }
 
+    /// The observation a feature vector of [`Observation::features`] encodes, for sensors
+    /// of `range` metres: the distance from its squashed copy `d / (1 + d)` (the other copy
+    /// is clipped), the heading error from its sine and cosine, each reading from its
+    /// fraction of the range. `None` when `features` is no such vector: a length other
+    /// than `4 + 2 * rays`, a non-finite value, or a value outside its encoding's range
+    /// (squashed distance in [0, 1), readings in [0, 1] of the range).
+    pub fn from_features(features: &[f64], range: f64) -> Option<Observation> {
+        let n = features.len().checked_sub(Self::GOAL_FEATURES)?;
+        if n % 2 != 0 || !features.iter().all(|v| v.is_finite()) || !(range > 0.0) {
+            return None;
+        }
+        let squashed = features[1];
+        if !(0.0..1.0).contains(&squashed) {
+            return None;
+        }
+        let fractions = &features[Self::GOAL_FEATURES..Self::GOAL_FEATURES + n / 2];
+        if fractions.iter().any(|f| !(0.0..=1.0).contains(f)) {
+            return None;
+        }
+        Some(Observation {
+            goal_distance: squashed / (1.0 - squashed),
+            heading_error: features[2].atan2(features[3]),
+            readings: fractions.iter().map(|f| f * range).collect(),
+        })
+    }
+
     /// The smallest reading, metres.
     pub fn min_reading(&self) -> f64 {
         self.readings.iter().copied().fold(f64::INFINITY, f64::min)
@@ -383,5 +409,30 @@ mod tests {
         }
         let e = "won".parse::<GoalOutcome>().unwrap_err();
         assert_eq!(e.allowed, ["running", "reached", "collision", "timeout"]);
+    }
+
+    /// Features decode back to the observation they encode (to f64 rounding), and
+    /// vectors that encode nothing are refused.
+    #[test]
+    fn features_decode_to_their_observation() {
+        use super::Observation;
+        let obs = Observation {
+            goal_distance: 7.25,
+            heading_error: -2.5,
+            readings: vec![0.4, 3.0, 1.75],
+        };
+        let f: Vec<f64> = obs.features(14.0, 3.0).iter().map(|&v| v as f64).collect();
+        let back = Observation::from_features(&f, 3.0).unwrap();
+        assert!((back.goal_distance - 7.25).abs() < 1e-5, "{back:?}");
+        assert!((back.heading_error + 2.5).abs() < 1e-6, "{back:?}");
+        for (a, b) in back.readings.iter().zip(&obs.readings) {
+            assert!((a - b).abs() < 1e-6, "{back:?}");
+        }
+        assert!(Observation::from_features(&f[..9], 3.0).is_none());
+        let mut bad = f.clone();
+        bad[1] = 1.0;
+        assert!(Observation::from_features(&bad, 3.0).is_none());
+        bad[1] = f64::NAN;
+        assert!(Observation::from_features(&bad, 3.0).is_none());
     }
 }
