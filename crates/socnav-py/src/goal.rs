@@ -3,7 +3,7 @@
 //! goal controllers' feature vector as a flat `float32` array, the reward the paper's
 //! frame reward (`socnav_goal::RewardParams::frame`), and the step's info carries the
 //! outcome, the path length, what was hit, the smallest reading and the clamped command.
-//! socnav-render has no goal-seeking frame drawer, so there is no render mode.
+//! `observe` gives the raw readings through any sensor layouts (a goal policy's own).
 
 use crate::crowd::env_action;
 use crate::errors::{env_error, value_error};
@@ -254,6 +254,24 @@ impl GoalSeekingCore {
             step.truncated,
             step_info(py, &step.info)?,
         ))
+    }
+
+    /// What the robot senses now through each layout of `layouts_json` (a JSON list of
+    /// sensor layouts, as a goal policy's `layouts_json()` gives): `(goal_distance,
+    /// heading_error, readings)` per layout, what a goal policy's `act_observations` takes.
+    fn observe(&self, layouts_json: &str) -> PyResult<Vec<(f64, f64, Vec<f64>)>> {
+        let Some(w) = self.env.world() else {
+            return Err(env_error(EnvError::NeedsReset));
+        };
+        let layouts: Vec<SensorLayout> = serde_json::from_str(layouts_json)
+            .map_err(|e| value_error(format!("layouts: not a JSON list of sensor layouts: {e}")))?;
+        Ok(layouts
+            .iter()
+            .map(|l| {
+                let o = w.observe(l);
+                (o.goal_distance, o.heading_error, o.readings)
+            })
+            .collect())
     }
 
     /// The world as a dict (for inspection and tests): robot `pose` `[x, y, heading]`,

@@ -7,6 +7,8 @@
 //! - `vector`: `CrowdNavVecCore`, N worlds on threads with the GIL released;
 //! - `goal`: `GoalSeekingCore`, one goal-seeking world on a map;
 //! - `policy`: `PolicyCore`, a scripted or trained robot acting in a world;
+//! - `observed_policy`: `ObservedPolicyCore`, a crowd policy acting on observations alone;
+//! - `goal_policy`: `GoalPolicyCore`, a goal-seeking controller acting on observations;
 //! - `eval`: `evaluate_json`, `socnav eval`'s suite;
 //! - `train`: `socnav train` in-process, with a Python callback that can stop it;
 //! - `bench`: the native figures beside `python -m socnav.bench`'s;
@@ -20,7 +22,9 @@ mod crowd;
 mod errors;
 mod eval;
 mod goal;
+mod goal_policy;
 mod kwargs;
+mod observed_policy;
 mod policy;
 mod spaces;
 mod train;
@@ -33,12 +37,15 @@ fn _socnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vector::CrowdNavVecCore>()?;
     m.add_class::<policy::PolicyCore>()?;
     m.add_class::<goal::GoalSeekingCore>()?;
+    m.add_class::<observed_policy::ObservedPolicyCore>()?;
+    m.add_class::<goal_policy::GoalPolicyCore>()?;
     m.add_function(wrap_pyfunction!(eval::evaluate_json, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_sim, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_vec_native, m)?)?;
     m.add_function(wrap_pyfunction!(vector::event_names, m)?)?;
     m.add_function(wrap_pyfunction!(policy::model_family, m)?)?;
+    m.add_function(wrap_pyfunction!(policy::model_info, m)?)?;
     m.add_function(wrap_pyfunction!(vector::world_seed, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

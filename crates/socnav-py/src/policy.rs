@@ -68,6 +68,15 @@ pub fn model_family(path: PathBuf) -> PyResult<&'static str> {
         .map_err(|e| value_error(format!("model: {}: {e}", path.display())))
 }
 
+/// A crowd model file's network family and kinematics (`holonomic`, `unicycle`), read with
+/// the library's model-file reader.
+#[pyfunction]
+pub fn model_info(path: PathBuf) -> PyResult<(&'static str, &'static str)> {
+    socnav_learn::model_file::load_saved_model(&path, None)
+        .map(|saved| (saved.net.kind().name(), saved.net.encoding().kinematics.name()))
+        .map_err(|e| value_error(format!("model: {}: {e}", path.display())))
+}
+
 #[pymethods]
 impl PolicyCore {
     /// `policy` for worlds of `env`'s configuration (a learned one's model is checked

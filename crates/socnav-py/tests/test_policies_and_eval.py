@@ -49,17 +49,17 @@ def test_the_shipped_sarl_through_load_policy_gives_the_cli_outcomes_case_for_ca
 def test_orca_acting_in_python_matches_the_evaluation_case_for_case(tmp_path):
     socnav.evaluate(policy="orca", episodes=30, output=tmp_path / "orca")
     cli = outcomes(tmp_path / "orca" / "episodes.csv")
-    assert drive(lambda env: socnav.Policy(env, "orca"), 30) == cli
+    assert drive(lambda env: socnav.Policy("orca", env=env), 30) == cli
 
 
 def test_policy_errors_name_the_keyword(root):
     env = gym.make("socnav/CrowdNav-v0")
     with pytest.raises(ValueError, match="model: policy sarl needs a model file"):
-        socnav.Policy(env, "sarl")
+        socnav.Policy("sarl", env=env)
     with pytest.raises(ValueError, match="unknown policy `rvo`"):
-        socnav.Policy(env, "rvo")
+        socnav.Policy("rvo", env=env)
     with pytest.raises(ValueError, match="safety_space"):
-        socnav.Policy(env, "orca", safety_space=-1.0)
+        socnav.Policy("orca", env=env, safety_space=-1.0)
     with pytest.raises(ValueError, match="episodes"):
         socnav.evaluate(episodes=0)
     with pytest.raises(ValueError):

@@ -18,7 +18,7 @@ import gymnasium as gym
 from ._socnav import __version__
 from .envs import OBJECTIVES, CrowdNavEnv, MOCrowdNavEnv
 from .goal import GoalSeekingEnv
-from .policy import Policy, evaluate, load_policy
+from .policy import GoalPolicy, Policy, evaluate, load_policy
 from .train import train
 from .vector import EVENT_NAMES, CrowdNavVectorEnv
 
@@ -30,6 +30,7 @@ __all__ = [
     "MOCrowdNavEnv",
     "GoalSeekingEnv",
     "CrowdNavVectorEnv",
+    "GoalPolicy",
     "Policy",
     "load_policy",
     "evaluate",

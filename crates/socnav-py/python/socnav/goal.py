@@ -13,7 +13,7 @@ library's ``GoalWorld::new(map, s)``); later unseeded resets draw ``s + 1``, ``s
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import gymnasium as gym
 
@@ -133,3 +133,9 @@ class GoalSeekingEnv(gym.Env):
         ``steps``, ``distance``, ``outcome`` and the dynamic obstacles'
         ``[x, y, vx, vy, radius]``."""
         return self._core.state()
+
+    def observe(self, policy) -> List[Tuple[float, float, List[float]]]:
+        """What the robot senses now through each sensor layout of ``policy`` (a
+        :class:`socnav.GoalPolicy`): ``(goal_distance, heading_error, readings)`` per layout,
+        what ``policy.act_observations`` takes."""
+        return self._core.observe(policy._core.layouts_json())
