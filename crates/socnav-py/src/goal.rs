@@ -3,13 +3,14 @@
 //! goal controllers' feature vector as a flat `float32` array, the reward the paper's
 //! frame reward (`socnav_goal::RewardParams::frame`), and the step's info carries the
 //! outcome, the path length, what was hit, the smallest reading and the clamped command.
-//! `observe` gives the raw readings through any sensor layouts (a goal policy's own).
+//! `observe` gives the raw readings through any sensor layouts (a goal policy's own);
+//! `render_rgb` draws the frame with socnav-render's goal-seeking frame drawer.
 
 use crate::crowd::env_action;
 use crate::errors::{env_error, value_error};
 use crate::kwargs::{named, toml_value};
 use crate::spaces::space_spec;
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -29,6 +30,8 @@ pub struct GoalSeekingCore {
     env: GoalSeekingEnv,
     obs: Vec<f32>,
     map_name: String,
+    /// The robot's positions since the reset, kept when rendering is asked for.
+    trail: Option<Vec<[f64; 2]>>,
 }
 
 /// The map at `path`: an unreadable file is `OSError`, a bad one `ValueError`; both name
@@ -142,11 +145,20 @@ fn step_info<'py>(py: Python<'py>, info: &GoalInfo) -> PyResult<Bound<'py, PyDic
     Ok(d)
 }
 
+impl GoalSeekingCore {
+    fn record_pose(&mut self) {
+        if let (Some(trail), Some(w)) = (&mut self.trail, self.env.world()) {
+            trail.push([w.pose.position.x, w.pose.position.y]);
+        }
+    }
+}
+
 #[pymethods]
 impl GoalSeekingCore {
     #[new]
     #[pyo3(signature = (map=None, action="discrete", layout="front3", reward=None, v_actions=None,
-                        omega_actions=None, distance_scale=None))]
+                        omega_actions=None, distance_scale=None, record=false))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         map: Option<PathBuf>,
         action: &str,
@@ -155,6 +167,7 @@ impl GoalSeekingCore {
         v_actions: Option<Vec<f64>>,
         omega_actions: Option<Vec<f64>>,
         distance_scale: Option<f64>,
+        record: bool,
     ) -> PyResult<Self> {
         let options = goal_options(
             action,
@@ -171,7 +184,12 @@ impl GoalSeekingCore {
         let map_name = map.name.clone();
         let env = GoalSeekingEnv::new(Arc::new(map), options).map_err(env_error)?;
         let obs = vec![0.0; socnav_env::Env::obs_len(&env)];
-        Ok(Self { env, obs, map_name })
+        Ok(Self {
+            env,
+            obs,
+            map_name,
+            trail: record.then(Vec::new),
+        })
     }
 
     /// The sensor layout presets `layout` accepts.
@@ -228,6 +246,10 @@ impl GoalSeekingCore {
             .map_err(env_error)?;
         let d = PyDict::new(py);
         d.set_item("episode", info.episode)?;
+        if let Some(trail) = &mut self.trail {
+            trail.clear();
+        }
+        self.record_pose();
         Ok((PyArray1::from_slice(py, &self.obs), d))
     }
 
@@ -247,6 +269,7 @@ impl GoalSeekingCore {
         let a = env_action(self.env.options().action, action)?;
         let step =
             socnav_env::Env::step_into(&mut self.env, a, &mut self.obs).map_err(env_error)?;
+        self.record_pose();
         Ok((
             PyArray1::from_slice(py, &self.obs),
             step.reward,
@@ -254,6 +277,60 @@ impl GoalSeekingCore {
             step.truncated,
             step_info(py, &step.info)?,
         ))
+    }
+
+    /// The current frame as `(height, width, 3)` RGB bytes, drawn by socnav-render: walls,
+    /// obstacles, moving discs, the goal, the trail since the reset (when made with
+    /// `record=True`, which `render_mode="rgb_array"` sets) and the sensors' rays.
+    #[pyo3(signature = (width=480))]
+    fn render_rgb<'py>(&self, py: Python<'py>, width: u32) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let Some(w) = self.env.world() else {
+            return Err(env_error(EnvError::NeedsReset));
+        };
+        if !(64..=4096).contains(&width) {
+            return Err(value_error(format!("width: {width} (allowed: 64..=4096)")));
+        }
+        let map = w.map();
+        let layout = &self.env.options().layout;
+        let seen = w.observe(layout);
+        let frame = socnav_render::GoalFrame {
+            bounds: [map.bounds.min.x, map.bounds.min.y, map.bounds.max.x, map.bounds.max.y],
+            polygons: map
+                .polygons
+                .iter()
+                .map(|p| p.iter().map(|v| [v.x, v.y]).collect())
+                .collect(),
+            discs: w
+                .dynamic()
+                .discs()
+                .iter()
+                .map(|d| [d.position.x, d.position.y, d.radius])
+                .collect(),
+            goal: [w.goal.x, w.goal.y],
+            goal_tolerance: map.goal_spec.tolerance,
+            robot: [w.pose.position.x, w.pose.position.y, w.pose.heading],
+            robot_radius: map.robot.radius,
+            trail: self.trail.clone().unwrap_or_default(),
+            sensors: layout
+                .angles
+                .iter()
+                .zip(&seen.readings)
+                .map(|(a, r)| [*a, *r, layout.range])
+                .collect(),
+            caption: format!("{}  t = {:.1} s  {}", self.map_name, w.time, w.outcome.name()),
+        };
+        let canvas = socnav_render::draw_goal_frame(&frame, width);
+        let (wd, ht) = (canvas.width() as usize, canvas.height() as usize);
+        let rgb: Vec<u8> = canvas
+            .pixmap
+            .pixels()
+            .iter()
+            .flat_map(|p| {
+                let c = p.demultiply();
+                [c.red(), c.green(), c.blue()]
+            })
+            .collect();
+        PyArray1::from_vec(py, rgb).reshape([ht, wd, 3])
     }
 
     /// What the robot senses now through each layout of `layouts_json` (a JSON list of

@@ -39,11 +39,30 @@ def make(root, name="open.toml", **kwargs):
         ("cluttered.toml", {"layout": "fan6", "reward": {"progress": 0.0}}),
         ("lab.toml", {"action": "continuous", "layout": "ring12"}),
         ("corridor.toml", {"v_actions": [0.3, 0.8], "omega_actions": [-1.0, 0.0, 1.0]}),
+        ("cluttered.toml", {"render_mode": "rgb_array"}),
     ],
 )
 def test_gymnasium_env_checker_passes(root, name, kwargs):
     env = make(root, name, **kwargs)
-    check_env(env.unwrapped)
+    check_env(env.unwrapped, skip_render_check="render_mode" not in kwargs)
+
+
+def test_rgb_array_frames_show_the_robot_the_goal_and_its_trail(root):
+    env = make(root, "cluttered.toml", render_mode="rgb_array")
+    env.reset(seed=3)
+    first = env.render()
+    assert first.shape == (480, 480, 3) and first.dtype == np.uint8
+    robot_yellow = np.all(first == [240, 180, 0], axis=-1)
+    goal_red = np.all(first == [214, 39, 40], axis=-1)
+    assert robot_yellow.sum() > 20 and goal_red.sum() > 20
+    for _ in range(10):
+        env.step(env.action_space.n - 3)  # fast, straight on
+    later = env.render()
+    moved = np.all(later == [240, 180, 0], axis=-1)
+    assert not np.array_equal(moved, robot_yellow)
+    plain = make(root, "open.toml")
+    plain.reset(seed=0)
+    assert plain.render() is None
 
 
 def test_spaces_follow_the_layout_and_the_action_set(root):
@@ -224,7 +243,7 @@ def test_bad_map_raises_naming_the_file(root, tmp_path):
         ({"omega_actions": [float("nan")]}, r"v_actions x omega_actions"),
         ({"distance_scale": -1.0}, r"distance_scale.*> 0"),
         ({"speed": 3}, r"unknown keyword.*speed"),
-        ({"render_mode": "human"}, r"render_mode.*human"),
+        ({"render_mode": "ansi"}, r"render_mode.*ansi"),
     ],
 )
 def test_bad_keyword_raises_value_error_naming_it(root, kwargs, match):

@@ -8,7 +8,8 @@
 //!   ([`eval_plot`]), drawn on a small chart kit ([`chart`]).
 //! - The reward-predictor monitor from `predictor.csv` ([`probes_plot`]).
 //! - Markdown reports over result directories ([`report`]).
-//! - The goal-seeking figures as plain SVG from plain data ([`goal_charts`]).
+//! - The goal-seeking figures as plain SVG from plain data ([`goal_charts`]), and a
+//!   goal-seeking episode's frame as pixels ([`goal_frame`]).
 //!
 //! Text uses an embedded font ([`text`]); no system font, display or GPU is needed.
 //! Drawing is `tiny-skia`, GIF encoding `gif`, glyphs `ab_glyph`.
@@ -21,6 +22,7 @@ pub mod error;
 pub mod eval_plot;
 pub mod gif_out;
 pub mod goal_charts;
+pub mod goal_frame;
 pub mod learning_trend;
 pub mod probes_plot;
 pub mod replay;
@@ -32,6 +34,7 @@ pub mod train_csv;
 pub mod view;
 
 pub use error::{RenderError, Result};
+pub use goal_frame::{GoalFrame, draw_goal_frame};
 pub use replay::{Format, ReplayOptions, render_episode};
 pub use scene::{FrameStyle, Overlay, Scene};
 pub use view::View;

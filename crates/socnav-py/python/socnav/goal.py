@@ -68,7 +68,7 @@ class GoalSeekingEnv(gym.Env):
     reset: ``episode``.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
 
     def __init__(
         self,
@@ -87,8 +87,8 @@ class GoalSeekingEnv(gym.Env):
                 f"unknown keyword(s) {sorted(unknown)} (allowed: map, action, layout, reward, "
                 "v_actions, omega_actions, distance_scale, render_mode)"
             )
-        if render_mode is not None:
-            raise ValueError(f"render_mode: {render_mode!r} (allowed: None)")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode: {render_mode!r} (allowed: None, 'rgb_array')")
         if reward is not None and not isinstance(reward, dict):
             raise ValueError(
                 f"reward: {reward!r} (allowed: a dict with keys {sorted(REWARD_DEFAULTS)})"
@@ -102,6 +102,7 @@ class GoalSeekingEnv(gym.Env):
             v_actions=None if v_actions is None else [float(v) for v in v_actions],
             omega_actions=None if omega_actions is None else [float(w) for w in omega_actions],
             distance_scale=None if distance_scale is None else float(distance_scale),
+            record=render_mode == "rgb_array",
         )
         self.observation_space = space_from_spec(self._core.observation_space())
         self.action_space = space_from_spec(self._core.action_space())
@@ -127,6 +128,14 @@ class GoalSeekingEnv(gym.Env):
     def step(self, action):
         obs, reward, terminated, truncated, info = self._core.step(action)
         return obs, float(reward), terminated, truncated, info
+
+    def render(self):
+        """The current frame as an ``(H, W, 3)`` ``uint8`` array (``render_mode="rgb_array"``):
+        walls, obstacles, moving discs, the goal, the trail since the reset and each
+        sensor's reading as a ray."""
+        if self.render_mode != "rgb_array":
+            return None
+        return self._core.render_rgb()
 
     def state(self) -> Dict[str, Any]:
         """The world (plain lists): robot ``pose`` ``[x, y, heading]``, ``goal``, ``time``,
