@@ -11,7 +11,7 @@ import socnav
 
 env = mo_gym.make("socnav/mo-crowdnav-v0", humans=5)
 print("objectives:", socnav.OBJECTIVES, "reward_space:", env.unwrapped.reward_space)
-orca = socnav.Policy(env, "orca")
+orca = socnav.Policy("orca", env=env)
 totals = []
 for case in range(20):
     env.reset(options={"phase": "test", "case": case})
