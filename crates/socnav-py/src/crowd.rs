@@ -9,7 +9,7 @@ use crate::kwargs::{env_config, named};
 use crate::spaces::space_spec;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyInt};
 use socnav_env::{
     ActionKind, CrowdInfo, CrowdNavEnv, CrowdNavOptions, EnvAction, OBJECTIVE_NAMES,
     ObservationKind, ResetRequest,
@@ -32,10 +32,16 @@ pub struct CrowdNavCore {
 pub fn env_action(kind: ActionKind, action: &Bound<'_, PyAny>) -> PyResult<EnvAction> {
     match kind {
         ActionKind::Discrete => {
-            let i: i64 = action
-                .call_method0("__index__")
-                .and_then(|i| i.extract())
-                .map_err(|_| value_error(format!("action: {action} is not an integer index")))?;
+            // A Python int directly; NumPy integers and other indexables through `__index__`.
+            let i: i64 = match action.extract::<i64>() {
+                Ok(i) if action.is_instance_of::<PyInt>() => i,
+                _ => action
+                    .call_method0("__index__")
+                    .and_then(|i| i.extract())
+                    .map_err(|_| {
+                        value_error(format!("action: {action} is not an integer index"))
+                    })?,
+            };
             usize::try_from(i).map(EnvAction::Discrete).map_err(|_| {
                 value_error(format!("action: {i} is outside the discrete action space"))
             })
@@ -91,6 +97,38 @@ pub fn reset_info<'py>(py: Python<'py>, case: &CaseId) -> PyResult<Bound<'py, Py
     d.set_item("case_seed", case.seed)?;
     d.set_item("scenario", case.scenario.name())?;
     Ok(d)
+}
+
+/// The observation in `flat` as the space's value: for a `Dict` space a dict of one array
+/// per field (shaped as the field's box), else the flat array shaped as the box. Built here
+/// rather than cut in Python: a dict of three reshaped NumPy views costs more than the
+/// simulation step at 5 humans.
+pub fn observation_value<'py>(
+    py: Python<'py>,
+    space: &socnav_env::Space,
+    flat: &[f32],
+) -> PyResult<Bound<'py, PyAny>> {
+    match space {
+        socnav_env::Space::Dict(fields) => {
+            let d = PyDict::new(py);
+            let mut start = 0;
+            for (name, b) in fields {
+                let values = &flat[start..start + b.len()];
+                start += b.len();
+                let a = PyArray1::from_slice(py, values);
+                if b.shape.len() == 1 {
+                    d.set_item(name.as_str(), a)?;
+                } else {
+                    d.set_item(name.as_str(), a.reshape(b.shape.clone())?)?;
+                }
+            }
+            Ok(d.into_any())
+        }
+        socnav_env::Space::Box(b) if b.shape.len() != 1 => {
+            Ok(PyArray1::from_slice(py, flat).reshape(b.shape.clone())?.into_any())
+        }
+        _ => Ok(PyArray1::from_slice(py, flat).into_any()),
+    }
 }
 
 /// SARL_f's learned reward, when a reward model is given (its order checked against
@@ -233,7 +271,7 @@ impl CrowdNavCore {
         seed: Option<u64>,
         phase: Option<&str>,
         case: Option<u64>,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
         let phase = match phase {
             Some(p) => named::<Phase>("phase", p)?,
             None => self.env.options().phase,
@@ -245,7 +283,10 @@ impl CrowdNavCore {
         self.log = self
             .record
             .then(|| EpisodeLog::begin(id, "python", self.env.world()));
-        Ok((PyArray1::from_slice(py, &self.obs), reset_info(py, &id)?))
+        Ok((
+            observation_value(py, self.env.layout().space(), &self.obs)?,
+            reset_info(py, &id)?,
+        ))
     }
 
     /// One step: (observation, reward, terminated, truncated, info).
@@ -255,14 +296,22 @@ impl CrowdNavCore {
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
     ) -> PyResult<(
-        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyAny>,
         f64,
         bool,
         bool,
         Bound<'py, PyDict>,
     )> {
         let discrete = self.env.options().action == ActionKind::Discrete;
-        let (command, step) = match command_of(&self.env, action).filter(|_| discrete) {
+        // A plain index skips the command check (a failed tuple extraction builds an
+        // exception, which costs as much as the simulation step).
+        let index = discrete && action.is_instance_of::<PyInt>();
+        let command = if index {
+            None
+        } else {
+            command_of(&self.env, action).filter(|_| discrete)
+        };
+        let (command, step) = match command {
             // A scripted robot's command (e.g. from an ORCA policy) in a discrete env.
             Some(command) => (
                 command,
@@ -300,7 +349,7 @@ impl CrowdNavCore {
         let info = step_info(py, &step.info, &step.reward_vector)?;
         info.set_item("crowdnav_reward", step.reward)?;
         Ok((
-            PyArray1::from_slice(py, &self.obs),
+            observation_value(py, self.env.layout().space(), &self.obs)?,
             reward,
             step.terminated,
             step.truncated,

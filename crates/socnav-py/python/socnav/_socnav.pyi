@@ -6,6 +6,9 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
+# An observation: a dict of float32 arrays (`dict`, `rotated`) or one array (`flat`).
+Observation = Union[npt.NDArray[np.float32], Dict[str, npt.NDArray[np.float32]]]
+
 _Path = Union[str, PathLike]
 SpaceSpec = Dict[str, Any]
 
@@ -33,10 +36,8 @@ class CrowdNavCore:
     def case_count(self, phase: str) -> int: ...
     def reset(
         self, seed: Optional[int] = None, phase: Optional[str] = None, case: Optional[int] = None
-    ) -> Tuple[npt.NDArray[np.float32], Dict[str, Any]]: ...
-    def step(
-        self, action: Any
-    ) -> Tuple[npt.NDArray[np.float32], float, bool, bool, Dict[str, Any]]: ...
+    ) -> Tuple[Observation, Dict[str, Any]]: ...
+    def step(self, action: Any) -> Tuple[Observation, float, bool, bool, Dict[str, Any]]: ...
     def lookahead(
         self,
     ) -> Tuple[

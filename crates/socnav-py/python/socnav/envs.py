@@ -99,16 +99,16 @@ class CrowdNavEnv(gym.Env):
         case = options.get("case")
         if case is not None and int(case) < 0:
             raise ValueError(f"case: {case} (allowed: a case index >= 0)")
-        flat, info = self._core.reset(
+        obs, info = self._core.reset(
             seed=None if seed is None else int(seed),
             phase=options.get("phase"),
             case=None if case is None else int(case),
         )
-        return self._layout.single(flat), info
+        return obs, info
 
     def step(self, action):
-        flat, reward, terminated, truncated, info = self._core.step(action)
-        return self._layout.single(flat), float(reward), terminated, truncated, info
+        obs, reward, terminated, truncated, info = self._core.step(action)
+        return obs, float(reward), terminated, truncated, info
 
     def lookahead(self):
         """The observation after each of the 81 discrete actions (a batch of the
