@@ -59,7 +59,9 @@ pub use observer::{Event, ExperimentObserver, Quiet};
 pub use orders::run_orders;
 pub use orders_plan::OrdersPlan;
 pub use outcome::{Outcome, Report};
-pub use plan::{Method, SarlFPlan, Schedule, parse_order};
+pub use plan::{
+    Method, ORDERS_DEFAULT_EPISODES, SARL_F_DEFAULT_EPISODES, SarlFPlan, Schedule, parse_order,
+};
 pub use reuse::{check_same_settings, trained};
 pub use sarl_f::run_sarl_f;
 pub use sarl_f_report::MatrixCell;

@@ -54,6 +54,14 @@ impl std::str::FromStr for Method {
     }
 }
 
+/// RL episodes per training of SARL vs SARL_f when no schedule file or count is given: the
+/// slides' 20,000.
+pub const SARL_F_DEFAULT_EPISODES: usize = 20_000;
+
+/// RL episodes per training of the objective-order study by default (10,000: its six
+/// orders cost three times the SARL vs SARL_f trainings at one density).
+pub const ORDERS_DEFAULT_EPISODES: usize = 10_000;
+
 /// The training schedule both methods (or all orders) share, with where it came from.
 #[derive(Clone, Debug)]
 pub struct Schedule {

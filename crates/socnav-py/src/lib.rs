@@ -11,6 +11,8 @@
 //! - `goal_policy`: `GoalPolicyCore`, a goal-seeking controller acting on observations;
 //! - `eval`: `evaluate_json`, `socnav eval`'s suite;
 //! - `train`: `socnav train` in-process, with a Python callback that can stop it;
+//! - `experiment`: `ExperimentPlanCore`, the experiments cut into stages for a scheduler
+//!   (Ray Tune trials, Ray tasks), ending in the CLI's report;
 //! - `bench`: the native figures beside `python -m socnav.bench`'s;
 //! - `spaces`, `kwargs`, `errors`: spaces as plain data, keywords to library types,
 //!   library errors to Python exceptions.
@@ -21,6 +23,7 @@ mod bench;
 mod crowd;
 mod errors;
 mod eval;
+mod experiment;
 mod goal;
 mod goal_policy;
 mod kwargs;
@@ -39,6 +42,7 @@ fn _socnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<goal::GoalSeekingCore>()?;
     m.add_class::<observed_policy::ObservedPolicyCore>()?;
     m.add_class::<goal_policy::GoalPolicyCore>()?;
+    m.add_class::<experiment::ExperimentPlanCore>()?;
     m.add_function(wrap_pyfunction!(eval::evaluate_json, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_sim, m)?)?;

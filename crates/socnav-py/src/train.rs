@@ -16,12 +16,21 @@ use socnav_learn::{
 use std::path::PathBuf;
 
 /// Forwards events to the Python callback.
-struct PyObserver {
+pub struct PyObserver {
     callback: Option<Py<PyAny>>,
-    error: Option<PyErr>,
+    /// The callback's exception, raised again once the run has stopped.
+    pub error: Option<PyErr>,
 }
 
 impl PyObserver {
+    /// An observer calling `callback` (none: never stops a run).
+    pub fn new(callback: Option<Py<PyAny>>) -> Self {
+        Self {
+            callback,
+            error: None,
+        }
+    }
+
     fn event<'py>(py: Python<'py>, event: &TrainEvent<'_>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         match event {
