@@ -3,11 +3,12 @@
 use crate::cli::EvalArgs;
 use crate::env_args;
 use crate::progress::bar;
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow};
 use serde::Serialize;
 use socnav_eval::report::{table, write_json};
-use socnav_eval::{Policies, Suite};
+use socnav_eval::{EvalRequest, EvalRequestError, Policies, Suite};
 use socnav_learn::robot_policies::{RobotPolicyError, RobotPolicySpec};
+use socnav_records::OutputDirError;
 use socnav_sim::EnvConfig;
 use std::time::Instant;
 
@@ -78,11 +79,37 @@ fn render_episodes(args: &EvalArgs, logs: &[socnav_sim::EpisodeLog]) -> Result<(
     Ok(())
 }
 
+/// The library's refusal of a request in the words of the flags.
+fn request_error(e: EvalRequestError) -> anyhow::Error {
+    match e {
+        EvalRequestError::Episodes { .. } => anyhow!("--episodes must be at least 1"),
+        EvalRequestError::Threads { value } => {
+            anyhow!(
+                "--threads {value}: allowed 1..={}",
+                socnav_eval::MAX_THREADS
+            )
+        }
+        EvalRequestError::Output(OutputDirError::NotEmpty { path }) => anyhow!(
+            "--output {} is not empty: its files would sit beside the new results; give \
+             --force to replace its contents, or choose another --output",
+            path.display()
+        ),
+        EvalRequestError::Output(e @ OutputDirError::NotADirectory { .. }) => {
+            anyhow!("--output {e}")
+        }
+        EvalRequestError::Output(e) => e.into(),
+    }
+}
+
 /// Runs `socnav eval`.
 pub fn run(args: EvalArgs) -> Result<()> {
-    if args.episodes == 0 {
-        bail!("--episodes must be at least 1");
-    }
+    let request = EvalRequest::new(
+        args.episodes,
+        args.threads,
+        Some(args.output.clone()),
+        args.force,
+    )
+    .map_err(request_error)?;
     let phase = args.phase;
     let config = env_args::resolve(&args.env, phase)?;
     let policies = policies(&args, &config)?;
@@ -93,12 +120,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
             phase.name()
         );
     }
-    if let Some(threads) = args.threads
-        && !(1..=1024).contains(&threads)
-    {
-        bail!("--threads {threads}: allowed 1..=1024");
-    }
-    crate::output_dir::prepare(&args.output, args.force)?;
+    request.prepare_output().map_err(request_error)?;
 
     let suite = Suite {
         config,
@@ -106,7 +128,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         episodes: args.episodes,
     };
     let pb = bar(args.episodes as u64, "episodes");
-    let ev = socnav_eval::evaluate(&suite, &policies, args.threads, &|done| {
+    let ev = socnav_eval::evaluate(&suite, &policies, request.threads(), &|done| {
         pb.set_position(done as u64)
     })?;
     pb.finish_and_clear();

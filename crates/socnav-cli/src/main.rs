@@ -22,7 +22,6 @@ mod cmd_train;
 mod env_args;
 mod goal_common;
 mod named_arg;
-mod output_dir;
 mod progress;
 mod train_bar;
 

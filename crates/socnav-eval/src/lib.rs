@@ -6,13 +6,16 @@
 //! [`suite::run_suite`] runs a phase's cases in parallel (deterministically),
 //! [`episode_stats`] turns each episode log into figures, [`metrics::aggregate`] combines
 //! them into the metric set (`docs/file-formats.md`) with 95 % intervals, and [`report`] writes
-//! `metrics.json`, `episodes.csv`, `episodes.jsonl` and a readable table. [`speed`]
+//! `metrics.json`, `episodes.csv`, `episodes.jsonl` and a readable table. A front end's
+//! request (episodes, threads, output directory) is checked by [`EvalRequest::new`], one
+//! rule for every front end ([`request`]). [`speed`]
 //! measures the simulator's whole episode loop (`socnav bench sim`).
 
 pub mod episode_stats;
 mod evaluation;
 pub mod metrics;
 pub mod report;
+pub mod request;
 pub mod speed;
 pub mod stats;
 pub mod suite;
@@ -22,4 +25,5 @@ pub use evaluation::{
     EvalFiles, Evaluation, Policies, WriteError, evaluate, read_metrics, worker_threads,
 };
 pub use metrics::{Metrics, aggregate};
+pub use request::{EvalRequest, EvalRequestError, MAX_THREADS};
 pub use suite::{Suite, SuiteError, run_suite};

@@ -23,8 +23,12 @@
 
 pub mod aabb;
 pub mod bridge;
+mod bridge_config;
 pub mod bridge_driver;
+mod bridge_json;
 pub mod bridge_run;
+mod bridge_scan;
+mod bridge_state;
 pub mod controller;
 pub mod demos;
 pub mod diff_drive;
@@ -37,6 +41,9 @@ pub mod game;
 pub mod game_scene;
 pub mod grid;
 pub mod map;
+mod map_build;
+mod map_check;
+mod map_file;
 pub mod raycast;
 pub mod recording;
 pub mod reward;

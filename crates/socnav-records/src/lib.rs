@@ -14,6 +14,8 @@
 //! - [`json_error`]: the error text of the JSON readers (the JSON path of the bad value).
 //! - [`lines`]: the bounded line reader of the record files (long lines and NUL bytes are
 //!   refused at once).
+//! - [`output_dir`]: the output directory of a job that writes a set of result files
+//!   (an evaluation): new or empty, or cleared when forced ([`prepare_output_dir`]).
 //! - [`atomic`]: the one atomic writer (a temporary file in the same folder, synced, then
 //!   renamed), the temporary-file naming and the clean-up of what a killed write leaves.
 //!
@@ -31,9 +33,14 @@ pub mod json_error;
 pub mod lines;
 pub mod metrics_json;
 pub mod names;
+pub mod output_dir;
 pub mod predictor_csv;
 pub mod read;
 pub mod train_csv;
+mod train_csv_log;
+mod train_csv_read;
+mod train_csv_row;
 
 pub use atomic::{AtomicFile, is_temp_file_name, remove_temp_files, temp_path, write_atomic};
+pub use output_dir::{OutputDirError, check_output_dir, prepare_output_dir};
 pub use read::{open_regular, read_bounded, read_regular, read_regular_text, utf8};

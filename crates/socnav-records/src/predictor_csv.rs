@@ -3,7 +3,7 @@
 //! checkpoint rebuild. Columns are found by header name; an empty field reads as NaN (a
 //! probe class that never occurred).
 
-pub use crate::train_csv::CsvError;
+pub use crate::train_csv_row::CsvError;
 use std::path::Path;
 
 /// The header line a training run writes (`stage,episode,fit_steps,...`).
