@@ -29,6 +29,7 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
+#[allow(clippy::large_enum_variant)] // parsed once per process: size does not matter
 pub enum Command {
     /// Evaluate a robot policy on a suite of cases and write metrics, per-episode CSV and
     /// full trajectories.

@@ -2,8 +2,9 @@
 //! `socnav play`, `socnav demos`, `socnav goal train|eval|check-map` and
 //! `socnav experiment goal-seeking`. Raw arguments only; the `cmd_goal*` modules validate.
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Subcommand, ValueEnum};
-use socnav_goal::MotionPrediction;
+use socnav_goal_learn::PredictionSetting;
 use std::path::PathBuf;
 
 /// Sensor layouts by name.
@@ -79,7 +80,8 @@ pub struct DemosArgs {
     pub expert: ExpertArgs,
 }
 
-/// How the scripted expert drives (demonstrations and DAgger labels).
+/// How the scripted expert drives (demonstrations and DAgger labels). Each flag left out
+/// keeps the recipe's value (`socnav goal train --recipe`), or the expert's default.
 #[derive(Clone, Debug, Args)]
 pub struct ExpertArgs {
     /// The expert plans only locally (straight-line cost, no path over the map): easier
@@ -95,62 +97,47 @@ pub struct ExpertArgs {
     /// sensors measure: a teacher that decides on what its student can see), `still`
     /// (held where they are: purely reactive) or `simulated` (the world's own motion
     /// models stepped forward, bounces and ORCA steering included: a privileged teacher).
-    #[arg(long, value_enum, default_value = "full", value_name = "HOW")]
-    pub expert_prediction: PredictionName,
+    /// Default full.
+    #[arg(long, value_name = "HOW", value_parser = prediction())]
+    pub expert_prediction: Option<PredictionSetting>,
     /// Extra clearance of the expert's planned path from static obstacles, metres, in [0, 1].
-    #[arg(long, default_value_t = 0.15, value_name = "M")]
-    pub expert_margin: f64,
+    /// Default 0.15.
+    #[arg(long, value_name = "M")]
+    pub expert_margin: Option<f64>,
     /// Distance from static obstacles the expert keeps while following its path, metres,
-    /// in [0, 1] (its obstacle-avoiding search keeps 0.6 of it).
-    #[arg(long, default_value_t = 0.2, value_name = "M")]
-    pub expert_static_gap: f64,
+    /// in [0, 1] (its obstacle-avoiding search keeps 0.6 of it). Default 0.2.
+    #[arg(long, value_name = "M")]
+    pub expert_static_gap: Option<f64>,
     /// Distance from moving obstacles the expert keeps while following its path, metres,
-    /// in [0, 2] (its search keeps 0.625 of it). Larger: a more careful driver.
-    #[arg(long, default_value_t = 0.4, value_name = "M")]
-    pub expert_dynamic_gap: f64,
+    /// in [0, 2] (its search keeps 0.625 of it). Larger: a more careful driver. Default 0.4.
+    #[arg(long, value_name = "M")]
+    pub expert_dynamic_gap: Option<f64>,
     /// Lowest speed the expert drives at, m/s, in [0, 1] (capped at the robot's v_max): with
     /// 0.2, like the DQN's slowest action, it steers around moving obstacles instead of
-    /// waiting for them.
-    #[arg(long, default_value_t = 0.0, value_name = "M/S")]
-    pub expert_min_speed: f64,
+    /// waiting for them. Default 0.
+    #[arg(long, value_name = "M/S")]
+    pub expert_min_speed: Option<f64>,
     /// How far ahead the expert's obstacle-avoiding search rolls out its candidate
     /// commands against obstacles moving at constant velocity, seconds, in (0, 10].
-    #[arg(long, default_value_t = 1.6, value_name = "S")]
-    pub expert_horizon: f64,
+    /// Default 1.6.
+    #[arg(long, value_name = "S")]
+    pub expert_horizon: Option<f64>,
     /// How far ahead that search (and the path-following check) keeps the gap to moving
     /// obstacles, seconds, in (0, 10]; beyond it only static obstacles count. With
     /// `--expert-prediction simulated` use the horizon (1.6): 97.6 % on cluttered against
     /// 94.9 % at the default 1 s.
-    #[arg(long, default_value_t = 1.0, value_name = "S")]
-    pub expert_dynamic_horizon: f64,
+    #[arg(long, value_name = "S")]
+    pub expert_dynamic_horizon: Option<f64>,
     /// Linear x angular velocity samples of that search, e.g. 6x11 (v in 2..=50, omega in
-    /// 3..=101).
-    #[arg(long, default_value = "6x11", value_name = "VxW", value_parser = parse_samples)]
-    pub expert_samples: (usize, usize),
+    /// 3..=101). Default 6x11.
+    #[arg(long, value_name = "VxW", value_parser = parse_samples)]
+    pub expert_samples: Option<(usize, usize)>,
 }
 
-/// [`MotionPrediction`] on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum PredictionName {
-    /// The obstacles' true velocity.
-    Full,
-    /// Only the velocity along the line from the robot (what range sensors measure).
-    RangeRate,
-    /// None: obstacles held where they are.
-    Still,
-    /// The world's motion models stepped forward (bounces, ORCA): a privileged teacher.
-    Simulated,
-}
-
-impl From<PredictionName> for MotionPrediction {
-    fn from(p: PredictionName) -> Self {
-        match p {
-            PredictionName::Full => Self::Full,
-            PredictionName::RangeRate => Self::RangeRate,
-            PredictionName::Still => Self::Still,
-            PredictionName::Simulated => Self::Simulated,
-        }
-    }
+/// The parser of `--expert-prediction`: the library's names, listed in `--help`.
+fn prediction() -> impl TypedValueParser<Value = PredictionSetting> {
+    PossibleValuesParser::new(PredictionSetting::ALL.map(PredictionSetting::name))
+        .try_map(|s| s.parse::<PredictionSetting>())
 }
 
 fn parse_samples(s: &str) -> Result<(usize, usize), String> {
@@ -181,23 +168,6 @@ pub(crate) fn parse_xy(s: &str) -> Result<(f64, f64), String> {
     Ok((n(x)?, n(y)?))
 }
 
-impl Default for ExpertArgs {
-    fn default() -> Self {
-        Self {
-            local_expert: false,
-            sensed_expert: false,
-            expert_prediction: PredictionName::Full,
-            expert_margin: 0.15,
-            expert_static_gap: 0.2,
-            expert_dynamic_gap: 0.4,
-            expert_min_speed: 0.0,
-            expert_horizon: 1.6,
-            expert_dynamic_horizon: 1.0,
-            expert_samples: (6, 11),
-        }
-    }
-}
-
 /// Goal-seeking controllers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum GoalPolicy {
@@ -211,8 +181,10 @@ pub enum GoalPolicy {
 
 /// `socnav goal ...`.
 #[derive(Debug, Subcommand)]
+#[allow(clippy::large_enum_variant)] // parsed once per process: size does not matter
 pub enum GoalCommand {
-    /// Train a goal-seeking controller: `--policy sl --demos FILE...` or `--policy dqn --map FILE...`.
+    /// Train a goal-seeking controller: `--policy sl --demos FILE...`, `--policy dqn --map
+    /// FILE...` or `--recipe FILE` (configs/goal/recipe-*.toml).
     Train(GoalTrainArgs),
     /// Evaluate a controller on a map: success, collision, timeout, distance.
     Eval(GoalEvalArgs),
@@ -248,9 +220,16 @@ pub enum GoalCommand {
 /// `socnav goal train`.
 #[derive(Debug, Args)]
 pub struct GoalTrainArgs {
-    /// Which controller.
-    #[arg(long, value_enum)]
-    pub policy: GoalPolicy,
+    /// Which controller (needed without --recipe; with it, it must be the recipe's).
+    #[arg(long, value_enum, required_unless_present = "recipe")]
+    pub policy: Option<GoalPolicy>,
+    /// Training recipe (TOML or JSON of GoalRecipe, e.g. configs/goal/recipe-sl-dagger.toml):
+    /// policy, demonstrations, maps, [sl] / [dqn] settings, [dagger] and [expert] in one
+    /// file, paths relative to it. The flags override it field by field: --demos and --map
+    /// replace its lists, --config and --dagger-config its sections, the others single
+    /// fields.
+    #[arg(long, value_name = "FILE")]
+    pub recipe: Option<PathBuf>,
     /// Demonstration files (sl).
     #[arg(long, value_name = "FILE", num_args = 1..)]
     pub demos: Vec<PathBuf>,

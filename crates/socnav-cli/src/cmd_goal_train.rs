@@ -1,4 +1,5 @@
-//! `socnav goal train --policy sl|dqn`: the flags as a `socnav_goal_learn::GoalTrainRequest`,
+//! `socnav goal train --policy sl|dqn` / `--recipe FILE`: the flags over the recipe as a
+//! `socnav_goal_learn::GoalTrainRequest` (merged by `socnav_goal_learn::train_recipe`),
 //! one call of `socnav_goal_learn::train_goal` (settings files, training, the run
 //! directory with its files and figures are the library's), a progress bar fed by its
 //! events, its errors in the words of the flags, and the summary printed.
@@ -7,11 +8,12 @@
 use crate::cmd_goal_args::{GoalPolicy, GoalTrainArgs};
 use crate::goal_common::{expert_error, expert_settings};
 use crate::progress::bar;
-use anyhow::bail;
+use anyhow::{Context, bail};
 use indicatif::ProgressBar;
 use socnav_goal_learn::{
-    DaggerOverrides, DqnRecipe, GoalTrainError, GoalTrainRequest, GoalTrainSummary, LearnError,
-    RunFileError, SlRecipe, TrainEvent, TrainRecipe, TrainStage, train_goal,
+    DaggerOverrides, GoalRecipe, GoalTrainError, GoalTrainRequest, GoalTrainSummary, LearnError,
+    RecipeError, RecipePolicy, RunFileError, TrainEvent, TrainInputs, TrainStage, train_goal,
+    train_recipe,
 };
 
 /// `socnav goal train`.
@@ -53,41 +55,55 @@ pub(crate) fn train(a: GoalTrainArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The flags as a request (the expert's flags unchecked: the library checks them where
-/// it uses them).
+/// The flags as a request over the recipe, if one is given (merged by
+/// `socnav_goal_learn::train_recipe`; the values are checked by `train_goal`).
 fn request(a: &GoalTrainArgs) -> anyhow::Result<GoalTrainRequest> {
-    let recipe = match a.policy {
-        GoalPolicy::Sl => TrainRecipe::Sl(Box::new(SlRecipe {
-            demos: a.demos.clone(),
-            maps: a.map.clone(),
-            config: a.config.clone(),
-            seed: a.seed,
-            epochs: a.epochs,
-            dagger_config: a.dagger_config.clone(),
-            dagger: DaggerOverrides {
-                rounds: a.dagger_rounds,
-                episodes: a.dagger_episodes,
-                members: a.dagger_members,
-                solo_rounds: a.dagger_solo_rounds,
-                consequence_weight: a.dagger_consequence_weight,
-                consequence_hold: a.dagger_consequence_hold,
-                consequence_horizon: a.dagger_consequence_horizon,
-                keep_best: a.dagger_keep_best,
-                consequence_relabel: a.dagger_consequence_relabel,
-                consequence_learner: a.dagger_consequence_learner,
-            },
-            expert: expert_settings(&a.expert),
-        })),
-        GoalPolicy::Dqn => TrainRecipe::Dqn(DqnRecipe {
-            maps: a.map.clone(),
-            config: a.config.clone(),
-            seed: a.seed,
-            steps: a.steps,
-        }),
-        GoalPolicy::Expert => {
+    let policy = match a.policy {
+        Some(GoalPolicy::Expert) => {
             bail!("the expert is scripted: nothing to train (use it with `socnav demos`)")
         }
+        Some(GoalPolicy::Sl) => Some(RecipePolicy::Sl),
+        Some(GoalPolicy::Dqn) => Some(RecipePolicy::Dqn),
+        None => None,
     };
+    let inputs = TrainInputs {
+        policy,
+        demos: a.demos.clone(),
+        maps: a.map.clone(),
+        config: a.config.clone(),
+        seed: a.seed,
+        epochs: a.epochs,
+        steps: a.steps,
+        dagger_config: a.dagger_config.clone(),
+        dagger: DaggerOverrides {
+            rounds: a.dagger_rounds,
+            episodes: a.dagger_episodes,
+            members: a.dagger_members,
+            solo_rounds: a.dagger_solo_rounds,
+            consequence_weight: a.dagger_consequence_weight,
+            consequence_hold: a.dagger_consequence_hold,
+            consequence_horizon: a.dagger_consequence_horizon,
+            keep_best: a.dagger_keep_best,
+            consequence_relabel: a.dagger_consequence_relabel,
+            consequence_learner: a.dagger_consequence_learner,
+        },
+        expert: expert_settings(&a.expert),
+    };
+    let recipe = match &a.recipe {
+        Some(path) => Some((path.as_path(), GoalRecipe::load(path).context("--recipe")?)),
+        None => None,
+    };
+    let recipe =
+        train_recipe(recipe.as_ref().map(|(p, r)| (*p, r)), inputs).map_err(|e| match e {
+            RecipeError::PolicyMismatch {
+                path,
+                recipe,
+                given,
+            } => {
+                anyhow::anyhow!("--policy {given}: the --recipe {path} trains {recipe}")
+            }
+            e => anyhow::Error::new(e).context("--recipe"),
+        })?;
     Ok(GoalTrainRequest {
         recipe,
         output: a.output.clone(),

@@ -5,7 +5,7 @@
 
 use crate::cmd_goal_args::{ExpertArgs, GoalPolicy, LayoutName};
 use socnav_goal::{ExpertParams, GoalMap, SensorLayout};
-use socnav_goal_learn::{PolicyError, PolicyKind};
+use socnav_goal_learn::{ExpertSettings, PolicyError, PolicyKind};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -55,20 +55,20 @@ pub fn load_map(path: &Path) -> anyhow::Result<Arc<GoalMap>> {
     Ok(Arc::new(GoalMap::load(path)?))
 }
 
-/// The expert settings of the command line, unchecked.
-pub(crate) fn expert_settings(a: &ExpertArgs) -> ExpertParams {
-    ExpertParams {
-        local: a.local_expert,
-        sensed: a.sensed_expert,
+/// The expert flags given, as settings over a recipe's or the defaults.
+pub(crate) fn expert_settings(a: &ExpertArgs) -> ExpertSettings {
+    ExpertSettings {
+        local: a.local_expert.then_some(true),
+        sensed: a.sensed_expert.then_some(true),
+        prediction: a.expert_prediction,
         margin: a.expert_margin,
         static_gap: a.expert_static_gap,
         dynamic_gap: a.expert_dynamic_gap,
         min_speed: a.expert_min_speed,
-        prediction: a.expert_prediction.into(),
         horizon: a.expert_horizon,
         dynamic_horizon: a.expert_dynamic_horizon,
-        v_samples: a.expert_samples.0,
-        omega_samples: a.expert_samples.1,
+        v_samples: a.expert_samples.map(|s| s.0),
+        omega_samples: a.expert_samples.map(|s| s.1),
     }
 }
 
@@ -84,7 +84,7 @@ pub(crate) fn expert_error(field: &str, problem: &str) -> anyhow::Error {
 
 /// The expert settings of the command line, checked.
 pub(crate) fn expert_params(a: &ExpertArgs) -> anyhow::Result<ExpertParams> {
-    let p = expert_settings(a);
+    let p = expert_settings(a).params();
     p.validate().map_err(|(field, e)| expert_error(field, &e))?;
     Ok(p)
 }

@@ -4,7 +4,9 @@
 //! shared controller interface and episode runner ([`mod@controller`], from `socnav-goal`), the
 //! summaries with Wilson intervals ([`summary`]), controllers by kind ([`policy`]), the
 //! paper's comparison ([`experiment`]) and the inputs both learned controllers see
-//! ([`features`]). DAgger's recipe as a settings file is [`dagger_settings`]. The regressor's settings are in [`sl_config`],
+//! ([`features`]). DAgger's recipe as a settings file is [`dagger_settings`]; a whole
+//! training recipe as one file (policy, inputs, settings, DAgger, expert) is [`recipe`],
+//! the expert's settings as a section or as overrides [`expert_settings`]. The regressor's settings are in [`sl_config`],
 //! the trained regressor as a controller in [`sl_controller`]; likewise the DQN's in
 //! [`dqn_config`] and [`dqn_controller`].
 //!
@@ -30,10 +32,12 @@ pub mod dqn_controller;
 pub mod error;
 pub mod experiment;
 pub mod experiment_run;
+pub mod expert_settings;
 pub mod features;
 pub mod model_meta;
 pub mod net;
 pub mod policy;
+pub mod recipe;
 pub mod run_files;
 pub mod settings_file;
 pub mod sl;
@@ -59,11 +63,13 @@ pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, tr
 pub use error::LearnError;
 pub use experiment::{Contender, ExperimentResults, run_experiment};
 pub use experiment_run::{ExperimentRequest, ExperimentRunError, run_goal_experiment};
+pub use expert_settings::{ExpertSettings, PredictionSetting, UnknownPrediction};
 pub use policy::{
     PolicyError, PolicyKind, controller, controller_of_models, load_ensemble, sensing_controller,
 };
+pub use recipe::{GoalRecipe, RecipeError, RecipePolicy, TrainInputs, train_recipe};
 pub use run_files::RunFileError;
-pub use settings_file::{SettingsError, read_settings};
+pub use settings_file::{SettingsError, read_file, read_settings};
 pub use sl::{
     SlConfig, SlController, SlOutcome, SlScales, demo_episodes, odometry_features, sl_features,
     sl_input_width, sl_width, train_sl, train_sl_episodes, train_sl_from,
@@ -72,7 +78,7 @@ pub use sl_ensemble::SlEnsemble;
 pub use summary::{Summary, evaluate};
 pub use train_error::GoalTrainError;
 pub use train_request::{
-    DqnRecipe, DqnRunSummary, GoalTrainRequest, GoalTrainSummary, SlRecipe, SlRunSummary,
-    TrainEvent, TrainRecipe, TrainStage,
+    DqnRecipe, DqnRunSummary, GoalTrainRequest, GoalTrainSummary, SettingsSource, SlRecipe,
+    SlRunSummary, TrainEvent, TrainRecipe, TrainStage,
 };
 pub use train_run::train_goal;

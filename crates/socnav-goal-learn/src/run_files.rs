@@ -39,7 +39,7 @@ pub enum RunFileError {
     /// Reading, clearing, creating or writing `path` failed.
     #[error("{action} {path}: {error}")]
     Io {
-        /// What was done (`reading`, `clearing`, `creating`, `writing`).
+        /// What was done (`reading`, `clearing`, `creating`, `writing`, `using`).
         action: &'static str,
         /// The file or directory.
         path: String,
@@ -64,23 +64,29 @@ fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> RunFi
 }
 
 /// Makes `dir` an empty directory: created when missing; when it has files, refused
-/// unless `force`, which removes them first.
+/// unless `force`, which removes them first (the rule of
+/// [`socnav_records::prepare_output_dir`], which `socnav eval` follows too).
 pub fn prepare_output(dir: &Path, force: bool) -> Result<(), RunFileError> {
-    if dir.exists() {
-        let non_empty = std::fs::read_dir(dir)
-            .map_err(io("reading", dir))?
-            .next()
-            .is_some();
-        if non_empty && !force {
-            return Err(RunFileError::NotEmpty {
-                path: dir.display().to_string(),
-            });
-        }
-        if non_empty {
-            std::fs::remove_dir_all(dir).map_err(io("clearing", dir))?;
-        }
-    }
-    std::fs::create_dir_all(dir).map_err(io("creating", dir))
+    use socnav_records::OutputDirError as E;
+    socnav_records::prepare_output_dir(dir, force).map_err(|e| match e {
+        E::NotEmpty { path } => RunFileError::NotEmpty {
+            path: path.display().to_string(),
+        },
+        E::NotADirectory { path } => RunFileError::Io {
+            action: "using",
+            path: path.display().to_string(),
+            error: std::io::ErrorKind::NotADirectory.into(),
+        },
+        E::Io {
+            doing,
+            path,
+            source,
+        } => RunFileError::Io {
+            action: doing.strip_suffix(" output directory").unwrap_or(doing),
+            path: path.display().to_string(),
+            error: source,
+        },
+    })
 }
 
 /// Creates `dir` and its parents (kept when they exist).

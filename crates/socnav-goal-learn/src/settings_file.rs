@@ -33,9 +33,12 @@ pub enum SettingsError {
 pub fn read_settings<T: DeserializeOwned + Default>(
     path: Option<&Path>,
 ) -> Result<T, SettingsError> {
-    let Some(p) = path else {
-        return Ok(T::default());
-    };
+    path.map_or_else(|| Ok(T::default()), read_file)
+}
+
+/// The contents of the settings file `path` (TOML, or JSON when the name ends in
+/// `.json`), for types with required fields too (a recipe names its policy).
+pub fn read_file<T: DeserializeOwned>(p: &Path) -> Result<T, SettingsError> {
     let text = std::fs::read_to_string(p).map_err(|error| SettingsError::Read {
         path: p.display().to_string(),
         error,

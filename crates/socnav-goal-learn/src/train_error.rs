@@ -67,15 +67,15 @@ fn in_file(file: &Option<String>) -> String {
     file.as_ref().map(|f| format!("{f}: ")).unwrap_or_default()
 }
 
-/// The settings file to blame for `error`: `file`, unless the failing field is one of
-/// `overridden` (its value came from an override).
+/// The settings file (or recipe section) to blame for `error`: `origin`, unless the
+/// failing field is one of `overridden` (its value came from an override).
 pub(crate) fn blamed_file(
-    file: Option<&std::path::Path>,
+    origin: Option<String>,
     overridden: &[&str],
     error: &LearnError,
 ) -> Option<String> {
     match error {
         LearnError::Config { field, .. } if overridden.contains(field) => None,
-        _ => file.map(|p| p.display().to_string()),
+        _ => origin,
     }
 }

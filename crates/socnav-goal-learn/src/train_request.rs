@@ -5,9 +5,13 @@
 //! by [`train_goal`](crate::train_goal); the settings files are read there.
 
 use crate::dagger::DaggerRound;
-use crate::dagger_settings::DaggerOverrides;
+use crate::dagger_settings::{DaggerOverrides, DaggerSettings};
 use crate::dqn::CurvePoint;
+use crate::dqn_config::DqnConfig;
+use crate::settings_file::{SettingsError, read_settings};
+use crate::sl_config::SlConfig;
 use crate::summary::Summary;
+use serde::de::DeserializeOwned;
 use socnav_goal::ExpertParams;
 use std::path::PathBuf;
 
@@ -44,15 +48,15 @@ pub struct SlRecipe {
     /// The maps of the DAgger rounds (needed with rounds); the first also hosts the run
     /// the regressor drives after training (none without maps).
     pub maps: Vec<PathBuf>,
-    /// `SlConfig` file (TOML or JSON); none: the defaults.
-    pub config: Option<PathBuf>,
+    /// The `SlConfig` settings: the defaults, a file (TOML or JSON) or a recipe's `[sl]`.
+    pub config: SettingsSource<SlConfig>,
     /// Overrides the file's seed.
     pub seed: Option<u64>,
     /// Overrides the file's epochs.
     pub epochs: Option<usize>,
-    /// `DaggerSettings` file (TOML or JSON, e.g. `configs/goal/dagger.toml`); none: the
-    /// defaults.
-    pub dagger_config: Option<PathBuf>,
+    /// The `DaggerSettings`: the defaults, a file (TOML or JSON, e.g.
+    /// `configs/goal/dagger.toml`) or a recipe's `[dagger]`.
+    pub dagger_config: SettingsSource<DaggerSettings>,
     /// Overrides of the DAgger settings.
     pub dagger: DaggerOverrides,
     /// The expert that labels the DAgger rounds and the driven run (checked when used).
@@ -64,12 +68,51 @@ pub struct SlRecipe {
 pub struct DqnRecipe {
     /// Training maps (at least one; episodes cycle through them).
     pub maps: Vec<PathBuf>,
-    /// `DqnConfig` file (TOML or JSON); none: the defaults.
-    pub config: Option<PathBuf>,
+    /// The `DqnConfig` settings: the defaults, a file (TOML or JSON) or a recipe's `[dqn]`.
+    pub config: SettingsSource<DqnConfig>,
     /// Overrides the file's seed.
     pub seed: Option<u64>,
     /// Overrides the file's environment steps.
     pub steps: Option<usize>,
+}
+
+/// Where a run's settings come from, before the overrides are applied.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum SettingsSource<T> {
+    /// The defaults.
+    #[default]
+    Defaults,
+    /// A settings file (TOML, or JSON when the name ends in `.json`; every field
+    /// optional), read by [`train_goal`](crate::train_goal).
+    File(PathBuf),
+    /// Settings already read (a recipe's section, [`crate::recipe`]); `origin` names them
+    /// in errors, e.g. `configs/goal/sl-dagger.toml [sl]`.
+    Given {
+        /// The settings (boxed: a `DqnConfig` is large).
+        settings: Box<T>,
+        /// Where they came from.
+        origin: String,
+    },
+}
+
+impl<T> SettingsSource<T> {
+    /// A file when `path` is given, the defaults otherwise.
+    pub fn file_or_defaults(path: Option<PathBuf>) -> Self {
+        path.map_or(Self::Defaults, Self::File)
+    }
+
+    /// The settings (read from the file if one is given) and the name their errors give
+    /// (none for the defaults).
+    pub(crate) fn resolve(&self) -> Result<(T, Option<String>), SettingsError>
+    where
+        T: DeserializeOwned + Default + Clone,
+    {
+        match self {
+            Self::Defaults => Ok((T::default(), None)),
+            Self::File(p) => Ok((read_settings(Some(p))?, Some(p.display().to_string()))),
+            Self::Given { settings, origin } => Ok(((**settings).clone(), Some(origin.clone()))),
+        }
+    }
 }
 
 /// What a training run counts while it trains.

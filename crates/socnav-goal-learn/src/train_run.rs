@@ -10,7 +10,6 @@ use crate::dagger::{DaggerLog, dagger};
 use crate::dagger_settings::DaggerSettings;
 use crate::dqn::{DqnConfig, train_dqn};
 use crate::run_files::{names, prepare_output, write_json, write_text};
-use crate::settings_file::read_settings;
 use crate::sl::{SlConfig, demo_episodes, train_sl};
 use crate::sl_ensemble::SlEnsemble;
 use crate::train_charts::{write_command_figures, write_dqn_curves};
@@ -50,8 +49,7 @@ fn display_all(paths: &[PathBuf]) -> Vec<String> {
 
 /// The DAgger settings: the file (or the defaults) with the overrides, checked.
 fn dagger_settings(r: &SlRecipe) -> Result<DaggerSettings, GoalTrainError> {
-    let file = r.dagger_config.as_deref();
-    let mut d: DaggerSettings = read_settings(file)?;
+    let (mut d, file) = r.dagger_config.resolve()?;
     r.dagger.apply(&mut d);
     d.validate().map_err(|error| GoalTrainError::Dagger {
         file: blamed_file(file, &r.dagger.fields(), &error),
@@ -63,8 +61,7 @@ fn dagger_settings(r: &SlRecipe) -> Result<DaggerSettings, GoalTrainError> {
 
 /// The supervised settings: the file (or the defaults) with seed and epochs, checked.
 fn sl_config(r: &SlRecipe) -> Result<SlConfig, GoalTrainError> {
-    let file = r.config.as_deref();
-    let mut cfg: SlConfig = read_settings(file)?;
+    let (mut cfg, file): (SlConfig, _) = r.config.resolve()?;
     let mut overridden = Vec::new();
     if let Some(s) = r.seed {
         cfg.seed = s;
@@ -240,8 +237,7 @@ fn write_sl_figures(
 
 /// The DQN settings: the file (or the defaults) with seed and steps, checked.
 fn dqn_config(r: &DqnRecipe) -> Result<DqnConfig, GoalTrainError> {
-    let file = r.config.as_deref();
-    let mut cfg: DqnConfig = read_settings(file)?;
+    let (mut cfg, file): (DqnConfig, _) = r.config.resolve()?;
     let mut overridden = Vec::new();
     if let Some(s) = r.seed {
         cfg.seed = s;

@@ -81,6 +81,32 @@ fn goal_demos_train_sl_and_dqn_then_experiment_writes_report() {
     ] {
         assert!(dir.path(f).is_file(), "{f} missing");
     }
+    // The same run from a recipe file (paths relative to it) trains the same model.
+    let recipe = dir.path("recipe.toml");
+    std::fs::write(
+        &recipe,
+        format!(
+            "policy = \"sl\"\ndemos = [\"demos.jsonl\"]\nmaps = [{map:?}]\n\
+             [sl]\nseed = 1\nepochs = 2\n[dagger]\ndagger_episodes = 1\n"
+        ),
+    )
+    .unwrap();
+    let o = socnav(&[
+        "goal",
+        "train",
+        "--recipe",
+        recipe.to_str().unwrap(),
+        "--output",
+        &out("sl-recipe"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    for f in ["model.safetensors", "config.json"] {
+        assert_eq!(
+            std::fs::read(dir.path(&format!("sl-recipe/{f}"))).unwrap(),
+            std::fs::read(dir.path(&format!("sl/{f}"))).unwrap(),
+            "{f}: the recipe trains as the flags do"
+        );
+    }
     // A second run into the same directory is refused without --force.
     let o = train("sl", "sl", &[]);
     assert_eq!(o.status.code(), Some(2));
@@ -167,6 +193,21 @@ fn goal_train_refusals_name_the_flags() {
     let dir = TempDir::new("goal-train-flags");
     let map = root().join("maps/open.toml").display().to_string();
     let output = dir.path("never").display().to_string();
+    let recipe = |name: &str, body: &str| {
+        let p = dir.path(name);
+        std::fs::write(&p, body).unwrap();
+        p.display().to_string()
+    };
+    let dqn_recipe = recipe("dqn.toml", "policy = \"dqn\"\n");
+    let bad_sl = recipe(
+        "bad-sl.toml",
+        "policy = \"sl\"\ndemos = [\"x.jsonl\"]\n[sl]\nepochs = 0\n",
+    );
+    let typo = recipe("typo.toml", "policy = \"sl\"\n[sl]\nepoch = 2\n");
+    let unused = recipe(
+        "unused.toml",
+        "policy = \"dqn\"\n[dagger]\ndagger_rounds = 1\n",
+    );
     for (args, want) in [
         (vec!["--policy", "sl"], "--policy sl needs --demos FILE..."),
         (vec!["--policy", "dqn"], "--policy dqn needs --map FILE..."),
@@ -214,6 +255,16 @@ fn goal_train_refusals_name_the_flags() {
                 &map,
             ],
             "--expert-margin 2: allowed [0, 1]",
+        ),
+        (
+            vec!["--recipe", &dqn_recipe, "--policy", "sl"],
+            "the --recipe",
+        ),
+        (vec!["--recipe", &bad_sl], "[sl]: `epochs` = 0"),
+        (vec!["--recipe", &typo], "unknown field `epoch`"),
+        (
+            vec!["--recipe", &unused],
+            "`dagger` is not used by a dqn recipe",
         ),
     ] {
         let mut all = vec!["goal", "train"];

@@ -8,8 +8,8 @@
 use socnav_goal::{ExpertParams, ExpertRecording, GoalMap, SensorLayout, record_expert};
 use socnav_goal_learn::{
     DaggerOverrides, DqnRecipe, ExperimentRequest, GoalTrainError, GoalTrainRequest,
-    GoalTrainSummary, LearnError, RunFileError, SlEnsemble, SlRecipe, TrainEvent, TrainRecipe,
-    TrainStage, run_goal_experiment, train_goal,
+    GoalTrainSummary, LearnError, RunFileError, SettingsSource, SlEnsemble, SlRecipe, TrainEvent,
+    TrainRecipe, TrainStage, run_goal_experiment, train_goal,
 };
 use std::path::{Path, PathBuf};
 
@@ -32,10 +32,10 @@ fn sl(demos: &Path, output: PathBuf) -> GoalTrainRequest {
         recipe: TrainRecipe::Sl(Box::new(SlRecipe {
             demos: vec![demos.to_path_buf()],
             maps: vec![open_map()],
-            config: None,
+            config: SettingsSource::Defaults,
             seed: Some(1),
             epochs: Some(2),
-            dagger_config: None,
+            dagger_config: SettingsSource::Defaults,
             dagger: DaggerOverrides::default(),
             expert: ExpertParams::default(),
         })),
@@ -105,7 +105,7 @@ fn train_goal_writes_sl_and_dqn_run_directories_that_the_comparison_loads() {
     let dqn = GoalTrainRequest {
         recipe: TrainRecipe::Dqn(DqnRecipe {
             maps: vec![open_map()],
-            config: None,
+            config: SettingsSource::Defaults,
             seed: Some(1),
             steps: Some(600),
         }),
@@ -258,7 +258,7 @@ fn train_goal_refuses_before_it_touches_the_output_directory() {
     let e = refusal(GoalTrainRequest {
         recipe: TrainRecipe::Dqn(DqnRecipe {
             maps: Vec::new(),
-            config: None,
+            config: SettingsSource::Defaults,
             seed: None,
             steps: None,
         }),
@@ -297,12 +297,12 @@ fn train_goal_refuses_before_it_touches_the_output_directory() {
     let cfg = d.join("sl.toml");
     std::fs::write(&cfg, "epochs = 0\nbatch = 0\n").unwrap();
     let e = refusal(with_sl(sl(&demos, out.clone()), |r| {
-        r.config = Some(cfg.clone());
+        r.config = SettingsSource::File(cfg.clone());
         r.epochs = Some(0);
     }));
     assert_eq!(e.to_string(), "`epochs` = 0: allowed 1..=100000");
     let e = refusal(with_sl(sl(&demos, out.clone()), |r| {
-        r.config = Some(cfg.clone());
+        r.config = SettingsSource::File(cfg.clone());
         r.epochs = None;
     }));
     assert_eq!(
@@ -311,7 +311,7 @@ fn train_goal_refuses_before_it_touches_the_output_directory() {
     );
     std::fs::write(&cfg, "epoch = 3\n").unwrap();
     let e = refusal(with_sl(sl(&demos, out.clone()), |r| {
-        r.config = Some(cfg.clone())
+        r.config = SettingsSource::File(cfg.clone())
     }));
     assert!(
         e.to_string()
