@@ -224,7 +224,7 @@ pub struct GoalTrainArgs {
     #[arg(long, value_enum, required_unless_present = "recipe")]
     pub policy: Option<GoalPolicy>,
     /// Training recipe (TOML or JSON of GoalRecipe, e.g. configs/goal/recipe-sl-dagger.toml):
-    /// policy, demonstrations, maps, [sl] / [dqn] settings, [dagger] and [expert] in one
+    /// policy, demonstrations, maps, `[sl]` / `[dqn]` settings, `[dagger]` and `[expert]` in one
     /// file, paths relative to it. The flags override it field by field: --demos and --map
     /// replace its lists, --config and --dagger-config its sections, the others single
     /// fields.

@@ -7,14 +7,14 @@
 //! rings such as the paper's AmigoBot), `nav_msgs/Odometry` (pose), and the goal as
 //! `geometry_msgs/PoseStamped` (or fixed at start). Out: `geometry_msgs/Twist` on
 //! `/cmd_vel`. [`Bridge::handle_bytes`] takes one input line and answers a
-//! [`BridgeReply`]: drive with the [`Observation`] of a completed, usable sensor frame,
+//! [`BridgeReply`]: drive with the [`Observation`](crate::world::Observation) of a completed, usable sensor frame,
 //! stop, or nothing to send; the controller's command goes back with [`twist_line`].
 //!
 //! Readings are made exactly as in simulation: each layout sensor reads the nearest return
 //! within its sector (`angle +- sweep / 2`, the nearest beam when the sweep is 0), less the
 //! sensor's offset from the robot's centre (the simulated rays start at the rim), clipped
 //! at the layout's range, with the beyond-the-goal exception. Raw `Range` values in
-//! hardware units go through a [`SensorProfile`] first.
+//! hardware units go through a [`SensorProfile`](crate::sensors::SensorProfile) first.
 //!
 //! # The safety rule
 //!
@@ -51,7 +51,7 @@
 //! positions of odometry and goals within [`MAX_POSITION`] of the origin, finite
 //! orientation quaternions of non-zero norm; a pose older than [`STALE_POSE_FRAMES`] sensor
 //! frames is stale. `Range` messages: `0 <= min_range <= max_range <= MAX_RANGE` when
-//! given; with a [`SensorProfile`], raw values in `[0, inf]`. A sensor whose `Range` topic
+//! given; with a [`SensorProfile`](crate::sensors::SensorProfile), raw values in `[0, inf]`. A sensor whose `Range` topic
 //! stays silent while another one has reported [`RANGE_MISSING_LIMIT`] times stops the
 //! robot, naming the silent topics.
 //!

@@ -29,7 +29,7 @@ pub struct RobotSpec {
     pub omega_max: f64,
     /// Simulation step, seconds, in [0.001, 1]. Default 0.2.
     pub time_step: f64,
-    /// Episode time limit, seconds, in (0, 1e5] and at most [`MAX_EPISODE_STEPS`] steps.
+    /// Episode time limit, seconds, in (0, 1e5] and at most [`MAX_EPISODE_STEPS`](crate::map::MAX_EPISODE_STEPS) steps.
     /// Default 60 (a 10 m room is crossed in about 12 s).
     pub time_limit: f64,
 }

@@ -68,7 +68,7 @@ pub struct RankingAccuracy {
     /// Share of held-out state pairs (drawn uniformly among untied pairs, the spec's
     /// definition) that f orders as the objective order does.
     pub state: f64,
-    /// The same on class-balanced pairs ([`Sampling::Stratified`]): harder, because rare
+    /// The same on class-balanced pairs ([`Sampling::Stratified`](crate::preference_data::Sampling::Stratified)): harder, because rare
     /// close calls (collision vs discomfort, two discomforts) weigh as much as easy pairs.
     pub state_balanced: f64,
     /// Share of held-out segment pairs f orders as the objective order does.
@@ -199,7 +199,7 @@ impl RewardPredictor {
     }
 
     /// The calibrated reward of every sample of `batch`, clipped to
-    /// [-[`REWARD_CLIP`], +REWARD_CLIP].
+    /// [-[`REWARD_CLIP`](crate::reward_calibration::REWARD_CLIP), +REWARD_CLIP].
     pub fn predict(&self, batch: &StateBatch) -> Vec<f64> {
         self.predict_pooled(batch, &mut TapePool::default())
     }

@@ -16,7 +16,7 @@ pub enum CsvError {
     /// The file has no header, no data rows, or a bad line or field.
     #[error("{path}:{line}: {message}")]
     Bad {
-        /// The file (or the label given to [`parse`]).
+        /// The file (or the label given to [`parse`](crate::train_csv::parse)).
         path: String,
         /// 1-based line number (1 = header).
         line: usize,
