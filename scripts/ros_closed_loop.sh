@@ -11,9 +11,9 @@ cd "$(dirname "$0")/.."
 episodes=${EPISODES:-100}
 out=${OUT:-target/ros-closed-loop}
 mkdir -p "$out"
-(cd crates/socnav-ros && cargo build --locked --release --bin socnav-ros)
+(cd crates/socnav-ros && cargo build --locked --bin socnav-ros)  # the dev profile: dependencies at opt-level 2, shared with `cargo test`
 target=${CARGO_TARGET_DIR:-crates/socnav-ros/target}
-bin="$target/release/socnav-ros"
+bin="$target/debug/socnav-ros"
 domain=$((150 + $$ % 50))
 sed "s/^domain_id = 0/domain_id = $domain/" crates/socnav-ros/configs/sim.toml > "$out/node.toml"
 cfg="$out/node.toml"

@@ -13,9 +13,9 @@ if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
 "$venv/bin/python" -c "import cyclonedds" 2>/dev/null || "$venv/bin/pip" install -q "cyclonedds==11.0.1"
-(cd crates/socnav-ros && cargo build --locked --release --bin socnav-ros)
+(cd crates/socnav-ros && cargo build --locked --bin socnav-ros)  # the dev profile: dependencies at opt-level 2, shared with `cargo test`
 target=${CARGO_TARGET_DIR:-crates/socnav-ros/target}
-bin="$target/release/socnav-ros"
+bin="$target/debug/socnav-ros"
 case "$bin" in /*) ;; *) bin="$PWD/$bin" ;; esac
 domain=${ROS_INTEROP_DOMAIN:-$((100 + $$ % 100))}
 "$venv/bin/python" crates/socnav-ros/tests/interop/cyclone_interop.py "$bin" "$PWD" "$domain"

@@ -1,12 +1,11 @@
 //! The node's settings, `node.toml`: topic names, QoS, frame ids, rates, the ROS 2
 //! distribution (its GID size), DDS domain and network, and the goal-seeking and crowd
 //! controllers' driving settings. Every field has a default (`socnav-ros config` prints
-//! them all); [`NodeConfig::load`] refuses unknown fields and checks every value, the
-//! error naming the field and its allowed range.
+//! them all); `NodeConfig::load` (in [`crate::config_check`]) refuses unknown fields and
+//! checks every value, the error naming the field and its allowed range.
 
 use serde::{Deserialize, Serialize};
 use socnav_goal::SensorProfile;
-use std::path::Path;
 
 /// A `node.toml` that cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -309,25 +308,6 @@ pub const DISTROS: [(&str, usize); 4] =
     [("humble", 24), ("iron", 16), ("jazzy", 16), ("kilted", 16)];
 
 impl NodeConfig {
-    /// Reads and checks `path`.
-    pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-            path: path.display().to_string(),
-            source,
-        })?;
-        Self::parse(&text, &path.display().to_string())
-    }
-
-    /// Parses and checks TOML text (`origin` names it in errors).
-    pub fn parse(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let c: NodeConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            path: origin.to_string(),
-            message: e.to_string(),
-        })?;
-        c.validate()?;
-        Ok(c)
-    }
-
     /// The whole file, every default written out.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()
@@ -340,10 +320,5 @@ impl NodeConfig {
             Some(ProfileSetting::Custom(p)) => Some(*p),
             Some(ProfileSetting::Preset(_)) => Some(SensorProfile::AMIGOBOT),
         }
-    }
-
-    /// Checks every value (see the fields' docs for the ranges).
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        crate::config_check::validate(self)
     }
 }

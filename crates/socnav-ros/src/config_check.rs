@@ -1,9 +1,11 @@
-//! The checks of `node.toml` ([`validate`]): each value against its range, the error
+//! Reading `node.toml` ([`NodeConfig::load`], [`NodeConfig::parse`]) and its checks
+//! ([`validate`]): each value against its range, the error
 //! naming the field (as `section.field`) and what is allowed. Topic and node names must be
 //! valid absolute ROS names; the distribution must be one whose GID size matches the build.
 
 use crate::config::{ConfigError, DISTROS, NodeConfig, ProfileSetting};
 use ros2_client::{Name, NodeName};
+use std::path::Path;
 
 fn value(field: &'static str, value: impl ToString, allowed: impl ToString) -> ConfigError {
     ConfigError::Value {
@@ -49,6 +51,32 @@ fn topic(field: &'static str, name: &str) -> Result<(), ConfigError> {
 /// The GID size of the build: 16 bytes from Iron on, 24 before.
 pub fn build_gid_bytes() -> usize {
     ros2_client::gid::GID_LENGTH
+}
+
+impl NodeConfig {
+    /// Reads and checks `path`.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses and checks TOML text (`origin` names it in errors).
+    pub fn parse(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let c: NodeConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Checks every value (see the fields' docs for the ranges).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        validate(self)
+    }
 }
 
 /// Checks every value of `c`.

@@ -28,15 +28,16 @@ fn root() -> PathBuf {
 }
 
 /// A scratch directory and the sim config on a domain of this test's own.
-fn setup(name: &str, k: u16, lockstep: bool) -> (PathBuf, PathBuf, NodeConfig) {
+fn setup(name: &str, k: u16, lockstep: bool, extra: &str) -> (PathBuf, PathBuf, NodeConfig) {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let domain = 20 + (std::process::id() % 60) as u16 * 3 + k;
+    let domain = 20 + (std::process::id() % 50) as u16 * 4 + k;
     let base =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/sim.toml"))
             .unwrap()
             .replace("domain_id = 0", &format!("domain_id = {domain}"))
-            .replace("enabled = true", &format!("enabled = {lockstep}"));
+            .replace("enabled = true", &format!("enabled = {lockstep}"))
+            + extra;
     let cfg = dir.join("node.toml");
     std::fs::write(&cfg, &base).unwrap();
     let config = NodeConfig::load(&cfg).unwrap();
@@ -99,7 +100,7 @@ fn goal_model() -> PathBuf {
 
 #[test]
 fn goal_node_over_dds_equals_the_in_process_run() {
-    let (dir, cfg, config) = setup("goal-loop", 0, true);
+    let (dir, cfg, config) = setup("goal-loop", 0, true, "");
     let map_path = root().join("maps/cluttered.toml");
     let (episodes, seed) = (6u64, 0u64);
     let node = spawn(
@@ -160,16 +161,17 @@ fn goal_node_over_dds_equals_the_in_process_run() {
     assert!(summary.contains("\"success_rate\""), "{summary}");
 }
 
-#[test]
-fn crowd_node_over_dds_equals_the_in_process_run() {
-    let (dir, cfg, config) = setup("crowd-loop", 1, true);
-    let model = root().join("models/sarl.safetensors");
-    let (episodes, first) = (4u64, 0u64);
+/// The crowd node against the simulator with `extra` settings: the DDS run equals the
+/// in-process one.
+fn crowd_loop(name: &str, k: u16, extra: &str, policy: &str, episodes: u64) {
+    let (dir, cfg, config) = setup(name, k, true, extra);
+    let model = root().join(format!("models/{policy}.safetensors"));
+    let first = 0u64;
     let node = spawn(
         &[
             "crowd",
             "--policy",
-            "sarl",
+            policy,
             "--model",
             model.to_str().unwrap(),
             "--config",
@@ -204,16 +206,33 @@ fn crowd_node_over_dds_equals_the_in_process_run() {
     let env = socnav_sim::EnvConfig::default();
     let spec = RobotPolicySpec {
         model: Some(model),
-        ..RobotPolicySpec::new(RobotPolicyKind::Sarl)
+        ..RobotPolicySpec::new(policy.parse::<RobotPolicyKind>().unwrap())
     };
     let mut core = CrowdCore::new(spec.policies(&env).unwrap().make(), &env, &config).unwrap();
-    let mut sim = CrowdSim::new(env, first, episodes, false).unwrap();
+    let hunav = config.crowd.people_source == socnav_ros::config::PeopleSource::Hunav;
+    let mut sim = CrowdSim::new(env, first, episodes, hunav).unwrap();
     let reference = inprocess::crowd_reference(&mut sim, &mut core, true, |_| {}).unwrap();
     assert_eq!(dds.len(), episodes as usize);
     for (d, r) in dds.iter().zip(&reference) {
         assert_eq!((d.seed, &d.outcome, d.steps), (r.seed, &r.outcome, r.steps));
         assert_eq!(d.commands, r.commands, "case {}: commands differ", d.seed);
     }
+}
+
+#[test]
+fn crowd_node_over_dds_equals_the_in_process_run() {
+    crowd_loop("crowd-loop", 1, "", "sarl", 4);
+}
+
+#[test]
+fn crowd_node_reads_hunav_agents_over_dds() {
+    crowd_loop(
+        "hunav-loop",
+        3,
+        "\n[crowd]\npeople_source = \"hunav\"\n",
+        "lm_sarl",
+        2,
+    );
 }
 
 /// A `LaserScan` that is only a header: the wrong size for its type name.
@@ -229,7 +248,7 @@ impl RosType for ShortScan {
 
 #[test]
 fn a_sample_of_the_wrong_size_is_reported_and_skipped_and_shutdown_stops_the_robot() {
-    let (dir, cfg, config) = setup("bad-sample", 2, false);
+    let (dir, cfg, config) = setup("bad-sample", 2, false, "");
     let map_path = root().join("maps/open.toml");
     let node = spawn(
         &[
