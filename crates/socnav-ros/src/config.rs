@@ -257,7 +257,8 @@ impl Default for CrowdSettings {
 pub struct NodeConfig {
     /// The ROS 2 distribution of the graph: `humble` (24-byte GIDs in the graph
     /// information) or `iron`, `jazzy`, `kilted` (16-byte). Must match the build (the
-    /// default build is Jazzy's; `--no-default-features --features humble` is Humble's).
+    /// default build is Jazzy's, `--no-default-features --features humble` Humble's; the
+    /// default is the build's).
     pub ros_distro: String,
     /// DDS domain (`ROS_DOMAIN_ID`), 0..=232.
     pub domain_id: u16,
@@ -287,7 +288,12 @@ pub struct NodeConfig {
 impl Default for NodeConfig {
     fn default() -> Self {
         Self {
-            ros_distro: "jazzy".into(),
+            ros_distro: if ros2_client::gid::GID_LENGTH == 24 {
+                "humble"
+            } else {
+                "jazzy"
+            }
+            .into(),
             domain_id: 0,
             loopback_only: false,
             node_name: "socnav".into(),
