@@ -182,3 +182,81 @@ impl StampGate {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config(lockstep: bool) -> NodeConfig {
+        let mut c = NodeConfig::default();
+        c.rates.stale_after_s = 0.5;
+        c.rates.watchdog_hz = 4.0;
+        c.lockstep.enabled = lockstep;
+        c.lockstep.wait_s = 1.0;
+        c
+    }
+
+    #[test]
+    fn the_watchdog_stops_a_robot_whose_frames_stopped_at_its_rate() {
+        let mut w = Watchdog::new(&config(false));
+        let t0 = Instant::now();
+        assert_eq!(
+            w.due(t0 + Duration::from_secs(9)),
+            None,
+            "no frame yet: nothing"
+        );
+        w.frame(t0);
+        assert_eq!(w.due(t0 + Duration::from_millis(400)), None);
+        let age = w.due(t0 + Duration::from_millis(600)).unwrap();
+        assert!((age - 0.6).abs() < 1e-9);
+        assert_eq!(
+            w.due(t0 + Duration::from_millis(700)),
+            None,
+            "one stop per period"
+        );
+        assert!(w.due(t0 + Duration::from_millis(900)).is_some());
+        assert!(w.stale(Some(t0), t0 + Duration::from_secs(1)));
+        assert!(!w.stale(None, t0 + Duration::from_secs(1)));
+        let mut lockstep = Watchdog::new(&config(true));
+        lockstep.frame(t0);
+        assert_eq!(
+            lockstep.due(t0 + Duration::from_secs(9)),
+            None,
+            "off in lock-step"
+        );
+    }
+
+    #[test]
+    fn the_stamp_gate_holds_a_frame_until_its_odometry_and_goal_arrived() {
+        let t = |s: f64| Time::from_secs(s);
+        let now = Instant::now();
+        let mut g = StampGate::new(&config(true), false);
+        assert_eq!(g.check(t(2.0), now, now), Gate::Hold);
+        g.odom(t(2.0));
+        assert_eq!(
+            g.check(t(2.0), now, now),
+            Gate::Hold,
+            "no goal of that stamp yet"
+        );
+        g.goal(t(1.0));
+        assert_eq!(g.check(t(2.0), now, now), Gate::Hold);
+        g.goal(t(2.0));
+        assert_eq!(g.check(t(2.0), now, now), Gate::Go);
+        match g.check(t(3.0), now, now + Duration::from_secs(2)) {
+            Gate::GiveUp(why) => assert!(why.contains("odometry stamped 3.000"), "{why}"),
+            other => panic!("{other:?}"),
+        }
+        let fixed = StampGate::new(&config(true), true);
+        let mut fixed = fixed;
+        fixed.odom(t(5.0));
+        assert_eq!(
+            fixed.check(t(5.0), now, now),
+            Gate::Go,
+            "a fixed goal is not waited for"
+        );
+        assert_eq!(
+            StampGate::new(&config(false), false).check(t(9.0), now, now),
+            Gate::Go
+        );
+    }
+}

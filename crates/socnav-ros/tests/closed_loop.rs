@@ -308,6 +308,15 @@ fn a_sample_of_the_wrong_size_is_reported_and_skipped_and_shutdown_stops_the_rob
     scan.publish(s).unwrap();
     let drive = next(&mut waiter).expect("a command for the good scan");
     assert_ne!(drive, Twist::STOP);
+    // No more frames: after `rates.stale_after_s` (1 s) the watchdog stops the robot.
+    let t0 = Instant::now();
+    let stale = next(&mut waiter).expect("a watchdog stop");
+    assert_eq!(stale, Twist::STOP);
+    assert!(
+        t0.elapsed() > Duration::from_millis(500),
+        "{:?}",
+        t0.elapsed()
+    );
     let status = terminate(node);
     let last = next(&mut waiter).expect("the shutdown stop");
     assert_eq!(last, Twist::STOP);
