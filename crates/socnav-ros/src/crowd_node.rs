@@ -236,3 +236,40 @@ impl CrowdCore {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn twists_are_in_the_robots_frame_and_invert_to_the_action() {
+        let dt = 0.25;
+        let theta = 0.7;
+        let a = Action::Holonomic { vx: 0.3, vy: -0.8 };
+        let t = twist_of_action(a, theta, dt);
+        assert!((t.linear.x.hypot(t.linear.y) - 0.3f64.hypot(0.8)).abs() < 1e-12);
+        assert_eq!(t.angular.z, 0.0);
+        match action_of_twist(&t, theta, Kinematics::Holonomic, dt) {
+            Action::Holonomic { vx, vy } => {
+                assert!((vx - 0.3).abs() < 1e-12 && (vy + 0.8).abs() < 1e-12)
+            }
+            other => panic!("{other:?}"),
+        }
+        // Facing +y, moving +y is straight ahead.
+        let ahead = twist_of_action(Action::Holonomic { vx: 0.0, vy: 1.0 }, 1.5708, dt);
+        assert!((ahead.linear.x - 1.0).abs() < 1e-4 && ahead.linear.y.abs() < 1e-4);
+        let u = twist_of_action(Action::Unicycle { v: 0.5, r: 0.1 }, theta, dt);
+        assert_eq!((u.linear.x, u.linear.y), (0.5, 0.0));
+        assert!((u.angular.z - 0.4).abs() < 1e-12, "r / time_step");
+        match action_of_twist(&u, theta, Kinematics::Unicycle, dt) {
+            Action::Unicycle { v, r } => assert!(v == 0.5 && (r - 0.1).abs() < 1e-12),
+            other => panic!("{other:?}"),
+        }
+        let nan = Twist::planar(f64::NAN, 1.0, f64::INFINITY);
+        assert_eq!(
+            action_of_twist(&nan, 0.0, Kinematics::Unicycle, dt),
+            Action::Unicycle { v: 0.0, r: 0.0 },
+            "a non-finite command moves nothing"
+        );
+    }
+}

@@ -186,3 +186,16 @@ fn crowd_inputs_in_another_frame_or_at_nan_are_reported_and_skipped() {
     other.header.frame_id = "camera".into();
     assert!(core.people(&other).report.unwrap().contains("\"camera\""));
 }
+
+#[test]
+fn within_the_goal_tolerance_the_goal_node_stops_without_a_report() {
+    let (mut core, f) = goal_core();
+    let mut at_goal = f.odom.clone();
+    at_goal.pose.pose.position.x = f.goal.pose.position.x + 0.01;
+    at_goal.pose.pose.position.y = f.goal.pose.position.y;
+    core.handle(GoalInput::Odom(&at_goal));
+    core.handle(GoalInput::Goal(&f.goal));
+    let a = core.handle(GoalInput::Scan(&scan_of(&f)));
+    assert_eq!(a.command, Some(socnav_goal::Command { v: 0.0, omega: 0.0 }));
+    assert!(a.report.is_none(), "{a:?}");
+}
