@@ -256,8 +256,12 @@ mod tests {
             other => panic!("{other:?}"),
         }
         // Facing +y, moving +y is straight ahead.
-        let ahead = twist_of_action(Action::Holonomic { vx: 0.0, vy: 1.0 }, 1.5708, dt);
-        assert!((ahead.linear.x - 1.0).abs() < 1e-4 && ahead.linear.y.abs() < 1e-4);
+        let ahead = twist_of_action(
+            Action::Holonomic { vx: 0.0, vy: 1.0 },
+            std::f64::consts::FRAC_PI_2,
+            dt,
+        );
+        assert!((ahead.linear.x - 1.0).abs() < 1e-12 && ahead.linear.y.abs() < 1e-12);
         let u = twist_of_action(Action::Unicycle { v: 0.5, r: 0.1 }, theta, dt);
         assert_eq!((u.linear.x, u.linear.y), (0.5, 0.0));
         assert!((u.angular.z - 0.4).abs() < 1e-12, "r / time_step");
