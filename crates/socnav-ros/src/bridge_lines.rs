@@ -8,7 +8,7 @@
 //! range" apart from NaN "no return").
 
 use crate::msgs::{Header, Odometry, Pose, PoseStamped, Time};
-use crate::msgs_sensor::{LaserScan, Range};
+use crate::msgs_perception::{LaserScan, Range};
 use serde_json::{Value, json};
 
 /// A float as the bridge reads it.

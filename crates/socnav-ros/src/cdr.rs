@@ -64,3 +64,32 @@ pub fn decode<T: DeserializeOwned>(payload: &[u8]) -> Result<T, CdrError> {
 pub fn round_trip<T: Serialize + DeserializeOwned>(msg: &T) -> Result<T, CdrError> {
     decode(&encode(msg))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::msgs::{Header, Time, Twist};
+
+    #[test]
+    fn big_endian_payloads_decode_as_well() {
+        let t = Twist::planar(1.5, -2.0, 0.25);
+        let mut be = CDR_BE.to_vec();
+        be.extend(to_vec::<Twist, BigEndian>(&t).unwrap());
+        assert_ne!(be, encode(&t));
+        assert_eq!(decode::<Twist>(&be).unwrap(), t);
+    }
+
+    #[test]
+    fn padding_is_no_trailing_data_but_a_longer_message_is() {
+        // "ab" + NUL: 3 string bytes, so the body ends off a 4-byte boundary.
+        let h = Header::new(Time { sec: 1, nanosec: 0 }, "ab");
+        let mut b = encode(&h);
+        b.push(0);
+        assert_eq!(decode::<Header>(&b).unwrap(), h, "one byte of padding");
+        b.extend([0; 4]);
+        assert!(matches!(
+            decode::<Header>(&b),
+            Err(CdrError::Trailing { .. })
+        ));
+    }
+}

@@ -9,7 +9,7 @@
 
 use crate::config::NodeConfig;
 use crate::msgs::{Odometry, PoseStamped, Twist};
-use crate::msgs_people::{Agent, Agents, People};
+use crate::msgs_perception::{Agent, Agents, People};
 use socnav_policy::{ObservedActor, ObservedScene, RobotPolicy};
 use socnav_sim::{Action, EnvConfig, FullState, Kinematics, ObservableState};
 

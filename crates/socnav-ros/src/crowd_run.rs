@@ -7,7 +7,7 @@ use crate::config::{NodeConfig, PeopleSource};
 use crate::crowd_node::{CrowdAnswer, CrowdCore};
 use crate::goal_run::{NodeStats, take_all};
 use crate::msgs::{Odometry, PoseStamped, Time, Twist};
-use crate::msgs_people::{Agents, People};
+use crate::msgs_perception::{Agents, People};
 use crate::node_loop::{Gate, Reporter, Shutdown, StampGate, Watchdog};
 use crate::transport::{Pub, RosNode, TransportError, Waiter, qos_profile};
 use std::collections::VecDeque;

@@ -9,7 +9,7 @@
 use crate::bridge_lines::{goal_line, odometry_line, range_line, scan_line};
 use crate::config::NodeConfig;
 use crate::msgs::{Odometry, PoseStamped};
-use crate::msgs_sensor::{LaserScan, Range};
+use crate::msgs_perception::{LaserScan, Range};
 use socnav_goal::{BridgeDriver, BridgeError, Bridges, Command, DriverError, DriverSettings};
 use socnav_goal::{GoalMap, SensingController};
 use socnav_sim::Vec2;

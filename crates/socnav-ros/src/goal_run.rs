@@ -7,7 +7,7 @@
 use crate::config::NodeConfig;
 use crate::goal_node::{Answer, GoalCore, GoalInput};
 use crate::msgs::{Odometry, PoseStamped, Time, Twist};
-use crate::msgs_sensor::{LaserScan, Range};
+use crate::msgs_perception::{LaserScan, Range};
 use crate::node_loop::{Gate, Reporter, Shutdown, StampGate, Watchdog};
 use crate::transport::{RosNode, Sub, TransportError, Waiter, qos_profile};
 use std::collections::VecDeque;

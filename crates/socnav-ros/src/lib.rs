@@ -2,7 +2,7 @@
 //! installation, no C library) for the goal-seeking controllers and the crowd policies,
 //! and socnav's simulated worlds published over DDS to run them closed-loop.
 //!
-//! - [`msgs`], [`msgs_sensor`], [`msgs_people`]: the ROS message types as serde structs
+//! - [`msgs`], [`msgs_perception`]: the ROS message types as serde structs
 //!   (CDR on the wire, [`cdr`]).
 //! - [`config`]: `node.toml` (topics, QoS, frames, rates, distribution, domain).
 //! - [`transport`]: the DDS node, loopback-only when asked.
@@ -24,8 +24,7 @@ pub mod goal_node;
 pub mod goal_run;
 pub mod inprocess;
 pub mod msgs;
-pub mod msgs_people;
-pub mod msgs_sensor;
+pub mod msgs_perception;
 pub mod node_loop;
 pub mod sim_run;
 pub mod sim_worlds;

@@ -5,8 +5,8 @@
 //! Here: `builtin_interfaces/Time`, `std_msgs/Header`, the `geometry_msgs` used
 //! (`Vector3`, `Point`, `Quaternion`, `Pose`, `PoseStamped`, `Twist`,
 //! `PoseWithCovariance`, `TwistWithCovariance`), `nav_msgs/Odometry` and
-//! `rosgraph_msgs/Clock`. Sensors are in [`crate::msgs_sensor`], tracked people in
-//! [`crate::msgs_people`]. [`RosType`] names each type as ROS and DDS spell it.
+//! `rosgraph_msgs/Clock`. Sensors and tracked people are in [`crate::msgs_perception`].
+//! [`RosType`] names each type as ROS and DDS spell it.
 
 use ros2_client::{Message, MessageTypeName};
 use serde::de::{Error as _, SeqAccess, Visitor};

@@ -6,8 +6,7 @@
 use crate::config::{NodeConfig, PeopleSource};
 use crate::episodes::{EpisodeError, EpisodeRecord, run_episodes};
 use crate::msgs::{Clock, Odometry, PoseStamped, Twist};
-use crate::msgs_people::{Agents, People};
-use crate::msgs_sensor::LaserScan;
+use crate::msgs_perception::{Agents, LaserScan, People};
 use crate::sim_worlds::{Sensor, SimWorld, StepFrame};
 use crate::transport::{Pub, RosNode, TransportError, Waiter, qos_profile};
 use std::time::{Duration, Instant};

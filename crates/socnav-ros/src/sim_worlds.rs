@@ -9,8 +9,7 @@
 use crate::bridge_lines::scan_of_line;
 use crate::crowd_node::action_of_twist;
 use crate::msgs::{Header, Odometry, Pose, PoseStamped, Time, Twist};
-use crate::msgs_people::{Agent, Agents, People, Person};
-use crate::msgs_sensor::LaserScan;
+use crate::msgs_perception::{Agent, Agents, LaserScan, People, Person};
 use socnav_goal::bridge::loopback;
 use socnav_goal::{Command, GoalMap, GoalWorld, episode_seed};
 use socnav_sim::{CrowdEnv, EnvConfig, Phase, ResetOptions};

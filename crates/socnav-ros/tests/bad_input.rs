@@ -30,7 +30,7 @@ fn goal_core() -> (GoalCore, StepFrame) {
     (core, sim.frame(Time::from_secs(1.0)))
 }
 
-fn scan_of(f: &StepFrame) -> socnav_ros::msgs_sensor::LaserScan {
+fn scan_of(f: &StepFrame) -> socnav_ros::msgs_perception::LaserScan {
     match &f.sensor {
         Sensor::Scan(s) => s.clone(),
         _ => unreachable!(),

@@ -5,8 +5,7 @@
 
 use socnav_ros::cdr::{CdrError, decode, encode, round_trip};
 use socnav_ros::msgs::*;
-use socnav_ros::msgs_people::*;
-use socnav_ros::msgs_sensor::*;
+use socnav_ros::msgs_perception::*;
 
 fn stamp() -> Time {
     Time {

@@ -13,7 +13,7 @@ use socnav_ros::episodes::EpisodeRecord;
 use socnav_ros::goal_node::GoalCore;
 use socnav_ros::inprocess;
 use socnav_ros::msgs::{Header, Odometry, PoseStamped, RosType, Time, Twist};
-use socnav_ros::msgs_sensor::LaserScan;
+use socnav_ros::msgs_perception::LaserScan;
 use socnav_ros::sim_worlds::{CrowdSim, GoalSim, Sensor, SimWorld};
 use socnav_ros::transport::{RosNode, Waiter, qos_profile};
 use std::path::{Path, PathBuf};

@@ -6,7 +6,7 @@ use socnav_goal_learn::PolicyKind;
 use socnav_ros::NodeConfig;
 use socnav_ros::goal_node::{GoalCore, GoalInput};
 use socnav_ros::msgs::{Header, Odometry, Pose, PoseStamped, Time};
-use socnav_ros::msgs_sensor::Range;
+use socnav_ros::msgs_perception::Range;
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
