@@ -5,7 +5,7 @@
 
 use crate::config::{NodeConfig, PeopleSource};
 use crate::crowd_node::{CrowdAnswer, CrowdCore};
-use crate::goal_run::{NodeStats, take_all};
+use crate::goal_run::{NodeStats, publish_reported, shutdown_stops, take_all};
 use crate::msgs::{Odometry, PoseStamped, Time, Twist};
 use crate::msgs_perception::{Agents, People};
 use crate::node_loop::{Gate, Reporter, Shutdown, StampGate, Watchdog};
@@ -44,8 +44,7 @@ fn answer(
         None => {}
     }
     if let Some(t) = a.command {
-        cmd.publish(t)?;
-        stats.commands += 1;
+        publish_reported(cmd, t, rep, stats);
     }
     Ok(())
 }
@@ -166,9 +165,7 @@ pub fn run_crowd_node(
             answer(a, &cmd, &mut rep, &mut stats, &mut last)?;
         }
     }
-    cmd.publish(Twist::STOP)?;
-    stats.commands += 1;
-    std::thread::sleep(Duration::from_millis(300));
+    shutdown_stops(&cmd, &mut rep, &mut stats);
     rep.report(&format!(
         "shutdown: published a stop; {} commands, {} reports",
         stats.commands,

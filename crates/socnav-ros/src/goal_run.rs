@@ -48,10 +48,37 @@ fn answer(
         rep.report(&format!("stop: {r}"));
     }
     if let Some(c) = a.command {
-        cmd.publish(Twist::planar(c.v, 0.0, c.omega))?;
-        stats.commands += 1;
+        publish_reported(cmd, Twist::planar(c.v, 0.0, c.omega), rep, stats);
     }
     Ok(())
+}
+
+/// Publishes `t`; a failed publication (e.g. a reliable send window that stayed full) is
+/// reported and the node goes on: the next frame answers again.
+pub fn publish_reported(
+    cmd: &crate::transport::Pub<Twist>,
+    t: Twist,
+    rep: &mut Reporter,
+    stats: &mut NodeStats,
+) {
+    match cmd.publish(t) {
+        Ok(()) => stats.commands += 1,
+        Err(e) => rep.report(&format!("{e}: this command was not sent")),
+    }
+}
+
+/// The stop at shutdown: sent three times 0.2 s apart (a repeated stop is still a stop),
+/// then 0.5 s for the reliable writer to deliver it before the participant goes.
+pub fn shutdown_stops(
+    cmd: &crate::transport::Pub<Twist>,
+    rep: &mut Reporter,
+    stats: &mut NodeStats,
+) {
+    for _ in 0..3 {
+        publish_reported(cmd, Twist::STOP, rep, stats);
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    std::thread::sleep(Duration::from_millis(500));
 }
 
 /// Every waiting sample of `sub`; one that does not decode (a message of the wrong size
@@ -189,10 +216,7 @@ pub fn run_goal_node(
             answer(a, &cmd, &mut rep, &mut stats)?;
         }
     }
-    // Shutdown: stop the robot, give the reliable writer a moment to deliver it.
-    cmd.publish(Twist::STOP)?;
-    stats.commands += 1;
-    std::thread::sleep(Duration::from_millis(300));
+    shutdown_stops(&cmd, &mut rep, &mut stats);
     rep.report(&format!(
         "shutdown: published a stop; {} commands, {} reports",
         stats.commands,

@@ -317,9 +317,30 @@ fn a_sample_of_the_wrong_size_is_reported_and_skipped_and_shutdown_stops_the_rob
         "{:?}",
         t0.elapsed()
     );
-    let status = terminate(node);
-    let last = next(&mut waiter).expect("the shutdown stop");
-    assert_eq!(last, Twist::STOP);
+    // SIGTERM: read on while the node shuts down (it sends its stops while still alive);
+    // the last command received is a stop.
+    let _ = Command::new("kill")
+        .args(["-TERM", &node.id().to_string()])
+        .status();
+    let mut node = node;
+    let mut last = None;
+    let end = Instant::now() + Duration::from_secs(10);
+    let mut status = None;
+    while Instant::now() < end {
+        while let Ok(Some(t)) = cmd.take() {
+            last = Some(t);
+        }
+        if status.is_none()
+            && let Ok(Some(s)) = node.try_wait()
+        {
+            status = s.code();
+        }
+        if status.is_some() && last.is_some() {
+            break;
+        }
+        waiter.wait(Duration::from_millis(50));
+    }
+    assert_eq!(last, Some(Twist::STOP));
     let err = std::fs::read_to_string(dir.join("node.err")).unwrap();
     assert_eq!(status, Some(0), "{err}");
     assert!(
