@@ -48,6 +48,14 @@ def greedy_success(module, cases: int) -> dict:
     return {"cases": cases, "events": events, "success_rate": events.get("reach_goal", 0) / cases}
 
 
+def write(path: Path, record: dict) -> None:
+    """Writes `record` as JSON atomically (the curve so far after every iteration)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(record, indent=2) + "\n")
+    tmp.replace(path)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--timesteps", type=int, default=200_000)
@@ -83,16 +91,14 @@ def main() -> None:
                       "episode_len_mean": runners.get("episode_len_mean"), "wall_s": time.perf_counter() - start})
         print(f"iter {len(curve):3d}  steps {steps:7d}  return {ret:7.3f}  "
               f"len {runners.get('episode_len_mean', float('nan')):5.1f}  {time.perf_counter() - start:6.0f} s")
+        write(args.output, {"timesteps": steps, "curve": curve, "test": None})  # so far
     module = algo.get_module()
     test = greedy_success(module, args.test_cases)
     print(f"greedy policy on test cases 0-{args.test_cases - 1}: success {test['success_rate']:.3f} {test['events']}")
     record = {"timesteps": steps, "wall_s": time.perf_counter() - start, "env_config": ENV_CONFIG,
               "envs_per_runner": args.envs_per_runner, "curve": curve, "test": test,
               "ray": ray.__version__, "torch": torch.__version__, "gymnasium": gym.__version__}
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.output.with_suffix(".tmp")
-    tmp.write_text(json.dumps(record, indent=2) + "\n")
-    tmp.replace(args.output)
+    write(args.output, record)
     print(f"wrote {args.output}")
     algo.stop()
     ray.shutdown()

@@ -138,6 +138,17 @@ impl RobotPolicySpec {
     /// Checks the specification against `config` and makes the policies (one per worker
     /// thread) with the discount of the discounted-reward metric.
     pub fn policies(&self, config: &EnvConfig) -> Result<Policies<'static>, RobotPolicyError> {
+        self.policies_logging(config, false)
+    }
+
+    /// As [`RobotPolicySpec::policies`]; with `action_values`, a learned robot's decisions
+    /// also report every action's look-ahead value (`PolicyInfo::action_values`, what the
+    /// episode viewer shows). The decisions themselves are the same.
+    pub fn policies_logging(
+        &self,
+        config: &EnvConfig,
+        action_values: bool,
+    ) -> Result<Policies<'static>, RobotPolicyError> {
         if let Some(g) = self.gamma
             && !(g > 0.0 && g <= 1.0)
         {
@@ -174,6 +185,7 @@ impl RobotPolicySpec {
                 self.gamma,
             )?;
             policy.lookahead_order = self.lookahead_order.unwrap_or_default();
+            policy.log_action_values = action_values;
             return Ok(Policies::cloned(policy, gamma));
         }
         let unused = |name: &'static str| {

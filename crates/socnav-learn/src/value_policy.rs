@@ -67,6 +67,9 @@ pub struct ValuePolicy {
     pub mode: Mode,
     /// The order of the humans in the look-ahead (see [`LookaheadOrder`]).
     pub lookahead_order: LookaheadOrder,
+    /// Whether decisions report every action's look-ahead value
+    /// ([`PolicyInfo::action_values`], for the episode viewer).
+    pub log_action_values: bool,
     rows: Vec<f32>,
     maps: Vec<f32>,
     rewards: Vec<f64>,
@@ -106,6 +109,7 @@ impl ValuePolicy {
             epsilon: 0.0,
             mode: Mode::Greedy,
             lookahead_order: LookaheadOrder::Network,
+            log_action_values: false,
             rows: Vec::new(),
             maps: Vec::new(),
             rewards: Vec::new(),
@@ -255,12 +259,27 @@ impl RobotPolicy for ValuePolicy {
             let i = ctx.rng.below(self.actions.len() as u64) as usize;
             return self.actions[i].into();
         }
+        if self.log_action_values {
+            let scores = self.action_scores(ctx.world, &ctx.plan.next_states);
+            let gamma_bar = self.discount_per_step(ctx.world);
+            let q: Vec<f64> = scores.iter().map(|(_, r, v)| r + gamma_bar * v).collect();
+            let (i, value, attention) = self.greedy(ctx.world, &ctx.plan.next_states);
+            return Decision {
+                action: self.actions[i],
+                info: Some(PolicyInfo {
+                    attention,
+                    value: Some(value),
+                    action_values: Some(q),
+                }),
+            };
+        }
         let (i, value, attention) = self.greedy(ctx.world, &ctx.plan.next_states);
         Decision {
             action: self.actions[i],
             info: Some(PolicyInfo {
                 attention,
                 value: Some(value),
+                action_values: None,
             }),
         }
     }
@@ -317,5 +336,51 @@ mod tests {
             assert_eq!(o.name().parse::<LookaheadOrder>().unwrap(), o);
         }
         assert!("sorted".parse::<LookaheadOrder>().is_err());
+    }
+
+    /// Logging the action values changes no decision, and the logged values are the
+    /// look-ahead's: 81 of them, the chosen action's the largest and the decision's value.
+    #[test]
+    fn logged_action_values_are_the_lookahead_scores_and_change_no_decision() {
+        let mut env = CrowdEnv::new(EnvConfig::default()).unwrap();
+        env.reset(ResetOptions {
+            phase: Phase::Test,
+            case: Some(1),
+            multiagent: true,
+        })
+        .unwrap();
+        let net = Arc::new(ValueNetwork::new(NetKind::Sarl, Kinematics::Holonomic, 5));
+        let make = |log: bool| {
+            let mut p = ValuePolicy::new(
+                Arc::clone(&net),
+                Arc::new(CrowdNavReward),
+                0.9,
+                Kinematics::Holonomic,
+                std::f64::consts::FRAC_PI_4,
+            );
+            p.log_action_values = log;
+            p
+        };
+        let (mut plain, mut logging) = (make(false), make(true));
+        let mut rng = socnav_sim::NumpyRandom::new(0);
+        for _ in 0..5 {
+            let world = env.world_mut();
+            let plan = world.plan();
+            let mut ctx = ActContext {
+                world,
+                plan: &plan,
+                rng: &mut rng,
+            };
+            let a = plain.act(&mut ctx);
+            let b = logging.act(&mut ctx);
+            assert_eq!(a.action, b.action);
+            let info = b.info.unwrap();
+            let q = info.action_values.unwrap();
+            assert_eq!(q.len(), 81);
+            assert!(a.info.unwrap().action_values.is_none());
+            let best = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            assert!((best - info.value.unwrap()).abs() < 1e-12);
+            env.world_mut().step(b.action);
+        }
     }
 }

@@ -66,6 +66,7 @@ fn episode() -> EpisodeLog {
                 policy_info: Some(PolicyInfo {
                     attention: Some(vec![0.3, 0.1, 0.2, 0.25, 0.15]),
                     value: Some(0.4),
+                    action_values: None,
                 }),
             })
             .collect(),

@@ -48,6 +48,7 @@ fn episode(case: u64) -> EpisodeLog {
             policy_info: Some(PolicyInfo {
                 attention: Some(vec![0.9, 0.1]),
                 value: Some(0.5),
+                action_values: None,
             }),
         })
         .collect();

@@ -46,6 +46,11 @@ pub struct PolicyInfo {
     /// Value of the chosen action, if the policy computes one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub value: Option<f64>,
+    /// Every candidate action's look-ahead value `r(s, a) + gamma^(dt v_pref) V(s')`, in
+    /// the policy's action-space order (CrowdNav's 81 actions), when asked to log them
+    /// (for the episode viewer).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub action_values: Option<Vec<f64>>,
 }
 
 /// One step: the command and what it led to.

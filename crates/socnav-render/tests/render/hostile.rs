@@ -42,6 +42,7 @@ fn episode(case: u64, steps: usize) -> EpisodeLog {
             policy_info: Some(PolicyInfo {
                 attention: Some(vec![0.7, 0.3]),
                 value: Some(0.5),
+                action_values: None,
             }),
         })
         .collect();
