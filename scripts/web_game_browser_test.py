@@ -63,7 +63,7 @@ class Page:
 
     def press(self, key: str):
         code = KEYS.get(key, 0)
-        for kind in ("keyDown", "keyUp"):
+        for kind in ("rawKeyDown", "keyUp"):
             self.call("Input.dispatchKeyEvent", type=kind, key=key, code=key, windowsVirtualKeyCode=code,
                       nativeVirtualKeyCode=code)
 
@@ -82,7 +82,7 @@ def main() -> int:
                                "--output", str(demos)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     browser = subprocess.Popen([args.chromium, "--headless", "--no-sandbox", "--disable-gpu",
                                 f"--remote-debugging-port={devtools}", "--remote-debugging-address=127.0.0.1",
-                                "--window-size=1000,700", "about:blank"],
+                                "--window-size=1000,780", "about:blank"],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     checks = []
     try:
@@ -105,11 +105,15 @@ def main() -> int:
                 time.sleep(0.1)
         p.call("Page.navigate", url=f"http://127.0.0.1:{port}/")
         p.wait("document.body && document.body.dataset.ready === '1'")
+        p.call("Page.bringToFront")
+        p.call("Emulation.setFocusEmulationEnabled", enabled=True)
         for _ in range(4):  # four presses: 1 m/s
             p.press("ArrowUp")
             time.sleep(0.06)
-        p.wait("document.body.dataset.episode !== undefined && "
-               "document.querySelector('#status').textContent.includes('v 1.00')", 10)
+        try:
+            p.wait("document.querySelector('#status').textContent.includes('v 1.00')", 10)
+        except TimeoutError:
+            raise SystemExit("the key presses did not reach the game: " + str(p.eval("document.querySelector('#status').textContent")))
         p.press("ArrowLeft")
         if args.screenshot:
             time.sleep(0.3)

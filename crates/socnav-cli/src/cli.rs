@@ -68,6 +68,18 @@ pub enum Command {
     /// attention weight per human (colour and label) and the chosen action's value.
     #[command(verbatim_doc_comment)]
     Render(RenderArgs),
+    /// Write the interactive episode viewer: one self-contained HTML file (no network)
+    /// that plays episodes of `episodes.jsonl` side by side, with the attention, the 81
+    /// action values (logged by `eval --log-action-values`) and the reward vector per step
+    ///
+    /// Examples:
+    ///   socnav view runs/sarl/episodes.jsonl --case 3 --output view.html
+    ///   socnav view runs/sarl/episodes.jsonl runs/sarl_f/episodes.jsonl --case 3 --output sarl-vs-sarl_f.html
+    ///   socnav view runs/sarl/episodes.jsonl --output all.html          every episode, one panel menu each
+    ///
+    /// Open the file in a browser; `view.html#frame=37` opens paused at frame 37.
+    #[command(verbatim_doc_comment)]
+    View(ViewArgs),
     /// Draw charts: learning curves from `train.csv`, bar charts from `metrics.json`.
     #[command(subcommand)]
     Plot(PlotCommand),
@@ -453,6 +465,32 @@ pub struct EvalArgs {
     /// Also render every episode that did not reach the goal.
     #[arg(long)]
     pub render_failures: bool,
+    /// Log every action's look-ahead value (the 81 values a value network weighs) in
+    /// episodes.jsonl, for the episode viewer (about six times larger a log; decisions
+    /// unchanged). Learned policies only.
+    #[arg(long)]
+    pub log_action_values: bool,
+    /// Also write DIR/view.html, the interactive episode viewer of every episode
+    /// (`socnav view`).
+    #[arg(long)]
+    pub render_html: bool,
+}
+
+/// `socnav view` (its help text is on [`Command::View`]).
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// Episode logs (`episodes.jsonl` of `socnav eval`); several play side by side.
+    #[arg(required = true, value_name = "EPISODES.jsonl")]
+    pub logs: Vec<PathBuf>,
+    /// Cases to show (repeat the flag; default every episode of each log).
+    #[arg(long = "case", value_name = "K")]
+    pub cases: Vec<u64>,
+    /// The page's title (default: the logs' directories).
+    #[arg(long)]
+    pub title: Option<String>,
+    /// The HTML file to write.
+    #[arg(long, value_name = "FILE", default_value = "view.html")]
+    pub output: PathBuf,
 }
 
 /// `socnav check ...`.

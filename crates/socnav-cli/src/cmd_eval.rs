@@ -38,12 +38,13 @@ fn policies(args: &EvalArgs, config: &EnvConfig) -> Result<Policies<'static>> {
         safety_space: args.safety_space,
         lookahead_order: args.lookahead_order,
     };
-    spec.policies(config).map_err(|e| match e {
-        RobotPolicyError::Field { field, message } => {
-            anyhow::anyhow!("--{}: {message}", field.replace('_', "-"))
-        }
-        other => other.into(),
-    })
+    spec.policies_logging(config, args.log_action_values)
+        .map_err(|e| match e {
+            RobotPolicyError::Field { field, message } => {
+                anyhow::anyhow!("--{}: {message}", field.replace('_', "-"))
+            }
+            other => other.into(),
+        })
 }
 
 /// `--render N` / `--render-failures`: GIFs of the first N episodes and of every episode
@@ -149,6 +150,16 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let run_json = out.join(socnav_records::names::eval::RUN_JSON);
     write_json(&run_json, &info).with_context(|| format!("writing {}", run_json.display()))?;
     render_episodes(&args, &ev.logs)?;
+    if args.render_html {
+        let episodes: Vec<socnav_view::ViewerEpisode> = ev
+            .logs
+            .iter()
+            .map(|l| socnav_view::ViewerEpisode::labelled(l.clone(), None))
+            .collect();
+        let page = out.join("view.html");
+        socnav_view::write_viewer(&episodes, &ev.title(), &page)?;
+        eprintln!("wrote {} (the episode viewer)", page.display());
+    }
     eprintln!(
         "wrote {} ({} episodes in {:.2} s on {} threads)",
         out.display(),

@@ -49,8 +49,16 @@ pub struct PlayArgs {
     /// Play these keys without a terminal, one character per frame: u(p) d(own) l(eft)
     /// r(ight) s(top) q(uit), `.` for a frame without a key; any other character is
     /// refused (naming it and its position).
-    #[arg(long, value_name = "KEYS")]
+    #[arg(long, value_name = "KEYS", conflicts_with = "web")]
     pub script: Option<String>,
+    /// Play in a browser instead of the terminal: serves the game on
+    /// http://127.0.0.1:PORT/ (each finished episode is written at once; closing the tab
+    /// loses at most the episode in progress).
+    #[arg(long)]
+    pub web: bool,
+    /// Port of --web on 127.0.0.1 (0: any free port).
+    #[arg(long, default_value_t = 8765, requires = "web")]
+    pub port: u16,
 }
 
 /// `socnav demos`: demonstrations from the scripted expert.

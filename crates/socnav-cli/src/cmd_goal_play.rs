@@ -2,7 +2,8 @@
 //! SSH and in tmux). Arrow keys drive (up/down change speed, left/right turn while held),
 //! space stops, q quits; every frame is recorded by `socnav_goal::Game`, whose file
 //! appears when the session ends. `--script` plays a key string without a terminal (for
-//! tests and batch recording).
+//! tests and batch recording). `--web` serves the same game to a browser instead
+//! (`socnav_web`).
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal_args::PlayArgs;
@@ -25,8 +26,38 @@ fn game_error(e: GameError) -> anyhow::Error {
     }
 }
 
+/// `--web`: the game served to a browser on 127.0.0.1 ([`socnav_web::serve`]).
+fn run_web(a: PlayArgs) -> anyhow::Result<()> {
+    let map = load_map(&a.map)?;
+    let game = socnav_web::WebGame::new(map, layout(a.layout), a.episodes, a.seed, &a.output)
+        .map_err(|e| match e {
+            socnav_web::WebError::NoEpisodes => anyhow::anyhow!("--episodes must be at least 1"),
+            other => other.into(),
+        })?;
+    let options = socnav_web::ServeOptions {
+        port: a.port,
+        frame_ms: a.frame_ms.max(10),
+    };
+    let game = socnav_web::serve(game, options, &mut |port| {
+        println!(
+            "socnav play: open http://127.0.0.1:{port}/ in a browser (Ctrl-C stops; finished episodes are saved)"
+        );
+    })?;
+    let v = game.frame_view();
+    println!(
+        "{} of {} episode(s) played; wrote {}",
+        v.saved,
+        v.episodes,
+        a.output.display()
+    );
+    Ok(())
+}
+
 /// Runs the game.
 pub fn run(a: PlayArgs) -> anyhow::Result<()> {
+    if a.web {
+        return run_web(a);
+    }
     let script = a
         .script
         .as_deref()

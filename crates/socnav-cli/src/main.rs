@@ -19,6 +19,7 @@ mod cmd_plot;
 mod cmd_render;
 mod cmd_report;
 mod cmd_train;
+mod cmd_view;
 mod env_args;
 mod goal_common;
 mod named_arg;
@@ -57,6 +58,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Config(ConfigCommand::Show { env }) => cmd_config::show(&env)?,
         Command::Config(ConfigCommand::Check { files }) => cmd_config::check(&files)?,
         Command::Render(args) => cmd_render::run(args)?,
+        Command::View(args) => cmd_view::run(args)?,
         Command::Plot(PlotCommand::Train {
             dirs,
             labels,

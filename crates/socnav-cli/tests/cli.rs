@@ -935,3 +935,5 @@ mod hostile_args;
 mod hostile_goal;
 #[path = "cli/hostile_render.rs"]
 mod hostile_render;
+#[path = "cli/view.rs"]
+mod view;

@@ -203,6 +203,9 @@ impl RobotPolicySpec {
         if self.lookahead_order.is_some() {
             return Err(unused("lookahead_order"));
         }
+        if action_values {
+            return Err(unused("log_action_values"));
+        }
         let gamma = self.gamma.unwrap_or(CROWDNAV_GAMMA);
         Ok(match self.kind {
             RobotPolicyKind::Orca => {

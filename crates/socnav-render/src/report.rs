@@ -29,6 +29,8 @@ pub struct RunRecord {
     pub command: Option<String>,
     /// Replays under `renders/`.
     pub renders: Vec<String>,
+    /// Whether the directory holds the episode viewer (`view.html`, `eval --render-html`).
+    pub viewer: bool,
 }
 
 /// Reads what a directory holds; an error when it has neither metrics nor `train.csv`.
@@ -98,6 +100,7 @@ pub fn read_run(label: &str, dir: &Path) -> Result<RunRecord> {
         configs,
         command,
         renders,
+        viewer: dir.join("view.html").is_file(),
     })
 }
 
@@ -257,6 +260,13 @@ pub fn write_report(
             let list: Vec<String> = r.renders.iter().map(|n| format!("`renders/{n}`")).collect();
             let _ = writeln!(md, "- replays: {}", list.join(", "));
         }
+        if r.viewer {
+            let _ = writeln!(
+                md,
+                "- episode viewer: [`view.html`]({}) (open in a browser)",
+                r.dir.join("view.html").display()
+            );
+        }
         md.push('\n');
         for (name, text) in &r.configs {
             let _ = writeln!(
@@ -305,6 +315,7 @@ mod tests {
             configs: Vec::new(),
             command: None,
             renders: Vec::new(),
+            viewer: false,
         };
         // Half the episodes succeed for three quarters, all of them in the last one.
         let rising: Vec<bool> = (0..400).map(|k| k >= 300 || k % 2 == 0).collect();

@@ -170,6 +170,7 @@
   }
 
   function render() {
+    const started = performance.now();
     const m = maxFrames();
     state.frame = Math.min(Math.max(state.frame, 0), m - 1);
     slider.max = String(m - 1); slider.value = String(state.frame);
@@ -177,6 +178,7 @@
     clock.textContent = `frame ${state.frame} / ${m - 1} (t = ${fmt(state.frame * dt, 2)} s)`;
     for (const p of panels) { drawScene(p, state.frame); drawInfo(p, state.frame); }
     document.body.dataset.frame = String(state.frame);
+    document.body.dataset.renderMs = (performance.now() - started).toFixed(1);  // this frame's drawing
   }
 
   function makePanel(index) {
@@ -248,4 +250,5 @@
   if (hash.has("frame")) state.frame = Number(hash.get("frame")) || 0;
   render();
   document.body.dataset.ready = "1";
+  document.body.dataset.loadMs = performance.now().toFixed(0);  // navigation start to first frame
 })();

@@ -62,6 +62,22 @@ pub struct ViewerEpisode {
 }
 
 impl ViewerEpisode {
+    /// `log` labelled with its policy and case (`sarl, test case 3`), prefixed by `name`
+    /// when given (`runs/sarl_f: ...`, to tell logs apart).
+    pub fn labelled(log: EpisodeLog, name: Option<&str>) -> Self {
+        let base = format!(
+            "{}, {} case {}",
+            log.policy,
+            log.case.phase.name(),
+            log.case.case
+        );
+        let label = match name {
+            Some(n) => format!("{n}: {base}"),
+            None => base,
+        };
+        Self::new(log, label)
+    }
+
     /// `log` labelled `label`; the cells come with it when its steps carry 81 action values.
     pub fn new(log: EpisodeLog, label: String) -> Self {
         let unicycle = log

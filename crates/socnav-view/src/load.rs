@@ -5,7 +5,6 @@
 use crate::data::ViewerEpisode;
 use crate::error::ViewError;
 use crate::html::viewer_html;
-use std::io::Write;
 use std::path::Path;
 
 /// The episodes of `path` (an `episodes.jsonl`) for `cases` (all of them when empty), each
@@ -18,25 +17,10 @@ pub fn load_episodes(
     let logs = socnav_render::episodes::read_episodes(path)?;
     // The reader refuses an empty log itself.
     let shown = path.display().to_string();
-    let label = |log: &socnav_sim::EpisodeLog| {
-        let base = format!(
-            "{}, {} case {}",
-            log.policy,
-            log.case.phase.name(),
-            log.case.case
-        );
-        match name {
-            Some(n) => format!("{n}: {base}"),
-            None => base,
-        }
-    };
     if cases.is_empty() {
         return Ok(logs
             .into_iter()
-            .map(|l| {
-                let s = label(&l);
-                ViewerEpisode::new(l, s)
-            })
+            .map(|l| ViewerEpisode::labelled(l, name))
             .collect());
     }
     let mut out = Vec::with_capacity(cases.len());
@@ -54,7 +38,7 @@ pub fn load_episodes(
                 available,
             });
         };
-        out.push(ViewerEpisode::new(log.clone(), label(log)));
+        out.push(ViewerEpisode::labelled(log.clone(), name));
     }
     Ok(out)
 }

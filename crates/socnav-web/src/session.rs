@@ -121,7 +121,12 @@ impl WebGame {
         let m = &self.map;
         MapView {
             name: m.name.clone(),
-            bounds: [m.bounds.min.x, m.bounds.min.y, m.bounds.max.x, m.bounds.max.y],
+            bounds: [
+                m.bounds.min.x,
+                m.bounds.min.y,
+                m.bounds.max.x,
+                m.bounds.max.y,
+            ],
             polygons: m
                 .polygons
                 .iter()
