@@ -111,14 +111,21 @@ mod tests {
     #[test]
     fn bad_dict_fields_are_named() {
         let robot = [0.0, 0.0, 0.0, 0.0, 0.3, 0.0, 4.0, 1.0, 0.0];
-        let e = scene_of_dict(&robot[..8], &[], None).unwrap_err().to_string();
+        let e = scene_of_dict(&robot[..8], &[], None)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("`robot` has 8 elements, expected 9"), "{e}");
-        let e = scene_of_dict(&robot, &[0.0; 7], None).unwrap_err().to_string();
+        let e = scene_of_dict(&robot, &[0.0; 7], None)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("`humans`") && e.contains("rows of 5"), "{e}");
         let e = scene_of_dict(&robot, &[0.0; 5], Some(&[0.5]))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("humans_mask") && e.contains("0 (padding) or 1"), "{e}");
+        assert!(
+            e.contains("humans_mask") && e.contains("0 (padding) or 1"),
+            "{e}"
+        );
         let e = scene_of_dict(&robot, &[1.0, 1.0, 0.0, 0.0, -0.3], None)
             .unwrap_err()
             .to_string();

@@ -48,9 +48,8 @@ const FINITE: &str = "a finite number within 1e6";
 const POSITIVE: &str = "a finite number in (0, 1e6]";
 
 fn check(field: impl FnOnce() -> String, value: f64, positive: bool) -> Result<(), SceneError> {
-    let ok = value.is_finite()
-        && value.abs() <= MAX_OBSERVED_MAGNITUDE
-        && (!positive || value > 0.0);
+    let ok =
+        value.is_finite() && value.abs() <= MAX_OBSERVED_MAGNITUDE && (!positive || value > 0.0);
     if ok {
         Ok(())
     } else {
@@ -190,11 +189,12 @@ pub fn constant_velocity_plan(humans: &[ObservableState], dt: f64, plan: &mut Hu
     plan.velocities
         .extend(humans.iter().map(|h| Vec2::new(h.vx, h.vy)));
     plan.next_states.clear();
-    plan.next_states.extend(humans.iter().map(|h| ObservableState {
-        px: h.px + h.vx * dt,
-        py: h.py + h.vy * dt,
-        ..*h
-    }));
+    plan.next_states
+        .extend(humans.iter().map(|h| ObservableState {
+            px: h.px + h.vx * dt,
+            py: h.py + h.vy * dt,
+            ..*h
+        }));
 }
 
 #[cfg(test)]
@@ -231,7 +231,9 @@ mod tests {
             vy: 0.0,
             radius: 0.3,
         };
-        let e = ObservedScene::new(robot(), vec![h, h]).unwrap_err().to_string();
+        let e = ObservedScene::new(robot(), vec![h, h])
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("humans[0].py: NaN"), "{e}");
     }
 
