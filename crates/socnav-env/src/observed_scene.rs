@@ -26,7 +26,7 @@ pub fn scene_of_dict(
             got: robot.len(),
         });
     }
-    if humans.len() % HUMAN_DIM != 0 {
+    if !humans.len().is_multiple_of(HUMAN_DIM) {
         return Err(EnvError::option(
             "humans",
             format!("{} values", humans.len()),

@@ -7,7 +7,7 @@ use crate::kwargs::{env_config, named};
 use crate::policy::{policies_for, policy_spec};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use socnav_eval::Suite;
+use socnav_eval::{EvalRequest, EvalRequestError, Suite};
 use socnav_sim::Phase;
 use std::path::PathBuf;
 
@@ -33,14 +33,8 @@ pub fn evaluate_json(
     safety_space: f64,
     lookahead_order: Option<&str>,
 ) -> PyResult<String> {
-    if episodes == 0 {
-        return Err(value_error("episodes: 0 (allowed: at least 1)"));
-    }
-    if let Some(t) = threads
-        && !(1..=1024).contains(&t)
-    {
-        return Err(value_error(format!("threads: {t} (allowed: 1..=1024)")));
-    }
+    // The library's checks of the request (its messages name the keyword and the range).
+    let request = EvalRequest::new(episodes, threads, output.clone(), false).map_err(value_error)?;
     let config = env_config(config, overrides)?;
     let spec = policy_spec(
         policy,
@@ -56,17 +50,17 @@ pub fn evaluate_json(
         phase: named::<Phase>("phase", phase)?,
         episodes,
     };
-    if let Some(dir) = &output
-        && dir.is_dir()
-        && std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some())
-    {
-        return Err(value_error(format!(
-            "output: {} is not empty (give a new or empty directory)",
-            dir.display()
-        )));
-    }
+    request.prepare_output().map_err(|e| match e {
+        EvalRequestError::Output(socnav_records::OutputDirError::NotEmpty { path }) => value_error(
+            format!(
+                "output: {} is not empty (give a new or empty directory)",
+                path.display()
+            ),
+        ),
+        other => value_error(other),
+    })?;
     let evaluation = py
-        .detach(|| socnav_eval::evaluate(&suite, &policies, threads, &|_| {}))
+        .detach(|| socnav_eval::evaluate(&suite, &policies, request.threads(), &|_| {}))
         .map_err(value_error)?;
     if let Some(dir) = &output {
         evaluation
