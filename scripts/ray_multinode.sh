@@ -17,7 +17,10 @@ mkdir -p "$out"
 ray="$(dirname "$("$py" -c 'import sys; print(sys.executable)')")/ray"
 port=$(( 20000 + RANDOM % 20000 ))
 schedule="$PWD/crates/socnav-py/tests/data/tiny-experiment.toml"
-grid=(--humans 2,3 --config "$schedule" --test-episodes 20)
+# One CPU per node and per trial, so the four trials spread over both nodes (a training
+# computes its gradients on batch_parts = 2 threads either way; the results do not depend
+# on the CPUs Ray gives it).
+grid=(--humans 2,3 --config "$schedule" --test-episodes 20 --cpus-per-trial 1)
 
 cleanup() { "$ray" stop --force >/dev/null 2>&1 || true; }
 trap cleanup EXIT

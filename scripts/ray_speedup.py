@@ -51,8 +51,12 @@ def main() -> None:
     s = time.perf_counter()
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     ray_start = time.perf_counter() - s
-    one = sray.tune_experiment(plan(out / "tune-1", args.episodes), max_concurrent=1, report=False)
-    two = sray.tune_experiment(plan(out / "tune-2", args.episodes), max_concurrent=2, report=False)
+    # One CPU per trial so two run at once on the 2-core machine (each training still
+    # computes its gradients on batch_parts = 2 threads, so they share the cores).
+    one = sray.tune_experiment(plan(out / "tune-1", args.episodes), max_concurrent=1, cpus_per_trial=1,
+                               report=False)
+    two = sray.tune_experiment(plan(out / "tune-2", args.episodes), max_concurrent=2, cpus_per_trial=1,
+                               report=False)
     same = all((out / "sequential" / "train" / n / "model.safetensors").read_bytes()
                == (out / "tune-2" / "train" / n / "model.safetensors").read_bytes() for n in per_training)
     n = len(per_training)

@@ -163,6 +163,16 @@ impl ExperimentPlanCore {
         }
     }
 
+    /// Threads one training computes its gradients on (the schedule's `batch_parts`): the
+    /// CPUs a scheduler should give each training.
+    #[getter]
+    fn batch_parts(&self) -> usize {
+        match &self.plan {
+            Plan::SarlF(p) => p.schedule.config.batch_parts,
+            Plan::Orders(p) => p.schedule.config.batch_parts,
+        }
+    }
+
     /// The schedule in one line (for logs and reports).
     fn schedule_summary(&self) -> String {
         match &self.plan {

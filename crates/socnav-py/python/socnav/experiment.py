@@ -66,6 +66,12 @@ class ExperimentPlan:
     def output(self) -> Path:
         return Path(self._core.output)
 
+    @property
+    def batch_parts(self) -> int:
+        """Threads one training computes its gradients on (the schedule's ``batch_parts``,
+        2 by default): the CPUs a scheduler should give each training."""
+        return self._core.batch_parts
+
     def schedule_summary(self) -> str:
         return self._core.schedule_summary()
 

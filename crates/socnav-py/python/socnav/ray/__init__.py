@@ -115,7 +115,7 @@ def tune_experiment(plan: ExperimentPlan, **kwargs: Any) -> TuneOutcome:
 
 
 def tune_experiments(plans: Sequence[ExperimentPlan], *, address: Optional[str] = None,
-                     num_cpus: Optional[int] = None, cpus_per_trial: float = 1.0,
+                     num_cpus: Optional[int] = None, cpus_per_trial: Optional[float] = None,
                      max_concurrent: Optional[int] = None, storage_path: Optional[str] = None,
                      name: str = "socnav", max_failures: int = 2, asha: bool = False, resume: bool = False,
                      report: bool = True, crash_at_checkpoint: Optional[int] = None) -> TuneOutcome:
@@ -123,7 +123,8 @@ def tune_experiments(plans: Sequence[ExperimentPlan], *, address: Optional[str] 
     grid, then (``report``) each finished plan's evaluations as Ray tasks and its report.
 
     ``address``: an existing cluster (``"auto"``, ``"127.0.0.1:6379"``); none starts a
-    local one with ``num_cpus``. ``cpus_per_trial`` (a training uses one core) and
+    local one with ``num_cpus``. ``cpus_per_trial`` (default: the schedule's
+    ``batch_parts``, the threads a training computes its gradients on, 2 by default) and
     ``max_concurrent`` bound the parallel trials. ``max_failures``: restarts of a trial
     whose worker died (each goes on from its checkpoint). ``asha``: early stopping of the
     weakest trainings by validation success (an early-stopped training is checkpointed, not
@@ -133,6 +134,8 @@ def tune_experiments(plans: Sequence[ExperimentPlan], *, address: Optional[str] 
     checkpoint (fault-tolerance demonstration)."""
     _ensure_ray(address, num_cpus)
     started = time.perf_counter()
+    if cpus_per_trial is None:
+        cpus_per_trial = float(max(p.batch_parts for p in plans))
     storage = str(Path(storage_path or plans[0].output / "tune").resolve())
     prefix = len(plans) > 1
     todo = [

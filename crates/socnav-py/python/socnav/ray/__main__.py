@@ -11,7 +11,8 @@ Examples::
     # four models x two densities, one Ray task per evaluation:
     python -m socnav.ray sweep --models sarl=models/sarl.safetensors,orca --humans 5,10 --output runs/sweep
 
-Each training is one Tune trial (one core); a rerun with the same ``--output`` reuses what
+Each training is one Tune trial (as many CPUs as it trains on: the schedule's
+``batch_parts``, 2 by default); a rerun with the same ``--output`` reuses what
 is finished and continues what is not, from socnav's own checkpoints. One seed writes
 ``OUTPUT/report.md``, as ``socnav experiment``; several write ``OUTPUT/seed-S/report.md``.
 """
@@ -53,6 +54,8 @@ def _parser() -> argparse.ArgumentParser:
     ex.add_argument("--order", help="SARL_f's objective order, e.g. collision,discomfort,goal (sarl-f)")
     ex.add_argument("--objectives", help="the objectives whose orders are trained (orders)")
     ex.add_argument("--methods", help="methods to train: sarl,sarl_f (sarl-f; default both)")
+    ex.add_argument("--cpus-per-trial", type=float,
+                    help="CPUs per training (default: the schedule's batch_parts, the threads it trains on, 2)")
     ex.add_argument("--max-concurrent", type=int, help="trials at once (default: as many as the CPUs allow)")
     ex.add_argument("--max-failures", type=int, default=2, help="restarts of a trial whose worker died")
     ex.add_argument("--asha", action="store_true", help="stop the weakest trainings early (ASHA on val success)")
@@ -118,7 +121,7 @@ def main(argv=None) -> int:
     for p in plans:
         print(f"{p.output}: {len(p.trainings())} trainings; {p.schedule_summary()}", file=sys.stderr)
     outcome = tune_experiments(plans, address=args.address, num_cpus=args.num_cpus,
-                               max_concurrent=args.max_concurrent, max_failures=args.max_failures,
+                               cpus_per_trial=args.cpus_per_trial, max_concurrent=args.max_concurrent, max_failures=args.max_failures,
                                asha=args.asha, resume=args.resume)
     for name, nodes in sorted(outcome.nodes.items()):
         print(f"trial {name}: node {', '.join(n[:12] for n in nodes) or '?'}", file=sys.stderr)
