@@ -103,7 +103,11 @@ impl Observation {
     /// (squashed distance in [0, 1), readings in [0, 1] of the range).
     pub fn from_features(features: &[f64], range: f64) -> Option<Observation> {
         let n = features.len().checked_sub(Self::GOAL_FEATURES)?;
-        if !n.is_multiple_of(2) || !features.iter().all(|v| v.is_finite()) || range.is_nan() || range <= 0.0 {
+        if !n.is_multiple_of(2)
+            || !features.iter().all(|v| v.is_finite())
+            || range.is_nan()
+            || range <= 0.0
+        {
             return None;
         }
         let squashed = features[1];
