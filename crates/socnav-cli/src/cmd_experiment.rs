@@ -108,7 +108,12 @@ pub fn present(outcome: Outcome) {
 
 /// Runs `socnav experiment sarl-f`.
 pub fn sarl_f(args: SarlFArgs, command: &str) -> Result<()> {
-    let schedule = Schedule::resolve(args.quick, args.config.as_deref(), args.episodes, 20_000)?;
+    let schedule = Schedule::resolve(
+        args.quick,
+        args.config.as_deref(),
+        args.episodes,
+        socnav_experiment::SARL_F_DEFAULT_EPISODES,
+    )?;
     let plan = SarlFPlan {
         humans: args.humans,
         schedule,

@@ -9,7 +9,12 @@ use socnav_experiment::{OrdersPlan, Schedule};
 
 /// Runs `socnav experiment orders`.
 pub fn orders(args: OrdersArgs, command: &str) -> Result<()> {
-    let schedule = Schedule::resolve(args.quick, args.config.as_deref(), args.episodes, 10_000)?;
+    let schedule = Schedule::resolve(
+        args.quick,
+        args.config.as_deref(),
+        args.episodes,
+        socnav_experiment::ORDERS_DEFAULT_EPISODES,
+    )?;
     let plan = OrdersPlan {
         objectives: args.objectives,
         humans: args.humans,
