@@ -52,6 +52,50 @@ impl Key {
 pub const SCRIPT_KEYS: &str =
     "u (up), d (down), l (left), r (right), s (stop), q (quit), . (a frame without a key)";
 
+/// What the keys have set: the speed (kept between frames) and a turn (for one frame
+/// only; terminals and pages send no key releases). Both the terminal game ([`Game`]) and
+/// the browser game (`socnav-web`) drive through it, so a key means the same in both.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct KeyDrive {
+    v: f64,
+    turn: f64,
+}
+
+impl KeyDrive {
+    /// Applies `k` within `map`'s drive limits; returns whether it asks to quit.
+    pub fn press(&mut self, k: Key, map: &GoalMap) -> bool {
+        let l = map.robot.limits();
+        match k {
+            Key::Up => self.v = (self.v + 0.25).min(l.v_max),
+            Key::Down => self.v = (self.v - 0.25).max(l.v_min),
+            Key::Left => self.turn = 1.0,
+            Key::Right => self.turn = -1.0,
+            Key::Stop => self.v = 0.0,
+            Key::Quit => return true,
+        }
+        false
+    }
+
+    /// The command of the coming frame: the speed, and half the map's largest turn rate
+    /// while turning.
+    pub fn command(&self, map: &GoalMap) -> Command {
+        Command {
+            v: self.v,
+            omega: self.turn * map.robot.omega_max * 0.5,
+        }
+    }
+
+    /// After a frame: the turn ends.
+    pub fn frame_done(&mut self) {
+        self.turn = 0.0;
+    }
+
+    /// After an episode: the robot starts the next one at rest.
+    pub fn episode_done(&mut self) {
+        *self = Self::default();
+    }
+}
+
 /// Why a game cannot start or a script cannot be played.
 #[derive(Debug, thiserror::Error)]
 pub enum GameError {
@@ -99,8 +143,7 @@ pub struct Game {
     pub episode: u32,
     episodes: u32,
     seed: u64,
-    v: f64,
-    turn: f64,
+    drive: KeyDrive,
     step: u32,
     /// Outcomes of finished episodes.
     pub outcomes: Vec<GoalOutcome>,
@@ -131,8 +174,7 @@ impl Game {
             episode: 0,
             episodes,
             seed,
-            v: 0.0,
-            turn: 0.0,
+            drive: KeyDrive::default(),
             step: 0,
             outcomes: Vec::new(),
             finished: false,
@@ -151,23 +193,14 @@ impl Game {
 
     /// Applies a key to the command of the next tick.
     pub fn key(&mut self, k: Key) {
-        let l = self.map.robot.limits();
-        match k {
-            Key::Up => self.v = (self.v + 0.25).min(l.v_max),
-            Key::Down => self.v = (self.v - 0.25).max(l.v_min),
-            Key::Left => self.turn = 1.0,
-            Key::Right => self.turn = -1.0,
-            Key::Stop => self.v = 0.0,
-            Key::Quit => self.finished = true,
+        if self.drive.press(k, &self.map) {
+            self.finished = true;
         }
     }
 
     /// The command the next tick will send.
     pub fn command(&self) -> Command {
-        Command {
-            v: self.v,
-            omega: self.turn * self.map.robot.omega_max * 0.5,
-        }
+        self.drive.command(&self.map)
     }
 
     /// One frame: step with the current command, record it, start the next episode after
@@ -189,13 +222,13 @@ impl Game {
             weight: None,
         })?;
         self.step += 1;
-        self.turn = 0.0;
+        self.drive.frame_done();
         if info.outcome.is_terminal() {
             self.writer.flush()?;
             self.outcomes.push(info.outcome);
             self.episode += 1;
             self.step = 0;
-            self.v = 0.0;
+            self.drive.episode_done();
             if self.episode >= self.episodes {
                 self.finished = true;
             } else {

@@ -60,7 +60,7 @@ pub use diff_drive::{Command, DriveLimits, Pose};
 pub use episode::{EpisodeResult, TracePose, episode_seed, run_episode, run_episodes};
 pub use error::GoalError;
 pub use expert::{Expert, ExpertParams, MotionPrediction};
-pub use game::{Game, GameError, Key};
+pub use game::{Game, GameError, Key, KeyDrive};
 pub use map::{GoalMap, MapFile};
 pub use recording::{ExpertRecording, Recorded, demo_header, expert_source, record_expert};
 pub use reward::RewardParams;

@@ -10,7 +10,7 @@
 use crate::error::WebError;
 use serde::Serialize;
 use socnav_goal::{
-    Command, DemoFrame, DemoWriter, GoalMap, GoalOutcome, GoalWorld, Key, SensorLayout,
+    Command, DemoFrame, DemoWriter, GoalMap, GoalOutcome, GoalWorld, Key, KeyDrive, SensorLayout,
     demo_header, episode_seed,
 };
 use std::path::{Path, PathBuf};
@@ -76,8 +76,7 @@ pub struct WebGame {
     seed: u64,
     episode: u32,
     step: u32,
-    v: f64,
-    turn: f64,
+    drive: KeyDrive,
     current: Vec<DemoFrame>,
     saved: Vec<DemoFrame>,
     outcomes: Vec<GoalOutcome>,
@@ -107,8 +106,7 @@ impl WebGame {
             seed,
             episode: 0,
             step: 0,
-            v: 0.0,
-            turn: 0.0,
+            drive: KeyDrive::default(),
             current: Vec::new(),
             saved: Vec::new(),
             outcomes: Vec::new(),
@@ -166,23 +164,14 @@ impl WebGame {
 
     /// Applies a key to the next tick's command (as the terminal game).
     pub fn key(&mut self, k: Key) {
-        let l = self.map.robot.limits();
-        match k {
-            Key::Up => self.v = (self.v + 0.25).min(l.v_max),
-            Key::Down => self.v = (self.v - 0.25).max(l.v_min),
-            Key::Left => self.turn = 1.0,
-            Key::Right => self.turn = -1.0,
-            Key::Stop => self.v = 0.0,
-            Key::Quit => self.finished = true,
+        if self.drive.press(k, &self.map) {
+            self.finished = true;
         }
     }
 
     /// The command the next tick sends.
     pub fn command(&self) -> Command {
-        Command {
-            v: self.v,
-            omega: self.turn * self.map.robot.omega_max * 0.5,
-        }
+        self.drive.command(&self.map)
     }
 
     /// Whether the session is over.
@@ -209,14 +198,14 @@ impl WebGame {
             weight: None,
         });
         self.step += 1;
-        self.turn = 0.0;
+        self.drive.frame_done();
         if info.outcome.is_terminal() {
             self.saved.append(&mut self.current);
             self.outcomes.push(info.outcome);
             self.save()?;
             self.episode += 1;
             self.step = 0;
-            self.v = 0.0;
+            self.drive.episode_done();
             if self.episode >= self.episodes {
                 self.finished = true;
             } else {
