@@ -7,9 +7,10 @@
 use crate::errors::{env_error, value_error};
 use crate::kwargs::{env_config, named};
 use crate::spaces::space_spec;
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods};
+use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyInt};
+use pyo3::types::{PyDict, PyInt, PyString};
 use socnav_env::{
     ActionKind, CrowdInfo, CrowdNavEnv, CrowdNavOptions, EnvAction, OBJECTIVE_NAMES,
     ObservationKind, ResetRequest,
@@ -26,6 +27,7 @@ pub struct CrowdNavCore {
     log: Option<EpisodeLog>,
     record: bool,
     learned: Option<LearnedReward>,
+    value: ObservationValue,
 }
 
 /// An action from Python: an index for a discrete space, two numbers for a continuous one.
@@ -63,16 +65,42 @@ pub fn env_action(kind: ActionKind, action: &Bound<'_, PyAny>) -> PyResult<EnvAc
     }
 }
 
-/// The reward vector as a dict by objective name.
+/// The reward vector as a dict by objective name (interned keys: a step's dicts cost
+/// more in key strings than in values).
 pub fn reward_dict<'py>(py: Python<'py>, v: &RewardVector) -> PyResult<Bound<'py, PyDict>> {
     use socnav_env::RewardComponents;
     let mut values = [0.0; 5];
     v.write(&mut values);
     let d = PyDict::new(py);
     for (name, value) in OBJECTIVE_NAMES.iter().zip(values) {
-        d.set_item(*name, value)?;
+        d.set_item(objective_key(py, name), value)?;
     }
     Ok(d)
+}
+
+/// An objective's name as an interned Python string.
+fn objective_key<'py>(py: Python<'py>, name: &str) -> Bound<'py, PyString> {
+    match name {
+        "collision" => intern!(py, "collision").clone(),
+        "discomfort" => intern!(py, "discomfort").clone(),
+        "goal" => intern!(py, "goal").clone(),
+        "progress" => intern!(py, "progress").clone(),
+        "time" => intern!(py, "time").clone(),
+        other => PyString::new(py, other),
+    }
+}
+
+/// An event's (or outcome's) name as an interned Python string (the five names of
+/// [`socnav_env::Event::name`] and [`socnav_sim::Outcome::name`]).
+fn event_str<'py>(py: Python<'py>, name: &str) -> Bound<'py, PyString> {
+    match name {
+        "reach_goal" => intern!(py, "reach_goal").clone(),
+        "collision" => intern!(py, "collision").clone(),
+        "timeout" => intern!(py, "timeout").clone(),
+        "danger" => intern!(py, "danger").clone(),
+        "nothing" => intern!(py, "nothing").clone(),
+        other => PyString::new(py, other),
+    }
 }
 
 /// The info dict of a step.
@@ -82,10 +110,13 @@ pub fn step_info<'py>(
     reward_vector: &RewardVector,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("event", info.event.name())?;
-    d.set_item("dmin", info.dmin)?;
-    d.set_item("reward_vector", reward_dict(py, reward_vector)?)?;
-    d.set_item("outcome", info.outcome.name())?;
+    d.set_item(intern!(py, "event"), event_str(py, info.event.name()))?;
+    d.set_item(intern!(py, "dmin"), info.dmin)?;
+    d.set_item(
+        intern!(py, "reward_vector"),
+        reward_dict(py, reward_vector)?,
+    )?;
+    d.set_item(intern!(py, "outcome"), event_str(py, info.outcome.name()))?;
     Ok(d)
 }
 
@@ -99,36 +130,103 @@ pub fn reset_info<'py>(py: Python<'py>, case: &CaseId) -> PyResult<Bound<'py, Py
     Ok(d)
 }
 
-/// The observation in `flat` as the space's value: for a `Dict` space a dict of one array
-/// per field (shaped as the field's box), else the flat array shaped as the box. Built here
-/// rather than cut in Python: a dict of three reshaped NumPy views costs more than the
-/// simulation step at 5 humans.
-pub fn observation_value<'py>(
-    py: Python<'py>,
-    space: &socnav_env::Space,
-    flat: &[f32],
-) -> PyResult<Bound<'py, PyAny>> {
-    match space {
-        socnav_env::Space::Dict(fields) => {
-            let d = PyDict::new(py);
-            let mut start = 0;
-            for (name, b) in fields {
-                let values = &flat[start..start + b.len()];
-                start += b.len();
-                let a = PyArray1::from_slice(py, values);
-                if b.shape.len() == 1 {
-                    d.set_item(name.as_str(), a)?;
-                } else {
-                    d.set_item(name.as_str(), a.reshape(b.shape.clone())?)?;
-                }
-            }
-            Ok(d.into_any())
-        }
-        socnav_env::Space::Box(b) if b.shape.len() != 1 => {
-            Ok(PyArray1::from_slice(py, flat).reshape(b.shape.clone())?.into_any())
-        }
-        _ => Ok(PyArray1::from_slice(py, flat).into_any()),
+/// How a flat observation becomes the space's value: for a `Dict` space a dict of one
+/// array per field (shaped as the field's box), else the flat array shaped as the box.
+/// Built here rather than cut in Python (a dict of three reshaped NumPy views costs more
+/// than the simulation step at 5 humans), with the field names interned once and each
+/// array made in its final shape (no reshape copy).
+pub struct ObservationValue {
+    /// `(key, length, shape)` per field; one unnamed field for a box.
+    fields: Vec<(Option<Py<PyString>>, usize, Vec<usize>)>,
+}
+
+impl ObservationValue {
+    /// The builder of `space`'s values.
+    pub fn new(py: Python<'_>, space: &socnav_env::Space) -> Self {
+        let fields = match space {
+            socnav_env::Space::Dict(fields) => fields
+                .iter()
+                .map(|(name, b)| {
+                    let key = PyString::intern(py, name).unbind();
+                    (Some(key), b.len(), b.shape.clone())
+                })
+                .collect(),
+            socnav_env::Space::Box(b) => vec![(None, b.len(), b.shape.clone())],
+            other => vec![(None, other.flat_len(), vec![other.flat_len()])],
+        };
+        Self { fields }
     }
+
+    /// The value of the observation `flat`.
+    pub fn build<'py>(&self, py: Python<'py>, flat: &[f32]) -> PyResult<Bound<'py, PyAny>> {
+        if let [(None, _, shape)] = self.fields.as_slice() {
+            return Ok(shaped_array(py, flat, shape));
+        }
+        let d = PyDict::new(py);
+        let mut start = 0;
+        for (key, len, shape) in &self.fields {
+            let values = &flat[start..start + len];
+            start += len;
+            let key = key.as_ref().expect("a dict space names every field");
+            d.set_item(key.bind(py), shaped_array(py, values, shape))?;
+        }
+        Ok(d.into_any())
+    }
+
+    /// The value of `n` observations, `flat` holding them row after row: each field as
+    /// an array with a leading dimension `n` (what Gymnasium's batched space holds).
+    pub fn build_batch<'py>(
+        &self,
+        py: Python<'py>,
+        flat: &[f32],
+        n: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let width = flat.len() / n.max(1);
+        if let [(None, _, shape)] = self.fields.as_slice() {
+            let shape: Vec<usize> = std::iter::once(n).chain(shape.iter().copied()).collect();
+            return Ok(shaped_array(py, flat, &shape));
+        }
+        let d = PyDict::new(py);
+        let mut start = 0;
+        let mut field = Vec::new();
+        for (key, len, shape) in &self.fields {
+            field.clear();
+            for row in flat.chunks_exact(width) {
+                field.extend_from_slice(&row[start..start + len]);
+            }
+            start += len;
+            let shape: Vec<usize> = std::iter::once(n).chain(shape.iter().copied()).collect();
+            let key = key.as_ref().expect("a dict space names every field");
+            d.set_item(key.bind(py), shaped_array(py, &field, &shape))?;
+        }
+        Ok(d.into_any())
+    }
+}
+
+/// `values` as a new float32 array of `shape` (whose elements number `values.len()`),
+/// with fixed-rank arrays for the one- and two-dimensional fields (no dimension vector).
+fn shaped_array<'py>(py: Python<'py>, values: &[f32], shape: &[usize]) -> Bound<'py, PyAny> {
+    // SAFETY: each array is created uninitialised with `values.len()` elements, C-ordered
+    // and contiguous, and every element is written before it is handed to Python.
+    unsafe {
+        match *shape {
+            [n] => fill(PyArray1::<f32>::new(py, [n], false), values).into_any(),
+            [r, c] => fill(PyArray2::<f32>::new(py, [r, c], false), values).into_any(),
+            _ => fill(PyArrayDyn::<f32>::new(py, shape, false), values).into_any(),
+        }
+    }
+}
+
+/// `a` with its elements set to `values`.
+fn fill<'py, D: numpy::ndarray::Dimension>(
+    a: Bound<'py, numpy::PyArray<f32, D>>,
+    values: &[f32],
+) -> Bound<'py, numpy::PyArray<f32, D>> {
+    // SAFETY: `a` is a new array no other reference has seen.
+    unsafe { a.as_slice_mut() }
+        .expect("a new C-ordered array is contiguous")
+        .copy_from_slice(values);
+    a
 }
 
 /// SARL_f's learned reward, when a reward model is given (its order checked against
@@ -211,6 +309,7 @@ impl CrowdNavCore {
                         reward_model=None, objective_order=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         config: Option<PathBuf>,
         overrides: Option<&Bound<'_, PyDict>>,
         observation: &str,
@@ -227,9 +326,11 @@ impl CrowdNavCore {
         let options = crowd_options(observation, action, max_humans, phase, multiagent)?;
         let env = CrowdNavEnv::new(config, options).map_err(env_error)?;
         let obs = vec![0.0; socnav_env::Env::obs_len(&env)];
+        let value = ObservationValue::new(py, env.layout().space());
         Ok(Self {
             env,
             obs,
+            value,
             log: None,
             record,
             learned,
@@ -283,10 +384,7 @@ impl CrowdNavCore {
         self.log = self
             .record
             .then(|| EpisodeLog::begin(id, "python", self.env.world()));
-        Ok((
-            observation_value(py, self.env.layout().space(), &self.obs)?,
-            reset_info(py, &id)?,
-        ))
+        Ok((self.value.build(py, &self.obs)?, reset_info(py, &id)?))
     }
 
     /// One step: (observation, reward, terminated, truncated, info).
@@ -295,13 +393,7 @@ impl CrowdNavCore {
         &mut self,
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
-    ) -> PyResult<(
-        Bound<'py, PyAny>,
-        f64,
-        bool,
-        bool,
-        Bound<'py, PyDict>,
-    )> {
+    ) -> PyResult<(Bound<'py, PyAny>, f64, bool, bool, Bound<'py, PyDict>)> {
         let discrete = self.env.options().action == ActionKind::Discrete;
         // A plain index skips the command check (a failed tuple extraction builds an
         // exception, which costs as much as the simulation step).
@@ -347,9 +439,9 @@ impl CrowdNavCore {
             log.record(command, &t, None, world);
         }
         let info = step_info(py, &step.info, &step.reward_vector)?;
-        info.set_item("crowdnav_reward", step.reward)?;
+        info.set_item(intern!(py, "crowdnav_reward"), step.reward)?;
         Ok((
-            observation_value(py, self.env.layout().space(), &self.obs)?,
+            self.value.build(py, &self.obs)?,
             reward,
             step.terminated,
             step.truncated,

@@ -34,7 +34,8 @@ pub fn evaluate_json(
     lookahead_order: Option<&str>,
 ) -> PyResult<String> {
     // The library's checks of the request (its messages name the keyword and the range).
-    let request = EvalRequest::new(episodes, threads, output.clone(), false).map_err(value_error)?;
+    let request =
+        EvalRequest::new(episodes, threads, output.clone(), false).map_err(value_error)?;
     let config = env_config(config, overrides)?;
     let spec = policy_spec(
         policy,
@@ -51,12 +52,12 @@ pub fn evaluate_json(
         episodes,
     };
     request.prepare_output().map_err(|e| match e {
-        EvalRequestError::Output(socnav_records::OutputDirError::NotEmpty { path }) => value_error(
-            format!(
+        EvalRequestError::Output(socnav_records::OutputDirError::NotEmpty { path }) => {
+            value_error(format!(
                 "output: {} is not empty (give a new or empty directory)",
                 path.display()
-            ),
-        ),
+            ))
+        }
         other => value_error(other),
     })?;
     let evaluation = py

@@ -12,8 +12,8 @@ use crate::train::PyObserver;
 use pyo3::prelude::*;
 use socnav_experiment::{
     ExperimentObserver, Method, ORDERS_DEFAULT_EPISODES, OrdersPlan, Outcome, Quiet,
-    SARL_F_DEFAULT_EPISODES, SarlFPlan, Schedule, Trained, evaluate_model, parse_order,
-    run_orders, run_sarl_f, train_into, trained,
+    SARL_F_DEFAULT_EPISODES, SarlFPlan, Schedule, Trained, evaluate_model, parse_order, run_orders,
+    run_sarl_f, train_into, trained,
 };
 use std::path::PathBuf;
 
@@ -54,9 +54,9 @@ impl ExperimentPlanCore {
             (Plan::SarlF(_), Some(_)) => Err(value_error(
                 "order: a SARL vs SARL_f plan has one order (its own); give none",
             )),
-            (Plan::Orders(_), None) => {
-                Err(value_error("order: the order study's stages each need their order"))
-            }
+            (Plan::Orders(_), None) => Err(value_error(
+                "order: the order study's stages each need their order",
+            )),
         }
     }
 }
@@ -131,7 +131,9 @@ impl ExperimentPlanCore {
             };
             let plan = OrdersPlan {
                 objectives: objectives.unwrap_or_else(|| {
-                    ["collision", "discomfort", "goal"].map(String::from).to_vec()
+                    ["collision", "discomfort", "goal"]
+                        .map(String::from)
+                        .to_vec()
                 }),
                 humans,
                 schedule,

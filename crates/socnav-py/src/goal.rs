@@ -12,6 +12,7 @@ use crate::kwargs::{named, toml_value};
 use crate::spaces::space_spec;
 use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pyo3::exceptions::PyOSError;
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use socnav_env::{ActionKind, EnvError, GoalEnvOptions, GoalInfo, GoalSeekingEnv};
@@ -132,16 +133,16 @@ fn collider_parts(c: Collider) -> (&'static str, Option<usize>) {
 /// The info dict of a step.
 fn step_info<'py>(py: Python<'py>, info: &GoalInfo) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("outcome", info.outcome.name())?;
-    d.set_item("travelled", info.travelled)?;
+    d.set_item(intern!(py, "outcome"), info.outcome.name())?;
+    d.set_item(intern!(py, "travelled"), info.travelled)?;
     let (kind, index) = match info.collider.map(collider_parts) {
         Some((kind, index)) => (Some(kind), index),
         None => (None, None),
     };
-    d.set_item("collider", kind)?;
-    d.set_item("collider_index", index)?;
-    d.set_item("min_reading", info.min_reading)?;
-    d.set_item("command", (info.command.v, info.command.omega))?;
+    d.set_item(intern!(py, "collider"), kind)?;
+    d.set_item(intern!(py, "collider_index"), index)?;
+    d.set_item(intern!(py, "min_reading"), info.min_reading)?;
+    d.set_item(intern!(py, "command"), (info.command.v, info.command.omega))?;
     Ok(d)
 }
 
@@ -294,7 +295,12 @@ impl GoalSeekingCore {
         let layout = &self.env.options().layout;
         let seen = w.observe(layout);
         let frame = socnav_render::GoalFrame {
-            bounds: [map.bounds.min.x, map.bounds.min.y, map.bounds.max.x, map.bounds.max.y],
+            bounds: [
+                map.bounds.min.x,
+                map.bounds.min.y,
+                map.bounds.max.x,
+                map.bounds.max.y,
+            ],
             polygons: map
                 .polygons
                 .iter()
@@ -317,7 +323,12 @@ impl GoalSeekingCore {
                 .zip(&seen.readings)
                 .map(|(a, r)| [*a, *r, layout.range])
                 .collect(),
-            caption: format!("{}  t = {:.1} s  {}", self.map_name, w.time, w.outcome.name()),
+            caption: format!(
+                "{}  t = {:.1} s  {}",
+                self.map_name,
+                w.time,
+                w.outcome.name()
+            ),
         };
         let canvas = socnav_render::draw_goal_frame(&frame, width);
         let (wd, ht) = (canvas.width() as usize, canvas.height() as usize);
@@ -365,7 +376,7 @@ impl GoalSeekingCore {
         d.set_item("time", w.time)?;
         d.set_item("steps", w.steps)?;
         d.set_item("distance", w.distance)?;
-        d.set_item("outcome", w.outcome.name())?;
+        d.set_item(intern!(py, "outcome"), w.outcome.name())?;
         let dynamic: Vec<Vec<f64>> = w
             .dynamic()
             .discs()

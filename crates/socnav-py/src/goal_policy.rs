@@ -164,7 +164,10 @@ impl GoalPolicyCore {
 
     /// The command for raw observations, one per layout: `(goal_distance m,
     /// heading_error rad, readings m)`.
-    fn act_observations(&mut self, observations: Vec<(f64, f64, Vec<f64>)>) -> PyResult<(f64, f64)> {
+    fn act_observations(
+        &mut self,
+        observations: Vec<(f64, f64, Vec<f64>)>,
+    ) -> PyResult<(f64, f64)> {
         let layouts = self.lanes[0].layouts().to_vec();
         if observations.len() != layouts.len() {
             return Err(value_error(format!(

@@ -35,12 +35,7 @@ fn pair(a: Action) -> [f64; 2] {
 
 impl ObservedPolicyCore {
     /// The command for one observation's arrays.
-    fn decide(
-        &mut self,
-        robot: &[f64],
-        humans: &[f64],
-        mask: Option<&[f64]>,
-    ) -> PyResult<Action> {
+    fn decide(&mut self, robot: &[f64], humans: &[f64], mask: Option<&[f64]>) -> PyResult<Action> {
         let scene = scene_of_dict(robot, humans, mask).map_err(env_error)?;
         Ok(self.actor.act(&scene).action)
     }
@@ -162,7 +157,11 @@ impl ObservedPolicyCore {
             mask_values.as_deref(),
         )?;
         Ok(match self.action {
-            ActionKind::Discrete => self.index_of(command)?.into_pyobject(py)?.into_any().unbind(),
+            ActionKind::Discrete => self
+                .index_of(command)?
+                .into_pyobject(py)?
+                .into_any()
+                .unbind(),
             ActionKind::Continuous => {
                 let [a, b] = pair(command);
                 (a, b).into_pyobject(py)?.into_any().unbind()
@@ -220,8 +219,7 @@ impl ObservedPolicyCore {
                 })
                 .collect::<Result<Vec<Action>, (usize, socnav_env::EnvError)>>()
         });
-        let commands =
-            commands.map_err(|(i, e)| value_error(format!("observation {i}: {e}")))?;
+        let commands = commands.map_err(|(i, e)| value_error(format!("observation {i}: {e}")))?;
         Ok(match self.action {
             ActionKind::Discrete => {
                 let idx = commands

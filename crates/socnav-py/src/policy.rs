@@ -73,7 +73,12 @@ pub fn model_family(path: PathBuf) -> PyResult<&'static str> {
 #[pyfunction]
 pub fn model_info(path: PathBuf) -> PyResult<(&'static str, &'static str)> {
     socnav_learn::model_file::load_saved_model(&path, None)
-        .map(|saved| (saved.net.kind().name(), saved.net.encoding().kinematics.name()))
+        .map(|saved| {
+            (
+                saved.net.kind().name(),
+                saved.net.encoding().kinematics.name(),
+            )
+        })
         .map_err(|e| value_error(format!("model: {}: {e}", path.display())))
 }
 

@@ -3,16 +3,17 @@
 //! allocated once (no Python object per world per step). World `i` of a reset with seed `s`
 //! gets `socnav_env::world_seed(s, i)`, so results do not depend on the thread count.
 
-use crate::crowd::crowd_options;
+use crate::crowd::{ObservationValue, crowd_options};
 use crate::errors::{env_error, value_error};
 use crate::kwargs::env_config;
 use crate::spaces::space_spec;
-use numpy::{PyArray1, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use socnav_env::{
-    ActionBatch, ActionKind, AutoresetMode, CrowdNavEnv, Env, Event, VecEnv, VecEnvOptions,
-    VecSlices,
+    ActionBatch, ActionKind, AutoresetMode, CrowdNavEnv, Env, Event, VecBuffers, VecEnv,
+    VecEnvOptions, VecSlices,
 };
 use std::path::PathBuf;
 
@@ -34,6 +35,10 @@ fn event_code(e: Event) -> i8 {
 pub struct CrowdNavVecCore {
     env: VecEnv<CrowdNavEnv>,
     action: ActionKind,
+    /// The outputs of [`CrowdNavVecCore::step_copy`] (the Python buffers are not used there).
+    own: VecBuffers,
+    /// A batch of observations as the batched space's value.
+    value: ObservationValue,
 }
 
 /// The caller's output arrays, borrowed mutably for one call.
@@ -75,6 +80,35 @@ fn with_slices(
     py.detach(move || f(slices)).map_err(env_error)
 }
 
+/// Runs `f` on `actions` read as the batch of `kind` (int64 `(n,)` or float32 `(n, 2)`,
+/// C-contiguous), borrowed for the call.
+fn with_actions<R>(
+    kind: ActionKind,
+    actions: &Bound<'_, PyAny>,
+    f: impl FnOnce(ActionBatch<'_>) -> PyResult<R>,
+) -> PyResult<R> {
+    match kind {
+        ActionKind::Discrete => {
+            let a: PyReadonlyArrayDyn<'_, i64> = actions.extract().map_err(|_| {
+                value_error("actions: an int64 array of one index per world is expected")
+            })?;
+            let a = a
+                .as_slice()
+                .map_err(|_| value_error("actions: the array must be C-contiguous"))?;
+            f(ActionBatch::Discrete(a))
+        }
+        ActionKind::Continuous => {
+            let a: PyReadonlyArrayDyn<'_, f32> = actions
+                .extract()
+                .map_err(|_| value_error("actions: a float32 array of shape (n, 2) is expected"))?;
+            let a = a
+                .as_slice()
+                .map_err(|_| value_error("actions: the array must be C-contiguous"))?;
+            f(ActionBatch::Continuous(a))
+        }
+    }
+}
+
 #[pymethods]
 impl CrowdNavVecCore {
     #[new]
@@ -83,6 +117,7 @@ impl CrowdNavVecCore {
                         threads=0, autoreset="next_step"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         num_envs: usize,
         config: Option<PathBuf>,
         overrides: Option<&Bound<'_, PyDict>>,
@@ -109,7 +144,14 @@ impl CrowdNavVecCore {
         let env = CrowdNavEnv::new(config, options).map_err(env_error)?;
         let env =
             VecEnv::new(env, num_envs, VecEnvOptions { threads, autoreset }).map_err(env_error)?;
-        Ok(Self { env, action })
+        let value = ObservationValue::new(py, env.env(0).observation_space());
+        let own = VecBuffers::for_env(&env);
+        Ok(Self {
+            env,
+            action,
+            own,
+            value,
+        })
     }
 
     /// Worlds.
@@ -161,30 +203,56 @@ impl CrowdNavVecCore {
         mut outputs: Outputs<'_>,
     ) -> PyResult<()> {
         let env = &mut self.env;
-        match self.action {
-            ActionKind::Discrete => {
-                let a: PyReadonlyArrayDyn<'_, i64> = actions.extract().map_err(|_| {
-                    value_error("actions: an int64 array of one index per world is expected")
-                })?;
-                let a = a
-                    .as_slice()
-                    .map_err(|_| value_error("actions: the array must be C-contiguous"))?;
-                with_slices(py, &mut outputs, move |s| {
-                    env.step_into(ActionBatch::Discrete(a), s)
-                })
-            }
-            ActionKind::Continuous => {
-                let a: PyReadonlyArrayDyn<'_, f32> = actions.extract().map_err(|_| {
-                    value_error("actions: a float32 array of shape (n, 2) is expected")
-                })?;
-                let a = a
-                    .as_slice()
-                    .map_err(|_| value_error("actions: the array must be C-contiguous"))?;
-                with_slices(py, &mut outputs, move |s| {
-                    env.step_into(ActionBatch::Continuous(a), s)
-                })
-            }
+        with_actions(self.action, actions, |a| {
+            with_slices(py, &mut outputs, move |s| env.step_into(a, s))
+        })
+    }
+
+    /// Steps every world with `actions` and returns Gymnasium's
+    /// `(observations, rewards, terminated, truncated, infos)` in new arrays (the step of
+    /// the default `copy=True` with next-step autoreset, built in one call: at 16 worlds
+    /// of 5 humans the Python calls, buffer borrows and dict building of the general path
+    /// cost half as much as the worlds).
+    #[allow(clippy::type_complexity)]
+    fn step_copy<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyDict>,
+    )> {
+        let (env, own) = (&mut self.env, &mut self.own);
+        with_actions(self.action, actions, |a| {
+            py.detach(|| env.step(a, own)).map_err(env_error)
+        })?;
+        let n = self.env.len();
+        let mut codes = Vec::with_capacity(n);
+        let mut dmin = Vec::with_capacity(n);
+        for info in self.env.infos() {
+            codes.push(info.map_or(-1, |i| event_code(i.event)));
+            dmin.push(info.map_or(f64::NAN, |i| i.dmin));
         }
+        let stepped = PyArray1::from_iter(py, codes.iter().map(|c| *c >= 0));
+        let infos = PyDict::new(py);
+        infos.set_item(intern!(py, "event"), PyArray1::from_vec(py, codes))?;
+        infos.set_item(intern!(py, "_event"), &stepped)?;
+        infos.set_item(intern!(py, "dmin"), PyArray1::from_vec(py, dmin))?;
+        infos.set_item(intern!(py, "_dmin"), &stepped)?;
+        let rv = PyArray1::from_slice(py, &self.own.reward_vectors)
+            .reshape([n, self.own.reward_vectors.len() / n.max(1)])?;
+        infos.set_item(intern!(py, "reward_vector"), rv)?;
+        infos.set_item(intern!(py, "_reward_vector"), &stepped)?;
+        Ok((
+            self.value.build_batch(py, &self.own.observations, n)?,
+            PyArray1::from_slice(py, &self.own.rewards),
+            PyArray1::from_slice(py, &self.own.terminated),
+            PyArray1::from_slice(py, &self.own.truncated),
+            infos,
+        ))
     }
 
     /// The last step's per-world event codes (index into `EVENT_NAMES`, -1 for a world

@@ -84,3 +84,38 @@ def test_bad_vector_arguments_raise_value_errors():
     venv.reset(seed=0)
     with pytest.raises(ValueError, match="outside the discrete action space"):
         venv.step(np.array([0, 99]))
+
+
+@pytest.mark.parametrize("observation", ["dict", "rotated", "flat"])
+def test_one_call_copy_step_equals_the_buffer_step(observation):
+    # copy=True (next-step autoreset) builds the whole step in one Rust call; copy=False
+    # reads the shared output buffers: the values, dtypes and shapes must agree, resets
+    # included (a 3 s time limit ends episodes within the 40 steps).
+    fast = socnav.CrowdNavVectorEnv(5, observation=observation, time_limit=3)
+    slow = socnav.CrowdNavVectorEnv(5, observation=observation, time_limit=3, copy=False)
+    fast.reset(seed=3)
+    slow.reset(seed=3)
+    rng = np.random.default_rng(1)
+    resets = 0
+    for _ in range(40):
+        a = rng.integers(0, 81, size=5)
+        f, s = fast.step(a), slow.step(a)
+        fo, so = f[0], s[0]
+        if isinstance(so, dict):
+            assert fo.keys() == so.keys()
+            for k in fo:
+                assert fo[k].dtype == so[k].dtype and fo[k].shape == so[k].shape
+                np.testing.assert_array_equal(fo[k], so[k])
+        else:
+            assert fo.dtype == so.dtype and fo.shape == so.shape
+            np.testing.assert_array_equal(fo, so)
+        for x, y in zip(f[1:4], s[1:4]):
+            assert x.dtype == y.dtype
+            np.testing.assert_array_equal(x, y)
+        assert f[4].keys() == s[4].keys()
+        for k in f[4]:
+            assert f[4][k].dtype == s[4][k].dtype
+            np.testing.assert_array_equal(f[4][k], s[4][k])
+        resets += int((f[4]["event"] < 0).sum())
+    assert resets > 0, "the comparison covers autoresets"
+    assert fast.observation_space.contains(fo)

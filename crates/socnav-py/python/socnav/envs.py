@@ -76,6 +76,10 @@ class CrowdNavEnv(gym.Env):
         self._layout = FlatLayout(obs_spec)
         self.observation_space = space_from_spec(obs_spec)
         self.action_space = space_from_spec(self._core.action_space())
+        if type(self).step is CrowdNavEnv.step:
+            # The core's own step, called with no Python frame in between (at 5 humans
+            # that frame costs a sixth of the step); subclasses overriding `step` keep it.
+            self.step = self._core.step
 
     @property
     def core(self) -> "_socnav.CrowdNavCore":

@@ -143,6 +143,9 @@ class CrowdNavVectorEnv(VectorEnv):
             and a.flags.c_contiguous
         ):
             a = np.ascontiguousarray(actions, dtype=self._action_dtype).reshape(self._action_shape)
+        if self.copy and not self._same_step:
+            # The default: the whole step's result built in one Rust call.
+            return self._core.step_copy(a)
         self._core.step(a, self._out)
         o = self._out
         codes, dmin, final_codes, final_dmin = self._core.infos()
