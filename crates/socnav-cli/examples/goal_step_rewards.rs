@@ -19,7 +19,7 @@ use anyhow::{Context, Result, bail};
 use sarl_f_models::SarlFModels;
 use socnav_learn::ValuePolicy;
 use socnav_learn::rollout::rollout;
-use socnav_sim::world::HumanPlan;
+use socnav_sim::HumanPlan;
 use socnav_sim::{Action, Outcome, Phase, ResetOptions, World};
 
 /// Upper ends of the distance-to-goal bands, metres.

@@ -3,7 +3,7 @@
 //! keeps no mirror enums and accepts exactly the spellings the config files use.
 
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
-use socnav_sim::names::Named;
+use socnav_sim::Named;
 
 /// The value parser of a flag taking one of `T`'s names.
 pub fn named<T: Named + Clone + Send + Sync>() -> impl TypedValueParser<Value = T> {

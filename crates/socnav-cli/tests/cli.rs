@@ -97,7 +97,7 @@ fn eval_writes_metrics_csv_and_trajectories() {
     assert!(lines[0].starts_with("case,seed,outcome,time"));
     assert!(lines[1].starts_with("0,1000,"));
 
-    let logs = socnav_sim::episode::read_jsonl(&out.join("episodes.jsonl")).unwrap();
+    let logs = socnav_sim::read_jsonl(&out.join("episodes.jsonl")).unwrap();
     assert_eq!(logs.len(), 40);
     assert!(
         logs.iter()
@@ -535,7 +535,7 @@ fn train_writes_a_run_directory_that_eval_can_load() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    let logs = socnav_sim::episode::read_jsonl(&out.join("episodes.jsonl")).unwrap();
+    let logs = socnav_sim::read_jsonl(&out.join("episodes.jsonl")).unwrap();
     let info = logs[0].steps[0]
         .policy_info
         .as_ref()

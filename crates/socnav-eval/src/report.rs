@@ -6,7 +6,7 @@ use crate::episode_stats::EpisodeStats;
 use crate::metrics::Metrics;
 use serde::Serialize;
 use socnav_sim::EpisodeLog;
-use socnav_sim::episode::write_jsonl_line;
+use socnav_sim::write_jsonl_line;
 use std::fmt::Write as _;
 use std::path::Path;
 

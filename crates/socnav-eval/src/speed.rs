@@ -48,7 +48,7 @@ pub fn measure_sim(humans: u32, seconds: f64) -> Result<SimRow, SpeedError> {
         return Err(SpeedError::Seconds(seconds));
     }
     let config = EnvConfig {
-        sim: socnav_sim::config::SimSection {
+        sim: socnav_sim::SimSection {
             human_num: humans,
             ..Default::default()
         },

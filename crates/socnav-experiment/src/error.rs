@@ -124,7 +124,7 @@ pub enum ExperimentError {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: socnav_sim::episode::LogError,
+        source: socnav_sim::LogError,
     },
     /// A plot or render failed.
     #[error(transparent)]

@@ -89,7 +89,7 @@ pub(crate) fn plots_and_renders(
 fn differing_cases(plan: &SarlFPlan, h: u32) -> Result<Vec<(u64, String)>> {
     let read = |method: Method| -> Result<Vec<EpisodeLog>> {
         let path = plan.eval_dir(h, method, h).join(eval::EPISODES_JSONL);
-        socnav_sim::episode::read_jsonl(&path)
+        socnav_sim::read_jsonl(&path)
             .map_err(|source| ExperimentError::Trajectories { path, source })
     };
     let (a, b) = (read(Method::Sarl)?, read(Method::SarlF)?);

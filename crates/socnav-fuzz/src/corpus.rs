@@ -157,7 +157,7 @@ pub fn predictor_bytes() -> (Option<Vec<u8>>, Option<Vec<u8>>) {
 }
 
 /// One short episode (linear robot, the default environment, test case 0) as
-/// `socnav_sim::episode::write_jsonl_line` writes it.
+/// `socnav_sim::write_jsonl_line` writes it.
 pub fn episode_jsonl() -> Option<Vec<u8>> {
     let mut config = socnav_sim::EnvConfig::default();
     config.sim.human_num = 2;
@@ -173,7 +173,7 @@ pub fn episode_jsonl() -> Option<Vec<u8>> {
     )
     .ok()?;
     let mut out = Vec::new();
-    socnav_sim::episode::write_jsonl_line(&mut out, &log).ok()?;
+    socnav_sim::write_jsonl_line(&mut out, &log).ok()?;
     Some(out)
 }
 

@@ -94,7 +94,7 @@ pub const TARGETS: &[Target] = &[
     },
     Target {
         name: "sim_episodes_jsonl",
-        function: "socnav_sim::episode::read_jsonl",
+        function: "socnav_sim::read_jsonl",
         format: Format::JsonLines,
         run: sim_episodes_jsonl,
     },
@@ -308,7 +308,7 @@ fn sim_env_build(b: &[u8]) -> Parsed {
 }
 
 fn sim_episodes_jsonl(b: &[u8]) -> Parsed {
-    parsed(socnav_sim::episode::read_jsonl(&crate::scratch::write(
+    parsed(socnav_sim::read_jsonl(&crate::scratch::write(
         "episodes.jsonl",
         b,
     )))

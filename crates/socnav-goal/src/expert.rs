@@ -13,7 +13,7 @@ use crate::map::{GRID_CELL, GoalMap};
 pub const LOOKAHEAD: f64 = 1.0;
 use crate::world::GoalWorld;
 use socnav_sim::Vec2;
-use socnav_sim::geometry::segment_polygon_dist;
+use socnav_sim::segment_polygon_dist;
 
 /// Expert settings.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -6,7 +6,7 @@
 use crate::aabb::{Aabb, GRID_CELL};
 use crate::raycast::disc_overlaps_polygon;
 use socnav_sim::Vec2;
-use socnav_sim::geometry::point_in_polygon;
+use socnav_sim::point_in_polygon;
 
 /// The points of `region` on a lattice of at most about a million points (0.05 m apart
 /// where the box allows), row by row.

@@ -41,7 +41,7 @@ pub fn scene(game: &Game, cols: usize, rows: usize) -> Vec<String> {
                     .map()
                     .polygons
                     .iter()
-                    .any(|poly| socnav_sim::geometry::point_in_polygon(p, poly))
+                    .any(|poly| socnav_sim::point_in_polygon(p, poly))
             {
                 *ch = '#';
             }

@@ -13,7 +13,7 @@ use crate::map_check::{check_box, check_dynamic, check_range};
 use crate::map_file::{DynamicSpec, MapFile};
 use crate::ros_map;
 use socnav_sim::Vec2;
-use socnav_sim::geometry::{polygon_self_intersects, segment_polygon_dist, signed_area2};
+use socnav_sim::{polygon_self_intersects, segment_polygon_dist, signed_area2};
 use std::path::Path;
 
 impl GoalMap {

@@ -6,7 +6,7 @@
 //! against an obstacle reads zero).
 
 use socnav_sim::Vec2;
-use socnav_sim::geometry::point_in_polygon;
+use socnav_sim::point_in_polygon;
 
 /// Distance along the ray to the closed segment `[a, b]`, if the ray meets it.
 pub fn ray_segment(origin: Vec2, dir: Vec2, a: Vec2, b: Vec2) -> Option<f64> {
@@ -82,7 +82,7 @@ pub fn ray_box_inside(origin: Vec2, dir: Vec2, min: Vec2, max: Vec2) -> f64 {
 pub fn point_polygon_edge_dist(p: Vec2, vertices: &[Vec2]) -> f64 {
     let n = vertices.len();
     (0..n)
-        .map(|i| socnav_sim::geometry::point_to_segment_dist(vertices[i], vertices[(i + 1) % n], p))
+        .map(|i| socnav_sim::point_to_segment_dist(vertices[i], vertices[(i + 1) % n], p))
         .fold(f64::INFINITY, f64::min)
 }
 

@@ -14,8 +14,8 @@ use crate::map::GoalMap;
 use crate::raycast::{ray_box_inside, ray_circle, ray_polygon};
 use crate::sensors::SensorLayout;
 use serde::{Deserialize, Serialize};
-use socnav_sim::geometry::{point_to_segment_dist, segment_polygon_dist};
 use socnav_sim::{NumpyRandom, Vec2};
+use socnav_sim::{point_to_segment_dist, segment_polygon_dist};
 use std::sync::Arc;
 
 /// How an episode stands after a step.

@@ -10,7 +10,7 @@ use socnav_goal::{
     Pgm, Pose, RosMap, SensorLayout,
 };
 use socnav_sim::Vec2;
-use socnav_sim::geometry::point_in_polygon;
+use socnav_sim::point_in_polygon;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 

@@ -8,7 +8,7 @@ use crate::reward_source::RewardSource;
 use crate::state::{StateBatch, StateEncoding};
 use crate::value_policy::phantom_human;
 use socnav_policy::{ActContext, RobotPolicy};
-use socnav_sim::world::HumanPlan;
+use socnav_sim::HumanPlan;
 use socnav_sim::{CrowdEnv, Outcome, ResetOptions, RewardVector, ScenarioError, Transition, World};
 
 /// A finished episode of a training rollout.

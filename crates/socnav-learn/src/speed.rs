@@ -95,7 +95,7 @@ pub fn bench_policies(
         ));
         for &h in humans {
             let config = EnvConfig {
-                sim: socnav_sim::config::SimSection {
+                sim: socnav_sim::SimSection {
                     human_num: h,
                     ..Default::default()
                 },

@@ -2,8 +2,8 @@
 
 use crate::policy::{ActContext, Decision, RobotPolicy};
 use socnav_orca::{AgentState, Simulator, Vector2};
-use socnav_sim::config::OrcaSection;
-use socnav_sim::crowd::linear_velocity;
+use socnav_sim::OrcaSection;
+use socnav_sim::linear_velocity;
 use socnav_sim::{Action, Vec2, World};
 
 /// The ORCA robot (CrowdNav's `ORCA` policy driving the robot): the robot is agent 0 of its

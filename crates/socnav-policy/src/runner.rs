@@ -2,7 +2,7 @@
 //! recording an [`EpisodeLog`]. Evaluation, training rollouts and benchmarks all use it.
 
 use crate::policy::{ActContext, RobotPolicy};
-use socnav_sim::world::HumanPlan;
+use socnav_sim::HumanPlan;
 use socnav_sim::{CaseId, CrowdEnv, EpisodeLog, Outcome, ResetOptions, ScenarioError};
 
 /// The essentials of an episode, without its trajectory.

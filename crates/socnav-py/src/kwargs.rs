@@ -64,7 +64,7 @@ pub fn env_config(
         let key: String = k.extract()?;
         pairs.push((key.clone(), toml_value(&key, &v)?));
     }
-    socnav_sim::config_overrides::with_overrides(&base, &pairs).map_err(config_error)
+    socnav_sim::with_overrides(&base, &pairs).map_err(config_error)
 }
 
 /// A library enum from its name; the error names the keyword and the allowed names.

@@ -4,10 +4,10 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use socnav_render::ReplayOptions;
-use socnav_sim::episode::{AgentSpec, Frame, StepRecord};
 use socnav_sim::{
     Action, CaseId, EpisodeLog, Outcome, Phase, PolicyInfo, RewardVector, ScenarioKind,
 };
+use socnav_sim::{AgentSpec, Frame, StepRecord};
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Duration;

@@ -30,7 +30,7 @@ use std::io::BufRead;
 use std::path::Path;
 
 /// Largest accepted |coordinate|, metres: ten times the largest length an environment
-/// configuration may hold (`socnav_sim::config::MAX_LENGTH`).
+/// configuration may hold (`socnav_sim::MAX_LENGTH`).
 pub const MAX_COORD: f64 = 1e5;
 /// Largest accepted radius or discomfort distance, metres (the configuration's bound).
 pub const MAX_LENGTH: f64 = 1e4;
@@ -47,7 +47,7 @@ pub const MAX_POLICY_CHARS: usize = 256;
 /// Longest accepted line of `episodes.jsonl`, bytes: room for a [`MAX_STEPS`]-step
 /// episode with a few humans (about 350 bytes a step with 5 humans); the line is held in
 /// memory while it is parsed.
-pub const MAX_LINE_BYTES: usize = socnav_sim::episode::MAX_LOG_LINE_BYTES;
+pub const MAX_LINE_BYTES: usize = socnav_sim::MAX_LOG_LINE_BYTES;
 
 /// What is wrong with one episode record: the field (a JSON path) and a message that
 /// names the value and the accepted range.

@@ -18,7 +18,7 @@ pub enum RenderError {
     },
     /// An episode file is unreadable or has a garbled / truncated line.
     #[error(transparent)]
-    Log(#[from] socnav_sim::episode::LogError),
+    Log(#[from] socnav_sim::LogError),
     /// A line of an input file cannot be read as a record: too long, NUL bytes, not UTF-8,
     /// truncated, not JSON, or JSON of the wrong shape (the message names the JSON path).
     #[error("{path}:{line}: {message}")]

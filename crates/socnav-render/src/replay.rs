@@ -419,7 +419,7 @@ mod tests {
             policy: "p".into(),
             time_step: 0.25,
             discomfort_dist: 0.2,
-            robot: socnav_sim::episode::AgentSpec {
+            robot: socnav_sim::AgentSpec {
                 radius: 0.3,
                 v_pref: 1.0,
                 start: [0.0, 0.0],
@@ -428,7 +428,7 @@ mod tests {
             humans: Vec::new(),
             obstacles: Vec::new(),
             frames: vec![
-                socnav_sim::episode::Frame {
+                socnav_sim::Frame {
                     t: 0.0,
                     robot: [0.0; 5],
                     humans: Vec::new(),

@@ -7,10 +7,10 @@ use socnav_render::canvas::{Rgba, theme};
 use socnav_render::gif_out::{palette, quantise};
 use socnav_render::scene::{FOOTER, HEADER};
 use socnav_render::{FrameStyle, RenderError, ReplayOptions, Scene, render_episode};
-use socnav_sim::episode::{AgentSpec, Frame, StepRecord, write_jsonl_line};
 use socnav_sim::{
     Action, CaseId, EpisodeLog, Outcome, Phase, PolicyInfo, RewardVector, ScenarioKind,
 };
+use socnav_sim::{AgentSpec, Frame, StepRecord, write_jsonl_line};
 use std::path::PathBuf;
 
 const STEPS: usize = 100;

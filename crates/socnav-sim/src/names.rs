@@ -30,20 +30,20 @@ pub trait Named: Sized + Copy + std::str::FromStr<Err = UnknownName> + 'static {
 macro_rules! impl_from_name {
     ($ty:ty, $what:expr) => {
         impl ::std::str::FromStr for $ty {
-            type Err = $crate::names::UnknownName;
+            type Err = $crate::UnknownName;
             fn from_str(s: &str) -> Result<Self, Self::Err> {
                 <$ty>::ALL
                     .iter()
                     .copied()
                     .find(|v| v.name() == s)
-                    .ok_or_else(|| $crate::names::UnknownName {
+                    .ok_or_else(|| $crate::UnknownName {
                         what: $what,
                         got: s.to_string(),
                         allowed: <$ty>::ALL.iter().map(|v| v.name()).collect(),
                     })
             }
         }
-        impl $crate::names::Named for $ty {
+        impl $crate::Named for $ty {
             fn all() -> &'static [Self] {
                 &<$ty>::ALL
             }

@@ -2,11 +2,11 @@
 //! determinism, configuration presets and robustness properties.
 
 use proptest::prelude::*;
-use socnav_sim::config::{HumanPolicyKind, ObstacleConfig};
 use socnav_sim::{
     Action, Collider, CrowdEnv, EnvConfig, FullState, Human, Kinematics, Obstacles, Outcome, Phase,
     ResetOptions, ScenarioKind, World, WorldParams,
 };
+use socnav_sim::{HumanPolicyKind, ObstacleConfig};
 use std::sync::Arc;
 
 fn test_case(config: EnvConfig, case: u64) -> CrowdEnv {
@@ -574,9 +574,9 @@ fn episode_log_round_trips_through_jsonl() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("episodes.jsonl");
     let mut f = std::fs::File::create(&path).unwrap();
-    socnav_sim::episode::write_jsonl_line(&mut f, &log).unwrap();
+    socnav_sim::write_jsonl_line(&mut f, &log).unwrap();
     drop(f);
-    let back = socnav_sim::episode::read_jsonl(&path).unwrap();
+    let back = socnav_sim::read_jsonl(&path).unwrap();
     assert_eq!(back, vec![log.clone()]);
     assert_eq!(log.frames.len(), log.steps.len() + 1);
     // A truncated file names the line.
@@ -586,9 +586,7 @@ fn episode_log_round_trips_through_jsonl() {
         format!("{}\n{}", text.trim_end(), &text[..text.len() / 2]),
     )
     .unwrap();
-    let err = socnav_sim::episode::read_jsonl(&path)
-        .unwrap_err()
-        .to_string();
+    let err = socnav_sim::read_jsonl(&path).unwrap_err().to_string();
     assert!(err.contains(":2:"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -8,10 +8,10 @@ use serde_json::{Value, json};
 use socnav_render::canvas::{Canvas, theme};
 use socnav_render::episodes::{MAX_COORD, MAX_LENGTH, parse_episodes};
 use socnav_render::{FrameStyle, RenderError, ReplayOptions, Scene};
-use socnav_sim::episode::{AgentSpec, Frame, StepRecord};
 use socnav_sim::{
     Action, CaseId, EpisodeLog, Outcome, Phase, PolicyInfo, RewardVector, ScenarioKind,
 };
+use socnav_sim::{AgentSpec, Frame, StepRecord};
 use std::time::{Duration, Instant};
 
 /// A 20-step episode: the robot drives up the y axis past two humans.
