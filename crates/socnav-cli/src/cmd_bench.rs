@@ -2,7 +2,7 @@
 //! (`socnav_eval::speed`, `socnav_learn::speed`); this prints them as a table or JSON.
 
 use anyhow::{Result, bail};
-use socnav_eval::speed::{CROWDNAV_STEPS_PER_SECOND, measure_sim};
+use socnav_eval::{CROWDNAV_STEPS_PER_SECOND, measure_sim};
 
 /// Runs `socnav bench sim`.
 pub fn run(humans: &[u32], seconds: f64, json: bool) -> Result<()> {

@@ -61,7 +61,7 @@ impl ExperimentObserver for Terminal {
                 self.bar.pb.finish_and_clear();
                 if let Some(m) = &summary.test {
                     let title = format!("{} | TEST", run.config.policy.name());
-                    println!("{}", socnav_eval::report::table(&title, m));
+                    println!("{}", socnav_eval::table(&title, m));
                 }
                 println!(
                     "wrote {}/model.safetensors ({:.1} min, {} env steps)",

@@ -151,7 +151,7 @@ pub fn train(run: TrainRun, resume: bool) -> Result<()> {
     if let Some(m) = &summary.test {
         println!(
             "{}",
-            socnav_eval::report::table(&format!("{} | TEST", run.config.policy.name()), m)
+            socnav_eval::table(&format!("{} | TEST", run.config.policy.name()), m)
         );
     }
     println!(

@@ -2,28 +2,34 @@
 //!
 //! [`evaluate`] is the one pipeline every front end calls: a [`Suite`] and [`Policies`]
 //! in, an [`Evaluation`] out, written by [`Evaluation::write`]; its thread rule is
-//! [`worker_threads`] (results never depend on the thread count). Underneath,
-//! [`suite::run_suite`] runs a phase's cases in parallel (deterministically),
-//! [`episode_stats`] turns each episode log into figures, [`metrics::aggregate`] combines
-//! them into the metric set (`docs/file-formats.md`) with 95 % intervals, and [`report`] writes
-//! `metrics.json`, `episodes.csv`, `episodes.jsonl` and a readable table. A front end's
-//! request (episodes, threads, output directory) is checked by [`EvalRequest::new`], one
-//! rule for every front end ([`request`]). [`speed`]
-//! measures the simulator's whole episode loop (`socnav bench sim`).
+//! [`worker_threads`] (results never depend on the thread count). The modules are private;
+//! everything public is re-exported here. Module map:
+//! - `suite`: [`run_suite`] runs a phase's cases in parallel (deterministically);
+//! - `episode_stats`: each episode log's figures ([`EpisodeStats`]);
+//! - `metrics`: [`aggregate`] combines them into the metric set ([`Metrics`],
+//!   `docs/file-formats.md`) with 95 % intervals from `stats` ([`mean_ci`], [`wilson`]);
+//! - `evaluation`: [`evaluate`] and [`Evaluation`];
+//! - `report`: `metrics.json`, `episodes.csv`, `episodes.jsonl` and a readable [`table`];
+//! - `request`: a front end's request (episodes, threads, output directory) checked by
+//!   [`EvalRequest::new`], one rule for every front end;
+//! - `speed`: [`measure_sim`], the simulator's whole episode loop (`socnav bench sim`).
 
-pub mod episode_stats;
+mod episode_stats;
 mod evaluation;
-pub mod metrics;
-pub mod report;
-pub mod request;
-pub mod speed;
-pub mod stats;
-pub mod suite;
+mod metrics;
+mod report;
+mod request;
+mod speed;
+mod stats;
+mod suite;
 
-pub use episode_stats::EpisodeStats;
+pub use episode_stats::{EpisodeStats, INTIMATE_ZONE, PERSONAL_ZONE};
 pub use evaluation::{
     EvalFiles, Evaluation, Policies, WriteError, evaluate, read_metrics, worker_threads,
 };
 pub use metrics::{Metrics, aggregate};
+pub use report::{table, write_atomic, write_episodes_csv, write_episodes_jsonl, write_json};
 pub use request::{EvalRequest, EvalRequestError, MAX_THREADS};
+pub use speed::{CROWDNAV_STEPS_PER_SECOND, SimRow, SpeedError, measure_sim};
+pub use stats::{Z95, mean_ci, ratio_bootstrap, wilson};
 pub use suite::{Suite, SuiteError, run_suite};

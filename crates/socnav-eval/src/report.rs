@@ -10,7 +10,7 @@ use socnav_sim::write_jsonl_line;
 use std::fmt::Write as _;
 use std::path::Path;
 
-pub use socnav_records::{temp_path, write_atomic};
+pub use socnav_records::write_atomic;
 
 /// Writes a value as pretty JSON, atomically.
 pub fn write_json(path: &Path, value: &impl Serialize) -> std::io::Result<()> {

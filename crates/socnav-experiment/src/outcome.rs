@@ -36,7 +36,7 @@ impl Report {
     /// Writes `markdown` atomically to `output/report.md`.
     pub(crate) fn write(output: &Path, markdown: String) -> Result<Self> {
         let path = output.join("report.md");
-        socnav_eval::report::write_atomic(&path, |out| out.write_all(markdown.as_bytes()))
+        socnav_eval::write_atomic(&path, |out| out.write_all(markdown.as_bytes()))
             .map_err(ExperimentError::io("writing", &path))?;
         Ok(Self { markdown, path })
     }
@@ -45,7 +45,7 @@ impl Report {
 /// Writes `value` as pretty JSON to `output/results.json`, atomically.
 pub(crate) fn write_results(output: &Path, value: &serde_json::Value) -> Result<()> {
     let path = output.join("results.json");
-    socnav_eval::report::write_json(&path, value).map_err(ExperimentError::io("writing", path))
+    socnav_eval::write_json(&path, value).map_err(ExperimentError::io("writing", path))
 }
 
 /// Writes `canvas` as a PNG to `path`, atomically.

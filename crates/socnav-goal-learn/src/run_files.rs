@@ -102,7 +102,7 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), RunFileError> {
 
 /// Writes `value` to `path` as pretty JSON, atomically.
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), RunFileError> {
-    socnav_eval::report::write_json(path, value).map_err(io("writing", path))
+    socnav_eval::write_json(path, value).map_err(io("writing", path))
 }
 
 #[cfg(test)]

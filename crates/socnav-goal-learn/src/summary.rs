@@ -1,5 +1,5 @@
 //! Goal-seeking summaries: success, collision and timeout rates with 95 % Wilson
-//! intervals (socnav-eval's [`socnav_eval::stats::wilson`], as the crowd metrics) and the
+//! intervals (socnav-eval's [`socnav_eval::wilson`], as the crowd metrics) and the
 //! distance of successful runs ([`Summary`]), and [`evaluate`], the evaluation of one
 //! controller on consecutive seeds of a map.
 
@@ -39,7 +39,7 @@ impl Summary {
         let n = results.len().max(1) as f64;
         let count = |o: GoalOutcome| results.iter().filter(|r| r.outcome == o).count();
         let rate = |o: GoalOutcome| count(o) as f64 / n;
-        let ci = |o: GoalOutcome| socnav_eval::stats::wilson(count(o), results.len());
+        let ci = |o: GoalOutcome| socnav_eval::wilson(count(o), results.len());
         let d: Vec<f64> = results
             .iter()
             .filter(|r| r.outcome == GoalOutcome::Reached)
@@ -106,7 +106,7 @@ mod tests {
             .filter(|r| r.outcome == GoalOutcome::Reached)
             .count();
         assert_eq!(s.success_rate, reached as f64 / 4.0);
-        assert_eq!(s.success_rate_ci, socnav_eval::stats::wilson(reached, 4));
+        assert_eq!(s.success_rate_ci, socnav_eval::wilson(reached, 4));
         assert!(s.success_rate_ci[0] <= s.success_rate && s.success_rate <= s.success_rate_ci[1]);
     }
 }

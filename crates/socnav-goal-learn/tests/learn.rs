@@ -626,9 +626,9 @@ fn summary_reports_rates_with_wilson_intervals_and_distance_of_successes_only() 
     assert_eq!(s.distance_mean, 3.0);
     assert!((s.distance_std - 2f64.sqrt()).abs() < 1e-12);
     // The intervals are socnav-eval's Wilson intervals, as for the crowd metrics.
-    assert_eq!(s.success_rate_ci, socnav_eval::stats::wilson(2, 4));
-    assert_eq!(s.collision_rate_ci, socnav_eval::stats::wilson(1, 4));
-    assert_eq!(s.timeout_rate_ci, socnav_eval::stats::wilson(1, 4));
+    assert_eq!(s.success_rate_ci, socnav_eval::wilson(2, 4));
+    assert_eq!(s.collision_rate_ci, socnav_eval::wilson(1, 4));
+    assert_eq!(s.timeout_rate_ci, socnav_eval::wilson(1, 4));
     assert!(s.success_rate_ci[0] < 0.5 && s.success_rate_ci[1] > 0.5);
 }
 

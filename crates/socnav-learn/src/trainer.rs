@@ -218,7 +218,7 @@ impl TrainRun {
             // rewritten, so a resume that fails leaves the run exactly as it was (an
             // `--extend-to` is not half applied).
             let text = cfg.to_toml_string();
-            socnav_eval::report::write_atomic(&self.dir.join(run::CONFIG_TOML), |w| {
+            socnav_eval::write_atomic(&self.dir.join(run::CONFIG_TOML), |w| {
                 w.write_all(text.as_bytes())
             })
             .map_err(io("updating config.toml".to_string()))?;

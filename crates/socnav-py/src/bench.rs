@@ -1,5 +1,5 @@
 //! The native figures `python -m socnav.bench` prints beside the Python ones, measured in
-//! the same process: `socnav bench sim`'s simulator loop ([`socnav_eval::speed::measure_sim`])
+//! the same process: `socnav bench sim`'s simulator loop ([`socnav_eval::measure_sim`])
 //! and the vector env stepped from Rust with random actions (what the Python vector env
 //! adds its call overhead to).
 
@@ -14,7 +14,7 @@ use std::time::Instant;
 #[pyfunction]
 pub fn bench_sim<'py>(py: Python<'py>, humans: u32, seconds: f64) -> PyResult<Bound<'py, PyDict>> {
     let row = py
-        .detach(|| socnav_eval::speed::measure_sim(humans, seconds))
+        .detach(|| socnav_eval::measure_sim(humans, seconds))
         .map_err(value_error)?;
     let d = PyDict::new(py);
     d.set_item("humans", row.humans)?;

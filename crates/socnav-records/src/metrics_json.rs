@@ -1,7 +1,7 @@
 //! `metrics.json`: the schema of an evaluation's aggregate metrics ([`Metrics`], written
 //! by `socnav_eval::Evaluation::write`) and its one reader ([`read`], [`parse`],
 //! [`read_dir`]), which checks every value so plots, reports and experiments can trust
-//! them. The metrics are computed by `socnav_eval::metrics::aggregate`; their definitions
+//! them. The metrics are computed by `socnav_eval::aggregate`; their definitions
 //! are in `docs/file-formats.md`.
 
 use crate::json_error::describe;

@@ -14,7 +14,7 @@
 //! flattened.
 
 use crate::train_csv::TrainLog;
-use socnav_eval::stats::{Z95, mean_ci};
+use socnav_eval::{Z95, mean_ci};
 
 /// Smallest success change that is called a trend, whatever the noise.
 pub const FLAT_SUCCESS_TOLERANCE: f64 = 0.03;
