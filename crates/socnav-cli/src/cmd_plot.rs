@@ -2,7 +2,7 @@
 //! evaluation bar charts and the reward-predictor monitor as PNG files.
 
 use anyhow::{Context, Result, bail};
-use socnav_render::replay::write_atomic;
+use socnav_render::write_file_atomic;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -55,7 +55,7 @@ pub fn train(
     let names = labels(dirs, given)?;
     let mut runs = Vec::new();
     for (d, l) in dirs.iter().zip(names) {
-        runs.push((l, socnav_render::train_csv::read(&csv_of(d))?));
+        runs.push((l, socnav_render::read_train_log(&csv_of(d))?));
     }
     let out = output.unwrap_or_else(|| {
         let d = &dirs[0];
@@ -65,8 +65,8 @@ pub fn train(
             d.join("train.png")
         }
     });
-    let canvas = socnav_render::curves::learning_curves(&runs, window)?;
-    write_atomic(&out, &canvas.png()).with_context(|| format!("writing {}", out.display()))?;
+    let canvas = socnav_render::learning_curves(&runs, window)?;
+    write_file_atomic(&out, &canvas.png()).with_context(|| format!("writing {}", out.display()))?;
     eprintln!(
         "wrote {} ({:.2} s)",
         out.display(),
@@ -80,10 +80,10 @@ pub fn eval(dirs: &[PathBuf], given: &[String], output: &Path) -> Result<()> {
     let names = labels(dirs, given)?;
     let mut runs = Vec::new();
     for (d, l) in dirs.iter().zip(names) {
-        runs.push((l, socnav_render::eval_plot::read_dir_metrics(d)?));
+        runs.push((l, socnav_render::read_dir_metrics(d)?));
     }
-    let canvas = socnav_render::eval_plot::eval_bars(&runs)?;
-    write_atomic(output, &canvas.png())?;
+    let canvas = socnav_render::eval_bars(&runs)?;
+    write_file_atomic(output, &canvas.png())?;
     eprintln!("wrote {}", output.display());
     Ok(())
 }
@@ -95,15 +95,15 @@ pub fn probes(dir: &Path, output: Option<PathBuf>) -> Result<()> {
     } else {
         dir.join(socnav_records::names::run::PREDICTOR_CSV)
     };
-    let fits = socnav_render::probes_plot::read(&csv).with_context(|| {
+    let fits = socnav_render::read_probes(&csv).with_context(|| {
         format!(
             "{} is written by `socnav train --reward predictor`",
             csv.display()
         )
     })?;
     let out = output.unwrap_or_else(|| csv.with_file_name("probes.png"));
-    let canvas = socnav_render::probes_plot::probes_figure(&fits)?;
-    write_atomic(&out, &canvas.png()).with_context(|| format!("writing {}", out.display()))?;
+    let canvas = socnav_render::probes_figure(&fits)?;
+    write_file_atomic(&out, &canvas.png()).with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {} ({} fits)", out.display(), fits.len());
     Ok(())
 }

@@ -27,8 +27,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let opts = options(&args);
     // Flags first: a bad --width should not wait for a large file to load.
     opts.check()?;
-    socnav_render::replay::Format::of(&args.output)?;
-    let log = socnav_render::episodes::load_case(&args.episodes, args.case)?;
+    socnav_render::Format::of(&args.output)?;
+    let log = socnav_render::load_case(&args.episodes, args.case)?;
     render_episode(&log, &args.output, &opts)
         .with_context(|| format!("rendering case {} to {}", args.case, args.output.display()))?;
     eprintln!(

@@ -19,7 +19,7 @@ pub(crate) fn flattening(plan: &SarlFPlan, records: &TrainRecords, s: &mut Strin
          | humans | method | RL episodes | success, 3rd -> 4th quarter | change (noise) | \
          return, 3rd -> 4th quarter | change (noise) | last validations | verdict |\n\
          |---|---|---|---|---|---|---|---|---|",
-        socnav_render::learning_trend::FLAT_SUCCESS_TOLERANCE
+        socnav_render::FLAT_SUCCESS_TOLERANCE
     );
     for &h in &plan.humans {
         for method in Method::ALL {
@@ -32,7 +32,7 @@ pub(crate) fn flattening(plan: &SarlFPlan, records: &TrainRecords, s: &mut Strin
                     continue;
                 }
             };
-            let Some(t) = socnav_render::learning_trend::trend(log) else {
+            let Some(t) = socnav_render::trend(log) else {
                 let _ = writeln!(
                     s,
                     "| {h} | {method} | {} | | | | | | too few RL episodes to judge |",

@@ -44,7 +44,7 @@ pub fn run_orders(
         }
         let metrics = evaluate_model(&sub, plan.humans, Method::SarlF, plan.humans, observer)?;
         let csv = dir.join(run::TRAIN_CSV);
-        let log = socnav_render::train_csv::read(&csv).map_err(ExperimentError::record(&csv))?;
+        let log = socnav_render::read_train_log(&csv).map_err(ExperimentError::record(&csv))?;
         rows.push(OrderResult {
             order,
             plan: sub,

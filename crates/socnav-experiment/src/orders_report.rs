@@ -10,7 +10,7 @@ use crate::outcome::write_png;
 use crate::plan::{Method, SarlFPlan};
 use socnav_eval::Metrics;
 use socnav_records::names::run;
-use socnav_render::train_csv::TrainLog;
+use socnav_render::TrainLog;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -125,7 +125,7 @@ for means). Plot labels use the objectives' initials, highest priority first.
             .log
             .wall_seconds
             .map_or("-".into(), |w| format!("{:.1}", w / 60.0));
-        match socnav_render::probes_plot::read(&dir.join(run::PREDICTOR_CSV)) {
+        match socnav_render::read_probes(&dir.join(run::PREDICTOR_CSV)) {
             Ok(fits) if !fits.is_empty() => {
                 let last = &fits[fits.len() - 1];
                 let cells: Vec<String> = last
@@ -159,19 +159,13 @@ pub(crate) fn plots(plan: &OrdersPlan, rows: &[OrderResult], s: &mut String) -> 
     for r in rows {
         let label = short_label(&r.order);
         let e = r.plan.eval_dir(plan.humans, Method::SarlF, plan.humans);
-        bars.push((
-            label.clone(),
-            socnav_render::eval_plot::read_dir_metrics(&e)?,
-        ));
+        bars.push((label.clone(), socnav_render::read_dir_metrics(&e)?));
         curves.push((label, r.log.clone()));
     }
-    write_png(
-        &dir.join("eval.png"),
-        socnav_render::eval_plot::eval_bars(&bars)?,
-    )?;
+    write_png(&dir.join("eval.png"), socnav_render::eval_bars(&bars)?)?;
     write_png(
         &dir.join("train.png"),
-        socnav_render::curves::learning_curves(&curves, 200)?,
+        socnav_render::learning_curves(&curves, 200)?,
     )?;
     let _ = writeln!(
         s,

@@ -49,8 +49,8 @@ pub(crate) fn write_results(output: &Path, value: &serde_json::Value) -> Result<
 }
 
 /// Writes `canvas` as a PNG to `path`, atomically.
-pub(crate) fn write_png(path: &Path, canvas: socnav_render::canvas::Canvas) -> Result<()> {
-    socnav_render::replay::write_atomic(path, &canvas.png()).map_err(|source| {
+pub(crate) fn write_png(path: &Path, canvas: socnav_render::Canvas) -> Result<()> {
+    socnav_render::write_file_atomic(path, &canvas.png()).map_err(|source| {
         ExperimentError::WritePlot {
             path: path.to_path_buf(),
             source,

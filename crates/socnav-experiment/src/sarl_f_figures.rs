@@ -26,10 +26,7 @@ pub(crate) fn plots_and_renders(
         let mut missing_curves = Vec::new();
         for method in Method::ALL {
             let e = plan.eval_dir(h, method, h);
-            bars.push((
-                method.to_string(),
-                socnav_render::eval_plot::read_dir_metrics(&e)?,
-            ));
+            bars.push((method.to_string(), socnav_render::read_dir_metrics(&e)?));
             // A model whose training record is lost is still tested and reported; its
             // curve is named as missing rather than failing the whole report.
             match records.get(h, method) {
@@ -38,27 +35,24 @@ pub(crate) fn plots_and_renders(
             }
         }
         let bar_png = plots.join(format!("h{h}-eval.png"));
-        write_png(&bar_png, socnav_render::eval_plot::eval_bars(&bars)?)?;
+        write_png(&bar_png, socnav_render::eval_bars(&bars)?)?;
         let _ = writeln!(
             s,
             "### {h} humans\n\n![test metrics](plots/h{h}-eval.png)\n"
         );
         if !curves.is_empty() {
             let curve_png = plots.join(format!("h{h}-train.png"));
-            write_png(
-                &curve_png,
-                socnav_render::curves::learning_curves(&curves, 200)?,
-            )?;
+            write_png(&curve_png, socnav_render::learning_curves(&curves, 200)?)?;
             let _ = writeln!(s, "![learning curves](plots/h{h}-train.png)\n");
         }
         for m in &missing_curves {
             let _ = writeln!(s, "No learning curve for {m}\n");
         }
         let probes_csv = plan.train_dir(h, Method::SarlF).join(run::PREDICTOR_CSV);
-        if let Ok(fits) = socnav_render::probes_plot::read(&probes_csv) {
+        if let Ok(fits) = socnav_render::read_probes(&probes_csv) {
             write_png(
                 &plots.join(format!("h{h}-probes.png")),
-                socnav_render::probes_plot::probes_figure(&fits)?,
+                socnav_render::probes_figure(&fits)?,
             )?;
             let _ = writeln!(s, "![reward predictor probes](plots/h{h}-probes.png)\n");
         }
@@ -68,7 +62,7 @@ pub(crate) fn plots_and_renders(
             let mut cells = Vec::new();
             for method in Method::ALL {
                 let jsonl = plan.eval_dir(h, method, h).join(eval::EPISODES_JSONL);
-                let log = socnav_render::episodes::load_case(&jsonl, case)?;
+                let log = socnav_render::load_case(&jsonl, case)?;
                 let name = format!("h{h}-case{case}-{method}.gif");
                 socnav_render::render_episode(&log, &renders.join(&name), &Default::default())?;
                 cells.push(format!("![{method}](renders/{name})"));

@@ -5,7 +5,7 @@
 
 use crate::plan::{Method, SarlFPlan};
 use socnav_records::names::run;
-use socnav_render::train_csv::TrainLog;
+use socnav_render::TrainLog;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -19,7 +19,7 @@ impl TrainRecords {
         for &h in &plan.humans {
             for method in Method::ALL {
                 let csv = plan.train_dir(h, method).join(run::TRAIN_CSV);
-                let log = socnav_render::train_csv::read(&csv).map_err(|e| e.to_string());
+                let log = socnav_render::read_train_log(&csv).map_err(|e| e.to_string());
                 map.insert((h, method), log);
             }
         }
@@ -50,7 +50,7 @@ pub(crate) fn predictor_and_cost(plan: &SarlFPlan, records: &TrainRecords, s: &m
     for &h in &plan.humans {
         let csv = plan.train_dir(h, Method::SarlF).join(run::PREDICTOR_CSV);
         // A missing or unreadable record is a row saying so, never a silently absent row.
-        let fits = match socnav_render::probes_plot::read(&csv) {
+        let fits = match socnav_render::read_probes(&csv) {
             Ok(fits) => fits,
             Err(e) => {
                 let _ = writeln!(s, "| {h} | no record: {e} | | | | | | | | |");

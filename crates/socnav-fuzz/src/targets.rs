@@ -184,25 +184,25 @@ pub const TARGETS: &[Target] = &[
     },
     Target {
         name: "render_episode_case",
-        function: "socnav_render::episodes::load_case (the first case in the file)",
+        function: "socnav_render::load_case (the first case in the file)",
         format: Format::JsonLines,
         run: render_episode_case,
     },
     Target {
         name: "render_train_csv",
-        function: "socnav_render::train_csv::read",
+        function: "socnav_render::read_train_log",
         format: Format::Text,
         run: render_train_csv,
     },
     Target {
         name: "render_probes_csv",
-        function: "socnav_render::probes_plot::parse",
+        function: "socnav_render::parse_probes",
         format: Format::Text,
         run: render_probes_csv,
     },
     Target {
         name: "render_metrics_json",
-        function: "socnav_render::eval_plot::read_metrics",
+        function: "socnav_render::read_metrics",
         format: Format::Json,
         run: render_metrics_json,
     },
@@ -452,24 +452,25 @@ fn render_episode_case(b: &[u8]) -> Parsed {
             v.get("case")?.get("case")?.as_u64()
         })
         .unwrap_or(0);
-    parsed(socnav_render::episodes::load_case(&path, case))
+    parsed(socnav_render::load_case(&path, case))
 }
 
 fn render_train_csv(b: &[u8]) -> Parsed {
-    parsed(socnav_render::train_csv::read(&crate::scratch::write(
+    parsed(socnav_render::read_train_log(&crate::scratch::write(
         "train.csv",
         b,
     )))
 }
 
 fn render_probes_csv(b: &[u8]) -> Parsed {
-    parsed(socnav_render::probes_plot::parse(&text(b), "<fuzz>"))
+    parsed(socnav_render::parse_probes(&text(b), "<fuzz>"))
 }
 
 fn render_metrics_json(b: &[u8]) -> Parsed {
-    parsed(socnav_render::eval_plot::read_metrics(
-        &crate::scratch::write("metrics.json", b),
-    ))
+    parsed(socnav_render::read_metrics(&crate::scratch::write(
+        "metrics.json",
+        b,
+    )))
 }
 
 /// Puts the repository's ROS example map (`maps/ros/lab.yaml`, `lab.pgm`) into this

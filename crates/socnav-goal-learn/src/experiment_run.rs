@@ -10,7 +10,7 @@ use crate::experiment::{Contender, ExperimentResults, Row, markdown, run_experim
 use crate::policy::{PolicyError, PolicyKind};
 use crate::run_files::{RunFileError, create_dir, write_json, write_text};
 use socnav_goal::{GoalError, GoalMap};
-use socnav_render::goal_charts::{Bar, MapOutline, bar_chart, trajectories};
+use socnav_render::{Bar, MapOutline, bar_chart, trajectories};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 

@@ -8,7 +8,7 @@ use crate::dqn::CurvePoint;
 use crate::run_files::{RunFileError, names, write_text};
 use crate::summary::Summary;
 use crate::train_outputs::{CommandPair, trailing_mean};
-use socnav_render::goal_charts::{Series, command_chart, line_chart};
+use socnav_render::{Series, command_chart, line_chart};
 use std::path::Path;
 
 /// Writes `DIR/{stem}_v.svg` and `DIR/{stem}_omega.svg`; `what` names the episode in the

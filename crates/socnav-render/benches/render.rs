@@ -82,14 +82,13 @@ fn render(c: &mut Criterion) {
     let mut g = c.benchmark_group("render");
     g.sample_size(10).measurement_time(Duration::from_secs(4));
     g.bench_function("gif_100_steps_480px", |b| {
-        b.iter(|| black_box(socnav_render::replay::gif_bytes(&log, &opts).unwrap()))
+        b.iter(|| black_box(socnav_render::gif_bytes(&log, &opts).unwrap()))
     });
     let csv = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/results/sarl-5/train.csv");
     g.bench_function("learning_curves_sarl_train_csv", |b| {
         b.iter(|| {
-            let run = socnav_render::train_csv::read(&csv).unwrap();
-            let canvas =
-                socnav_render::curves::learning_curves(&[("sarl".into(), run)], 200).unwrap();
+            let run = socnav_render::read_train_log(&csv).unwrap();
+            let canvas = socnav_render::learning_curves(&[("sarl".into(), run)], 200).unwrap();
             black_box(canvas.png())
         })
     });

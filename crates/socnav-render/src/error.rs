@@ -31,7 +31,7 @@ pub enum RenderError {
         message: String,
     },
     /// An episode record parses but holds a value outside the accepted ranges (see
-    /// [`crate::episodes`]), or repeats a case.
+    /// [`crate::check_episode`]), or repeats a case.
     #[error("{path} line {line} (case {case}): {message}")]
     EpisodeField {
         /// The file.

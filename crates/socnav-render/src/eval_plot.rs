@@ -10,9 +10,7 @@ use std::path::Path;
 
 /// The metrics of one evaluation (`metrics.json`'s schema, [`socnav_records::metrics_json`]).
 pub use socnav_records::metrics_json::Metrics as EvalMetrics;
-pub use socnav_records::metrics_json::{
-    MAX_METRICS_BYTES, check as check_metrics, find as metrics_path,
-};
+pub use socnav_records::metrics_json::find as metrics_path;
 
 /// Reads and checks a `metrics.json` ([`socnav_records::metrics_json::read`]).
 pub fn read_metrics(path: &Path) -> Result<EvalMetrics> {

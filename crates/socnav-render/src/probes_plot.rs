@@ -9,7 +9,7 @@ use crate::chart::{legend, panel, range_of};
 use crate::error::{RenderError, Result};
 use std::path::Path;
 
-pub use socnav_records::predictor_csv::{Fit, MAX_PREDICTOR_BYTES, PROBES};
+pub use socnav_records::predictor_csv::{Fit, PROBES};
 
 /// Reads `predictor.csv` (the records' one reader, [`socnav_records::predictor_csv`]).
 pub fn read(path: &Path) -> Result<Vec<Fit>> {

@@ -5,9 +5,7 @@
 use crate::error::{RenderError, Result};
 use std::path::Path;
 
-pub use socnav_records::train_csv::{
-    Episode, MAX_CSV_LINE_BYTES, MAX_EPISODE, OUTCOMES, TrainLog, Validation, moving_mean,
-};
+pub use socnav_records::train_csv::{Episode, TrainLog, Validation};
 
 /// Reads `train.csv` at `path` (see [`socnav_records::train_csv::read`]).
 pub fn read(path: &Path) -> Result<TrainLog> {

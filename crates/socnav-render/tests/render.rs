@@ -3,10 +3,10 @@
 //! input. Nothing compares files byte for byte, so encoder or rasteriser updates that keep
 //! the picture keep these tests green.
 
-use socnav_render::canvas::{Rgba, theme};
-use socnav_render::gif_out::{palette, quantise};
-use socnav_render::scene::{FOOTER, HEADER};
+use socnav_render::{FOOTER, HEADER};
 use socnav_render::{FrameStyle, RenderError, ReplayOptions, Scene, render_episode};
+use socnav_render::{Rgba, theme};
+use socnav_render::{palette, quantise};
 use socnav_sim::{
     Action, CaseId, EpisodeLog, Outcome, Phase, PolicyInfo, RewardVector, ScenarioKind,
 };
@@ -96,7 +96,7 @@ fn close(a: Rgba, b: (u8, u8, u8), tol: i32) -> bool {
         .all(|(x, y)| (*x as i32 - *y as i32).abs() <= tol)
 }
 
-fn pixel(c: &socnav_render::canvas::Canvas, (x, y): (f32, f32)) -> (u8, u8, u8) {
+fn pixel(c: &socnav_render::Canvas, (x, y): (f32, f32)) -> (u8, u8, u8) {
     let p = c.pixmap.pixel(x.round() as u32, y.round() as u32).unwrap();
     (p.red(), p.green(), p.blue())
 }
@@ -120,7 +120,7 @@ fn frame_shows_robot_humans_by_attention_obstacle_and_goal_where_they_are() {
         "{:?}",
         pixel(&c, v.px(3.0, -0.17))
     );
-    let low = socnav_render::scene::attention_colour(0.1 / 0.9);
+    let low = socnav_render::attention_colour(0.1 / 0.9);
     assert!(
         close(low, pixel(&c, v.px(-2.0, 2.83)), 8),
         "{:?}",
@@ -137,7 +137,7 @@ fn frame_shows_robot_humans_by_attention_obstacle_and_goal_where_they_are() {
 #[test]
 fn gif_has_one_frame_per_step_plus_the_initial_one_at_the_canvas_size() {
     let log = episode(0);
-    let bytes = socnav_render::replay::gif_bytes(&log, &ReplayOptions::default()).unwrap();
+    let bytes = socnav_render::gif_bytes(&log, &ReplayOptions::default()).unwrap();
     let mut opts = gif::DecodeOptions::new();
     opts.set_color_output(gif::ColorOutput::Indexed);
     let mut d = opts.read_info(&bytes[..]).unwrap();
@@ -167,7 +167,7 @@ fn delta_encoded_gif_reconstructs_every_frame_exactly() {
         },
         ..ReplayOptions::default()
     };
-    let bytes = socnav_render::replay::gif_bytes(&log, &opts).unwrap();
+    let bytes = socnav_render::gif_bytes(&log, &opts).unwrap();
     let scene = Scene::new(&log, opts.style.clone()).unwrap();
     let mut dopts = gif::DecodeOptions::new();
     dopts.set_color_output(gif::ColorOutput::Indexed);
@@ -186,7 +186,7 @@ fn delta_encoded_gif_reconstructs_every_frame_exactly() {
         }
         shown.push(screen.clone());
     }
-    let expected = socnav_render::replay::frame_indices(STEPS + 1, 4);
+    let expected = socnav_render::frame_indices(STEPS + 1, 4);
     assert_eq!(shown.len(), expected.len());
     for (s, k) in shown.iter().zip(expected) {
         assert!(*s == quantise(&scene.draw(k).pixmap), "frame {k} differs");
@@ -255,7 +255,7 @@ fn mp4_needs_ffmpeg_and_says_so_when_it_is_missing() {
 fn bad_episode_files_give_errors_naming_file_line_or_case() {
     let t = TempDir::new("bad");
     let missing = t.0.join("nope.jsonl");
-    let e = socnav_render::episodes::load_case(&missing, 0)
+    let e = socnav_render::load_case(&missing, 0)
         .unwrap_err()
         .to_string();
     assert!(e.contains("nope.jsonl"), "{e}");
@@ -266,24 +266,14 @@ fn bad_episode_files_give_errors_naming_file_line_or_case() {
         write_jsonl_line(&mut text, &episode(c)).unwrap();
     }
     std::fs::write(&good, &text).unwrap();
-    assert_eq!(
-        socnav_render::episodes::load_case(&good, 2)
-            .unwrap()
-            .case
-            .case,
-        2
-    );
-    let e = socnav_render::episodes::load_case(&good, 7)
-        .unwrap_err()
-        .to_string();
+    assert_eq!(socnav_render::load_case(&good, 2).unwrap().case.case, 2);
+    let e = socnav_render::load_case(&good, 7).unwrap_err().to_string();
     assert!(e.contains("case 7") && e.contains("0..=2"), "{e}");
 
     // Cut the last line in half: a truncated file.
     let cut = t.0.join("cut.jsonl");
     std::fs::write(&cut, &text[..text.len() - 500]).unwrap();
-    let e = socnav_render::episodes::load_case(&cut, 0)
-        .unwrap_err()
-        .to_string();
+    let e = socnav_render::load_case(&cut, 0).unwrap_err().to_string();
     assert!(e.contains("cut.jsonl:3"), "{e}");
 
     let mut broken = episode(0);
@@ -321,7 +311,7 @@ fn train_csv(success_every: usize) -> String {
     s
 }
 
-fn count(c: &socnav_render::canvas::Canvas, col: Rgba, region: (u32, u32, u32, u32)) -> usize {
+fn count(c: &socnav_render::Canvas, col: Rgba, region: (u32, u32, u32, u32)) -> usize {
     let (x0, y0, x1, y1) = region;
     (x0..x1)
         .flat_map(|x| (y0..y1).map(move |y| (x, y)))
@@ -331,13 +321,19 @@ fn count(c: &socnav_render::canvas::Canvas, col: Rgba, region: (u32, u32, u32, u
 
 #[test]
 fn learning_curves_draw_each_run_in_its_colour_at_the_right_level() {
-    use socnav_render::train_csv::parse;
+    use socnav_render::parse_train_log;
     let runs = vec![
-        ("always".to_string(), parse(&train_csv(1), "a.csv").unwrap()),
-        ("half".to_string(), parse(&train_csv(2), "b.csv").unwrap()),
+        (
+            "always".to_string(),
+            parse_train_log(&train_csv(1), "a.csv").unwrap(),
+        ),
+        (
+            "half".to_string(),
+            parse_train_log(&train_csv(2), "b.csv").unwrap(),
+        ),
     ];
-    let c = socnav_render::curves::learning_curves(&runs, 50).unwrap();
-    assert_eq!((c.width(), c.height()), socnav_render::curves::SIZE);
+    let c = socnav_render::learning_curves(&runs, 50).unwrap();
+    assert_eq!((c.width(), c.height()), socnav_render::CURVES_SIZE);
     // The success panel is the top-left one: plot area from y = 36 + 24 down by
     // (panel height - 62). Run 0 sits at rate 1 (its top), run 1 at 0.5 (its middle).
     let ph = (c.height() as f32 - 40.0) / 2.0;
@@ -365,8 +361,8 @@ fn learning_curves_draw_each_run_in_its_colour_at_the_right_level() {
 fn learning_curve_of_a_real_run_renders_fast() {
     let csv = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/results/sarl-5/train.csv");
     let start = std::time::Instant::now();
-    let log = socnav_render::train_csv::read(&csv).unwrap();
-    let c = socnav_render::curves::learning_curves(&[("sarl".into(), log)], 200).unwrap();
+    let log = socnav_render::read_train_log(&csv).unwrap();
+    let c = socnav_render::learning_curves(&[("sarl".into(), log)], 200).unwrap();
     let _ = c.png();
     // The target is 0.5 s optimised on one core; allow slack for a loaded test machine.
     assert!(start.elapsed().as_secs_f64() < 3.0, "{:?}", start.elapsed());
@@ -391,8 +387,7 @@ fn metrics_json(success: f64) -> String {
 #[test]
 fn eval_bars_are_as_tall_as_the_rates() {
     let m = |s: f64| serde_json::from_str(&metrics_json(s)).unwrap();
-    let c =
-        socnav_render::eval_plot::eval_bars(&[("a".into(), m(1.0)), ("b".into(), m(0.5))]).unwrap();
+    let c = socnav_render::eval_bars(&[("a".into(), m(1.0)), ("b".into(), m(0.5))]).unwrap();
     let panel = (0, 0, c.width() / 2, c.height() / 2);
     let (a, b) = (
         count(&c, theme::SERIES[0], panel),
@@ -415,10 +410,9 @@ fn report_has_a_table_plots_commands_and_configs() {
     )
     .unwrap();
     std::fs::write(run.join("train.csv"), train_csv(2)).unwrap();
-    let rec = socnav_render::report::read_run("SARL", &run).unwrap();
+    let rec = socnav_render::read_run("SARL", &run).unwrap();
     let out = t.0.join("out");
-    let files =
-        socnav_render::report::write_report(&[rec], &out, 50, "socnav report sarl").unwrap();
+    let files = socnav_render::write_report(&[rec], &out, 50, "socnav report sarl").unwrap();
     let md = std::fs::read_to_string(&files.markdown).unwrap();
     assert!(md.contains("| SARL | 100 | 0.900 [0.850, 0.950]"), "{md}");
     assert!(md.contains("![") && md.contains("(eval.png)") && md.contains("(train.png)"));
@@ -428,7 +422,7 @@ fn report_has_a_table_plots_commands_and_configs() {
     assert!(files.images.iter().all(|p| p.is_file()));
 
     std::fs::write(run.join("metrics.json"), r#"{"episodes": 3}"#).unwrap();
-    let e = socnav_render::report::read_run("SARL", &run)
+    let e = socnav_render::read_run("SARL", &run)
         .unwrap_err()
         .to_string();
     assert!(
@@ -443,7 +437,7 @@ struct Ray;
 impl socnav_render::Overlay for Ray {
     fn draw(
         &self,
-        c: &mut socnav_render::canvas::Canvas,
+        c: &mut socnav_render::Canvas,
         v: &socnav_render::View,
         log: &EpisodeLog,
         k: usize,

@@ -14,7 +14,7 @@ pub fn load_episodes(
     cases: &[u64],
     name: Option<&str>,
 ) -> Result<Vec<ViewerEpisode>, ViewError> {
-    let logs = socnav_render::episodes::read_episodes(path)?;
+    let logs = socnav_render::read_episodes(path)?;
     // The reader refuses an empty log itself.
     let shown = path.display().to_string();
     if cases.is_empty() {

@@ -5,9 +5,9 @@
 
 use proptest::prelude::*;
 use serde_json::{Value, json};
-use socnav_render::canvas::{Canvas, theme};
-use socnav_render::episodes::{MAX_COORD, MAX_LENGTH, parse_episodes};
+use socnav_render::{Canvas, theme};
 use socnav_render::{FrameStyle, RenderError, ReplayOptions, Scene};
+use socnav_render::{MAX_EPISODE_COORD, MAX_EPISODE_LENGTH, parse_episodes};
 use socnav_sim::{
     Action, CaseId, EpisodeLog, Outcome, Phase, PolicyInfo, RewardVector, ScenarioKind,
 };
@@ -318,9 +318,7 @@ fn a_100_mb_train_csv_line_is_refused_fast_naming_the_line() {
     text.push_str(&"rl,".repeat(35_000_000));
     std::fs::write(&csv, &text).unwrap();
     let start = Instant::now();
-    let e = socnav_render::train_csv::read(&csv)
-        .unwrap_err()
-        .to_string();
+    let e = socnav_render::read_train_log(&csv).unwrap_err().to_string();
     assert!(
         e.contains("train.csv:2") && e.contains("longer than 64"),
         "{e}"
@@ -418,7 +416,7 @@ fn malformed_train_csv_is_refused_naming_line_and_column() {
         ),
     ];
     for (name, bytes, parts) in &rows {
-        let e = match socnav_render::train_csv::parse_bytes(bytes, "t.csv") {
+        let e = match socnav_render::parse_train_log_bytes(bytes, "t.csv") {
             Ok(v) => panic!("{name}: accepted {v:?}"),
             Err(e) => e.to_string(),
         };
@@ -441,7 +439,7 @@ fn metrics() -> Value {
 
 #[test]
 fn malformed_metrics_json_is_refused_naming_the_field() {
-    use socnav_render::eval_plot::parse_metrics;
+    use socnav_render::parse_metrics;
     let with = |key: &str, v: Value| {
         let mut m = metrics();
         m[key] = v;
@@ -599,13 +597,13 @@ fn values_at_the_accepted_bounds_render_to_gif_and_png_fast() {
     // coarsens to a few lines (it was one line per metre: 2e5 lines).
     let mut far = episode(0, 20);
     for f in &mut far.frames {
-        f.humans[1][0] = MAX_COORD;
-        f.humans[1][1] = -MAX_COORD;
+        f.humans[1][0] = MAX_EPISODE_COORD;
+        f.humans[1][1] = -MAX_EPISODE_COORD;
     }
     // A human with the largest radius, and the largest discomfort ring.
     let mut big = episode(1, 20);
-    big.humans[0].radius = MAX_LENGTH;
-    big.discomfort_dist = MAX_LENGTH;
+    big.humans[0].radius = MAX_EPISODE_LENGTH;
+    big.discomfort_dist = MAX_EPISODE_LENGTH;
     // A tiny view (zero radii, everything at one spot) with the discomfort ring at the
     // bound: a dashed ring of ~1e7 px radius around the robot.
     let mut tiny = episode(2, 20);
@@ -623,15 +621,19 @@ fn values_at_the_accepted_bounds_render_to_gif_and_png_fast() {
         f.robot[1] = 0.0;
         f.humans = vec![[0.0; 4]; 2];
     }
-    tiny.discomfort_dist = MAX_LENGTH;
+    tiny.discomfort_dist = MAX_EPISODE_LENGTH;
     // A zig-zag robot path across the whole view at every step (each frame draws at most
     // MAX_PATH_POINTS of it).
     let mut zig = episode(3, 300);
     for (k, f) in zig.frames.iter_mut().enumerate() {
-        f.robot[0] = if k % 2 == 0 { -MAX_COORD } else { MAX_COORD };
+        f.robot[0] = if k % 2 == 0 {
+            -MAX_EPISODE_COORD
+        } else {
+            MAX_EPISODE_COORD
+        };
     }
     for (name, log) in [("far", &far), ("big", &big), ("tiny", &tiny), ("zig", &zig)] {
-        socnav_render::episodes::check(log).unwrap();
+        socnav_render::check_episode(log).unwrap();
         let took = render_all(log, name);
         // A hang guard, not a benchmark: these took minutes before the fix.
         assert!(took < Duration::from_secs(10), "{name}: {took:?}");
@@ -744,7 +746,7 @@ fn the_rasteriser_clips_huge_shapes_to_the_canvas_and_draws_their_visible_part()
         20.0,
         12.0,
         theme::INK,
-        socnav_render::text::Align::Left,
+        socnav_render::Align::Left,
     );
     c.text(
         "far",
@@ -752,7 +754,7 @@ fn the_rasteriser_clips_huge_shapes_to_the_canvas_and_draws_their_visible_part()
         -1e30,
         12.0,
         theme::INK,
-        socnav_render::text::Align::Right,
+        socnav_render::Align::Right,
     );
     assert!(
         start.elapsed() < Duration::from_secs(5),
@@ -776,8 +778,8 @@ fn wide_f64() -> impl Strategy<Value = f64> {
         -1e12f64..1e12,
         any::<f64>().prop_filter("finite", |v| v.is_finite()),
         Just(0.0),
-        Just(MAX_COORD),
-        Just(MAX_LENGTH),
+        Just(MAX_EPISODE_COORD),
+        Just(MAX_EPISODE_LENGTH),
     ]
 }
 
@@ -825,11 +827,11 @@ proptest! {
     fn random_bytes_never_panic_the_readers(bytes in prop::collection::vec(any::<u8>(), 0..2048)) {
         let start = Instant::now();
         let _ = parse_episodes(&bytes, "e.jsonl");
-        let _ = socnav_render::train_csv::parse_bytes(&bytes, "t.csv");
-        let _ = socnav_render::eval_plot::parse_metrics(&bytes, "m.json");
+        let _ = socnav_render::parse_train_log_bytes(&bytes, "t.csv");
+        let _ = socnav_render::parse_metrics(&bytes, "m.json");
         let mut csv = HEAD.as_bytes().to_vec();
         csv.extend_from_slice(&bytes);
-        let _ = socnav_render::train_csv::parse_bytes(&csv, "t.csv");
+        let _ = socnav_render::parse_train_log_bytes(&csv, "t.csv");
         prop_assert!(start.elapsed() < BOUND);
     }
 
@@ -838,14 +840,14 @@ proptest! {
         let start = Instant::now();
         let text = v.to_string();
         let _ = parse_episodes(text.as_bytes(), "e.jsonl");
-        let _ = socnav_render::eval_plot::parse_metrics(text.as_bytes(), "m.json");
+        let _ = socnav_render::parse_metrics(text.as_bytes(), "m.json");
         // The same value spliced into good records.
         let mut rec = record(0);
         rec[key.as_str()] = v.clone();
         let _ = parse_episodes(line(&rec).as_bytes(), "e.jsonl");
         let mut m = metrics();
         m[key.as_str()] = v;
-        let _ = socnav_render::eval_plot::parse_metrics(m.to_string().as_bytes(), "m.json");
+        let _ = socnav_render::parse_metrics(m.to_string().as_bytes(), "m.json");
         prop_assert!(start.elapsed() < BOUND);
     }
 
@@ -871,8 +873,8 @@ proptest! {
                 };
                 let scene = Scene::new(log, opts.style.clone()).unwrap();
                 let _ = scene.draw(log.frames.len() / 2).png();
-                socnav_render::replay::gif_bytes(log, &opts).unwrap();
-                socnav_render::svg::trajectory_svg(log, 160).unwrap();
+                socnav_render::gif_bytes(log, &opts).unwrap();
+                socnav_render::trajectory_svg(log, 160).unwrap();
             }
             Err(e) => {
                 let msg = e.to_string();
@@ -894,8 +896,8 @@ proptest! {
             *m.pointer_mut(p).unwrap() = json!(v);
         }
         let start = Instant::now();
-        if let Ok(m) = socnav_render::eval_plot::parse_metrics(m.to_string().as_bytes(), "m.json") {
-            let _ = socnav_render::eval_plot::eval_bars(&[("a".into(), m)]).unwrap().png();
+        if let Ok(m) = socnav_render::parse_metrics(m.to_string().as_bytes(), "m.json") {
+            let _ = socnav_render::eval_bars(&[("a".into(), m)]).unwrap().png();
         }
         prop_assert!(start.elapsed() < BOUND);
     }
@@ -914,8 +916,8 @@ proptest! {
             }
         }
         let start = Instant::now();
-        if let Ok(log) = socnav_render::train_csv::parse(&s, "t.csv") {
-            let _ = socnav_render::curves::learning_curves(&[("a".into(), log)], 5).unwrap().png();
+        if let Ok(log) = socnav_render::parse_train_log(&s, "t.csv") {
+            let _ = socnav_render::learning_curves(&[("a".into(), log)], 5).unwrap().png();
         }
         prop_assert!(start.elapsed() < BOUND);
     }
