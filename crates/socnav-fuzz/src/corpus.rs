@@ -162,9 +162,9 @@ pub fn episode_jsonl() -> Option<Vec<u8>> {
     let mut config = socnav_sim::EnvConfig::default();
     config.sim.human_num = 2;
     let mut env = socnav_sim::CrowdEnv::new(config).ok()?;
-    let log = socnav_policy::runner::run_episode(
+    let log = socnav_policy::run_episode(
         &mut env,
-        &mut socnav_policy::baselines::LinearRobot,
+        &mut socnav_policy::LinearRobot,
         socnav_sim::ResetOptions {
             phase: socnav_sim::Phase::Test,
             case: Some(0),

@@ -12,7 +12,6 @@
 //! The settings are in [`crate::dqn_config`], the trained network as a controller in
 //! [`crate::dqn_controller`].
 
-use crate::adam::Adam;
 use crate::controller::run_episode;
 use crate::dqn_controller::argmax;
 use crate::error::LearnError;
@@ -21,6 +20,7 @@ use crate::net::Net;
 use crate::summary::Summary;
 use serde::Serialize;
 use socnav_goal::{GoalMap, GoalOutcome, GoalWorld};
+use socnav_nn::Adam;
 use socnav_nn::SplitMix64;
 use std::sync::Arc;
 

@@ -16,11 +16,9 @@
 //! files are read by [`settings_file`]), the comparison with its files is
 //! [`run_goal_experiment`] ([`experiment_run`]); both write through [`run_files`].
 //!
-//! Networks are `socnav-nn` MLPs trained with [`adam::Adam`]; models are safetensors with
+//! Networks are `socnav-nn` MLPs trained with [`socnav_nn::Adam`]; models are safetensors with
 //! the sensor layout, scales and action set in the metadata.
 
-/// Adam lives in `socnav-nn` ([`socnav_nn::Adam`]); re-exported for old paths.
-pub use socnav_nn::adam;
 pub mod command_head;
 pub mod consequence;
 pub mod controller;

@@ -2,8 +2,8 @@
 //! inference, one regression step on a batch, and safetensors save/load carrying the
 //! controller's settings as metadata.
 
-use crate::adam::Adam;
 use crate::error::LearnError;
+use socnav_nn::Adam;
 use socnav_nn::{Matrix, Mlp, ParamSet, SplitMix64, Tape, TensorFile};
 use std::collections::BTreeMap;
 use std::path::Path;

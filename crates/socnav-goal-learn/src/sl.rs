@@ -10,7 +10,6 @@
 //! The settings are in [`crate::sl_config`], the inputs in [`crate::features`] and the
 //! trained controller in [`crate::sl_controller`]; they are re-exported here.
 
-use crate::adam::Adam;
 use crate::command_head::CommandHead;
 use crate::error::LearnError;
 pub use crate::features::{
@@ -22,6 +21,7 @@ pub use crate::sl_config::SlConfig;
 pub use crate::sl_controller::SlController;
 use serde::Serialize;
 use socnav_goal::{DemoFrame, Demos, SensorLayout};
+use socnav_nn::Adam;
 use socnav_nn::SplitMix64;
 use std::collections::BTreeMap;
 

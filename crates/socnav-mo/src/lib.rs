@@ -11,8 +11,8 @@
 //! No learning code here: the reward predictor that is fitted to these preferences lives in
 //! `socnav-learn`.
 
-pub mod order;
-pub mod preference;
+mod order;
+mod preference;
 
 pub use order::{ObjectiveOrder, OrderError, ToleranceMode};
 pub use preference::{Preference, WeightedSum, sum_vectors};

@@ -1,9 +1,13 @@
 //! socnav-records: the files socnav writes, in one place.
 //!
+//! The four file schemas and the file names are public namespaces (`train_csv::read`,
+//! `metrics_json::read`, `names::run::MODEL`: each file's reader, header and limits side
+//! by side); the other modules are private, their items re-exported here.
+//!
 //! - [`names`]: every file name of a training run directory and of an evaluation output
 //!   directory, so a front end (the CLI, bindings, a Ray trial) and the readers (plots,
 //!   reports, the resume checks) agree on them without string literals of their own.
-//! - [`read`]: opening the files a loader is given: regular files only (a device or a pipe
+//! - `read`: opening the files ([`read_regular`]) a loader is given: regular files only (a device or a pipe
 //!   would be read forever), and at most a given size.
 //! - [`train_csv`]: the `train.csv` schema (header, [`train_csv::Row`]) and its one reader
 //!   ([`train_csv::read`] -> [`train_csv::TrainLog`]), used by the trainer, plots, reports
@@ -11,12 +15,12 @@
 //! - [`predictor_csv`]: the `predictor.csv` header and its one reader (SARL_f runs).
 //! - [`metrics_json`]: the `metrics.json` schema ([`metrics_json::Metrics`]) and its one
 //!   reader, which checks every value.
-//! - [`json_error`]: the error text of the JSON readers (the JSON path of the bad value).
-//! - [`lines`]: the bounded line reader of the record files (long lines and NUL bytes are
+//! - `json_error`: the error text of the JSON readers (the JSON path of the bad value).
+//! - `lines`: the bounded line reader ([`next_line`]) of the record files (long lines and NUL bytes are
 //!   refused at once).
-//! - [`output_dir`]: the output directory of a job that writes a set of result files
+//! - `output_dir`: the output directory of a job that writes a set of result files
 //!   (an evaluation): new or empty, or cleared when forced ([`prepare_output_dir`]).
-//! - [`atomic`]: the one atomic writer (a temporary file in the same folder, synced, then
+//! - `atomic`: the one atomic writer ([`write_atomic`]) (a temporary file in the same folder, synced, then
 //!   renamed), the temporary-file naming and the clean-up of what a killed write leaves.
 //!
 //! ```
@@ -28,19 +32,21 @@
 //! # std::fs::remove_dir_all(&dir).unwrap();
 //! ```
 
-pub mod atomic;
-pub mod json_error;
-pub mod lines;
+mod atomic;
+mod json_error;
+mod lines;
 pub mod metrics_json;
 pub mod names;
-pub mod output_dir;
+mod output_dir;
 pub mod predictor_csv;
-pub mod read;
+mod read;
 pub mod train_csv;
 mod train_csv_log;
 mod train_csv_read;
 mod train_csv_row;
 
 pub use atomic::{AtomicFile, is_temp_file_name, remove_temp_files, temp_path, write_atomic};
+pub use json_error::{describe, json_path_at, offset_of};
+pub use lines::{LineError, next_line, next_line_with_len};
 pub use output_dir::{OutputDirError, check_output_dir, prepare_output_dir};
 pub use read::{open_regular, read_bounded, read_regular, read_regular_text, utf8};

@@ -24,7 +24,7 @@
 //! A file with no record at all (empty, or only blank lines) is an error too.
 
 use crate::error::{RenderError, Result};
-use socnav_records::json_error::{describe, json_path_at, offset_of};
+use socnav_records::{describe, json_path_at, offset_of};
 use socnav_sim::EpisodeLog;
 use std::io::BufRead;
 use std::path::Path;
@@ -158,7 +158,7 @@ fn read_from(mut r: impl BufRead, name: &str, path: Option<&Path>) -> Result<Vec
 }
 
 /// Reads the next line (without its line end) into `buf` with the records' bounded line
-/// reader ([`socnav_records::lines::next_line`]), its errors naming `name` and line `n`.
+/// reader ([`socnav_records::next_line`]), its errors naming `name` and line `n`.
 pub(crate) fn next_line<'b>(
     r: &mut impl BufRead,
     buf: &'b mut Vec<u8>,
@@ -167,8 +167,8 @@ pub(crate) fn next_line<'b>(
     n: usize,
     path: Option<&Path>,
 ) -> Result<Option<&'b str>> {
-    use socnav_records::lines::LineError;
-    socnav_records::lines::next_line(r, buf, cap).map_err(|e| match e {
+    use socnav_records::LineError;
+    socnav_records::next_line(r, buf, cap).map_err(|e| match e {
         LineError::Io(cause) => match path {
             Some(p) => RenderError::read(p)(cause),
             None => RenderError::Io {
@@ -185,7 +185,7 @@ pub(crate) fn next_line<'b>(
     })
 }
 
-/// [`describe`](socnav_records::json_error::describe) for a line of `episodes.jsonl`, saying what the line looks like when it
+/// [`describe`](socnav_records::describe) for a line of `episodes.jsonl`, saying what the line looks like when it
 /// is a record of another kind (goal-seeking demonstrations, some other JSON object).
 fn describe_json_error(text: &str, e: &serde_json::Error) -> String {
     let mut out = describe(text, e, "episode record");

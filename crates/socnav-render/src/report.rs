@@ -70,7 +70,7 @@ pub fn read_run(label: &str, dir: &Path) -> Result<RunRecord> {
         let text = text_of(&bytes, &run_json.display().to_string())?;
         let v: serde_json::Value = serde_json::from_str(text).map_err(|e| RenderError::Json {
             path: run_json.display().to_string(),
-            message: socnav_records::json_error::describe(text, &e, "run record"),
+            message: socnav_records::describe(text, &e, "run record"),
         })?;
         v.get("command").and_then(|c| c.as_array()).map(|a| {
             let words: Vec<String> = a

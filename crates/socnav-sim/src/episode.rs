@@ -224,7 +224,7 @@ pub const MAX_LOG_LINE_BYTES: usize = 1 << 30;
 /// line reader (a line over [`MAX_LOG_LINE_BYTES`], a NUL byte or non-UTF-8 text is a
 /// [`LogError::BadLine`] naming the line).
 pub fn read_jsonl(path: &Path) -> Result<Vec<EpisodeLog>, LogError> {
-    use socnav_records::lines::{LineError, next_line};
+    use socnav_records::{LineError, next_line};
     let p = path.display().to_string();
     let file = socnav_records::open_regular(path).map_err(|source| LogError::Io {
         path: p.clone(),

@@ -4,7 +4,7 @@
 //! robot's frame: holonomic actions at their heading, unicycle ones at their rotation.
 
 use serde::Serialize;
-use socnav_policy::action_space::{ROTATION_SAMPLES, SPEED_SAMPLES};
+use socnav_policy::{ROTATION_SAMPLES, SPEED_SAMPLES};
 use socnav_sim::{Action, EpisodeLog};
 use std::f64::consts::PI;
 

@@ -8,7 +8,7 @@ use socnav_learn::reward_predictor::{FitConfig, RewardPredictor};
 use socnav_learn::rollout::rollout;
 use socnav_learn::{CrowdNavReward, NetKind, SarlSizes, ValueNetwork};
 use socnav_mo::ObjectiveOrder;
-use socnav_policy::baselines::OrcaRobot;
+use socnav_policy::OrcaRobot;
 use socnav_sim::{CrowdEnv, EnvConfig, Kinematics, Phase, ResetOptions};
 
 fn crowd_data(episodes: usize) -> PreferenceData {
