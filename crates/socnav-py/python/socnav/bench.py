@@ -9,14 +9,20 @@ measured in the same process.
 
 CrowdNav's own single-env figures on this machine kind (3,700 / 850 / 120 steps/s at
 5 / 10 / 20 humans) are printed for the ratio.
+
+Each pair of figures that is compared (single env and ``bench sim``; a vector env from
+Python and from Rust) is measured in ``--rounds`` short slices taken in turn, and each
+figure is the median over its slices: on a shared machine whose speed drifts by tens of
+percent within a minute, back-to-back runs of a few seconds each do not keep their ratio.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import time
-from typing import Dict, List
+from typing import Callable, Dict, List
 
 import numpy as np
 
@@ -44,7 +50,8 @@ def single_env(humans: int, seconds: float) -> float:
 
 
 def vector_env(num_envs: int, humans: int, seconds: float, threads: int) -> float:
-    venv = CrowdNavVectorEnv(num_envs, humans=humans, threads=threads, copy=False)
+    # The default vector env (copy=True: new arrays each step, what a learner may keep).
+    venv = CrowdNavVectorEnv(num_envs, humans=humans, threads=threads)
     venv.reset(seed=0)
     # Random action batches drawn in advance (as for the single env).
     batches = np.random.default_rng(0).integers(0, 81, size=(64, num_envs))
@@ -56,26 +63,60 @@ def vector_env(num_envs: int, humans: int, seconds: float, threads: int) -> floa
     return steps / (time.perf_counter() - start)
 
 
-def run(humans: List[int], worlds: List[int], seconds: float, threads: int) -> Dict:
+def interleaved(measures: Dict[str, Callable[[float], float]], seconds: float, rounds: int) -> Dict[str, float]:
+    """Each measure's median rate over `rounds` short slices taken in turn (a, b, a, b,
+    ...): on a machine whose speed drifts, figures measured side by side like this keep
+    their ratio where back-to-back runs of a few seconds each do not."""
+    rates: Dict[str, List[float]] = {k: [] for k in measures}
+    for _ in range(rounds):
+        for k, f in measures.items():
+            rates[k].append(f(seconds / rounds))
+    return {k: statistics.median(v) for k, v in rates.items()}
+
+
+def run(
+    humans: List[int], worlds: List[int], seconds: float, threads: int, rounds: int = 5, warmup: float = 1.0
+) -> Dict:
+    # A warm-up first (as criterion does): the first second of a process on this machine
+    # ran up to 1.5x slower than the rest.
+    if warmup > 0:
+        single_env(humans[0], warmup)
     rows = []
     for h in humans:
-        sim = _socnav.bench_sim(h, seconds)["steps_per_second"]
-        single = single_env(h, seconds)
+        m = interleaved(
+            {
+                "sim": lambda s: _socnav.bench_sim(h, s)["steps_per_second"],
+                "single": lambda s: single_env(h, s),
+            },
+            seconds,
+            rounds,
+        )
         row = {
             "humans": h,
-            "socnav_bench_sim": sim,
-            "single_env": single,
-            "single_env_vs_crowdnav": single / CROWDNAV_STEPS_PER_SECOND.get(h, float("nan")),
+            "socnav_bench_sim": m["sim"],
+            "single_env": m["single"],
+            "single_env_vs_crowdnav": m["single"] / CROWDNAV_STEPS_PER_SECOND.get(h, float("nan")),
             "vector": [],
         }
         for n in worlds:
-            py = vector_env(n, h, seconds, threads)
-            native = _socnav.bench_vec_native(n, h, seconds, threads)
+            v = interleaved(
+                {
+                    "python": lambda s: vector_env(n, h, s, threads),
+                    "native": lambda s: _socnav.bench_vec_native(n, h, s, threads),
+                },
+                seconds,
+                rounds,
+            )
             row["vector"].append(
-                {"worlds": n, "python": py, "native": native, "python_vs_native": py / native}
+                {
+                    "worlds": n,
+                    "python": v["python"],
+                    "native": v["native"],
+                    "python_vs_native": v["python"] / v["native"],
+                }
             )
         rows.append(row)
-    return {"seconds": seconds, "threads": threads, "rows": rows}
+    return {"seconds": seconds, "threads": threads, "rounds": rounds, "warmup": warmup, "rows": rows}
 
 
 def table(result: Dict) -> str:
@@ -93,7 +134,7 @@ def table(result: Dict) -> str:
             f"{r['single_env_vs_crowdnav']:>10.0f}x  {vec}"
         )
     lines.append(
-        f"threads: {result['threads'] or 'auto'}; CrowdNav single env: 3,700 / 850 / 120 steps/s at 5 / 10 / 20 humans"
+        f"threads: {result['threads'] or 'auto'}; medians of {result['rounds']} interleaved slices; CrowdNav single env: 3,700 / 850 / 120 steps/s at 5 / 10 / 20 humans"
     )
     return "\n".join(lines)
 
@@ -103,7 +144,9 @@ def main(argv=None) -> None:
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--humans", default="5,10,20", help="crowd sizes, comma-separated (default 5,10,20)")
     p.add_argument("--worlds", default="16,64,256", help="vector env sizes (default 16,64,256)")
-    p.add_argument("--seconds", type=float, default=1.0, help="seconds per measurement (default 1)")
+    p.add_argument("--seconds", type=float, default=1.0, help="seconds per figure, in --rounds slices (default 1)")
+    p.add_argument("--rounds", type=int, default=5, help="interleaved slices per figure, 1..=100 (default 5)")
+    p.add_argument("--warmup", type=float, default=1.0, help="seconds of warm-up before measuring, in [0, 600] (default 1)")
     p.add_argument("--threads", type=int, default=0, help="vector env threads (0: automatic)")
     p.add_argument("--json", action="store_true", help="print JSON instead of the table")
     a = p.parse_args(argv)
@@ -114,7 +157,11 @@ def main(argv=None) -> None:
         p.error(f"--humans / --worlds: {e}")
     if not (0 < a.seconds <= 600):
         p.error("--seconds: allowed (0, 600]")
-    result = run(humans, worlds, a.seconds, a.threads)
+    if not (1 <= a.rounds <= 100):
+        p.error("--rounds: allowed 1..=100")
+    if not (0 <= a.warmup <= 600):
+        p.error("--warmup: allowed [0, 600]")
+    result = run(humans, worlds, a.seconds, a.threads, a.rounds, a.warmup)
     print(json.dumps(result, indent=1) if a.json else table(result))
 
 
