@@ -138,7 +138,7 @@ pub enum ExperimentCommand {
     /// Example:
     ///   socnav experiment goal-seeking --episodes 1000 --with-expert --output runs/goal
     #[command(verbatim_doc_comment)]
-    GoalSeeking(crate::cmd_goal_args::GoalExperimentArgs),
+    GoalSeeking(socnav_goal_learn::ExperimentRequest),
 }
 
 /// `socnav experiment sarl-f` (its help text is on [`ExperimentCommand::SarlF`]).

@@ -5,7 +5,7 @@
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal_args::{DemosArgs, GoalCommand, GoalEvalArgs};
-use crate::goal_common::{expert_params, layout, load_map, policy_error};
+use crate::goal_common::{expert_params, load_map, policy_error};
 use crate::progress::bar;
 use anyhow::{Context, bail};
 use socnav_goal::{ExpertParams, ExpertRecording, GoalMap, GoalOutcome};
@@ -21,7 +21,7 @@ pub fn demos(args: DemosArgs) -> anyhow::Result<()> {
         map: &map,
         episodes: args.episodes,
         seed: args.seed,
-        layout: &layout(args.layout),
+        layout: &args.layout.layout(),
         keep_failures: args.keep_failures,
         params: expert_params(&args.expert)?,
     };
@@ -87,7 +87,7 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     } else {
         expert_params(&a.expert)?
     };
-    let mut c = socnav_goal_learn::controller_of_models(a.policy.into(), &a.model, &map, expert)
+    let mut c = socnav_goal_learn::controller_of_models(a.policy, &a.model, &map, expert)
         .map_err(policy_error)?;
     let pb = bar(a.episodes, "episodes");
     let (results, s) = evaluate(&map, a.seed, a.episodes, c.as_mut(), |_| pb.inc(1));

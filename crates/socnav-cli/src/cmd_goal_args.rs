@@ -1,29 +1,12 @@
 //! Command-line definitions of the goal-seeking commands (Khare et al. 2018):
 //! `socnav play`, `socnav demos`, `socnav goal train|eval|check-map` and
-//! `socnav experiment goal-seeking`. Raw arguments only; the `cmd_goal*` modules validate.
+//! `socnav experiment goal-seeking` (whose flags are
+//! `socnav_goal_learn::ExperimentRequest`'s). Raw arguments only; the `cmd_goal*` modules validate.
 
-use clap::builder::{PossibleValuesParser, TypedValueParser};
-use clap::{Args, Subcommand, ValueEnum};
-use socnav_goal_learn::PredictionSetting;
+use clap::{Args, Subcommand};
+use socnav_goal::LayoutPreset;
+use socnav_goal_learn::{DaggerOverrides, ExpertOverrides, PolicyKind};
 use std::path::PathBuf;
-
-/// Sensor layouts by name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-#[value(rename_all = "snake_case")]
-pub enum LayoutName {
-    /// Three sensors fanned ahead (-45, 0, +45 degrees), each sweeping 45 degrees, 3 m: the paper's RL robot.
-    Front3,
-    /// Six sensors every 60 degrees all around, each sweeping 60 degrees, 3 m.
-    Around6,
-    /// Six sensors fanned ahead (+-20, +-60, +-100 degrees), each sweeping 40 degrees, 3 m:
-    /// the supervised robot's default (two sensors straddle the heading).
-    Fan6,
-    /// Twelve sensors fanned ahead (every 20 degrees from +-10 to +-110), each sweeping 20
-    /// degrees, 3 m: fan6's field of view at twice its bearing resolution.
-    Fan12,
-    /// Twelve sensors every 30 degrees all around, each sweeping 30 degrees, 3 m (no blind side).
-    Ring12,
-}
 
 /// `socnav play`: drive the robot yourself and record demonstrations.
 #[derive(Debug, Args)]
@@ -43,7 +26,7 @@ pub struct PlayArgs {
     pub seed: u64,
     /// Sensors recorded in the file (and drawn).
     #[arg(long, value_enum, default_value = "fan6")]
-    pub layout: LayoutName,
+    pub layout: LayoutPreset,
     /// Milliseconds per frame (the simulation step is the map's time step).
     #[arg(long, default_value_t = 200)]
     pub frame_ms: u64,
@@ -79,85 +62,13 @@ pub struct DemosArgs {
     pub seed: u64,
     /// Sensors recorded in the file.
     #[arg(long, value_enum, default_value = "fan6")]
-    pub layout: LayoutName,
+    pub layout: LayoutPreset,
     /// Keep episodes the expert failed (collision, timeout); by default only successes are written.
     #[arg(long)]
     pub keep_failures: bool,
     /// How the expert drives.
     #[command(flatten)]
-    pub expert: ExpertArgs,
-}
-
-/// How the scripted expert drives (demonstrations and DAgger labels). Each flag left out
-/// keeps the recipe's value (`socnav goal train --recipe`), or the expert's default.
-#[derive(Clone, Debug, Args)]
-pub struct ExpertArgs {
-    /// The expert plans only locally (straight-line cost, no path over the map): easier
-    /// to imitate from the sensors, trapped by walls between it and the goal.
-    #[arg(long)]
-    pub local_expert: bool,
-    /// The expert perceives like the robot (72 ray hits, taken as static) and plans
-    /// locally: the easiest expert to imitate.
-    #[arg(long)]
-    pub sensed_expert: bool,
-    /// How the expert predicts moving obstacles over its rollouts: `full` (their true
-    /// velocity), `range-rate` (only the part along the line from the robot, which range
-    /// sensors measure: a teacher that decides on what its student can see), `still`
-    /// (held where they are: purely reactive) or `simulated` (the world's own motion
-    /// models stepped forward, bounces and ORCA steering included: a privileged teacher).
-    /// Default full.
-    #[arg(long, value_name = "HOW", value_parser = prediction())]
-    pub expert_prediction: Option<PredictionSetting>,
-    /// Extra clearance of the expert's planned path from static obstacles, metres, in [0, 1].
-    /// Default 0.15.
-    #[arg(long, value_name = "M")]
-    pub expert_margin: Option<f64>,
-    /// Distance from static obstacles the expert keeps while following its path, metres,
-    /// in [0, 1] (its obstacle-avoiding search keeps 0.6 of it). Default 0.2.
-    #[arg(long, value_name = "M")]
-    pub expert_static_gap: Option<f64>,
-    /// Distance from moving obstacles the expert keeps while following its path, metres,
-    /// in [0, 2] (its search keeps 0.625 of it). Larger: a more careful driver. Default 0.4.
-    #[arg(long, value_name = "M")]
-    pub expert_dynamic_gap: Option<f64>,
-    /// Lowest speed the expert drives at, m/s, in [0, 1] (capped at the robot's v_max): with
-    /// 0.2, like the DQN's slowest action, it steers around moving obstacles instead of
-    /// waiting for them. Default 0.
-    #[arg(long, value_name = "M/S")]
-    pub expert_min_speed: Option<f64>,
-    /// How far ahead the expert's obstacle-avoiding search rolls out its candidate
-    /// commands against obstacles moving at constant velocity, seconds, in (0, 10].
-    /// Default 1.6.
-    #[arg(long, value_name = "S")]
-    pub expert_horizon: Option<f64>,
-    /// How far ahead that search (and the path-following check) keeps the gap to moving
-    /// obstacles, seconds, in (0, 10]; beyond it only static obstacles count. With
-    /// `--expert-prediction simulated` use the horizon (1.6): 97.6 % on cluttered against
-    /// 94.9 % at the default 1 s.
-    #[arg(long, value_name = "S")]
-    pub expert_dynamic_horizon: Option<f64>,
-    /// Linear x angular velocity samples of that search, e.g. 6x11 (v in 2..=50, omega in
-    /// 3..=101). Default 6x11.
-    #[arg(long, value_name = "VxW", value_parser = parse_samples)]
-    pub expert_samples: Option<(usize, usize)>,
-}
-
-/// The parser of `--expert-prediction`: the library's names, listed in `--help`.
-fn prediction() -> impl TypedValueParser<Value = PredictionSetting> {
-    PossibleValuesParser::new(PredictionSetting::ALL.map(PredictionSetting::name))
-        .try_map(|s| s.parse::<PredictionSetting>())
-}
-
-fn parse_samples(s: &str) -> Result<(usize, usize), String> {
-    let (v, w) = s
-        .split_once('x')
-        .ok_or_else(|| format!("{s:?}: expected VxW, e.g. 6x11"))?;
-    let n = |t: &str| {
-        t.trim()
-            .parse::<usize>()
-            .map_err(|e| format!("{s:?}: {t:?} is not a count ({e})"))
-    };
-    Ok((n(v)?, n(w)?))
+    pub expert: ExpertOverrides,
 }
 
 /// `X,Y`: two finite numbers (spaces around them allowed), each within +-1e6.
@@ -174,17 +85,6 @@ pub(crate) fn parse_xy(s: &str) -> Result<(f64, f64), String> {
         Err(e) => Err(format!("{s:?}: {t:?} is not a number ({e}); expected X,Y")),
     };
     Ok((n(x)?, n(y)?))
-}
-
-/// Goal-seeking controllers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum GoalPolicy {
-    /// Supervised regressor observation -> (v, omega), trained on demonstrations.
-    Sl,
-    /// DQN over discrete (v, omega), trained on the maps.
-    Dqn,
-    /// The scripted expert (path planner + dynamic window); nothing to train.
-    Expert,
 }
 
 /// `socnav goal ...`.
@@ -230,7 +130,7 @@ pub enum GoalCommand {
 pub struct GoalTrainArgs {
     /// Which controller (needed without --recipe; with it, it must be the recipe's).
     #[arg(long, value_enum, required_unless_present = "recipe")]
-    pub policy: Option<GoalPolicy>,
+    pub policy: Option<PolicyKind>,
     /// Training recipe (TOML or JSON of GoalRecipe, e.g. configs/goal/recipe-sl-dagger.toml):
     /// policy, demonstrations, maps, `[sl]` / `[dqn]` settings, `[dagger]` and `[expert]` in one
     /// file, paths relative to it. The flags override it field by field: --demos and --map
@@ -249,58 +149,13 @@ pub struct GoalTrainArgs {
     /// which override it).
     #[arg(long, value_name = "FILE")]
     pub dagger_config: Option<PathBuf>,
-    /// sl: DAgger rounds after the first fit — the regressor drives, the expert labels the
-    /// states it visits, the frames join the training set (0: plain behaviour cloning).
-    /// Default 0.
-    #[arg(long)]
-    pub dagger_rounds: Option<usize>,
-    /// sl: episodes per map and DAgger round. Default 40.
-    #[arg(long)]
-    pub dagger_episodes: Option<usize>,
-    /// sl: return the DAgger round's regressor that drove best (each scored on the
-    /// episodes it drove; the last one on one more set) instead of the last one.
-    #[arg(long)]
-    pub dagger_keep_best: bool,
-    /// sl: extra loss weight of DAgger frames where the regressor's command, held for
-    /// --dagger-consequence-hold and followed by the expert, collides while the expert's
-    /// own label does not (consequence weighting after AggreVaTe; 0: off), in [0, 100].
-    /// Default 0.
-    #[arg(long, value_name = "W")]
-    pub dagger_consequence_weight: Option<f64>,
-    /// sl: how long the tried command is held for --dagger-consequence-weight, seconds, in
-    /// (0, 5]. Default 0.6.
-    #[arg(long, value_name = "S")]
-    pub dagger_consequence_hold: Option<f64>,
-    /// sl: how long the expert drives on after it, seconds, in (0, 10]. Default 1.6.
-    #[arg(long, value_name = "S")]
-    pub dagger_consequence_horizon: Option<f64>,
-    /// sl: with --dagger-consequence-weight, where the expert's own label collides within
-    /// the hold and horizon, train on the closest command of its 6x11 search grid that does
-    /// not (weighed up) instead.
-    #[arg(long)]
-    pub dagger_consequence_relabel: bool,
-    /// sl: with --dagger-consequence-weight, the regressor itself (not the expert) drives
-    /// on after the held command: frames weigh up where the label would have saved the
-    /// regressor as it is (measured: no gain over the expert driving on; docs/goal-seeking.md).
-    #[arg(long)]
-    pub dagger_consequence_learner: bool,
-    /// sl: train K regressors together (seeds --seed .. --seed + K - 1) on the same
-    /// aggregated data, their ensemble driving every DAgger round, so the states labelled
-    /// are those the deployed ensemble visits; model.safetensors holds all K. In 1..=32.
-    /// Measured worse than training the members apart and combining them with `socnav goal
-    /// ensemble` (docs/goal-seeking.md). Default 1.
-    #[arg(long, value_name = "K")]
-    pub dagger_members: Option<usize>,
-    /// sl: with --dagger-members K, the first N rounds each member drives alone and keeps
-    /// the frames it gathers (as if trained apart: member k is exactly the model of seed
-    /// --seed + k), the rounds after them the ensemble drives and every member learns its
-    /// frames. 0 (default): the ensemble drives from the first round. In 0..=--dagger-rounds.
-    #[arg(long, value_name = "N")]
-    pub dagger_solo_rounds: Option<usize>,
+    /// sl: DAgger settings over --dagger-config (or the recipe's `[dagger]`).
+    #[command(flatten)]
+    pub dagger: DaggerOverrides,
     /// sl: the expert that labels the DAgger rounds (use the settings the demonstrations
     /// were recorded with).
     #[command(flatten)]
-    pub expert: ExpertArgs,
+    pub expert: ExpertOverrides,
     /// Output directory (model.safetensors, metrics.json, curves, figures); refused when not empty unless --force.
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,
@@ -329,7 +184,7 @@ pub struct GoalTrainArgs {
 pub struct GoalEvalArgs {
     /// Which controller.
     #[arg(long, value_enum)]
-    pub policy: GoalPolicy,
+    pub policy: PolicyKind,
     /// Model file (sl, dqn). With sl, several `--model` files drive as one ensemble: each
     /// frame's command is decoded from the mean of their outputs.
     #[arg(long, value_name = "FILE")]
@@ -351,41 +206,7 @@ pub struct GoalEvalArgs {
     pub show_failures: usize,
     /// How the expert drives (`--policy expert`).
     #[command(flatten)]
-    pub expert: ExpertArgs,
-}
-
-/// `socnav experiment goal-seeking`.
-#[derive(Debug, Args)]
-pub struct GoalExperimentArgs {
-    /// Supervised model.
-    #[arg(
-        long,
-        value_name = "FILE",
-        default_value = "models/goal-sl.safetensors"
-    )]
-    pub sl: PathBuf,
-    /// DQN model.
-    #[arg(
-        long,
-        value_name = "FILE",
-        default_value = "models/goal-dqn.safetensors"
-    )]
-    pub dqn: PathBuf,
-    /// Maps to compare on.
-    #[arg(long, value_name = "FILE", num_args = 1.., default_values = ["maps/open.toml", "maps/cluttered.toml", "maps/corridor.toml", "maps/corner.toml"])]
-    pub map: Vec<PathBuf>,
-    /// Episodes per map and controller.
-    #[arg(long, default_value_t = 1000)]
-    pub episodes: u64,
-    /// First seed (the default keeps clear of training and demonstration seeds).
-    #[arg(long, default_value_t = 1_000_000)]
-    pub seed: u64,
-    /// Also run the scripted expert as a reference.
-    #[arg(long)]
-    pub with_expert: bool,
-    /// Output directory.
-    #[arg(long, value_name = "DIR")]
-    pub output: PathBuf,
+    pub expert: ExpertOverrides,
 }
 
 /// `socnav goal bridge`.
@@ -393,7 +214,7 @@ pub struct GoalExperimentArgs {
 pub struct GoalBridgeArgs {
     /// Which learned controller (sl or dqn; the expert needs the map and cannot drive blind).
     #[arg(long, value_enum)]
-    pub policy: GoalPolicy,
+    pub policy: PolicyKind,
     /// Model file.
     #[arg(long, value_name = "FILE")]
     pub model: PathBuf,

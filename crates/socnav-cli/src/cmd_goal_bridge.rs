@@ -59,7 +59,7 @@ fn run_error(e: BridgeRunError) -> anyhow::Error {
 /// `socnav goal bridge`.
 pub fn bridge(a: GoalBridgeArgs) -> anyhow::Result<()> {
     let controller =
-        socnav_goal_learn::sensing_controller(a.policy.into(), &a.model).map_err(policy_error)?;
+        socnav_goal_learn::sensing_controller(a.policy, &a.model).map_err(policy_error)?;
     let mut d = BridgeDriver::new(controller, &settings(&a)).map_err(driver_error)?;
     let Some(path) = &a.loopback else {
         let (input, output) = (std::io::stdin().lock(), std::io::stdout().lock());

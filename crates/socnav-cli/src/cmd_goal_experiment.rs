@@ -5,22 +5,12 @@
 //! printed.
 #![allow(clippy::print_stdout)]
 
-use crate::cmd_goal_args::GoalExperimentArgs;
 use crate::goal_common::policy_error;
 use crate::progress::bar;
 use socnav_goal_learn::{ExperimentRequest, ExperimentRunError, run_goal_experiment};
 
 /// `socnav experiment goal-seeking`.
-pub fn goal_seeking(a: GoalExperimentArgs) -> anyhow::Result<()> {
-    let request = ExperimentRequest {
-        sl: a.sl,
-        dqn: a.dqn,
-        maps: a.map,
-        episodes: a.episodes,
-        seed: a.seed,
-        with_expert: a.with_expert,
-        output: a.output,
-    };
+pub fn goal_seeking(request: ExperimentRequest) -> anyhow::Result<()> {
     let pb = bar(request.total_episodes(), "episodes");
     let result = run_goal_experiment(&request, || pb.inc(1));
     pb.finish_and_clear();

@@ -7,7 +7,7 @@
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal_args::PlayArgs;
-use crate::goal_common::{layout, load_map};
+use crate::goal_common::load_map;
 use anyhow::Context;
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind};
 use ratatui::layout::{Constraint, Layout};
@@ -29,7 +29,7 @@ fn game_error(e: GameError) -> anyhow::Error {
 /// `--web`: the game served to a browser on 127.0.0.1 ([`socnav_web::serve`]).
 fn run_web(a: PlayArgs) -> anyhow::Result<()> {
     let map = load_map(&a.map)?;
-    let game = socnav_web::WebGame::new(map, layout(a.layout), a.episodes, a.seed, &a.output)
+    let game = socnav_web::WebGame::new(map, a.layout.layout(), a.episodes, a.seed, &a.output)
         .map_err(|e| match e {
             socnav_web::WebError::NoEpisodes => anyhow::anyhow!("--episodes must be at least 1"),
             other => other.into(),
@@ -66,7 +66,7 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
         .map_err(game_error)?;
     let map = load_map(&a.map)?;
     let mut game =
-        Game::new(map, layout(a.layout), a.episodes, a.seed, &a.output).map_err(game_error)?;
+        Game::new(map, a.layout.layout(), a.episodes, a.seed, &a.output).map_err(game_error)?;
     if let Some(script) = script {
         game.play_script(&script).map_err(game_error)?;
     } else {

@@ -5,13 +5,13 @@
 //! events, its errors in the words of the flags, and the summary printed.
 #![allow(clippy::print_stdout)]
 
-use crate::cmd_goal_args::{GoalPolicy, GoalTrainArgs};
-use crate::goal_common::{expert_error, expert_settings};
+use crate::cmd_goal_args::GoalTrainArgs;
+use crate::goal_common::expert_error;
 use crate::progress::bar;
 use anyhow::{Context, bail};
 use indicatif::ProgressBar;
 use socnav_goal_learn::{
-    DaggerOverrides, GoalRecipe, GoalTrainError, GoalTrainRequest, GoalTrainSummary, LearnError,
+    GoalRecipe, GoalTrainError, GoalTrainRequest, GoalTrainSummary, LearnError, PolicyKind,
     RecipeError, RecipePolicy, RunFileError, TrainEvent, TrainInputs, TrainStage, train_goal,
     train_recipe,
 };
@@ -59,11 +59,11 @@ pub(crate) fn train(a: GoalTrainArgs) -> anyhow::Result<()> {
 /// `socnav_goal_learn::train_recipe`; the values are checked by `train_goal`).
 fn request(a: &GoalTrainArgs) -> anyhow::Result<GoalTrainRequest> {
     let policy = match a.policy {
-        Some(GoalPolicy::Expert) => {
+        Some(PolicyKind::Expert) => {
             bail!("the expert is scripted: nothing to train (use it with `socnav demos`)")
         }
-        Some(GoalPolicy::Sl) => Some(RecipePolicy::Sl),
-        Some(GoalPolicy::Dqn) => Some(RecipePolicy::Dqn),
+        Some(PolicyKind::Sl) => Some(RecipePolicy::Sl),
+        Some(PolicyKind::Dqn) => Some(RecipePolicy::Dqn),
         None => None,
     };
     let inputs = TrainInputs {
@@ -75,19 +75,8 @@ fn request(a: &GoalTrainArgs) -> anyhow::Result<GoalTrainRequest> {
         epochs: a.epochs,
         steps: a.steps,
         dagger_config: a.dagger_config.clone(),
-        dagger: DaggerOverrides {
-            rounds: a.dagger_rounds,
-            episodes: a.dagger_episodes,
-            members: a.dagger_members,
-            solo_rounds: a.dagger_solo_rounds,
-            consequence_weight: a.dagger_consequence_weight,
-            consequence_hold: a.dagger_consequence_hold,
-            consequence_horizon: a.dagger_consequence_horizon,
-            keep_best: a.dagger_keep_best,
-            consequence_relabel: a.dagger_consequence_relabel,
-            consequence_learner: a.dagger_consequence_learner,
-        },
-        expert: expert_settings(&a.expert),
+        dagger: a.dagger,
+        expert: a.expert.settings(),
     };
     let recipe = match &a.recipe {
         Some(path) => Some((path.as_path(), GoalRecipe::load(path).context("--recipe")?)),

@@ -125,29 +125,113 @@ impl DaggerSettings {
 }
 
 /// Values that override a [`DaggerSettings`] file (a front end's flags): each `Some`
-/// replaces its field, each `true` switches its field on.
+/// replaces its field, each `true` switches its field on. With the `clap` feature these
+/// are the `--dagger-*` flags of `socnav goal train` (the docs are their help).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct DaggerOverrides {
-    /// `dagger_rounds`.
+    /// sl: DAgger rounds after the first fit — the regressor drives, the expert labels the
+    /// states it visits, the frames join the training set (0: plain behaviour cloning).
+    /// Default 0.
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long = "dagger-rounds",
+            id = "dagger_rounds",
+            value_name = "DAGGER_ROUNDS"
+        )
+    )]
     pub rounds: Option<usize>,
-    /// `dagger_episodes`.
+    /// sl: episodes per map and DAgger round. Default 40.
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long = "dagger-episodes",
+            id = "dagger_episodes",
+            value_name = "DAGGER_EPISODES"
+        )
+    )]
     pub episodes: Option<usize>,
-    /// `dagger_members`.
-    pub members: Option<usize>,
-    /// `dagger_solo_rounds`.
-    pub solo_rounds: Option<usize>,
-    /// `dagger_consequence_weight`.
-    pub consequence_weight: Option<f64>,
-    /// `dagger_consequence_hold`.
-    pub consequence_hold: Option<f64>,
-    /// `dagger_consequence_horizon`.
-    pub consequence_horizon: Option<f64>,
-    /// Switches `dagger_keep_best` on.
+    /// sl: return the DAgger round's regressor that drove best (each scored on the
+    /// episodes it drove; the last one on one more set) instead of the last one.
+    #[cfg_attr(
+        feature = "clap",
+        arg(long = "dagger-keep-best", id = "dagger_keep_best")
+    )]
     pub keep_best: bool,
-    /// Switches `dagger_consequence_relabel` on.
+    /// sl: extra loss weight of DAgger frames where the regressor's command, held for
+    /// --dagger-consequence-hold and followed by the expert, collides while the expert's
+    /// own label does not (consequence weighting after AggreVaTe; 0: off), in [0, 100].
+    /// Default 0.
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long = "dagger-consequence-weight",
+            id = "dagger_consequence_weight",
+            value_name = "W"
+        )
+    )]
+    pub consequence_weight: Option<f64>,
+    /// sl: how long the tried command is held for --dagger-consequence-weight, seconds, in
+    /// (0, 5]. Default 0.6.
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long = "dagger-consequence-hold",
+            id = "dagger_consequence_hold",
+            value_name = "S"
+        )
+    )]
+    pub consequence_hold: Option<f64>,
+    /// sl: how long the expert drives on after it, seconds, in (0, 10]. Default 1.6.
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long = "dagger-consequence-horizon",
+            id = "dagger_consequence_horizon",
+            value_name = "S"
+        )
+    )]
+    pub consequence_horizon: Option<f64>,
+    /// sl: with --dagger-consequence-weight, where the expert's own label collides within
+    /// the hold and horizon, train on the closest command of its 6x11 search grid that does
+    /// not (weighed up) instead.
+    #[cfg_attr(
+        feature = "clap",
+        arg(long = "dagger-consequence-relabel", id = "dagger_consequence_relabel")
+    )]
     pub consequence_relabel: bool,
-    /// Switches `dagger_consequence_learner` on.
+    /// sl: with --dagger-consequence-weight, the regressor itself (not the expert) drives
+    /// on after the held command: frames weigh up where the label would have saved the
+    /// regressor as it is (measured: no gain over the expert driving on; docs/goal-seeking.md).
+    #[cfg_attr(
+        feature = "clap",
+        arg(long = "dagger-consequence-learner", id = "dagger_consequence_learner")
+    )]
     pub consequence_learner: bool,
+    /// sl: train K regressors together (seeds --seed .. --seed + K - 1) on the same
+    /// aggregated data, their ensemble driving every DAgger round, so the states labelled
+    /// are those the deployed ensemble visits; model.safetensors holds all K. In 1..=32.
+    /// Measured worse than training the members apart and combining them with `socnav goal
+    /// ensemble` (docs/goal-seeking.md). Default 1.
+    #[cfg_attr(
+        feature = "clap",
+        arg(long = "dagger-members", id = "dagger_members", value_name = "K")
+    )]
+    pub members: Option<usize>,
+    /// sl: with --dagger-members K, the first N rounds each member drives alone and keeps
+    /// the frames it gathers (as if trained apart: member k is exactly the model of seed
+    /// --seed + k), the rounds after them the ensemble drives and every member learns its
+    /// frames. 0 (default): the ensemble drives from the first round. In 0..=--dagger-rounds.
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long = "dagger-solo-rounds",
+            id = "dagger_solo_rounds",
+            value_name = "N"
+        )
+    )]
+    pub solo_rounds: Option<usize>,
 }
 
 impl DaggerOverrides {

@@ -21,22 +21,47 @@ pub const RESULTS_JSON: &str = "results.json";
 /// The comparison's report.
 pub const REPORT_MD: &str = "report.md";
 
-/// One comparison: the models, the maps, how many episodes from which seed, where.
+/// One comparison: the models, the maps, how many episodes from which seed, where. With
+/// the `clap` feature, the flags of `socnav experiment goal-seeking` (the docs are their
+/// help, the defaults the shipped models and maps).
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct ExperimentRequest {
-    /// The supervised model.
+    /// Supervised model.
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long,
+            value_name = "FILE",
+            default_value = "models/goal-sl.safetensors"
+        )
+    )]
     pub sl: PathBuf,
-    /// The DQN model.
+    /// DQN model.
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long,
+            value_name = "FILE",
+            default_value = "models/goal-dqn.safetensors"
+        )
+    )]
     pub dqn: PathBuf,
     /// Maps to compare on.
+    #[cfg_attr(feature = "clap", arg(long = "map", id = "map", value_name = "FILE", num_args = 1..,
+        default_values = ["maps/open.toml", "maps/cluttered.toml", "maps/corridor.toml", "maps/corner.toml"]))]
     pub maps: Vec<PathBuf>,
-    /// Episodes per map and controller, at least 1.
+    /// Episodes per map and controller (at least 1).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = 1000))]
     pub episodes: u64,
-    /// First seed.
+    /// First seed (the default keeps clear of training and demonstration seeds).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = 1_000_000))]
     pub seed: u64,
     /// Also run the scripted expert as a reference.
+    #[cfg_attr(feature = "clap", arg(long))]
     pub with_expert: bool,
     /// Output directory (created; files in it are replaced).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "DIR"))]
     pub output: PathBuf,
 }
 

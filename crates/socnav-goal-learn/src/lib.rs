@@ -63,7 +63,10 @@ pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, tr
 pub use error::LearnError;
 pub use experiment::{Contender, ExperimentResults, run_experiment};
 pub use experiment_run::{ExperimentRequest, ExperimentRunError, run_goal_experiment};
-pub use expert_settings::{ExpertSettings, PredictionSetting, UnknownPrediction};
+pub use expert_settings::{
+    ExpertOverrides, ExpertSettings, PredictionSetting, SamplesError, UnknownPrediction,
+    parse_samples,
+};
 pub use policy::{
     PolicyError, PolicyKind, controller, controller_of_models, load_ensemble, sensing_controller,
 };

@@ -7,8 +7,9 @@ use crate::{DqnController, SlEnsemble};
 use socnav_goal::{Expert, ExpertParams, GoalController, GoalMap, SensingController};
 use std::path::{Path, PathBuf};
 
-/// The goal-seeking controllers.
+/// The goal-seeking controllers (with the `clap` feature, `--policy`'s values).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum PolicyKind {
     /// Supervised regressor observation -> (v, omega), trained on demonstrations.
     Sl,

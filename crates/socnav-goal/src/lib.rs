@@ -48,6 +48,7 @@ pub mod raycast;
 pub mod recording;
 pub mod reward;
 pub mod ros_map;
+mod sensor_presets;
 pub mod sensors;
 pub mod world;
 
@@ -65,6 +66,7 @@ pub use map::{GoalMap, MapFile};
 pub use recording::{ExpertRecording, Recorded, demo_header, expert_source, record_expert};
 pub use reward::RewardParams;
 pub use ros_map::{Pgm, RosMap};
+pub use sensor_presets::{LayoutPreset, UnknownLayout};
 pub use sensors::{SensorLayout, SensorProfile};
 pub use world::{Collider, GoalOutcome, GoalWorld, Observation, StepInfo};
 

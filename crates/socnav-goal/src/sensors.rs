@@ -132,15 +132,11 @@ impl SensorLayout {
     pub const PRESET_NAMES: [&'static str; 5] = ["front3", "around6", "fan6", "fan12", "ring12"];
 
     /// A named preset: `front3`, `around6`, `fan6`, `fan12` or `ring12`.
+    /// ([`LayoutPreset`](crate::LayoutPreset) by name).
     pub fn preset(name: &str) -> Option<Self> {
-        match name {
-            "front3" => Some(Self::front3()),
-            "around6" => Some(Self::around6()),
-            "fan6" => Some(Self::fan6()),
-            "fan12" => Some(Self::fan12()),
-            "ring12" => Some(Self::ring12()),
-            _ => None,
-        }
+        name.parse::<crate::LayoutPreset>()
+            .ok()
+            .map(crate::LayoutPreset::layout)
     }
 
     /// Checks the layout: 1..=64 finite angles, range in (0, 100], goal_cone in [0, pi].
