@@ -1,12 +1,11 @@
 //! Command-line definitions (clap). Raw arguments only; `commands::*` turn them into
 //! validated configurations.
 
-use crate::named_arg::named;
 use clap::{Args, Parser, Subcommand};
-use socnav_learn::reward_config::RewardKind;
 use socnav_learn::robot_policies::RobotPolicyKind;
-use socnav_learn::{LookaheadOrder, NetKind};
-use socnav_sim::{Phase, ScenarioKind};
+use socnav_learn::{LookaheadOrder, NetKind, TrainOverrides};
+use socnav_sim::names::value_parser as named;
+use socnav_sim::{EnvSelection, Phase};
 use std::path::PathBuf;
 
 /// socnav: socially aware robot navigation — a CrowdNav-compatible crowd simulator,
@@ -327,9 +326,9 @@ pub struct ReportArgs {
 /// `socnav train`.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
-    /// Value network to train (overrides `policy` in the train config).
-    #[arg(long, value_parser = named::<NetKind>())]
-    pub policy: Option<NetKind>,
+    /// Values over the train config (`socnav_learn::TrainOverrides`).
+    #[command(flatten)]
+    pub overrides: TrainOverrides,
     /// Output directory (refused if it exists and is not empty, unless --resume or --force).
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,
@@ -339,24 +338,9 @@ pub struct TrainArgs {
     /// Use the few-minute schedule (configs/train/quick.toml) instead of CrowdNav's.
     #[arg(long, conflicts_with = "config")]
     pub quick: bool,
-    /// Seed of initialisation and batch sampling (overrides the train config).
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Training reward (overrides `[reward] source`): CrowdNav's scalar, a weighted sum of
-    /// the reward vector (--weights), or the learned predictor fitted to --order
-    /// (`--policy sarl --reward predictor` trains SARL_f).
-    #[arg(long, value_parser = named::<RewardKind>())]
-    pub reward: Option<RewardKind>,
-    /// Objective order for the predictor, highest priority first, e.g.
-    /// `collision,discomfort,goal` (overrides `[reward] order`).
-    #[arg(long, value_name = "LIST")]
-    pub order: Option<String>,
-    /// Weights for `--reward weighted`, e.g. `collision=1,discomfort=2,goal=1`.
-    #[arg(long, value_name = "TERMS")]
-    pub weights: Option<String>,
     /// Environment.
     #[command(flatten)]
-    pub env: EnvArgs,
+    pub env: EnvSelection,
     /// Continue the run in DIR from its last checkpoint (same final weights as an
     /// uninterrupted run).
     #[arg(long, conflicts_with = "force")]
@@ -384,28 +368,6 @@ pub struct TrainArgs {
     pub force: bool,
 }
 
-/// Environment selection shared by several commands.
-#[derive(Debug, Args, Clone)]
-pub struct EnvArgs {
-    /// Environment config (TOML). Without it, CrowdNav's defaults are used
-    /// (see `socnav config show`). The flags below override the file.
-    #[arg(long = "env-config", value_name = "FILE")]
-    pub env_config: Option<PathBuf>,
-    /// Number of humans (overrides sim.human_num).
-    #[arg(long)]
-    pub humans: Option<u32>,
-    /// Scenario of the evaluated phase (overrides sim.test_sim, or sim.train_val_sim for
-    /// train/val).
-    #[arg(long, value_parser = named::<ScenarioKind>())]
-    pub scenario: Option<ScenarioKind>,
-    /// Make the robot visible to humans (overrides robot.visible).
-    #[arg(long)]
-    pub visible_robot: bool,
-    /// Randomise human v_pref and radius (overrides env.randomize_attributes).
-    #[arg(long)]
-    pub randomize_attributes: bool,
-}
-
 /// `socnav eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
@@ -415,7 +377,7 @@ pub struct EvalArgs {
     pub policy: RobotPolicyKind,
     /// Environment.
     #[command(flatten)]
-    pub env: EnvArgs,
+    pub env: EnvSelection,
     /// Case set: train (seeds from 2000), val (seeds 0..val_size) or test (seeds
     /// 1000..1000+test_size, CrowdNav's benchmark).
     #[arg(long, value_parser = named::<Phase>(), default_value = "test")]
@@ -563,7 +525,7 @@ pub enum ConfigCommand {
     Show {
         /// Environment.
         #[command(flatten)]
-        env: EnvArgs,
+        env: EnvSelection,
     },
     /// Validate configuration files (environment or training configs, told apart by their
     /// keys); prints each file's first error.

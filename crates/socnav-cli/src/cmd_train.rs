@@ -6,31 +6,9 @@ use crate::env_args;
 use crate::train_bar::TrainBar;
 use anyhow::{Context, Result, bail};
 use socnav_learn::train_config::TrainConfigError;
-use socnav_learn::{TrainConfig, TrainOverrides, TrainRun};
+use socnav_learn::{NewRunError, NewRunSettings, TrainRun};
 use socnav_sim::Phase;
 use std::path::Path;
-
-/// The flags `--resume` would ignore: a resumed run trains on its own `config.toml` and
-/// `env.toml`, so any of these given with it is refused rather than silently dropped.
-fn flags_ignored_by_resume(args: &TrainArgs) -> Vec<&'static str> {
-    let set = [
-        ("--config", args.config.is_some()),
-        ("--quick", args.quick),
-        ("--policy", args.policy.is_some()),
-        ("--seed", args.seed.is_some()),
-        ("--reward", args.reward.is_some()),
-        ("--order", args.order.is_some()),
-        ("--weights", args.weights.is_some()),
-        ("--env-config", args.env.env_config.is_some()),
-        ("--humans", args.env.humans.is_some()),
-        ("--scenario", args.env.scenario.is_some()),
-        ("--visible-robot", args.env.visible_robot),
-        ("--randomize-attributes", args.env.randomize_attributes),
-    ];
-    set.into_iter()
-        .filter_map(|(flag, given)| given.then_some(flag))
-        .collect()
-}
 
 /// The library's refusal of an unused `--weights` / `--order` in the words of the flags.
 fn reward_flag_error(e: TrainConfigError) -> anyhow::Error {
@@ -56,35 +34,26 @@ fn reward_flag_error(e: TrainConfigError) -> anyhow::Error {
 
 /// Runs `socnav train`.
 pub fn run(args: TrainArgs) -> Result<()> {
+    let settings = NewRunSettings {
+        config: args.config.clone(),
+        quick: args.quick,
+        overrides: args.overrides.clone(),
+        env_config: args.env.env_config.is_some(),
+        env_overrides: args.env.overrides_given(),
+        force: args.force,
+    };
+    let dir = &args.output;
     if args.resume {
-        let ignored = flags_ignored_by_resume(&args);
-        if !ignored.is_empty() {
+        if let Err(e) = settings.check_resume() {
+            let flags: Vec<String> = e.ignored.iter().map(|s| flag(s.name())).collect();
             bail!(
                 "--resume continues the run with its own config.toml and env.toml, so {} would \
                  be ignored: drop {}, or start a new run in another --output (only --extend-to \
                  changes a resumed run)",
-                ignored.join(", "),
-                if ignored.len() == 1 { "it" } else { "them" }
+                flags.join(", "),
+                if flags.len() == 1 { "it" } else { "them" }
             );
         }
-    }
-    let mut config = match (&args.config, args.quick) {
-        (Some(path), _) => TrainConfig::load(path).context("loading --config")?,
-        (None, true) => TrainConfig::quick(),
-        (None, false) => TrainConfig::default(),
-    };
-    TrainOverrides {
-        policy: args.policy,
-        seed: args.seed,
-        reward: args.reward,
-        order: args.order.clone(),
-        weights: args.weights.clone(),
-    }
-    .apply(&mut config)
-    .map_err(reward_flag_error)?;
-    let env = env_args::resolve(&args.env, Phase::Train)?;
-    let dir = &args.output;
-    if args.resume {
         if args.from_model {
             return resume_from_model(&args);
         }
@@ -95,7 +64,18 @@ pub fn run(args: TrainArgs) -> Result<()> {
             })?;
         return train(run, true);
     }
+    let config = settings.train_config().map_err(|e| match e {
+        NewRunError::Load(e) => anyhow::Error::new(e).context("loading --config"),
+        NewRunError::Overrides(e) => reward_flag_error(e),
+        e => e.into(),
+    })?;
+    let env = env_args::resolve(&args.env, Phase::Train)?;
     train(TrainRun::start(dir, config, env, args.force)?, false)
+}
+
+/// The flag of a setting's snake_case name (`env_config` -> `--env-config`).
+fn flag(name: &str) -> String {
+    format!("--{}", name.replace('_', "-"))
 }
 
 /// The run in `dir` from its own configs ([`TrainRun::existing`]), `--extend-to` naming

@@ -22,7 +22,6 @@ mod cmd_train;
 mod cmd_view;
 mod env_args;
 mod goal_common;
-mod named_arg;
 mod progress;
 mod train_bar;
 

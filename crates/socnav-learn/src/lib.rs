@@ -45,6 +45,7 @@ mod train_config_error;
 pub mod train_error;
 pub mod train_events;
 pub mod train_log;
+mod train_request;
 mod train_run;
 mod train_stages;
 mod train_stages_checkpoint;
@@ -58,6 +59,7 @@ pub use network::{NetKind, SarlSizes, ValueNetwork};
 pub use reward_source::{CrowdNavReward, RewardSource, WeightedSum};
 pub use state::{StateBatch, StateEncoding};
 pub use train_config::{TrainConfig, TrainOverrides};
+pub use train_request::{NewRunError, NewRunSetting, NewRunSettings, ResumeConflict};
 pub use trainer::{
     ControlFlow, Silent, TrainError, TrainEvent, TrainObserver, TrainRow, TrainRun, TrainStage,
     TrainSummary,

@@ -10,19 +10,28 @@ use std::path::Path;
 pub use crate::train_config_error::TrainConfigError;
 
 /// What a front end may change of a loaded [`TrainConfig`] (the `socnav train` flags, a
-/// Python keyword, a Ray trial's parameters); `None` keeps the file's value.
+/// Python keyword, a Ray trial's parameters); `None` keeps the file's value. With the
+/// `clap` feature, the flags of `socnav train` (the docs are their help).
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct TrainOverrides {
-    /// The value network.
+    /// Value network to train (overrides `policy` in the train config).
+    #[cfg_attr(feature = "clap", arg(long, value_parser = socnav_sim::names::value_parser::<NetKind>()))]
     pub policy: Option<NetKind>,
-    /// The seed.
+    /// Seed of initialisation and batch sampling (overrides the train config).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub seed: Option<u64>,
-    /// The reward source.
+    /// Training reward (overrides `[reward] source`): CrowdNav's scalar, a weighted sum of
+    /// the reward vector (--weights), or the learned predictor fitted to --order
+    /// (`--policy sarl --reward predictor` trains SARL_f).
+    #[cfg_attr(feature = "clap", arg(long, value_parser = socnav_sim::names::value_parser::<crate::reward_config::RewardKind>()))]
     pub reward: Option<crate::reward_config::RewardKind>,
-    /// The objective order, comma-separated (`collision,discomfort,goal`); replaces the
-    /// order and clears its tolerances.
+    /// Objective order for the predictor, highest priority first, e.g.
+    /// `collision,discomfort,goal` (overrides `[reward] order`; clears its tolerances).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "LIST"))]
     pub order: Option<String>,
-    /// The weighted-sum weights (`collision=1,discomfort=2,goal=1`).
+    /// Weights for `--reward weighted`, e.g. `collision=1,discomfort=2,goal=1`.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "TERMS"))]
     pub weights: Option<String>,
 }
 

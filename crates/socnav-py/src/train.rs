@@ -11,7 +11,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use socnav_learn::reward_config::RewardKind;
 use socnav_learn::{
-    ControlFlow, NetKind, TrainConfig, TrainEvent, TrainObserver, TrainOverrides, TrainRun,
+    ControlFlow, NetKind, NewRunError, NewRunSettings, TrainEvent, TrainObserver,
+    TrainOverrides, TrainRun,
 };
 use std::path::PathBuf;
 
@@ -120,43 +121,10 @@ pub fn train<'py>(
     force: bool,
     callback: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let run = if resume {
-        let given = [
-            (policy.is_some(), "policy"),
-            (config.is_some(), "config"),
-            (quick, "quick"),
-            (seed.is_some(), "seed"),
-            (reward.is_some(), "reward"),
-            (order.is_some(), "order"),
-            (weights.is_some(), "weights"),
-            (env_config_file.is_some(), "env_config"),
-            (
-                env_overrides.is_some_and(|d| !d.is_empty()),
-                "environment keywords",
-            ),
-            (force, "force"),
-        ];
-        let ignored: Vec<&str> = given.iter().filter(|g| g.0).map(|g| g.1).collect();
-        if !ignored.is_empty() {
-            return Err(value_error(format!(
-                "resume: the run goes on with its own config.toml and env.toml, so {} would \
-                 be ignored: drop them",
-                ignored.join(", ")
-            )));
-        }
-        TrainRun::resumable(&output, None).map_err(value_error)?
-    } else {
-        if config.is_some() && quick {
-            return Err(value_error(
-                "quick: give either config or quick=True, not both",
-            ));
-        }
-        let mut train_config = match (&config, quick) {
-            (Some(path), _) => TrainConfig::load(path).map_err(value_error)?,
-            (None, true) => TrainConfig::quick(),
-            (None, false) => TrainConfig::default(),
-        };
-        TrainOverrides {
+    let settings = NewRunSettings {
+        config,
+        quick,
+        overrides: TrainOverrides {
             policy: policy.map(|p| named::<NetKind>("policy", p)).transpose()?,
             seed,
             reward: reward
@@ -164,9 +132,32 @@ pub fn train<'py>(
                 .transpose()?,
             order,
             weights,
+        },
+        env_config: env_config_file.is_some(),
+        env_overrides: if env_overrides.is_some_and(|d| !d.is_empty()) {
+            vec!["environment keywords"]
+        } else {
+            Vec::new()
+        },
+        force,
+    };
+    let run = if resume {
+        if let Err(e) = settings.check_resume() {
+            let names: Vec<&str> = e.ignored.iter().map(|s| s.name()).collect();
+            return Err(value_error(format!(
+                "resume: the run goes on with its own config.toml and env.toml, so {} would \
+                 be ignored: drop them",
+                names.join(", ")
+            )));
         }
-        .apply(&mut train_config)
-        .map_err(value_error)?;
+        TrainRun::resumable(&output, None).map_err(value_error)?
+    } else {
+        let train_config = settings.train_config().map_err(|e| match e {
+            NewRunError::ConfigAndQuick => {
+                value_error("quick: give either config or quick=True, not both")
+            }
+            NewRunError::Load(e) | NewRunError::Overrides(e) => value_error(e),
+        })?;
         let env = env_config(env_config_file, env_overrides)?;
         let non_empty =
             output.is_dir() && std::fs::read_dir(&output).is_ok_and(|mut d| d.next().is_some());

@@ -54,6 +54,17 @@ macro_rules! impl_from_name {
     };
 }
 
+/// With the `clap` feature, the value parser of a flag taking one of `T`'s names: clap
+/// lists them (in `--help` and in the error for a wrong one) and parses them with `T`'s
+/// own `FromStr`, so a command line accepts exactly the spellings the config files use.
+#[cfg(feature = "clap")]
+pub fn value_parser<T: Named + Clone + Send + Sync>()
+-> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(T::all().iter().map(|v| PossibleValue::new(v.name_of())))
+        .try_map(|s| s.parse::<T>())
+}
+
 #[cfg(test)]
 mod tests {
     use crate::{HumanPolicyKind, Kinematics, Phase, ScenarioKind};
