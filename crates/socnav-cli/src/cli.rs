@@ -2,8 +2,8 @@
 //! validated configurations.
 
 use clap::{Args, Parser, Subcommand};
-use socnav_learn::robot_policies::RobotPolicyKind;
-use socnav_learn::{LookaheadOrder, NetKind, TrainOverrides};
+use socnav_learn::robot_policies::RobotPolicySpec;
+use socnav_learn::{NetKind, TrainOverrides};
 use socnav_sim::names::value_parser as named;
 use socnav_sim::{EnvSelection, Phase};
 use std::path::PathBuf;
@@ -117,7 +117,7 @@ pub enum ExperimentCommand {
     ///   socnav experiment sarl-f --config configs/train/sarl-f-short.toml --output runs/sarl-f   a schedule that fits a few hours
     ///   socnav experiment sarl-f --quick --humans 5,10 --test-episodes 100 --output /tmp/sarl-f
     #[command(verbatim_doc_comment)]
-    SarlF(SarlFArgs),
+    SarlF(socnav_experiment::SarlFRequest),
     /// The effect of the objective order (the slides' future work): SARL_f trained with
     /// every permutation of --objectives at one density, tabulated.
     ///
@@ -129,7 +129,7 @@ pub enum ExperimentCommand {
     /// --methods sarl_f --order A,B,C --output DIR/A-B-C` would, so orders can be trained
     /// in parallel processes that way; a last `experiment orders` call picks them all up.
     #[command(verbatim_doc_comment)]
-    Orders(OrdersArgs),
+    Orders(socnav_experiment::OrdersRequest),
     /// Supervised learning vs DQN for goal seeking (Khare et al. 2018, III.C): both
     /// controllers on the same maps and seeds, dynamic obstacles re-sampled per episode;
     /// results.json, episodes.csv, report.md, a bar chart with error bars, renders.
@@ -138,77 +138,6 @@ pub enum ExperimentCommand {
     ///   socnav experiment goal-seeking --episodes 1000 --with-expert --output runs/goal
     #[command(verbatim_doc_comment)]
     GoalSeeking(socnav_goal_learn::ExperimentRequest),
-}
-
-/// `socnav experiment sarl-f` (its help text is on [`ExperimentCommand::SarlF`]).
-#[derive(Debug, Args)]
-pub struct SarlFArgs {
-    /// Human counts to train and test at, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "5,10,15,20")]
-    pub humans: Vec<u32>,
-    /// RL episodes per training (default: the slides' 20,000; with --quick, 500; with
-    /// --config, the file's).
-    #[arg(long)]
-    pub episodes: Option<usize>,
-    /// Start from the few-minute schedule (CI, smoke runs).
-    #[arg(long, conflicts_with = "config")]
-    pub quick: bool,
-    /// Start from this training config (imitation, RL schedule, [reward.predictor],
-    /// batch_parts); policy, seed and reward source are set per training.
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
-    /// CrowdNav test cases per evaluation (>= 500 separates the methods; 100 gives
-    /// +/- 0.06 on a success rate near 0.9).
-    #[arg(long, default_value_t = 500)]
-    pub test_episodes: usize,
-    /// SARL_f's objective order, highest priority first.
-    #[arg(long, value_name = "LIST")]
-    pub order: Option<String>,
-    /// Methods to train in this call (e.g. `--methods sarl` trains the baselines first;
-    /// the evaluations and the report run once both are trained at every density).
-    #[arg(long, value_delimiter = ',', default_value = "sarl,sarl_f",
-          value_parser = ["sarl", "sarl_f"])]
-    pub methods: Vec<String>,
-    /// Seed of every training.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Output directory (train/, eval/, plots/, renders/, results.json, report.md).
-    #[arg(long, value_name = "DIR")]
-    pub output: PathBuf,
-}
-
-/// `socnav experiment orders` (its help text is on [`ExperimentCommand::Orders`]).
-#[derive(Debug, Args)]
-pub struct OrdersArgs {
-    /// Objectives to permute (1 to 4; 3 give 6 trainings, 4 give 24), comma-separated.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "collision,discomfort,goal"
-    )]
-    pub objectives: Vec<String>,
-    /// Human count.
-    #[arg(long, default_value_t = 5)]
-    pub humans: u32,
-    /// RL episodes per training (default 10,000; with --quick, 500; with --config, the
-    /// file's).
-    #[arg(long)]
-    pub episodes: Option<usize>,
-    /// Start from the few-minute schedule.
-    #[arg(long, conflicts_with = "config")]
-    pub quick: bool,
-    /// Start from this training config (see `experiment sarl-f --config`).
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
-    /// CrowdNav test cases per evaluation.
-    #[arg(long, default_value_t = 500)]
-    pub test_episodes: usize,
-    /// Seed of every training.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Output directory (one sub-directory per order, results.json, report.md).
-    #[arg(long, value_name = "DIR")]
-    pub output: PathBuf,
 }
 
 /// `socnav render` (its help text is on [`Command::Render`]).
@@ -371,10 +300,9 @@ pub struct TrainArgs {
 /// `socnav eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Robot policy: orca (CrowdNav's ORCA robot, see --safety-space), linear (straight to
-    /// the goal) or a value network from --model (cadrl, lstm_rl, sarl, lm_sarl).
-    #[arg(long, value_parser = named::<RobotPolicyKind>(), default_value = "orca")]
-    pub policy: RobotPolicyKind,
+    /// The robot.
+    #[command(flatten)]
+    pub robot: RobotPolicySpec,
     /// Environment.
     #[command(flatten)]
     pub env: EnvSelection,
@@ -393,35 +321,10 @@ pub struct EvalArgs {
     /// Clear a non-empty --output first.
     #[arg(long)]
     pub force: bool,
-    /// Weights of a learned policy (`model.safetensors` from `socnav train`, or a file in
-    /// `models/`).
-    #[arg(long, value_name = "FILE")]
-    pub model: Option<PathBuf>,
-    /// Reward model of a policy trained with `--reward predictor` (SARL_f):
-    /// `reward_model.safetensors` from its run. Its predicted reward replaces CrowdNav's in
-    /// the one-step look-ahead, as in training.
-    #[arg(long, value_name = "FILE", requires = "model")]
-    pub reward_model: Option<PathBuf>,
-    /// ORCA robot: extra radius in its solver, metres (CrowdNav tests with 0; its
-    /// imitation demonstrator uses 0.15).
-    #[arg(long, default_value_t = 0.0)]
-    pub safety_space: f64,
     /// Worker threads, 1..=1024 (results are identical for any count; at most one per
     /// episode is used). Default: all cores.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Discount of the discounted-reward metric, in (0, 1]. A learned policy's look-ahead
-    /// discounts with it too, so for a model it defaults to the gamma saved in the file
-    /// (CrowdNav's 0.9 for files that do not record one) and must equal it; for orca and
-    /// linear the default is 0.9.
-    #[arg(long)]
-    pub gamma: Option<f64>,
-    /// Order of the humans in a value network's look-ahead (only LSTM-RL depends on it):
-    /// `network` (default: by decreasing distance, as the LSTM-RL paper says and socnav
-    /// trains) or `crowdnav` (the simulator's order, what CrowdNav's code scores; use it to
-    /// evaluate LSTM-RL weights trained by CrowdNav as CrowdNav does).
-    #[arg(long, value_name = "ORDER", value_parser = named::<LookaheadOrder>())]
-    pub lookahead_order: Option<LookaheadOrder>,
     /// Render the first N episodes as GIFs into DIR/renders/ (case-K.gif).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub render: usize,

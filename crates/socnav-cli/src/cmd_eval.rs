@@ -4,41 +4,19 @@ use crate::cli::EvalArgs;
 use crate::env_args;
 use crate::progress::bar;
 use anyhow::{Context, Result, anyhow};
-use serde::Serialize;
-use socnav_eval::report::{table, write_json};
+use socnav_eval::report::table;
 use socnav_eval::{EvalRequest, EvalRequestError, Policies, Suite};
-use socnav_learn::robot_policies::{RobotPolicyError, RobotPolicySpec};
+use socnav_learn::robot_policies::RobotPolicyError;
 use socnav_records::OutputDirError;
 use socnav_sim::EnvConfig;
 use std::time::Instant;
-
-/// The record of how a result directory was made.
-#[derive(Serialize)]
-struct RunInfo<'a> {
-    socnav_version: &'a str,
-    command: Vec<String>,
-    policy: &'a str,
-    phase: &'a str,
-    episodes: usize,
-    /// The discount of the discounted-reward metric and of a learned policy's look-ahead.
-    gamma: f64,
-    threads: usize,
-    wall_seconds: f64,
-}
 
 /// The evaluated policy (one per worker thread) with the discount of the discounted-reward
 /// metric, from the flags through [`RobotPolicySpec::policies`]; its field errors are
 /// worded with the flag names.
 fn policies(args: &EvalArgs, config: &EnvConfig) -> Result<Policies<'static>> {
-    let spec = RobotPolicySpec {
-        kind: args.policy,
-        model: args.model.clone(),
-        reward_model: args.reward_model.clone(),
-        gamma: args.gamma,
-        safety_space: args.safety_space,
-        lookahead_order: args.lookahead_order,
-    };
-    spec.policies_logging(config, args.log_action_values)
+    args.robot
+        .policies_logging(config, args.log_action_values)
         .map_err(|e| match e {
             RobotPolicyError::Field { field, message } => {
                 anyhow::anyhow!("--{}: {message}", field.replace('_', "-"))
@@ -137,18 +115,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
 
     let out = &args.output;
     ev.write(out)?;
-    let info = RunInfo {
-        socnav_version: env!("CARGO_PKG_VERSION"),
-        command: std::env::args().collect(),
-        policy: &ev.policy,
-        phase: phase.name(),
-        episodes: args.episodes,
-        gamma: ev.gamma,
-        threads: ev.threads,
-        wall_seconds: ev.wall_seconds,
-    };
-    let run_json = out.join(socnav_records::names::eval::RUN_JSON);
-    write_json(&run_json, &info).with_context(|| format!("writing {}", run_json.display()))?;
+    ev.write_run_info(out, &std::env::args().collect::<Vec<_>>())?;
     render_episodes(&args, &ev.logs)?;
     if args.render_html {
         let episodes: Vec<socnav_view::ViewerEpisode> = ev

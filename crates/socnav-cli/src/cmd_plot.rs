@@ -1,39 +1,14 @@
 //! `socnav plot train`, `socnav plot eval` and `socnav plot probes`: learning curves,
 //! evaluation bar charts and the reward-predictor monitor as PNG files.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use socnav_render::replay::write_atomic;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// The label of a run: the given one, else the directory's name.
+/// The runs' labels ([`socnav_render::run_labels`]), the error naming `--labels`.
 pub fn labels(dirs: &[PathBuf], given: &[String]) -> Result<Vec<String>> {
-    if !given.is_empty() && given.len() != dirs.len() {
-        bail!(
-            "--labels has {} entries for {} directories; give one label per directory",
-            given.len(),
-            dirs.len()
-        );
-    }
-    Ok(dirs
-        .iter()
-        .enumerate()
-        .map(|(i, d)| {
-            given.get(i).cloned().unwrap_or_else(|| {
-                let d = if d.ends_with(socnav_records::names::run::TRAIN_CSV)
-                    || d.ends_with(socnav_records::names::eval::METRICS_JSON)
-                {
-                    d.parent().unwrap_or(d)
-                } else {
-                    d.as_path()
-                };
-                d.file_name().map_or_else(
-                    || d.display().to_string(),
-                    |n| n.to_string_lossy().into_owned(),
-                )
-            })
-        })
-        .collect())
+    socnav_render::run_labels(dirs, given).context("--labels")
 }
 
 fn csv_of(dir: &Path) -> PathBuf {
@@ -106,24 +81,4 @@ pub fn probes(dir: &Path, output: Option<PathBuf>) -> Result<()> {
     write_atomic(&out, &canvas.png()).with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {} ({} fits)", out.display(), fits.len());
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn labels_default_to_directory_names_and_must_match_in_count() {
-        let dirs = vec![
-            PathBuf::from("runs/sarl"),
-            PathBuf::from("runs/cadrl/train.csv"),
-        ];
-        assert_eq!(labels(&dirs, &[]).unwrap(), vec!["sarl", "cadrl"]);
-        assert_eq!(
-            labels(&dirs, &["A".into(), "B".into()]).unwrap(),
-            vec!["A", "B"]
-        );
-        let e = labels(&dirs, &["A".into()]).unwrap_err().to_string();
-        assert!(e.contains("one label per directory"), "{e}");
-    }
 }

@@ -118,27 +118,8 @@ fn resume_from_model(args: &TrainArgs) -> Result<()> {
 /// Trains `run` with a progress bar and prints the summary.
 pub fn train(run: TrainRun, resume: bool) -> Result<()> {
     let mut bar = TrainBar::new();
-    eprintln!(
-        "training {} into {} ({} IL episodes, {} RL episodes, seed {})",
-        run.config.policy.name(),
-        run.dir.display(),
-        run.config.imitation.episodes,
-        run.config.rl.episodes,
-        run.config.seed
-    );
+    TrainBar::started(&run);
     let summary = run.run(resume, &mut bar)?;
-    bar.pb.finish_and_clear();
-    if let Some(m) = &summary.test {
-        println!(
-            "{}",
-            socnav_eval::report::table(&format!("{} | TEST", run.config.policy.name()), m)
-        );
-    }
-    println!(
-        "wrote {}/model.safetensors ({:.1} min, {} env steps)",
-        run.dir.display(),
-        summary.wall_seconds / 60.0,
-        summary.env_steps
-    );
+    bar.finished(&run, &summary);
     Ok(())
 }

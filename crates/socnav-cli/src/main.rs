@@ -8,7 +8,6 @@ mod cmd_check;
 mod cmd_config;
 mod cmd_eval;
 mod cmd_experiment;
-mod cmd_experiment_orders;
 mod cmd_goal;
 mod cmd_goal_args;
 mod cmd_goal_bridge;
@@ -74,7 +73,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             cmd_experiment::sarl_f(args, &invocation())?
         }
         Command::Experiment(ExperimentCommand::Orders(args)) => {
-            cmd_experiment_orders::orders(args, &invocation())?
+            cmd_experiment::orders(args, &invocation())?
         }
         Command::Report(args) => cmd_report::run(args)?,
         Command::Experiment(ExperimentCommand::GoalSeeking(args)) => {

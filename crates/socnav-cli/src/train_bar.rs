@@ -1,9 +1,11 @@
 //! [`TrainBar`], the progress bar of a training (`socnav train`, and each training of
-//! `socnav experiment`), drawn from the trainer's events.
+//! `socnav experiment`, whose stage lines it prints as its [`ExperimentObserver`]), drawn
+//! from the trainer's events.
 
 use indicatif::{ProgressBar, ProgressStyle};
+use socnav_experiment::{Event, ExperimentObserver};
 use socnav_learn::train_log::Stage as RowStage;
-use socnav_learn::{TrainObserver, TrainRow};
+use socnav_learn::{TrainObserver, TrainRow, TrainRun, TrainSummary};
 use std::collections::VecDeque;
 
 /// The training progress bar: stage, position, recent success and collision rates over
@@ -72,6 +74,68 @@ impl TrainBar {
         Self {
             pb,
             recent: VecDeque::new(),
+        }
+    }
+
+    /// A bar that draws nothing until the first training starts (an experiment's).
+    pub fn hidden() -> Self {
+        let bar = Self::new();
+        bar.pb
+            .set_draw_target(indicatif::ProgressDrawTarget::hidden());
+        bar
+    }
+
+    /// Prints what `run` trains.
+    pub fn started(run: &TrainRun) {
+        eprintln!(
+            "training {} into {} ({} IL episodes, {} RL episodes, seed {})",
+            run.config.policy.name(),
+            run.dir.display(),
+            run.config.imitation.episodes,
+            run.config.rl.episodes,
+            run.config.seed
+        );
+    }
+
+    /// Clears the bar and prints the run's test table and where its model is.
+    pub fn finished(&self, run: &TrainRun, summary: &TrainSummary) {
+        self.pb.finish_and_clear();
+        if let Some(m) = &summary.test {
+            let title = format!("{} | TEST", run.config.policy.name());
+            println!("{}", socnav_eval::report::table(&title, m));
+        }
+        println!(
+            "wrote {}/model.safetensors ({:.1} min, {} env steps)",
+            run.dir.display(),
+            summary.wall_seconds / 60.0,
+            summary.env_steps
+        );
+    }
+}
+
+impl ExperimentObserver for TrainBar {
+    fn event(&mut self, event: &Event<'_>) {
+        match event {
+            Event::TrainingReused {
+                method,
+                humans,
+                dir,
+            } => eprintln!("{method} at {humans} humans: trained ({})", dir.display()),
+            Event::TrainingStarted { run, .. } => {
+                *self = TrainBar::new();
+                Self::started(run);
+            }
+            Event::TrainingFinished { run, summary } => self.finished(run, summary),
+            Event::EvaluationStarted {
+                method,
+                train_humans,
+                test_humans,
+                episodes,
+            } => eprintln!(
+                "evaluating {method} (trained at {train_humans}) at {test_humans} humans on \
+                 {episodes} test cases"
+            ),
+            Event::EvaluationFinished { .. } => {}
         }
     }
 }

@@ -16,6 +16,7 @@ mod evaluation;
 pub mod metrics;
 pub mod report;
 pub mod request;
+mod run_info;
 pub mod speed;
 pub mod stats;
 pub mod suite;
@@ -26,4 +27,5 @@ pub use evaluation::{
 };
 pub use metrics::{Metrics, aggregate};
 pub use request::{EvalRequest, EvalRequestError, MAX_THREADS};
+pub use run_info::RunInfo;
 pub use suite::{Suite, SuiteError, run_suite};

@@ -96,6 +96,28 @@ pub fn measure_sim(humans: u32, seconds: f64) -> Result<SimRow, SpeedError> {
     })
 }
 
+/// The rows as `socnav bench sim` prints them: a table with each crowd size's ratio to
+/// [`CROWDNAV_STEPS_PER_SECOND`] where CrowdNav was measured, and what was measured.
+pub fn sim_table(rows: &[SimRow]) -> String {
+    let mut s = format!(
+        "{:>6}  {:>14}  {:>12}  {:>10}  {:>18}\n",
+        "humans", "steps/s", "episodes/s", "steps/ep", "vs CrowdNav"
+    );
+    for r in rows {
+        let reference = CROWDNAV_STEPS_PER_SECOND
+            .iter()
+            .find(|(h, _)| *h == r.humans);
+        let ratio = reference.map_or("-".to_string(), |(_, c)| {
+            format!("{:.0}x ({c:.0}/s)", r.steps_per_second / c)
+        });
+        s += &format!(
+            "{:>6}  {:>14.0}  {:>12.0}  {:>10.1}  {:>18}\n",
+            r.humans, r.steps_per_second, r.episodes_per_second, r.mean_steps, ratio
+        );
+    }
+    s + "one thread, ORCA robot, CrowdNav test cases, reset included; CrowdNav figures measured on this machine kind\n"
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -108,5 +130,21 @@ mod tests {
         for bad in [0.0, -1.0, f64::NAN] {
             assert!(matches!(measure_sim(5, bad), Err(SpeedError::Seconds(_))));
         }
+    }
+
+    #[test]
+    fn the_table_compares_with_crowdnav_where_it_was_measured() {
+        let row = |humans| SimRow {
+            humans,
+            steps_per_second: 37_000.0,
+            episodes_per_second: 1000.0,
+            mean_steps: 37.0,
+            episodes: 10,
+        };
+        let t = sim_table(&[row(5), row(7)]);
+        let lines: Vec<&str> = t.lines().collect();
+        assert_eq!(lines.len(), 4, "{t}");
+        assert!(lines[1].ends_with("10x (3700/s)"), "{t}");
+        assert!(lines[2].ends_with(" -"), "{t}");
     }
 }

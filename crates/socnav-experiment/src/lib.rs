@@ -47,6 +47,7 @@ mod orders_plan;
 mod orders_report;
 mod outcome;
 mod plan;
+mod requests;
 mod reuse;
 mod sarl_f;
 mod sarl_f_figures;
@@ -62,6 +63,7 @@ pub use outcome::{Outcome, Report};
 pub use plan::{
     Method, ORDERS_DEFAULT_EPISODES, SARL_F_DEFAULT_EPISODES, SarlFPlan, Schedule, parse_order,
 };
+pub use requests::{OrdersRequest, SarlFRequest};
 pub use reuse::{check_same_settings, trained};
 pub use sarl_f::run_sarl_f;
 pub use sarl_f_report::MatrixCell;

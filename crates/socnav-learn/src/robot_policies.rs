@@ -80,22 +80,42 @@ impl From<NetKind> for RobotPolicyKind {
     }
 }
 
-/// An evaluated robot, as a front end gives it.
+/// An evaluated robot, as a front end gives it. With the `clap` feature, the robot flags
+/// of `socnav eval` (the docs are their help).
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct RobotPolicySpec {
-    /// Which robot.
+    /// Robot policy: orca (CrowdNav's ORCA robot, see --safety-space), linear (straight to
+    /// the goal) or a value network from --model (cadrl, lstm_rl, sarl, lm_sarl).
+    #[cfg_attr(feature = "clap", arg(long = "policy", id = "policy", default_value = "orca",
+        value_parser = socnav_sim::names::value_parser::<RobotPolicyKind>()))]
     pub kind: RobotPolicyKind,
-    /// A learned robot's model file (required for them, refused for the scripted ones).
+    /// Weights of a learned policy (`model.safetensors` from `socnav train`, or a file in
+    /// `models/`); required for them, refused for the scripted ones.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "FILE"))]
     pub model: Option<PathBuf>,
-    /// A SARL_f model's reward model (see [`load_policy`]).
+    /// Reward model of a policy trained with `--reward predictor` (SARL_f):
+    /// `reward_model.safetensors` from its run. Its predicted reward replaces CrowdNav's in
+    /// the one-step look-ahead, as in training.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "FILE", requires = "model"))]
     pub reward_model: Option<PathBuf>,
-    /// The discount of the discounted-reward metric: for a learned model it may only
-    /// confirm its training gamma; `None` is that gamma, or [`CROWDNAV_GAMMA`].
-    pub gamma: Option<f64>,
-    /// The ORCA robot's safety space, metres (`0..=MAX_SAFETY_SPACE`; CrowdNav's 0).
+    /// ORCA robot: extra radius in its solver, metres, in [0, 10] (CrowdNav tests with 0;
+    /// its imitation demonstrator uses 0.15).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = 0.0))]
     pub safety_space: f64,
-    /// A learned robot's look-ahead order (default [`LookaheadOrder::Network`]); refused for
-    /// the scripted ones.
+    /// Discount of the discounted-reward metric, in (0, 1]. A learned policy's look-ahead
+    /// discounts with it too, so for a model it defaults to the gamma saved in the file
+    /// (CrowdNav's 0.9 for files that do not record one) and must equal it; for orca and
+    /// linear the default is 0.9.
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub gamma: Option<f64>,
+    /// Order of the humans in a value network's look-ahead (only LSTM-RL depends on it):
+    /// `network` (default: by decreasing distance, as the LSTM-RL paper says and socnav
+    /// trains) or `crowdnav` (the simulator's order, what CrowdNav's code scores; use it to
+    /// evaluate LSTM-RL weights trained by CrowdNav as CrowdNav does). Refused for the
+    /// scripted robots.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "ORDER",
+        value_parser = socnav_sim::names::value_parser::<LookaheadOrder>()))]
     pub lookahead_order: Option<LookaheadOrder>,
 }
 

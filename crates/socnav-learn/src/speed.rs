@@ -68,6 +68,39 @@ pub struct PolicyBench {
     pub full_schedule_estimate: Vec<ScheduleEstimate>,
 }
 
+impl PolicyBench {
+    /// The measurements as `socnav bench policy` prints them (`repeats`: the median's
+    /// sample count), with CrowdNav's figures on the same machine kind last.
+    pub fn table(&self, repeats: usize) -> String {
+        let mut s = format!(
+            "action selection (81 one-step look-aheads in one batch), one thread, median of {repeats}:\n"
+        );
+        for r in &self.act_ms {
+            let name = if r.reward == "predictor" {
+                format!("{}+f", r.policy)
+            } else {
+                r.policy.to_string()
+            };
+            s += &format!(
+                "  {:<10} {:>3} humans  {:>8.3} ms  ({:.0} GFLOP/s)\n",
+                name, r.humans, r.ms, r.gflops
+            );
+        }
+        s += "one training batch (forward + backward + SGD step), B = 100, 5 humans:\n";
+        for r in &self.train_batch_ms {
+            s += &format!(
+                "  {:<8} {} thread(s) {:>8.3} ms\n",
+                r.policy, r.threads, r.ms
+            );
+        }
+        s += "CrowdNav's full default schedule, extrapolated from these medians (~30 steps per episode):\n";
+        for e in &self.full_schedule_estimate {
+            s += &format!("  {:<8} {:>6.1} min\n", e.policy, e.minutes);
+        }
+        s + "CrowdNav on this machine kind: SARL action selection ~79 ms (5 humans), a SARL batch ~5 ms\n"
+    }
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -218,5 +251,9 @@ mod tests {
         assert_eq!(b.train_batch_ms.len(), 4, "two networks x (1, 2 threads)");
         assert_eq!(b.full_schedule_estimate.len(), 2);
         assert!(b.act_ms.iter().all(|r| r.ms > 0.0 && r.gflops > 0.0));
+        let t = b.table(1);
+        assert!(t.starts_with("action selection (81 one-step"), "{t}");
+        assert!(t.contains("  sarl+f       2 humans"), "{t}");
+        assert_eq!(t.lines().count(), 4 + 4 + 4 + 2, "{t}");
     }
 }

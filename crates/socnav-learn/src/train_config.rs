@@ -257,6 +257,27 @@ impl TrainConfig {
         Ok(c)
     }
 
+    /// Top-level keys only a training config has (`configs/train/*.toml`); a file with
+    /// none of them is an environment config (`configs/*.toml`).
+    pub const OWN_KEYS: [&'static str; 6] = [
+        "policy",
+        "imitation",
+        "rl",
+        "batch_size",
+        "batch_parts",
+        "gamma",
+    ];
+
+    /// Whether `path` reads as a training config rather than an environment config: a
+    /// TOML table with one of [`TrainConfig::OWN_KEYS`] (a file that cannot be read or
+    /// parsed does not).
+    pub fn is_train_config_file(path: &Path) -> bool {
+        socnav_sim::read_config_text(path)
+            .ok()
+            .and_then(|t| t.parse::<toml::Table>().ok())
+            .is_some_and(|t| Self::OWN_KEYS.iter().any(|k| t.contains_key(*k)))
+    }
+
     /// Reads, parses and validates a file.
     pub fn load(path: &Path) -> Result<Self, TrainConfigError> {
         let text = socnav_sim::read_config_text(path).map_err(|e| match e {
@@ -441,6 +462,27 @@ mod tests {
         ] {
             let err = TrainConfig::from_toml_str(text).unwrap_err().to_string();
             assert!(err.contains(field), "{text}: {err}");
+        }
+    }
+
+    #[test]
+    fn training_configs_are_told_from_environment_configs_by_their_keys() {
+        let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        for train in [
+            "train/quick.toml",
+            "train/crowdnav.toml",
+            "train/sarl-f.toml",
+        ] {
+            assert!(
+                TrainConfig::is_train_config_file(&configs.join(train)),
+                "{train}"
+            );
+        }
+        for env in ["crowdnav.toml", "unicycle.toml", "train/missing.toml"] {
+            assert!(
+                !TrainConfig::is_train_config_file(&configs.join(env)),
+                "{env}"
+            );
         }
     }
 }

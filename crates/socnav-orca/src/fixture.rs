@@ -23,6 +23,7 @@ use crate::simulator::Simulator;
 use crate::vector::Vector2;
 
 mod replay;
+mod report_table;
 
 pub use replay::{
     CaseReport, ReplayReport, ReplayTotals, RolloutReport, replay, replay_case, step_frame,
