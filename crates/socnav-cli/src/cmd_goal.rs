@@ -9,7 +9,7 @@ use crate::goal_common::{expert_params, load_map, policy_error};
 use crate::progress::bar;
 use anyhow::{Context, bail};
 use socnav_goal::{ExpertParams, ExpertRecording, GoalMap, GoalOutcome};
-use socnav_goal_learn::evaluate;
+use socnav_goal_learn::{evaluate, failure_line};
 
 /// `socnav demos`.
 pub fn demos(args: DemosArgs) -> anyhow::Result<()> {
@@ -92,38 +92,15 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     let pb = bar(a.episodes, "episodes");
     let (results, s) = evaluate(&map, a.seed, a.episodes, c.as_mut(), |_| pb.inc(1));
     pb.finish_and_clear();
-    for r in results
-        .iter()
-        .filter(|r| r.outcome != GoalOutcome::Reached)
-        .take(a.show_failures)
-    {
-        println!(
-            "seed {}: {:?} {:?} at ({:.2}, {:.2}), goal ({:.2}, {:.2}), {:.1} m travelled",
-            r.seed, r.outcome, r.collider, r.end[0], r.end[1], r.end[2], r.end[3], r.distance
-        );
+    let failures = results.iter().filter(|r| r.outcome != GoalOutcome::Reached);
+    for r in failures.take(a.show_failures) {
+        println!("{}", failure_line(r));
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&s)?);
-        return Ok(());
+    } else {
+        let (policy, map, n) = (a.policy, &map.name, s.episodes);
+        println!("{policy:?} on `{map}`, {n} episodes: {}", s.line());
     }
-    let pct = |r: f64, ci: [f64; 2]| {
-        format!(
-            "{:.1}% [{:.1}, {:.1}]",
-            100.0 * r,
-            100.0 * ci[0],
-            100.0 * ci[1]
-        )
-    };
-    println!(
-        "{:?} on `{}`, {} episodes: success {}, collision {}, timeout {} (95 % Wilson intervals), distance {:.2} +/- {:.2} m",
-        a.policy,
-        map.name,
-        s.episodes,
-        pct(s.success_rate, s.success_rate_ci),
-        pct(s.collision_rate, s.collision_rate_ci),
-        pct(s.timeout_rate, s.timeout_rate_ci),
-        s.distance_mean,
-        s.distance_std
-    );
     Ok(())
 }

@@ -71,22 +71,6 @@ pub struct DemosArgs {
     pub expert: ExpertOverrides,
 }
 
-/// `X,Y`: two finite numbers (spaces around them allowed), each within +-1e6.
-pub(crate) fn parse_xy(s: &str) -> Result<(f64, f64), String> {
-    let (x, y) = s
-        .split_once(',')
-        .ok_or_else(|| format!("{s:?}: expected X,Y, e.g. 5,0 or -1,2"))?;
-    let n = |t: &str| match t.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v.abs() <= socnav_goal::bridge::MAX_POSITION => Ok(v),
-        Ok(v) => Err(format!(
-            "{s:?}: {v} is out of range (allowed finite values within +-{})",
-            socnav_goal::bridge::MAX_POSITION
-        )),
-        Err(e) => Err(format!("{s:?}: {t:?} is not a number ({e}); expected X,Y")),
-    };
-    Ok((n(x)?, n(y)?))
-}
-
 /// `socnav goal ...`.
 #[derive(Debug, Subcommand)]
 #[allow(clippy::large_enum_variant)] // parsed once per process: size does not matter
@@ -220,7 +204,7 @@ pub struct GoalBridgeArgs {
     pub model: PathBuf,
     /// Goal position `X,Y` in the odometry frame, metres, finite within +-1e6 (otherwise
     /// the goal topic sets it), e.g. `--goal 5,0`, `--goal -1,2` or `--goal=-1.5,2`.
-    #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = parse_xy)]
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = socnav_goal::bridge_driver::parse_goal)]
     pub goal: Option<(f64, f64)>,
     /// Stop (publish zero velocity) within this distance of the goal, metres, in (0, 10].
     #[arg(long, default_value_t = 0.1, value_name = "M")]

@@ -11,9 +11,8 @@ use crate::progress::bar;
 use anyhow::{Context, bail};
 use indicatif::ProgressBar;
 use socnav_goal_learn::{
-    GoalRecipe, GoalTrainError, GoalTrainRequest, GoalTrainSummary, LearnError, PolicyKind,
-    RecipeError, RecipePolicy, RunFileError, TrainEvent, TrainInputs, TrainStage, train_goal,
-    train_recipe,
+    GoalRecipe, GoalTrainError, GoalTrainRequest, LearnError, PolicyKind, RecipeError,
+    RecipePolicy, RunFileError, TrainEvent, TrainInputs, TrainStage, train_goal, train_recipe,
 };
 
 /// `socnav goal train`.
@@ -24,33 +23,8 @@ pub(crate) fn train(a: GoalTrainArgs) -> anyhow::Result<()> {
     if let Some(b) = pb {
         b.finish_and_clear();
     }
-    let summary = result.map_err(train_error)?;
-    match summary {
-        GoalTrainSummary::Sl(s) => println!(
-            "supervised regressor: {} train / {} test frames, test RMSE v {:.3} m/s, omega {:.3} rad/s (train {:.3} / {:.3}); {:.1} s; wrote {}",
-            s.train_frames,
-            s.test_frames,
-            s.rmse_v,
-            s.rmse_omega,
-            s.train_rmse.0,
-            s.train_rmse.1,
-            s.seconds,
-            a.output.display()
-        ),
-        GoalTrainSummary::Dqn(s) => {
-            if let Some(e) = &s.final_eval {
-                println!(
-                    "DQN: {} steps, {} episodes in {:.0} s ({:.0} steps/s); last greedy evaluation: success {:.0}%, distance {:.2} m; wrote {}",
-                    s.steps,
-                    s.episodes,
-                    s.seconds,
-                    s.steps_per_second(),
-                    100.0 * e.success_rate,
-                    e.distance_mean,
-                    a.output.display()
-                );
-            }
-        }
+    if let Some(line) = result.map_err(train_error)?.line() {
+        println!("{line}; wrote {}", a.output.display());
     }
     Ok(())
 }

@@ -34,6 +34,27 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// The rates with their intervals and the distance as one line: `success 95.0% [90.1,
+    /// 97.6], collision ..., timeout ... (95 % Wilson intervals), distance 7.12 +/- 0.80 m`.
+    pub fn line(&self) -> String {
+        let pct = |r: f64, ci: [f64; 2]| {
+            format!(
+                "{:.1}% [{:.1}, {:.1}]",
+                100.0 * r,
+                100.0 * ci[0],
+                100.0 * ci[1]
+            )
+        };
+        format!(
+            "success {}, collision {}, timeout {} (95 % Wilson intervals), distance {:.2} +/- {:.2} m",
+            pct(self.success_rate, self.success_rate_ci),
+            pct(self.collision_rate, self.collision_rate_ci),
+            pct(self.timeout_rate, self.timeout_rate_ci),
+            self.distance_mean,
+            self.distance_std
+        )
+    }
+
     /// Summarises a set of episodes.
     pub fn of(results: &[EpisodeResult]) -> Self {
         let n = results.len().max(1) as f64;
@@ -74,6 +95,15 @@ impl Summary {
     }
 }
 
+/// One episode that did not reach the goal, as a line: seed, outcome, what was hit, where
+/// it ended, the goal and the distance travelled.
+pub fn failure_line(r: &EpisodeResult) -> String {
+    format!(
+        "seed {}: {:?} {:?} at ({:.2}, {:.2}), goal ({:.2}, {:.2}), {:.1} m travelled",
+        r.seed, r.outcome, r.collider, r.end[0], r.end[1], r.end[2], r.end[3], r.distance
+    )
+}
+
 /// Runs `episodes` episodes of `controller` on `map` from seed `first` (episode k on
 /// [`socnav_goal::episode_seed`]`(first, k)`); `before_each` is called before each one.
 pub fn evaluate(
@@ -108,5 +138,34 @@ mod tests {
         assert_eq!(s.success_rate, reached as f64 / 4.0);
         assert_eq!(s.success_rate_ci, socnav_eval::stats::wilson(reached, 4));
         assert!(s.success_rate_ci[0] <= s.success_rate && s.success_rate <= s.success_rate_ci[1]);
+    }
+
+    #[test]
+    fn the_lines_give_rates_intervals_and_where_a_failure_ended() {
+        let r = EpisodeResult {
+            seed: 7,
+            outcome: GoalOutcome::Collision,
+            distance: 2.5,
+            collision_free_distance: 2.5,
+            steps: 10,
+            straight_line: 4.0,
+            end: [1.0, 2.0, 3.0, 4.0],
+            collider: None,
+        };
+        assert_eq!(
+            failure_line(&r),
+            "seed 7: Collision None at (1.00, 2.00), goal (3.00, 4.00), 2.5 m travelled"
+        );
+        let s = Summary::of(&[r]);
+        assert_eq!(
+            s.line(),
+            format!(
+                "success 0.0% [0.0, {:.1}], collision 100.0% [{:.1}, 100.0], timeout 0.0% [0.0, \
+                 {:.1}] (95 % Wilson intervals), distance 0.00 +/- 0.00 m",
+                100.0 * s.success_rate_ci[1],
+                100.0 * s.collision_rate_ci[0],
+                100.0 * s.timeout_rate_ci[1]
+            )
+        );
     }
 }

@@ -161,6 +161,36 @@ pub enum GoalTrainSummary {
     Dqn(DqnRunSummary),
 }
 
+impl GoalTrainSummary {
+    /// The run as one line (frames and errors, or steps and the last evaluation); none for
+    /// a DQN run without an evaluation.
+    pub fn line(&self) -> Option<String> {
+        match self {
+            Self::Sl(s) => Some(format!(
+                "supervised regressor: {} train / {} test frames, test RMSE v {:.3} m/s, omega {:.3} rad/s (train {:.3} / {:.3}); {:.1} s",
+                s.train_frames,
+                s.test_frames,
+                s.rmse_v,
+                s.rmse_omega,
+                s.train_rmse.0,
+                s.train_rmse.1,
+                s.seconds
+            )),
+            Self::Dqn(s) => s.final_eval.as_ref().map(|e| {
+                format!(
+                    "DQN: {} steps, {} episodes in {:.0} s ({:.0} steps/s); last greedy evaluation: success {:.0}%, distance {:.2} m",
+                    s.steps,
+                    s.episodes,
+                    s.seconds,
+                    s.steps_per_second(),
+                    100.0 * e.success_rate,
+                    e.distance_mean
+                )
+            }),
+        }
+    }
+}
+
 /// The supervised regressor's run: its first member's frames and errors.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SlRunSummary {
@@ -197,5 +227,35 @@ impl DqnRunSummary {
     /// Environment steps per wall-clock second of training.
     pub fn steps_per_second(&self) -> f64 {
         self.steps as f64 / self.seconds.max(1e-9)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_summary_is_one_line_and_a_dqn_run_without_evaluation_none() {
+        let sl = GoalTrainSummary::Sl(SlRunSummary {
+            train_frames: 90,
+            test_frames: 10,
+            rmse_v: 0.1,
+            rmse_omega: 0.2,
+            train_rmse: (0.05, 0.15),
+            members: 1,
+            seconds: 1.5,
+        });
+        assert_eq!(
+            sl.line().unwrap(),
+            "supervised regressor: 90 train / 10 test frames, test RMSE v 0.100 m/s, omega \
+             0.200 rad/s (train 0.050 / 0.150); 1.5 s"
+        );
+        let dqn = DqnRunSummary {
+            steps: 100,
+            episodes: 3,
+            seconds: 2.0,
+            final_eval: None,
+        };
+        assert_eq!(GoalTrainSummary::Dqn(dqn).line(), None);
     }
 }

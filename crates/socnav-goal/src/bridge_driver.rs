@@ -4,13 +4,43 @@
 //! one [`Bridge`] per sensor layout the controller reads (an ensemble may mix them), all
 //! fed the same messages. [`crate::bridge_run`] runs the message loop.
 
-use crate::bridge::{Bridge, BridgeConfig, BridgeError, BridgeReply};
+use crate::bridge::{Bridge, BridgeConfig, BridgeError, BridgeReply, MAX_POSITION};
 use crate::controller::SensingController;
 use crate::diff_drive::DriveLimits;
 use crate::map::GoalMap;
 use crate::sensors::{SensorLayout, SensorProfile};
 use crate::world::Observation;
 use socnav_sim::Vec2;
+
+/// A goal position text that is not two finite numbers within [`MAX_POSITION`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{given:?}: {problem}")]
+pub struct GoalTextError {
+    /// The text given.
+    pub given: String,
+    /// What is wrong with it.
+    pub problem: String,
+}
+
+/// A goal position as text, `X,Y` (spaces around the numbers allowed): two finite numbers,
+/// each within [`MAX_POSITION`] (what [`DriverSettings::goal`] accepts).
+pub fn parse_goal(s: &str) -> Result<(f64, f64), GoalTextError> {
+    let error = |problem: String| GoalTextError {
+        given: s.to_string(),
+        problem,
+    };
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| error("expected X,Y, e.g. 5,0 or -1,2".to_string()))?;
+    let n = |t: &str| match t.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v.abs() <= MAX_POSITION => Ok(v),
+        Ok(v) => Err(error(format!(
+            "{v} is out of range (allowed finite values within +-{MAX_POSITION})"
+        ))),
+        Err(e) => Err(error(format!("{t:?} is not a number ({e}); expected X,Y"))),
+    };
+    Ok((n(x)?, n(y)?))
+}
 
 /// How the bridge drives: topics, conversion, goal and limits (the `socnav goal bridge`
 /// flags; [`Default`] is their defaults).

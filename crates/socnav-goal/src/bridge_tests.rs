@@ -128,3 +128,16 @@ fn twist_line_carries_v_and_omega() {
     assert_eq!(v["msg"]["linear"]["x"], 0.4);
     assert_eq!(v["msg"]["angular"]["z"], -1.5);
 }
+
+#[test]
+fn a_goal_text_is_two_finite_numbers_within_range() {
+    use crate::bridge_driver::parse_goal;
+    assert_eq!(parse_goal("5,0"), Ok((5.0, 0.0)));
+    assert_eq!(parse_goal(" -1.5 , 2"), Ok((-1.5, 2.0)));
+    let e = |s: &str| parse_goal(s).unwrap_err().to_string();
+    assert_eq!(e("5"), "\"5\": expected X,Y, e.g. 5,0 or -1,2");
+    assert!(e("a,b").contains("\"a\" is not a number"), "{}", e("a,b"));
+    assert!(e("1,2,3").contains("is not a number"), "{}", e("1,2,3"));
+    assert!(e("2e6,0").contains("out of range (allowed finite values within +-1000000)"));
+    assert!(e("inf,0").contains("out of range"));
+}
