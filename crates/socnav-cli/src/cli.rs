@@ -152,24 +152,9 @@ pub struct RenderArgs {
     /// Output file; the extension picks the format: .gif, .mp4, .png or .svg.
     #[arg(long, value_name = "FILE")]
     pub output: PathBuf,
-    /// Image width in pixels (the arena is square; header and footer add 64 px).
-    #[arg(long, default_value_t = 480)]
-    pub width: u32,
-    /// Playback speed relative to simulated time.
-    #[arg(long, default_value_t = 1.0)]
-    pub speed: f64,
-    /// Draw every N-th step (the last frame is always drawn).
-    #[arg(long, default_value_t = 1)]
-    pub stride: usize,
-    /// Seconds of fading trail behind each human (0: none).
-    #[arg(long, default_value_t = 2.0)]
-    pub trail: f64,
-    /// Do not colour humans by attention weight.
-    #[arg(long)]
-    pub no_attention: bool,
-    /// Frame to draw for PNG output (default: the last).
-    #[arg(long)]
-    pub frame: Option<usize>,
+    /// How the replay is timed and drawn.
+    #[command(flatten)]
+    pub options: socnav_render::ReplayOptions,
 }
 
 /// `socnav plot ...`.

@@ -3,7 +3,7 @@
 use crate::cli::EvalArgs;
 use crate::env_args;
 use crate::progress::bar;
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Result, anyhow};
 use socnav_eval::report::table;
 use socnav_eval::{EvalRequest, EvalRequestError, Policies, Suite};
 use socnav_learn::robot_policies::RobotPolicyError;
@@ -23,39 +23,6 @@ fn policies(args: &EvalArgs, config: &EnvConfig) -> Result<Policies<'static>> {
             }
             other => other.into(),
         })
-}
-
-/// `--render N` / `--render-failures`: GIFs of the first N episodes and of every episode
-/// that did not reach the goal, in `DIR/renders/case-K.gif`.
-fn render_episodes(args: &EvalArgs, logs: &[socnav_sim::EpisodeLog]) -> Result<()> {
-    let chosen: Vec<&socnav_sim::EpisodeLog> = logs
-        .iter()
-        .enumerate()
-        .filter(|(i, l)| {
-            *i < args.render
-                || (args.render_failures && !matches!(l.outcome, socnav_sim::Outcome::ReachGoal))
-        })
-        .map(|(_, l)| l)
-        .collect();
-    if chosen.is_empty() {
-        return Ok(());
-    }
-    let dir = args.output.join("renders");
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let opts = socnav_render::ReplayOptions::default();
-    let start = Instant::now();
-    for log in &chosen {
-        let path = dir.join(format!("case-{}.gif", log.case.case));
-        socnav_render::render_episode(log, &path, &opts)
-            .with_context(|| format!("rendering case {}", log.case.case))?;
-    }
-    eprintln!(
-        "rendered {} episode(s) to {} in {:.2} s",
-        chosen.len(),
-        dir.display(),
-        start.elapsed().as_secs_f64()
-    );
-    Ok(())
 }
 
 /// The library's refusal of a request in the words of the flags.
@@ -116,7 +83,16 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let out = &args.output;
     ev.write(out)?;
     ev.write_run_info(out, &std::env::args().collect::<Vec<_>>())?;
-    render_episodes(&args, &ev.logs)?;
+    let (renders, start) = (out.join("renders"), Instant::now());
+    let n =
+        socnav_render::render_evaluation(&ev.logs, &renders, args.render, args.render_failures)?;
+    if n > 0 {
+        let seconds = start.elapsed().as_secs_f64();
+        eprintln!(
+            "rendered {n} episode(s) to {} in {seconds:.2} s",
+            renders.display()
+        );
+    }
     if args.render_html {
         let episodes: Vec<socnav_view::ViewerEpisode> = ev
             .logs

@@ -202,42 +202,12 @@ pub struct GoalBridgeArgs {
     /// Model file.
     #[arg(long, value_name = "FILE")]
     pub model: PathBuf,
-    /// Goal position `X,Y` in the odometry frame, metres, finite within +-1e6 (otherwise
-    /// the goal topic sets it), e.g. `--goal 5,0`, `--goal -1,2` or `--goal=-1.5,2`.
-    #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = socnav_goal::bridge_driver::parse_goal)]
-    pub goal: Option<(f64, f64)>,
-    /// Stop (publish zero velocity) within this distance of the goal, metres, in (0, 10].
-    #[arg(long, default_value_t = 0.1, value_name = "M")]
-    pub goal_tolerance: f64,
-    /// sensor_msgs/LaserScan topic.
-    #[arg(long, default_value = "/scan")]
-    pub scan_topic: String,
-    /// One sensor_msgs/Range topic per sensor of the model's layout, in its order
-    /// (replaces the scan), e.g. /sonar/0,/sonar/1,/sonar/2.
-    #[arg(long, value_delimiter = ',', value_name = "TOPICS")]
-    pub range_topics: Vec<String>,
+    /// Topics, goal and limits.
+    #[command(flatten)]
+    pub driver: socnav_goal::DriverSettings,
     /// The Range values are raw AmigoBot sonar units (0..4820), mapped by its profile.
     #[arg(long)]
     pub amigobot_ranges: bool,
-    /// nav_msgs/Odometry topic.
-    #[arg(long, default_value = "/odom")]
-    pub odom_topic: String,
-    /// geometry_msgs/PoseStamped goal topic.
-    #[arg(long, default_value = "/goal_pose")]
-    pub goal_topic: String,
-    /// geometry_msgs/Twist command topic.
-    #[arg(long, default_value = "/cmd_vel")]
-    pub cmd_topic: String,
-    /// Distance from the robot's centre to its range sensors, metres, in [0, 5] (the
-    /// simulated sensors read from the rim of the 0.2 m robot: 0.2 for a centred lidar).
-    #[arg(long, default_value_t = 0.2, value_name = "M")]
-    pub sensor_offset: f64,
-    /// Largest forward speed sent, m/s, in (0, 10].
-    #[arg(long, default_value_t = 1.0, value_name = "M/S")]
-    pub v_max: f64,
-    /// Largest turn rate sent, rad/s, in (0, 20].
-    #[arg(long, default_value_t = 2.0, value_name = "RAD/S")]
-    pub omega_max: f64,
     /// Instead of stdin/stdout, drive a simulated robot on this map through the same
     /// messages (a 360-beam scan from its centre) and print each episode's outcome.
     #[arg(long, value_name = "MAP")]

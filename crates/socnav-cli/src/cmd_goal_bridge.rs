@@ -13,23 +13,6 @@ use crate::goal_common::{load_map, policy_error};
 use socnav_goal::bridge_run::{BridgeRunError, loopback_run, run};
 use socnav_goal::{BridgeDriver, DriverError, DriverSettings, SensorProfile};
 
-/// The flags as driver settings.
-fn settings(a: &GoalBridgeArgs) -> DriverSettings {
-    DriverSettings {
-        goal: a.goal,
-        goal_tolerance: a.goal_tolerance,
-        scan_topic: a.scan_topic.clone(),
-        range_topics: a.range_topics.clone(),
-        odom_topic: a.odom_topic.clone(),
-        goal_topic: a.goal_topic.clone(),
-        cmd_topic: a.cmd_topic.clone(),
-        sensor_offset: a.sensor_offset,
-        profile: a.amigobot_ranges.then_some(SensorProfile::AMIGOBOT),
-        v_max: a.v_max,
-        omega_max: a.omega_max,
-    }
-}
-
 /// A driver error in the words of the command line (naming the flags).
 fn driver_error(e: DriverError) -> anyhow::Error {
     match &e {
@@ -58,9 +41,13 @@ fn run_error(e: BridgeRunError) -> anyhow::Error {
 
 /// `socnav goal bridge`.
 pub fn bridge(a: GoalBridgeArgs) -> anyhow::Result<()> {
+    let settings = DriverSettings {
+        profile: a.amigobot_ranges.then_some(SensorProfile::AMIGOBOT),
+        ..a.driver.clone()
+    };
     let controller =
         socnav_goal_learn::sensing_controller(a.policy, &a.model).map_err(policy_error)?;
-    let mut d = BridgeDriver::new(controller, &settings(&a)).map_err(driver_error)?;
+    let mut d = BridgeDriver::new(controller, &settings).map_err(driver_error)?;
     let Some(path) = &a.loopback else {
         let (input, output) = (std::io::stdin().lock(), std::io::stdout().lock());
         let sent = run(&mut d, input, output, |why| eprintln!("{why}")).map_err(run_error)?;

@@ -2,34 +2,18 @@
 
 use crate::cli::RenderArgs;
 use anyhow::{Context, Result};
-use socnav_render::{FrameStyle, ReplayOptions, render_episode};
+use socnav_render::render_episode;
 use std::time::Instant;
-
-/// The replay options of the command's flags.
-pub fn options(args: &RenderArgs) -> ReplayOptions {
-    ReplayOptions {
-        style: FrameStyle {
-            width: args.width,
-            trail_seconds: args.trail,
-            attention: !args.no_attention,
-            numbers: true,
-        },
-        speed: args.speed,
-        stride: args.stride,
-        hold_seconds: 1.5,
-        frame: args.frame,
-    }
-}
 
 /// Runs `socnav render`.
 pub fn run(args: RenderArgs) -> Result<()> {
     let start = Instant::now();
-    let opts = options(&args);
+    let opts = &args.options;
     // Flags first: a bad --width should not wait for a large file to load.
     opts.check()?;
     socnav_render::replay::Format::of(&args.output)?;
     let log = socnav_render::episodes::load_case(&args.episodes, args.case)?;
-    render_episode(&log, &args.output, &opts)
+    render_episode(&log, &args.output, opts)
         .with_context(|| format!("rendering case {} to {}", args.case, args.output.display()))?;
     eprintln!(
         "wrote {} (case {}, {}, {} steps, {:.2} s)",

@@ -42,31 +42,50 @@ pub fn parse_goal(s: &str) -> Result<(f64, f64), GoalTextError> {
     Ok((n(x)?, n(y)?))
 }
 
-/// How the bridge drives: topics, conversion, goal and limits (the `socnav goal bridge`
-/// flags; [`Default`] is their defaults).
+/// How the bridge drives: topics, conversion, goal and limits ([`Default`] is the
+/// defaults). With the `clap` feature, the flags of `socnav goal bridge` (the docs are
+/// their help; the sensor profile is set by the command's own `--amigobot-ranges`).
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct DriverSettings {
-    /// Fixed goal in the odometry frame (None: the goal topic sets it).
+    /// Goal position `X,Y` in the odometry frame, metres, finite within +-1e6 (otherwise
+    /// the goal topic sets it), e.g. `--goal 5,0`, `--goal -1,2` or `--goal=-1.5,2`.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = parse_goal))]
     pub goal: Option<(f64, f64)>,
-    /// Stop within this distance of the goal, metres, in (0, 10].
+    /// Stop (publish zero velocity) within this distance of the goal, metres, in (0, 10].
+    #[cfg_attr(feature = "clap", arg(long, value_name = "M", default_value_t = DriverSettings::default().goal_tolerance))]
     pub goal_tolerance: f64,
-    /// `sensor_msgs/LaserScan` topic.
+    /// sensor_msgs/LaserScan topic.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = DriverSettings::default().scan_topic))]
     pub scan_topic: String,
-    /// One `sensor_msgs/Range` topic per sensor (replaces the scan).
+    /// One sensor_msgs/Range topic per sensor of the model's layout, in its order
+    /// (replaces the scan), e.g. /sonar/0,/sonar/1,/sonar/2.
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, value_delimiter = ',', value_name = "TOPICS")
+    )]
     pub range_topics: Vec<String>,
-    /// `nav_msgs/Odometry` topic.
+    /// nav_msgs/Odometry topic.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = DriverSettings::default().odom_topic))]
     pub odom_topic: String,
-    /// `geometry_msgs/PoseStamped` goal topic.
+    /// geometry_msgs/PoseStamped goal topic.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = DriverSettings::default().goal_topic))]
     pub goal_topic: String,
-    /// `geometry_msgs/Twist` command topic.
+    /// geometry_msgs/Twist command topic.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = DriverSettings::default().cmd_topic))]
     pub cmd_topic: String,
-    /// Distance from the robot's centre to its range sensors, metres, in [0, 5].
+    /// Distance from the robot's centre to its range sensors, metres, in [0, 5] (the
+    /// simulated sensors read from the rim of the 0.2 m robot: 0.2 for a centred lidar).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "M", default_value_t = DriverSettings::default().sensor_offset))]
     pub sensor_offset: f64,
     /// Raw hardware units of the `Range` values (None: metres).
+    #[cfg_attr(feature = "clap", arg(skip))]
     pub profile: Option<SensorProfile>,
     /// Largest forward speed sent, m/s, in (0, 10].
+    #[cfg_attr(feature = "clap", arg(long, value_name = "M/S", default_value_t = DriverSettings::default().v_max))]
     pub v_max: f64,
     /// Largest turn rate sent, rad/s, in (0, 20].
+    #[cfg_attr(feature = "clap", arg(long, value_name = "RAD/S", default_value_t = DriverSettings::default().omega_max))]
     pub omega_max: f64,
 }
 

@@ -87,7 +87,7 @@ impl From<NetKind> for RobotPolicyKind {
 pub struct RobotPolicySpec {
     /// Robot policy: orca (CrowdNav's ORCA robot, see --safety-space), linear (straight to
     /// the goal) or a value network from --model (cadrl, lstm_rl, sarl, lm_sarl).
-    #[cfg_attr(feature = "clap", arg(long = "policy", id = "policy", default_value = "orca",
+    #[cfg_attr(feature = "clap", arg(long = "policy", id = "policy", value_name = "POLICY", default_value = "orca",
         value_parser = socnav_sim::names::value_parser::<RobotPolicyKind>()))]
     pub kind: RobotPolicyKind,
     /// Weights of a learned policy (`model.safetensors` from `socnav train`, or a file in

@@ -20,6 +20,7 @@ pub mod curves;
 pub mod episodes;
 pub mod error;
 pub mod eval_plot;
+mod eval_renders;
 pub mod gif_out;
 pub mod goal_charts;
 pub mod goal_frame;
@@ -35,6 +36,7 @@ pub mod train_csv;
 pub mod view;
 
 pub use error::{RenderError, Result};
+pub use eval_renders::{EvalRenderError, chosen_episodes, render_evaluation};
 pub use goal_frame::{GoalFrame, draw_goal_frame};
 pub use replay::{Format, ReplayOptions, render_episode};
 pub use run_labels::{LabelCountError, run_labels};

@@ -44,18 +44,25 @@ impl Format {
     }
 }
 
-/// How a replay is timed and drawn.
+/// How a replay is timed and drawn. With the `clap` feature, `socnav render`'s flags
+/// (the docs are their help; the flags of [`FrameStyle`] first).
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct ReplayOptions {
     /// Frame appearance.
+    #[cfg_attr(feature = "clap", command(flatten))]
     pub style: FrameStyle,
     /// Playback speed relative to simulated time (2.0: twice as fast).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = 1.0))]
     pub speed: f64,
-    /// Draw every `stride`-th step (1: all); the last frame is always drawn.
+    /// Draw every N-th step (the last frame is always drawn).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = 1))]
     pub stride: usize,
     /// Seconds the last frame stays before the GIF loops.
+    #[cfg_attr(feature = "clap", arg(skip = 1.5))]
     pub hold_seconds: f64,
-    /// Frame for PNG output (`None`: the last).
+    /// Frame to draw for PNG output (default: the last).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub frame: Option<usize>,
 }
 

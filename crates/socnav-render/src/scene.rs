@@ -59,16 +59,23 @@ pub trait Overlay {
     fn draw(&self, canvas: &mut Canvas, view: &View, log: &EpisodeLog, k: usize);
 }
 
-/// What a replay frame shows.
+/// What a replay frame shows. With the `clap` feature, `socnav render`'s `--width`,
+/// `--trail` and `--no-attention` (the docs are their help).
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct FrameStyle {
-    /// Canvas width; the arena is a square of this side, plus header and footer bands.
+    /// Image width in pixels (the arena is square; header and footer add 64 px).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = FrameStyle::default().width))]
     pub width: u32,
-    /// Seconds of past positions drawn as a fading trail behind each human (0: none).
+    /// Seconds of fading trail behind each human (0: none).
+    #[cfg_attr(feature = "clap", arg(long = "trail", id = "trail", value_name = "TRAIL", default_value_t = FrameStyle::default().trail_seconds))]
     pub trail_seconds: f64,
     /// Colour humans by SARL's attention weight and print it, when the log has it.
+    #[cfg_attr(feature = "clap", arg(long = "no-attention", id = "no_attention",
+        action = clap::ArgAction::SetFalse, help = "Do not colour humans by attention weight"))]
     pub attention: bool,
     /// Number the humans.
+    #[cfg_attr(feature = "clap", arg(skip = true))]
     pub numbers: bool,
 }
 

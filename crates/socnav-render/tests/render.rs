@@ -473,3 +473,29 @@ fn overlays_draw_extra_layers_such_as_sensor_rays_under_the_agents() {
 
 #[path = "render/hostile.rs"]
 mod hostile;
+
+#[test]
+fn an_evaluation_draws_its_first_episodes_and_its_failures() {
+    let mut logs: Vec<EpisodeLog> = (0..4).map(episode).collect();
+    logs[2].outcome = Outcome::Timeout;
+    let picked: Vec<u64> = socnav_render::chosen_episodes(&logs, 1, true)
+        .iter()
+        .map(|l| l.case.case)
+        .collect();
+    assert_eq!(picked, [0, 2]);
+    assert!(socnav_render::chosen_episodes(&logs, 0, false).is_empty());
+    let dir = std::env::temp_dir().join(format!("socnav-render-eval-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(
+        socnav_render::render_evaluation(&logs, &dir, 0, false).unwrap(),
+        0
+    );
+    assert!(!dir.exists(), "nothing to draw creates no folder");
+    assert_eq!(
+        socnav_render::render_evaluation(&logs, &dir, 1, true).unwrap(),
+        2
+    );
+    assert!(dir.join("case-0.gif").is_file() && dir.join("case-2.gif").is_file());
+    assert!(!dir.join("case-1.gif").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
