@@ -169,20 +169,7 @@ pub enum PlotCommand {
     ///   socnav plot train runs/sarl runs/cadrl --labels SARL,CADRL --output compare.png
     ///   socnav plot train runs/sarl --window 500                 smoother curves
     #[command(verbatim_doc_comment)]
-    Train {
-        /// Training run directories (or `train.csv` files).
-        #[arg(required = true, value_name = "DIR")]
-        dirs: Vec<PathBuf>,
-        /// One label per run, comma-separated (default: the directory names).
-        #[arg(long, value_delimiter = ',')]
-        labels: Vec<String>,
-        /// Output PNG (default: DIR/train.png of the first run).
-        #[arg(long, value_name = "FILE.png")]
-        output: Option<PathBuf>,
-        /// Moving-window length in episodes for rates and returns.
-        #[arg(long, default_value_t = 200)]
-        window: usize,
-    },
+    Train(PlotTrainArgs),
     /// Bar charts with 95 % intervals of success rate, collision rate, navigation time and
     /// discomfort frequency across evaluation runs (`metrics.json`).
     ///
@@ -349,17 +336,7 @@ pub struct ViewArgs {
 pub enum CheckCommand {
     /// Replay an RVO2 golden-data file (one-step frames and free-running rollouts) and
     /// report the largest velocity and position errors. Exits non-zero above --tolerance.
-    Orca {
-        /// The fixture (JSON, schema of shared/data/orca/README.md).
-        #[arg(long, value_name = "FILE.json")]
-        fixture: PathBuf,
-        /// Largest absolute error accepted, m/s or m.
-        #[arg(long, default_value_t = 1e-4)]
-        tolerance: f64,
-        /// Print the full report as JSON.
-        #[arg(long)]
-        json: bool,
-    },
+    Orca(CheckOrcaArgs),
 }
 
 /// `socnav bench ...`.
@@ -380,30 +357,7 @@ pub enum BenchCommand {
     },
     /// Value-network speed: action selection (81 look-aheads as one batch) at 5, 10, 20
     /// humans and one training batch (B = 100, 5 humans), one thread, medians.
-    Policy {
-        /// Networks to measure, comma-separated.
-        #[arg(
-            long,
-            value_parser = named::<NetKind>(),
-            value_delimiter = ',',
-            default_value = "sarl,cadrl,lstm_rl,lm_sarl"
-        )]
-        policies: Vec<NetKind>,
-        /// Crowd sizes for action selection.
-        #[arg(long, value_delimiter = ',', default_value = "5,10,20")]
-        humans: Vec<u32>,
-        /// Repetitions per measurement (the median is reported).
-        #[arg(long, default_value_t = 50)]
-        repeats: usize,
-        /// Print JSON: `{"act_ms": [{"policy","humans","ms"}], "train_batch_ms": [{"policy","humans","batch","ms"}]}`.
-        #[arg(long)]
-        json: bool,
-        /// Also time action selection with the reward predictor in the look-ahead (SARL_f's
-        /// case: a second network of SARL's size scores the 81 next states), rows with
-        /// `"reward": "predictor"`.
-        #[arg(long)]
-        with_predictor: bool,
-    },
+    Policy(BenchPolicyArgs),
 }
 
 /// `socnav config ...`.
@@ -422,4 +376,62 @@ pub enum ConfigCommand {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+}
+
+/// `socnav plot train` (its help text is on [`PlotCommand::Train`]).
+#[derive(Debug, Args)]
+pub struct PlotTrainArgs {
+    /// Training run directories (or `train.csv` files).
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// One label per run, comma-separated (default: the directory names).
+    #[arg(long, value_delimiter = ',')]
+    pub labels: Vec<String>,
+    /// Output PNG (default: DIR/train.png of the first run).
+    #[arg(long, value_name = "FILE.png")]
+    pub output: Option<PathBuf>,
+    /// Moving-window length in episodes for rates and returns.
+    #[arg(long, default_value_t = 200)]
+    pub window: usize,
+}
+
+/// `socnav check orca` (its help text is on [`CheckCommand::Orca`]).
+#[derive(Debug, Args)]
+pub struct CheckOrcaArgs {
+    /// The fixture (JSON, schema of shared/data/orca/README.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub fixture: PathBuf,
+    /// Largest absolute error accepted, m/s or m.
+    #[arg(long, default_value_t = 1e-4)]
+    pub tolerance: f64,
+    /// Print the full report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `socnav bench policy` (its help text is on [`BenchCommand::Policy`]).
+#[derive(Debug, Args)]
+pub struct BenchPolicyArgs {
+    /// Networks to measure, comma-separated.
+    #[arg(
+        long,
+        value_parser = named::<NetKind>(),
+        value_delimiter = ',',
+        default_value = "sarl,cadrl,lstm_rl,lm_sarl"
+    )]
+    pub policies: Vec<NetKind>,
+    /// Crowd sizes for action selection.
+    #[arg(long, value_delimiter = ',', default_value = "5,10,20")]
+    pub humans: Vec<u32>,
+    /// Repetitions per measurement (the median is reported).
+    #[arg(long, default_value_t = 50)]
+    pub repeats: usize,
+    /// Print JSON: `{"act_ms": [{"policy","humans","ms"}], "train_batch_ms": [{"policy","humans","batch","ms"}]}`.
+    #[arg(long)]
+    pub json: bool,
+    /// Also time action selection with the reward predictor in the look-ahead (SARL_f's
+    /// case: a second network of SARL's size scores the 81 next states), rows with
+    /// `"reward": "predictor"`.
+    #[arg(long)]
+    pub with_predictor: bool,
 }

@@ -1,6 +1,7 @@
 //! `socnav bench sim` and `socnav bench policy`: the measurements are library calls
 //! (`socnav_eval::speed`, `socnav_learn::speed`); this prints them as a table or JSON.
 
+use crate::cli::BenchPolicyArgs;
 use anyhow::{Result, bail};
 use socnav_eval::speed::{measure_sim, sim_table};
 
@@ -19,21 +20,16 @@ pub fn run(humans: &[u32], seconds: f64, json: bool) -> Result<()> {
 }
 
 /// Runs `socnav bench policy`.
-pub fn policy(
-    policies: &[socnav_learn::NetKind],
-    humans: &[u32],
-    repeats: usize,
-    json: bool,
-    with_predictor: bool,
-) -> Result<()> {
-    if repeats == 0 {
+pub fn policy(a: &BenchPolicyArgs) -> Result<()> {
+    if a.repeats == 0 {
         bail!("--repeats must be at least 1");
     }
-    let out = socnav_learn::speed::bench_policies(policies, humans, repeats, with_predictor)?;
-    if json {
+    let out =
+        socnav_learn::speed::bench_policies(&a.policies, &a.humans, a.repeats, a.with_predictor)?;
+    if a.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    print!("{}", out.table(repeats));
+    print!("{}", out.table(a.repeats));
     Ok(())
 }

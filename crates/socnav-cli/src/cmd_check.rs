@@ -1,13 +1,14 @@
 //! `socnav check orca`: replay an RVO2 golden-data file through socnav's ORCA and report
 //! the largest errors.
 
+use crate::cli::CheckOrcaArgs;
 use anyhow::{Context, Result};
 use socnav_orca::fixture;
-use std::path::Path;
 use std::process::ExitCode;
 
 /// Runs `socnav check orca`; exit code 1 when an error exceeds `tolerance`.
-pub fn orca(path: &Path, tolerance: f64, json: bool) -> Result<ExitCode> {
+pub fn orca(args: &CheckOrcaArgs) -> Result<ExitCode> {
+    let (path, tolerance) = (&args.fixture, args.tolerance);
     if !(tolerance.is_finite() && tolerance >= 0.0) {
         anyhow::bail!("--tolerance must be a finite number >= 0, got {tolerance}");
     }
@@ -15,7 +16,7 @@ pub fn orca(path: &Path, tolerance: f64, json: bool) -> Result<ExitCode> {
         fixture::load(path).with_context(|| format!("loading ORCA fixture {}", path.display()))?;
     let report = fixture::replay(&fx);
     let pass = report.passes(tolerance);
-    if json {
+    if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print!("{}", report.table(tolerance));

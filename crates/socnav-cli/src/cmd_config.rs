@@ -1,7 +1,6 @@
 //! `socnav config show|check`: the resolved environment, and validation of environment
 //! and training config files (told apart by their keys).
 
-use crate::env_args;
 use anyhow::{Result, bail};
 use socnav_learn::TrainConfig;
 use socnav_sim::{EnvConfig, Phase};
@@ -9,7 +8,7 @@ use std::path::PathBuf;
 
 /// Prints the resolved configuration.
 pub fn show(env: &socnav_sim::EnvSelection) -> Result<()> {
-    let config = env_args::resolve(env, Phase::Test)?;
+    let config = env.resolve(Phase::Test)?;
     print!("{}", config.to_toml_string());
     Ok(())
 }

@@ -1,7 +1,6 @@
 //! `socnav eval`: run a suite with a policy, print the table, write the result files.
 
 use crate::cli::EvalArgs;
-use crate::env_args;
 use crate::progress::bar;
 use anyhow::{Result, anyhow};
 use socnav_eval::report::table;
@@ -57,7 +56,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     )
     .map_err(request_error)?;
     let phase = args.phase;
-    let config = env_args::resolve(&args.env, phase)?;
+    let config = args.env.resolve(phase)?;
     let policies = policies(&args, &config)?;
     if phase != socnav_sim::Phase::Test && !policies.make().multiagent() {
         eprintln!(

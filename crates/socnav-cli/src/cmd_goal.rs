@@ -1,7 +1,10 @@
 //! `socnav demos`, `socnav goal eval|check-map|ensemble` and the `socnav goal` dispatch:
 //! flags to library calls (`socnav_goal::record_expert`, `socnav_goal_learn::policy`,
-//! `socnav_goal_learn::evaluate`), progress bars and printing. Training (`socnav goal
-//! train`) is in [`crate::cmd_goal_train`].
+//! `socnav_goal_learn::evaluate`), progress bars and printing; and `socnav experiment
+//! goal-seeking`, the paper's comparison (III.C): the flags are a
+//! `socnav_goal_learn::ExperimentRequest`, one call of
+//! `socnav_goal_learn::run_goal_experiment` writes its files and report. Training
+//! (`socnav goal train`) is in [`crate::cmd_goal_train`].
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal_args::{DemosArgs, GoalCommand, GoalEvalArgs};
@@ -9,7 +12,9 @@ use crate::goal_common::{expert_params, load_map, policy_error};
 use crate::progress::bar;
 use anyhow::{Context, bail};
 use socnav_goal::{ExpertParams, ExpertRecording, GoalMap, GoalOutcome};
-use socnav_goal_learn::{evaluate, failure_line};
+use socnav_goal_learn::{
+    ExperimentRequest, ExperimentRunError, evaluate, failure_line, run_goal_experiment,
+};
 
 /// `socnav demos`.
 pub fn demos(args: DemosArgs) -> anyhow::Result<()> {
@@ -102,5 +107,19 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
         let (policy, map, n) = (a.policy, &map.name, s.episodes);
         println!("{policy:?} on `{map}`, {n} episodes: {}", s.line());
     }
+    Ok(())
+}
+
+/// `socnav experiment goal-seeking`.
+pub fn goal_seeking(request: ExperimentRequest) -> anyhow::Result<()> {
+    let pb = bar(request.total_episodes(), "episodes");
+    let result = run_goal_experiment(&request, || pb.inc(1));
+    pb.finish_and_clear();
+    let (_, report) = result.map_err(|e| match e {
+        ExperimentRunError::NoEpisodes => anyhow::anyhow!("--episodes must be at least 1"),
+        ExperimentRunError::Policy(e) => policy_error(e),
+        e => e.into(),
+    })?;
+    println!("{report}");
     Ok(())
 }

@@ -1,7 +1,10 @@
 //! `socnav plot train`, `socnav plot eval` and `socnav plot probes`: learning curves,
-//! evaluation bar charts and the reward-predictor monitor as PNG files.
+//! evaluation bar charts and the reward-predictor monitor as PNG files; and `socnav
+//! report`, a Markdown report (tables, plots, configs, commands) over result directories.
 
+use crate::cli::{PlotTrainArgs, ReportArgs};
 use anyhow::{Context, Result};
+use socnav_records::names::{file_or_in_dir, run};
 use socnav_render::replay::write_atomic;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -11,28 +14,18 @@ pub fn labels(dirs: &[PathBuf], given: &[String]) -> Result<Vec<String>> {
     socnav_render::run_labels(dirs, given).context("--labels")
 }
 
-fn csv_of(dir: &Path) -> PathBuf {
-    if dir.is_file() {
-        dir.to_path_buf()
-    } else {
-        dir.join(socnav_records::names::run::TRAIN_CSV)
-    }
-}
-
 /// Runs `socnav plot train`.
-pub fn train(
-    dirs: &[PathBuf],
-    given: &[String],
-    output: Option<PathBuf>,
-    window: usize,
-) -> Result<()> {
-    let start = Instant::now();
-    let names = labels(dirs, given)?;
+pub fn train(a: &PlotTrainArgs) -> Result<()> {
+    let (start, dirs) = (Instant::now(), &a.dirs);
+    let names = labels(dirs, &a.labels)?;
     let mut runs = Vec::new();
     for (d, l) in dirs.iter().zip(names) {
-        runs.push((l, socnav_render::train_csv::read(&csv_of(d))?));
+        runs.push((
+            l,
+            socnav_render::train_csv::read(&file_or_in_dir(d, run::TRAIN_CSV))?,
+        ));
     }
-    let out = output.unwrap_or_else(|| {
+    let out = a.output.clone().unwrap_or_else(|| {
         let d = &dirs[0];
         if d.is_file() {
             d.with_file_name("train.png")
@@ -40,7 +33,7 @@ pub fn train(
             d.join("train.png")
         }
     });
-    let canvas = socnav_render::curves::learning_curves(&runs, window)?;
+    let canvas = socnav_render::curves::learning_curves(&runs, a.window)?;
     write_atomic(&out, &canvas.png()).with_context(|| format!("writing {}", out.display()))?;
     eprintln!(
         "wrote {} ({:.2} s)",
@@ -65,11 +58,7 @@ pub fn eval(dirs: &[PathBuf], given: &[String], output: &Path) -> Result<()> {
 
 /// Runs `socnav plot probes`.
 pub fn probes(dir: &Path, output: Option<PathBuf>) -> Result<()> {
-    let csv = if dir.is_file() {
-        dir.to_path_buf()
-    } else {
-        dir.join(socnav_records::names::run::PREDICTOR_CSV)
-    };
+    let csv = file_or_in_dir(dir, run::PREDICTOR_CSV);
     let fits = socnav_render::probes_plot::read(&csv).with_context(|| {
         format!(
             "{} is written by `socnav train --reward predictor`",
@@ -80,5 +69,22 @@ pub fn probes(dir: &Path, output: Option<PathBuf>) -> Result<()> {
     let canvas = socnav_render::probes_plot::probes_figure(&fits)?;
     write_atomic(&out, &canvas.png()).with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {} ({} fits)", out.display(), fits.len());
+    Ok(())
+}
+
+/// Runs `socnav report`.
+/// `command` is the command line, quoted in the report.
+pub fn report(args: ReportArgs, command: &str) -> Result<()> {
+    let names = labels(&args.dirs, &args.labels)?;
+    let mut runs = Vec::new();
+    for (d, l) in args.dirs.iter().zip(&names) {
+        runs.push(socnav_render::report::read_run(l, d)?);
+    }
+    let files = socnav_render::report::write_report(&runs, &args.output, args.window, command)?;
+    eprintln!(
+        "wrote {} and {} plot(s)",
+        files.markdown.display(),
+        files.images.len()
+    );
     Ok(())
 }

@@ -2,13 +2,11 @@
 //! progress bar.
 
 use crate::cli::TrainArgs;
-use crate::env_args;
 use crate::train_bar::TrainBar;
 use anyhow::{Context, Result, bail};
 use socnav_learn::train_config::TrainConfigError;
 use socnav_learn::{NewRunError, NewRunSettings, TrainRun};
 use socnav_sim::Phase;
-use std::path::Path;
 
 /// The library's refusal of an unused `--weights` / `--order` in the words of the flags.
 fn reward_flag_error(e: TrainConfigError) -> anyhow::Error {
@@ -69,25 +67,13 @@ pub fn run(args: TrainArgs) -> Result<()> {
         NewRunError::Overrides(e) => reward_flag_error(e),
         e => e.into(),
     })?;
-    let env = env_args::resolve(&args.env, Phase::Train)?;
+    let env = args.env.resolve(Phase::Train)?;
     train(TrainRun::start(dir, config, env, args.force)?, false)
 }
 
 /// The flag of a setting's snake_case name (`env_config` -> `--env-config`).
 fn flag(name: &str) -> String {
     format!("--{}", name.replace('_', "-"))
-}
-
-/// The run in `dir` from its own configs ([`TrainRun::existing`]), `--extend-to` naming
-/// the flag in its errors.
-fn existing(dir: &Path, extend_to: Option<usize>) -> Result<TrainRun> {
-    TrainRun::existing(dir, extend_to).with_context(|| match extend_to {
-        Some(n) => format!("--extend-to {n}"),
-        None => format!(
-            "reading the run's config.toml and env.toml in {}",
-            dir.display()
-        ),
-    })
 }
 
 /// `--resume --from-model`: rebuild the lost checkpoint, then resume as usual.
@@ -100,7 +86,14 @@ fn resume_from_model(args: &TrainArgs) -> Result<()> {
             dir.display()
         );
     }
-    let run = existing(dir, args.extend_to)?;
+    // The run from its own configs, `--extend-to` named in its errors.
+    let run = TrainRun::existing(dir, args.extend_to).with_context(|| match args.extend_to {
+        Some(n) => format!("--extend-to {n}"),
+        None => format!(
+            "reading the run's config.toml and env.toml in {}",
+            dir.display()
+        ),
+    })?;
     let mut bar = TrainBar::new();
     let summary = run
         .rebuild_checkpoint(args.refill_episodes, &mut bar)

@@ -11,15 +11,11 @@ mod cmd_experiment;
 mod cmd_goal;
 mod cmd_goal_args;
 mod cmd_goal_bridge;
-mod cmd_goal_experiment;
 mod cmd_goal_play;
 mod cmd_goal_train;
 mod cmd_plot;
 mod cmd_render;
-mod cmd_report;
 mod cmd_train;
-mod cmd_view;
-mod env_args;
 mod goal_common;
 mod progress;
 mod train_bar;
@@ -33,36 +29,19 @@ use std::process::ExitCode;
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Eval(args) => cmd_eval::run(args)?,
-        Command::Check(CheckCommand::Orca {
-            fixture,
-            tolerance,
-            json,
-        }) => {
-            return cmd_check::orca(&fixture, tolerance, json);
-        }
+        Command::Check(CheckCommand::Orca(args)) => return cmd_check::orca(&args),
         Command::Bench(BenchCommand::Sim {
             humans,
             seconds,
             json,
         }) => cmd_bench::run(&humans, seconds, json)?,
-        Command::Bench(BenchCommand::Policy {
-            policies,
-            humans,
-            repeats,
-            json,
-            with_predictor,
-        }) => cmd_bench::policy(&policies, &humans, repeats, json, with_predictor)?,
+        Command::Bench(BenchCommand::Policy(args)) => cmd_bench::policy(&args)?,
         Command::Train(args) => cmd_train::run(args)?,
         Command::Config(ConfigCommand::Show { env }) => cmd_config::show(&env)?,
         Command::Config(ConfigCommand::Check { files }) => cmd_config::check(&files)?,
         Command::Render(args) => cmd_render::run(args)?,
-        Command::View(args) => cmd_view::run(args)?,
-        Command::Plot(PlotCommand::Train {
-            dirs,
-            labels,
-            output,
-            window,
-        }) => cmd_plot::train(&dirs, &labels, output, window)?,
+        Command::View(args) => cmd_render::view(args)?,
+        Command::Plot(PlotCommand::Train(args)) => cmd_plot::train(&args)?,
         Command::Plot(PlotCommand::Eval {
             dirs,
             labels,
@@ -75,10 +54,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Experiment(ExperimentCommand::Orders(args)) => {
             cmd_experiment::orders(args, &invocation())?
         }
-        Command::Report(args) => cmd_report::run(args)?,
-        Command::Experiment(ExperimentCommand::GoalSeeking(args)) => {
-            cmd_goal_experiment::goal_seeking(args)?
-        }
+        Command::Report(args) => cmd_plot::report(args, &invocation())?,
+        Command::Experiment(ExperimentCommand::GoalSeeking(args)) => cmd_goal::goal_seeking(args)?,
         Command::Goal(cmd) => return cmd_goal::goal(cmd),
         Command::Demos(args) => cmd_goal::demos(args)?,
         Command::Play(args) => cmd_goal_play::run(args)?,

@@ -41,3 +41,29 @@ pub mod eval {
     /// Rendered episodes (`case-K.gif`).
     pub const RENDERS_DIR: &str = "renders";
 }
+
+/// `path` itself when it is a file, else the file `name` in the directory `path`: what a
+/// command given either a run directory or one of its files reads.
+pub fn file_or_in_dir(path: &std::path::Path, name: &str) -> std::path::PathBuf {
+    if path.is_file() {
+        path.to_path_buf()
+    } else {
+        path.join(name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_is_itself_and_a_directory_names_its_file() {
+        let dir = std::env::temp_dir().join(format!("socnav-names-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("mine.csv");
+        std::fs::write(&file, "x").unwrap();
+        assert_eq!(file_or_in_dir(&file, run::TRAIN_CSV), file);
+        assert_eq!(file_or_in_dir(&dir, run::TRAIN_CSV), dir.join("train.csv"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

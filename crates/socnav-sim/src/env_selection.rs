@@ -32,14 +32,14 @@ pub struct EnvSelection {
     pub randomize_attributes: bool,
 }
 
-/// Why a selection gives no environment.
+/// Why a selection gives no environment (worded with the flags).
 #[derive(Debug, thiserror::Error)]
 pub enum EnvSelectionError {
     /// The config file could not be loaded.
-    #[error("loading the environment config")]
+    #[error("loading --env-config")]
     Load(#[source] ConfigError),
     /// The overrides make the configuration invalid.
-    #[error("invalid environment configuration (after the overrides)")]
+    #[error("invalid environment configuration (after command-line overrides)")]
     Invalid(#[source] ConfigError),
 }
 
