@@ -12,15 +12,17 @@
 
 #![allow(clippy::print_stdout)] // the example's output is its table
 
-#[path = "support/sarl_f_models.rs"]
-mod sarl_f_models;
-
 use anyhow::{Context, Result, bail};
-use sarl_f_models::SarlFModels;
+use socnav_learn::NetKind;
 use socnav_learn::ValuePolicy;
+use socnav_learn::policy_loader::load_policy;
+use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
 use socnav_learn::rollout::rollout;
 use socnav_sim::world::HumanPlan;
 use socnav_sim::{Action, Outcome, Phase, ResetOptions, World};
+use socnav_sim::{CrowdEnv, EnvConfig};
+use std::path::Path;
+use std::sync::{Arc, RwLock};
 
 /// Upper ends of the distance-to-goal bands, metres.
 const BANDS: [f64; 6] = [0.5, 0.8, 1.2, 2.0, 4.0, f64::INFINITY];
@@ -106,13 +108,32 @@ fn main() -> Result<()> {
             .with_context(|| format!("CASES: `{c}` is not a count"))?,
         None => 200,
     };
-    let SarlFModels {
-        mut env,
-        reward,
-        net,
-        mut policy,
-        ..
-    } = sarl_f_models::load(&args[0], &args[1], &args[2], crowdnav)?;
+    // The environment at the density, the run's reward model as the reward every rollout
+    // is scored with, and the policy through the library's loader, with every check
+    // `socnav eval` makes (family, kinematics, recorded discount and reward, the reward
+    // model's fingerprint); `crowdnav` gives it CrowdNav's reward in its look-ahead.
+    let h = &args[0];
+    let humans: u32 = h
+        .parse()
+        .with_context(|| format!("HUMANS: `{h}` is not a count"))?;
+    let mut config = EnvConfig::default();
+    config.sim.human_num = humans;
+    config.validate()?;
+    let mut env = CrowdEnv::new(config)?;
+    let (reward_model, policy_model) = (Path::new(&args[1]), Path::new(&args[2]));
+    let predictor = RewardPredictor::load_model(reward_model)
+        .map_err(anyhow::Error::msg)
+        .with_context(|| format!("loading reward model {}", args[1]))?;
+    let reward = PredictorReward::new(Arc::new(RwLock::new(predictor)));
+    let reward_in_lookahead = (!crowdnav).then_some(reward_model);
+    let (mut policy, _gamma) = load_policy(
+        policy_model,
+        reward_in_lookahead,
+        Some(NetKind::Sarl),
+        env.config(),
+        None,
+    )?;
+    let net = (**policy.network()).clone();
     let (mut goal_rewards, mut timeout_gaps, mut last_rewards) =
         (Vec::new(), Vec::new(), Vec::new());
     let mut counts = [0usize; 3];

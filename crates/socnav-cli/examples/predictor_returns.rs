@@ -12,14 +12,16 @@
 
 #![allow(clippy::print_stdout)] // the example's output is its table
 
-#[path = "support/sarl_f_models.rs"]
-mod sarl_f_models;
-
-use anyhow::{Result, bail};
-use sarl_f_models::SarlFModels;
+use anyhow::{Context, Result, bail};
+use socnav_learn::NetKind;
+use socnav_learn::policy_loader::load_policy;
+use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
 use socnav_learn::rollout::rollout;
 use socnav_policy::{ActContext, Decision, OrcaRobot, RobotPolicy};
 use socnav_sim::{Action, Outcome, Phase, ResetOptions};
+use socnav_sim::{CrowdEnv, EnvConfig};
+use std::path::Path;
+use std::sync::{Arc, RwLock};
 
 /// A robot that never moves.
 struct StandStill;
@@ -38,12 +40,33 @@ fn main() -> Result<()> {
     if !(3..=4).contains(&args.len()) || args.get(3).is_some_and(|a| a != "crowdnav") {
         bail!("usage: predictor_returns HUMANS REWARD_MODEL POLICY_MODEL [crowdnav]");
     }
-    let SarlFModels {
-        mut env,
-        reward,
-        net,
-        policy: learned,
-    } = sarl_f_models::load(&args[0], &args[1], &args[2], args.len() == 4)?;
+    let crowdnav = args.len() == 4;
+    // The environment at the density, the run's reward model as the reward every rollout
+    // is scored with, and the policy through the library's loader, with every check
+    // `socnav eval` makes (family, kinematics, recorded discount and reward, the reward
+    // model's fingerprint); `crowdnav` gives it CrowdNav's reward in its look-ahead.
+    let h = &args[0];
+    let humans: u32 = h
+        .parse()
+        .with_context(|| format!("HUMANS: `{h}` is not a count"))?;
+    let mut config = EnvConfig::default();
+    config.sim.human_num = humans;
+    config.validate()?;
+    let mut env = CrowdEnv::new(config)?;
+    let (reward_model, policy_model) = (Path::new(&args[1]), Path::new(&args[2]));
+    let predictor = RewardPredictor::load_model(reward_model)
+        .map_err(anyhow::Error::msg)
+        .with_context(|| format!("loading reward model {}", args[1]))?;
+    let reward = PredictorReward::new(Arc::new(RwLock::new(predictor)));
+    let reward_in_lookahead = (!crowdnav).then_some(reward_model);
+    let (learned, _gamma) = load_policy(
+        policy_model,
+        reward_in_lookahead,
+        Some(NetKind::Sarl),
+        env.config(),
+        None,
+    )?;
+    let net = (**learned.network()).clone();
     let cfg = env.config();
     let orca = OrcaRobot::new(0.0, cfg.orca.clone(), cfg.env.time_step);
     let policies: Vec<(&str, Box<dyn RobotPolicy>)> = vec![
