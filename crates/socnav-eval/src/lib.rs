@@ -8,8 +8,9 @@
 //! them into the metric set (`docs/file-formats.md`) with 95 % intervals, and [`report`] writes
 //! `metrics.json`, `episodes.csv`, `episodes.jsonl` and a readable table. A front end's
 //! request (episodes, threads, output directory) is checked by [`EvalRequest::new`], one
-//! rule for every front end ([`request`]). [`speed`]
-//! measures the simulator's whole episode loop (`socnav bench sim`).
+//! rule for every front end ([`request`]); how the output was made is `run.json`
+//! ([`RunInfo`], [`Evaluation::write_run_info`]). [`speed`] measures the simulator's whole
+//! episode loop (`socnav bench sim`).
 
 pub mod episode_stats;
 mod evaluation;

@@ -16,7 +16,9 @@
 //!   `sarl_f_figures` (plots, renders), `orders_report`, `format` (shared cells): the
 //!   reports;
 //! - `observer`: [`ExperimentObserver`] (progress, metrics, stopping) and its [`Event`]s;
-//!   `outcome`: [`Outcome`], [`Report`]; `error`: [`ExperimentError`].
+//!   `outcome`: [`Outcome`], [`Report`]; `error`: [`ExperimentError`];
+//! - `requests`: a front end's raw inputs, [`SarlFRequest`] and [`OrdersRequest`], made
+//!   plans (with the `clap` feature, the flags of `socnav experiment sarl-f` / `orders`).
 //!
 //! ```
 //! use socnav_experiment::{Method, SarlFPlan, Schedule};

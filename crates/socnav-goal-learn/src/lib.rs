@@ -18,6 +18,11 @@
 //!
 //! Networks are `socnav-nn` MLPs trained with [`adam::Adam`]; models are safetensors with
 //! the sensor layout, scales and action set in the metadata.
+//!
+//! With the `clap` feature, the command line's flag groups derive from the types here:
+//! [`ExpertOverrides`] (the `--expert-*` flags), [`DaggerOverrides`] (`--dagger-*`),
+//! [`PolicyKind`] (`--policy`) and [`ExperimentRequest`] (`socnav experiment
+//! goal-seeking`).
 
 /// Adam lives in `socnav-nn` ([`socnav_nn::Adam`]); re-exported for old paths.
 pub use socnav_nn::adam;

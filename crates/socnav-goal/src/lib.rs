@@ -9,7 +9,9 @@
 //! [`game`] records a person's (drawn as text by [`game_scene`]). Every driver implements
 //! [`GoalController`] (and the sensor-only ones [`SensingController`]); [`episode`] is the
 //! one episode loop, and [`bridge_driver`] / [`bridge_run`] the runtime that drives a real
-//! robot through rosbridge ([`bridge`]). No learning code here.
+//! robot through rosbridge ([`bridge`]). The named sensor layouts are [`LayoutPreset`]s.
+//! No learning code here. With the `clap` feature, [`LayoutPreset`] is a `clap::ValueEnum`
+//! and [`DriverSettings`] the `socnav goal bridge` flags.
 //!
 //! ```
 //! use socnav_goal::{GoalMap, GoalWorld, SensorLayout, Command};

@@ -13,7 +13,10 @@
 //! from a model file when that state is lost, [`run_guard`] the run directory's identity,
 //! writer's lock and temporary-file clean-up, [`policy_loader`] a trained policy from its
 //! model file with every check that makes it plan as trained, [`speed`] the timings of
-//! `socnav bench policy`.
+//! `socnav bench policy`. A new run's settings as a front end gives them, and the rule
+//! that a resume takes none of them, are [`NewRunSettings`]. With the `clap` feature,
+//! [`TrainOverrides`] and [`robot_policies::RobotPolicySpec`] derive `clap::Args` (the
+//! `socnav train` and `socnav eval` flags).
 
 pub mod checkpoint;
 mod checkpoint_error;

@@ -7,12 +7,14 @@
 //!   flattened ([`learning_trend`]), and bar charts with 95 % intervals from `metrics.json`
 //!   ([`eval_plot`]), drawn on a small chart kit ([`chart`]).
 //! - The reward-predictor monitor from `predictor.csv` ([`probes_plot`]).
-//! - Markdown reports over result directories ([`report`]).
+//! - Markdown reports over result directories ([`report`]), their labels ([`run_labels`]),
+//!   and an evaluation's GIFs ([`render_evaluation`]).
 //! - The goal-seeking figures as plain SVG from plain data ([`goal_charts`]), and a
 //!   goal-seeking episode's frame as pixels ([`goal_frame`]).
 //!
 //! Text uses an embedded font ([`text`]); no system font, display or GPU is needed.
-//! Drawing is `tiny-skia`, GIF encoding `gif`, glyphs `ab_glyph`.
+//! Drawing is `tiny-skia`, GIF encoding `gif`, glyphs `ab_glyph`. With the `clap` feature,
+//! [`ReplayOptions`] and [`FrameStyle`] are `socnav render`'s flags.
 
 pub mod canvas;
 pub mod chart;

@@ -7,6 +7,10 @@
 //! named reward vector of the multi-objective framework and an [`Outcome`]. Scenes are
 //! sampled from a NumPy-compatible stream so case *k* is CrowdNav's case *k*.
 //!
+//! A run's environment as a front end picks it (a config file and a few overrides) is an
+//! [`EnvSelection`]; with the `clap` feature it is the command line's `--env-config`,
+//! `--humans`, ... flags, and [`names::value_parser`] parses a flag by an enum's names.
+//!
 //! The crate depends on no learning code. Typical use:
 //!
 //! ```
