@@ -18,7 +18,7 @@ use socnav_learn::ValuePolicy;
 use socnav_learn::policy_loader::load_policy;
 use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
 use socnav_learn::rollout::rollout;
-use socnav_sim::world::HumanPlan;
+use socnav_sim::HumanPlan;
 use socnav_sim::{Action, Outcome, Phase, ResetOptions, World};
 use socnav_sim::{CrowdEnv, EnvConfig};
 use std::path::Path;

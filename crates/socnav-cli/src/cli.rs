@@ -4,7 +4,7 @@
 use clap::{Args, Parser, Subcommand};
 use socnav_learn::robot_policies::RobotPolicySpec;
 use socnav_learn::{NetKind, TrainOverrides};
-use socnav_sim::names::value_parser as named;
+use socnav_sim::named_parser as named;
 use socnav_sim::{EnvSelection, Phase};
 use std::path::PathBuf;
 

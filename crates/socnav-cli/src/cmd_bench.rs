@@ -1,9 +1,9 @@
 //! `socnav bench sim` and `socnav bench policy`: the measurements are library calls
-//! (`socnav_eval::speed`, `socnav_learn::speed`); this prints them as a table or JSON.
+//! (`socnav_eval::measure_sim`, `socnav_learn::speed`); this prints them as a table or JSON.
 
 use crate::cli::BenchPolicyArgs;
 use anyhow::{Result, bail};
-use socnav_eval::speed::{measure_sim, sim_table};
+use socnav_eval::{measure_sim, sim_table};
 
 /// Runs `socnav bench sim`.
 pub fn run(humans: &[u32], seconds: f64, json: bool) -> Result<()> {

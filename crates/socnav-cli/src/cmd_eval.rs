@@ -3,7 +3,7 @@
 use crate::cli::EvalArgs;
 use crate::progress::bar;
 use anyhow::{Result, anyhow};
-use socnav_eval::report::table;
+use socnav_eval::table;
 use socnav_eval::{EvalRequest, EvalRequestError, Policies, Suite};
 use socnav_learn::robot_policies::RobotPolicyError;
 use socnav_records::OutputDirError;

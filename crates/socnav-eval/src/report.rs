@@ -6,11 +6,11 @@ use crate::episode_stats::EpisodeStats;
 use crate::metrics::Metrics;
 use serde::Serialize;
 use socnav_sim::EpisodeLog;
-use socnav_sim::episode::write_jsonl_line;
+use socnav_sim::write_jsonl_line;
 use std::fmt::Write as _;
 use std::path::Path;
 
-pub use socnav_records::{temp_path, write_atomic};
+pub use socnav_records::write_atomic;
 
 /// Writes a value as pretty JSON, atomically.
 pub fn write_json(path: &Path, value: &impl Serialize) -> std::io::Result<()> {

@@ -88,7 +88,7 @@ pub struct RobotPolicySpec {
     /// Robot policy: orca (CrowdNav's ORCA robot, see --safety-space), linear (straight to
     /// the goal) or a value network from --model (cadrl, lstm_rl, sarl, lm_sarl).
     #[cfg_attr(feature = "clap", arg(long = "policy", id = "policy", value_name = "POLICY", default_value = "orca",
-        value_parser = socnav_sim::names::value_parser::<RobotPolicyKind>()))]
+        value_parser = socnav_sim::named_parser::<RobotPolicyKind>()))]
     pub kind: RobotPolicyKind,
     /// Weights of a learned policy (`model.safetensors` from `socnav train`, or a file in
     /// `models/`); required for them, refused for the scripted ones.
@@ -115,7 +115,7 @@ pub struct RobotPolicySpec {
     /// evaluate LSTM-RL weights trained by CrowdNav as CrowdNav does). Refused for the
     /// scripted robots.
     #[cfg_attr(feature = "clap", arg(long, value_name = "ORDER",
-        value_parser = socnav_sim::names::value_parser::<LookaheadOrder>()))]
+        value_parser = socnav_sim::named_parser::<LookaheadOrder>()))]
     pub lookahead_order: Option<LookaheadOrder>,
 }
 

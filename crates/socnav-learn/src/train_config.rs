@@ -16,7 +16,7 @@ pub use crate::train_config_error::TrainConfigError;
 #[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct TrainOverrides {
     /// Value network to train (overrides `policy` in the train config).
-    #[cfg_attr(feature = "clap", arg(long, value_parser = socnav_sim::names::value_parser::<NetKind>()))]
+    #[cfg_attr(feature = "clap", arg(long, value_parser = socnav_sim::named_parser::<NetKind>()))]
     pub policy: Option<NetKind>,
     /// Seed of initialisation and batch sampling (overrides the train config).
     #[cfg_attr(feature = "clap", arg(long))]
@@ -24,7 +24,7 @@ pub struct TrainOverrides {
     /// Training reward (overrides `[reward] source`): CrowdNav's scalar, a weighted sum of
     /// the reward vector (--weights), or the learned predictor fitted to --order
     /// (`--policy sarl --reward predictor` trains SARL_f).
-    #[cfg_attr(feature = "clap", arg(long, value_parser = socnav_sim::names::value_parser::<crate::reward_config::RewardKind>()))]
+    #[cfg_attr(feature = "clap", arg(long, value_parser = socnav_sim::named_parser::<crate::reward_config::RewardKind>()))]
     pub reward: Option<crate::reward_config::RewardKind>,
     /// Objective order for the predictor, highest priority first, e.g.
     /// `collision,discomfort,goal` (overrides `[reward] order`; clears its tolerances).

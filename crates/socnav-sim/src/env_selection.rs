@@ -22,7 +22,7 @@ pub struct EnvSelection {
     pub humans: Option<u32>,
     /// Scenario of the evaluated phase (overrides sim.test_sim, or sim.train_val_sim for
     /// train/val).
-    #[cfg_attr(feature = "clap", arg(long, value_parser = crate::names::value_parser::<ScenarioKind>()))]
+    #[cfg_attr(feature = "clap", arg(long, value_parser = crate::names::named_parser::<ScenarioKind>()))]
     pub scenario: Option<ScenarioKind>,
     /// Make the robot visible to humans (overrides robot.visible).
     #[cfg_attr(feature = "clap", arg(long))]
