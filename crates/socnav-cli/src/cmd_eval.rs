@@ -11,7 +11,7 @@ use socnav_sim::EnvConfig;
 use std::time::Instant;
 
 /// The evaluated policy (one per worker thread) with the discount of the discounted-reward
-/// metric, from the flags through [`RobotPolicySpec::policies`]; its field errors are
+/// metric, from the flags through `RobotPolicySpec::policies_logging`; its field errors are
 /// worded with the flag names.
 fn policies(args: &EvalArgs, config: &EnvConfig) -> Result<Policies<'static>> {
     args.robot
