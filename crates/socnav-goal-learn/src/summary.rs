@@ -156,14 +156,21 @@ mod tests {
             failure_line(&r),
             "seed 7: Collision None at (1.00, 2.00), goal (3.00, 4.00), 2.5 m travelled"
         );
-        let s = Summary::of(&[r]);
+        let reached = EpisodeResult {
+            outcome: GoalOutcome::Reached,
+            distance: 4.25,
+            ..r.clone()
+        };
+        let s = Summary::of(&[r, reached]);
         assert_eq!(
             s.line(),
             format!(
-                "success 0.0% [0.0, {:.1}], collision 100.0% [{:.1}, 100.0], timeout 0.0% [0.0, \
-                 {:.1}] (95 % Wilson intervals), distance 0.00 +/- 0.00 m",
+                "success 50.0% [{:.1}, {:.1}], collision 50.0% [{:.1}, {:.1}], timeout 0.0% \
+                 [0.0, {:.1}] (95 % Wilson intervals), distance 4.25 +/- 0.00 m",
+                100.0 * s.success_rate_ci[0],
                 100.0 * s.success_rate_ci[1],
                 100.0 * s.collision_rate_ci[0],
+                100.0 * s.collision_rate_ci[1],
                 100.0 * s.timeout_rate_ci[1]
             )
         );
