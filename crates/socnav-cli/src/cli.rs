@@ -1,12 +1,11 @@
 //! Command-line definitions (clap). Raw arguments only; `commands::*` turn them into
 //! validated configurations.
 
-use crate::named_arg::named;
 use clap::{Args, Parser, Subcommand};
-use socnav_learn::reward_config::RewardKind;
-use socnav_learn::robot_policies::RobotPolicyKind;
-use socnav_learn::{LookaheadOrder, NetKind};
-use socnav_sim::{Phase, ScenarioKind};
+use socnav_learn::robot_policies::RobotPolicySpec;
+use socnav_learn::{NetKind, TrainOverrides};
+use socnav_sim::named_parser as named;
+use socnav_sim::{EnvSelection, Phase};
 use std::path::PathBuf;
 
 /// socnav: socially aware robot navigation — a CrowdNav-compatible crowd simulator,
@@ -118,7 +117,7 @@ pub enum ExperimentCommand {
     ///   socnav experiment sarl-f --config configs/train/sarl-f-short.toml --output runs/sarl-f   a schedule that fits a few hours
     ///   socnav experiment sarl-f --quick --humans 5,10 --test-episodes 100 --output /tmp/sarl-f
     #[command(verbatim_doc_comment)]
-    SarlF(SarlFArgs),
+    SarlF(socnav_experiment::SarlFRequest),
     /// The effect of the objective order (the slides' future work): SARL_f trained with
     /// every permutation of --objectives at one density, tabulated.
     ///
@@ -130,7 +129,7 @@ pub enum ExperimentCommand {
     /// --methods sarl_f --order A,B,C --output DIR/A-B-C` would, so orders can be trained
     /// in parallel processes that way; a last `experiment orders` call picks them all up.
     #[command(verbatim_doc_comment)]
-    Orders(OrdersArgs),
+    Orders(socnav_experiment::OrdersRequest),
     /// Supervised learning vs DQN for goal seeking (Khare et al. 2018, III.C): both
     /// controllers on the same maps and seeds, dynamic obstacles re-sampled per episode;
     /// results.json, episodes.csv, report.md, a bar chart with error bars, renders.
@@ -138,78 +137,7 @@ pub enum ExperimentCommand {
     /// Example:
     ///   socnav experiment goal-seeking --episodes 1000 --with-expert --output runs/goal
     #[command(verbatim_doc_comment)]
-    GoalSeeking(crate::cmd_goal_args::GoalExperimentArgs),
-}
-
-/// `socnav experiment sarl-f` (its help text is on [`ExperimentCommand::SarlF`]).
-#[derive(Debug, Args)]
-pub struct SarlFArgs {
-    /// Human counts to train and test at, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "5,10,15,20")]
-    pub humans: Vec<u32>,
-    /// RL episodes per training (default: the slides' 20,000; with --quick, 500; with
-    /// --config, the file's).
-    #[arg(long)]
-    pub episodes: Option<usize>,
-    /// Start from the few-minute schedule (CI, smoke runs).
-    #[arg(long, conflicts_with = "config")]
-    pub quick: bool,
-    /// Start from this training config (imitation, RL schedule, [reward.predictor],
-    /// batch_parts); policy, seed and reward source are set per training.
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
-    /// CrowdNav test cases per evaluation (>= 500 separates the methods; 100 gives
-    /// +/- 0.06 on a success rate near 0.9).
-    #[arg(long, default_value_t = 500)]
-    pub test_episodes: usize,
-    /// SARL_f's objective order, highest priority first.
-    #[arg(long, value_name = "LIST")]
-    pub order: Option<String>,
-    /// Methods to train in this call (e.g. `--methods sarl` trains the baselines first;
-    /// the evaluations and the report run once both are trained at every density).
-    #[arg(long, value_delimiter = ',', default_value = "sarl,sarl_f",
-          value_parser = ["sarl", "sarl_f"])]
-    pub methods: Vec<String>,
-    /// Seed of every training.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Output directory (train/, eval/, plots/, renders/, results.json, report.md).
-    #[arg(long, value_name = "DIR")]
-    pub output: PathBuf,
-}
-
-/// `socnav experiment orders` (its help text is on [`ExperimentCommand::Orders`]).
-#[derive(Debug, Args)]
-pub struct OrdersArgs {
-    /// Objectives to permute (1 to 4; 3 give 6 trainings, 4 give 24), comma-separated.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "collision,discomfort,goal"
-    )]
-    pub objectives: Vec<String>,
-    /// Human count.
-    #[arg(long, default_value_t = 5)]
-    pub humans: u32,
-    /// RL episodes per training (default 10,000; with --quick, 500; with --config, the
-    /// file's).
-    #[arg(long)]
-    pub episodes: Option<usize>,
-    /// Start from the few-minute schedule.
-    #[arg(long, conflicts_with = "config")]
-    pub quick: bool,
-    /// Start from this training config (see `experiment sarl-f --config`).
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
-    /// CrowdNav test cases per evaluation.
-    #[arg(long, default_value_t = 500)]
-    pub test_episodes: usize,
-    /// Seed of every training.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Output directory (one sub-directory per order, results.json, report.md).
-    #[arg(long, value_name = "DIR")]
-    pub output: PathBuf,
+    GoalSeeking(socnav_goal_learn::ExperimentRequest),
 }
 
 /// `socnav render` (its help text is on [`Command::Render`]).
@@ -224,24 +152,9 @@ pub struct RenderArgs {
     /// Output file; the extension picks the format: .gif, .mp4, .png or .svg.
     #[arg(long, value_name = "FILE")]
     pub output: PathBuf,
-    /// Image width in pixels (the arena is square; header and footer add 64 px).
-    #[arg(long, default_value_t = 480)]
-    pub width: u32,
-    /// Playback speed relative to simulated time.
-    #[arg(long, default_value_t = 1.0)]
-    pub speed: f64,
-    /// Draw every N-th step (the last frame is always drawn).
-    #[arg(long, default_value_t = 1)]
-    pub stride: usize,
-    /// Seconds of fading trail behind each human (0: none).
-    #[arg(long, default_value_t = 2.0)]
-    pub trail: f64,
-    /// Do not colour humans by attention weight.
-    #[arg(long)]
-    pub no_attention: bool,
-    /// Frame to draw for PNG output (default: the last).
-    #[arg(long)]
-    pub frame: Option<usize>,
+    /// How the replay is timed and drawn.
+    #[command(flatten)]
+    pub options: socnav_render::ReplayOptions,
 }
 
 /// `socnav plot ...`.
@@ -256,20 +169,7 @@ pub enum PlotCommand {
     ///   socnav plot train runs/sarl runs/cadrl --labels SARL,CADRL --output compare.png
     ///   socnav plot train runs/sarl --window 500                 smoother curves
     #[command(verbatim_doc_comment)]
-    Train {
-        /// Training run directories (or `train.csv` files).
-        #[arg(required = true, value_name = "DIR")]
-        dirs: Vec<PathBuf>,
-        /// One label per run, comma-separated (default: the directory names).
-        #[arg(long, value_delimiter = ',')]
-        labels: Vec<String>,
-        /// Output PNG (default: DIR/train.png of the first run).
-        #[arg(long, value_name = "FILE.png")]
-        output: Option<PathBuf>,
-        /// Moving-window length in episodes for rates and returns.
-        #[arg(long, default_value_t = 200)]
-        window: usize,
-    },
+    Train(PlotTrainArgs),
     /// Bar charts with 95 % intervals of success rate, collision rate, navigation time and
     /// discomfort frequency across evaluation runs (`metrics.json`).
     ///
@@ -327,9 +227,9 @@ pub struct ReportArgs {
 /// `socnav train`.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
-    /// Value network to train (overrides `policy` in the train config).
-    #[arg(long, value_parser = named::<NetKind>())]
-    pub policy: Option<NetKind>,
+    /// Values over the train config (`socnav_learn::TrainOverrides`).
+    #[command(flatten)]
+    pub overrides: TrainOverrides,
     /// Output directory (refused if it exists and is not empty, unless --resume or --force).
     #[arg(long, value_name = "DIR")]
     pub output: PathBuf,
@@ -339,24 +239,9 @@ pub struct TrainArgs {
     /// Use the few-minute schedule (configs/train/quick.toml) instead of CrowdNav's.
     #[arg(long, conflicts_with = "config")]
     pub quick: bool,
-    /// Seed of initialisation and batch sampling (overrides the train config).
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Training reward (overrides `[reward] source`): CrowdNav's scalar, a weighted sum of
-    /// the reward vector (--weights), or the learned predictor fitted to --order
-    /// (`--policy sarl --reward predictor` trains SARL_f).
-    #[arg(long, value_parser = named::<RewardKind>())]
-    pub reward: Option<RewardKind>,
-    /// Objective order for the predictor, highest priority first, e.g.
-    /// `collision,discomfort,goal` (overrides `[reward] order`).
-    #[arg(long, value_name = "LIST")]
-    pub order: Option<String>,
-    /// Weights for `--reward weighted`, e.g. `collision=1,discomfort=2,goal=1`.
-    #[arg(long, value_name = "TERMS")]
-    pub weights: Option<String>,
     /// Environment.
     #[command(flatten)]
-    pub env: EnvArgs,
+    pub env: EnvSelection,
     /// Continue the run in DIR from its last checkpoint (same final weights as an
     /// uninterrupted run).
     #[arg(long, conflicts_with = "force")]
@@ -384,38 +269,15 @@ pub struct TrainArgs {
     pub force: bool,
 }
 
-/// Environment selection shared by several commands.
-#[derive(Debug, Args, Clone)]
-pub struct EnvArgs {
-    /// Environment config (TOML). Without it, CrowdNav's defaults are used
-    /// (see `socnav config show`). The flags below override the file.
-    #[arg(long = "env-config", value_name = "FILE")]
-    pub env_config: Option<PathBuf>,
-    /// Number of humans (overrides sim.human_num).
-    #[arg(long)]
-    pub humans: Option<u32>,
-    /// Scenario of the evaluated phase (overrides sim.test_sim, or sim.train_val_sim for
-    /// train/val).
-    #[arg(long, value_parser = named::<ScenarioKind>())]
-    pub scenario: Option<ScenarioKind>,
-    /// Make the robot visible to humans (overrides robot.visible).
-    #[arg(long)]
-    pub visible_robot: bool,
-    /// Randomise human v_pref and radius (overrides env.randomize_attributes).
-    #[arg(long)]
-    pub randomize_attributes: bool,
-}
-
 /// `socnav eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Robot policy: orca (CrowdNav's ORCA robot, see --safety-space), linear (straight to
-    /// the goal) or a value network from --model (cadrl, lstm_rl, sarl, lm_sarl).
-    #[arg(long, value_parser = named::<RobotPolicyKind>(), default_value = "orca")]
-    pub policy: RobotPolicyKind,
+    /// The robot.
+    #[command(flatten)]
+    pub robot: RobotPolicySpec,
     /// Environment.
     #[command(flatten)]
-    pub env: EnvArgs,
+    pub env: EnvSelection,
     /// Case set: train (seeds from 2000), val (seeds 0..val_size) or test (seeds
     /// 1000..1000+test_size, CrowdNav's benchmark).
     #[arg(long, value_parser = named::<Phase>(), default_value = "test")]
@@ -431,35 +293,10 @@ pub struct EvalArgs {
     /// Clear a non-empty --output first.
     #[arg(long)]
     pub force: bool,
-    /// Weights of a learned policy (`model.safetensors` from `socnav train`, or a file in
-    /// `models/`).
-    #[arg(long, value_name = "FILE")]
-    pub model: Option<PathBuf>,
-    /// Reward model of a policy trained with `--reward predictor` (SARL_f):
-    /// `reward_model.safetensors` from its run. Its predicted reward replaces CrowdNav's in
-    /// the one-step look-ahead, as in training.
-    #[arg(long, value_name = "FILE", requires = "model")]
-    pub reward_model: Option<PathBuf>,
-    /// ORCA robot: extra radius in its solver, metres (CrowdNav tests with 0; its
-    /// imitation demonstrator uses 0.15).
-    #[arg(long, default_value_t = 0.0)]
-    pub safety_space: f64,
     /// Worker threads, 1..=1024 (results are identical for any count; at most one per
     /// episode is used). Default: all cores.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Discount of the discounted-reward metric, in (0, 1]. A learned policy's look-ahead
-    /// discounts with it too, so for a model it defaults to the gamma saved in the file
-    /// (CrowdNav's 0.9 for files that do not record one) and must equal it; for orca and
-    /// linear the default is 0.9.
-    #[arg(long)]
-    pub gamma: Option<f64>,
-    /// Order of the humans in a value network's look-ahead (only LSTM-RL depends on it):
-    /// `network` (default: by decreasing distance, as the LSTM-RL paper says and socnav
-    /// trains) or `crowdnav` (the simulator's order, what CrowdNav's code scores; use it to
-    /// evaluate LSTM-RL weights trained by CrowdNav as CrowdNav does).
-    #[arg(long, value_name = "ORDER", value_parser = named::<LookaheadOrder>())]
-    pub lookahead_order: Option<LookaheadOrder>,
     /// Render the first N episodes as GIFs into DIR/renders/ (case-K.gif).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub render: usize,
@@ -499,17 +336,7 @@ pub struct ViewArgs {
 pub enum CheckCommand {
     /// Replay an RVO2 golden-data file (one-step frames and free-running rollouts) and
     /// report the largest velocity and position errors. Exits non-zero above --tolerance.
-    Orca {
-        /// The fixture (JSON, schema of shared/data/orca/README.md).
-        #[arg(long, value_name = "FILE.json")]
-        fixture: PathBuf,
-        /// Largest absolute error accepted, m/s or m.
-        #[arg(long, default_value_t = 1e-4)]
-        tolerance: f64,
-        /// Print the full report as JSON.
-        #[arg(long)]
-        json: bool,
-    },
+    Orca(CheckOrcaArgs),
 }
 
 /// `socnav bench ...`.
@@ -530,30 +357,7 @@ pub enum BenchCommand {
     },
     /// Value-network speed: action selection (81 look-aheads as one batch) at 5, 10, 20
     /// humans and one training batch (B = 100, 5 humans), one thread, medians.
-    Policy {
-        /// Networks to measure, comma-separated.
-        #[arg(
-            long,
-            value_parser = named::<NetKind>(),
-            value_delimiter = ',',
-            default_value = "sarl,cadrl,lstm_rl,lm_sarl"
-        )]
-        policies: Vec<NetKind>,
-        /// Crowd sizes for action selection.
-        #[arg(long, value_delimiter = ',', default_value = "5,10,20")]
-        humans: Vec<u32>,
-        /// Repetitions per measurement (the median is reported).
-        #[arg(long, default_value_t = 50)]
-        repeats: usize,
-        /// Print JSON: `{"act_ms": [{"policy","humans","ms"}], "train_batch_ms": [{"policy","humans","batch","ms"}]}`.
-        #[arg(long)]
-        json: bool,
-        /// Also time action selection with the reward predictor in the look-ahead (SARL_f's
-        /// case: a second network of SARL's size scores the 81 next states), rows with
-        /// `"reward": "predictor"`.
-        #[arg(long)]
-        with_predictor: bool,
-    },
+    Policy(BenchPolicyArgs),
 }
 
 /// `socnav config ...`.
@@ -563,7 +367,7 @@ pub enum ConfigCommand {
     Show {
         /// Environment.
         #[command(flatten)]
-        env: EnvArgs,
+        env: EnvSelection,
     },
     /// Validate configuration files (environment or training configs, told apart by their
     /// keys); prints each file's first error.
@@ -572,4 +376,62 @@ pub enum ConfigCommand {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+}
+
+/// `socnav plot train` (its help text is on [`PlotCommand::Train`]).
+#[derive(Debug, Args)]
+pub struct PlotTrainArgs {
+    /// Training run directories (or `train.csv` files).
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// One label per run, comma-separated (default: the directory names).
+    #[arg(long, value_delimiter = ',')]
+    pub labels: Vec<String>,
+    /// Output PNG (default: DIR/train.png of the first run).
+    #[arg(long, value_name = "FILE.png")]
+    pub output: Option<PathBuf>,
+    /// Moving-window length in episodes for rates and returns.
+    #[arg(long, default_value_t = 200)]
+    pub window: usize,
+}
+
+/// `socnav check orca` (its help text is on [`CheckCommand::Orca`]).
+#[derive(Debug, Args)]
+pub struct CheckOrcaArgs {
+    /// The fixture (JSON, schema of shared/data/orca/README.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub fixture: PathBuf,
+    /// Largest absolute error accepted, m/s or m.
+    #[arg(long, default_value_t = 1e-4)]
+    pub tolerance: f64,
+    /// Print the full report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `socnav bench policy` (its help text is on [`BenchCommand::Policy`]).
+#[derive(Debug, Args)]
+pub struct BenchPolicyArgs {
+    /// Networks to measure, comma-separated.
+    #[arg(
+        long,
+        value_parser = named::<NetKind>(),
+        value_delimiter = ',',
+        default_value = "sarl,cadrl,lstm_rl,lm_sarl"
+    )]
+    pub policies: Vec<NetKind>,
+    /// Crowd sizes for action selection.
+    #[arg(long, value_delimiter = ',', default_value = "5,10,20")]
+    pub humans: Vec<u32>,
+    /// Repetitions per measurement (the median is reported).
+    #[arg(long, default_value_t = 50)]
+    pub repeats: usize,
+    /// Print JSON: `{"act_ms": [{"policy","humans","ms"}], "train_batch_ms": [{"policy","humans","batch","ms"}]}`.
+    #[arg(long)]
+    pub json: bool,
+    /// Also time action selection with the reward predictor in the look-ahead (SARL_f's
+    /// case: a second network of SARL's size scores the 81 next states), rows with
+    /// `"reward": "predictor"`.
+    #[arg(long)]
+    pub with_predictor: bool,
 }

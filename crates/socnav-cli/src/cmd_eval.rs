@@ -1,83 +1,27 @@
 //! `socnav eval`: run a suite with a policy, print the table, write the result files.
 
 use crate::cli::EvalArgs;
-use crate::env_args;
 use crate::progress::bar;
-use anyhow::{Context, Result, anyhow};
-use serde::Serialize;
+use anyhow::{Result, anyhow};
+use socnav_eval::table;
 use socnav_eval::{EvalRequest, EvalRequestError, Policies, Suite};
-use socnav_eval::{table, write_json};
-use socnav_learn::robot_policies::{RobotPolicyError, RobotPolicySpec};
+use socnav_learn::robot_policies::RobotPolicyError;
 use socnav_records::OutputDirError;
 use socnav_sim::EnvConfig;
 use std::time::Instant;
 
-/// The record of how a result directory was made.
-#[derive(Serialize)]
-struct RunInfo<'a> {
-    socnav_version: &'a str,
-    command: Vec<String>,
-    policy: &'a str,
-    phase: &'a str,
-    episodes: usize,
-    /// The discount of the discounted-reward metric and of a learned policy's look-ahead.
-    gamma: f64,
-    threads: usize,
-    wall_seconds: f64,
-}
-
 /// The evaluated policy (one per worker thread) with the discount of the discounted-reward
-/// metric, from the flags through [`RobotPolicySpec::policies`]; its field errors are
+/// metric, from the flags through `RobotPolicySpec::policies_logging`; its field errors are
 /// worded with the flag names.
 fn policies(args: &EvalArgs, config: &EnvConfig) -> Result<Policies<'static>> {
-    let spec = RobotPolicySpec {
-        kind: args.policy,
-        model: args.model.clone(),
-        reward_model: args.reward_model.clone(),
-        gamma: args.gamma,
-        safety_space: args.safety_space,
-        lookahead_order: args.lookahead_order,
-    };
-    spec.policies_logging(config, args.log_action_values)
+    args.robot
+        .policies_logging(config, args.log_action_values)
         .map_err(|e| match e {
             RobotPolicyError::Field { field, message } => {
                 anyhow::anyhow!("--{}: {message}", field.replace('_', "-"))
             }
             other => other.into(),
         })
-}
-
-/// `--render N` / `--render-failures`: GIFs of the first N episodes and of every episode
-/// that did not reach the goal, in `DIR/renders/case-K.gif`.
-fn render_episodes(args: &EvalArgs, logs: &[socnav_sim::EpisodeLog]) -> Result<()> {
-    let chosen: Vec<&socnav_sim::EpisodeLog> = logs
-        .iter()
-        .enumerate()
-        .filter(|(i, l)| {
-            *i < args.render
-                || (args.render_failures && !matches!(l.outcome, socnav_sim::Outcome::ReachGoal))
-        })
-        .map(|(_, l)| l)
-        .collect();
-    if chosen.is_empty() {
-        return Ok(());
-    }
-    let dir = args.output.join("renders");
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let opts = socnav_render::ReplayOptions::default();
-    let start = Instant::now();
-    for log in &chosen {
-        let path = dir.join(format!("case-{}.gif", log.case.case));
-        socnav_render::render_episode(log, &path, &opts)
-            .with_context(|| format!("rendering case {}", log.case.case))?;
-    }
-    eprintln!(
-        "rendered {} episode(s) to {} in {:.2} s",
-        chosen.len(),
-        dir.display(),
-        start.elapsed().as_secs_f64()
-    );
-    Ok(())
 }
 
 /// The library's refusal of a request in the words of the flags.
@@ -112,7 +56,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     )
     .map_err(request_error)?;
     let phase = args.phase;
-    let config = env_args::resolve(&args.env, phase)?;
+    let config = args.env.resolve(phase)?;
     let policies = policies(&args, &config)?;
     if phase != socnav_sim::Phase::Test && !policies.make().multiagent() {
         eprintln!(
@@ -137,19 +81,17 @@ pub fn run(args: EvalArgs) -> Result<()> {
 
     let out = &args.output;
     ev.write(out)?;
-    let info = RunInfo {
-        socnav_version: env!("CARGO_PKG_VERSION"),
-        command: std::env::args().collect(),
-        policy: &ev.policy,
-        phase: phase.name(),
-        episodes: args.episodes,
-        gamma: ev.gamma,
-        threads: ev.threads,
-        wall_seconds: ev.wall_seconds,
-    };
-    let run_json = out.join(socnav_records::names::eval::RUN_JSON);
-    write_json(&run_json, &info).with_context(|| format!("writing {}", run_json.display()))?;
-    render_episodes(&args, &ev.logs)?;
+    ev.write_run_info(out, &std::env::args().collect::<Vec<_>>())?;
+    let (renders, start) = (out.join("renders"), Instant::now());
+    let n =
+        socnav_render::render_evaluation(&ev.logs, &renders, args.render, args.render_failures)?;
+    if n > 0 {
+        let seconds = start.elapsed().as_secs_f64();
+        eprintln!(
+            "rendered {n} episode(s) to {} in {seconds:.2} s",
+            renders.display()
+        );
+    }
     if args.render_html {
         let episodes: Vec<socnav_view::ViewerEpisode> = ev
             .logs

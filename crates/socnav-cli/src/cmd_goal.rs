@@ -1,15 +1,20 @@
 //! `socnav demos`, `socnav goal eval|check-map|ensemble` and the `socnav goal` dispatch:
 //! flags to library calls (`socnav_goal::record_expert`, `socnav_goal_learn::policy`,
-//! `socnav_goal_learn::evaluate`), progress bars and printing. Training (`socnav goal
-//! train`) is in [`crate::cmd_goal_train`].
+//! `socnav_goal_learn::evaluate`), progress bars and printing; and `socnav experiment
+//! goal-seeking`, the paper's comparison (III.C): the flags are a
+//! `socnav_goal_learn::ExperimentRequest`, one call of
+//! `socnav_goal_learn::run_goal_experiment` writes its files and report. Training
+//! (`socnav goal train`) is in [`crate::cmd_goal_train`].
 #![allow(clippy::print_stdout)]
 
 use crate::cmd_goal_args::{DemosArgs, GoalCommand, GoalEvalArgs};
-use crate::goal_common::{expert_params, layout, load_map, policy_error};
+use crate::goal_common::{expert_params, load_map, policy_error};
 use crate::progress::bar;
 use anyhow::{Context, bail};
 use socnav_goal::{ExpertParams, ExpertRecording, GoalMap, GoalOutcome};
-use socnav_goal_learn::evaluate;
+use socnav_goal_learn::{
+    ExperimentRequest, ExperimentRunError, evaluate, failure_line, run_goal_experiment,
+};
 
 /// `socnav demos`.
 pub fn demos(args: DemosArgs) -> anyhow::Result<()> {
@@ -21,7 +26,7 @@ pub fn demos(args: DemosArgs) -> anyhow::Result<()> {
         map: &map,
         episodes: args.episodes,
         seed: args.seed,
-        layout: &layout(args.layout),
+        layout: &args.layout.layout(),
         keep_failures: args.keep_failures,
         params: expert_params(&args.expert)?,
     };
@@ -87,43 +92,34 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     } else {
         expert_params(&a.expert)?
     };
-    let mut c = socnav_goal_learn::controller_of_models(a.policy.into(), &a.model, &map, expert)
+    let mut c = socnav_goal_learn::controller_of_models(a.policy, &a.model, &map, expert)
         .map_err(policy_error)?;
     let pb = bar(a.episodes, "episodes");
     let (results, s) = evaluate(&map, a.seed, a.episodes, c.as_mut(), |_| pb.inc(1));
     pb.finish_and_clear();
-    for r in results
-        .iter()
-        .filter(|r| r.outcome != GoalOutcome::Reached)
-        .take(a.show_failures)
-    {
-        println!(
-            "seed {}: {:?} {:?} at ({:.2}, {:.2}), goal ({:.2}, {:.2}), {:.1} m travelled",
-            r.seed, r.outcome, r.collider, r.end[0], r.end[1], r.end[2], r.end[3], r.distance
-        );
+    let failures = results.iter().filter(|r| r.outcome != GoalOutcome::Reached);
+    for r in failures.take(a.show_failures) {
+        println!("{}", failure_line(r));
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&s)?);
-        return Ok(());
+    } else {
+        let (policy, map, n) = (a.policy, &map.name, s.episodes);
+        println!("{policy:?} on `{map}`, {n} episodes: {}", s.line());
     }
-    let pct = |r: f64, ci: [f64; 2]| {
-        format!(
-            "{:.1}% [{:.1}, {:.1}]",
-            100.0 * r,
-            100.0 * ci[0],
-            100.0 * ci[1]
-        )
-    };
-    println!(
-        "{:?} on `{}`, {} episodes: success {}, collision {}, timeout {} (95 % Wilson intervals), distance {:.2} +/- {:.2} m",
-        a.policy,
-        map.name,
-        s.episodes,
-        pct(s.success_rate, s.success_rate_ci),
-        pct(s.collision_rate, s.collision_rate_ci),
-        pct(s.timeout_rate, s.timeout_rate_ci),
-        s.distance_mean,
-        s.distance_std
-    );
+    Ok(())
+}
+
+/// `socnav experiment goal-seeking`.
+pub fn goal_seeking(request: ExperimentRequest) -> anyhow::Result<()> {
+    let pb = bar(request.total_episodes(), "episodes");
+    let result = run_goal_experiment(&request, || pb.inc(1));
+    pb.finish_and_clear();
+    let (_, report) = result.map_err(|e| match e {
+        ExperimentRunError::NoEpisodes => anyhow::anyhow!("--episodes must be at least 1"),
+        ExperimentRunError::Policy(e) => policy_error(e),
+        e => e.into(),
+    })?;
+    println!("{report}");
     Ok(())
 }

@@ -5,15 +5,14 @@
 //! events, its errors in the words of the flags, and the summary printed.
 #![allow(clippy::print_stdout)]
 
-use crate::cmd_goal_args::{GoalPolicy, GoalTrainArgs};
-use crate::goal_common::{expert_error, expert_settings};
+use crate::cmd_goal_args::GoalTrainArgs;
+use crate::goal_common::expert_error;
 use crate::progress::bar;
 use anyhow::{Context, bail};
 use indicatif::ProgressBar;
 use socnav_goal_learn::{
-    DaggerOverrides, GoalRecipe, GoalTrainError, GoalTrainRequest, GoalTrainSummary, LearnError,
-    RecipeError, RecipePolicy, RunFileError, TrainEvent, TrainInputs, TrainStage, train_goal,
-    train_recipe,
+    GoalRecipe, GoalTrainError, GoalTrainRequest, LearnError, PolicyKind, RecipeError,
+    RecipePolicy, RunFileError, TrainEvent, TrainInputs, TrainStage, train_goal, train_recipe,
 };
 
 /// `socnav goal train`.
@@ -24,33 +23,8 @@ pub(crate) fn train(a: GoalTrainArgs) -> anyhow::Result<()> {
     if let Some(b) = pb {
         b.finish_and_clear();
     }
-    let summary = result.map_err(train_error)?;
-    match summary {
-        GoalTrainSummary::Sl(s) => println!(
-            "supervised regressor: {} train / {} test frames, test RMSE v {:.3} m/s, omega {:.3} rad/s (train {:.3} / {:.3}); {:.1} s; wrote {}",
-            s.train_frames,
-            s.test_frames,
-            s.rmse_v,
-            s.rmse_omega,
-            s.train_rmse.0,
-            s.train_rmse.1,
-            s.seconds,
-            a.output.display()
-        ),
-        GoalTrainSummary::Dqn(s) => {
-            if let Some(e) = &s.final_eval {
-                println!(
-                    "DQN: {} steps, {} episodes in {:.0} s ({:.0} steps/s); last greedy evaluation: success {:.0}%, distance {:.2} m; wrote {}",
-                    s.steps,
-                    s.episodes,
-                    s.seconds,
-                    s.steps_per_second(),
-                    100.0 * e.success_rate,
-                    e.distance_mean,
-                    a.output.display()
-                );
-            }
-        }
+    if let Some(line) = result.map_err(train_error)?.line() {
+        println!("{line}; wrote {}", a.output.display());
     }
     Ok(())
 }
@@ -59,11 +33,11 @@ pub(crate) fn train(a: GoalTrainArgs) -> anyhow::Result<()> {
 /// `socnav_goal_learn::train_recipe`; the values are checked by `train_goal`).
 fn request(a: &GoalTrainArgs) -> anyhow::Result<GoalTrainRequest> {
     let policy = match a.policy {
-        Some(GoalPolicy::Expert) => {
+        Some(PolicyKind::Expert) => {
             bail!("the expert is scripted: nothing to train (use it with `socnav demos`)")
         }
-        Some(GoalPolicy::Sl) => Some(RecipePolicy::Sl),
-        Some(GoalPolicy::Dqn) => Some(RecipePolicy::Dqn),
+        Some(PolicyKind::Sl) => Some(RecipePolicy::Sl),
+        Some(PolicyKind::Dqn) => Some(RecipePolicy::Dqn),
         None => None,
     };
     let inputs = TrainInputs {
@@ -75,19 +49,8 @@ fn request(a: &GoalTrainArgs) -> anyhow::Result<GoalTrainRequest> {
         epochs: a.epochs,
         steps: a.steps,
         dagger_config: a.dagger_config.clone(),
-        dagger: DaggerOverrides {
-            rounds: a.dagger_rounds,
-            episodes: a.dagger_episodes,
-            members: a.dagger_members,
-            solo_rounds: a.dagger_solo_rounds,
-            consequence_weight: a.dagger_consequence_weight,
-            consequence_hold: a.dagger_consequence_hold,
-            consequence_horizon: a.dagger_consequence_horizon,
-            keep_best: a.dagger_keep_best,
-            consequence_relabel: a.dagger_consequence_relabel,
-            consequence_learner: a.dagger_consequence_learner,
-        },
-        expert: expert_settings(&a.expert),
+        dagger: a.dagger,
+        expert: a.expert.settings(),
     };
     let recipe = match &a.recipe {
         Some(path) => Some((path.as_path(), GoalRecipe::load(path).context("--recipe")?)),

@@ -12,13 +12,17 @@
 //! - `report`: `metrics.json`, `episodes.csv`, `episodes.jsonl` and a readable [`table`];
 //! - `request`: a front end's request (episodes, threads, output directory) checked by
 //!   [`EvalRequest::new`], one rule for every front end;
-//! - `speed`: [`measure_sim`], the simulator's whole episode loop (`socnav bench sim`).
+//! - `run_info`: `run.json`, how an output was made ([`RunInfo`],
+//!   [`Evaluation::write_run_info`]);
+//! - `speed`: [`measure_sim`], the simulator's whole episode loop (`socnav bench sim`),
+//!   and [`sim_table`], its rows as printed.
 
 mod episode_stats;
 mod evaluation;
 mod metrics;
 mod report;
 mod request;
+mod run_info;
 mod speed;
 mod stats;
 mod suite;
@@ -30,6 +34,7 @@ pub use evaluation::{
 pub use metrics::{Metrics, aggregate};
 pub use report::{table, write_atomic, write_episodes_csv, write_episodes_jsonl, write_json};
 pub use request::{EvalRequest, EvalRequestError, MAX_THREADS};
-pub use speed::{CROWDNAV_STEPS_PER_SECOND, SimRow, SpeedError, measure_sim};
+pub use run_info::RunInfo;
+pub use speed::{CROWDNAV_STEPS_PER_SECOND, SimRow, SpeedError, measure_sim, sim_table};
 pub use stats::{Z95, mean_ci, ratio_bootstrap, wilson};
 pub use suite::{Suite, SuiteError, run_suite};

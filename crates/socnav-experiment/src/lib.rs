@@ -16,7 +16,9 @@
 //!   `sarl_f_figures` (plots, renders), `orders_report`, `format` (shared cells): the
 //!   reports;
 //! - `observer`: [`ExperimentObserver`] (progress, metrics, stopping) and its [`Event`]s;
-//!   `outcome`: [`Outcome`], [`Report`]; `error`: [`ExperimentError`].
+//!   `outcome`: [`Outcome`], [`Report`]; `error`: [`ExperimentError`];
+//! - `requests`: a front end's raw inputs, [`SarlFRequest`] and [`OrdersRequest`], made
+//!   plans (with the `clap` feature, the flags of `socnav experiment sarl-f` / `orders`).
 //!
 //! ```
 //! use socnav_experiment::{Method, SarlFPlan, Schedule};
@@ -47,6 +49,7 @@ mod orders_plan;
 mod orders_report;
 mod outcome;
 mod plan;
+mod requests;
 mod reuse;
 mod sarl_f;
 mod sarl_f_figures;
@@ -62,6 +65,7 @@ pub use outcome::{Outcome, Report};
 pub use plan::{
     Method, ORDERS_DEFAULT_EPISODES, SARL_F_DEFAULT_EPISODES, SarlFPlan, Schedule, parse_order,
 };
+pub use requests::{OrdersRequest, SarlFRequest};
 pub use reuse::{check_same_settings, trained};
 pub use sarl_f::run_sarl_f;
 pub use sarl_f_report::MatrixCell;

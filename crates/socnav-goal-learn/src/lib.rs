@@ -18,6 +18,11 @@
 //!
 //! Networks are `socnav-nn` MLPs trained with [`socnav_nn::Adam`]; models are safetensors with
 //! the sensor layout, scales and action set in the metadata.
+//!
+//! With the `clap` feature, the command line's flag groups derive from the types here:
+//! [`ExpertOverrides`] (the `--expert-*` flags), [`DaggerOverrides`] (`--dagger-*`),
+//! [`PolicyKind`] (`--policy`) and [`ExperimentRequest`] (`socnav experiment
+//! goal-seeking`).
 
 pub mod command_head;
 pub mod consequence;
@@ -61,7 +66,10 @@ pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, tr
 pub use error::LearnError;
 pub use experiment::{Contender, ExperimentResults, run_experiment};
 pub use experiment_run::{ExperimentRequest, ExperimentRunError, run_goal_experiment};
-pub use expert_settings::{ExpertSettings, PredictionSetting, UnknownPrediction};
+pub use expert_settings::{
+    ExpertOverrides, ExpertSettings, PredictionSetting, SamplesError, UnknownPrediction,
+    parse_samples,
+};
 pub use policy::{
     PolicyError, PolicyKind, controller, controller_of_models, load_ensemble, sensing_controller,
 };
@@ -73,7 +81,7 @@ pub use sl::{
     sl_input_width, sl_width, train_sl, train_sl_episodes, train_sl_from,
 };
 pub use sl_ensemble::SlEnsemble;
-pub use summary::{Summary, evaluate};
+pub use summary::{Summary, evaluate, failure_line};
 pub use train_error::GoalTrainError;
 pub use train_request::{
     DqnRecipe, DqnRunSummary, GoalTrainRequest, GoalTrainSummary, SettingsSource, SlRecipe,

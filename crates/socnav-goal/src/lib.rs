@@ -9,7 +9,9 @@
 //! [`game`] records a person's (drawn as text by [`game_scene`]). Every driver implements
 //! [`GoalController`] (and the sensor-only ones [`SensingController`]); [`episode`] is the
 //! one episode loop, and [`bridge_driver`] / [`bridge_run`] the runtime that drives a real
-//! robot through rosbridge ([`bridge`]). No learning code here.
+//! robot through rosbridge ([`bridge`]). The named sensor layouts are [`LayoutPreset`]s.
+//! No learning code here. With the `clap` feature, [`LayoutPreset`] is a `clap::ValueEnum`
+//! and [`DriverSettings`] the `socnav goal bridge` flags.
 //!
 //! ```
 //! use socnav_goal::{GoalMap, GoalWorld, SensorLayout, Command};
@@ -48,6 +50,7 @@ pub mod raycast;
 pub mod recording;
 pub mod reward;
 pub mod ros_map;
+mod sensor_presets;
 pub mod sensors;
 pub mod world;
 
@@ -65,6 +68,7 @@ pub use map::{GoalMap, MapFile};
 pub use recording::{ExpertRecording, Recorded, demo_header, expert_source, record_expert};
 pub use reward::RewardParams;
 pub use ros_map::{Pgm, RosMap};
+pub use sensor_presets::{LayoutPreset, UnknownLayout};
 pub use sensors::{SensorLayout, SensorProfile};
 pub use world::{Collider, GoalOutcome, GoalWorld, Observation, StepInfo};
 

@@ -10,19 +10,28 @@ use std::path::Path;
 pub use crate::train_config_error::TrainConfigError;
 
 /// What a front end may change of a loaded [`TrainConfig`] (the `socnav train` flags, a
-/// Python keyword, a Ray trial's parameters); `None` keeps the file's value.
+/// Python keyword, a Ray trial's parameters); `None` keeps the file's value. With the
+/// `clap` feature, the flags of `socnav train` (the docs are their help).
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct TrainOverrides {
-    /// The value network.
+    /// Value network to train (overrides `policy` in the train config).
+    #[cfg_attr(feature = "clap", arg(long, value_parser = socnav_sim::named_parser::<NetKind>()))]
     pub policy: Option<NetKind>,
-    /// The seed.
+    /// Seed of initialisation and batch sampling (overrides the train config).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub seed: Option<u64>,
-    /// The reward source.
+    /// Training reward (overrides `[reward] source`): CrowdNav's scalar, a weighted sum of
+    /// the reward vector (--weights), or the learned predictor fitted to --order
+    /// (`--policy sarl --reward predictor` trains SARL_f).
+    #[cfg_attr(feature = "clap", arg(long, value_parser = socnav_sim::named_parser::<crate::reward_config::RewardKind>()))]
     pub reward: Option<crate::reward_config::RewardKind>,
-    /// The objective order, comma-separated (`collision,discomfort,goal`); replaces the
-    /// order and clears its tolerances.
+    /// Objective order for the predictor, highest priority first, e.g.
+    /// `collision,discomfort,goal` (overrides `[reward] order`; clears its tolerances).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "LIST"))]
     pub order: Option<String>,
-    /// The weighted-sum weights (`collision=1,discomfort=2,goal=1`).
+    /// Weights for `--reward weighted`, e.g. `collision=1,discomfort=2,goal=1`.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "TERMS"))]
     pub weights: Option<String>,
 }
 
@@ -248,6 +257,27 @@ impl TrainConfig {
         Ok(c)
     }
 
+    /// Top-level keys only a training config has (`configs/train/*.toml`); a file with
+    /// none of them is an environment config (`configs/*.toml`).
+    pub const OWN_KEYS: [&'static str; 6] = [
+        "policy",
+        "imitation",
+        "rl",
+        "batch_size",
+        "batch_parts",
+        "gamma",
+    ];
+
+    /// Whether `path` reads as a training config rather than an environment config: a
+    /// TOML table with one of [`TrainConfig::OWN_KEYS`] (a file that cannot be read or
+    /// parsed does not).
+    pub fn is_train_config_file(path: &Path) -> bool {
+        socnav_sim::read_config_text(path)
+            .ok()
+            .and_then(|t| t.parse::<toml::Table>().ok())
+            .is_some_and(|t| Self::OWN_KEYS.iter().any(|k| t.contains_key(*k)))
+    }
+
     /// Reads, parses and validates a file.
     pub fn load(path: &Path) -> Result<Self, TrainConfigError> {
         let text = socnav_sim::read_config_text(path).map_err(|e| match e {
@@ -432,6 +462,27 @@ mod tests {
         ] {
             let err = TrainConfig::from_toml_str(text).unwrap_err().to_string();
             assert!(err.contains(field), "{text}: {err}");
+        }
+    }
+
+    #[test]
+    fn training_configs_are_told_from_environment_configs_by_their_keys() {
+        let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        for train in [
+            "train/quick.toml",
+            "train/crowdnav.toml",
+            "train/sarl-f.toml",
+        ] {
+            assert!(
+                TrainConfig::is_train_config_file(&configs.join(train)),
+                "{train}"
+            );
+        }
+        for env in ["crowdnav.toml", "unicycle.toml", "train/missing.toml"] {
+            assert!(
+                !TrainConfig::is_train_config_file(&configs.join(env)),
+                "{env}"
+            );
         }
     }
 }

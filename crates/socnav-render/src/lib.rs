@@ -10,13 +10,16 @@
 //!   bar charts with 95 % intervals from `metrics.json` (`eval_plot`: [`eval_bars`]), drawn
 //!   on a small chart kit (`chart`) over [`Canvas`] (`canvas`, with the colour [`theme`]).
 //! - The reward-predictor monitor from `predictor.csv` (`probes_plot`: [`probes_figure`]).
-//! - Markdown reports over result directories (`report`: [`write_report`]).
+//! - Markdown reports over result directories (`report`: [`write_report`]), their labels
+//!   (`run_labels`: [`run_labels`]), and an evaluation's GIFs (`eval_renders`:
+//!   [`render_evaluation`]).
 //! - The goal-seeking figures as plain SVG from plain data (`goal_charts`), and a
 //!   goal-seeking episode's frame as pixels (`goal_frame`: [`draw_goal_frame`]).
 //!
 //! Text uses an embedded font (`text`); no system font, display or GPU is needed.
 //! Drawing is `tiny-skia`, GIF encoding `gif`, glyphs `ab_glyph`. Every failure is a
-//! [`RenderError`] (`error`).
+//! [`RenderError`] (`error`). With the `clap` feature, [`ReplayOptions`] and
+//! [`FrameStyle`] are `socnav render`'s flags.
 
 mod canvas;
 mod chart;
@@ -24,6 +27,7 @@ mod curves;
 mod episodes;
 mod error;
 mod eval_plot;
+mod eval_renders;
 mod gif_out;
 mod goal_charts;
 mod goal_frame;
@@ -31,6 +35,7 @@ mod learning_trend;
 mod probes_plot;
 mod replay;
 mod report;
+mod run_labels;
 mod scene;
 mod svg;
 mod text;
@@ -45,6 +50,7 @@ pub use episodes::{
 };
 pub use error::{RenderError, Result};
 pub use eval_plot::{eval_bars, parse_metrics, read_dir_metrics, read_metrics};
+pub use eval_renders::{EvalRenderError, chosen_episodes, render_evaluation};
 pub use gif_out::{palette, quantise};
 pub use goal_charts::{
     Bar, MapOutline, Series, bar_chart, command_chart, line_chart, trajectories,
@@ -59,6 +65,7 @@ pub use replay::{
     write_atomic as write_file_atomic,
 };
 pub use report::{ReportFiles, RunRecord, read_run, write_report};
+pub use run_labels::{LabelCountError, run_labels};
 pub use scene::{FOOTER, HEADER, attention_colour};
 pub use scene::{FrameStyle, Overlay, Scene};
 pub use svg::trajectory_svg;

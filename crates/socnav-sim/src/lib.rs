@@ -20,7 +20,11 @@
 //!   `reward`: CrowdNav's reward and the [`RewardVector`];
 //! - `env`: [`CrowdEnv`], CrowdNav's reset bookkeeping (phases, case counters, seeds);
 //! - `episode`: [`EpisodeLog`] and its JSON Lines form;
-//! - `names`, `error`: enum names as text ([`Named`]) and the crate's errors.
+//! - `names`, `error`: enum names as text ([`Named`]; with the `clap` feature,
+//!   `named_parser`, a flag's value parser by those names) and the crate's errors;
+//! - `env_selection`: a run's environment as a front end picks it, a config file and a few
+//!   overrides ([`EnvSelection`]; with the `clap` feature the command line's
+//!   `--env-config`, `--humans`, ... flags).
 //!
 //! Typical use:
 //!
@@ -37,6 +41,7 @@ mod config;
 mod config_overrides;
 mod crowd;
 mod env;
+mod env_selection;
 mod episode;
 mod error;
 mod geometry;
@@ -57,6 +62,7 @@ pub use config::{
 pub use config_overrides::{override_keys, resolve_key, with_overrides};
 pub use crowd::{Human, linear_velocity};
 pub use env::{CaseId, CrowdEnv, Phase, ResetOptions};
+pub use env_selection::{EnvSelection, EnvSelectionError};
 pub use episode::{
     AgentSpec, EpisodeLog, Frame, LogError, MAX_LOG_LINE_BYTES, PolicyInfo, StepRecord, read_jsonl,
     write_jsonl_line,
@@ -67,6 +73,8 @@ pub use geometry::{
     segment_segment_dist, segments_intersect, signed_area2,
 };
 pub use limits::{MAX_HORIZON, MAX_REWARD, MAX_SPEED};
+#[cfg(feature = "clap")]
+pub use names::named_parser;
 pub use names::{Named, UnknownName};
 pub use obstacles::Obstacles;
 pub use outcome::{Collider, Outcome};
