@@ -2,13 +2,16 @@
 viewer page at a given frame (`view.html#frame=K`), and the test checks
 
 1. the panel: the DOM Chromium dumps after the script ran shows, for that frame, the step's
-   reward, reward vector, value, attention and chosen action exactly as the log has them;
+   values exactly as the log has them: for a crowd episode the reward, reward vector,
+   value, attention and chosen action; for a goal-seeking episode the command (v, omega),
+   the reward and every sensor's reading;
 2. the canvas: a screenshot's pixel at the robot's position (which the page writes into
    the canvas's data attributes) has the robot's colour.
 
 Usage: python3 scripts/view_browser_test.py VIEW.html EPISODES.jsonl [--frame K] [--chromium PATH]
 (the page must show the log's episodes, its first panel the first one; `cargo test -p
-socnav-view` with SOCNAV_VIEW_OUT=DIR writes such a pair). Exit status 0 when every check
+socnav-view` with SOCNAV_VIEW_OUT=DIR writes two such pairs: view.html with episodes.jsonl
+(crowd) and view-goal.html with goal-episodes.jsonl). Exit status 0 when every check
 holds.
 """
 
@@ -79,26 +82,9 @@ def field(dom: str, name: str) -> str:
     return m.group(1)
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("view", type=Path)
-    ap.add_argument("log", type=Path)
-    ap.add_argument("--frame", type=int, default=12)
-    ap.add_argument("--chromium", default="chromium")
-    args = ap.parse_args()
-    page = args.view.resolve()
-    first = json.loads(re.search(r'id="episodes">(.*?)</script>', page.read_text(), re.S).group(1))[0]["log"]
-    logs = {json.loads(line)["case"]["case"]: json.loads(line) for line in args.log.read_text().splitlines() if line.strip()}
-    log = logs[first["case"]["case"]]
-    k = args.frame
-    step = log["steps"][k]
-    url = f"file://{page}#frame={k}"
-    checks = []
-
-    dom = chromium(args.chromium, url, "--dump-dom")
-    frame = re.search(r'<body[^>]*data-frame="(\d+)"', dom)
-    checks.append(("the page opened at the frame", frame is not None and int(frame.group(1)) == k))
-    checks.append(("reward", abs(float(field(dom, "reward")) - step["reward"]) < 5e-5))
+def crowd_checks(dom: str, step: dict) -> list:
+    """The crowd panel's values at the step: reward, reward vector, value, attention, chosen action."""
+    checks = [("reward", abs(float(field(dom, "reward")) - step["reward"]) < 5e-5)]
     for name, v in step["reward_vector"].items():
         checks.append((f"reward vector {name}", abs(float(field(dom, f"rv.{name}")) - v) < 5e-5))
     info = step.get("policy_info") or {}
@@ -111,6 +97,40 @@ def main() -> int:
         chosen = re.search(r'class="panel"[^>]*data-chosen="(-?\d+)"|data-chosen="(-?\d+)"[^>]*class="panel"', dom)
         shown = int(next(g for g in chosen.groups() if g is not None)) if chosen else None
         checks.append(("the chosen action is the best of the 81 values", shown == q.index(max(q))))
+    return checks
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("view", type=Path)
+    ap.add_argument("log", type=Path)
+    ap.add_argument("--frame", type=int, default=12)
+    ap.add_argument("--chromium", default="chromium")
+    args = ap.parse_args()
+    page = args.view.resolve()
+    first = json.loads(re.search(r'id="episodes">(.*?)</script>', page.read_text(), re.S).group(1))[0]
+    kind = first.get("kind", "crowd")
+    key = (lambda r: r["episode"]) if kind == "goal" else (lambda r: r["case"]["case"])
+    logs = {key(rec): rec for rec in (json.loads(line) for line in args.log.read_text().splitlines() if line.strip())}
+    ident = key(first["log"])
+    log = logs[ident]
+    k = args.frame
+    step = log["steps"][k]
+    url = f"file://{page}#frame={k}"
+    checks = []
+
+    dom = chromium(args.chromium, url, "--dump-dom")
+    frame = re.search(r'<body[^>]*data-frame="(\d+)"', dom)
+    checks.append(("the page opened at the frame", frame is not None and int(frame.group(1)) == k))
+    if kind == "goal":
+        checks.append(("a goal panel", 'data-kind="goal"' in dom))
+        checks.append((f"command v = {step['command'][0]:.3f}", abs(float(field(dom, "command.v")) - step["command"][0]) < 5e-4))
+        checks.append((f"command omega = {step['command'][1]:.3f}", abs(float(field(dom, "command.omega")) - step["command"][1]) < 5e-4))
+        checks.append(("reward", abs(float(field(dom, "reward")) - step["reward"]) < 5e-5))
+        for i, r in enumerate(log["frames"][k]["readings"]):
+            checks.append((f"sensor {i} reading", abs(float(field(dom, f"reading.{i}")) - r) < 5e-4))
+    else:
+        checks += crowd_checks(dom, step)
 
     px = re.search(r'data-robot-page-x="([\d.]+)"\s+data-robot-page-y="([\d.]+)"', dom)
     with tempfile.TemporaryDirectory() as tmp:
@@ -124,7 +144,8 @@ def main() -> int:
     for name, good in checks:
         print(("ok   " if good else "FAIL ") + name)
         ok &= bool(good)
-    print(f"{sum(g for _, g in checks)}/{len(checks)} checks hold (frame {k} of case {first['case']['case']})")
+    what = f"episode {ident}" if kind == "goal" else f"case {ident}"
+    print(f"{sum(g for _, g in checks)}/{len(checks)} checks hold ({kind} log, frame {k} of {what})")
     return 0 if ok else 1
 
 

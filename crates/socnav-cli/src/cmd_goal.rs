@@ -90,7 +90,27 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     let mut c = socnav_goal_learn::controller_of_models(a.policy.into(), &a.model, &map, expert)
         .map_err(policy_error)?;
     let pb = bar(a.episodes, "episodes");
-    let (results, s) = evaluate(&map, a.seed, a.episodes, c.as_mut(), |_| pb.inc(1));
+    let (results, s) = match &a.log_episodes {
+        Some(log) => {
+            let policy = socnav_goal_learn::PolicyKind::from(a.policy).name();
+            let run = socnav_goal_learn::evaluate_logged(
+                &map,
+                a.seed,
+                a.episodes,
+                c.as_mut(),
+                policy,
+                log,
+                |_| pb.inc(1),
+            )?;
+            eprintln!(
+                "wrote {} ({} episodes; socnav view shows them)",
+                log.display(),
+                a.episodes
+            );
+            run
+        }
+        None => evaluate(&map, a.seed, a.episodes, c.as_mut(), |_| pb.inc(1)),
+    };
     pb.finish_and_clear();
     for r in results
         .iter()

@@ -349,6 +349,10 @@ pub struct GoalEvalArgs {
     /// List the first N failed episodes (seed, outcome, what was hit, where).
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub show_failures: usize,
+    /// Write every episode, step by step (map, poses, moving obstacles, sensor readings,
+    /// commands, rewards), to FILE (JSON Lines, written atomically), for `socnav view`.
+    #[arg(long, value_name = "FILE")]
+    pub log_episodes: Option<PathBuf>,
     /// How the expert drives (`--policy expert`).
     #[command(flatten)]
     pub expert: ExpertArgs,

@@ -137,4 +137,8 @@ impl GoalController for DqnController {
         let limits = world.map().robot.limits();
         crate::controller::SensingController::act_observed(self, std::slice::from_ref(&obs), limits)
     }
+
+    fn sensors(&self) -> Option<&SensorLayout> {
+        Some(&self.layout)
+    }
 }

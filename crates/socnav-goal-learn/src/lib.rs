@@ -75,7 +75,7 @@ pub use sl::{
     sl_input_width, sl_width, train_sl, train_sl_episodes, train_sl_from,
 };
 pub use sl_ensemble::SlEnsemble;
-pub use summary::{Summary, evaluate};
+pub use summary::{Summary, evaluate, evaluate_logged};
 pub use train_error::GoalTrainError;
 pub use train_request::{
     DqnRecipe, DqnRunSummary, GoalTrainRequest, GoalTrainSummary, SettingsSource, SlRecipe,

@@ -220,4 +220,8 @@ impl GoalController for SlController {
         let obs = world.observe(&self.layout);
         self.act_observed(std::slice::from_ref(&obs), world.map().robot.limits())
     }
+
+    fn sensors(&self) -> Option<&SensorLayout> {
+        Some(&self.layout)
+    }
 }

@@ -164,4 +164,8 @@ impl GoalController for SlEnsemble {
         let obs = observe_all(world, &self.layouts);
         self.act_observed(&obs, world.map().robot.limits())
     }
+
+    fn sensors(&self) -> Option<&SensorLayout> {
+        self.layouts.first()
+    }
 }

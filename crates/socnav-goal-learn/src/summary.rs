@@ -1,10 +1,15 @@
 //! Goal-seeking summaries: success, collision and timeout rates with 95 % Wilson
 //! intervals (socnav-eval's [`socnav_eval::stats::wilson`], as the crowd metrics) and the
 //! distance of successful runs ([`Summary`]), and [`evaluate`], the evaluation of one
-//! controller on consecutive seeds of a map.
+//! controller on consecutive seeds of a map ([`evaluate_logged`] also writes every
+//! episode's per-step log for the viewer, [`socnav_goal::episode_log`]).
 
 use serde::Serialize;
-use socnav_goal::{EpisodeResult, GoalController, GoalMap, GoalOutcome, run_episodes};
+use socnav_goal::{
+    EpisodeResult, GoalController, GoalLogError, GoalLogWriter, GoalMap, GoalOutcome, run_episodes,
+    run_logged_episodes,
+};
+use std::path::Path;
 use std::sync::Arc;
 
 /// Success, collision and timeout rates with their 95 % Wilson intervals (socnav-eval's,
@@ -88,6 +93,33 @@ pub fn evaluate(
     (results, summary)
 }
 
+/// [`evaluate`], also writing every episode's log (one JSON line each,
+/// [`socnav_goal::GoalEpisodeLog`]) to `log`, atomically once the run is over; `policy`
+/// names the controller in the log. The episodes are [`evaluate`]'s.
+pub fn evaluate_logged(
+    map: &Arc<GoalMap>,
+    first: u64,
+    episodes: u64,
+    controller: &mut dyn GoalController,
+    policy: &str,
+    log: &Path,
+    before_each: impl FnMut(u64),
+) -> Result<(Vec<EpisodeResult>, Summary), GoalLogError> {
+    let mut out = GoalLogWriter::create(log)?;
+    let results = run_logged_episodes(
+        map,
+        first,
+        episodes,
+        controller,
+        policy,
+        &mut out,
+        before_each,
+    )?;
+    out.commit()?;
+    let summary = Summary::of(&results);
+    Ok((results, summary))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -108,5 +140,23 @@ mod tests {
         assert_eq!(s.success_rate, reached as f64 / 4.0);
         assert_eq!(s.success_rate_ci, socnav_eval::stats::wilson(reached, 4));
         assert!(s.success_rate_ci[0] <= s.success_rate && s.success_rate <= s.success_rate_ci[1]);
+    }
+
+    #[test]
+    fn a_logged_evaluation_is_the_same_evaluation_with_one_log_line_per_episode() {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps/open.toml");
+        let map = Arc::new(GoalMap::load(&p).unwrap());
+        let mut expert = Expert::new(&map, ExpertParams::default());
+        let plain = evaluate(&map, 40, 3, &mut expert, |_| {});
+        let dir = std::env::temp_dir().join(format!("socnav-goal-eval-log-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("goal-episodes.jsonl");
+        let logged = evaluate_logged(&map, 40, 3, &mut expert, "expert", &path, |_| {}).unwrap();
+        assert_eq!(logged, plain);
+        let logs = socnav_goal::read_goal_log(&path).unwrap();
+        let seeds: Vec<u64> = logs.iter().map(|l| l.seed).collect();
+        assert_eq!(seeds, [40, 41, 42]);
+        assert!(logs.iter().all(|l| l.policy == "expert"));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -14,6 +14,12 @@ pub trait GoalController {
     fn reset(&mut self, _world: &GoalWorld) {}
     /// The command for the current state.
     fn act(&mut self, world: &GoalWorld) -> Command;
+    /// The sensors it drives from, if it drives from sensors (the learned controllers;
+    /// an ensemble gives its first member's): what an episode log records
+    /// ([`crate::episode_log`]). `None` (the default) for controllers that plan on the map.
+    fn sensors(&self) -> Option<&SensorLayout> {
+        None
+    }
 }
 
 /// A controller that needs only what the robot senses — goal distance, heading error and

@@ -6,7 +6,7 @@
 
 use crate::controller::GoalController;
 use crate::map::GoalMap;
-use crate::world::{Collider, GoalOutcome, GoalWorld};
+use crate::world::{Collider, GoalOutcome, GoalWorld, StepInfo};
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -47,19 +47,30 @@ pub fn run_episode(
     controller: &mut dyn GoalController,
     mut trace: Option<&mut Vec<TracePose>>,
 ) -> EpisodeResult {
+    run_episode_observed(map, seed, controller, &mut |w: &GoalWorld, _| {
+        if let Some(t) = trace.as_deref_mut() {
+            t.push((w.pose.position.x, w.pose.position.y, w.pose.heading));
+        }
+    })
+}
+
+/// [`run_episode`] with an observer: `observe` sees the world at the start (with no step)
+/// and after every step (with that step's [`StepInfo`]). It only reads the world, so an
+/// observed episode is the same episode (the episode logs of [`crate::episode_log`]).
+pub fn run_episode_observed(
+    map: &Arc<GoalMap>,
+    seed: u64,
+    controller: &mut dyn GoalController,
+    observe: &mut dyn FnMut(&GoalWorld, Option<&StepInfo>),
+) -> EpisodeResult {
     let mut world = GoalWorld::new(Arc::clone(map), seed);
     let straight_line = world.goal_distance();
     controller.reset(&world);
-    let pose = |w: &GoalWorld| (w.pose.position.x, w.pose.position.y, w.pose.heading);
-    if let Some(t) = trace.as_deref_mut() {
-        t.push(pose(&world));
-    }
+    observe(&world, None);
     while !world.outcome.is_terminal() {
         let cmd = controller.act(&world);
-        world.step(cmd);
-        if let Some(t) = trace.as_deref_mut() {
-            t.push(pose(&world));
-        }
+        let info = world.step(cmd);
+        observe(&world, Some(&info));
     }
     EpisodeResult {
         seed,

@@ -8,7 +8,8 @@
 //! [`Expert`] writes demonstrations ([`demos`], [`recording`]) without a person; the
 //! [`game`] records a person's (drawn as text by [`game_scene`]). Every driver implements
 //! [`GoalController`] (and the sensor-only ones [`SensingController`]); [`episode`] is the
-//! one episode loop, and [`bridge_driver`] / [`bridge_run`] the runtime that drives a real
+//! one episode loop, [`episode_log`] the per-step episode log the viewer draws (written and
+//! read by [`episode_log_io`]), and [`bridge_driver`] / [`bridge_run`] the runtime that drives a real
 //! robot through rosbridge ([`bridge`]). No learning code here.
 //!
 //! ```
@@ -34,6 +35,8 @@ pub mod demos;
 pub mod diff_drive;
 pub mod dynamic;
 pub mod episode;
+pub mod episode_log;
+pub mod episode_log_io;
 pub mod error;
 pub mod expert;
 pub mod free_space;
@@ -57,7 +60,16 @@ pub use bridge_run::{BridgeRunError, loopback_episode};
 pub use controller::{GoalController, SensingController, observe_all};
 pub use demos::{DemoFrame, DemoHeader, DemoWriter, Demos};
 pub use diff_drive::{Command, DriveLimits, Pose};
-pub use episode::{EpisodeResult, TracePose, episode_seed, run_episode, run_episodes};
+pub use episode::{
+    EpisodeResult, TracePose, episode_seed, run_episode, run_episode_observed, run_episodes,
+};
+pub use episode_log::{
+    GOAL_LOG_FORMAT, GOAL_LOG_VERSION, GoalEpisodeLog, LogFrame, LogMap, LogSensors, LogStep,
+    log_layout, run_logged_episode,
+};
+pub use episode_log_io::{
+    GoalLogError, GoalLogWriter, parse_goal_log, read_goal_log, record_format, run_logged_episodes,
+};
 pub use error::GoalError;
 pub use expert::{Expert, ExpertParams, MotionPrediction};
 pub use game::{Game, GameError, Key, KeyDrive};

@@ -2,6 +2,7 @@
 // Reads the episodes from <script id="episodes">, draws each shown episode on a canvas with
 // one shared time slider, and shows the step's decision beside it: the action, the
 // rewards, the attention on each human and the polar heat map of the action values.
+// Goal-seeking episodes (kind "goal") are drawn by SocnavGoal (viewer_goal.js).
 // `#frame=K` in the address opens paused at frame K (what the browser test uses).
 "use strict";
 (function () {
@@ -37,6 +38,7 @@
 
   // World-to-pixel view of an episode: everything it shows, with a margin, in a square.
   function viewOf(ep) {
+    if (ep.kind === "goal") return SocnavGoal.viewOf(ep);
     const log = ep.log, xs = [], ys = [];
     const add = (p) => { xs.push(p[0]); ys.push(p[1]); };
     add(log.robot.start); add(log.robot.goal);
@@ -62,8 +64,18 @@
     g.closePath(); g.fillStyle = fill; g.fill();
   }
 
+  // Where the robot is drawn, for tests and tools: in the canvas and on the page.
+  function markRobot(panel, rx, ry) {
+    const box = panel.scene.getBoundingClientRect();
+    panel.scene.dataset.robotPx = rx.toFixed(1);
+    panel.scene.dataset.robotPy = ry.toFixed(1);
+    panel.scene.dataset.robotPageX = (box.left + window.scrollX + panel.scene.clientLeft + rx).toFixed(1);
+    panel.scene.dataset.robotPageY = (box.top + window.scrollY + panel.scene.clientTop + ry).toFixed(1);
+  }
+
   function drawScene(panel, k) {
     const ep = EPISODES[panel.episode], log = ep.log, view = panel.view, g = panel.scene.getContext("2d");
+    if (ep.kind === "goal") { markRobot(panel, ...SocnavGoal.drawScene(g, ep, k, view, state.trails)); return; }
     const f = log.frames[Math.min(k, log.frames.length - 1)];
     const step = log.steps[Math.min(k, log.steps.length - 1)];
     const info = (k < log.steps.length && step) ? step.policy_info : null;
@@ -109,12 +121,7 @@
     g.lineTo(rx + rr * Math.cos(th), ry - rr * Math.sin(th)); g.stroke();
     g.fillStyle = COLORS.ink; g.font = "12px sans-serif"; g.textAlign = "left"; g.textBaseline = "top";
     g.fillText(`t = ${fmt(f.t, 2)} s`, 8, 8);
-    // Where the robot is drawn, for tests and tools: in the canvas and on the page.
-    const box = panel.scene.getBoundingClientRect();
-    panel.scene.dataset.robotPx = rx.toFixed(1);
-    panel.scene.dataset.robotPy = ry.toFixed(1);
-    panel.scene.dataset.robotPageX = (box.left + window.scrollX + panel.scene.clientLeft + rx).toFixed(1);
-    panel.scene.dataset.robotPageY = (box.top + window.scrollY + panel.scene.clientTop + ry).toFixed(1);
+    markRobot(panel, rx, ry);
   }
 
   // The polar heat map: stop in the centre, five speed rings, the 16 headings (holonomic,
@@ -144,6 +151,10 @@
   function drawInfo(panel, k) {
     const ep = EPISODES[panel.episode], log = ep.log, n = log.steps.length;
     panel.root.dataset.frame = String(Math.min(k, frames(ep) - 1));
+    panel.root.dataset.kind = ep.kind;
+    const goal = ep.kind === "goal";
+    panel.q.style.display = goal ? "none" : ""; panel.qnote.style.display = goal ? "none" : "";
+    if (goal) { SocnavGoal.drawInfo(panel, ep, k); panel.root.dataset.chosen = "-1"; return; }
     const last = k >= n;
     const s = last ? null : log.steps[k];
     panel.outcome.className = "outcome " + outcomeName(log.outcome);
@@ -240,6 +251,7 @@
     else if (e.key === " ") { e.preventDefault(); play.click(); }
   });
 
+  SocnavGoal.init({ el, fmt, disc, star, mix, rgb, COLORS, SIZE });
   const main = document.getElementById("panels");
   const panels = [];
   if (!EPISODES.length) { main.append(el("p", {}, "No episodes.")); return; }

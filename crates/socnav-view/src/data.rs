@@ -1,9 +1,12 @@
-//! What the page receives for one episode ([`ViewerEpisode`]): the episode log as
-//! `socnav eval` wrote it, a label, and the geometry of the robot's action set
-//! ([`action_cells`]) so the page can draw the 81 action values as a polar heat map in the
-//! robot's frame: holonomic actions at their heading, unicycle ones at their rotation.
+//! What the page receives for one episode ([`ViewerEpisode`]): a crowd episode
+//! ([`CrowdEpisode`]: the log as `socnav eval` wrote it, a label, and the geometry of the
+//! robot's action set, [`action_cells`], so the page can draw the 81 action values as a
+//! polar heat map in the robot's frame: holonomic actions at their heading, unicycle ones
+//! at their rotation) or a goal-seeking one ([`GoalEpisode`]: the log of `socnav goal
+//! eval --log-episodes` and a label). The page tells them apart by `kind`.
 
 use serde::Serialize;
+use socnav_goal::GoalEpisodeLog;
 use socnav_policy::action_space::{ROTATION_SAMPLES, SPEED_SAMPLES};
 use socnav_sim::{Action, EpisodeLog};
 use std::f64::consts::PI;
@@ -48,9 +51,78 @@ pub fn action_cells(unicycle: bool, max_rotation: f64) -> Vec<ActionCell> {
     cells
 }
 
-/// One episode as the page receives it.
+/// One episode as the page receives it: `{"kind": "crowd", ...}` or `{"kind": "goal", ...}`.
 #[derive(Clone, Debug, Serialize)]
-pub struct ViewerEpisode {
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ViewerEpisode {
+    /// A crowd-navigation episode (`socnav eval`'s `episodes.jsonl`).
+    Crowd(CrowdEpisode),
+    /// A goal-seeking episode (`socnav goal eval --log-episodes`).
+    Goal(GoalEpisode),
+}
+
+/// A goal-seeking episode as the page receives it.
+#[derive(Clone, Debug, Serialize)]
+pub struct GoalEpisode {
+    /// The panel's title (`expert on cluttered, episode 3 (seed 1000003)`).
+    pub label: String,
+    /// The log.
+    pub log: GoalEpisodeLog,
+}
+
+impl ViewerEpisode {
+    /// A crowd `log` labelled with its policy and case (see [`CrowdEpisode::labelled`]).
+    pub fn labelled(log: EpisodeLog, name: Option<&str>) -> Self {
+        Self::Crowd(CrowdEpisode::labelled(log, name))
+    }
+
+    /// A crowd `log` labelled `label` (see [`CrowdEpisode::new`]).
+    pub fn new(log: EpisodeLog, label: String) -> Self {
+        Self::Crowd(CrowdEpisode::new(log, label))
+    }
+
+    /// A goal-seeking `log` labelled with its policy, map, episode and seed, prefixed by
+    /// `name` when given.
+    pub fn goal(log: GoalEpisodeLog, name: Option<&str>) -> Self {
+        let base = format!(
+            "{} on {}, episode {} (seed {})",
+            log.policy, log.map.name, log.episode, log.seed
+        );
+        let label = match name {
+            Some(n) => format!("{n}: {base}"),
+            None => base,
+        };
+        Self::Goal(GoalEpisode { label, log })
+    }
+
+    /// The panel's title.
+    pub fn label(&self) -> &str {
+        match self {
+            Self::Crowd(c) => &c.label,
+            Self::Goal(g) => &g.label,
+        }
+    }
+
+    /// The crowd episode, if it is one.
+    pub fn crowd(&self) -> Option<&CrowdEpisode> {
+        match self {
+            Self::Crowd(c) => Some(c),
+            Self::Goal(_) => None,
+        }
+    }
+
+    /// The goal-seeking episode, if it is one.
+    pub fn as_goal(&self) -> Option<&GoalEpisode> {
+        match self {
+            Self::Goal(g) => Some(g),
+            Self::Crowd(_) => None,
+        }
+    }
+}
+
+/// A crowd episode as the page receives it.
+#[derive(Clone, Debug, Serialize)]
+pub struct CrowdEpisode {
     /// The panel's title (`sarl, test case 3`).
     pub label: String,
     /// `holonomic` or `unicycle` (from the commands).
@@ -61,7 +133,7 @@ pub struct ViewerEpisode {
     pub log: EpisodeLog,
 }
 
-impl ViewerEpisode {
+impl CrowdEpisode {
     /// `log` labelled with its policy and case (`sarl, test case 3`), prefixed by `name`
     /// when given (`runs/sarl_f: ...`, to tell logs apart).
     pub fn labelled(log: EpisodeLog, name: Option<&str>) -> Self {

@@ -1,4 +1,5 @@
-//! The page: one HTML document with the style, the script and the episodes' data embedded
+//! The page: one HTML document with the style, the scripts (the player and its
+//! goal-seeking drawing) and the episodes' data embedded
 //! (the data as JSON in a `<script type="application/json">` element, with `<` escaped so
 //! no value can end the element early). Nothing is fetched: the file opens from disk, in
 //! a browser with no network.
@@ -7,6 +8,9 @@ use crate::data::ViewerEpisode;
 
 /// The player's script (`assets/viewer.js`).
 pub const VIEWER_SCRIPT: &str = include_str!("../assets/viewer.js");
+/// The goal-seeking episodes' drawing (`assets/viewer_goal.js`), embedded before
+/// [`VIEWER_SCRIPT`], which calls it.
+pub const GOAL_SCRIPT: &str = include_str!("../assets/viewer_goal.js");
 const VIEWER_STYLE: &str = include_str!("../assets/viewer.css");
 
 /// HTML-escapes text for element content and attribute values.
@@ -55,7 +59,7 @@ pub fn viewer_html(episodes: &[ViewerEpisode], title: &str) -> String {
          <style>\n{VIEWER_STYLE}</style>\n</head>\n<body>\n<header><h1>{title}</h1>\n\
          <div id=\"controls\"></div></header>\n<main id=\"panels\"></main>\n\
          <script type=\"application/json\" id=\"episodes\">{data}</script>\n\
-         <script>\n{VIEWER_SCRIPT}</script>\n</body>\n</html>\n",
+         <script>\n{GOAL_SCRIPT}{VIEWER_SCRIPT}</script>\n</body>\n</html>\n",
         title = escape(title),
     )
 }

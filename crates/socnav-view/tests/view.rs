@@ -47,14 +47,14 @@ fn a_sarl_log_with_action_values_becomes_a_page_with_every_steps_values() {
     let log = dir.join("episodes.jsonl");
     let episodes = load_episodes(&log, &[2, 0], Some("sarl")).unwrap();
     assert_eq!(episodes.len(), 2);
-    assert_eq!(episodes[0].log.case.case, 2);
-    assert!(episodes[0].label.starts_with("sarl: sarl, test case 2"));
-    let cells = episodes[0]
-        .cells
-        .as_ref()
-        .expect("the log carries action values");
+    let first = episodes[0]
+        .crowd()
+        .expect("a crowd log gives crowd episodes");
+    assert_eq!(first.log.case.case, 2);
+    assert!(episodes[0].label().starts_with("sarl: sarl, test case 2"));
+    let cells = first.cells.as_ref().expect("the log carries action values");
     assert_eq!(cells.len(), 81);
-    for s in &episodes[0].log.steps {
+    for s in &first.log.steps {
         let q = s
             .policy_info
             .as_ref()
