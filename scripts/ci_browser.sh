@@ -5,9 +5,10 @@
 #    (as root, or through passwordless sudo). Neither available, or the install fails:
 #    the script fails, saying so; it never skips a test.
 # 2. A throwaway venv with websocket-client (the web-game test's DevTools client).
-# 3. The viewer pages: `SOCNAV_VIEW_OUT=DIR cargo test -p socnav-view` (the test binaries
-#    `cargo test --workspace` built) writes a crowd page (SARL, with its 81 action values)
-#    and a goal-seeking page (the expert on the cluttered map) with their logs.
+# 3. The viewer pages: `SOCNAV_VIEW_OUT=DIR cargo test --workspace --test view` (socnav-view's
+#    test binary, as `cargo test --workspace` built it: the same feature set, so nothing is
+#    rebuilt) writes a crowd page (SARL, with its 81 action values) and a goal-seeking page
+#    (the expert on the cluttered map) with their logs.
 # 4. scripts/view_browser_test.py on both pages, scripts/web_game_browser_test.py on
 #    `socnav play --web` (target/debug/socnav, also built by `cargo test --workspace`).
 #
@@ -49,7 +50,7 @@ t2=$(date +%s)
 
 pages="$tmp/pages"
 mkdir -p "$pages"
-SOCNAV_VIEW_OUT="$pages" cargo test --locked -q -p socnav-view --test view --test goal
+SOCNAV_VIEW_OUT="$pages" cargo test --workspace --locked -q --test view
 t3=$(date +%s)
 
 python3 scripts/view_browser_test.py "$pages/view.html" "$pages/episodes.jsonl" \

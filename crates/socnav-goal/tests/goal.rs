@@ -1,6 +1,6 @@
 //! Integration tests of the goal-seeking world: shipped maps, map validation errors, the
 //! ROS map import round trip, ray-cast properties, sensors, dynamic obstacles, determinism
-//! and the scripted expert.
+//! and the scripted expert; the per-step episode logs in `goal/episode_log.rs`.
 
 use proptest::prelude::*;
 use socnav_goal::map::Aabb;
@@ -547,3 +547,6 @@ fn bridge_readings_from_a_simulated_scan_match_the_simulated_sensors() {
 
 #[path = "goal/hostile.rs"]
 mod hostile;
+
+#[path = "goal/episode_log.rs"]
+mod episode_log;

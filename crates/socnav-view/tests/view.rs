@@ -1,6 +1,7 @@
 //! The viewer from real episode logs: the shipped SARL evaluated with its action values
 //! logged, the log written and read back as `socnav eval` does, and the page built from it
 //! carries every step's values; a malformed log is refused at generation, naming the line.
+//! The goal-seeking logs' pages are tested in `view/goal.rs`.
 //! With `SOCNAV_VIEW_OUT=DIR` the page and its log are kept there (the browser test opens
 //! them).
 
@@ -90,3 +91,6 @@ fn a_malformed_or_empty_log_is_refused_at_generation_naming_the_line() {
     let e = load_episodes(&empty, &[], None).unwrap_err().to_string();
     assert!(e.contains("holds no episode records"), "{e}");
 }
+
+#[path = "view/goal.rs"]
+mod goal;

@@ -5,19 +5,11 @@
 //! line and the field. With `SOCNAV_VIEW_OUT=DIR` the page and its log are kept there (the
 //! browser test opens them).
 
+use super::out_dir;
 use socnav_goal::{Expert, ExpertParams, GoalLogWriter, GoalMap, run_logged_episodes};
 use socnav_view::{LogKind, load_episodes, log_kind, viewer_html, write_viewer};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-
-fn out_dir(name: &str) -> PathBuf {
-    let dir = match std::env::var_os("SOCNAV_VIEW_OUT") {
-        Some(d) => PathBuf::from(d),
-        None => std::env::temp_dir().join(format!("socnav-view-{name}-{}", std::process::id())),
-    };
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Logs `episodes` expert episodes on the cluttered map into `DIR/NAME` (each test its own
 /// file: they run at once, in one directory when kept).
