@@ -88,6 +88,9 @@ const SocnavGoal = (function () {
     return [px, py];
   }
 
+  // `"wall"`, `{"obstacle": 3}` (static polygon 3), `{"dynamic": 1}` (moving obstacle 1).
+  const colliderName = (c) => typeof c === "string" ? `the ${c}` :
+    Object.entries(c).map(([k, i]) => `${k === "dynamic" ? "moving obstacle" : "obstacle"} ${i}`).join(", ");
   const deg = (r) => `${r >= 0 ? "+" : ""}${Math.round(r * 180 / Math.PI)}°`;
 
   // The panel at frame k: the step's command, reward and outcome, the robot's goal
@@ -97,7 +100,7 @@ const SocnavGoal = (function () {
     const f = log.frames[Math.min(k, log.frames.length - 1)];
     panel.outcome.className = "outcome " + log.outcome;
     panel.outcome.textContent = `episode: ${log.outcome} in ${h.fmt(log.time, 2)} s` +
-      (log.collider ? ` (hit ${typeof log.collider === "string" ? log.collider : JSON.stringify(log.collider)})` : "") +
+      (log.collider ? ` (hit ${colliderName(log.collider)})` : "") +
       (last ? " — final frame" : ` — step ${k}: ${s.outcome}`);
     const rows = [];
     const put = (name, value, field) => rows.push(h.el("tr", {}, h.el("td", {}, name), h.el("td", { "data-field": field }, value)));

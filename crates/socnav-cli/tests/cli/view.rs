@@ -1,5 +1,5 @@
-//! `socnav view`, `eval --log-action-values --render-html` and `play --web`'s flags, run
-//! through the binary.
+//! `socnav view`, `eval --log-action-values --render-html`, `goal eval --log-episodes` (a
+//! goal-seeking log the viewer draws) and `play --web`'s flags, run through the binary.
 
 use super::{TempDir, socnav, text};
 use std::path::Path;
@@ -112,5 +112,49 @@ fn play_web_flags_are_checked_before_serving() {
         text(&o).contains("--episodes must be at least 1"),
         "{}",
         text(&o)
+    );
+}
+
+#[test]
+fn goal_eval_log_episodes_writes_a_log_that_view_draws_and_view_refuses_a_broken_one() {
+    let dir = TempDir::new("goal-eval-log");
+    let (log, page) = (dir.path("g.jsonl"), dir.path("g.html"));
+    let (map, log_s, page_s) = (
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../maps/open.toml")
+            .display()
+            .to_string(),
+        log.display().to_string(),
+        page.display().to_string(),
+    );
+    let eval = |extra: &[&str]| {
+        let mut args = vec!["goal", "eval", "--policy", "expert", "--map", &map];
+        args.extend_from_slice(&["--episodes", "2", "--json"]);
+        args.extend_from_slice(extra);
+        socnav(&args)
+    };
+    let plain = eval(&[]);
+    let logged = eval(&["--log-episodes", &log_s]);
+    assert!(logged.status.success(), "{}", text(&logged));
+    assert_eq!(logged.stdout, plain.stdout, "the log changes no episode");
+    let logs = socnav_goal::read_goal_log(&log).unwrap();
+    assert_eq!(logs.iter().map(|l| l.episode).collect::<Vec<_>>(), [0, 1]);
+    let o = socnav(&["view", &log_s, "--case", "1", "--output", &page_s]);
+    assert!(o.status.success(), "{}", text(&o));
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains("\"kind\":\"goal\"") && html.contains("expert on open, episode 1"));
+    let good = std::fs::read_to_string(&log).unwrap();
+    let first = good.lines().next().unwrap();
+    std::fs::write(&log, format!("{first}\n{}\n", &first[..first.len() / 2])).unwrap();
+    let o = socnav(&["view", &log_s, "--output", &page_s]);
+    assert!(
+        !o.status.success() && text(&o).contains("g.jsonl:2: truncated goal episode record"),
+        "{}",
+        text(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(&page).unwrap(),
+        html,
+        "the old page stays"
     );
 }
