@@ -31,15 +31,16 @@ const SocnavGoal = (function () {
     const f = log.frames[Math.min(k, log.frames.length - 1)];
     g.fillStyle = "#fff"; g.fillRect(0, 0, size, size);
     const [bx0, by0, bx1, by1] = map.bounds;
-    g.strokeStyle = h.COLORS.grid; g.lineWidth = 1;
+    g.strokeStyle = h.COLORS.grid; g.lineWidth = 1; g.beginPath();  // a 1 m grid, one path
     for (let m = Math.ceil(bx0); m <= bx1; m += 1) {
       const [a, t] = view.px(m, by0), [, b] = view.px(m, by1);
-      g.beginPath(); g.moveTo(a, t); g.lineTo(a, b); g.stroke();
+      g.moveTo(a, t); g.lineTo(a, b);
     }
     for (let m = Math.ceil(by0); m <= by1; m += 1) {
       const [l, a] = view.px(bx0, m), [r] = view.px(bx1, m);
-      g.beginPath(); g.moveTo(l, a); g.lineTo(r, a); g.stroke();
+      g.moveTo(l, a); g.lineTo(r, a);
     }
+    g.stroke();
     const [wx, wy] = view.px(bx0, by1), [wx1, wy1] = view.px(bx1, by0);
     g.strokeStyle = WALL; g.lineWidth = 3; g.strokeRect(wx, wy, wx1 - wx, wy1 - wy);
     const [gx0, gy0, gx1, gy1] = map.goal_region, [rx0, ry0] = view.px(gx0, gy1), [rx1, ry1] = view.px(gx1, gy0);
