@@ -13,8 +13,8 @@
 #![allow(clippy::print_stdout)] // the example's output is its table
 
 use anyhow::{Context, Result, bail};
-use socnav_goal::world::Collider;
-use socnav_goal::{Expert, GoalMap, GoalWorld, expert::ExpertParams};
+use socnav_goal::Collider;
+use socnav_goal::{Expert, ExpertParams, GoalMap, GoalWorld};
 use socnav_goal_learn::{DqnController, GoalController, SlEnsemble};
 use std::path::Path;
 use std::sync::Arc;
@@ -70,12 +70,11 @@ fn main() -> Result<()> {
                 let d = &before.dynamic().discs()[i];
                 let rel = d.position - before.pose.position;
                 let bearing =
-                    socnav_goal::diff_drive::wrap_angle(rel.y.atan2(rel.x) - before.pose.heading)
-                        .to_degrees();
+                    socnav_goal::wrap_angle(rel.y.atan2(rel.x) - before.pose.heading).to_degrees();
                 // Direction the obstacle moves in, relative to the line to the robot
                 // (0: straight at it).
                 let approach = if d.velocity.norm() > 1e-9 {
-                    socnav_goal::diff_drive::wrap_angle(
+                    socnav_goal::wrap_angle(
                         d.velocity.y.atan2(d.velocity.x) - (-rel.y).atan2(-rel.x),
                     )
                     .to_degrees()

@@ -15,9 +15,9 @@
 use anyhow::{Context, Result, bail};
 use socnav_learn::NetKind;
 use socnav_learn::ValuePolicy;
-use socnav_learn::policy_loader::load_policy;
-use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
-use socnav_learn::rollout::rollout;
+use socnav_learn::load_policy;
+use socnav_learn::rollout;
+use socnav_learn::{PredictorReward, RewardPredictor};
 use socnav_sim::HumanPlan;
 use socnav_sim::{Action, Outcome, Phase, ResetOptions, World};
 use socnav_sim::{CrowdEnv, EnvConfig};

@@ -2,7 +2,7 @@
 //! validated configurations.
 
 use clap::{Args, Parser, Subcommand};
-use socnav_learn::robot_policies::RobotPolicySpec;
+use socnav_learn::RobotPolicySpec;
 use socnav_learn::{NetKind, TrainOverrides};
 use socnav_sim::named_parser as named;
 use socnav_sim::{EnvSelection, Phase};
@@ -262,7 +262,7 @@ pub struct TrainArgs {
     pub from_model: bool,
     /// With --from-model: episodes that refill the replay memory before training goes on
     /// (1..=100000; CrowdNav's resume plays 100).
-    #[arg(long, value_name = "N", requires = "from_model", default_value_t = socnav_learn::checkpoint_rebuild::CROWDNAV_REFILL_EPISODES)]
+    #[arg(long, value_name = "N", requires = "from_model", default_value_t = socnav_learn::CROWDNAV_REFILL_EPISODES)]
     pub refill_episodes: usize,
     /// Delete DIR's contents first.
     #[arg(long)]

@@ -24,8 +24,7 @@ pub fn policy(a: &BenchPolicyArgs) -> Result<()> {
     if a.repeats == 0 {
         bail!("--repeats must be at least 1");
     }
-    let out =
-        socnav_learn::speed::bench_policies(&a.policies, &a.humans, a.repeats, a.with_predictor)?;
+    let out = socnav_learn::bench_policies(&a.policies, &a.humans, a.repeats, a.with_predictor)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());

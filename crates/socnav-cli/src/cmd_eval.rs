@@ -5,7 +5,7 @@ use crate::progress::bar;
 use anyhow::{Result, anyhow};
 use socnav_eval::table;
 use socnav_eval::{EvalRequest, EvalRequestError, Policies, Suite};
-use socnav_learn::robot_policies::RobotPolicyError;
+use socnav_learn::RobotPolicyError;
 use socnav_records::OutputDirError;
 use socnav_sim::EnvConfig;
 use std::time::Instant;

@@ -10,8 +10,8 @@
 
 use crate::cmd_goal_args::GoalBridgeArgs;
 use crate::goal_common::{load_map, policy_error};
-use socnav_goal::bridge_run::{BridgeRunError, loopback_run, run};
 use socnav_goal::{BridgeDriver, DriverError, DriverSettings, SensorProfile};
+use socnav_goal::{BridgeRunError, run_bridge, run_bridge_loopback};
 
 /// A driver error in the words of the command line (naming the flags).
 fn driver_error(e: DriverError) -> anyhow::Error {
@@ -50,12 +50,13 @@ pub fn bridge(a: GoalBridgeArgs) -> anyhow::Result<()> {
     let mut d = BridgeDriver::new(controller, &settings).map_err(driver_error)?;
     let Some(path) = &a.loopback else {
         let (input, output) = (std::io::stdin().lock(), std::io::stdout().lock());
-        let sent = run(&mut d, input, output, |why| eprintln!("{why}")).map_err(run_error)?;
+        let sent =
+            run_bridge(&mut d, input, output, |why| eprintln!("{why}")).map_err(run_error)?;
         eprintln!("input ended after {sent} commands");
         return Ok(());
     };
     let map = load_map(path)?;
-    let reached = loopback_run(&mut d, &map, a.seed, a.episodes, |seed, outcome, steps| {
+    let reached = run_bridge_loopback(&mut d, &map, a.seed, a.episodes, |seed, outcome, steps| {
         println!("seed {seed}: {outcome:?} after {steps} commands")
     })
     .map_err(run_error)?;

@@ -13,8 +13,8 @@ use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind};
 use ratatui::layout::{Constraint, Layout};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Borders, Paragraph};
-use socnav_goal::game::{Game, GameError, Key, parse_script};
-use socnav_goal::game_scene::scene;
+use socnav_goal::game_scene;
+use socnav_goal::{Game, GameError, Key, parse_script};
 use std::time::{Duration, Instant};
 
 /// A game error in the words of the command line.
@@ -101,7 +101,7 @@ fn play(
                 .title(" socnav play ");
             let w = top.width.saturating_sub(2) as usize;
             let h = top.height.saturating_sub(2) as usize;
-            let lines: Vec<Line> = scene(game, w, h).into_iter().map(Line::from).collect();
+            let lines: Vec<Line> = game_scene(game, w, h).into_iter().map(Line::from).collect();
             f.render_widget(Paragraph::new(lines).block(inner), top);
             f.render_widget(Paragraph::new(game.status()), status);
             f.render_widget(

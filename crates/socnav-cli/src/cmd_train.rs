@@ -4,7 +4,7 @@
 use crate::cli::TrainArgs;
 use crate::train_bar::TrainBar;
 use anyhow::{Context, Result, bail};
-use socnav_learn::train_config::TrainConfigError;
+use socnav_learn::TrainConfigError;
 use socnav_learn::{NewRunError, NewRunSettings, TrainRun};
 use socnav_sim::Phase;
 

@@ -4,7 +4,7 @@
 
 use indicatif::{ProgressBar, ProgressStyle};
 use socnav_experiment::{Event, ExperimentObserver};
-use socnav_learn::train_log::Stage as RowStage;
+use socnav_learn::RowStage;
 use socnav_learn::{TrainObserver, TrainRow, TrainRun, TrainSummary};
 use std::collections::VecDeque;
 

@@ -5,9 +5,9 @@
 //! [`source`](std::error::Error::source) (print the chain, e.g. anyhow's `{:#}`, to see
 //! both); the others carry the whole message.
 
+use socnav_learn::LoadPolicyError;
+use socnav_learn::TrainConfigError;
 use socnav_learn::TrainError;
-use socnav_learn::policy_loader::LoadPolicyError;
-use socnav_learn::train_config::TrainConfigError;
 use std::path::PathBuf;
 
 /// An experiment that cannot run, or a stage of one that failed.

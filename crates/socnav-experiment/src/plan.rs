@@ -3,7 +3,7 @@
 //! layout every stage reads and writes (`train/hN-METHOD`, `eval/METHOD-trainN-testM`).
 
 use crate::error::{ExperimentError, Result};
-use socnav_learn::reward_config::RewardKind;
+use socnav_learn::RewardKind;
 use socnav_learn::{NetKind, TrainConfig};
 use socnav_sim::EnvConfig;
 use std::path::{Path, PathBuf};

@@ -18,8 +18,8 @@
 
 use crate::error::{ExperimentError, Result};
 use crate::plan::Method;
+use socnav_learn::RewardKind;
 use socnav_learn::TrainConfig;
-use socnav_learn::reward_config::RewardKind;
 use socnav_records::names::run;
 use socnav_sim::EnvConfig;
 use std::path::Path;

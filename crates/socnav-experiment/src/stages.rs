@@ -91,7 +91,7 @@ pub fn evaluate_model(
     let reward_model = tdir.join(run::REWARD_MODEL);
     // The schedule's own discount (the saved model's must agree), for the look-ahead and
     // the discounted-return metric alike.
-    let (policy, gamma) = socnav_learn::policy_loader::load_policy(
+    let (policy, gamma) = socnav_learn::load_policy(
         &tdir.join(run::MODEL),
         (method == Method::SarlF).then_some(reward_model.as_path()),
         Some(NetKind::Sarl),

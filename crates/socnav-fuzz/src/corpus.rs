@@ -144,9 +144,9 @@ pub fn predictor_bytes() -> (Option<Vec<u8>>, Option<Vec<u8>>) {
     let order = socnav_mo::ObjectiveOrder::parse("collision,discomfort,goal").ok();
     let model = order.and_then(|order| {
         let sizes = socnav_learn::SarlSizes::default();
-        let predictor = socnav_learn::reward_predictor::RewardPredictor::new(
+        let predictor = socnav_learn::RewardPredictor::new(
             order,
-            socnav_learn::reward_predictor::FitConfig::default(),
+            socnav_learn::FitConfig::default(),
             &sizes,
             socnav_sim::Kinematics::Holonomic,
             5,
@@ -182,7 +182,7 @@ pub fn demos_jsonl() -> Option<Vec<u8>> {
     use socnav_goal::{DemoFrame, DemoHeader, DemoWriter, GoalOutcome, Observation};
     let layout = socnav_goal::SensorLayout::fan6();
     let header = DemoHeader {
-        format: socnav_goal::demos::DEMO_FORMAT.into(),
+        format: socnav_goal::DEMO_FORMAT.into(),
         version: 1,
         map: "open".into(),
         layout: layout.clone(),

@@ -9,10 +9,10 @@
 //! obstacle polygons, one reset), so "loads but cannot be used" panics are found too.
 
 use socnav_goal::{Bridge, BridgeConfig, GoalMap, Pgm, RosMap, SensorLayout, SensorProfile};
-use socnav_goal_learn::controller::SensingController;
-use socnav_learn::learner::Learner;
-use socnav_learn::memory::{ReplayMemory, Sample};
+use socnav_goal_learn::SensingController;
+use socnav_learn::Learner;
 use socnav_learn::{NetKind, ValueNetwork};
+use socnav_learn::{ReplayMemory, Sample};
 use socnav_sim::{EnvConfig, Kinematics, Phase, ResetOptions, Vec2};
 use std::borrow::Cow;
 use std::path::Path;
@@ -124,25 +124,25 @@ pub const TARGETS: &[Target] = &[
     },
     Target {
         name: "learn_reward_model",
-        function: "socnav_learn::reward_predictor::RewardPredictor::load_model",
+        function: "socnav_learn::RewardPredictor::load_model",
         format: Format::SafeTensors,
         run: learn_reward_model,
     },
     Target {
         name: "learn_predictor_state",
-        function: "socnav_learn::predictor_run::PredictorRun::load",
+        function: "socnav_learn::PredictorRun::load",
         format: Format::SafeTensors,
         run: learn_predictor_state,
     },
     Target {
         name: "learn_train_log_wall_seconds",
-        function: "socnav_learn::train_log::last_wall_seconds",
+        function: "socnav_learn::last_wall_seconds",
         format: Format::Text,
         run: learn_train_log_wall_seconds,
     },
     Target {
         name: "learn_anchors_json",
-        function: "serde_json::from_slice + socnav_learn::reward_calibration::anchors_from_json",
+        function: "serde_json::from_slice + socnav_learn::anchors_from_json",
         format: Format::Json,
         run: learn_anchors_json,
     },
@@ -262,7 +262,7 @@ pub const TARGETS: &[Target] = &[
     },
     Target {
         name: "goal_learn_net_members",
-        function: "socnav_goal_learn::net::Net::load_members + Net::load + one forward each",
+        function: "socnav_goal_learn::Net::load_members + Net::load + one forward each",
         format: Format::SafeTensors,
         run: goal_learn_net_members,
     },
@@ -360,20 +360,18 @@ fn learn_saved_model(b: &[u8]) -> Parsed {
 
 fn learn_reward_model(b: &[u8]) -> Parsed {
     let path = crate::scratch::write("reward_model.safetensors", b);
-    parsed(socnav_learn::reward_predictor::RewardPredictor::load_model(
-        &path,
-    ))
+    parsed(socnav_learn::RewardPredictor::load_model(&path))
 }
 
 /// A fresh predictor run (default `[reward.predictor]`, CrowdNav's objective order, the
 /// CADRL row width) in a fresh scratch sub-folder `dir`.
-pub fn predictor_run(dir: &str) -> Option<socnav_learn::predictor_run::PredictorRun> {
+pub fn predictor_run(dir: &str) -> Option<socnav_learn::PredictorRun> {
     let dir = crate::scratch::fresh_dir(dir);
     let order = socnav_mo::ObjectiveOrder::parse("collision,discomfort,goal").ok()?;
     let width = checkpoint_learner().net.encoding().row_width();
-    socnav_learn::predictor_run::PredictorRun::new(
+    socnav_learn::PredictorRun::new(
         &dir,
-        &socnav_learn::reward_config::PredictorConfig::default(),
+        &socnav_learn::PredictorConfig::default(),
         order,
         Kinematics::Holonomic,
         width,
@@ -393,7 +391,7 @@ fn learn_predictor_state(b: &[u8]) -> Parsed {
 
 fn learn_train_log_wall_seconds(b: &[u8]) -> Parsed {
     let path = crate::scratch::write("train-wall.csv", b);
-    match socnav_learn::train_log::last_wall_seconds(&path) {
+    match socnav_learn::last_wall_seconds(&path) {
         Some(_) => Parsed::Ok,
         None => Parsed::Err,
     }
@@ -403,9 +401,7 @@ fn learn_anchors_json(b: &[u8]) -> Parsed {
     let Ok(v) = serde_json::from_slice::<serde_json::Value>(b) else {
         return Parsed::Err;
     };
-    parsed(socnav_learn::reward_calibration::anchors_from_json(Some(
-        &v,
-    )))
+    parsed(socnav_learn::anchors_from_json(Some(&v)))
 }
 
 fn nn_tensor_file_bytes(b: &[u8]) -> Parsed {
@@ -626,7 +622,7 @@ fn goal_learn_sl_ensemble(b: &[u8]) -> Parsed {
 
 fn goal_learn_net_members(b: &[u8]) -> Parsed {
     let path = crate::scratch::write("goal-net.safetensors", b);
-    let Ok(members) = socnav_goal_learn::net::Net::load_members(&path) else {
+    let Ok(members) = socnav_goal_learn::Net::load_members(&path) else {
         return Parsed::Err;
     };
     for (net, _) in &members {
@@ -636,7 +632,7 @@ fn goal_learn_net_members(b: &[u8]) -> Parsed {
             let _ = net.forward(&vec![0.0; net.input], 1);
         }
     }
-    let _ = socnav_goal_learn::net::Net::load(Path::new(&path));
+    let _ = socnav_goal_learn::Net::load(Path::new(&path));
     Parsed::Ok
 }
 

@@ -3,5 +3,5 @@
 //! `socnav-goal` ([`socnav_goal::controller`], [`socnav_goal::episode`]), which needs no
 //! learning code; re-exported here under their old paths.
 
-pub use socnav_goal::controller::{GoalController, SensingController, observe_all};
-pub use socnav_goal::episode::{EpisodeResult, run_episode, run_episodes};
+pub use socnav_goal::{EpisodeResult, run_episode, run_episodes};
+pub use socnav_goal::{GoalController, SensingController, observe_all};

@@ -1,20 +1,20 @@
 //! socnav-goal-learn: the learned goal-seeking controllers of Khare et al. (ACIRS 2018) —
-//! a supervised regressor observation -> (v, omega) trained on demonstrations ([`sl`]),
-//! and a DQN over discrete (v, omega) commands trained on the maps ([`dqn`]) — plus the
-//! shared controller interface and episode runner ([`mod@controller`], from `socnav-goal`), the
-//! summaries with Wilson intervals ([`summary`]), controllers by kind ([`policy`]), the
-//! paper's comparison ([`experiment`]) and the inputs both learned controllers see
-//! ([`features`]). DAgger's recipe as a settings file is [`dagger_settings`]; a whole
-//! training recipe as one file (policy, inputs, settings, DAgger, expert) is [`recipe`],
-//! the expert's settings as a section or as overrides [`expert_settings`]. The regressor's settings are in [`sl_config`],
-//! the trained regressor as a controller in [`sl_controller`]; likewise the DQN's in
-//! [`dqn_config`] and [`dqn_controller`].
+//! a supervised regressor observation -> (v, omega) trained on demonstrations (`sl`),
+//! and a DQN over discrete (v, omega) commands trained on the maps (`dqn`) — plus the
+//! shared controller interface and episode runner (`controller`, from `socnav-goal`), the
+//! summaries with Wilson intervals (`summary`), controllers by kind (`policy`), the
+//! paper's comparison (`experiment`) and the inputs both learned controllers see
+//! (`features`). DAgger's recipe as a settings file is `dagger_settings`; a whole
+//! training recipe as one file (policy, inputs, settings, DAgger, expert) is `recipe`,
+//! the expert's settings as a section or as overrides `expert_settings`. The regressor's settings are in `sl_config`,
+//! the trained regressor as a controller in `sl_controller`; likewise the DQN's in
+//! `dqn_config` and `dqn_controller`.
 //!
 //! Front ends (the CLI, later Python and ROS) call one function per job: a training run
-//! from request to run directory is [`train_goal`] ([`train_request`] says what it is asked
-//! and reports, [`train_error`] why it refused, [`train_charts`] draws its figures; settings
-//! files are read by [`settings_file`]), the comparison with its files is
-//! [`run_goal_experiment`] ([`experiment_run`]); both write through [`run_files`].
+//! from request to run directory is [`train_goal`] (`train_request` says what it is asked
+//! and reports, `train_error` why it refused, `train_charts` draws its figures; settings
+//! files are read by `settings_file`), the comparison with its files is
+//! [`run_goal_experiment`] (`experiment_run`); both write through `run_files`.
 //!
 //! Networks are `socnav-nn` MLPs trained with [`socnav_nn::Adam`]; models are safetensors with
 //! the sensor layout, scales and action set in the metadata.
@@ -24,37 +24,38 @@
 //! [`PolicyKind`] (`--policy`) and [`ExperimentRequest`] (`socnav experiment
 //! goal-seeking`).
 
-pub mod command_head;
-pub mod consequence;
-pub mod controller;
-pub mod dagger;
-pub mod dagger_settings;
-pub mod dqn;
-pub mod dqn_config;
-pub mod dqn_controller;
-pub mod error;
-pub mod experiment;
-pub mod experiment_run;
-pub mod expert_settings;
-pub mod features;
-pub mod model_meta;
-pub mod net;
-pub mod policy;
-pub mod recipe;
-pub mod run_files;
-pub mod settings_file;
-pub mod sl;
-pub mod sl_config;
-pub mod sl_controller;
-pub mod sl_ensemble;
-pub mod summary;
-pub mod train_charts;
-pub mod train_error;
-pub mod train_outputs;
-pub mod train_request;
-pub mod train_run;
+mod command_head;
+mod consequence;
+mod controller;
+mod dagger;
+mod dagger_settings;
+mod dqn;
+mod dqn_config;
+mod dqn_controller;
+mod error;
+mod experiment;
+mod experiment_run;
+mod expert_settings;
+mod features;
+mod model_meta;
+mod net;
+mod policy;
+mod recipe;
+mod run_files;
+mod settings_file;
+mod sl;
+mod sl_config;
+mod sl_controller;
+mod sl_ensemble;
+mod summary;
+mod train_charts;
+mod train_error;
+mod train_outputs;
+mod train_request;
+mod train_run;
 
-pub use consequence::Consequences;
+pub use command_head::CommandHead;
+pub use consequence::{Consequences, Judgement};
 pub use controller::{
     EpisodeResult, GoalController, SensingController, observe_all, run_episode, run_episodes,
 };
@@ -64,12 +65,16 @@ pub use dagger::{
 pub use dagger_settings::{DaggerOverrides, DaggerSettings};
 pub use dqn::{CurvePoint, DqnConfig, DqnController, DqnOutcome, TrainEpisode, train_dqn};
 pub use error::LearnError;
-pub use experiment::{Contender, ExperimentResults, run_experiment};
+pub use experiment::{
+    Contender, ExperimentResults, MapRun, Paired, Row as ExperimentRow, run_experiment,
+};
 pub use experiment_run::{ExperimentRequest, ExperimentRunError, run_goal_experiment};
 pub use expert_settings::{
     ExpertOverrides, ExpertSettings, PredictionSetting, SamplesError, UnknownPrediction,
     parse_samples,
 };
+pub use features::{ODOMETRY_FEATURES, step_features};
+pub use net::Net;
 pub use policy::{
     PolicyError, PolicyKind, controller, controller_of_models, load_ensemble, sensing_controller,
 };
@@ -77,8 +82,8 @@ pub use recipe::{GoalRecipe, RecipeError, RecipePolicy, TrainInputs, train_recip
 pub use run_files::RunFileError;
 pub use settings_file::{SettingsError, read_file, read_settings};
 pub use sl::{
-    SlConfig, SlController, SlOutcome, SlScales, demo_episodes, odometry_features, sl_features,
-    sl_input_width, sl_width, train_sl, train_sl_episodes, train_sl_from,
+    PredictionRow, SlConfig, SlController, SlOutcome, SlScales, demo_episodes, odometry_features,
+    sl_features, sl_input_width, sl_width, train_sl, train_sl_episodes, train_sl_from,
 };
 pub use sl_ensemble::SlEnsemble;
 pub use summary::{Summary, evaluate, evaluate_logged, failure_line};

@@ -13,8 +13,7 @@
 use crate::command_head::CommandHead;
 use crate::error::LearnError;
 pub use crate::features::{
-    ODOMETRY_FEATURES, near_obstacle_weight, odometry_features, sl_features, sl_input_width,
-    sl_width, step_features,
+    near_obstacle_weight, odometry_features, sl_features, sl_input_width, sl_width,
 };
 use crate::net::Net;
 pub use crate::sl_config::SlConfig;

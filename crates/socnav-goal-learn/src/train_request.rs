@@ -85,7 +85,7 @@ pub enum SettingsSource<T> {
     /// A settings file (TOML, or JSON when the name ends in `.json`; every field
     /// optional), read by [`train_goal`](crate::train_goal).
     File(PathBuf),
-    /// Settings already read (a recipe's section, [`crate::recipe`]); `origin` names them
+    /// Settings already read (a recipe's section, `recipe`); `origin` names them
     /// in errors, e.g. `configs/goal/sl-dagger.toml [sl]`.
     Given {
         /// The settings (boxed: a `DqnConfig` is large).

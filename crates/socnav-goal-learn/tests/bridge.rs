@@ -2,7 +2,7 @@
 //! the loopback drives them as well as the simulator does, and their sensor layouts are
 //! checked against the range topics.
 
-use socnav_goal::bridge_run::loopback_episode;
+use socnav_goal::loopback_episode;
 use socnav_goal::{BridgeDriver, DriverSettings, GoalMap, GoalOutcome, SensorLayout};
 use socnav_goal_learn::{PolicyKind, controller, run_episode, sensing_controller};
 use std::path::{Path, PathBuf};

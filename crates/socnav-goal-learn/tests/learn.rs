@@ -720,7 +720,7 @@ fn members_that_sense_differently_each_read_their_own_sensors_and_round_trip() {
         fan6.net.input,
         sl_input_width(6, fan6.history_frames, fan6.odometry)
     );
-    fan12.net = socnav_goal_learn::net::Net::new(width, &fan6.net.hidden, fan6.net.output, 3);
+    fan12.net = socnav_goal_learn::Net::new(width, &fan6.net.hidden, fan6.net.output, 3);
     let mixed = SlEnsemble::new(vec![fan6.clone(), fan12.clone(), fan6.clone()]).unwrap();
     assert_eq!(
         mixed.layouts(),
@@ -772,7 +772,7 @@ fn members_that_sense_differently_each_read_their_own_sensors_and_round_trip() {
 fn an_ensemble_file_round_trips_and_a_one_member_file_is_the_single_model_file() {
     let sl = shipped_sl_first_member();
     let mut other = sl.clone();
-    other.net = socnav_goal_learn::net::Net::new(sl.net.input, &sl.net.hidden, sl.net.output, 7);
+    other.net = socnav_goal_learn::Net::new(sl.net.input, &sl.net.hidden, sl.net.output, 7);
     let pair = SlEnsemble::new(vec![sl.clone(), other]).unwrap();
     let path = tmp("pair.safetensors");
     pair.save(&path).unwrap();

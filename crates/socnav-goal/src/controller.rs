@@ -16,7 +16,7 @@ pub trait GoalController {
     fn act(&mut self, world: &GoalWorld) -> Command;
     /// The sensors it drives from, if it drives from sensors (the learned controllers;
     /// an ensemble gives its first member's): what an episode log records
-    /// ([`crate::episode_log`]). `None` (the default) for controllers that plan on the map.
+    /// ([`crate::GoalEpisodeLog`]). `None` (the default) for controllers that plan on the map.
     fn sensors(&self) -> Option<&SensorLayout> {
         None
     }

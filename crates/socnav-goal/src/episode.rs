@@ -56,7 +56,7 @@ pub fn run_episode(
 
 /// [`run_episode`] with an observer: `observe` sees the world at the start (with no step)
 /// and after every step (with that step's [`StepInfo`]). It only reads the world, so an
-/// observed episode is the same episode (the episode logs of [`crate::episode_log`]).
+/// observed episode is the same episode (the episode logs, [`crate::GoalEpisodeLog`]).
 pub fn run_episode_observed(
     map: &Arc<GoalMap>,
     seed: u64,

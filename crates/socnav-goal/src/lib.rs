@@ -5,11 +5,11 @@
 //! [`GoalWorld::new`] draws an episode (start pose, goal, dynamic obstacles) from a seed;
 //! [`GoalWorld::step`] drives the differential-drive robot and decides the
 //! [`GoalOutcome`]; [`GoalWorld::observe`] casts the [`SensorLayout`]'s rays. The
-//! [`Expert`] writes demonstrations ([`demos`], [`recording`]) without a person; the
-//! [`game`] records a person's (drawn as text by [`game_scene`]). Every driver implements
-//! [`GoalController`] (and the sensor-only ones [`SensingController`]); [`episode`] is the
-//! one episode loop, [`episode_log`] the per-step episode log the viewer draws (written and
-//! read by [`episode_log_io`]), and [`bridge_driver`] / [`bridge_run`] the runtime that drives a real
+//! [`Expert`] writes demonstrations (`demos`, `recording`) without a person; the
+//! `game` records a person's (drawn as text by `game_scene`). Every driver implements
+//! [`GoalController`] (and the sensor-only ones [`SensingController`]); `episode` is the
+//! one episode loop, `episode_log` the per-step episode log the viewer draws (written and
+//! read by `episode_log_io`), and `bridge_driver` / `bridge_run` the runtime that drives a real
 //! robot through rosbridge ([`bridge`]). The named sensor layouts are [`LayoutPreset`]s.
 //! No learning code here. With the `clap` feature, [`LayoutPreset`] is a `clap::ValueEnum`
 //! and [`DriverSettings`] the `socnav goal bridge` flags.
@@ -24,45 +24,52 @@
 //! world.step(Command { v: 0.5, omega: 0.0 });
 //! ```
 
-pub mod aabb;
+mod aabb;
 pub mod bridge;
 mod bridge_config;
-pub mod bridge_driver;
+mod bridge_driver;
 mod bridge_json;
-pub mod bridge_run;
+mod bridge_run;
 mod bridge_scan;
 mod bridge_state;
-pub mod controller;
-pub mod demos;
-pub mod diff_drive;
-pub mod dynamic;
-pub mod episode;
-pub mod episode_log;
-pub mod episode_log_io;
-pub mod error;
-pub mod expert;
-pub mod free_space;
-pub mod game;
-pub mod game_scene;
-pub mod grid;
-pub mod map;
+mod controller;
+mod demos;
+mod diff_drive;
+mod dynamic;
+mod episode;
+mod episode_log;
+mod episode_log_io;
+mod error;
+mod expert;
+mod free_space;
+mod game;
+mod game_scene;
+mod grid;
+mod map;
 mod map_build;
 mod map_check;
 mod map_file;
-pub mod raycast;
-pub mod recording;
-pub mod reward;
-pub mod ros_map;
+mod raycast;
+mod recording;
+mod reward;
+mod ros_map;
 mod sensor_presets;
-pub mod sensors;
-pub mod world;
+mod sensors;
+mod world;
 
+pub use aabb::{Aabb, GRID_CELL, MAX_COORDINATE};
 pub use bridge::{Bridge, BridgeConfig, BridgeError};
-pub use bridge_driver::{BridgeDriver, Bridges, DriverError, DriverSettings};
+pub use bridge_driver::{
+    BridgeDriver, Bridges, DriverError, DriverSettings, GoalTextError, parse_goal,
+};
 pub use bridge_run::{BridgeRunError, loopback_episode};
+pub use bridge_run::{loopback_run as run_bridge_loopback, run as run_bridge};
 pub use controller::{GoalController, SensingController, observe_all};
+pub use demos::{DEMO_FORMAT, MAX_DISTANCE_SCALE, MAX_OMEGA, MAX_V};
 pub use demos::{DemoFrame, DemoHeader, DemoWriter, Demos};
+pub use diff_drive::wrap_angle;
 pub use diff_drive::{Command, DriveLimits, Pose};
+pub use dynamic::{DynamicObstacles, MovingDisc};
 pub use episode::{
     EpisodeResult, TracePose, episode_seed, run_episode, run_episode_observed, run_episodes,
 };
@@ -70,13 +77,22 @@ pub use episode_log::{
     GOAL_LOG_FORMAT, GOAL_LOG_VERSION, GoalEpisodeLog, LogFrame, LogMap, LogSensors, LogStep,
     log_layout, run_logged_episode,
 };
+pub use episode_log_io::MAX_LOG_LINE_BYTES as MAX_GOAL_LOG_LINE_BYTES;
 pub use episode_log_io::{
     GoalLogError, GoalLogWriter, parse_goal_log, read_goal_log, record_format, run_logged_episodes,
 };
 pub use error::GoalError;
-pub use expert::{Expert, ExpertParams, MotionPrediction};
+pub use expert::{Expert, ExpertParams, LOOKAHEAD, MotionPrediction};
+pub use game::parse_script;
 pub use game::{Game, GameError, Key, KeyDrive};
-pub use map::{GoalMap, MapFile};
+pub use game_scene::scene as game_scene;
+pub use grid::OccupancyGrid;
+pub use map::{
+    GoalMap, MAX_DYNAMIC_GROUPS, MAX_EPISODE_STEPS, MAX_GRID_CELLS, MAX_POLYGONS, MAX_VERTICES,
+    MAX_WAYPOINTS,
+};
+pub use map_file::{BoxSpec, DynamicSpec, GoalSpec, MapFile, PolygonSpec, RobotSpec, StartSpec};
+pub use raycast::{point_polygon_edge_dist, ray_box_inside, ray_circle, ray_polygon};
 pub use recording::{ExpertRecording, Recorded, demo_header, expert_source, record_expert};
 pub use reward::RewardParams;
 pub use ros_map::{Pgm, RosMap};

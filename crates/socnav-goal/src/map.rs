@@ -52,12 +52,10 @@
 //! polygons, the grid and the reachability proof) and this module (the validated map, its
 //! bounds and loading).
 
-pub use crate::aabb::{Aabb, GRID_CELL, MAX_COORDINATE};
+pub use crate::aabb::{Aabb, GRID_CELL};
 use crate::error::GoalError;
 use crate::grid::OccupancyGrid;
-pub use crate::map_file::{
-    BoxSpec, DynamicSpec, GoalSpec, MapFile, PolygonSpec, RobotSpec, StartSpec,
-};
+pub use crate::map_file::{DynamicSpec, GoalSpec, MapFile, RobotSpec};
 use socnav_sim::Vec2;
 use std::path::Path;
 

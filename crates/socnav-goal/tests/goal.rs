@@ -3,12 +3,12 @@
 //! and the scripted expert; the per-step episode logs in `goal/episode_log.rs`.
 
 use proptest::prelude::*;
-use socnav_goal::map::Aabb;
-use socnav_goal::raycast::{point_polygon_edge_dist, ray_box_inside, ray_circle, ray_polygon};
+use socnav_goal::Aabb;
 use socnav_goal::{
     Command, Expert, ExpertParams, GoalError, GoalMap, GoalOutcome, GoalWorld, MotionPrediction,
     Pgm, Pose, RosMap, SensorLayout,
 };
+use socnav_goal::{point_polygon_edge_dist, ray_box_inside, ray_circle, ray_polygon};
 use socnav_sim::Vec2;
 use socnav_sim::point_in_polygon;
 use std::path::{Path, PathBuf};

@@ -2,9 +2,9 @@
 //! humans, and one training batch (B = 100, 5 humans) per network.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use socnav_learn::learner::Learner;
-use socnav_learn::memory::{ReplayMemory, Sample};
+use socnav_learn::Learner;
 use socnav_learn::{CrowdNavReward, NetKind, ValueNetwork, ValuePolicy};
+use socnav_learn::{ReplayMemory, Sample};
 use socnav_nn::SplitMix64;
 use socnav_sim::{CrowdEnv, EnvConfig, Kinematics, Phase, ResetOptions};
 use std::hint::black_box;

@@ -11,7 +11,7 @@
 
 #![allow(clippy::print_stdout)] // a command-line tool: its output is the point
 
-use socnav_learn::model_file::upgrade_model_file;
+use socnav_learn::upgrade_model_file;
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -13,7 +13,7 @@ use socnav_records::names::run;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The lock file of a run directory.
 pub const LOCK_FILE: &str = socnav_records::names::run::LOCK;
@@ -205,7 +205,6 @@ pub(crate) fn check_configs(
 #[derive(Debug)]
 pub struct RunLock {
     _file: File,
-    path: PathBuf,
 }
 
 impl RunLock {
@@ -247,12 +246,7 @@ impl RunLock {
         write!(file, "{}", std::process::id()).map_err(io)?;
         remove_temp_files(dir);
         remove_temp_files(&dir.join(socnav_records::names::run::TEST_DIR));
-        Ok(RunLock { _file: file, path })
-    }
-
-    /// The lock file.
-    pub fn path(&self) -> &Path {
-        &self.path
+        Ok(RunLock { _file: file })
     }
 }
 
@@ -261,6 +255,7 @@ pub use socnav_records::remove_temp_files;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::PathBuf;
 
     fn temp(name: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("socnav-guard-{name}-{}", std::process::id()));

@@ -3,7 +3,7 @@
 //! The transform itself (the robot-centred 13-vector per human [`rotate`], the LM-SARL
 //! local maps [`local_maps`] and the row encoding [`StateEncoding`]) is pure geometry and
 //! lives in `socnav_env::joint_state`, where the Gymnasium-shaped environments emit the
-//! same rows; it is re-exported here unchanged, so `socnav_learn::state::rotate` and the
+//! same rows; it is re-exported here unchanged, so `socnav_learn::rotate` and the
 //! rest keep working with bit-identical numbers.
 
 use socnav_nn::{Groups, Matrix};

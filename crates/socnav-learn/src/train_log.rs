@@ -4,7 +4,7 @@
 
 use crate::run_guard::{Fnv64, check_len};
 use crate::train_error::{TrainError, io};
-pub use crate::train_events::{RowStage as Stage, TrainRow};
+pub use crate::train_events::TrainRow;
 use socnav_records::train_csv::{Row, RowMetrics};
 use std::io::Write;
 use std::path::Path;

@@ -255,14 +255,14 @@ fn run(
 fn two_trainings_with_the_same_seed_give_identical_weights() {
     for kind in [NetKind::Sarl, NetKind::LstmRl] {
         let (a, b) = (temp_dir("det-a"), temp_dir("det-b"));
-        let wa = run(&a, tiny(kind), false, &mut socnav_learn::trainer::Silent);
-        let wb = run(&b, tiny(kind), false, &mut socnav_learn::trainer::Silent);
+        let wa = run(&a, tiny(kind), false, &mut socnav_learn::Silent);
+        let wb = run(&b, tiny(kind), false, &mut socnav_learn::Silent);
         assert_eq!(wa.params, wb.params, "{}", kind.name());
         assert!(std::fs::read(a.join("train.csv")).unwrap().len() > 100);
         let mut other = tiny(kind);
         other.seed = 1;
         let c = temp_dir("det-c");
-        let wc = run(&c, other, false, &mut socnav_learn::trainer::Silent);
+        let wc = run(&c, other, false, &mut socnav_learn::Silent);
         assert_ne!(wa.params, wc.params);
         for d in [a, b, c] {
             std::fs::remove_dir_all(d).ok();
@@ -277,7 +277,7 @@ struct Crash {
 
 impl TrainObserver for Crash {
     fn row(&mut self, row: &TrainRow) {
-        if row.stage == socnav_learn::train_log::Stage::Rl && row.episode == self.at {
+        if row.stage == socnav_learn::RowStage::Rl && row.episode == self.at {
             panic!("simulated kill at episode {}", self.at);
         }
     }
@@ -290,7 +290,7 @@ fn resuming_a_killed_run_ends_with_the_same_weights_as_an_uninterrupted_one() {
         &whole,
         tiny(NetKind::Sarl),
         false,
-        &mut socnav_learn::trainer::Silent,
+        &mut socnav_learn::Silent,
     );
     let killed = temp_dir("killed");
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -301,7 +301,7 @@ fn resuming_a_killed_run_ends_with_the_same_weights_as_an_uninterrupted_one() {
         &killed,
         tiny(NetKind::Sarl),
         true,
-        &mut socnav_learn::trainer::Silent,
+        &mut socnav_learn::Silent,
     );
     assert_eq!(resumed.params, expected.params);
     // The log of the resumed run is the uninterrupted one, row for row (minus wall times).
@@ -324,7 +324,7 @@ fn resuming_a_killed_run_ends_with_the_same_weights_as_an_uninterrupted_one() {
 /// Asks the run to stop when a row of `stage` with index `at` is written; counts the
 /// checkpoints it is told about.
 struct StopAt {
-    stage: socnav_learn::train_log::Stage,
+    stage: socnav_learn::RowStage,
     at: usize,
     checkpoints: Vec<(usize, Option<usize>)>,
 }
@@ -350,16 +350,11 @@ impl TrainObserver for StopAt {
 
 #[test]
 fn an_observer_that_stops_a_run_leaves_a_checkpoint_that_resumes_to_the_uninterrupted_weights() {
-    use socnav_learn::train_log::Stage;
+    use socnav_learn::RowStage as Stage;
     let whole = temp_dir("stop-whole");
     let mut config = tiny(NetKind::Sarl);
     config.test_episodes = 3;
-    let expected = run(
-        &whole,
-        config.clone(),
-        false,
-        &mut socnav_learn::trainer::Silent,
-    );
+    let expected = run(&whole, config.clone(), false, &mut socnav_learn::Silent);
     // Stop once in imitation (after epoch 0 of 2) and once in RL (after episode 5, between
     // the checkpoints at 4 and 8), resuming after each.
     let stopped = temp_dir("stop-twice");
@@ -397,7 +392,7 @@ fn an_observer_that_stops_a_run_leaves_a_checkpoint_that_resumes_to_the_uninterr
         !stopped.join("test").exists(),
         "a stopped run is not tested"
     );
-    let last = train(true, &mut socnav_learn::trainer::Silent);
+    let last = train(true, &mut socnav_learn::Silent);
     assert!(!last.stopped && last.test.is_some());
     assert_eq!(last.net.params, expected.params);
     let strip = |p: PathBuf| -> Vec<String> {
@@ -490,7 +485,7 @@ fn smoke_training_beats_the_untrained_policy_on_validation_cases() {
         config: c,
         env,
     }
-    .run(false, &mut socnav_learn::trainer::Silent)
+    .run(false, &mut socnav_learn::Silent)
     .unwrap()
     .net;
     let after = val(&trained);
@@ -513,7 +508,7 @@ fn shipped_train_presets_load_and_quick_matches_its_file() {
     let sarl_f = TrainConfig::load(&dir.join("sarl-f.toml")).unwrap();
     let mut expected = TrainConfig::default();
     expected.rl.episodes = 20_000;
-    expected.reward.source = socnav_learn::reward_config::RewardKind::Predictor;
+    expected.reward.source = socnav_learn::RewardKind::Predictor;
     assert_eq!(sarl_f, expected);
     // The session-sized experiment schedule: CrowdNav's, shortened in proportion.
     let short = TrainConfig::load(&dir.join("sarl-f-short.toml")).unwrap();
@@ -526,7 +521,7 @@ fn shipped_train_presets_load_and_quick_matches_its_file() {
     expected.rl.epsilon_decay = 800;
     expected.rl.evaluation_interval = 250;
     expected.rl.checkpoint_interval = 250;
-    expected.reward.source = socnav_learn::reward_config::RewardKind::Predictor;
+    expected.reward.source = socnav_learn::RewardKind::Predictor;
     assert_eq!(short, expected);
     // The same-load cost check: that schedule cut to 300 + 300 episodes, no test.
     let cost = TrainConfig::load(&dir.join("sarl-f-cost.toml")).unwrap();
@@ -570,12 +565,7 @@ fn model_files_are_byte_identical_for_identical_weights() {
 fn a_tampered_checkpoint_is_refused_with_a_clear_error() {
     use socnav_nn::TensorFile;
     let dir = temp_dir("tamper");
-    run(
-        &dir,
-        tiny(NetKind::Sarl),
-        false,
-        &mut socnav_learn::trainer::Silent,
-    );
+    run(&dir, tiny(NetKind::Sarl), false, &mut socnav_learn::Silent);
     let path = dir.join("checkpoint.safetensors");
     let mut file = TensorFile::load(&path).unwrap();
     let humans = file.tensors.get_mut("memory.humans").unwrap();
@@ -587,7 +577,7 @@ fn a_tampered_checkpoint_is_refused_with_a_clear_error() {
         env: small_env(),
     };
     let err = run
-        .run(true, &mut socnav_learn::trainer::Silent)
+        .run(true, &mut socnav_learn::Silent)
         .unwrap_err()
         .to_string();
     assert!(
@@ -602,7 +592,7 @@ fn a_tampered_checkpoint_is_refused_with_a_clear_error() {
         },
         ..run
     }
-    .run(false, &mut socnav_learn::trainer::Silent)
+    .run(false, &mut socnav_learn::Silent)
     .unwrap_err()
     .to_string();
     assert!(err.contains("5000"), "{err}");
@@ -623,7 +613,7 @@ fn committed_sarl_model_navigates_the_first_test_cases_without_collision() {
 
 #[test]
 fn committed_bounded_sarl_f_model_keeps_its_bound_and_reaches_the_goal_without_collision() {
-    use socnav_learn::reward_predictor::{PredictorReward, RewardPredictor};
+    use socnav_learn::{PredictorReward, RewardPredictor};
     let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
     let predictor =
         RewardPredictor::load_model(&models.join("sarl_f-5-capped-reward.safetensors")).unwrap();
@@ -652,7 +642,7 @@ fn committed_bounded_sarl_f_model_keeps_its_bound_and_reaches_the_goal_without_c
 
 #[test]
 fn a_checkpoint_rebuild_refuses_a_gapped_log_and_a_model_of_another_policy() {
-    use socnav_learn::trainer::Silent;
+    use socnav_learn::Silent;
     let dir = temp_dir("rebuild-refusals");
     run(&dir, tiny(NetKind::Sarl), false, &mut Silent);
     std::fs::remove_file(dir.join("checkpoint.safetensors")).unwrap();
@@ -786,7 +776,7 @@ mod train_config_properties {
 /// gives) and refuse other spellings with the allowed list.
 #[test]
 fn policy_and_reward_names_parse_and_round_trip() {
-    use socnav_learn::reward_config::RewardKind;
+    use socnav_learn::RewardKind;
     for k in socnav_learn::NetKind::ALL {
         assert_eq!(k.name().parse::<socnav_learn::NetKind>().unwrap(), k);
         assert_eq!(

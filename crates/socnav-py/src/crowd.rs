@@ -15,7 +15,7 @@ use socnav_env::{
     ActionKind, CrowdInfo, CrowdNavEnv, CrowdNavOptions, EnvAction, OBJECTIVE_NAMES,
     ObservationKind, ResetRequest,
 };
-use socnav_learn::learned_reward::LearnedReward;
+use socnav_learn::LearnedReward;
 use socnav_sim::{Action, CaseId, EpisodeLog, Phase, RewardVector, Transition, Vec2};
 use std::path::PathBuf;
 

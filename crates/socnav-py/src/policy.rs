@@ -8,7 +8,7 @@ use crate::errors::{env_error, value_error};
 use crate::kwargs::named;
 use pyo3::prelude::*;
 use socnav_learn::LookaheadOrder;
-use socnav_learn::robot_policies::{RobotPolicyError, RobotPolicyKind, RobotPolicySpec};
+use socnav_learn::{RobotPolicyError, RobotPolicyKind, RobotPolicySpec};
 use socnav_policy::RobotPolicy;
 use socnav_sim::{Action, NumpyRandom};
 use std::path::PathBuf;
@@ -63,7 +63,7 @@ pub fn policies_for(
 /// the library's model-file reader.
 #[pyfunction]
 pub fn model_family(path: PathBuf) -> PyResult<&'static str> {
-    socnav_learn::model_file::load_saved_model(&path, None)
+    socnav_learn::load_saved_model(&path, None)
         .map(|saved| saved.net.kind().name())
         .map_err(|e| value_error(format!("model: {}: {e}", path.display())))
 }
@@ -72,7 +72,7 @@ pub fn model_family(path: PathBuf) -> PyResult<&'static str> {
 /// the library's model-file reader.
 #[pyfunction]
 pub fn model_info(path: PathBuf) -> PyResult<(&'static str, &'static str)> {
-    socnav_learn::model_file::load_saved_model(&path, None)
+    socnav_learn::load_saved_model(&path, None)
         .map(|saved| {
             (
                 saved.net.kind().name(),

@@ -9,7 +9,7 @@ use crate::errors::value_error;
 use crate::kwargs::{env_config, named};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use socnav_learn::reward_config::RewardKind;
+use socnav_learn::RewardKind;
 use socnav_learn::{
     ControlFlow, NetKind, NewRunError, NewRunSettings, TrainEvent, TrainObserver,
     TrainOverrides, TrainRun,

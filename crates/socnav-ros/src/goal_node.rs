@@ -2,7 +2,7 @@
 //! (odometry, goal, scan or one `Range`) is checked for its frame, handed to
 //! `socnav_goal`'s [`Bridges`] as the rosbridge line it would have been, and a completed
 //! sensor frame is answered with the controller's command, exactly as `socnav goal
-//! bridge` answers it (`socnav_goal::bridge_run::run`): a new goal restarts the
+//! bridge` answers it (`socnav_goal::run_bridge`): a new goal restarts the
 //! controller, the goal tolerance stops the robot, a non-finite command is replaced by a
 //! stop, and every input that cannot be used stops the robot with its reason.
 

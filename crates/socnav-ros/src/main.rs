@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use socnav_goal::GoalMap;
 use socnav_goal_learn::PolicyKind;
-use socnav_learn::robot_policies::{RobotPolicyKind, RobotPolicySpec};
+use socnav_learn::{RobotPolicyKind, RobotPolicySpec};
 use socnav_ros::config::PeopleSource;
 use socnav_ros::crowd_node::CrowdCore;
 use socnav_ros::episodes::{EpisodeRecord, RunSummary};
@@ -342,7 +342,7 @@ fn eval(a: EvalArgs) -> Result<()> {
             socnav_goal_learn::sensing_controller(kind, model)?,
             &socnav_goal::DriverSettings::default(),
         )?;
-        let loopback = socnav_goal::bridge_run::loopback_run(
+        let loopback = socnav_goal::run_bridge_loopback(
             &mut driver,
             &map,
             w.seed,

@@ -4,7 +4,7 @@
 //! decoding) and `cdr.rs`.
 
 use socnav_goal_learn::PolicyKind;
-use socnav_learn::robot_policies::{RobotPolicyKind, RobotPolicySpec};
+use socnav_learn::{RobotPolicyKind, RobotPolicySpec};
 use socnav_ros::NodeConfig;
 use socnav_ros::crowd_node::CrowdCore;
 use socnav_ros::goal_node::{GoalCore, GoalInput};

@@ -6,7 +6,7 @@
 //! the full 100 episodes.)
 
 use socnav_goal_learn::PolicyKind;
-use socnav_learn::robot_policies::{RobotPolicyKind, RobotPolicySpec};
+use socnav_learn::{RobotPolicyKind, RobotPolicySpec};
 use socnav_ros::NodeConfig;
 use socnav_ros::crowd_node::CrowdCore;
 use socnav_ros::episodes::EpisodeRecord;

@@ -29,11 +29,9 @@ pub fn log_kind(path: &Path) -> Result<LogKind, ViewError> {
     };
     let mut r = std::io::BufReader::new(file);
     let mut buf = Vec::new();
-    while let Ok(Some(line)) = socnav_records::next_line(
-        &mut r,
-        &mut buf,
-        socnav_goal::episode_log_io::MAX_LOG_LINE_BYTES,
-    ) {
+    while let Ok(Some(line)) =
+        socnav_records::next_line(&mut r, &mut buf, socnav_goal::MAX_GOAL_LOG_LINE_BYTES)
+    {
         if line.trim().is_empty() {
             continue;
         }

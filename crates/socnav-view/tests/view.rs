@@ -6,7 +6,7 @@
 //! them).
 
 use socnav_eval::{EvalFiles, Suite};
-use socnav_learn::robot_policies::{RobotPolicyKind, RobotPolicySpec};
+use socnav_learn::{RobotPolicyKind, RobotPolicySpec};
 use socnav_sim::{EnvConfig, Phase};
 use socnav_view::{load_episodes, viewer_html, write_viewer};
 use std::path::{Path, PathBuf};

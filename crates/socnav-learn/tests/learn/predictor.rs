@@ -3,10 +3,10 @@
 //! state and segment pairs as the objective order does, and its normalised reward orders
 //! the four probe classes Success > Other > Discomfort > Collision.
 
-use socnav_learn::preference_data::{PreferenceData, StepClass};
-use socnav_learn::reward_predictor::{FitConfig, RewardPredictor};
-use socnav_learn::rollout::rollout;
+use socnav_learn::rollout;
 use socnav_learn::{CrowdNavReward, NetKind, SarlSizes, ValueNetwork};
+use socnav_learn::{FitConfig, RewardPredictor};
+use socnav_learn::{PreferenceData, StepClass};
 use socnav_mo::ObjectiveOrder;
 use socnav_policy::OrcaRobot;
 use socnav_sim::{CrowdEnv, EnvConfig, Kinematics, Phase, ResetOptions};
@@ -113,7 +113,7 @@ fn predictor_ranks_held_out_pairs_like_the_order_and_orders_the_probe_classes() 
 /// The tiny schedule of the other training tests, trained on the predictor.
 fn tiny_predictor() -> socnav_learn::TrainConfig {
     let mut c = super::tiny(NetKind::Sarl);
-    c.reward.source = socnav_learn::reward_config::RewardKind::Predictor;
+    c.reward.source = socnav_learn::RewardKind::Predictor;
     c.reward.predictor.warmup_steps = 30;
     c.reward.predictor.refit_interval = 3;
     c.reward.predictor.refit_steps = 10;
@@ -123,7 +123,7 @@ fn tiny_predictor() -> socnav_learn::TrainConfig {
 
 #[test]
 fn predictor_training_resumed_after_a_kill_equals_the_uninterrupted_run() {
-    use socnav_learn::trainer::Silent;
+    use socnav_learn::Silent;
     let whole = super::temp_dir("pred-whole");
     let expected = super::run(&whole, tiny_predictor(), false, &mut Silent);
     let csv = std::fs::read_to_string(whole.join("predictor.csv")).unwrap();
@@ -198,8 +198,8 @@ fn predictor_training_resumed_after_a_kill_equals_the_uninterrupted_run() {
 
 #[test]
 fn a_nonterminal_bound_caps_only_steps_that_end_nothing_and_travels_with_the_reward_model() {
-    use socnav_learn::reward_calibration::Calibration;
-    use socnav_learn::reward_predictor::PredictorReward;
+    use socnav_learn::Calibration;
+    use socnav_learn::PredictorReward;
     use socnav_learn::{RewardSource, StateBatch};
     use socnav_sim::{Collider, Outcome, RewardVector, Transition, Vec2};
     use std::sync::{Arc, RwLock};
@@ -279,7 +279,7 @@ fn a_nonterminal_bound_caps_only_steps_that_end_nothing_and_travels_with_the_rew
 
 #[test]
 fn a_run_without_its_checkpoint_goes_on_from_its_model_files_with_its_own_probes() {
-    use socnav_learn::trainer::Silent;
+    use socnav_learn::Silent;
     let whole = super::temp_dir("rebuild-whole");
     super::run(&whole, tiny_predictor(), false, &mut Silent);
     // What a committed record keeps: no checkpoint, no predictor state.
