@@ -70,12 +70,15 @@ pub enum Command {
     Render(RenderArgs),
     /// Write the interactive episode viewer: one self-contained HTML file (no network)
     /// that plays episodes of `episodes.jsonl` side by side, with the attention, the 81
-    /// action values (logged by `eval --log-action-values`) and the reward vector per step
+    /// action values (logged by `eval --log-action-values`) and the reward vector per step;
+    /// or goal-seeking episodes (`goal eval --log-episodes`) with the map, sensor rays and
+    /// commands
     ///
     /// Examples:
     ///   socnav view runs/sarl/episodes.jsonl --case 3 --output view.html
     ///   socnav view runs/sarl/episodes.jsonl runs/sarl_f/episodes.jsonl --case 3 --output sarl-vs-sarl_f.html
     ///   socnav view runs/sarl/episodes.jsonl --output all.html          every episode, one panel menu each
+    ///   socnav view runs/goal-sl.jsonl --case 3 --output goal.html        a goal-seeking log: its episode 3
     ///
     /// Open the file in a browser; `view.html#frame=37` opens paused at frame 37.
     #[command(verbatim_doc_comment)]
@@ -317,10 +320,12 @@ pub struct EvalArgs {
 /// `socnav view` (its help text is on [`Command::View`]).
 #[derive(Debug, Args)]
 pub struct ViewArgs {
-    /// Episode logs (`episodes.jsonl` of `socnav eval`); several play side by side.
+    /// Episode logs (`episodes.jsonl` of `socnav eval`, or a goal-seeking log of `socnav goal
+    /// eval --log-episodes`); several play side by side.
     #[arg(required = true, value_name = "EPISODES.jsonl")]
     pub logs: Vec<PathBuf>,
-    /// Cases to show (repeat the flag; default every episode of each log).
+    /// Cases to show: a crowd log's case, a goal log's episode index (repeat the flag;
+    /// default every episode of each log).
     #[arg(long = "case", value_name = "K")]
     pub cases: Vec<u64>,
     /// The page's title (default: the logs' directories).

@@ -97,7 +97,7 @@ fn eval(a: GoalEvalArgs) -> anyhow::Result<()> {
     let pb = bar(a.episodes, "episodes");
     let (results, s) = match &a.log_episodes {
         Some(log) => {
-            let policy = socnav_goal_learn::PolicyKind::from(a.policy).name();
+            let policy = a.policy.name();
             let run = socnav_goal_learn::evaluate_logged(
                 &map,
                 a.seed,
