@@ -11,8 +11,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use socnav_learn::reward_config::RewardKind;
 use socnav_learn::{
-    ControlFlow, NetKind, NewRunError, NewRunSettings, TrainEvent, TrainObserver,
-    TrainOverrides, TrainRun,
+    ControlFlow, NetKind, NewRunError, NewRunSettings, TrainEvent, TrainObserver, TrainOverrides,
+    TrainRun,
 };
 use std::path::PathBuf;
 
