@@ -342,13 +342,8 @@ fn eval(a: EvalArgs) -> Result<()> {
             socnav_goal_learn::sensing_controller(kind, model)?,
             &socnav_goal::DriverSettings::default(),
         )?;
-        let loopback = socnav_goal::run_bridge_loopback(
-            &mut driver,
-            &map,
-            w.seed,
-            w.episodes,
-            |_, _, _| {},
-        )?;
+        let loopback =
+            socnav_goal::run_bridge_loopback(&mut driver, &map, w.seed, w.episodes, |_, _, _| {})?;
         if let Some(e) = write_err {
             bail!("writing the records: {e}");
         }
