@@ -80,6 +80,21 @@ fn with_slices(
     py.detach(move || f(slices)).map_err(env_error)
 }
 
+/// Each world's event code (index into [`EVENTS`], -1 for a world without an info: just
+/// reset, or not ended for final infos) and `dmin` (NaN there).
+fn codes_and_dmin<'a>(
+    infos: impl ExactSizeIterator<Item = Option<&'a socnav_env::CrowdInfo>>,
+) -> (Vec<i8>, Vec<f64>) {
+    infos
+        .map(|info| {
+            (
+                info.map_or(-1, |i| event_code(i.event)),
+                info.map_or(f64::NAN, |i| i.dmin),
+            )
+        })
+        .unzip()
+}
+
 /// Runs `f` on `actions` read as the batch of `kind` (int64 `(n,)` or float32 `(n, 2)`,
 /// C-contiguous), borrowed for the call.
 fn with_actions<R>(
@@ -230,12 +245,7 @@ impl CrowdNavVecCore {
             py.detach(|| env.step(a, own)).map_err(env_error)
         })?;
         let n = self.env.len();
-        let mut codes = Vec::with_capacity(n);
-        let mut dmin = Vec::with_capacity(n);
-        for info in self.env.infos() {
-            codes.push(info.map_or(-1, |i| event_code(i.event)));
-            dmin.push(info.map_or(f64::NAN, |i| i.dmin));
-        }
+        let (codes, dmin) = codes_and_dmin(self.env.infos());
         let stepped = PyArray1::from_iter(py, codes.iter().map(|c| *c >= 0));
         let infos = PyDict::new(py);
         infos.set_item(intern!(py, "event"), PyArray1::from_vec(py, codes))?;
@@ -268,17 +278,11 @@ impl CrowdNavVecCore {
         Bound<'py, PyArray1<i8>>,
         Bound<'py, PyArray1<f64>>,
     ) {
-        let split = |it: &mut dyn Iterator<Item = Option<&socnav_env::CrowdInfo>>| {
-            let mut codes = Vec::with_capacity(self.env.len());
-            let mut dmin = Vec::with_capacity(self.env.len());
-            for info in it {
-                codes.push(info.map_or(-1, |i| event_code(i.event)));
-                dmin.push(info.map_or(f64::NAN, |i| i.dmin));
-            }
+        let arrays = |(codes, dmin): (Vec<i8>, Vec<f64>)| {
             (PyArray1::from_vec(py, codes), PyArray1::from_vec(py, dmin))
         };
-        let (c, d) = split(&mut self.env.infos());
-        let (fc, fd) = split(&mut self.env.final_infos());
+        let (c, d) = arrays(codes_and_dmin(self.env.infos()));
+        let (fc, fd) = arrays(codes_and_dmin(self.env.final_infos()));
         (c, d, fc, fd)
     }
 
