@@ -11,15 +11,11 @@ Needs `websocket-client` (pip), as scripts/web_game_browser_test.py.
 from __future__ import annotations
 
 import argparse
-import json
-import subprocess
 import sys
-import time
-import urllib.request
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from web_game_browser_test import Page, free_port  # noqa: E402
+from web_game_browser_test import free_port, open_page, start_chromium  # noqa: E402
 
 STEPS = """(() => {
   const f = document.getElementById('forward'), t = [];
@@ -36,22 +32,9 @@ def main() -> int:
     ap.add_argument("--chromium", default="chromium")
     args = ap.parse_args()
     port = free_port()
-    browser = subprocess.Popen([args.chromium, "--headless", "--no-sandbox", "--disable-gpu",
-                                f"--remote-debugging-port={port}", "--remote-debugging-address=127.0.0.1",
-                                "--window-size=1600,1000", "about:blank"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    browser = start_chromium(args.chromium, port, "1600,1000")
     try:
-        for _ in range(100):
-            try:
-                targets = json.load(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=2))
-                target = next(t for t in targets if t["type"] == "page")
-                break
-            except Exception:
-                time.sleep(0.2)
-        else:
-            raise SystemExit("chromium's DevTools did not come up")
-        page = Page(target["webSocketDebuggerUrl"])
-        page.call("Page.enable")
+        page = open_page(port)
         size = args.view.stat().st_size / 1e6
         for k in range(args.loads):
             page.call("Page.navigate", url=f"file://{args.view.resolve()}")

@@ -68,6 +68,31 @@ class Page:
                       nativeVirtualKeyCode=code)
 
 
+def start_chromium(exe: str, port: int, window: str) -> subprocess.Popen:
+    """Headless Chromium with its DevTools on 127.0.0.1:`port`."""
+    return subprocess.Popen([exe, "--headless", "--no-sandbox", "--disable-gpu",
+                             f"--remote-debugging-port={port}", "--remote-debugging-address=127.0.0.1",
+                             f"--window-size={window}", "about:blank"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def open_page(port: int) -> Page:
+    """The first page of the Chromium whose DevTools listen on `port`, once they are up,
+    with page events enabled."""
+    for _ in range(100):
+        try:
+            targets = json.load(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=2))
+            target = next(t for t in targets if t["type"] == "page")
+            break
+        except Exception:
+            time.sleep(0.2)
+    else:
+        raise SystemExit("chromium's DevTools did not come up")
+    page = Page(target["webSocketDebuggerUrl"])
+    page.call("Page.enable")
+    return page
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("socnav", type=Path)
@@ -80,23 +105,10 @@ def main() -> int:
     server = subprocess.Popen([str(args.socnav), "play", "--web", "--port", str(port), "--map",
                                str(ROOT / "maps" / "open.toml"), "--episodes", "1", "--frame-ms", "25",
                                "--output", str(demos)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    browser = subprocess.Popen([args.chromium, "--headless", "--no-sandbox", "--disable-gpu",
-                                f"--remote-debugging-port={devtools}", "--remote-debugging-address=127.0.0.1",
-                                "--window-size=1000,780", "about:blank"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    browser = start_chromium(args.chromium, devtools, "1000,780")
     checks = []
     try:
-        for _ in range(100):
-            try:
-                targets = json.load(urllib.request.urlopen(f"http://127.0.0.1:{devtools}/json/list", timeout=2))
-                page = next(t for t in targets if t["type"] == "page")
-                break
-            except Exception:
-                time.sleep(0.2)
-        else:
-            raise SystemExit("chromium's DevTools did not come up")
-        p = Page(page["webSocketDebuggerUrl"])
-        p.call("Page.enable")
+        p = open_page(devtools)
         for _ in range(100):  # the server may still be starting
             try:
                 urllib.request.urlopen(f"http://127.0.0.1:{port}/frame", timeout=2)
