@@ -5,11 +5,11 @@
 
 use crate::config::{NodeConfig, PeopleSource};
 use crate::crowd_node::{CrowdAnswer, CrowdCore};
-use crate::goal_run::{NodeStats, publish_reported, shutdown_stops, take_all};
-use crate::msgs::{Odometry, PoseStamped, Time, Twist};
+use crate::goal_run::{NodeIo, NodeStats, publish_reported, shutdown_stops, take_all};
+use crate::msgs::{Time, Twist};
 use crate::msgs_perception::{Agents, People};
 use crate::node_loop::{Gate, Reporter, Shutdown, StampGate, Watchdog};
-use crate::transport::{Pub, RosNode, TransportError, Waiter, qos_profile};
+use crate::transport::{Pub, TransportError};
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
@@ -63,20 +63,15 @@ pub fn run_crowd_node(
     shutdown: &Shutdown,
 ) -> Result<NodeStats, TransportError> {
     let mut rep = Reporter::new(&format!("socnav-ros crowd ({})", config.node_name));
-    let mut node = RosNode::new(config, &config.node_name)?;
-    let q = &config.qos;
-    let (sensor, goal_q, cmd_q) = (
-        qos_profile(q.sensor, q.depth),
-        qos_profile(q.goal, q.depth),
-        qos_profile(q.command, q.depth),
-    );
+    let NodeIo {
+        mut node,
+        sensor,
+        cmd,
+        odom,
+        goal,
+        mut waiter,
+    } = NodeIo::open(config)?;
     let t = &config.topics;
-    let cmd = node.publisher::<Twist>(&t.cmd_vel, &cmd_q)?;
-    let mut odom = node.subscription::<Odometry>(&t.odom, &sensor)?;
-    let mut goal = node.subscription::<PoseStamped>(&t.goal, &goal_q)?;
-    let mut waiter = Waiter::new()?;
-    waiter.register(&mut odom)?;
-    waiter.register(&mut goal)?;
     let (mut people, mut agents) = (None, None);
     let source = match config.crowd.people_source {
         PeopleSource::People => {

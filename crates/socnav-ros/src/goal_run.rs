@@ -9,7 +9,8 @@ use crate::goal_node::{Answer, GoalCore, GoalInput};
 use crate::msgs::{Odometry, PoseStamped, Time, Twist};
 use crate::msgs_perception::{LaserScan, Range};
 use crate::node_loop::{Gate, Reporter, Shutdown, StampGate, Watchdog};
-use crate::transport::{RosNode, Sub, TransportError, Waiter, qos_profile};
+use crate::transport::{Pub, RosNode, Sub, TransportError, Waiter, qos_profile};
+use ros2_client::QosProfile;
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
@@ -98,6 +99,46 @@ pub fn take_all<T: crate::msgs::RosType>(sub: &Sub<T>) -> Vec<Result<T, String>>
     }
 }
 
+/// What both nodes open first: the node, the sensor QoS (for their own sensor topics), the
+/// command publisher, and the odometry and goal subscriptions registered with one waiter.
+pub struct NodeIo {
+    /// The ROS 2 node.
+    pub node: RosNode,
+    /// The sensor topics' QoS of `node.toml`.
+    pub sensor: QosProfile,
+    /// `cmd_vel`.
+    pub cmd: Pub<Twist>,
+    /// Odometry.
+    pub odom: Sub<Odometry>,
+    /// Goal poses.
+    pub goal: Sub<PoseStamped>,
+    /// Wakes on odometry and goals (and on what the node registers next).
+    pub waiter: Waiter,
+}
+
+impl NodeIo {
+    /// Opens them with `config`'s names, topics and QoS.
+    pub fn open(config: &NodeConfig) -> Result<Self, TransportError> {
+        let mut node = RosNode::new(config, &config.node_name)?;
+        let (q, t) = (&config.qos, &config.topics);
+        let sensor = qos_profile(q.sensor, q.depth);
+        let cmd = node.publisher::<Twist>(&t.cmd_vel, &qos_profile(q.command, q.depth))?;
+        let mut odom = node.subscription::<Odometry>(&t.odom, &sensor)?;
+        let mut goal = node.subscription::<PoseStamped>(&t.goal, &qos_profile(q.goal, q.depth))?;
+        let mut waiter = Waiter::new()?;
+        waiter.register(&mut odom)?;
+        waiter.register(&mut goal)?;
+        Ok(Self {
+            node,
+            sensor,
+            cmd,
+            odom,
+            goal,
+            waiter,
+        })
+    }
+}
+
 /// Runs the goal node until `shutdown` is raised.
 pub fn run_goal_node(
     config: &NodeConfig,
@@ -105,20 +146,15 @@ pub fn run_goal_node(
     shutdown: &Shutdown,
 ) -> Result<NodeStats, TransportError> {
     let mut rep = Reporter::new(&format!("socnav-ros goal ({})", config.node_name));
-    let mut node = RosNode::new(config, &config.node_name)?;
-    let q = &config.qos;
-    let (sensor, goal_q, cmd_q) = (
-        qos_profile(q.sensor, q.depth),
-        qos_profile(q.goal, q.depth),
-        qos_profile(q.command, q.depth),
-    );
+    let NodeIo {
+        mut node,
+        sensor,
+        cmd,
+        odom,
+        goal,
+        mut waiter,
+    } = NodeIo::open(config)?;
     let t = &config.topics;
-    let cmd = node.publisher::<Twist>(&t.cmd_vel, &cmd_q)?;
-    let mut odom = node.subscription::<Odometry>(&t.odom, &sensor)?;
-    let mut goal = node.subscription::<PoseStamped>(&t.goal, &goal_q)?;
-    let mut waiter = Waiter::new()?;
-    waiter.register(&mut odom)?;
-    waiter.register(&mut goal)?;
     let mut scan = None;
     let mut ranges = Vec::new();
     if t.ranges.is_empty() {
