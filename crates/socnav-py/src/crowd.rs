@@ -1,22 +1,22 @@
 //! `CrowdNavCore`: one CrowdNav world ([`socnav_env::CrowdNavEnv`]) for the Python
-//! `socnav/CrowdNav-v0` and `socnav/mo-crowdnav-v0` envs. Observations come back as flat
-//! `float32` NumPy arrays (the Python side cuts a dict observation into views); the step's
-//! info carries CrowdNav's event, `dmin` and the named reward vector. When asked to, it
-//! keeps the episode's log so `render()` can draw frames with socnav-render.
+//! `socnav/CrowdNav-v0` and `socnav/mo-crowdnav-v0` envs. A step's observation and info
+//! come back as the space's values (`step_values`: a dict of NumPy arrays for a dict
+//! observation; the info with CrowdNav's event, `dmin` and the named reward vector). When
+//! asked to, it keeps the episode's log so `render()` can draw frames with socnav-render.
 
 use crate::errors::{env_error, value_error};
 use crate::kwargs::{env_config, named};
 use crate::spaces::space_spec;
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods};
-use pyo3::intern;
+use crate::step_values::{ObservationValue, StepInfoValue, reset_info};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyInt, PyString};
+use pyo3::types::{PyDict, PyInt};
 use socnav_env::{
-    ActionKind, CrowdInfo, CrowdNavEnv, CrowdNavOptions, EnvAction, OBJECTIVE_NAMES,
-    ObservationKind, ResetRequest,
+    ActionKind, CrowdNavEnv, CrowdNavOptions, EnvAction, OBJECTIVE_NAMES, ObservationKind,
+    ResetRequest,
 };
 use socnav_learn::LearnedReward;
-use socnav_sim::{Action, CaseId, EpisodeLog, Phase, RewardVector, Transition, Vec2};
+use socnav_sim::{Action, EpisodeLog, Phase, Transition, Vec2};
 use std::path::PathBuf;
 
 /// One CrowdNav world.
@@ -28,6 +28,7 @@ pub struct CrowdNavCore {
     record: bool,
     learned: Option<LearnedReward>,
     value: ObservationValue,
+    info: StepInfoValue,
 }
 
 /// An action from Python: an index for a discrete space, two numbers for a continuous one.
@@ -63,170 +64,6 @@ pub fn env_action(kind: ActionKind, action: &Bound<'_, PyAny>) -> PyResult<EnvAc
             }
         }
     }
-}
-
-/// The reward vector as a dict by objective name (interned keys: a step's dicts cost
-/// more in key strings than in values).
-pub fn reward_dict<'py>(py: Python<'py>, v: &RewardVector) -> PyResult<Bound<'py, PyDict>> {
-    use socnav_env::RewardComponents;
-    let mut values = [0.0; 5];
-    v.write(&mut values);
-    let d = PyDict::new(py);
-    for (name, value) in OBJECTIVE_NAMES.iter().zip(values) {
-        d.set_item(objective_key(py, name), value)?;
-    }
-    Ok(d)
-}
-
-/// An objective's name as an interned Python string.
-fn objective_key<'py>(py: Python<'py>, name: &str) -> Bound<'py, PyString> {
-    match name {
-        "collision" => intern!(py, "collision").clone(),
-        "discomfort" => intern!(py, "discomfort").clone(),
-        "goal" => intern!(py, "goal").clone(),
-        "progress" => intern!(py, "progress").clone(),
-        "time" => intern!(py, "time").clone(),
-        other => PyString::new(py, other),
-    }
-}
-
-/// An event's (or outcome's) name as an interned Python string (the five names of
-/// [`socnav_env::Event::name`] and [`socnav_sim::Outcome::name`]).
-fn event_str<'py>(py: Python<'py>, name: &str) -> Bound<'py, PyString> {
-    match name {
-        "reach_goal" => intern!(py, "reach_goal").clone(),
-        "collision" => intern!(py, "collision").clone(),
-        "timeout" => intern!(py, "timeout").clone(),
-        "danger" => intern!(py, "danger").clone(),
-        "nothing" => intern!(py, "nothing").clone(),
-        other => PyString::new(py, other),
-    }
-}
-
-/// The info dict of a step.
-pub fn step_info<'py>(
-    py: Python<'py>,
-    info: &CrowdInfo,
-    reward_vector: &RewardVector,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item(intern!(py, "event"), event_str(py, info.event.name()))?;
-    d.set_item(intern!(py, "dmin"), info.dmin)?;
-    d.set_item(
-        intern!(py, "reward_vector"),
-        reward_dict(py, reward_vector)?,
-    )?;
-    d.set_item(intern!(py, "outcome"), event_str(py, info.outcome.name()))?;
-    Ok(d)
-}
-
-/// The info dict of a reset.
-pub fn reset_info<'py>(py: Python<'py>, case: &CaseId) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("phase", case.phase.name())?;
-    d.set_item("case", case.case)?;
-    d.set_item("case_seed", case.seed)?;
-    d.set_item("scenario", case.scenario.name())?;
-    Ok(d)
-}
-
-/// How a flat observation becomes the space's value: for a `Dict` space a dict of one
-/// array per field (shaped as the field's box), else the flat array shaped as the box.
-/// Built here rather than cut in Python (a dict of three reshaped NumPy views costs more
-/// than the simulation step at 5 humans), with the field names interned once and each
-/// array made in its final shape (no reshape copy).
-pub struct ObservationValue {
-    /// `(key, length, shape)` per field; one unnamed field for a box.
-    fields: Vec<(Option<Py<PyString>>, usize, Vec<usize>)>,
-}
-
-impl ObservationValue {
-    /// The builder of `space`'s values.
-    pub fn new(py: Python<'_>, space: &socnav_env::Space) -> Self {
-        let fields = match space {
-            socnav_env::Space::Dict(fields) => fields
-                .iter()
-                .map(|(name, b)| {
-                    let key = PyString::intern(py, name).unbind();
-                    (Some(key), b.len(), b.shape.clone())
-                })
-                .collect(),
-            socnav_env::Space::Box(b) => vec![(None, b.len(), b.shape.clone())],
-            other => vec![(None, other.flat_len(), vec![other.flat_len()])],
-        };
-        Self { fields }
-    }
-
-    /// The value of the observation `flat`.
-    pub fn build<'py>(&self, py: Python<'py>, flat: &[f32]) -> PyResult<Bound<'py, PyAny>> {
-        if let [(None, _, shape)] = self.fields.as_slice() {
-            return Ok(shaped_array(py, flat, shape));
-        }
-        let d = PyDict::new(py);
-        let mut start = 0;
-        for (key, len, shape) in &self.fields {
-            let values = &flat[start..start + len];
-            start += len;
-            let key = key.as_ref().expect("a dict space names every field");
-            d.set_item(key.bind(py), shaped_array(py, values, shape))?;
-        }
-        Ok(d.into_any())
-    }
-
-    /// The value of `n` observations, `flat` holding them row after row: each field as
-    /// an array with a leading dimension `n` (what Gymnasium's batched space holds).
-    pub fn build_batch<'py>(
-        &self,
-        py: Python<'py>,
-        flat: &[f32],
-        n: usize,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let width = flat.len() / n.max(1);
-        if let [(None, _, shape)] = self.fields.as_slice() {
-            let shape: Vec<usize> = std::iter::once(n).chain(shape.iter().copied()).collect();
-            return Ok(shaped_array(py, flat, &shape));
-        }
-        let d = PyDict::new(py);
-        let mut start = 0;
-        let mut field = Vec::new();
-        for (key, len, shape) in &self.fields {
-            field.clear();
-            for row in flat.chunks_exact(width) {
-                field.extend_from_slice(&row[start..start + len]);
-            }
-            start += len;
-            let shape: Vec<usize> = std::iter::once(n).chain(shape.iter().copied()).collect();
-            let key = key.as_ref().expect("a dict space names every field");
-            d.set_item(key.bind(py), shaped_array(py, &field, &shape))?;
-        }
-        Ok(d.into_any())
-    }
-}
-
-/// `values` as a new float32 array of `shape` (whose elements number `values.len()`),
-/// with fixed-rank arrays for the one- and two-dimensional fields (no dimension vector).
-fn shaped_array<'py>(py: Python<'py>, values: &[f32], shape: &[usize]) -> Bound<'py, PyAny> {
-    // SAFETY: each array is created uninitialised with `values.len()` elements, C-ordered
-    // and contiguous, and every element is written before it is handed to Python.
-    unsafe {
-        match *shape {
-            [n] => fill(PyArray1::<f32>::new(py, [n], false), values).into_any(),
-            [r, c] => fill(PyArray2::<f32>::new(py, [r, c], false), values).into_any(),
-            _ => fill(PyArrayDyn::<f32>::new(py, shape, false), values).into_any(),
-        }
-    }
-}
-
-/// `a` with its elements set to `values`.
-fn fill<'py, D: numpy::ndarray::Dimension>(
-    a: Bound<'py, numpy::PyArray<f32, D>>,
-    values: &[f32],
-) -> Bound<'py, numpy::PyArray<f32, D>> {
-    // SAFETY: `a` is a new array no other reference has seen.
-    unsafe { a.as_slice_mut() }
-        .expect("a new C-ordered array is contiguous")
-        .copy_from_slice(values);
-    a
 }
 
 /// SARL_f's learned reward, when a reward model is given (its order checked against
@@ -331,6 +168,7 @@ impl CrowdNavCore {
             env,
             obs,
             value,
+            info: StepInfoValue::new(py),
             log: None,
             record,
             learned,
@@ -438,8 +276,9 @@ impl CrowdNavCore {
             };
             log.record(command, &t, None, world);
         }
-        let info = step_info(py, &step.info, &step.reward_vector)?;
-        info.set_item(intern!(py, "crowdnav_reward"), step.reward)?;
+        let info = self
+            .info
+            .build(py, &step.info, &step.reward_vector, step.reward)?;
         Ok((
             self.value.build(py, &self.obs)?,
             reward,

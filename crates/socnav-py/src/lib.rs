@@ -14,6 +14,7 @@
 //! - `experiment`: `ExperimentPlanCore`, the experiments cut into stages for a scheduler
 //!   (Ray Tune trials, Ray tasks), ending in the CLI's report;
 //! - `bench`: the native figures beside `python -m socnav.bench`'s;
+//! - `step_values`: a step's observation and info as Python objects (the cheap way);
 //! - `spaces`, `kwargs`, `errors`: spaces as plain data, keywords to library types,
 //!   library errors to Python exceptions.
 
@@ -30,6 +31,7 @@ mod kwargs;
 mod observed_policy;
 mod policy;
 mod spaces;
+mod step_values;
 mod train;
 mod vector;
 

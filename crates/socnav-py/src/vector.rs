@@ -3,10 +3,11 @@
 //! allocated once (no Python object per world per step). World `i` of a reset with seed `s`
 //! gets `socnav_env::world_seed(s, i)`, so results do not depend on the thread count.
 
-use crate::crowd::{ObservationValue, crowd_options};
+use crate::crowd::crowd_options;
 use crate::errors::{env_error, value_error};
 use crate::kwargs::env_config;
 use crate::spaces::space_spec;
+use crate::step_values::ObservationValue;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
 use pyo3::intern;
 use pyo3::prelude::*;
