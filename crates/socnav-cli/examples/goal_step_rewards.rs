@@ -14,15 +14,14 @@
 
 use anyhow::{Context, Result, bail};
 use socnav_learn::NetKind;
+use socnav_learn::PredictorReward;
 use socnav_learn::ValuePolicy;
 use socnav_learn::load_policy;
 use socnav_learn::rollout;
-use socnav_learn::{PredictorReward, RewardPredictor};
 use socnav_sim::HumanPlan;
 use socnav_sim::{Action, Outcome, Phase, ResetOptions, World};
 use socnav_sim::{CrowdEnv, EnvConfig};
 use std::path::Path;
-use std::sync::{Arc, RwLock};
 
 /// Upper ends of the distance-to-goal bands, metres.
 const BANDS: [f64; 6] = [0.5, 0.8, 1.2, 2.0, 4.0, f64::INFINITY];
@@ -121,10 +120,7 @@ fn main() -> Result<()> {
     config.validate()?;
     let mut env = CrowdEnv::new(config)?;
     let (reward_model, policy_model) = (Path::new(&args[1]), Path::new(&args[2]));
-    let predictor = RewardPredictor::load_model(reward_model)
-        .map_err(anyhow::Error::msg)
-        .with_context(|| format!("loading reward model {}", args[1]))?;
-    let reward = PredictorReward::new(Arc::new(RwLock::new(predictor)));
+    let reward = PredictorReward::load(reward_model)?;
     let reward_in_lookahead = (!crowdnav).then_some(reward_model);
     let (mut policy, _gamma) = load_policy(
         policy_model,

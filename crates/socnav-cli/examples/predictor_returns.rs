@@ -14,14 +14,13 @@
 
 use anyhow::{Context, Result, bail};
 use socnav_learn::NetKind;
+use socnav_learn::PredictorReward;
 use socnav_learn::load_policy;
 use socnav_learn::rollout;
-use socnav_learn::{PredictorReward, RewardPredictor};
 use socnav_policy::{ActContext, Decision, OrcaRobot, RobotPolicy};
 use socnav_sim::{Action, Outcome, Phase, ResetOptions};
 use socnav_sim::{CrowdEnv, EnvConfig};
 use std::path::Path;
-use std::sync::{Arc, RwLock};
 
 /// A robot that never moves.
 struct StandStill;
@@ -54,10 +53,7 @@ fn main() -> Result<()> {
     config.validate()?;
     let mut env = CrowdEnv::new(config)?;
     let (reward_model, policy_model) = (Path::new(&args[1]), Path::new(&args[2]));
-    let predictor = RewardPredictor::load_model(reward_model)
-        .map_err(anyhow::Error::msg)
-        .with_context(|| format!("loading reward model {}", args[1]))?;
-    let reward = PredictorReward::new(Arc::new(RwLock::new(predictor)));
+    let reward = PredictorReward::load(reward_model)?;
     let reward_in_lookahead = (!crowdnav).then_some(reward_model);
     let (learned, _gamma) = load_policy(
         policy_model,

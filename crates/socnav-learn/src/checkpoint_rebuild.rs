@@ -190,7 +190,8 @@ impl TrainRun {
             )?;
             let reward_path = dir.join(socnav_records::names::run::REWARD_MODEL);
             let name = reward_path.display().to_string();
-            let model = RewardPredictor::load_model(&reward_path).map_err(TrainError::Resume)?;
+            let model = RewardPredictor::load_model(&reward_path)
+                .map_err(|e| TrainError::Resume(e.to_string()))?;
             if let Some(fp) = saved_reward_model.filter(|fp| *fp != model.fingerprint()) {
                 return Err(TrainError::Resume(format!(
                     "{name} (fingerprint {}) is not the reward model {model_name} was trained \

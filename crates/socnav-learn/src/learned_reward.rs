@@ -14,13 +14,8 @@ use std::path::Path;
 #[derive(Debug, thiserror::Error)]
 pub enum LearnedRewardError {
     /// The file is not a reward model.
-    #[error("reward_model: {path}: {message}")]
-    Load {
-        /// The file.
-        path: String,
-        /// Why.
-        message: String,
-    },
+    #[error("reward_model: {0}")]
+    Load(#[from] crate::RewardModelError),
     /// The model was fitted to another objective order than the one asked for.
     #[error(
         "objective_order: {path} was fitted to the order {trained}, not {asked}: give its own \
@@ -45,11 +40,7 @@ pub struct LearnedReward {
 impl LearnedReward {
     /// Loads `path`; `order`, if given, must be the order the model was fitted to.
     pub fn load(path: &Path, order: Option<&ObjectiveOrder>) -> Result<Self, LearnedRewardError> {
-        let predictor =
-            RewardPredictor::load_model(path).map_err(|message| LearnedRewardError::Load {
-                path: path.display().to_string(),
-                message,
-            })?;
+        let predictor = RewardPredictor::load_model(path)?;
         if let Some(asked) = order
             && asked != &predictor.order
         {
@@ -101,7 +92,6 @@ mod tests {
     use crate::reward_predictor::{FitConfig, PredictorReward};
     use crate::reward_source::RewardSource;
     use socnav_sim::{CrowdEnv, EnvConfig, Kinematics, Phase, ResetOptions};
-    use std::sync::{Arc, RwLock};
 
     #[test]
     fn a_step_scores_as_the_trainers_predictor_reward_and_a_wrong_order_is_refused() {
@@ -143,11 +133,7 @@ mod tests {
         enc.push_rows(&robot, &plan.next_states, None, &mut rows);
         let batch = StateBatch::new(rows, enc.row_width(), &[plan.next_states.len()]);
         let mut expected = Vec::new();
-        PredictorReward::new(Arc::new(RwLock::new(p))).rewards(
-            std::slice::from_ref(&t),
-            Some(&batch),
-            &mut expected,
-        );
+        PredictorReward::fixed(p).rewards(std::slice::from_ref(&t), Some(&batch), &mut expected);
         let got = learned.step_reward(&robot, &plan.next_states, &t.outcome);
         assert_eq!(got, expected[0]);
         let _ = std::fs::remove_dir_all(&dir);

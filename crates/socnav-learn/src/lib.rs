@@ -86,6 +86,7 @@ pub use reward_calibration::{
 };
 pub use reward_config::{PredictorConfig, RewardConfig, RewardKind};
 pub use reward_predictor::{FitConfig, PredictorReward, RewardPredictor};
+pub use reward_predictor_file::RewardModelError;
 pub use reward_predictor_model::RankingAccuracy;
 pub use reward_source::{CrowdNavReward, RewardSource, WeightedSum};
 pub use robot_policies::{RobotPolicyError, RobotPolicyKind, RobotPolicySpec};

@@ -262,7 +262,7 @@ pub fn upgrade_model_file(
     let paired = match reward_model {
         Some(r) => Some(
             crate::reward_predictor::RewardPredictor::load_model(r)
-                .map_err(|e| refuse(format!("reward model {}: {e}", r.display())))?
+                .map_err(|e| refuse(format!("reward model: {e}")))?
                 .fingerprint(),
         ),
         None => None,

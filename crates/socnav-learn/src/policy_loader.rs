@@ -11,7 +11,7 @@ use crate::reward_predictor::{PredictorReward, RewardPredictor};
 use crate::{CrowdNavReward, NetKind, RewardSource, ValuePolicy, WeightedSum};
 use socnav_sim::EnvConfig;
 use std::path::Path;
-use std::sync::{Arc, RwLock};
+use std::sync::Arc;
 
 pub use crate::model_file::CROWDNAV_GAMMA;
 
@@ -27,13 +27,8 @@ pub enum LoadPolicyError {
         source: CheckpointError,
     },
     /// The reward model is unreadable.
-    #[error("loading reward model {path}: {message}")]
-    RewardModel {
-        /// The reward model file.
-        path: String,
-        /// Why.
-        message: String,
-    },
+    #[error("loading the reward model: {0}")]
+    RewardModel(#[from] crate::RewardModelError),
     /// The model, the reward model, the discount or the environment do not go together.
     #[error("{0}")]
     Mismatch(String),
@@ -51,11 +46,7 @@ pub fn look_ahead_reward(
 ) -> Result<Arc<dyn RewardSource>, LoadPolicyError> {
     Ok(match reward_model {
         Some(p) => {
-            let predictor =
-                RewardPredictor::load_model(p).map_err(|message| LoadPolicyError::RewardModel {
-                    path: p.display().to_string(),
-                    message,
-                })?;
+            let predictor = RewardPredictor::load_model(p)?;
             if let Some(fp) = fingerprint.filter(|fp| *fp != predictor.fingerprint()) {
                 return Err(mismatch(format!(
                     "{} (fingerprint {}) is not the reward model this network was trained \
@@ -65,7 +56,7 @@ pub fn look_ahead_reward(
                     predictor.fingerprint()
                 )));
             }
-            Arc::new(PredictorReward::new(Arc::new(RwLock::new(predictor))))
+            Arc::new(PredictorReward::fixed(predictor))
         }
         None => Arc::new(CrowdNavReward),
     })

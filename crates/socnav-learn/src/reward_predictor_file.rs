@@ -34,43 +34,49 @@ impl RewardPredictor {
         f.save(path)
     }
 
-    /// Reads a file written by [`RewardPredictor::save_model`]; a missing field, an unknown
-    /// objective or mismatched weights is an error naming the file.
-    pub fn load_model(path: &std::path::Path) -> Result<Self, String> {
+    /// Reads a file written by [`RewardPredictor::save_model`]; an unreadable file, a
+    /// missing or bad metadata field, an unknown objective or mismatched weights is an
+    /// error naming the file (and the field).
+    pub fn load_model(path: &std::path::Path) -> Result<Self, RewardModelError> {
         let name = path.display().to_string();
-        let f = socnav_nn::TensorFile::load(path).map_err(|e| e.to_string())?;
+        let bad = |field: &'static str, message: String| RewardModelError::Field {
+            path: name.clone(),
+            field,
+            message,
+        };
+        let f = socnav_nn::TensorFile::load(path)?;
         let meta: serde_json::Value = f
             .metadata
             .get(REWARD_MODEL_KEY)
-            .ok_or_else(|| {
-                format!("{name}: not a socnav reward model (no `{REWARD_MODEL_KEY}` metadata)")
-            })
-            .and_then(|t| serde_json::from_str(t).map_err(|e| format!("{name}: {e}")))?;
-        let field = |k: &str| {
+            .ok_or_else(|| RewardModelError::NotARewardModel { path: name.clone() })
+            .and_then(|t| {
+                serde_json::from_str(t).map_err(|e| bad(REWARD_MODEL_KEY, e.to_string()))
+            })?;
+        let field = |k: &'static str| {
             meta.get(k)
-                .ok_or_else(|| format!("{name}: metadata lacks `{k}`"))
+                .ok_or_else(|| bad(k, "missing from the metadata".into()))
         };
         let order = ObjectiveOrder::parse(field("order")?.as_str().unwrap_or_default())
-            .map_err(|e| format!("{name}: {e}"))?;
+            .map_err(|e| bad("order", e.to_string()))?;
         let tolerances: Vec<f64> = serde_json::from_value(field("tolerances")?.clone())
-            .map_err(|e| format!("{name}: tolerances: {e}"))?;
+            .map_err(|e| bad("tolerances", e.to_string()))?;
         let order = order
             .with_tolerances(tolerances)
-            .map_err(|e| format!("{name}: {e}"))?;
+            .map_err(|e| bad("tolerances", e.to_string()))?;
         let sizes: SarlSizes = serde_json::from_value(field("sizes")?.clone())
-            .map_err(|e| format!("{name}: sizes: {e}"))?;
-        sizes.validate().map_err(|e| format!("{name}: {e}"))?;
+            .map_err(|e| bad("sizes", e.to_string()))?;
+        sizes.validate().map_err(|e| bad("sizes", e))?;
         let kinematics: Kinematics = serde_json::from_value(field("kinematics")?.clone())
-            .map_err(|e| format!("{name}: kinematics: {e}"))?;
-        let num = |k: &str| {
+            .map_err(|e| bad("kinematics", e.to_string()))?;
+        let num = |k: &'static str| {
             field(k)?
                 .as_f64()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("{name}: `{k}` is not a finite number"))
+                .ok_or_else(|| bad(k, "not a finite number".into()))
         };
         let (shift, scale) = (num("shift")? as f32, num("scale")? as f32);
         if scale <= 0.0 {
-            return Err(format!("{name}: scale {scale} must be > 0"));
+            return Err(bad("scale", format!("{scale} (allowed: > 0)")));
         }
         let nonterminal_max = match meta.get("nonterminal_max") {
             None => None,
@@ -78,7 +84,10 @@ impl RewardPredictor {
                 v.as_f64()
                     .filter(|m| (-REWARD_CLIP..=REWARD_CLIP).contains(m))
                     .ok_or_else(|| {
-                        format!("{name}: `nonterminal_max` {v} is not a number in [-{REWARD_CLIP}, {REWARD_CLIP}]")
+                        bad(
+                            "nonterminal_max",
+                            format!("{v} (allowed: a number in [-{REWARD_CLIP}, {REWARD_CLIP}])"),
+                        )
                     })?,
             ),
         };
@@ -87,9 +96,8 @@ impl RewardPredictor {
             ..FitConfig::default()
         };
         let mut p = Self::new(order, fit, &sizes, kinematics, 0);
-        f.read_params("", &mut p.net.params, &name)
-            .map_err(|e| e.to_string())?;
-        let anchors = anchors_from_json(meta.get("anchors")).map_err(|e| format!("{name}: {e}"))?;
+        f.read_params("", &mut p.net.params, &name)?;
+        let anchors = anchors_from_json(meta.get("anchors")).map_err(|e| bad("anchors", e))?;
         p.calibration = Calibration {
             shift,
             scale,
@@ -97,4 +105,29 @@ impl RewardPredictor {
         };
         Ok(p)
     }
+}
+
+/// Why a reward-model file cannot be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum RewardModelError {
+    /// The file is not a readable safetensors file, or its weights do not fit the network
+    /// its metadata describes.
+    #[error(transparent)]
+    File(#[from] socnav_nn::TensorFileError),
+    /// A safetensors file without the reward model's metadata (e.g. a value network).
+    #[error("{path}: not a socnav reward model (no `{REWARD_MODEL_KEY}` metadata)")]
+    NotARewardModel {
+        /// The file.
+        path: String,
+    },
+    /// A metadata field is missing or out of its range.
+    #[error("{path}: metadata `{field}`: {message}")]
+    Field {
+        /// The file.
+        path: String,
+        /// The metadata field.
+        field: &'static str,
+        /// What is wrong, with the allowed range.
+        message: String,
+    },
 }

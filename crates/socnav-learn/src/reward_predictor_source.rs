@@ -27,6 +27,16 @@ impl PredictorReward {
             pool: Mutex::default(),
         }
     }
+
+    /// The reward of a predictor that nothing else updates (e.g. a loaded model).
+    pub fn fixed(predictor: RewardPredictor) -> Self {
+        Self::new(Arc::new(RwLock::new(predictor)))
+    }
+
+    /// The reward of the reward-model file `path` ([`RewardPredictor::load_model`]).
+    pub fn load(path: &std::path::Path) -> Result<Self, crate::RewardModelError> {
+        RewardPredictor::load_model(path).map(Self::fixed)
+    }
 }
 
 impl Clone for PredictorReward {

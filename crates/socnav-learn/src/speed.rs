@@ -12,7 +12,7 @@ use crate::train_error::TrainError;
 use crate::{CrowdNavReward, ValueNetwork, ValuePolicy};
 use serde::Serialize;
 use socnav_sim::{CrowdEnv, EnvConfig, Phase, ResetOptions};
-use std::sync::{Arc, RwLock};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// One action-selection measurement.
@@ -155,11 +155,7 @@ pub fn bench_policies(
                 vec![("crowdnav", Arc::new(CrowdNavReward), 0)];
             if let Some(p) = predictor {
                 let macs = p.net.macs(81, h as usize);
-                sources.push((
-                    "predictor",
-                    Arc::new(PredictorReward::new(Arc::new(RwLock::new(p)))),
-                    macs,
-                ));
+                sources.push(("predictor", Arc::new(PredictorReward::fixed(p)), macs));
             }
             for (reward, source, extra_macs) in sources {
                 let mut policy = ValuePolicy::new(

@@ -162,11 +162,10 @@ fn predictor_training_resumed_after_a_kill_equals_the_uninterrupted_run() {
     assert!(loaded.calibration.anchors.len() >= 2, "anchored by default");
     assert_eq!(loaded.fit.nonterminal_max, None, "no bound by default");
     let not_a_reward_model = RewardPredictor::load_model(&whole.join("model.safetensors"));
-    assert!(
-        not_a_reward_model
-            .unwrap_err()
-            .contains("not a socnav reward model")
-    );
+    assert!(matches!(
+        not_a_reward_model,
+        Err(socnav_learn::RewardModelError::NotARewardModel { .. })
+    ));
     // Only the predictor file the last checkpoint names is kept.
     let files: Vec<String> = std::fs::read_dir(&killed)
         .unwrap()
@@ -202,7 +201,6 @@ fn a_nonterminal_bound_caps_only_steps_that_end_nothing_and_travels_with_the_rew
     use socnav_learn::PredictorReward;
     use socnav_learn::{RewardSource, StateBatch};
     use socnav_sim::{Collider, Outcome, RewardVector, Transition, Vec2};
-    use std::sync::{Arc, RwLock};
     let fit = FitConfig {
         nonterminal_max: Some(0.0),
         ..FitConfig::default()
@@ -252,7 +250,7 @@ fn a_nonterminal_bound_caps_only_steps_that_end_nothing_and_travels_with_the_rew
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("reward_model.safetensors");
     p.save_model(&path).unwrap();
-    let reward = PredictorReward::new(Arc::new(RwLock::new(p)));
+    let reward = PredictorReward::fixed(p);
     let mut out = vec![f64::NAN]; // appended to, not overwritten
     reward.rewards(&transitions, Some(&next), &mut out);
     assert_eq!(
@@ -264,6 +262,40 @@ fn a_nonterminal_bound_caps_only_steps_that_end_nothing_and_travels_with_the_rew
     // The bound is saved with the model and read back; files without it have none.
     let loaded = RewardPredictor::load_model(&path).unwrap();
     assert_eq!(loaded.fit.nonterminal_max, Some(0.0));
+    // A bad or missing metadata field is an error naming the file and the field.
+    let edited = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut f = socnav_nn::TensorFile::load(&path).unwrap();
+        let mut meta: serde_json::Value =
+            serde_json::from_str(&f.metadata["socnav_reward_model"]).unwrap();
+        edit(&mut meta);
+        f.metadata
+            .insert("socnav_reward_model".into(), meta.to_string());
+        let bad = dir.join("edited.safetensors");
+        f.save(&bad).unwrap();
+        RewardPredictor::load_model(&bad).unwrap_err()
+    };
+    for (field, edit) in [
+        (
+            "scale",
+            &(|m: &mut serde_json::Value| m["scale"] = (-1.0).into()) as &dyn Fn(&mut _),
+        ),
+        ("nonterminal_max", &|m: &mut serde_json::Value| {
+            m["nonterminal_max"] = 9.0.into()
+        }),
+        ("order", &|m: &mut serde_json::Value| {
+            m.as_object_mut().unwrap().remove("order");
+        }),
+    ] {
+        match edited(edit) {
+            socnav_learn::RewardModelError::Field {
+                path, field: named, ..
+            } => {
+                assert!(path.ends_with("edited.safetensors"), "{path}");
+                assert_eq!(named, field);
+            }
+            other => panic!("{field}: {other}"),
+        }
+    }
     // Configs: out of range is refused naming the field; unset is not written out.
     let mut config = socnav_learn::TrainConfig::default();
     assert!(!config.to_toml_string().contains("nonterminal_max"));
