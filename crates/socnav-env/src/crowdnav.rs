@@ -243,7 +243,7 @@ impl CrowdNavEnv {
             return Err(EnvError::NeedsReset);
         }
         check_len("observation", self.layout.len(), obs.len())?;
-        let values = components(command);
+        let values = command.components();
         if !values.iter().all(|v| v.is_finite()) {
             return Err(EnvError::ActionNotFinite { values });
         }
@@ -276,7 +276,7 @@ impl CrowdNavEnv {
                 .position(|a| *a == command)
                 .map(EnvAction::Discrete),
             crate::action::ActionKind::Continuous => {
-                Some(EnvAction::Continuous(components(command)))
+                Some(EnvAction::Continuous(command.components()))
             }
         }
     }
@@ -287,14 +287,6 @@ impl CrowdNavEnv {
             self.env.world_mut().plan_into(&mut self.plan);
             self.plan_fresh = true;
         }
-    }
-}
-
-/// A command's two numbers: holonomic `(vx, vy)`, unicycle `(v, r)`.
-fn components(command: Action) -> [f64; 2] {
-    match command {
-        Action::Holonomic { vx, vy } => [vx, vy],
-        Action::Unicycle { v, r } => [v, r],
     }
 }
 

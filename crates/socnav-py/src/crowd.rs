@@ -132,10 +132,10 @@ impl CrowdNavCore {
 /// for a unicycle.
 fn command_of(env: &CrowdNavEnv, action: &Bound<'_, PyAny>) -> Option<Action> {
     let (a, b): (f64, f64) = action.extract().ok()?;
-    Some(match env.config().robot.kinematics {
-        socnav_sim::Kinematics::Holonomic => Action::Holonomic { vx: a, vy: b },
-        socnav_sim::Kinematics::Unicycle => Action::Unicycle { v: a, r: b },
-    })
+    Some(Action::from_components(
+        env.config().robot.kinematics,
+        [a, b],
+    ))
 }
 
 #[pymethods]

@@ -25,14 +25,6 @@ pub struct ObservedPolicyCore {
     model: Option<PathBuf>,
 }
 
-/// A command's two numbers: holonomic `(vx, vy)`, unicycle `(v, rotation)`.
-fn pair(a: Action) -> [f64; 2] {
-    match a {
-        Action::Holonomic { vx, vy } => [vx, vy],
-        Action::Unicycle { v, r } => [v, r],
-    }
-}
-
 impl ObservedPolicyCore {
     /// The command for one observation's arrays.
     fn decide(&mut self, robot: &[f64], humans: &[f64], mask: Option<&[f64]>) -> PyResult<Action> {
@@ -48,7 +40,7 @@ impl ObservedPolicyCore {
                  this configuration's robot (v_pref and kinematics as configured); use \
                  action=\"continuous\" to get the command's two numbers",
                 self.actor.name(),
-                pair(command)
+                command.components()
             ))
         })
     }
@@ -163,7 +155,7 @@ impl ObservedPolicyCore {
                 .into_any()
                 .unbind(),
             ActionKind::Continuous => {
-                let [a, b] = pair(command);
+                let [a, b] = command.components();
                 (a, b).into_pyobject(py)?.into_any().unbind()
             }
         })
@@ -229,7 +221,8 @@ impl ObservedPolicyCore {
                 PyArray1::from_vec(py, idx).into_any()
             }
             ActionKind::Continuous => {
-                let rows: Vec<Vec<f64>> = commands.iter().map(|c| pair(*c).to_vec()).collect();
+                let rows: Vec<Vec<f64>> =
+                    commands.iter().map(|c| c.components().to_vec()).collect();
                 PyArray2::from_vec2(py, &rows)
                     .map_err(value_error)?
                     .into_any()

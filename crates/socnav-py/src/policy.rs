@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use socnav_learn::LookaheadOrder;
 use socnav_learn::{RobotPolicyError, RobotPolicyKind, RobotPolicySpec};
 use socnav_policy::RobotPolicy;
-use socnav_sim::{Action, NumpyRandom};
+use socnav_sim::NumpyRandom;
 use std::path::PathBuf;
 
 /// A robot policy.
@@ -151,10 +151,7 @@ impl PolicyCore {
         Ok(match env.env().env_action_of(command) {
             Some(socnav_env::EnvAction::Discrete(i)) => i.into_pyobject(py)?.into_any().unbind(),
             _ => {
-                let (a, b) = match command {
-                    Action::Holonomic { vx, vy } => (vx, vy),
-                    Action::Unicycle { v, r } => (v, r),
-                };
+                let [a, b] = command.components();
                 (a, b).into_pyobject(py)?.into_any().unbind()
             }
         })

@@ -125,4 +125,45 @@ pub enum Action {
 impl Action {
     /// Standing still.
     pub const STOP: Action = Action::Holonomic { vx: 0.0, vy: 0.0 };
+
+    /// The command's two numbers as front ends pass them: holonomic `(vx, vy)`, unicycle
+    /// `(v, r)`.
+    pub fn components(self) -> [f64; 2] {
+        match self {
+            Action::Holonomic { vx, vy } => [vx, vy],
+            Action::Unicycle { v, r } => [v, r],
+        }
+    }
+
+    /// The command of a robot of `kinematics` from its two numbers (the inverse of
+    /// [`Action::components`]; the values are taken as they are, unclamped).
+    pub fn from_components(kinematics: crate::Kinematics, [a, b]: [f64; 2]) -> Action {
+        match kinematics {
+            crate::Kinematics::Holonomic => Action::Holonomic { vx: a, vy: b },
+            crate::Kinematics::Unicycle => Action::Unicycle { v: a, r: b },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Kinematics;
+
+    #[test]
+    fn action_components_round_trip_for_both_kinematics() {
+        for (kinematics, action) in [
+            (
+                Kinematics::Holonomic,
+                Action::Holonomic { vx: 0.3, vy: -0.4 },
+            ),
+            (Kinematics::Unicycle, Action::Unicycle { v: 0.5, r: 0.2 }),
+        ] {
+            assert_eq!(
+                Action::from_components(kinematics, action.components()),
+                action
+            );
+        }
+        assert_eq!(Action::Unicycle { v: 0.5, r: 0.2 }.components(), [0.5, 0.2]);
+    }
 }
