@@ -31,7 +31,7 @@ fn run_web(a: PlayArgs) -> anyhow::Result<()> {
     let map = load_map(&a.map)?;
     let game = socnav_web::WebGame::new(map, a.layout.layout(), a.episodes, a.seed, &a.output)
         .map_err(|e| match e {
-            socnav_web::WebError::NoEpisodes => anyhow::anyhow!("--episodes must be at least 1"),
+            socnav_web::WebError::Session(e) => game_error(e),
             other => other.into(),
         })?;
     let options = socnav_web::ServeOptions {
@@ -88,7 +88,7 @@ fn play(
     frame: Duration,
 ) -> anyhow::Result<()> {
     let mut next = Instant::now() + frame;
-    while !game.finished {
+    while !game.finished() {
         terminal.draw(|f| {
             let [top, status, help] = Layout::vertical([
                 Constraint::Min(5),
@@ -101,7 +101,10 @@ fn play(
                 .title(" socnav play ");
             let w = top.width.saturating_sub(2) as usize;
             let h = top.height.saturating_sub(2) as usize;
-            let lines: Vec<Line> = game_scene(game, w, h).into_iter().map(Line::from).collect();
+            let lines: Vec<Line> = game_scene(game.session(), w, h)
+                .into_iter()
+                .map(Line::from)
+                .collect();
             f.render_widget(Paragraph::new(lines).block(inner), top);
             f.render_widget(Paragraph::new(game.status()), status);
             f.render_widget(

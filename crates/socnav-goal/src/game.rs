@@ -1,17 +1,18 @@
-//! The demonstrations game without a screen: [`Key`]s change the command, each
-//! [`Game::tick`] steps the world and appends the frame (observation, v, omega, outcome)
-//! to the demonstration file, episodes follow one another (episode k on
-//! [`episode_seed`]`(seed, k)`), and [`Game::finish`] puts the file in place atomically.
-//! The terminal game (`socnav play`) draws this state; a browser page can drive the same.
+//! The demonstrations game without a screen: the [`Key`]s and what they set
+//! ([`KeyDrive`]), scripts of keys ([`parse_script`]), and the terminal game [`Game`]: a
+//! [`GameSession`] (the rules: each tick steps the world, episodes follow one another on
+//! [`crate::episode_seed`]`(seed, k)`) whose frames are appended to the demonstration file,
+//! which [`Game::finish`] puts in place atomically. The terminal game (`socnav play`) draws
+//! this state; the browser game (socnav-web) plays the same session.
 
-use crate::demos::{DemoFrame, DemoWriter};
+use crate::demos::DemoWriter;
 use crate::diff_drive::Command;
-use crate::episode::episode_seed;
 use crate::error::GoalError;
+use crate::game_session::GameSession;
 use crate::map::GoalMap;
 use crate::recording::demo_header;
 use crate::sensors::SensorLayout;
-use crate::world::{GoalOutcome, GoalWorld};
+use crate::world::GoalWorld;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -132,23 +133,11 @@ pub fn parse_script(script: &str) -> Result<Vec<Option<Key>>, GameError> {
         .collect()
 }
 
-/// One playing session.
+/// One playing session of the terminal game: a [`GameSession`] whose frames go to the
+/// demonstration file as they come.
 pub struct Game {
-    map: Arc<GoalMap>,
-    /// The current episode's world.
-    pub world: GoalWorld,
-    layout: SensorLayout,
+    session: GameSession,
     writer: DemoWriter,
-    /// Episode being played (0-based).
-    pub episode: u32,
-    episodes: u32,
-    seed: u64,
-    drive: KeyDrive,
-    step: u32,
-    /// Outcomes of finished episodes.
-    pub outcomes: Vec<GoalOutcome>,
-    /// True when the session is over (all episodes played, or quit).
-    pub finished: bool,
 }
 
 impl Game {
@@ -161,79 +150,54 @@ impl Game {
         seed: u64,
         output: &Path,
     ) -> Result<Self, GameError> {
-        if episodes == 0 {
-            return Err(GameError::NoEpisodes);
-        }
-        let writer = DemoWriter::create_atomic(output, &demo_header(&map, &layout, "human"))?;
-        let world = GoalWorld::new(Arc::clone(&map), seed);
-        Ok(Self {
-            map,
-            world,
-            layout,
-            writer,
-            episode: 0,
-            episodes,
-            seed,
-            drive: KeyDrive::default(),
-            step: 0,
-            outcomes: Vec::new(),
-            finished: false,
-        })
+        let session = GameSession::new(map, layout, episodes, seed)?;
+        let header = demo_header(session.map(), session.layout(), "human");
+        let writer = DemoWriter::create_atomic(output, &header)?;
+        Ok(Self { session, writer })
+    }
+
+    /// The session's state (world, episode, outcomes, whether it is over).
+    pub fn session(&self) -> &GameSession {
+        &self.session
     }
 
     /// The map played on.
     pub fn map(&self) -> &Arc<GoalMap> {
-        &self.map
+        self.session.map()
     }
 
     /// The sensors recorded (and drawn).
     pub fn layout(&self) -> &SensorLayout {
-        &self.layout
+        self.session.layout()
+    }
+
+    /// The current episode's world.
+    pub fn world(&self) -> &GoalWorld {
+        &self.session.world
+    }
+
+    /// True when the session is over (all episodes played, or quit).
+    pub fn finished(&self) -> bool {
+        self.session.finished
     }
 
     /// Applies a key to the command of the next tick.
     pub fn key(&mut self, k: Key) {
-        if self.drive.press(k, &self.map) {
-            self.finished = true;
-        }
+        self.session.key(k);
     }
 
     /// The command the next tick will send.
     pub fn command(&self) -> Command {
-        self.drive.command(&self.map)
+        self.session.command()
     }
 
-    /// One frame: step with the current command, record it, start the next episode after
-    /// a terminal outcome. Turning lasts one frame (terminals send no key releases).
+    /// One frame ([`GameSession::tick`]), appended to the file; the file is flushed after
+    /// each episode.
     pub fn tick(&mut self) -> Result<(), GameError> {
-        if self.finished {
-            return Ok(());
-        }
-        let observation = self.world.observe(&self.layout);
-        let info = self.world.step(self.command());
-        self.writer.frame(&DemoFrame {
-            episode: self.episode,
-            step: self.step,
-            observation,
-            v: info.command.v,
-            omega: info.command.omega,
-            outcome: info.outcome,
-            executed: None,
-            weight: None,
-        })?;
-        self.step += 1;
-        self.drive.frame_done();
-        if info.outcome.is_terminal() {
-            self.writer.flush()?;
-            self.outcomes.push(info.outcome);
-            self.episode += 1;
-            self.step = 0;
-            self.drive.episode_done();
-            if self.episode >= self.episodes {
-                self.finished = true;
-            } else {
-                let seed = episode_seed(self.seed, u64::from(self.episode));
-                self.world = GoalWorld::new(Arc::clone(&self.map), seed);
+        if let Some(t) = self.session.tick() {
+            self.writer.frame(&t.frame)?;
+            if t.ended_episode {
+                self.writer.flush()?;
             }
         }
         Ok(())
@@ -243,7 +207,7 @@ impl Game {
     /// or the session ends.
     pub fn play_script(&mut self, script: &[Option<Key>]) -> Result<(), GameError> {
         for k in script {
-            if self.finished {
+            if self.finished() {
                 break;
             }
             if let Some(k) = k {
@@ -261,21 +225,7 @@ impl Game {
 
     /// One status line.
     pub fn status(&self) -> String {
-        let c = self.command();
-        format!(
-            "episode {}/{}  t {:.1} s  v {:.2} m/s  omega {:+.2} rad/s  goal {:.2} m  done: {} reached / {}",
-            (self.episode + 1).min(self.episodes),
-            self.episodes,
-            self.world.time,
-            c.v,
-            c.omega,
-            self.world.goal_distance(),
-            self.outcomes
-                .iter()
-                .filter(|o| **o == GoalOutcome::Reached)
-                .count(),
-            self.outcomes.len()
-        )
+        self.session.status()
     }
 }
 
@@ -301,8 +251,8 @@ mod tests {
         let mut game = Game::new(map(), SensorLayout::fan6(), 2, 5, &path).unwrap();
         // An autopilot pressing keys: accelerate to 0.75 m/s, steer towards the goal.
         let mut frames = 0;
-        while !game.finished && frames < 2000 {
-            let err = game.world.heading_error();
+        while !game.finished() && frames < 2000 {
+            let err = game.world().heading_error();
             if game.command().v < 0.75 {
                 game.key(Key::Up);
             }
@@ -316,11 +266,8 @@ mod tests {
         }
         assert!(!path.exists(), "the file appears when the session finishes");
         game.finish().unwrap();
-        assert!(
-            game.finished && game.outcomes.len() == 2,
-            "{:?}",
-            game.outcomes
-        );
+        let outcomes = &game.session().outcomes;
+        assert!(game.finished() && outcomes.len() == 2, "{outcomes:?}");
         let demos = Demos::load(&path).unwrap();
         assert_eq!(demos.header.source, "human");
         assert_eq!(demos.episodes(), 2);
@@ -362,17 +309,17 @@ mod tests {
         let path = temp("q");
         let mut game = Game::new(map(), SensorLayout::front3(), 3, 0, &path).unwrap();
         game.play_script(&parse_script("uu.l.q.").unwrap()).unwrap();
-        assert!(game.finished);
+        assert!(game.finished());
         game.finish().unwrap();
         assert_eq!(Demos::load(&path).unwrap().frames.len(), 5);
         // A session starting at the largest seed goes on with seed 0 (no overflow).
         let mut game = Game::new(map(), SensorLayout::front3(), 2, u64::MAX, &path).unwrap();
         game.key(Key::Up);
-        while game.episode == 0 {
+        while game.session().episode == 0 {
             game.tick().unwrap();
         }
         let fresh = GoalWorld::new(map(), 0);
-        assert_eq!(game.world.goal, fresh.goal);
+        assert_eq!(game.world().goal, fresh.goal);
         let _ = std::fs::remove_file(&path);
     }
 }

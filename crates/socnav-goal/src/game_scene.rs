@@ -1,14 +1,15 @@
-//! The demonstrations game drawn as text: [`scene`] renders a [`Game`]'s state (walls,
+//! The demonstrations game drawn as text: [`scene`] renders a [`GameSession`]'s state (walls,
 //! obstacles, goal, sensor rays, the robot as an arrow) as lines of characters, which
 //! `socnav play` puts in a terminal frame and any other text front end can print. Apart
-//! from [`crate::game`] (keys, ticks, episodes, the file), which does not draw.
+//! from [`crate::game`] and [`crate::game_session`] (keys, ticks, episodes, the file),
+//! which do not draw.
 
-use crate::game::Game;
+use crate::game_session::GameSession;
 use socnav_sim::Vec2;
 
 /// The scene as `rows` lines of `cols` characters: `#` walls and obstacles, `o`
 /// moving obstacles, `G` the goal, `.` sensor rays, the robot as an arrow.
-pub fn scene(game: &Game, cols: usize, rows: usize) -> Vec<String> {
+pub fn scene(game: &GameSession, cols: usize, rows: usize) -> Vec<String> {
     let (cols, rows) = (cols.max(4), rows.max(4));
     let b = game.map().bounds;
     let size = b.max - b.min;
@@ -95,9 +96,7 @@ mod tests {
             GoalMap::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps/open.toml"))
                 .unwrap(),
         );
-        let path =
-            std::env::temp_dir().join(format!("socnav-goal-scene-{}.jsonl", std::process::id()));
-        let game = Game::new(map, SensorLayout::front3(), 3, 0, &path).unwrap();
+        let game = GameSession::new(map, SensorLayout::front3(), 3, 0).unwrap();
         let lines = scene(&game, 60, 20);
         let text = lines.join("\n");
         assert!(

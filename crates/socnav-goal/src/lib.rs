@@ -44,6 +44,7 @@ mod expert;
 mod free_space;
 mod game;
 mod game_scene;
+mod game_session;
 mod grid;
 mod map;
 mod map_build;
@@ -86,6 +87,7 @@ pub use expert::{Expert, ExpertParams, LOOKAHEAD, MotionPrediction};
 pub use game::parse_script;
 pub use game::{Game, GameError, Key, KeyDrive};
 pub use game_scene::scene as game_scene;
+pub use game_session::{GameSession, Tick};
 pub use grid::OccupancyGrid;
 pub use map::{
     GoalMap, MAX_DYNAMIC_GROUPS, MAX_EPISODE_STEPS, MAX_GRID_CELLS, MAX_POLYGONS, MAX_VERTICES,

@@ -1,5 +1,6 @@
-//! Why the web game could not start or stopped: no episodes asked for, the address could
-//! not be bound, or the demonstration file could not be written (naming the file).
+//! Why the web game could not start or stopped: the session could not start (no episodes
+//! asked for), the address could not be bound, or the demonstration file could not be
+//! written (naming the file).
 
 /// A web game error.
 #[derive(Debug, thiserror::Error)]
@@ -12,9 +13,9 @@ pub enum WebError {
         /// Why.
         message: String,
     },
-    /// A session of no episodes.
-    #[error("episodes: 0: allowed at least 1")]
-    NoEpisodes,
+    /// The session could not start (no episodes asked for).
+    #[error(transparent)]
+    Session(#[from] socnav_goal::GameError),
     /// The session failed (writing the demonstrations).
     #[error(transparent)]
     Game(#[from] socnav_goal::GoalError),

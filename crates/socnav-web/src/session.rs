@@ -1,7 +1,6 @@
-//! One playing session of the web game ([`WebGame`]): the keys of the terminal game
-//! ([`socnav_goal::Key`]: faster, slower, turn, stop, quit) change the command, each
-//! [`WebGame::tick`] steps the world one frame, and episodes follow one another (episode k
-//! on `episode_seed(seed, k)`, as the terminal game). Unlike the terminal game, which puts
+//! One playing session of the web game ([`WebGame`]): the terminal game's session
+//! ([`socnav_goal::GameSession`]: the same keys, ticks and episodes, episode k on
+//! `episode_seed(seed, k)`) and the page's views of it. Unlike the terminal game, which puts
 //! its file in place when the session ends, every finished episode rewrites the whole
 //! demonstration file atomically (header and the finished episodes' frames, through a
 //! temporary file renamed): the page can be closed, or the server stopped, at any time and
@@ -10,8 +9,8 @@
 use crate::error::WebError;
 use serde::Serialize;
 use socnav_goal::{
-    Command, DemoFrame, DemoWriter, GoalMap, GoalOutcome, GoalWorld, Key, KeyDrive, SensorLayout,
-    demo_header, episode_seed,
+    Command, DemoFrame, DemoWriter, GameSession, GoalMap, GoalOutcome, Key, SensorLayout,
+    demo_header,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -66,21 +65,14 @@ pub struct FrameView {
     pub saved: usize,
 }
 
-/// One session.
+/// One session: a [`GameSession`] whose finished episodes are written after each one.
 pub struct WebGame {
-    map: Arc<GoalMap>,
-    layout: SensorLayout,
-    world: GoalWorld,
+    session: GameSession,
     output: PathBuf,
-    episodes: u32,
-    seed: u64,
-    episode: u32,
-    step: u32,
-    drive: KeyDrive,
+    /// The frames of the episode in progress.
     current: Vec<DemoFrame>,
+    /// The frames of the finished episodes (what the file holds).
     saved: Vec<DemoFrame>,
-    outcomes: Vec<GoalOutcome>,
-    finished: bool,
 }
 
 impl WebGame {
@@ -93,30 +85,18 @@ impl WebGame {
         seed: u64,
         output: &Path,
     ) -> Result<Self, WebError> {
-        if episodes == 0 {
-            return Err(WebError::NoEpisodes);
-        }
-        let world = GoalWorld::new(Arc::clone(&map), seed);
+        let session = GameSession::new(map, layout, episodes, seed)?;
         Ok(Self {
-            map,
-            layout,
-            world,
+            session,
             output: output.to_path_buf(),
-            episodes,
-            seed,
-            episode: 0,
-            step: 0,
-            drive: KeyDrive::default(),
             current: Vec::new(),
             saved: Vec::new(),
-            outcomes: Vec::new(),
-            finished: false,
         })
     }
 
     /// The map for the page.
     pub fn map_view(&self, frame_ms: u64) -> MapView {
-        let m = &self.map;
+        let m = self.session.map();
         MapView {
             name: m.name.clone(),
             bounds: [
@@ -133,15 +113,17 @@ impl WebGame {
             goal_region: [m.goal.min.x, m.goal.min.y, m.goal.max.x, m.goal.max.y],
             tolerance: m.goal_spec.tolerance,
             robot_radius: m.robot.radius,
-            sensor_angles: self.layout.angles.clone(),
-            range: self.layout.range,
+            sensor_angles: self.session.layout().angles.clone(),
+            range: self.session.layout().range,
             frame_ms,
         }
     }
 
     /// The current frame for the page.
     pub fn frame_view(&self) -> FrameView {
-        let w = &self.world;
+        let s = &self.session;
+        let w = &s.world;
+        let command = s.command();
         FrameView {
             robot: [w.pose.position.x, w.pose.position.y, w.pose.heading],
             goal: [w.goal.x, w.goal.y],
@@ -151,66 +133,40 @@ impl WebGame {
                 .iter()
                 .map(|d| [d.position.x, d.position.y, d.radius])
                 .collect(),
-            readings: w.observe(&self.layout).readings,
-            command: [self.command().v, self.command().omega],
-            episode: self.episode,
-            episodes: self.episodes,
+            readings: w.observe(s.layout()).readings,
+            command: [command.v, command.omega],
+            episode: s.episode,
+            episodes: s.episodes(),
             time: w.time,
-            outcomes: self.outcomes.clone(),
-            finished: self.finished,
-            saved: self.outcomes.len(),
+            outcomes: s.outcomes.clone(),
+            finished: s.finished,
+            saved: s.outcomes.len(),
         }
     }
 
     /// Applies a key to the next tick's command (as the terminal game).
     pub fn key(&mut self, k: Key) {
-        if self.drive.press(k, &self.map) {
-            self.finished = true;
-        }
+        self.session.key(k);
     }
 
     /// The command the next tick sends.
     pub fn command(&self) -> Command {
-        self.drive.command(&self.map)
+        self.session.command()
     }
 
     /// Whether the session is over.
     pub fn finished(&self) -> bool {
-        self.finished
+        self.session.finished
     }
 
-    /// One frame: step with the command, keep the frame; after a terminal outcome write
-    /// the finished episodes and start the next one (or end the session).
+    /// One frame ([`GameSession::tick`]), kept; after a terminal outcome the finished
+    /// episodes are written.
     pub fn tick(&mut self) -> Result<(), WebError> {
-        if self.finished {
-            return Ok(());
-        }
-        let observation = self.world.observe(&self.layout);
-        let info = self.world.step(self.command());
-        self.current.push(DemoFrame {
-            episode: self.episode,
-            step: self.step,
-            observation,
-            v: info.command.v,
-            omega: info.command.omega,
-            outcome: info.outcome,
-            executed: None,
-            weight: None,
-        });
-        self.step += 1;
-        self.drive.frame_done();
-        if info.outcome.is_terminal() {
-            self.saved.append(&mut self.current);
-            self.outcomes.push(info.outcome);
-            self.save()?;
-            self.episode += 1;
-            self.step = 0;
-            self.drive.episode_done();
-            if self.episode >= self.episodes {
-                self.finished = true;
-            } else {
-                let seed = episode_seed(self.seed, u64::from(self.episode));
-                self.world = GoalWorld::new(Arc::clone(&self.map), seed);
+        if let Some(t) = self.session.tick() {
+            self.current.push(t.frame);
+            if t.ended_episode {
+                self.saved.append(&mut self.current);
+                self.save()?;
             }
         }
         Ok(())
@@ -218,7 +174,7 @@ impl WebGame {
 
     /// Rewrites the demonstration file with the finished episodes, atomically.
     fn save(&self) -> Result<(), WebError> {
-        let header = demo_header(&self.map, &self.layout, "human");
+        let header = demo_header(self.session.map(), self.session.layout(), "human");
         let mut w = DemoWriter::create_atomic(&self.output, &header)?;
         for f in &self.saved {
             w.frame(f)?;
@@ -248,7 +204,7 @@ mod tests {
         g.key(Key::Up);
         g.key(Key::Up);
         let mut guard = 0;
-        while g.outcomes.is_empty() {
+        while g.session.outcomes.is_empty() {
             g.tick().unwrap();
             guard += 1;
             assert!(guard < 10_000);
@@ -266,7 +222,7 @@ mod tests {
         assert_eq!(g.frame_view().episode, 1);
         assert!(matches!(
             WebGame::new(map(), SensorLayout::preset("fan6").unwrap(), 0, 0, &out),
-            Err(WebError::NoEpisodes)
+            Err(WebError::Session(socnav_goal::GameError::NoEpisodes))
         ));
         std::fs::remove_dir_all(&dir).ok();
     }
