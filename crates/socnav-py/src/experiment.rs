@@ -11,9 +11,8 @@ use crate::errors::value_error;
 use crate::train::PyObserver;
 use pyo3::prelude::*;
 use socnav_experiment::{
-    ExperimentObserver, Method, ORDERS_DEFAULT_EPISODES, OrdersPlan, Outcome, Quiet,
-    SARL_F_DEFAULT_EPISODES, SarlFPlan, Schedule, Trained, evaluate_model, parse_order, run_orders,
-    run_sarl_f, train_into, trained,
+    ExperimentError, ExperimentObserver, Method, OrdersPlan, OrdersRequest, Outcome, Quiet,
+    SarlFPlan, SarlFRequest, Trained, evaluate_model, run_orders, run_sarl_f, train_into, trained,
 };
 use std::path::PathBuf;
 
@@ -84,65 +83,67 @@ impl ExperimentPlanCore {
         methods: Option<Vec<String>>,
         seed: u64,
     ) -> PyResult<Self> {
-        let default_episodes = match kind {
-            "sarl_f" => SARL_F_DEFAULT_EPISODES,
-            "orders" => ORDERS_DEFAULT_EPISODES,
+        let plan = match kind {
+            "sarl_f" => {
+                if objectives.is_some() {
+                    return Err(value_error("objectives: only for the orders study"));
+                }
+                let request = SarlFRequest {
+                    humans,
+                    episodes,
+                    quick,
+                    config,
+                    test_episodes,
+                    order: order.map(String::from),
+                    methods: methods.unwrap_or_else(|| vec!["sarl".into(), "sarl_f".into()]),
+                    seed,
+                    output,
+                };
+                let plan = request.plan().map_err(|e| match e {
+                    ExperimentError::UnknownMethod { name } => {
+                        value_error(format!("methods: {name}: allowed sarl, sarl_f"))
+                    }
+                    other => experiment_error(other),
+                })?;
+                plan.validate().map_err(experiment_error)?;
+                Plan::SarlF(plan)
+            }
+            "orders" => {
+                if order.is_some() || methods.is_some() {
+                    return Err(value_error(
+                        "order, methods: the orders study trains SARL_f with every order of \
+                         its objectives; give objectives",
+                    ));
+                }
+                let [humans] = humans[..] else {
+                    return Err(value_error(format!(
+                        "humans: the orders study runs at one human count, {} given",
+                        humans.len()
+                    )));
+                };
+                let request = OrdersRequest {
+                    objectives: objectives.unwrap_or_else(|| {
+                        ["collision", "discomfort", "goal"]
+                            .map(String::from)
+                            .to_vec()
+                    }),
+                    humans,
+                    episodes,
+                    quick,
+                    config,
+                    test_episodes,
+                    seed,
+                    output,
+                };
+                let plan = request.plan().map_err(experiment_error)?;
+                plan.validate().map_err(experiment_error)?;
+                Plan::Orders(plan)
+            }
             other => {
                 return Err(value_error(format!(
                     "experiment: unknown experiment `{other}`: allowed sarl_f, orders"
                 )));
             }
-        };
-        let schedule = Schedule::resolve(quick, config.as_deref(), episodes, default_episodes)
-            .map_err(experiment_error)?;
-        let plan = if kind == "sarl_f" {
-            if objectives.is_some() {
-                return Err(value_error("objectives: only for the orders study"));
-            }
-            let methods = methods
-                .unwrap_or_else(|| vec!["sarl".into(), "sarl_f".into()])
-                .iter()
-                .map(|m| m.parse::<Method>())
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| value_error(format!("methods: {e}")))?;
-            let plan = SarlFPlan {
-                humans,
-                schedule,
-                test_episodes,
-                order: order.map(parse_order),
-                methods,
-                output,
-                seed,
-            };
-            plan.validate().map_err(experiment_error)?;
-            Plan::SarlF(plan)
-        } else {
-            if order.is_some() || methods.is_some() {
-                return Err(value_error(
-                    "order, methods: the orders study trains SARL_f with every order of its \
-                     objectives; give objectives",
-                ));
-            }
-            let [humans] = humans[..] else {
-                return Err(value_error(format!(
-                    "humans: the orders study runs at one human count, {} given",
-                    humans.len()
-                )));
-            };
-            let plan = OrdersPlan {
-                objectives: objectives.unwrap_or_else(|| {
-                    ["collision", "discomfort", "goal"]
-                        .map(String::from)
-                        .to_vec()
-                }),
-                humans,
-                schedule,
-                test_episodes,
-                output,
-                seed,
-            };
-            plan.validate().map_err(experiment_error)?;
-            Plan::Orders(plan)
         };
         Ok(Self { plan })
     }

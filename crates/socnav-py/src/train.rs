@@ -11,8 +11,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use socnav_learn::RewardKind;
 use socnav_learn::{
-    ControlFlow, NetKind, NewRunError, NewRunSettings, TrainEvent, TrainObserver, TrainOverrides,
-    TrainRun,
+    ControlFlow, NetKind, NewRunError, NewRunSettings, TrainError, TrainEvent, TrainObserver,
+    TrainOverrides, TrainRun,
 };
 use std::path::PathBuf;
 
@@ -159,23 +159,13 @@ pub fn train<'py>(
             NewRunError::Load(e) | NewRunError::Overrides(e) => value_error(e),
         })?;
         let env = env_config(env_config_file, env_overrides)?;
-        let non_empty =
-            output.is_dir() && std::fs::read_dir(&output).is_ok_and(|mut d| d.next().is_some());
-        if non_empty {
-            if !force {
-                return Err(value_error(format!(
-                    "output: {} exists and is not empty: resume=True continues its run, \
-                     force=True starts over",
-                    output.display()
-                )));
-            }
-            TrainRun::clear_dir(&output).map_err(value_error)?;
-        }
-        TrainRun {
-            dir: output.clone(),
-            config: train_config,
-            env,
-        }
+        TrainRun::start(&output, train_config, env, force).map_err(|e| match e {
+            TrainError::NotEmpty { dir } => value_error(format!(
+                "output: {dir} exists and is not empty: resume=True continues its run, \
+                 force=True starts over"
+            )),
+            other => value_error(other),
+        })?
     };
     let mut observer = PyObserver {
         callback,
