@@ -200,41 +200,49 @@ impl ObservationValue {
         let Some(dict) = &self.dict else {
             return Ok(shaped_array(py, flat, &batched(&self.fields[0].2)));
         };
-        let mut field = Vec::new();
         let d = dict.fill_with(py, |k| {
             let (start, len, shape) = &self.fields[k];
-            field.clear();
-            for row in flat.chunks_exact(width) {
-                field.extend_from_slice(&row[*start..start + len]);
-            }
-            Ok(shaped_array(py, &field, &batched(shape)))
+            // Each world's slice of the field, copied straight into the new array.
+            Ok(shaped_array_with(py, &batched(shape), |out| {
+                let rows = flat.chunks_exact(width);
+                for (dst, row) in out.chunks_exact_mut(*len).zip(rows) {
+                    dst.copy_from_slice(&row[*start..start + len]);
+                }
+            }))
         })?;
         Ok(d.into_any())
     }
 }
 
-/// `values` as a new float32 array of `shape` (whose elements number `values.len()`),
-/// with fixed-rank arrays for the one- and two-dimensional fields (no dimension vector).
+/// `values` as a new float32 array of `shape` (whose elements number `values.len()`).
 fn shaped_array<'py>(py: Python<'py>, values: &[f32], shape: &[usize]) -> Bound<'py, PyAny> {
-    // SAFETY: each array is created uninitialised with `values.len()` elements, C-ordered
-    // and contiguous, and every element is written before it is handed to Python.
+    shaped_array_with(py, shape, |out| out.copy_from_slice(values))
+}
+
+/// A new float32 array of `shape` whose elements `write` sets (every one of them), with
+/// fixed-rank arrays for the one- and two-dimensional fields (no dimension vector).
+fn shaped_array_with<'py>(
+    py: Python<'py>,
+    shape: &[usize],
+    write: impl FnOnce(&mut [f32]),
+) -> Bound<'py, PyAny> {
+    // SAFETY: each array is created uninitialised, C-ordered and contiguous, and `write`
+    // sets every element before it is handed to Python.
     unsafe {
         match *shape {
-            [n] => fill(PyArray1::<f32>::new(py, [n], false), values).into_any(),
-            [r, c] => fill(PyArray2::<f32>::new(py, [r, c], false), values).into_any(),
-            _ => fill(PyArrayDyn::<f32>::new(py, shape, false), values).into_any(),
+            [n] => fill(PyArray1::<f32>::new(py, [n], false), write).into_any(),
+            [r, c] => fill(PyArray2::<f32>::new(py, [r, c], false), write).into_any(),
+            _ => fill(PyArrayDyn::<f32>::new(py, shape, false), write).into_any(),
         }
     }
 }
 
-/// `a` with its elements set to `values`.
+/// `a` with its elements set by `write`.
 fn fill<'py, D: numpy::ndarray::Dimension>(
     a: Bound<'py, numpy::PyArray<f32, D>>,
-    values: &[f32],
+    write: impl FnOnce(&mut [f32]),
 ) -> Bound<'py, numpy::PyArray<f32, D>> {
     // SAFETY: `a` is a new array no other reference has seen.
-    unsafe { a.as_slice_mut() }
-        .expect("a new C-ordered array is contiguous")
-        .copy_from_slice(values);
+    write(unsafe { a.as_slice_mut() }.expect("a new C-ordered array is contiguous"));
     a
 }

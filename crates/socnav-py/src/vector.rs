@@ -8,7 +8,7 @@ use crate::errors::{env_error, value_error};
 use crate::kwargs::env_config;
 use crate::spaces::space_spec;
 use crate::step_values::ObservationValue;
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -249,12 +249,22 @@ impl CrowdNavVecCore {
         let (codes, dmin) = codes_and_dmin(self.env.infos());
         let stepped = PyArray1::from_iter(py, codes.iter().map(|c| *c >= 0));
         let infos = PyDict::new(py);
-        infos.set_item(intern!(py, "event"), PyArray1::from_vec(py, codes))?;
+        infos.set_item(intern!(py, "event"), PyArray1::from_slice(py, &codes))?;
         infos.set_item(intern!(py, "_event"), &stepped)?;
-        infos.set_item(intern!(py, "dmin"), PyArray1::from_vec(py, dmin))?;
+        infos.set_item(intern!(py, "dmin"), PyArray1::from_slice(py, &dmin))?;
         infos.set_item(intern!(py, "_dmin"), &stepped)?;
-        let rv = PyArray1::from_slice(py, &self.own.reward_vectors)
-            .reshape([n, self.own.reward_vectors.len() / n.max(1)])?;
+        let rv = {
+            let values = &self.own.reward_vectors;
+            // SAFETY: a new C-ordered (n, objectives) array, every element set before
+            // Python sees it.
+            unsafe {
+                let a = PyArray2::<f64>::new(py, [n, values.len() / n.max(1)], false);
+                a.as_slice_mut()
+                    .expect("a new C-ordered array is contiguous")
+                    .copy_from_slice(values);
+                a
+            }
+        };
         infos.set_item(intern!(py, "reward_vector"), rv)?;
         infos.set_item(intern!(py, "_reward_vector"), &stepped)?;
         Ok((

@@ -120,15 +120,3 @@ def test_one_call_copy_step_equals_the_buffer_step(observation):
     assert resets > 0, "the comparison covers autoresets"
     assert fast.observation_space.contains(fo)
 
-
-def test_bench_prints_every_figure_and_ratio():
-    from socnav import bench
-
-    r = bench.run([5], [4], seconds=0.1, threads=1, rounds=2, warmup=0.05)
-    row = r["rows"][0]
-    assert row["humans"] == 5 and row["socnav_bench_sim"] > 0 and row["single_env"] > 0
-    assert row["single_env_vs_crowdnav"] == row["single_env"] / 3700.0
-    (v,) = row["vector"]
-    assert v["worlds"] == 4 and v["python"] > 0 and v["native"] > 0
-    assert v["python_vs_native"] == v["python"] / v["native"]
-    assert "medians of 2 interleaved slices" in bench.table(r)

@@ -8,7 +8,10 @@ measured in the same process.
 - ``socnav bench sim``: the simulator loop in Rust (ORCA robot, test cases, one thread).
 
 CrowdNav's own single-env figures on this machine kind (3,700 / 850 / 120 steps/s at
-5 / 10 / 20 humans) are printed for the ratio.
+5 / 10 / 20 humans) are printed for the ratio. They were measured once and the machine's
+speed drifts, so with ``--crowdnav DIR`` (a CrowdNav checkout) and ``--crowdnav-python PY``
+(an interpreter with gym and Python-RVO2) CrowdNav is measured in this run instead, in the
+same interleaved slices as the single env (``socnav.crowdnav_rate``).
 
 Each pair of figures that is compared (single env and ``bench sim``; a vector env from
 Python and from Rust) is measured in ``--rounds`` short slices taken in turn, and each
@@ -22,11 +25,12 @@ import argparse
 import json
 import statistics
 import time
-from typing import Callable, Dict, List
+from typing import Callable, Dict, List, Optional
 
 import numpy as np
 
 from . import _socnav
+from .crowdnav_rate import CrowdNavRate, CrowdNavRateError
 from .envs import CrowdNavEnv
 from .vector import CrowdNavVectorEnv
 
@@ -75,27 +79,37 @@ def interleaved(measures: Dict[str, Callable[[float], float]], seconds: float, r
 
 
 def run(
-    humans: List[int], worlds: List[int], seconds: float, threads: int, rounds: int = 5, warmup: float = 1.0
+    humans: List[int],
+    worlds: List[int],
+    seconds: float,
+    threads: int,
+    rounds: int = 5,
+    warmup: float = 1.0,
+    crowdnav: Optional[Callable[[int, float], float]] = None,
 ) -> Dict:
+    """The figures as a dict (see `table`); `crowdnav(humans, seconds)`, if given, measures
+    CrowdNav's steps/s beside the single env (else its fixed figures are used)."""
     # A warm-up first (as criterion does): the first second of a process on this machine
     # ran up to 1.5x slower than the rest.
     if warmup > 0:
         single_env(humans[0], warmup)
     rows = []
     for h in humans:
-        m = interleaved(
-            {
-                "sim": lambda s: _socnav.bench_sim(h, s)["steps_per_second"],
-                "single": lambda s: single_env(h, s),
-            },
-            seconds,
-            rounds,
-        )
+        measures = {
+            "sim": lambda s: _socnav.bench_sim(h, s)["steps_per_second"],
+            "single": lambda s: single_env(h, s),
+        }
+        if crowdnav is not None:
+            measures["crowdnav"] = lambda s: crowdnav(h, s)
+        m = interleaved(measures, seconds, rounds)
+        reference = m.get("crowdnav", CROWDNAV_STEPS_PER_SECOND.get(h, float("nan")))
         row = {
             "humans": h,
             "socnav_bench_sim": m["sim"],
             "single_env": m["single"],
-            "single_env_vs_crowdnav": m["single"] / CROWDNAV_STEPS_PER_SECOND.get(h, float("nan")),
+            "crowdnav": reference,
+            "crowdnav_measured": crowdnav is not None,
+            "single_env_vs_crowdnav": m["single"] / reference,
             "vector": [],
         }
         for n in worlds:
@@ -116,13 +130,20 @@ def run(
                 }
             )
         rows.append(row)
-    return {"seconds": seconds, "threads": threads, "rounds": rounds, "warmup": warmup, "rows": rows}
+    return {
+        "seconds": seconds,
+        "threads": threads,
+        "rounds": rounds,
+        "warmup": warmup,
+        "crowdnav_measured": crowdnav is not None,
+        "rows": rows,
+    }
 
 
 def table(result: Dict) -> str:
     lines = [
         "env steps/s (random actions, resets included); ratios in parentheses",
-        f"{'humans':>6} {'bench sim':>11} {'single env':>11} {'vs CrowdNav':>11}  vector env: worlds python / native (ratio)",
+        f"{'humans':>6} {'bench sim':>11} {'single env':>11} {'CrowdNav':>9} {'vs CrowdNav':>11}  vector env: worlds python / native (ratio)",
     ]
     for r in result["rows"]:
         vec = "  ".join(
@@ -131,11 +152,14 @@ def table(result: Dict) -> str:
         )
         lines.append(
             f"{r['humans']:>6} {r['socnav_bench_sim']:>11,.0f} {r['single_env']:>11,.0f} "
-            f"{r['single_env_vs_crowdnav']:>10.0f}x  {vec}"
+            f"{r['crowdnav']:>9,.0f} {r['single_env_vs_crowdnav']:>10.0f}x  {vec}"
         )
-    lines.append(
-        f"threads: {result['threads'] or 'auto'}; medians of {result['rounds']} interleaved slices; CrowdNav single env: 3,700 / 850 / 120 steps/s at 5 / 10 / 20 humans"
+    crowdnav = (
+        "CrowdNav (ORCA robot, resets included) measured in this run, in the single env's slices"
+        if result.get("crowdnav_measured")
+        else "CrowdNav: its figures measured once on this machine kind (--crowdnav measures it in this run)"
     )
+    lines.append(f"threads: {result['threads'] or 'auto'}; medians of {result['rounds']} interleaved slices; {crowdnav}")
     return "\n".join(lines)
 
 
@@ -148,6 +172,9 @@ def main(argv=None) -> None:
     p.add_argument("--rounds", type=int, default=5, help="interleaved slices per figure, 1..=100 (default 5)")
     p.add_argument("--warmup", type=float, default=1.0, help="seconds of warm-up before measuring, in [0, 600] (default 1)")
     p.add_argument("--threads", type=int, default=0, help="vector env threads (0: automatic)")
+    p.add_argument("--crowdnav", metavar="DIR", help="a CrowdNav checkout to measure beside the single env")
+    p.add_argument("--crowdnav-python", metavar="PY", default="python3",
+                   help="the interpreter that imports CrowdNav (gym, Python-RVO2) (default python3)")
     p.add_argument("--json", action="store_true", help="print JSON instead of the table")
     a = p.parse_args(argv)
     try:
@@ -161,7 +188,13 @@ def main(argv=None) -> None:
         p.error("--rounds: allowed 1..=100")
     if not (0 <= a.warmup <= 600):
         p.error("--warmup: allowed [0, 600]")
-    result = run(humans, worlds, a.seconds, a.threads, a.rounds, a.warmup)
+    try:
+        crowdnav = CrowdNavRate(a.crowdnav, a.crowdnav_python) if a.crowdnav else None
+        if crowdnav is not None:
+            crowdnav(humans[0], 0.05)  # fails here, before the long run, if it cannot work
+        result = run(humans, worlds, a.seconds, a.threads, a.rounds, a.warmup, crowdnav)
+    except CrowdNavRateError as e:
+        p.error(str(e))
     print(json.dumps(result, indent=1) if a.json else table(result))
 
 
