@@ -10,7 +10,7 @@
 use crate::demos::DemoFrame;
 use crate::diff_drive::Command;
 use crate::episode::episode_seed;
-use crate::game::{GameError, Key, KeyDrive};
+use crate::game_input::{GameError, Key, KeyDrive};
 use crate::map::GoalMap;
 use crate::sensors::SensorLayout;
 use crate::world::{GoalOutcome, GoalWorld};

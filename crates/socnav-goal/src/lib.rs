@@ -6,10 +6,11 @@
 //! [`GoalWorld::step`] drives the differential-drive robot and decides the
 //! [`GoalOutcome`]; [`GoalWorld::observe`] casts the [`SensorLayout`]'s rays. The
 //! [`Expert`] writes demonstrations (`demos`, `recording`) without a person; the
-//! `game` records a person's (drawn as text by `game_scene`). Every driver implements
-//! [`GoalController`] (and the sensor-only ones [`SensingController`]); `episode` is the
-//! one episode loop, `episode_log` the per-step episode log the viewer draws (written and
-//! read by `episode_log_io`), and `bridge_driver` / `bridge_run` the runtime that drives a real
+//! `game` records a person's (its keys in `game_input`, its rules in `game_session`, drawn
+//! as text by `game_scene`). Every driver implements [`GoalController`] (and the
+//! sensor-only ones [`SensingController`]); `episode` is the one episode loop,
+//! `episode_log` the per-step episode log the viewer draws (written and read by
+//! `episode_log_io`), and `bridge_driver` / `bridge_run` the runtime that drives a real
 //! robot through rosbridge ([`bridge`]). The named sensor layouts are [`LayoutPreset`]s.
 //! No learning code here. With the `clap` feature, [`LayoutPreset`] is a `clap::ValueEnum`
 //! and [`DriverSettings`] the `socnav goal bridge` flags.
@@ -43,6 +44,7 @@ mod error;
 mod expert;
 mod free_space;
 mod game;
+mod game_input;
 mod game_scene;
 mod game_session;
 mod grid;
@@ -84,8 +86,8 @@ pub use episode_log_io::{
 };
 pub use error::GoalError;
 pub use expert::{Expert, ExpertParams, LOOKAHEAD, MotionPrediction};
-pub use game::parse_script;
-pub use game::{Game, GameError, Key, KeyDrive};
+pub use game::Game;
+pub use game_input::{GameError, Key, KeyDrive, SCRIPT_KEYS, parse_script};
 pub use game_scene::scene as game_scene;
 pub use game_session::{GameSession, Tick};
 pub use grid::OccupancyGrid;
