@@ -102,8 +102,8 @@ impl PredictorRun {
         }
         p.calibration.shift = shift as f32;
         p.calibration.scale = scale as f32;
-        p.calibration.anchors =
-            crate::reward_calibration::anchors_from_json(meta.get("anchors")).map_err(bad)?;
+        p.calibration.anchors = crate::reward_calibration::anchors_from_json(meta.get("anchors"))
+            .map_err(|e| bad(format!("anchors: {e}")))?;
         let text = |k: &str| {
             meta[k]
                 .as_str()

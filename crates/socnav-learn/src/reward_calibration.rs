@@ -172,17 +172,17 @@ impl Default for Calibration {
 
 /// Reads saved anchors (a model file's or checkpoint's `anchors` metadata): none for files
 /// written before anchored calibration (the affine map), else pairs that must increase in
-/// both f and reward.
+/// both f and reward. The error says what is wrong, not where (callers name the field).
 pub fn anchors_from_json(value: Option<&serde_json::Value>) -> Result<Vec<(f32, f32)>, String> {
     let anchors: Vec<(f32, f32)> = match value {
-        Some(a) => serde_json::from_value(a.clone()).map_err(|e| format!("anchors: {e}"))?,
+        Some(a) => serde_json::from_value(a.clone()).map_err(|e| e.to_string())?,
         None => Vec::new(),
     };
     if anchors
         .windows(2)
         .any(|w| !(w[0].0 < w[1].0 && w[0].1 < w[1].1))
     {
-        return Err("anchors must increase in f and in reward".into());
+        return Err("allowed: (f, reward) pairs increasing in both".into());
     }
     Ok(anchors)
 }

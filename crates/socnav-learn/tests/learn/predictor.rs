@@ -285,13 +285,23 @@ fn a_nonterminal_bound_caps_only_steps_that_end_nothing_and_travels_with_the_rew
         ("order", &|m: &mut serde_json::Value| {
             m.as_object_mut().unwrap().remove("order");
         }),
+        ("anchors", &|m: &mut serde_json::Value| {
+            m["anchors"] = serde_json::json!([[1.0, 1.0], [0.5, 2.0]]);
+        }),
     ] {
-        match edited(edit) {
+        let err = edited(edit);
+        let text = err.to_string();
+        match err {
             socnav_learn::RewardModelError::Field {
                 path, field: named, ..
             } => {
                 assert!(path.ends_with("edited.safetensors"), "{path}");
                 assert_eq!(named, field);
+                assert!(text.contains(&format!("metadata `{field}`: ")), "{text}");
+                assert!(
+                    !text.contains(&format!("`: {field}")),
+                    "named twice: {text}"
+                );
             }
             other => panic!("{field}: {other}"),
         }
