@@ -49,16 +49,12 @@ fn expert_demos(map: &Arc<GoalMap>, episodes: u64, path: &Path) -> Demos {
         while !world.outcome.is_terminal() {
             let observation = world.observe(&layout);
             let info = world.step(expert.act(&world));
-            w.frame(&DemoFrame {
-                episode: e as u32,
+            w.frame(&DemoFrame::executed_step(
+                e as u32,
                 step,
                 observation,
-                v: info.command.v,
-                omega: info.command.omega,
-                outcome: info.outcome,
-                executed: None,
-                weight: None,
-            })
+                &info,
+            ))
             .unwrap();
             step += 1;
         }

@@ -97,6 +97,26 @@ impl DemoHeader {
 }
 
 impl DemoFrame {
+    /// The frame of a step that executed its own command (a person's or the expert's, as
+    /// `info` reports it after clamping): `observation` before the step, `info`'s outcome.
+    pub fn executed_step(
+        episode: u32,
+        step: u32,
+        observation: Observation,
+        info: &crate::world::StepInfo,
+    ) -> Self {
+        Self {
+            episode,
+            step,
+            observation,
+            v: info.command.v,
+            omega: info.command.omega,
+            outcome: info.outcome,
+            executed: None,
+            weight: None,
+        }
+    }
+
     /// Checks a frame of line `line` against its file's header: readings in
     /// `[0, layout.range]`, goal distance in `[0, MAX_DISTANCE_SCALE]`, heading error
     /// within +-4 pi, `|v| <= v_max` and `|omega| <= omega_max` (labels and executed

@@ -106,16 +106,7 @@ impl GameSession {
         }
         let observation = self.world.observe(&self.layout);
         let info = self.world.step(self.command());
-        let frame = DemoFrame {
-            episode: self.episode,
-            step: self.step,
-            observation,
-            v: info.command.v,
-            omega: info.command.omega,
-            outcome: info.outcome,
-            executed: None,
-            weight: None,
-        };
+        let frame = DemoFrame::executed_step(self.episode, self.step, observation, &info);
         self.step += 1;
         self.drive.frame_done();
         let ended_episode = info.outcome.is_terminal();

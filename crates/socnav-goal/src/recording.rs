@@ -113,16 +113,8 @@ pub fn record_expert(
             let observation = world.observe(r.layout);
             let cmd = expert.act(&world);
             let info = world.step(cmd);
-            frames.push(DemoFrame {
-                episode: written,
-                step: frames.len() as u32,
-                observation,
-                v: info.command.v,
-                omega: info.command.omega,
-                outcome: info.outcome,
-                executed: None,
-                weight: None,
-            });
+            let step = frames.len() as u32;
+            frames.push(DemoFrame::executed_step(written, step, observation, &info));
         }
         let ok = world.outcome == GoalOutcome::Reached;
         reached += u32::from(ok);
