@@ -219,29 +219,29 @@ fn shaped_array<'py>(py: Python<'py>, values: &[f32], shape: &[usize]) -> Bound<
     shaped_array_with(py, shape, |out| out.copy_from_slice(values))
 }
 
-/// A new float32 array of `shape` whose elements `write` sets (every one of them), with
-/// fixed-rank arrays for the one- and two-dimensional fields (no dimension vector).
-fn shaped_array_with<'py>(
+/// A new array of `shape` whose elements `write` sets (every one of them), with
+/// fixed-rank arrays for one and two dimensions (no dimension vector).
+pub fn shaped_array_with<'py, T: numpy::Element>(
     py: Python<'py>,
     shape: &[usize],
-    write: impl FnOnce(&mut [f32]),
+    write: impl FnOnce(&mut [T]),
 ) -> Bound<'py, PyAny> {
     // SAFETY: each array is created uninitialised, C-ordered and contiguous, and `write`
     // sets every element before it is handed to Python.
     unsafe {
         match *shape {
-            [n] => fill(PyArray1::<f32>::new(py, [n], false), write).into_any(),
-            [r, c] => fill(PyArray2::<f32>::new(py, [r, c], false), write).into_any(),
-            _ => fill(PyArrayDyn::<f32>::new(py, shape, false), write).into_any(),
+            [n] => fill(PyArray1::<T>::new(py, [n], false), write).into_any(),
+            [r, c] => fill(PyArray2::<T>::new(py, [r, c], false), write).into_any(),
+            _ => fill(PyArrayDyn::<T>::new(py, shape, false), write).into_any(),
         }
     }
 }
 
 /// `a` with its elements set by `write`.
-fn fill<'py, D: numpy::ndarray::Dimension>(
-    a: Bound<'py, numpy::PyArray<f32, D>>,
-    write: impl FnOnce(&mut [f32]),
-) -> Bound<'py, numpy::PyArray<f32, D>> {
+fn fill<'py, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    a: Bound<'py, numpy::PyArray<T, D>>,
+    write: impl FnOnce(&mut [T]),
+) -> Bound<'py, numpy::PyArray<T, D>> {
     // SAFETY: `a` is a new array no other reference has seen.
     write(unsafe { a.as_slice_mut() }.expect("a new C-ordered array is contiguous"));
     a

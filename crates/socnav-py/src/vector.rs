@@ -7,8 +7,8 @@ use crate::crowd::crowd_options;
 use crate::errors::{env_error, value_error};
 use crate::kwargs::env_config;
 use crate::spaces::space_spec;
-use crate::step_values::ObservationValue;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
+use crate::step_values::{ObservationValue, shaped_array_with};
+use numpy::{PyArray1, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -253,18 +253,10 @@ impl CrowdNavVecCore {
         infos.set_item(intern!(py, "_event"), &stepped)?;
         infos.set_item(intern!(py, "dmin"), PyArray1::from_slice(py, &dmin))?;
         infos.set_item(intern!(py, "_dmin"), &stepped)?;
-        let rv = {
-            let values = &self.own.reward_vectors;
-            // SAFETY: a new C-ordered (n, objectives) array, every element set before
-            // Python sees it.
-            unsafe {
-                let a = PyArray2::<f64>::new(py, [n, values.len() / n.max(1)], false);
-                a.as_slice_mut()
-                    .expect("a new C-ordered array is contiguous")
-                    .copy_from_slice(values);
-                a
-            }
-        };
+        let values = &self.own.reward_vectors;
+        let rv = shaped_array_with(py, &[n, values.len() / n.max(1)], |out: &mut [f64]| {
+            out.copy_from_slice(values)
+        });
         infos.set_item(intern!(py, "reward_vector"), rv)?;
         infos.set_item(intern!(py, "_reward_vector"), &stepped)?;
         Ok((
